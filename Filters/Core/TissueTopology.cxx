@@ -1,0 +1,367 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "TissueTopology.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <utility>
+
+namespace tissuemesh
+{
+
+namespace
+{
+// Fills a CSR from (row, item) pairs; rows in [0, rows). Items keep their order of arrival.
+template <typename PairRange>
+void FillCSR(CSR& csr, int32_t rows, const PairRange& pairs)
+{
+  csr.Offsets.assign(static_cast<size_t>(rows) + 1, 0);
+  for (const auto& p : pairs)
+  {
+    ++csr.Offsets[p.first + 1];
+  }
+  std::partial_sum(csr.Offsets.begin(), csr.Offsets.end(), csr.Offsets.begin());
+  csr.Items.resize(pairs.size());
+  std::vector<int32_t> cursor(csr.Offsets.begin(), csr.Offsets.end() - 1);
+  for (const auto& p : pairs)
+  {
+    csr.Items[cursor[p.first]++] = p.second;
+  }
+}
+
+// Sorts each row and removes repeated items in place.
+void SortUniqueRows(CSR& csr)
+{
+  std::vector<int32_t> offsets(1, 0);
+  offsets.reserve(csr.Offsets.size());
+  int32_t out = 0;
+  for (int32_t r = 0; r < csr.Rows(); ++r)
+  {
+    int32_t* b = csr.Items.data() + csr.Offsets[r];
+    int32_t* e = csr.Items.data() + csr.Offsets[r + 1];
+    std::sort(b, e);
+    int32_t* last = std::unique(b, e);
+    for (int32_t* it = b; it != last; ++it)
+    {
+      csr.Items[out++] = *it;
+    }
+    offsets.push_back(out);
+  }
+  csr.Items.resize(out);
+  csr.Offsets = std::move(offsets);
+}
+
+void Cross(const double a[3], const double b[3], double c[3])
+{
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+} // namespace
+
+int32_t TissueTopology::CellIndex(int64_t label) const
+{
+  auto it = std::lower_bound(this->Labels.begin(), this->Labels.end(), label);
+  if (it == this->Labels.end() || *it != label)
+  {
+    return -1;
+  }
+  return static_cast<int32_t>(it - this->Labels.begin());
+}
+
+bool TissueTopology::TouchesExterior(int32_t v) const
+{
+  return this->Exterior >= 0 &&
+    std::binary_search(this->VertexCells.Begin(v), this->VertexCells.End(v), this->Exterior);
+}
+
+bool TissueTopology::Build(int64_t numberOfPoints,
+  const std::vector<std::array<int64_t, 3>>& triangles,
+  const std::vector<std::array<int64_t, 2>>& labels, int64_t exteriorLabel, std::string& error)
+{
+  *this = TissueTopology();
+  if (numberOfPoints < 0 || numberOfPoints > std::numeric_limits<int32_t>::max() ||
+    triangles.size() > static_cast<size_t>(std::numeric_limits<int32_t>::max() / 3))
+  {
+    error = "the mesh is too large (more than 2^31 points or triangles)";
+    return false;
+  }
+  if (labels.size() != triangles.size())
+  {
+    error = "there must be two labels for each triangle";
+    return false;
+  }
+  this->NumberOfPoints = static_cast<int32_t>(numberOfPoints);
+  this->NumberOfTriangles = static_cast<int32_t>(triangles.size());
+
+  // Compact labels.
+  this->Labels.reserve(2 * labels.size());
+  for (const auto& l : labels)
+  {
+    this->Labels.push_back(l[0]);
+    this->Labels.push_back(l[1]);
+  }
+  std::sort(this->Labels.begin(), this->Labels.end());
+  this->Labels.erase(std::unique(this->Labels.begin(), this->Labels.end()), this->Labels.end());
+  this->Exterior = this->CellIndex(exteriorLabel);
+
+  this->Triangles.resize(triangles.size());
+  this->TriangleCells.resize(triangles.size());
+  for (size_t t = 0; t < triangles.size(); ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      const int64_t v = triangles[t][k];
+      if (v < 0 || v >= numberOfPoints)
+      {
+        error = "triangle " + std::to_string(t) + " uses point id " + std::to_string(v) +
+          ", outside [0, " + std::to_string(numberOfPoints) + ")";
+        return false;
+      }
+      this->Triangles[t][k] = static_cast<int32_t>(v);
+    }
+    const auto& tri = this->Triangles[t];
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2])
+    {
+      error = "triangle " + std::to_string(t) + " repeats a vertex";
+      return false;
+    }
+    if (labels[t][0] == labels[t][1])
+    {
+      error = "triangle " + std::to_string(t) + " has label " + std::to_string(labels[t][0]) +
+        " on both sides";
+      return false;
+    }
+    this->TriangleCells[t] = { this->CellIndex(labels[t][0]), this->CellIndex(labels[t][1]) };
+  }
+
+  const int32_t nc = static_cast<int32_t>(this->Labels.size());
+  std::vector<std::pair<int32_t, int32_t>> pairs;
+  pairs.reserve(6 * triangles.size());
+
+  // Cells and triangles around each vertex.
+  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      pairs.emplace_back(this->Triangles[t][k], this->TriangleCells[t][0]);
+      pairs.emplace_back(this->Triangles[t][k], this->TriangleCells[t][1]);
+    }
+  }
+  FillCSR(this->VertexCells, this->NumberOfPoints, pairs);
+  SortUniqueRows(this->VertexCells);
+
+  pairs.clear();
+  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      pairs.emplace_back(this->Triangles[t][k], t);
+    }
+  }
+  FillCSR(this->VertexTriangles, this->NumberOfPoints, pairs);
+
+  // Triangles bounding each cell, signed by the side they face.
+  pairs.clear();
+  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
+  {
+    pairs.emplace_back(this->TriangleCells[t][0], t + 1);
+    pairs.emplace_back(this->TriangleCells[t][1], -(t + 1));
+  }
+  FillCSR(this->CellTriangles, nc, pairs);
+
+  // Interfaces.
+  std::vector<int64_t> keys(this->NumberOfTriangles);
+  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
+  {
+    const int32_t a = std::min(this->TriangleCells[t][0], this->TriangleCells[t][1]);
+    const int32_t b = std::max(this->TriangleCells[t][0], this->TriangleCells[t][1]);
+    keys[t] = static_cast<int64_t>(a) * nc + b;
+  }
+  std::vector<int64_t> uniqueKeys(keys);
+  std::sort(uniqueKeys.begin(), uniqueKeys.end());
+  uniqueKeys.erase(std::unique(uniqueKeys.begin(), uniqueKeys.end()), uniqueKeys.end());
+  this->Interfaces.resize(uniqueKeys.size());
+  for (size_t i = 0; i < uniqueKeys.size(); ++i)
+  {
+    this->Interfaces[i] = { static_cast<int32_t>(uniqueKeys[i] / nc),
+      static_cast<int32_t>(uniqueKeys[i] % nc) };
+  }
+  this->TriangleInterface.resize(this->NumberOfTriangles);
+  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
+  {
+    this->TriangleInterface[t] = static_cast<int32_t>(
+      std::lower_bound(uniqueKeys.begin(), uniqueKeys.end(), keys[t]) - uniqueKeys.begin());
+  }
+
+  return this->BuildEdges(error);
+}
+
+bool TissueTopology::BuildEdges(std::string& /*error*/)
+{
+  // Half-edges keyed by their sorted end points; equal keys are one edge.
+  struct HalfEdge
+  {
+    uint64_t Key;
+    int32_t Triangle;
+    int32_t Slot;
+  };
+  std::vector<HalfEdge> half(3 * static_cast<size_t>(this->NumberOfTriangles));
+  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      const uint32_t a = static_cast<uint32_t>(this->Triangles[t][k]);
+      const uint32_t b = static_cast<uint32_t>(this->Triangles[t][(k + 1) % 3]);
+      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+      half[3 * static_cast<size_t>(t) + k] = { key, t, k };
+    }
+  }
+  std::sort(half.begin(), half.end(), [](const HalfEdge& x, const HalfEdge& y) {
+    return x.Key < y.Key || (x.Key == y.Key && x.Triangle < y.Triangle);
+  });
+
+  this->TriangleEdges.resize(this->NumberOfTriangles);
+  this->Edges.clear();
+  this->EdgeTriangles.Offsets.assign(1, 0);
+  this->EdgeTriangles.Items.clear();
+  this->EdgeTriangles.Items.reserve(half.size());
+  for (size_t i = 0; i < half.size();)
+  {
+    size_t j = i;
+    const int32_t e = static_cast<int32_t>(this->Edges.size());
+    while (j < half.size() && half[j].Key == half[i].Key)
+    {
+      this->TriangleEdges[half[j].Triangle][half[j].Slot] = e;
+      this->EdgeTriangles.Items.push_back(half[j].Triangle);
+      ++j;
+    }
+    this->Edges.push_back(
+      { static_cast<int32_t>(half[i].Key >> 32), static_cast<int32_t>(half[i].Key & 0xffffffffu) });
+    this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));
+    i = j;
+  }
+
+  // Distinct cells around each edge.
+  this->EdgeCellCount.assign(this->Edges.size(), 0);
+  std::vector<int32_t> cells;
+  for (size_t e = 0; e < this->Edges.size(); ++e)
+  {
+    cells.clear();
+    for (const int32_t* t = this->EdgeTriangles.Begin(static_cast<int32_t>(e));
+         t != this->EdgeTriangles.End(static_cast<int32_t>(e)); ++t)
+    {
+      cells.push_back(this->TriangleCells[*t][0]);
+      cells.push_back(this->TriangleCells[*t][1]);
+    }
+    std::sort(cells.begin(), cells.end());
+    const size_t n = std::unique(cells.begin(), cells.end()) - cells.begin();
+    this->EdgeCellCount[e] = static_cast<uint8_t>(std::min<size_t>(n, 255));
+  }
+
+  // 1-ring of each vertex.
+  std::vector<std::pair<int32_t, int32_t>> pairs;
+  pairs.reserve(2 * this->Edges.size());
+  for (const auto& edge : this->Edges)
+  {
+    pairs.emplace_back(edge[0], edge[1]);
+    pairs.emplace_back(edge[1], edge[0]);
+  }
+  FillCSR(this->VertexNeighbors, this->NumberOfPoints, pairs);
+  SortUniqueRows(this->VertexNeighbors);
+  return true;
+}
+
+bool TissueTopology::IsCellClosed(int32_t cell) const
+{
+  if (cell < 0 || cell >= this->CellTriangles.Rows() || this->CellTriangles.Size(cell) == 0)
+  {
+    return false;
+  }
+  // Directed edges of the cell's triangles, as it faces outward; a closed oriented surface has
+  // each directed edge once and its reverse once.
+  std::vector<uint64_t> directed;
+  directed.reserve(3 * this->CellTriangles.Size(cell));
+  for (const int32_t* it = this->CellTriangles.Begin(cell); it != this->CellTriangles.End(cell);
+       ++it)
+  {
+    const bool flip = *it < 0;
+    const auto& tri = this->Triangles[std::abs(*it) - 1];
+    for (int k = 0; k < 3; ++k)
+    {
+      uint32_t a = static_cast<uint32_t>(tri[k]);
+      uint32_t b = static_cast<uint32_t>(tri[(k + 1) % 3]);
+      if (flip)
+      {
+        std::swap(a, b);
+      }
+      directed.push_back((static_cast<uint64_t>(a) << 32) | b);
+    }
+  }
+  std::sort(directed.begin(), directed.end());
+  for (size_t i = 0; i < directed.size(); ++i)
+  {
+    if (i + 1 < directed.size() && directed[i + 1] == directed[i])
+    {
+      return false; // the same directed edge twice: inconsistent orientation or a fold
+    }
+    const uint64_t reverse = (directed[i] << 32) | (directed[i] >> 32);
+    if (!std::binary_search(directed.begin(), directed.end(), reverse))
+    {
+      return false; // a border edge: the surface is open
+    }
+  }
+  return true;
+}
+
+std::vector<double> CellVolumes(const TissueTopology& topology, const double* points)
+{
+  std::vector<double> volume(topology.Labels.size(), 0.0);
+  // Signed tetrahedron volumes against a reference point near the mesh keep round-off small.
+  double ref[3] = { 0, 0, 0 };
+  if (topology.NumberOfPoints > 0)
+  {
+    ref[0] = points[0];
+    ref[1] = points[1];
+    ref[2] = points[2];
+  }
+  for (int32_t t = 0; t < topology.NumberOfTriangles; ++t)
+  {
+    const auto& tri = topology.Triangles[t];
+    double a[3], b[3], c[3], bc[3];
+    for (int i = 0; i < 3; ++i)
+    {
+      a[i] = points[3 * tri[0] + i] - ref[i];
+      b[i] = points[3 * tri[1] + i] - ref[i];
+      c[i] = points[3 * tri[2] + i] - ref[i];
+    }
+    Cross(b, c, bc);
+    const double v = (a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]) / 6.0;
+    volume[topology.TriangleCells[t][0]] += v;
+    volume[topology.TriangleCells[t][1]] -= v;
+  }
+  return volume;
+}
+
+std::vector<double> CellSurfaceAreas(const TissueTopology& topology, const double* points)
+{
+  std::vector<double> area(topology.Labels.size(), 0.0);
+  for (int32_t t = 0; t < topology.NumberOfTriangles; ++t)
+  {
+    const auto& tri = topology.Triangles[t];
+    double u[3], w[3], n[3];
+    for (int i = 0; i < 3; ++i)
+    {
+      u[i] = points[3 * tri[1] + i] - points[3 * tri[0] + i];
+      w[i] = points[3 * tri[2] + i] - points[3 * tri[0] + i];
+    }
+    Cross(u, w, n);
+    const double a = 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    area[topology.TriangleCells[t][0]] += a;
+    area[topology.TriangleCells[t][1]] += a;
+  }
+  return area;
+}
+
+} // namespace tissuemesh

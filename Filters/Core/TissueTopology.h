@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// TissueTopology: the combinatorial structure of a tissue mesh (paper section 4.1), without VTK.
+//
+// A tissue mesh is a conformal set of triangles, each separating two cells; the exterior is one
+// more "cell" (its label is given). From the triangles and their two labels this class derives
+// what every stage needs: the cells touching each vertex, the unique edges and the cells around
+// them, the interfaces (cell pairs), junction edges (3 or more cells) and corners (4 or more
+// cells), the triangles bounding each cell with the side they face, and the 1-ring of vertices.
+// Everything is stored in flat CSR arrays of 32-bit indices so that loops stay cache-friendly.
+#ifndef TissueTopology_h
+#define TissueTopology_h
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace tissuemesh
+{
+
+/// Compressed sparse rows: the items of row r are Items[Offsets[r] .. Offsets[r+1]).
+struct CSR
+{
+  std::vector<int32_t> Offsets{ 0 };
+  std::vector<int32_t> Items;
+
+  int32_t Rows() const { return static_cast<int32_t>(this->Offsets.size()) - 1; }
+  int32_t Size(int32_t r) const { return this->Offsets[r + 1] - this->Offsets[r]; }
+  const int32_t* Begin(int32_t r) const { return this->Items.data() + this->Offsets[r]; }
+  const int32_t* End(int32_t r) const { return this->Items.data() + this->Offsets[r + 1]; }
+};
+
+class TissueTopology
+{
+public:
+  /// Builds the topology. `triangles` holds 3 vertex ids per triangle, `labels` 2 cell labels
+  /// per triangle (any int64 values), `exteriorLabel` the label that stands for the outside.
+  /// Returns false and fills `error` when a vertex id is out of range, a triangle repeats a
+  /// vertex, or a triangle has the same label on both sides.
+  bool Build(int64_t numberOfPoints, const std::vector<std::array<int64_t, 3>>& triangles,
+    const std::vector<std::array<int64_t, 2>>& labels, int64_t exteriorLabel, std::string& error);
+
+  int32_t NumberOfPoints = 0;
+  int32_t NumberOfTriangles = 0;
+
+  /// Triangle vertex ids and the two compact cell indices (into Labels) of each triangle.
+  std::vector<std::array<int32_t, 3>> Triangles;
+  std::vector<std::array<int32_t, 2>> TriangleCells;
+
+  /// Sorted distinct labels found in the mesh (the exterior included when present), and the
+  /// compact index of the exterior in it (-1 when no triangle touches the exterior).
+  std::vector<int64_t> Labels;
+  int32_t Exterior = -1;
+  /// Compact index of a label, or -1.
+  int32_t CellIndex(int64_t label) const;
+
+  /// Per vertex: the sorted compact indices of the cells that touch it (exterior included).
+  CSR VertexCells;
+  /// Per vertex: the triangles that use it.
+  CSR VertexTriangles;
+  /// Per vertex: neighbouring vertices along edges, sorted.
+  CSR VertexNeighbors;
+
+  /// Unique edges (Edges[e][0] < Edges[e][1]); per edge the triangles that use it, and the number
+  /// of distinct cells around it (2 inside an interface, 3 or more on a junction line).
+  std::vector<std::array<int32_t, 2>> Edges;
+  CSR EdgeTriangles;
+  std::vector<uint8_t> EdgeCellCount;
+  /// Per triangle, its three edge ids (edge k joins vertices k and k+1 mod 3).
+  std::vector<std::array<int32_t, 3>> TriangleEdges;
+
+  /// Interfaces: distinct cell pairs (lower compact index first) and each triangle's interface.
+  std::vector<std::array<int32_t, 2>> Interfaces;
+  std::vector<int32_t> TriangleInterface;
+
+  /// Per cell (compact index, exterior included): signed triangle references. Entry t+1 means
+  /// triangle t faces outward from the cell as wound, -(t+1) means it must be flipped.
+  CSR CellTriangles;
+
+  /// Number of cells touching a vertex (exterior included), as the CellCount array stores it.
+  int32_t CellCount(int32_t v) const { return this->VertexCells.Size(v); }
+  bool IsJunctionEdge(int32_t e) const { return this->EdgeCellCount[e] >= 3; }
+  bool IsCorner(int32_t v) const { return this->VertexCells.Size(v) >= 4; }
+  bool TouchesExterior(int32_t v) const;
+
+  /// A cell is closed when each of its edges is used by exactly two of its triangles, once in
+  /// each direction (so the surface is closed and consistently oriented).
+  bool IsCellClosed(int32_t cell) const;
+
+private:
+  bool BuildEdges(std::string& error);
+};
+
+/// Volume enclosed by each cell's surface (divergence theorem, orientation taken from
+/// CellTriangles), indexed like TissueTopology::Labels. `points` is x,y,z per vertex. The
+/// exterior's entry is the negative of the total volume, and is of no use.
+std::vector<double> CellVolumes(const TissueTopology& topology, const double* points);
+
+/// Area of each cell's surface, indexed like TissueTopology::Labels.
+std::vector<double> CellSurfaceAreas(const TissueTopology& topology, const double* points);
+
+} // namespace tissuemesh
+
+#endif

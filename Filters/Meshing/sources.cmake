@@ -1,0 +1,1 @@
+# Files of the Meshing stage, appended to the module's lists (see ../CMakeLists.txt).

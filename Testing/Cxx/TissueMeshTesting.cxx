@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "TissueMeshTesting.h"
+
+#include <cstdlib>
+#include <fstream>
+
+namespace tissuemesh
+{
+namespace testing
+{
+namespace
+{
+std::string Existing(const std::string& folder, const std::string& name)
+{
+  const std::string path = folder + "/" + name;
+  std::ifstream f(path, std::ios::binary);
+  return f.good() ? path : std::string();
+}
+} // namespace
+
+std::string SharedDataFile(const std::string& name)
+{
+  const char* env = std::getenv("TISSUEMESH_SHARED_DATA");
+  return Existing(env && *env ? env : TISSUEMESH_SHARED_DATA, name);
+}
+
+std::string SampleDataFile(const std::string& name)
+{
+  const char* env = std::getenv("TISSUEMESH_SAMPLE_DATA");
+  return Existing(env && *env ? env : TISSUEMESH_SAMPLE_DATA, name);
+}
+} // namespace testing
+} // namespace tissuemesh

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// What several C++ tests share: where the data is, and a clear skip when it is absent.
+#ifndef TissueMeshTesting_h
+#define TissueMeshTesting_h
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace tissuemesh
+{
+namespace testing
+{
+/// Path of a file in the shared meristem data folder (TISSUEMESH_SHARED_DATA in the environment
+/// overrides the folder configured at build time), or "" when the file is absent.
+std::string SharedDataFile(const std::string& name);
+/// Path of a file in the project's own Data/ folder, or "" when absent.
+std::string SampleDataFile(const std::string& name);
+} // namespace testing
+} // namespace tissuemesh
+
+/// Skips the current test, saying which shared file is missing, when it is absent.
+#define TISSUEMESH_REQUIRE_SHARED_DATA(var, name)                                                 \
+  const std::string var = tissuemesh::testing::SharedDataFile(name);                             \
+  if (var.empty())                                                                               \
+  {                                                                                              \
+    GTEST_SKIP() << "shared data file '" << name << "' is absent (looked in "                    \
+                 << "TISSUEMESH_SHARED_DATA or ../shared/data): test skipped";                  \
+  }
+
+#endif
