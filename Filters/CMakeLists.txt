@@ -3,6 +3,7 @@
 # VTK-free algorithm files (private) to the lists below.
 set(classes)          # VTK classes: Folder/Name -> Folder/Name.h + Folder/Name.cxx
 set(sources)          # private .cxx files (algorithm code without VTK types)
+set(headers)          # public .h files without a VTK class (installed, not wrapped)
 set(private_headers)  # private .h files
 
 foreach (stage IN ITEMS Core IO Sources Gradient Meshing Optimization Quality)
@@ -18,6 +19,7 @@ find_package(TBB QUIET)
 vtk_module_add_module(TissueMesh::Filters
   CLASSES ${classes}
   SOURCES ${sources}
+  NOWRAP_HEADERS ${headers}
   PRIVATE_HEADERS ${private_headers})
 
 foreach (stage IN ITEMS Core IO Sources Gradient Meshing Optimization Quality)

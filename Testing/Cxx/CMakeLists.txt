@@ -4,7 +4,7 @@ find_package(GTest REQUIRED)
 file(GLOB test_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/Test*.cxx")
 list(SORT test_sources)
 add_library(TissueMeshTestSupport STATIC TissueMeshTesting.cxx)
-target_link_libraries(TissueMeshTestSupport PUBLIC TissueMesh::Filters GTest::gtest VTK::CommonDataModel)
+target_link_libraries(TissueMeshTestSupport PUBLIC TissueMesh::Filters GTest::gtest VTK::CommonDataModel VTK::IOImage)
 target_include_directories(TissueMeshTestSupport PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(TissueMeshTestSupport PUBLIC
   "TISSUEMESH_SHARED_DATA=\"${TISSUEMESH_SHARED_DATA}\""

@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "TissueMeshTesting.h"
 
+#include "vtkImageData.h"
+#include "vtkMetaImageReader.h"
+#include "vtkNew.h"
+
 #include <cstdlib>
 #include <fstream>
 
@@ -22,6 +26,20 @@ std::string SharedDataFile(const std::string& name)
 {
   const char* env = std::getenv("TISSUEMESH_SHARED_DATA");
   return Existing(env && *env ? env : TISSUEMESH_SHARED_DATA, name);
+}
+
+vtkSmartPointer<vtkImageData> ReadSharedImage(const std::string& name)
+{
+  const std::string path = SharedDataFile(name);
+  if (path.empty())
+  {
+    return nullptr;
+  }
+  vtkNew<vtkMetaImageReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkSmartPointer<vtkImageData> image = reader->GetOutput();
+  return image;
 }
 
 std::string SampleDataFile(const std::string& name)

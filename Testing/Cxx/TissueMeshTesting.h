@@ -5,7 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include "vtkSmartPointer.h"
+
 #include <string>
+
+class vtkImageData;
 
 namespace tissuemesh
 {
@@ -14,6 +18,8 @@ namespace testing
 /// Path of a file in the shared meristem data folder (TISSUEMESH_SHARED_DATA in the environment
 /// overrides the folder configured at build time), or "" when the file is absent.
 std::string SharedDataFile(const std::string& name);
+/// Reads a .mha image of the shared data folder (vtkMetaImageReader), or null when absent.
+vtkSmartPointer<vtkImageData> ReadSharedImage(const std::string& name);
 /// Path of a file in the project's own Data/ folder, or "" when absent.
 std::string SampleDataFile(const std::string& name);
 } // namespace testing
