@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "INRImageReader.h"
+
+#include "INRFormat.h"
+
+#include "vtkDataArray.h"
+#include "vtkDataObject.h"
+#include "vtkErrorCode.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+
+#include <exception>
+
+vtkStandardNewMacro(INRImageReader);
+
+namespace
+{
+// The VTK array type of an INR value type.
+int VTKType(const tissuemesh::inr::Header& header)
+{
+  using tissuemesh::inr::ValueKind;
+  switch (header.BytesPerValue)
+  {
+    case 1:
+      return header.Kind == ValueKind::Signed ? VTK_SIGNED_CHAR : VTK_UNSIGNED_CHAR;
+    case 2:
+      return header.Kind == ValueKind::Signed ? VTK_SHORT : VTK_UNSIGNED_SHORT;
+    case 4:
+      return header.Kind == ValueKind::Float
+        ? VTK_FLOAT
+        : (header.Kind == ValueKind::Signed ? VTK_INT : VTK_UNSIGNED_INT);
+    case 8:
+      return header.Kind == ValueKind::Float
+        ? VTK_DOUBLE
+        : (header.Kind == ValueKind::Signed ? VTK_LONG_LONG : VTK_UNSIGNED_LONG_LONG);
+    default:
+      return VTK_VOID;
+  }
+}
+} // namespace
+
+INRImageReader::INRImageReader()
+{
+  this->SetNumberOfInputPorts(0);
+  this->SetNumberOfOutputPorts(1);
+}
+
+INRImageReader::~INRImageReader()
+{
+  this->SetFileName(nullptr);
+}
+
+void INRImageReader::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
+}
+
+int INRImageReader::CanReadFile(const char* name)
+{
+  if (!name || !*name)
+  {
+    return 0;
+  }
+  tissuemesh::inr::Header header;
+  tissuemesh::inr::Diagnostics diag;
+  return tissuemesh::inr::ReadFileHeader(name, header, diag) ? 1 : 0;
+}
+
+int INRImageReader::FillOutputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkImageData");
+  return 1;
+}
+
+int INRImageReader::RequestInformation(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  this->InformationError.clear();
+  this->SetErrorCode(vtkErrorCode::NoError);
+
+  tissuemesh::inr::Header header;
+  tissuemesh::inr::Diagnostics diag;
+  if (!this->FileName || !*this->FileName)
+  {
+    diag.Error = "no file name given";
+  }
+  else
+  {
+    tissuemesh::inr::ReadFileHeader(this->FileName, header, diag);
+  }
+  if (!diag.Error.empty())
+  {
+    // Report once here; RequestData then leaves the output empty without repeating it.
+    // An empty extent (rather than a failed request) makes sure no stale image survives.
+    this->InformationError = diag.Error;
+    this->SetErrorCode(vtkErrorCode::FileFormatError);
+    vtkErrorMacro(<< "Cannot read INR image '" << (this->FileName ? this->FileName : "")
+                  << "': " << diag.Error);
+    const int empty[6] = { 0, -1, 0, -1, 0, -1 };
+    outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), empty, 6);
+    return 1;
+  }
+  const int extent[6] = { 0, static_cast<int>(header.Dimensions[0] - 1), 0,
+    static_cast<int>(header.Dimensions[1] - 1), 0, static_cast<int>(header.Dimensions[2] - 1) };
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
+  outInfo->Set(vtkDataObject::SPACING(), header.Spacing.data(), 3);
+  const double origin[3] = { 0.0, 0.0, 0.0 };
+  outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
+  vtkDataObject::SetPointDataActiveScalarInfo(outInfo, VTKType(header), 1);
+  return 1;
+}
+
+int INRImageReader::RequestData(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
+  if (!output)
+  {
+    vtkErrorMacro(<< "No output image.");
+    return 0;
+  }
+  output->Initialize();
+  if (!this->InformationError.empty())
+  {
+    return 1; // already reported by RequestInformation; the output stays empty
+  }
+  this->SetProgressText("Reading INR image");
+  this->UpdateProgress(0.0);
+
+  vtkSmartPointer<vtkDataArray> array;
+  tissuemesh::inr::Header header;
+  tissuemesh::inr::Diagnostics diag;
+  try
+  {
+    const tissuemesh::inr::Allocator allocate = [&array](
+                                                  const tissuemesh::inr::Header& h) -> void* {
+      array.TakeReference(vtkDataArray::CreateDataArray(VTKType(h)));
+      if (!array)
+      {
+        return nullptr;
+      }
+      array->SetNumberOfComponents(1);
+      if (!array->SetNumberOfValues(static_cast<vtkIdType>(h.ValueCount())))
+      {
+        return nullptr;
+      }
+      return array->GetVoidPointer(0);
+    };
+    tissuemesh::inr::ReadFile(this->FileName, header, allocate, diag);
+  }
+  catch (const std::exception& e)
+  {
+    diag.Error = e.what();
+  }
+  catch (...)
+  {
+    diag.Error = "unexpected failure";
+  }
+  if (!diag.Error.empty())
+  {
+    this->SetErrorCode(vtkErrorCode::FileFormatError);
+    vtkErrorMacro(<< "Cannot read INR image '" << this->FileName << "': " << diag.Error);
+    output->Initialize();
+    return 1; // the error is reported; an empty output, not a failed pipeline request
+  }
+  for (const std::string& warning : diag.Warnings)
+  {
+    vtkWarningMacro(<< "INR image '" << this->FileName << "': " << warning);
+  }
+
+  array->SetName("ImageScalars");
+  output->SetExtent(0, static_cast<int>(header.Dimensions[0] - 1), 0,
+    static_cast<int>(header.Dimensions[1] - 1), 0, static_cast<int>(header.Dimensions[2] - 1));
+  output->SetSpacing(header.Spacing.data());
+  output->SetOrigin(0.0, 0.0, 0.0);
+  output->GetPointData()->SetScalars(array);
+  this->UpdateProgress(1.0);
+  return 1;
+}
