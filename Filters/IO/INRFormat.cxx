@@ -2,7 +2,7 @@
 #include "INRFormat.h"
 
 // The fuzzer is built outside VTK and links the system zlib; the module uses VTK's choice.
-#ifdef TISSUEMESH_INR_SYSTEM_ZLIB
+#ifdef TISSUEMESH_INR_STANDALONE
 #include <zlib.h>
 #else
 #include "vtk_zlib.h"
@@ -546,7 +546,10 @@ bool ReadFileImpl(
       diag.Error = "the compressed file is too large";
       return false;
     }
-    std::vector<unsigned char> compressed(static_cast<std::size_t>(size));
+    // For the header alone, the start of the stream is enough (deflate hardly expands text).
+    const std::uint64_t needed =
+      allocate ? size : std::min<std::uint64_t>(size, MaximumHeaderSize + (1 << 16));
+    std::vector<unsigned char> compressed(static_cast<std::size_t>(needed));
     if (std::fread(compressed.data(), 1, compressed.size(), file.get()) != compressed.size())
     {
       diag.Error = "cannot read '" + path + "'";

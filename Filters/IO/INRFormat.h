@@ -29,6 +29,14 @@
 #ifndef INRFormat_h
 #define INRFormat_h
 
+// The fuzzer compiles this code on its own, without VTK (TISSUEMESH_INR_STANDALONE).
+#ifdef TISSUEMESH_INR_STANDALONE
+#define TISSUEMESH_INR_EXPORT
+#else
+#include "TissueMeshFiltersModule.h"
+#define TISSUEMESH_INR_EXPORT TISSUEMESHFILTERS_EXPORT
+#endif
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -56,7 +64,7 @@ constexpr std::size_t MaximumHeaderSize = 1 << 20;
 constexpr std::int64_t MaximumDimension = 2147483647;
 
 /// What an INR header says about its image.
-struct Header
+struct TISSUEMESH_INR_EXPORT Header
 {
   std::array<std::int64_t, 3> Dimensions{ { 0, 0, 0 } }; ///< XDIM, YDIM, ZDIM
   std::int64_t VectorDimension = 1;                      ///< VDIM (values per voxel)
@@ -80,17 +88,17 @@ struct Diagnostics
 };
 
 /// True when the machine stores numbers little-endian.
-bool IsLittleEndianMachine();
+TISSUEMESH_INR_EXPORT bool IsLittleEndianMachine();
 
 /// True when the bytes start with the gzip magic number (1f 8b).
-bool IsGzip(const void* data, std::size_t size);
+TISSUEMESH_INR_EXPORT bool IsGzip(const void* data, std::size_t size);
 
 /**
  * Finds the end of a header at the start of data: the end of the block holding the "##}" line.
  * Returns 0 when the data does not start with "#INRIMAGE-4#{", or when "##}" is not found
  * within size bytes (more data may be needed; see MaximumHeaderSize).
  */
-std::size_t FindHeaderEnd(const char* data, std::size_t size);
+TISSUEMESH_INR_EXPORT std::size_t FindHeaderEnd(const char* data, std::size_t size);
 
 /**
  * Parses and validates the header at the start of data (size bytes, at least the whole header).
@@ -98,17 +106,17 @@ std::size_t FindHeaderEnd(const char* data, std::size_t size);
  * Unknown keys and comments are ignored; VDIM other than 1, an unknown TYPE or PIXSIZE, missing
  * or non-positive dimensions, or a payload too large to address are errors.
  */
-bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics& diag);
 
 /**
  * Formats a header for writing: the fields of header (HeaderSize ignored), padded with newlines
  * to a multiple of BlockSize and closed by "##}\n". Voxel sizes are written as "%f" (like the
  * MARS tools) when that keeps their value exactly, with full precision otherwise.
  */
-std::string FormatHeader(const Header& header);
+TISSUEMESH_INR_EXPORT std::string FormatHeader(const Header& header);
 
 /// Reverses the byte order of count values of bytesPerValue bytes each, in place.
-void SwapBytes(void* data, std::size_t count, int bytesPerValue);
+TISSUEMESH_INR_EXPORT void SwapBytes(void* data, std::size_t count, int bytesPerValue);
 
 /**
  * Gives the destination of the voxels once the header is known: a buffer of
@@ -121,18 +129,18 @@ using Allocator = std::function<void*(const Header& header)>;
  * The voxels are written through allocate in the machine's byte order. The header's payload
  * size is checked against what the data can hold before anything is allocated.
  */
-bool ReadMemory(const void* data, std::size_t size, Header& header, const Allocator& allocate,
+TISSUEMESH_INR_EXPORT bool ReadMemory(const void* data, std::size_t size, Header& header, const Allocator& allocate,
   Diagnostics& diag);
 
 /// Same as ReadMemory, into a vector.
-bool ReadMemory(const void* data, std::size_t size, Header& header,
+TISSUEMESH_INR_EXPORT bool ReadMemory(const void* data, std::size_t size, Header& header,
   std::vector<unsigned char>& values, Diagnostics& diag);
 
 /// Reads only the header of a file, plain or gzip-compressed.
-bool ReadFileHeader(const std::string& path, Header& header, Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool ReadFileHeader(const std::string& path, Header& header, Diagnostics& diag);
 
 /// Reads a whole file, plain or gzip-compressed (detected by its magic number, not its name).
-bool ReadFile(
+TISSUEMESH_INR_EXPORT bool ReadFile(
   const std::string& path, Header& header, const Allocator& allocate, Diagnostics& diag);
 
 /**
@@ -140,7 +148,7 @@ bool ReadFile(
  * header.PayloadSize() bytes), swapped to header.BigEndian. gzip-compressed when compress is
  * true (level 1 to 9).
  */
-bool WriteFile(const std::string& path, const Header& header, const void* values, bool compress,
+TISSUEMESH_INR_EXPORT bool WriteFile(const std::string& path, const Header& header, const void* values, bool compress,
   int compressionLevel, Diagnostics& diag);
 } // namespace inr
 } // namespace tissuemesh

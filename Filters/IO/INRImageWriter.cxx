@@ -108,6 +108,7 @@ void INRImageWriter::WriteData()
   if (!input || input->GetNumberOfPoints() == 0)
   {
     vtkErrorMacro(<< "No input image to write to '" << this->FileName << "'.");
+    this->SetErrorCode(vtkErrorCode::UnknownError);
     return;
   }
   vtkPointData* pd = input->GetPointData();
@@ -119,6 +120,7 @@ void INRImageWriter::WriteData()
   if (!scalars)
   {
     vtkErrorMacro(<< "The input image has no point scalars to write.");
+    this->SetErrorCode(vtkErrorCode::UnknownError);
     return;
   }
   if (scalars->GetNumberOfComponents() != 1)
@@ -131,6 +133,7 @@ void INRImageWriter::WriteData()
   if (scalars->GetNumberOfTuples() != input->GetNumberOfPoints())
   {
     vtkErrorMacro(<< "The scalars do not cover the image's points.");
+    this->SetErrorCode(vtkErrorCode::UnknownError);
     return;
   }
 
@@ -139,6 +142,7 @@ void INRImageWriter::WriteData()
   {
     vtkErrorMacro(<< "INR cannot store values of type " << scalars->GetDataTypeAsString()
                   << ".");
+    this->SetErrorCode(vtkErrorCode::UnknownError);
     return;
   }
   int dims[3];
