@@ -33,8 +33,9 @@ constexpr std::string_view Terminator = "\n##}";
 constexpr std::uint64_t MaximumPayload = std::uint64_t(1) << 62;
 // deflate never expands data more than about 1032 times; with slack for inflate's own state.
 constexpr std::uint64_t MaximumInflateRatio = 1040;
-// Decompressed data is collected in pieces of this size before the destination is allocated.
-constexpr std::size_t ChunkSize = std::size_t(16) << 20;
+// Decompressed data is collected in pieces of at most this size before the destination is
+// allocated.
+constexpr std::size_t MaximumChunkSize = std::size_t(16) << 20;
 // At most this much data after the voxels is decoded (to check the gzip trailer) before it is
 // skipped with a warning.
 constexpr std::size_t MaximumTrailingCheck = std::size_t(1) << 20;
@@ -440,12 +441,15 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
   {
     // Compressed: what the stream really holds is known only by decoding it, so the data is
     // collected in pieces first and the destination allocated once it is all there.
+    // Pieces grow from 64 KiB, so that memory follows what the stream really holds.
     std::vector<std::vector<unsigned char>> chunks;
     std::uint64_t total = alreadyRead;
+    std::size_t chunkSize = std::size_t(64) << 10;
     while (total < payload)
     {
       const std::size_t want =
-        static_cast<std::size_t>(std::min<std::uint64_t>(payload - total, ChunkSize));
+        static_cast<std::size_t>(std::min<std::uint64_t>(payload - total, chunkSize));
+      chunkSize = std::min(2 * chunkSize, MaximumChunkSize);
       chunks.emplace_back(want);
       const std::size_t got = stream.Read(chunks.back().data(), want);
       total += got;
