@@ -17,13 +17,12 @@ option(TISSUEMESH_BUILD_FUZZERS "Build the libFuzzer harnesses (needs clang)" ON
 find_package(ParaView REQUIRED)
 
 include(GNUInstallDirs)
+# The installed plugin finds the module library relative to itself (lib/paraview-X.Y/plugins/
+# TissueMesh -> lib), or by absolute path when it is loaded through ParaView's auto-load link.
+set(CMAKE_INSTALL_RPATH "\$ORIGIN/../../..;${CMAKE_INSTALL_FULL_LIBDIR}")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
-
-# Where the installed paraview / pvpython look for plugins by themselves.
-set(TISSUEMESH_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/paraview-${ParaView_VERSION_MAJOR}.${ParaView_VERSION_MINOR}/plugins"
-  CACHE STRING "Install folder of the ParaView plugin, relative to the prefix")
 
 if (BUILD_TESTING)
   include(CTest)
@@ -54,7 +53,8 @@ paraview_plugin_build(
   CMAKE_DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/TissueMesh"
   LIBRARY_SUBDIRECTORY "paraview-${ParaView_VERSION_MAJOR}.${ParaView_VERSION_MINOR}/plugins"
   PLUGINS_FILE_NAME "tissuemesh.plugins.xml"
-  AUTOLOAD ${tissuemesh_plugins})
+  AUTOLOAD ${tissuemesh_plugins}
+  ADD_INSTALL_RPATHS OFF)
 
 # A package file so that another CMake project can find_package(TissueMesh).
 include(CMakePackageConfigHelpers)

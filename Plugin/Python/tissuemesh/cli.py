@@ -1,0 +1,149 @@
+"""`tissuemesh`: from a segmented label image to an optimised, scored tissue mesh.
+
+Run with pvpython (the installed `tissuemesh` command does). See `tissuemesh --help`.
+"""
+import argparse
+import os
+import sys
+import time
+
+HELP = __doc__ + """
+Writes into OUTPUT (a new folder; --force replaces an existing one):
+  mesh.vtp          the optimised tissue mesh (inline binary XML, CellLabels per triangle)
+  mesh.ply          the same mesh as binary PLY, with the two cell labels of each triangle
+  initial-mesh.vtp  the mesh before optimisation
+  tetrahedra.vtu    the labelled tetrahedra of the Delaunay refinement
+  quality.json/csv  the seven quality criteria, initial and optimised, with their targets
+  cells.csv         per-cell measures of the optimised mesh (volumes, convexity, neighbours)
+  quality.png       the spider chart of the criteria, initial and optimised overlaid
+  timings.json      wall time of each stage
+"""
+
+
+def parse_args(argv):
+    from tissuemesh.pipeline import DEFAULTS as d
+    parser = argparse.ArgumentParser(
+        prog="tissuemesh", description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("input", help="label image: .inr/.inr.gz (MARS, timagetk), or any "
+                        "image ParaView reads (.mha/.mhd, .nrrd, .vti, .tif)")
+    parser.add_argument("-o", "--output", required=True, help="output folder (must not exist "
+                        "unless --force)")
+    parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    g = parser.add_argument_group("image")
+    g.add_argument("--background-label", type=int, default=d["background_label"],
+                   help="label of the exterior (0 is exterior too); default %(default)s")
+    g.add_argument("--radius", type=float, default=d["radius"],
+                   help="radius of the label-counting ball and sigma of the smoothing of the "
+                   "pseudo-gradient, in voxels; default %(default)s")
+    g = parser.add_argument_group("initial mesh (CGAL Delaunay refinement)")
+    g.add_argument("--facet-distance", type=float, default=d["facet_distance"],
+                   help="largest distance between triangles and cell boundaries, in voxels; 0 "
+                   "picks cbrt(mean cell volume)/(3 pi), about 150 triangles per cell; default "
+                   "%(default)s")
+    g.add_argument("--min-cell-voxels", type=int, default=d["minimum_cell_voxels"],
+                   help="cells with fewer voxels are not meshed (and are listed); default "
+                   "%(default)s")
+    g.add_argument("--seed", type=int, default=d["random_seed"],
+                   help="random seed of the refinement; default %(default)s")
+    g = parser.add_argument_group("optimisation (energy minimisation)")
+    g.add_argument("--iterations", type=int, default=d["iterations"],
+                   help="number of iterations; default %(default)s")
+    g.add_argument("--max-step", type=float, default=d["maximum_step"],
+                   help="largest move of a vertex per iteration, in voxels; default %(default)s")
+    for name, key, what in (("gradient", "gradient_weight", "attraction to the image's cell "
+                             "interfaces"),
+                            ("planarity", "planarity_weight", "flatness of cell interfaces"),
+                            ("line", "line_weight", "straightness of cell edges"),
+                            ("quality", "quality_weight", "equilateral triangles"),
+                            ("size", "size_weight", "equal triangle areas")):
+        g.add_argument("--%s-weight" % name, type=float, default=d[key],
+                       help="weight of %s; default %%(default)s" % what)
+    g.add_argument("--no-optimise", action="store_true",
+                   help="stop after the initial mesh (it is scored and written as mesh.vtp)")
+    g = parser.add_argument_group("run")
+    g.add_argument("--threads", type=int, default=0,
+                   help="number of threads (0: all cores); default %(default)s")
+    g.add_argument("--plugin", help="path of TissueMesh.so when the plugin is not installed")
+    args = parser.parse_args(argv)
+    problems = []
+    if args.radius <= 0:
+        problems.append("--radius must be positive")
+    if args.facet_distance < 0:
+        problems.append("--facet-distance must be 0 (automatic) or positive")
+    if args.iterations < 0:
+        problems.append("--iterations must be 0 or more")
+    if args.max_step <= 0:
+        problems.append("--max-step must be positive")
+    if args.threads < 0:
+        problems.append("--threads must be 0 or more")
+    for name in ("gradient", "planarity", "line", "quality", "size"):
+        if getattr(args, name + "_weight") < 0:
+            problems.append("--%s-weight must not be negative" % name)
+    if problems:
+        parser.error("; ".join(problems))
+    return args
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    args = parse_args(argv)
+    from tissuemesh import outputs, pipeline
+
+    start = time.perf_counter()
+    folder = None
+    try:
+        if not os.path.isfile(args.input):
+            raise pipeline.PipelineError("input file %s does not exist" % args.input)
+        if not os.access(args.input, os.R_OK):
+            raise pipeline.PipelineError("input file %s is not readable" % args.input)
+        folder = outputs.OutputFolder(args.output, overwrite=args.force)
+        pipeline.ensure_plugin(args.plugin)
+        if args.threads:
+            from vtkmodules.vtkCommonCore import vtkSMPTools
+            vtkSMPTools.SetBackend("STDThread")
+            vtkSMPTools.Initialize(args.threads)
+        params = {
+            "background_label": args.background_label, "radius": args.radius,
+            "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
+            "random_seed": args.seed, "iterations": args.iterations,
+            "maximum_step": args.max_step, "gradient_weight": args.gradient_weight,
+            "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
+            "quality_weight": args.quality_weight, "size_weight": args.size_weight,
+        }
+        result = pipeline.run(args.input, params, optimise=not args.no_optimise)
+
+        t0 = time.perf_counter()
+        outputs.write_xml(result["mesh"], folder.file("mesh.vtp"))
+        outputs.write_ply(result["mesh"], folder.file("mesh.ply"), args.background_label)
+        outputs.write_xml(result["initial_mesh"], folder.file("initial-mesh.vtp"))
+        outputs.write_xml(result["tetrahedra"], folder.file("tetrahedra.vtu"))
+        outputs.write_quality(result["criteria"], folder.file("quality.json"),
+                              folder.file("quality.csv"))
+        outputs.write_table_csv(result["cells"], folder.file("cells.csv"))
+        from tissuemesh import report
+        report.chart_from_criteria(result["criteria"], folder.file("quality.png"),
+                                   title=os.path.basename(args.input))
+        result["timings"]["write"] = time.perf_counter() - t0
+        result["timings"]["total"] = time.perf_counter() - start
+        outputs.write_json({"seconds": result["timings"], "input": os.path.abspath(args.input),
+                            "parameters": result["params"]}, folder.file("timings.json"))
+        folder.commit()
+        print("[6/6] %-9s %6.2f s  %s" % ("write", result["timings"]["write"], folder.path))
+        print("done in %.2f s" % result["timings"]["total"])
+        return 0
+    except (pipeline.PipelineError, OSError, ValueError) as error:
+        if folder is not None:
+            folder.discard()
+        print("tissuemesh: error: %s" % error, file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        if folder is not None:
+            folder.discard()
+        print("tissuemesh: interrupted; nothing written", file=sys.stderr)
+        return 130
+    except Exception as error:  # an unexpected failure still leaves nothing half-written
+        if folder is not None:
+            folder.discard()
+        print("tissuemesh: internal error: %s: %s" % (type(error).__name__, error),
+              file=sys.stderr)
+        return 2

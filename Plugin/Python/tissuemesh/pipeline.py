@@ -1,0 +1,262 @@
+"""The TissueMesh pipeline in pvpython: label image -> optimised, scored tissue mesh.
+
+    image --> LabelGradientFilter --(field, corners)--+
+      |                                               v
+      +--> CellComplexMesher --(mesh)--> EnergyMeshOptimizer --> TissueQualityMetrics
+                                 |                                      ^
+                                 +---------- TissueQualityMetrics ------+ (initial vs optimised)
+
+`run()` builds the proxies with paraview.simple, updates them one stage at a time (so that each
+stage can be timed and its errors reported by name) and returns the VTK outputs. It runs in the
+built-in session that pvpython starts by default.
+"""
+import os
+import time
+
+from paraview import simple
+
+# Default parameters, equal to the proxies' defaults (each documented in the plugin's XML).
+DEFAULTS = {
+    "background_label": 1,
+    "radius": 1.5,
+    "facet_distance": 0.0,
+    "minimum_cell_voxels": 10,
+    "random_seed": 1,
+    "iterations": 20,
+    "maximum_step": 1.0,
+    "gradient_weight": 0.17,
+    "planarity_weight": 0.47,
+    "line_weight": 1.3,
+    "quality_weight": 2.0,
+    "size_weight": 0.005,
+}
+
+PROXIES = ("INRImageReader", "LabelGradientFilter", "CellComplexMesher",
+           "EnergyMeshOptimizer", "TissueQualityMetrics")
+
+
+class PipelineError(RuntimeError):
+    """A stage failed; the message names the stage and says why."""
+
+
+def plugin_loaded():
+    return all(hasattr(simple, name) for name in PROXIES)
+
+
+def ensure_plugin(path=None):
+    """Loads the TissueMesh plugin unless ParaView already did (installed plugins load at start)."""
+    if plugin_loaded():
+        return
+    candidates = [path, os.environ.get("TISSUEMESH_PLUGIN")]
+    here = os.path.dirname(os.path.abspath(__file__))
+    for up in ("..", "../..", "../../.."):
+        for libdir in ("lib", "lib/x86_64-linux-gnu", "lib64"):
+            candidates.append(os.path.join(here, up, libdir, "paraview-5.11", "plugins",
+                                           "TissueMesh", "TissueMesh.so"))
+    for candidate in candidates:
+        if candidate and os.path.exists(candidate):
+            simple.LoadPlugin(os.path.abspath(candidate), remote=False, ns=vars(simple))
+            if plugin_loaded():
+                return
+    raise PipelineError("the TissueMesh plugin is not loaded and was not found; set "
+                        "TISSUEMESH_PLUGIN to the path of TissueMesh.so or pass --plugin")
+
+
+class _ErrorCollector:
+    """Collects the VTK error messages of one algorithm (instead of printing them)."""
+
+    def __init__(self, proxy):
+        from vtkmodules.vtkCommonCore import VTK_STRING
+        from vtkmodules.util.misc import calldata_type
+        self.messages = []
+        self.algorithm = proxy.GetClientSideObject()
+
+        @calldata_type(VTK_STRING)
+        def on_error(_obj, _event, message):
+            self.messages.append(_clean_vtk_message(message))
+
+        self.tags = [self.algorithm.AddObserver("ErrorEvent", on_error)]
+        self.warnings = []
+
+        @calldata_type(VTK_STRING)
+        def on_warning(_obj, _event, message):
+            self.warnings.append(_clean_vtk_message(message))
+
+        self.tags.append(self.algorithm.AddObserver("WarningEvent", on_warning))
+
+    def close(self):
+        for tag in self.tags:
+            self.algorithm.RemoveObserver(tag)
+
+
+def _clean_vtk_message(message):
+    """Keeps the text of a vtkErrorMacro message, without the file/line/object prefix."""
+    text = str(message).strip()
+    if ": " in text and text.startswith(("ERROR", "Warning", "Generic")):
+        text = text.split("\n", 1)[-1].strip() if "\n" in text else text
+    return text
+
+
+def _update(proxy, stage, log):
+    """Updates one proxy, raising PipelineError with the algorithm's own message on failure."""
+    collector = _ErrorCollector(proxy)
+    try:
+        start = time.perf_counter()
+        proxy.UpdatePipeline()
+        elapsed = time.perf_counter() - start
+    finally:
+        collector.close()
+    for warning in collector.warnings:
+        log("  warning (%s): %s" % (stage, warning))
+    if collector.messages:
+        raise PipelineError("%s failed: %s" % (stage, collector.messages[0]))
+    return elapsed
+
+
+def output(proxy, port=0):
+    """The VTK data object of a proxy's output port (built-in session)."""
+    return proxy.GetClientSideObject().GetOutputDataObject(port)
+
+
+def read_image(path):
+    """A reader proxy for a label image: INR through the plugin, other formats through ParaView."""
+    if not os.path.isfile(path):
+        raise PipelineError("input file %s does not exist or is not a file" % path)
+    lower = path.lower()
+    if lower.endswith(".inr") or lower.endswith(".inr.gz"):
+        return simple.INRImageReader(FileName=path)
+    reader = simple.OpenDataFile(path)
+    if reader is None:
+        raise PipelineError("ParaView has no reader for %s" % path)
+    return reader
+
+
+def _check_label_image(image, path):
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    if not isinstance(image, vtkImageData):
+        raise PipelineError("%s is not an image (read as %s)" % (path, image.GetClassName()))
+    scalars = image.GetPointData().GetScalars()
+    if scalars is None and image.GetPointData().GetNumberOfArrays() > 0:
+        scalars = image.GetPointData().GetArray(0)
+    if scalars is None or image.GetNumberOfPoints() == 0:
+        raise PipelineError("%s holds no voxel values" % path)
+    if scalars.GetDataType() in (10, 11):  # VTK_FLOAT, VTK_DOUBLE
+        raise PipelineError("%s is not a label image: its voxels are %s, not integers" %
+                            (path, scalars.GetDataTypeAsString()))
+    if scalars.GetNumberOfComponents() != 1:
+        raise PipelineError("%s is not a label image: %d values per voxel" %
+                            (path, scalars.GetNumberOfComponents()))
+    return scalars
+
+
+def run(path, params=None, log=print, optimise=True):
+    """Runs every stage on the label image at `path`.
+
+    Returns a dict with the proxies, their VTK outputs and the wall time of each stage.
+    """
+    p = dict(DEFAULTS)
+    p.update(params or {})
+    timings = {}
+    total = 0.0
+
+    def stage_line(index, name, seconds, text):
+        log("[%d/6] %-9s %6.2f s  %s" % (index, name, seconds, text))
+
+    reader = read_image(path)
+    t = _update(reader, "reading", log)
+    image = output(reader)
+    scalars = _check_label_image(image, path)
+    lo, hi = scalars.GetRange()
+    dims = image.GetDimensions()
+    timings["read"] = t
+    stage_line(1, "read", t, "%s: %dx%dx%d voxels, labels %d..%d" %
+               (os.path.basename(path), dims[0], dims[1], dims[2], lo, hi))
+
+    gradient = simple.LabelGradientFilter(Input=reader, Radius=p["radius"],
+                                          BackgroundLabel=p["background_label"])
+    t = _update(gradient, "LabelGradientFilter", log)
+    timings["gradient"] = t
+    corners = output(gradient, 1)
+    stage_line(2, "gradient", t, "pseudo-gradient field and %d image cell corners" %
+               corners.GetNumberOfPoints())
+
+    mesher = simple.CellComplexMesher(Input=reader, FacetDistance=p["facet_distance"],
+                                      BackgroundLabel=p["background_label"],
+                                      MinimumCellVoxels=p["minimum_cell_voxels"],
+                                      RandomSeed=p["random_seed"])
+    t = _update(mesher, "CellComplexMesher", log)
+    timings["mesh"] = t
+    initial = output(mesher, 0)
+    labels = initial.GetFieldData().GetArray("Labels")
+    missing = initial.GetFieldData().GetArray("MissingLabels")
+    ncells = labels.GetNumberOfTuples() if labels is not None else 0
+    nmissing = missing.GetNumberOfTuples() if missing is not None else 0
+    stage_line(3, "mesh", t, "%d vertices, %d triangles, %d cells%s" % (
+        initial.GetNumberOfPoints(), initial.GetNumberOfCells(), ncells,
+        (", %d not meshed (see MissingLabels)" % nmissing) if nmissing else ""))
+
+    if optimise:
+        optimiser = simple.EnergyMeshOptimizer(
+            Input=mesher, Gradient=simple.OutputPort(gradient, 0),
+            Corners=simple.OutputPort(gradient, 1),
+            Iterations=p["iterations"], MaximumStep=p["maximum_step"],
+            GradientWeight=p["gradient_weight"], PlanarityWeight=p["planarity_weight"],
+            LineWeight=p["line_weight"], QualityWeight=p["quality_weight"],
+            SizeWeight=p["size_weight"], BackgroundLabel=p["background_label"])
+        t = _update(optimiser, "EnergyMeshOptimizer", log)
+        timings["optimise"] = t
+        stage_line(4, "optimise", t, "%d iterations" % p["iterations"])
+        final_proxy = optimiser
+    else:
+        timings["optimise"] = 0.0
+        stage_line(4, "optimise", 0.0, "skipped")
+        final_proxy = mesher
+
+    t0 = time.perf_counter()
+    quality_initial = simple.TissueQualityMetrics(Input=mesher, Image=reader,
+                                                  Corners=simple.OutputPort(gradient, 1),
+                                                  BackgroundLabel=p["background_label"])
+    _update(quality_initial, "TissueQualityMetrics (initial mesh)", log)
+    quality_final = simple.TissueQualityMetrics(Input=final_proxy, Image=reader,
+                                                Corners=simple.OutputPort(gradient, 1),
+                                                BackgroundLabel=p["background_label"])
+    _update(quality_final, "TissueQualityMetrics (optimised mesh)", log)
+    t = time.perf_counter() - t0
+    timings["quality"] = t
+    criteria = {"initial": criteria_rows(output(quality_initial, 0)),
+                "optimised": criteria_rows(output(quality_final, 0))}
+    stage_line(5, "quality", t, ", ".join(
+        "%s %.2f" % (row["criterion"].split()[0].lower(), row["value"])
+        for row in criteria["optimised"] if row["computed"]))
+
+    return {
+        "params": p,
+        "image": image,
+        "corners": corners,
+        "initial_mesh": initial,
+        "mesh": output(final_proxy, 0),
+        "tetrahedra": output(mesher, 1),
+        "criteria": criteria,
+        "cells": output(quality_final, 1),
+        "cells_initial": output(quality_initial, 1),
+        "timings": timings,
+        "proxies": {"reader": reader, "gradient": gradient, "mesher": mesher,
+                    "final": final_proxy, "quality": quality_final},
+    }
+
+
+def criteria_rows(table):
+    """The criteria table (TissueQualityMetrics port 0) as a list of dicts."""
+    rows = []
+    names = table.GetColumnByName("Criterion")
+    values = table.GetColumnByName("Value")
+    targets = table.GetColumnByName("Target")
+    computed = table.GetColumnByName("Computed")
+    for i in range(table.GetNumberOfRows()):
+        rows.append({
+            "criterion": names.GetValue(i),
+            "value": float(values.GetValue(i)),
+            "target": float(targets.GetValue(i)),
+            "computed": bool(computed.GetValue(i)) if computed is not None else True,
+        })
+    return rows
