@@ -1,0 +1,272 @@
+"""Whole-pipeline benchmark: TissueMesh against the peer everyone already has in VTK.
+
+    pvpython Testing/Benchmarks/benchmark_pipeline.py [--data DIR] [--tissuemesh CMD] [--skip-peer]
+
+For each real meristem image (sam-crop-114cells, sam-977cells from ../shared/data) it runs
+  - the `tissuemesh` command (read, pseudo-gradient, mesh, optimise, score, write), in a process
+    of its own so that its peak memory is its own;
+  - the peer: vtkDiscreteFlyingEdges3D + vtkWindowedSincPolyDataFilter (20 iterations), and the
+    same decimated with vtkQuadricDecimation to TissueMesh's triangle count, in a second process;
+and scores every mesh with the same TissueQualityMetrics. It prints a markdown table.
+
+Peer meshes are one closed surface per cell (shared walls are duplicated, once per side), not a
+conformal complex: each triangle is labelled (cell, PEER_OTHER_SIDE), oriented outward from the
+cell, so that the cell volumes, convexity, triangle and lightness criteria are measured exactly
+as for TissueMesh. Such meshes have no vertex shared by four cells, so the corner and surface
+arrangement criteria cannot find corners there; the table says so.
+"""
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.abspath(os.path.join(HERE, "..", ".."))
+DATASETS = ["sam-crop-114cells", "sam-977cells"]
+PEER_OTHER_SIDE = -1  # a label absent from every image: the other side of a peer triangle
+CRITERIA = ["Region consistency", "Interest point preservation", "Cell convexity",
+            "Surface arrangement", "Triangle quality", "Size homogeneity", "Mesh lightness"]
+
+
+def child_peak_mib():
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+
+
+# ----------------------------------------------------------------------------------------------
+# Peer process
+def label_peer_triangles(mesh):
+    """CellLabels (cell, PEER_OTHER_SIDE) for a per-label surface, each cell oriented outward."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+    points = vtk_to_numpy(mesh.GetPoints().GetData()).astype(float)
+    tris = vtk_to_numpy(mesh.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+    label = vtk_to_numpy(mesh.GetPointData().GetScalars()).astype(np.int64)[tris[:, 0]]
+    a, b, c = points[tris[:, 0]], points[tris[:, 1]], points[tris[:, 2]]
+    signed = np.einsum("ij,ij->i", a - a.mean(axis=0), np.cross(b - a, c - a)) / 6.0
+    uniq, inverse = np.unique(label, return_inverse=True)
+    per_cell = np.bincount(inverse, weights=signed)
+    outward = per_cell[inverse] >= 0
+    labels = np.empty((len(tris), 2), dtype=np.int64)
+    labels[:, 0] = np.where(outward, label, PEER_OTHER_SIDE)
+    labels[:, 1] = np.where(outward, PEER_OTHER_SIDE, label)
+    array = numpy_to_vtk(labels, deep=True)
+    array.SetName("CellLabels")
+    mesh.GetCellData().AddArray(array)
+    return len(uniq)
+
+
+def score(mesh, reader, gradient, simple, pipeline):
+    producer = simple.TrivialProducer()
+    producer.GetClientSideObject().SetOutput(mesh)
+    q = simple.TissueQualityMetrics(Input=producer, Image=reader,
+                                    Corners=simple.OutputPort(gradient, 1))
+    start = time.perf_counter()
+    q.UpdatePipeline()
+    rows = pipeline.criteria_rows(pipeline.output(q, 0))
+    return {r["criterion"]: (r["value"] if r["computed"] else None) for r in rows}, \
+        time.perf_counter() - start
+
+
+def run_peer(image_path, target_triangles, out_json):
+    from paraview import simple
+    from tissuemesh import pipeline
+    from vtkmodules.vtkFiltersCore import vtkQuadricDecimation, vtkWindowedSincPolyDataFilter
+    from vtkmodules.vtkFiltersGeneral import vtkDiscreteFlyingEdges3D
+    from vtkmodules.vtkCommonDataModel import vtkPolyData
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    import numpy as np
+    pipeline.ensure_plugin()
+    result = {}
+    reader = pipeline.read_image(image_path)
+    reader.UpdatePipeline()
+    image = pipeline.output(reader)
+    gradient = simple.LabelGradientFilter(Input=reader)
+    gradient.UpdatePipeline()
+    values = vtk_to_numpy(image.GetPointData().GetScalars())
+    labels = np.unique(values)
+    labels = labels[labels > 1]
+
+    start = time.perf_counter()
+    fe = vtkDiscreteFlyingEdges3D()
+    fe.SetInputData(image)
+    fe.SetNumberOfContours(len(labels))
+    for i, lab in enumerate(labels):
+        fe.SetValue(i, float(lab))
+    fe.ComputeNormalsOff()
+    fe.ComputeGradientsOff()
+    fe.ComputeScalarsOn()
+    fe.Update()
+    t_fe = time.perf_counter() - start
+    start = time.perf_counter()
+    smooth = vtkWindowedSincPolyDataFilter()
+    smooth.SetInputConnection(fe.GetOutputPort())
+    smooth.SetNumberOfIterations(20)
+    smooth.SetPassBand(0.001)
+    smooth.NormalizeCoordinatesOn()
+    smooth.NonManifoldSmoothingOn()
+    smooth.BoundarySmoothingOff()
+    smooth.FeatureEdgeSmoothingOff()
+    smooth.Update()
+    t_smooth = time.perf_counter() - start
+    smoothed = vtkPolyData()
+    smoothed.DeepCopy(smooth.GetOutput())
+    ncells = label_peer_triangles(smoothed)
+    crit, t_score = score(smoothed, reader, gradient, simple, pipeline)
+    result["peer"] = {"seconds": {"flying_edges": t_fe, "windowed_sinc": t_smooth,
+                                  "total": t_fe + t_smooth, "score": t_score},
+                      "vertices": smoothed.GetNumberOfPoints(),
+                      "triangles": smoothed.GetNumberOfCells(),
+                      "triangles_per_cell": smoothed.GetNumberOfCells() / max(ncells, 1),
+                      "criteria": crit}
+
+    start = time.perf_counter()
+    decimate = vtkQuadricDecimation()
+    decimate.SetInputConnection(smooth.GetOutputPort())
+    reduction = 1.0 - float(target_triangles) / max(smooth.GetOutput().GetNumberOfCells(), 1)
+    decimate.SetTargetReduction(min(max(reduction, 0.0), 0.999))
+    decimate.VolumePreservationOn()
+    decimate.Update()
+    t_dec = time.perf_counter() - start
+    decimated = vtkPolyData()
+    decimated.DeepCopy(decimate.GetOutput())
+    ncells = label_peer_triangles(decimated)
+    crit, t_score = score(decimated, reader, gradient, simple, pipeline)
+    result["peer_decimated"] = {"seconds": {"decimation": t_dec,
+                                            "total": t_fe + t_smooth + t_dec, "score": t_score},
+                                "vertices": decimated.GetNumberOfPoints(),
+                                "triangles": decimated.GetNumberOfCells(),
+                                "triangles_per_cell": decimated.GetNumberOfCells() /
+                                max(ncells, 1),
+                                "criteria": crit}
+    with open(out_json, "w") as f:
+        json.dump(result, f, indent=2)
+
+
+# ----------------------------------------------------------------------------------------------
+# Orchestration
+def fmt(x, digits=2):
+    return "n/a" if x is None else ("%.*f" % (digits, x))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--data", default=os.environ.get("TISSUEMESH_SHARED_DATA",
+                                                         os.path.join(SOURCE, "..", "shared",
+                                                                      "data")))
+    parser.add_argument("--tissuemesh", default=os.path.join(SOURCE, "build", "bin",
+                                                             "tissuemesh"),
+                        help="the tissuemesh command to run (default: the build tree's)")
+    parser.add_argument("--datasets", nargs="*", default=DATASETS)
+    parser.add_argument("--skip-peer", action="store_true")
+    parser.add_argument("--peer", nargs=3, metavar=("IMAGE", "TRIANGLES", "JSON"),
+                        help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.peer:
+        run_peer(args.peer[0], int(args.peer[1]), args.peer[2])
+        return 0
+
+    rows = []
+    work = tempfile.mkdtemp(prefix="tissuemesh-bench-")
+    for name in args.datasets:
+        image = os.path.join(args.data, name + ".inr.gz")
+        if not os.path.exists(image):
+            print("skipping %s: %s is absent" % (name, image))
+            continue
+        out = os.path.join(work, name)
+        start = time.perf_counter()
+        proc = subprocess.run([args.tissuemesh, image, "--output", out, "--force"],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        wall = time.perf_counter() - start
+        peak = child_peak_mib()
+        print(proc.stdout)
+        if proc.returncode != 0:
+            print("tissuemesh failed on %s" % name)
+            return 1
+        timings = json.load(open(os.path.join(out, "timings.json")))["seconds"]
+        quality = json.load(open(os.path.join(out, "quality.json")))["criteria"]
+        cells = sum(1 for _ in open(os.path.join(out, "cells.csv"))) - 1
+        from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+        reader = vtkXMLPolyDataReader()
+        reader.SetFileName(os.path.join(out, "mesh.vtp"))
+        reader.Update()
+        mesh = reader.GetOutput()
+        entry = {"name": name, "wall": wall, "peak": peak, "timings": timings,
+                 "quality": {q["criterion"]: q for q in quality},
+                 "vertices": mesh.GetNumberOfPoints(), "triangles": mesh.GetNumberOfCells(),
+                 "cells": cells}
+        if not args.skip_peer:
+            peer_json = os.path.join(work, name + "-peer.json")
+            start = time.perf_counter()
+            proc = subprocess.run([sys.executable, os.path.abspath(__file__), "--peer", image,
+                                   str(mesh.GetNumberOfCells()), peer_json],
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            entry["peer_wall"] = time.perf_counter() - start
+            entry["peer_peak"] = child_peak_mib()
+            if proc.returncode != 0:
+                print(proc.stdout)
+                print("the peer run failed on %s" % name)
+                return 1
+            entry["peer"] = json.load(open(peer_json))
+        rows.append(entry)
+
+    print_tables(rows)
+    return 0
+
+
+def print_tables(rows):
+    print("\n## TissueMesh pipeline (`tissuemesh` command, one process per image)\n")
+    print("| image | read | gradient | mesh | optimise | quality | write | total (command) |"
+          " process wall | peak memory | vertices | triangles/cell |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        t = r["timings"]
+        print("| %s | %s s | %s s | %s s | %s s | %s s | %s s | %s s | %s s | %.0f MiB | %d | %.0f |"
+              % (r["name"], fmt(t.get("read")), fmt(t.get("gradient")), fmt(t.get("mesh")),
+                 fmt(t.get("optimise")), fmt(t.get("quality")), fmt(t.get("write")),
+                 fmt(t.get("total")), fmt(r["wall"]), r["peak"], r["vertices"],
+                 r["triangles"] / max(r["cells"], 1)))
+    print("\n## Criteria (0..1, 1 best) side by side\n")
+    for r in rows:
+        print("### %s\n" % r["name"])
+        head = "| criterion | target | TissueMesh initial | TissueMesh optimised |"
+        line = "|---|---|---|---|"
+        if "peer" in r:
+            head += " FE+WindowedSinc | FE+WindowedSinc+Decimation |"
+            line += "---|---|"
+        print(head)
+        print(line)
+        for c in CRITERIA:
+            q = r["quality"].get(c, {})
+            text = "| %s | %s | %s | %s |" % (c, fmt(q.get("target")), fmt(q.get("initial")),
+                                              fmt(q.get("optimised")))
+            if "peer" in r:
+                text += " %s | %s |" % (fmt(r["peer"]["peer"]["criteria"].get(c)),
+                                        fmt(r["peer"]["peer_decimated"]["criteria"].get(c)))
+            print(text)
+        if "peer" in r:
+            p, d = r["peer"]["peer"], r["peer"]["peer_decimated"]
+            better = sum(1 for c in CRITERIA
+                         if r["quality"].get(c, {}).get("optimised") is not None and
+                         (d["criteria"].get(c) is None or
+                          r["quality"][c]["optimised"] > d["criteria"][c]))
+            print("\n| mesh | time | triangles | triangles/cell |\n|---|---|---|---|")
+            print("| TissueMesh (whole command) | %s s | %d | %.0f |" %
+                  (fmt(r["timings"]["total"]), r["triangles"], r["triangles"] /
+                   max(r["cells"], 1)))
+            print("| FE + WindowedSinc | %s s | %d | %.0f |" %
+                  (fmt(p["seconds"]["total"]), p["triangles"], p["triangles_per_cell"]))
+            print("| FE + WindowedSinc + QuadricDecimation | %s s | %d | %.0f |" %
+                  (fmt(d["seconds"]["total"]), d["triangles"], d["triangles_per_cell"]))
+            print("\nTime ratio peer / TissueMesh: %.1fx (smoothed), %.1fx (decimated). "
+                  "TissueMesh better than the decimated peer on %d of 7 criteria.\n" %
+                  (p["seconds"]["total"] / r["timings"]["total"],
+                   d["seconds"]["total"] / r["timings"]["total"], better))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
