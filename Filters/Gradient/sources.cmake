@@ -1,1 +1,16 @@
 # Files of the Gradient stage, appended to the module's lists (see ../CMakeLists.txt).
+# LabelGradientFilter is the VTK class; the kernels below are plain C++ on raw arrays.
+list(APPEND classes Gradient/LabelGradientFilter)
+list(APPEND sources
+  Gradient/LabelBall.cxx
+  Gradient/LabelCount.cxx
+  Gradient/SeparableGaussian.cxx
+  Gradient/PhysicalGradient.cxx
+  Gradient/CornerWindows.cxx)
+list(APPEND private_headers
+  Gradient/LabelImageView.h
+  Gradient/LabelBall.h
+  Gradient/LabelCount.h
+  Gradient/SeparableGaussian.h
+  Gradient/PhysicalGradient.h
+  Gradient/CornerWindows.h)

@@ -1,0 +1,516 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "LabelGradientFilter.h"
+
+#include "CornerWindows.h"
+#include "LabelBall.h"
+#include "LabelCount.h"
+#include "PhysicalGradient.h"
+#include "SeparableGaussian.h"
+#include "TissueMeshSMP.h"
+
+#include "vtkCellArray.h"
+#include "vtkDataArray.h"
+#include "vtkDataObject.h"
+#include "vtkDataSetAttributes.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkMatrix3x3.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSMPTools.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTypeInt64Array.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <new>
+#include <vector>
+
+vtkStandardNewMacro(LabelGradientFilter);
+
+namespace
+{
+using namespace tissuemesh::gradient;
+
+using BlockRunner = std::function<bool(
+  int64_t, double, double, const char*, const std::function<void(int64_t, int64_t)>&)>;
+
+struct Job
+{
+  Dimensions Dims;
+  double Spacing[3];
+  double Radius;
+  int64_t Background;
+  const double* WorldFromAxes; // null: identity direction
+  float* Field;
+  float* Vectors;
+  CornerResult Corners;
+};
+
+// The whole computation for one label type; false when aborted.
+template <typename T>
+bool Execute(const T* values, Job& job, const BlockRunner& run)
+{
+  const Dimensions& d = job.Dims;
+  const int64_t n = d[0] * d[1] * d[2];
+  const LabelImageView<T> image{ values, d, job.Background };
+  const std::array<double, 3> ratios = SpacingRatios(job.Spacing);
+
+  // Corners first: cheap, and they tell whether the image holds more than one label.
+  std::vector<CornerScan> scans(static_cast<size_t>(d[2] - 1));
+  if (!run(d[2] - 1, 0.0, 0.1, "Image corners", [&](int64_t b, int64_t e) {
+        for (int64_t z = b; z < e; ++z)
+        {
+          ScanCornerWindows(image, z, z + 1, scans[z]);
+        }
+      }))
+  {
+    return false;
+  }
+  job.Corners = MergeCornerScans(scans);
+  scans.clear();
+
+  const Ball ball = MakeBall(job.Radius, ratios);
+  {
+    std::vector<uint8_t> flags(static_cast<size_t>(n));
+    if (!run(d[2], 0.1, 0.2, "Label count: uniform neighbourhoods", [&](int64_t b, int64_t e) {
+          ComputeUniformBoxFlags(image, ball.HalfWidth, flags.data(), b, e);
+        }))
+    {
+      return false;
+    }
+    if (!run(d[2], 0.2, 0.45, "Label count", [&](int64_t b, int64_t e) {
+          CountLabelsInBall(image, ball, flags.data(), job.Field, b, e);
+        }))
+    {
+      return false;
+    }
+  }
+
+  static const char* const passNames[3] = { "Gaussian smoothing (x)", "Gaussian smoothing (y)",
+    "Gaussian smoothing (z)" };
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    // sigma = Radius voxels of the smallest spacing, i.e. Radius / ratio voxels of this axis.
+    const GaussianKernel kernel = MakeGaussianKernel(job.Radius / ratios[axis]);
+    const std::vector<float> norm = BorderNormalisation(kernel, d[axis]);
+    if (!run(axis == 2 ? d[1] : d[2], 0.45 + 0.1 * axis, 0.55 + 0.1 * axis, passNames[axis],
+          [&](int64_t b, int64_t e) { GaussianPass(job.Field, d, axis, kernel, norm, b, e); }))
+    {
+      return false;
+    }
+  }
+
+  return run(d[2], 0.75, 1.0, "Gradient", [&](int64_t b, int64_t e) {
+    ComputePhysicalGradient(job.Field, d, job.Spacing, job.WorldFromAxes, job.Vectors, b, e);
+  });
+}
+
+bool IsSupportedLabelType(int type)
+{
+  switch (type)
+  {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+    case VTK_UNSIGNED_CHAR:
+    case VTK_SHORT:
+    case VTK_UNSIGNED_SHORT:
+    case VTK_INT:
+    case VTK_UNSIGNED_INT:
+    case VTK_LONG:
+    case VTK_UNSIGNED_LONG:
+    case VTK_LONG_LONG:
+    case VTK_UNSIGNED_LONG_LONG:
+    case VTK_ID_TYPE:
+      return true;
+    default:
+      return false;
+  }
+}
+} // namespace
+
+LabelGradientFilter::LabelGradientFilter()
+{
+  this->SetNumberOfInputPorts(1);
+  this->SetNumberOfOutputPorts(2);
+  this->SetInputArrayToProcess(
+    0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+}
+
+void LabelGradientFilter::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Radius: " << this->Radius << "\n";
+  os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
+}
+
+vtkImageData* LabelGradientFilter::GetGradientOutput()
+{
+  return vtkImageData::SafeDownCast(this->GetOutputDataObject(0));
+}
+
+vtkPolyData* LabelGradientFilter::GetCornersOutput()
+{
+  return vtkPolyData::SafeDownCast(this->GetOutputDataObject(1));
+}
+
+void LabelGradientFilter::SetInputData(vtkDataObject* input)
+{
+  this->SetInputDataInternal(0, input);
+}
+
+int LabelGradientFilter::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+  return 1;
+}
+
+int LabelGradientFilter::FillOutputPortInformation(int port, vtkInformation* info)
+{
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), port == 0 ? "vtkImageData" : "vtkPolyData");
+  return 1;
+}
+
+vtkTypeBool LabelGradientFilter::ProcessRequest(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
+  {
+    return this->RequestData(request, inputVector, outputVector);
+  }
+  if (request->Has(vtkStreamingDemandDrivenPipeline::REQUEST_UPDATE_EXTENT()))
+  {
+    return this->RequestUpdateExtent(request, inputVector, outputVector);
+  }
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_INFORMATION()))
+  {
+    return this->RequestInformation(request, inputVector, outputVector);
+  }
+  return this->Superclass::ProcessRequest(request, inputVector, outputVector);
+}
+
+int LabelGradientFilter::RequestInformation(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  vtkInformation* imageInfo = outputVector->GetInformationObject(0);
+  vtkInformation* cornerInfo = outputVector->GetInformationObject(1);
+  // Port 0 lies on the input grid; port 1 is unstructured, so it carries no extent.
+  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+  {
+    imageInfo->CopyEntry(inInfo, vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT());
+  }
+  if (inInfo && inInfo->Has(vtkDataObject::SPACING()))
+  {
+    imageInfo->CopyEntry(inInfo, vtkDataObject::SPACING());
+  }
+  if (inInfo && inInfo->Has(vtkDataObject::ORIGIN()))
+  {
+    imageInfo->CopyEntry(inInfo, vtkDataObject::ORIGIN());
+  }
+  cornerInfo->Remove(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT());
+  cornerInfo->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
+  return 1;
+}
+
+int LabelGradientFilter::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  // Windows, balls and the Gaussian reach across any split: always ask for the whole image.
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+  {
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
+      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::EXACT_EXTENT(), 1);
+  }
+  return 1;
+}
+
+bool LabelGradientFilter::RunInBlocks(
+  int64_t n, double from, double to, const std::function<void(int64_t, int64_t)>& body)
+{
+  // A few blocks run one after the other, each in parallel: progress and abort are handled on
+  // this thread between blocks (VTK's progress events must not come from worker threads).
+  const int64_t blocks = std::max<int64_t>(1, std::min<int64_t>(n, 8));
+  std::atomic<bool> failed{ false };
+  for (int64_t b = 0; b < blocks; ++b)
+  {
+    const int64_t first = n * b / blocks, last = n * (b + 1) / blocks;
+    vtkSMPTools::For(first, last, 1, [&](vtkIdType s, vtkIdType e) {
+      try
+      {
+        body(s, e);
+      }
+      catch (...)
+      {
+        failed = true;
+      }
+    });
+    if (failed)
+    {
+      this->Failure = true;
+      return false;
+    }
+    this->UpdateProgress(from + (to - from) * static_cast<double>(b + 1) / blocks);
+    if (this->CheckAbort())
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+int LabelGradientFilter::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkImageData* input = vtkImageData::GetData(inputVector[0], 0);
+  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
+  vtkPolyData* cornersOut = vtkPolyData::GetData(outputVector, 1);
+  if (!input || !output || !cornersOut)
+  {
+    vtkErrorMacro(<< "LabelGradientFilter needs a vtkImageData input.");
+    return 0;
+  }
+  output->Initialize();
+  cornersOut->Initialize();
+
+  int ext[6];
+  input->GetExtent(ext);
+  const Dimensions dims{ int64_t(ext[1]) - ext[0] + 1, int64_t(ext[3]) - ext[2] + 1,
+    int64_t(ext[5]) - ext[4] + 1 };
+  if (dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0)
+  {
+    vtkErrorMacro(<< "The label image is empty (extent " << ext[0] << " " << ext[1] << " "
+                  << ext[2] << " " << ext[3] << " " << ext[4] << " " << ext[5] << ").");
+    return 0;
+  }
+  if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2)
+  {
+    vtkErrorMacro(<< "The label image is " << dims[0] << " x " << dims[1] << " x " << dims[2]
+                  << " voxels: LabelGradientFilter needs a 3-D image with at least 2 voxels "
+                     "along each axis (2-D images are not supported).");
+    return 0;
+  }
+  const int64_t n = dims[0] * dims[1] * dims[2];
+
+  vtkDataArray* labels = this->GetInputArrayToProcess(0, inputVector);
+  if (!labels)
+  {
+    vtkErrorMacro(<< "The image has no label array: it needs integer point scalars (or select "
+                     "the label array with SetInputArrayToProcess).");
+    return 0;
+  }
+  const char* name = labels->GetName() ? labels->GetName() : "(unnamed)";
+  if (!IsSupportedLabelType(labels->GetDataType()))
+  {
+    vtkErrorMacro(<< "The label array '" << name << "' holds " << labels->GetDataTypeAsString()
+                  << " values: a label image needs integer labels (8, 16, 32 or 64 bits).");
+    return 0;
+  }
+  if (labels->GetNumberOfComponents() != 1)
+  {
+    vtkErrorMacro(<< "The label array '" << name << "' has " << labels->GetNumberOfComponents()
+                  << " components: a label image has one.");
+    return 0;
+  }
+  if (labels->GetNumberOfTuples() != n)
+  {
+    vtkErrorMacro(<< "The label array '" << name << "' has " << labels->GetNumberOfTuples()
+                  << " values for " << n << " voxels: it must be a point array of the image.");
+    return 0;
+  }
+
+  Job job;
+  job.Dims = dims;
+  input->GetSpacing(job.Spacing);
+  for (int a = 0; a < 3; ++a)
+  {
+    if (!(std::abs(job.Spacing[a]) > 0.0) || !std::isfinite(job.Spacing[a]))
+    {
+      vtkErrorMacro(<< "The image spacing " << job.Spacing[0] << " " << job.Spacing[1] << " "
+                    << job.Spacing[2] << " has a zero or invalid value.");
+      return 0;
+    }
+  }
+  if (!(this->Radius > 0.0) || this->Radius > tissuemesh::gradient::MaximumRadius)
+  {
+    vtkErrorMacro(<< "Radius is " << this->Radius << " voxels: it must be > 0 and at most "
+                  << tissuemesh::gradient::MaximumRadius << " voxels.");
+    return 0;
+  }
+  const std::array<double, 3> ratios = tissuemesh::gradient::SpacingRatios(job.Spacing);
+  for (int a = 0; a < 3; ++a)
+  {
+    if (this->Radius / ratios[a] > static_cast<double>(dims[a]))
+    {
+      vtkErrorMacro(<< "Radius " << this->Radius << " voxels is larger than the image, which has "
+                    << dims[a] << " voxels along axis " << a << ".");
+      return 0;
+    }
+  }
+  job.Radius = this->Radius;
+  job.Background = this->BackgroundLabel;
+
+  double worldFromAxes[9];
+  job.WorldFromAxes = nullptr;
+  if (vtkMatrix3x3* direction = input->GetDirectionMatrix())
+  {
+    if (!direction->IsIdentity())
+    {
+      double inverse[9];
+      vtkMatrix3x3::Invert(direction->GetData(), inverse);
+      vtkMatrix3x3::Transpose(inverse, worldFromAxes);
+      job.WorldFromAxes = worldFromAxes;
+    }
+  }
+
+  this->Failure = false;
+  bool completed = false;
+  try
+  {
+    // Labels in another memory layout than VTK's usual one are copied once.
+    vtkSmartPointer<vtkDataArray> contiguous = labels;
+    if (!labels->HasStandardMemoryLayout())
+    {
+      contiguous = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(labels->GetDataType()));
+      contiguous->DeepCopy(labels);
+    }
+
+    vtkNew<vtkFloatArray> field;
+    field->SetName("LabelGradient");
+    vtkNew<vtkFloatArray> vectors;
+    vectors->SetName("LabelGradientVector");
+    vectors->SetNumberOfComponents(3);
+    if (!field->Allocate(n) || !vectors->Allocate(3 * n))
+    {
+      vtkErrorMacro(<< "Not enough memory for the pseudo-gradient of " << n << " voxels.");
+      return 0;
+    }
+    field->SetNumberOfTuples(n);
+    vectors->SetNumberOfTuples(n);
+    job.Field = field->GetPointer(0);
+    job.Vectors = vectors->GetPointer(0);
+
+    tissuemesh::UseThreadedSMPBackend();
+    const BlockRunner run = [this](int64_t count, double from, double to, const char* text,
+                              const std::function<void(int64_t, int64_t)>& body) {
+      this->SetProgressText(text);
+      return this->RunInBlocks(count, from, to, body);
+    };
+    void* values = contiguous->GetVoidPointer(0);
+    switch (contiguous->GetDataType())
+    {
+      vtkTemplateMacroCase(VTK_CHAR, char, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_SIGNED_CHAR, signed char, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_UNSIGNED_CHAR, unsigned char, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_SHORT, short, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_UNSIGNED_SHORT, unsigned short, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_INT, int, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_UNSIGNED_INT, unsigned int, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_LONG, long, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_UNSIGNED_LONG, unsigned long, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_LONG_LONG, long long, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_UNSIGNED_LONG_LONG, unsigned long long, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      vtkTemplateMacroCase(VTK_ID_TYPE, vtkIdType, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
+      default:
+        break;
+    }
+    if (this->Failure)
+    {
+      vtkErrorMacro(<< "The pseudo-gradient computation failed (out of memory?).");
+      return 0;
+    }
+    if (!completed)
+    {
+      // Aborted by the user: empty outputs, no error.
+      return 1;
+    }
+
+    output->SetExtent(ext);
+    output->SetOrigin(input->GetOrigin());
+    output->SetSpacing(input->GetSpacing());
+    output->SetDirectionMatrix(input->GetDirectionMatrix());
+    output->GetPointData()->SetScalars(field);
+    output->GetPointData()->SetVectors(vectors);
+
+    const CornerResult& result = job.Corners;
+    const vtkIdType count = static_cast<vtkIdType>(result.Corners.size());
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(count);
+    vtkNew<vtkTypeInt64Array> cornerLabels;
+    cornerLabels->SetName("CornerLabels");
+    cornerLabels->SetNumberOfComponents(4);
+    cornerLabels->SetNumberOfTuples(count);
+    vtkNew<vtkIntArray> windows;
+    windows->SetName("WindowCount");
+    windows->SetNumberOfTuples(count);
+    vtkNew<vtkCellArray> vertices;
+    vertices->AllocateExact(count, count);
+    for (vtkIdType i = 0; i < count; ++i)
+    {
+      const Corner& c = result.Corners[i];
+      double xyz[3];
+      output->TransformContinuousIndexToPhysicalPoint(
+        c.Index[0] + ext[0], c.Index[1] + ext[2], c.Index[2] + ext[4], xyz);
+      points->SetPoint(i, xyz);
+      for (int k = 0; k < 4; ++k)
+      {
+        cornerLabels->SetTypedComponent(i, k, c.Labels[k]);
+      }
+      windows->SetValue(i, static_cast<int>(std::min<int64_t>(c.Windows, VTK_INT_MAX)));
+      vertices->InsertNextCell(1, &i);
+    }
+    cornersOut->SetPoints(points);
+    cornersOut->SetVerts(vertices);
+    cornersOut->GetPointData()->AddArray(cornerLabels);
+    cornersOut->GetPointData()->AddArray(windows);
+    vtkNew<vtkTypeInt64Array> fourWindows;
+    fourWindows->SetName("FourLabelWindows");
+    fourWindows->InsertNextValue(result.FourLabelWindows);
+    vtkNew<vtkTypeInt64Array> manyWindows;
+    manyWindows->SetName("ManyLabelWindows");
+    manyWindows->InsertNextValue(result.ManyLabelWindows);
+    cornersOut->GetFieldData()->AddArray(fourWindows);
+    cornersOut->GetFieldData()->AddArray(manyWindows);
+
+    if (result.MixedWindows == 0)
+    {
+      vtkWarningMacro(<< "The label image holds a single label (the exterior counted as one): the "
+                         "pseudo-gradient is constant and there are no corners.");
+    }
+  }
+  catch (const std::bad_alloc&)
+  {
+    output->Initialize();
+    cornersOut->Initialize();
+    vtkErrorMacro(<< "Not enough memory for the pseudo-gradient of " << n << " voxels.");
+    return 0;
+  }
+  catch (const std::exception& e)
+  {
+    output->Initialize();
+    cornersOut->Initialize();
+    vtkErrorMacro(<< "The pseudo-gradient computation failed: " << e.what());
+    return 0;
+  }
+  catch (...)
+  {
+    output->Initialize();
+    cornersOut->Initialize();
+    vtkErrorMacro(<< "The pseudo-gradient computation failed.");
+    return 0;
+  }
+  return 1;
+}

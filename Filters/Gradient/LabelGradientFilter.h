@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class LabelGradientFilter
+ * @brief The image attachment field of a label image and its cell corners (paper section 4.2.1).
+ *
+ * Input: a 3-D label image (vtkImageData; the array chosen with SetInputArrayToProcess(0, ...),
+ * by default the point scalars), one integer component of 8, 16, 32 or 64 bits, signed or not.
+ * BackgroundLabel and 0 are the exterior of the tissue; every other value is a cell.
+ *
+ * Output port 0, the pseudo-gradient: an image on the input's grid (extent, origin, spacing,
+ * direction) with point arrays
+ * - `LabelGradient` (float32): for each voxel, the number of distinct labels in the ball of
+ *   radius Radius around it (the exterior counted as one label, the number doubled when the ball
+ *   holds exterior), smoothed by a Gaussian of standard deviation Radius. Radius is in voxels of
+ *   the smallest spacing: the ball and the Gaussian are physical (round in micrometres) when the
+ *   spacing is anisotropic. The ball is clipped to the image (the image border is not exterior);
+ *   the Gaussian is cut at 3 standard deviations and renormalised at the image border. Before
+ *   smoothing the value is 1 deep inside a cell, 2 deep in the exterior, 2 on an interface
+ *   between two cells, 4 on the tissue surface, 6 on a surface junction, 8 at a surface corner.
+ * - `LabelGradientVector` (float32 x3): the gradient of LabelGradient in physical units (per
+ *   unit of length of the spacing), central differences inside, one-sided at the image border.
+ *
+ * Output port 1, the image cell corners: a vtkPolyData of points, one vertex cell each, at the
+ * centres of the 2x2x2 voxel windows holding exactly 4 distinct labels (exterior counted as
+ * one), averaged per sorted label tuple, with point arrays `CornerLabels` (int64 x4, sorted
+ * ascending, the exterior written as BackgroundLabel) and `WindowCount` (int32, windows
+ * averaged). Windows with 5 or more labels add their centre to those of their 4-label subsets
+ * that exist as 4-label windows elsewhere, and create no corner of their own (see
+ * CornerWindows.h). Field data: `FourLabelWindows` and `ManyLabelWindows` (int64 counts).
+ *
+ * An image holding one label only (or only exterior) is valid: the field is constant (1, or 2
+ * for the exterior), its gradient 0, there is no corner, and a warning says so. Errors (no
+ * output): no or non-integer or multi-component scalars, an empty extent, fewer than 2 voxels
+ * along an axis (2-D images are not supported), a zero spacing, Radius <= 0, Radius > 50 or a
+ * Radius larger than the image along one of its axes.
+ *
+ * The work runs in parallel (vtkSMPTools, STDThread); the result is identical whatever the number
+ * of threads. Memory: besides the outputs, one byte per voxel.
+ */
+#ifndef LabelGradientFilter_h
+#define LabelGradientFilter_h
+
+#include "TissueMeshFiltersModule.h"
+#include "vtkAlgorithm.h"
+
+#include <cstdint>
+#include <functional>
+
+class vtkImageData;
+class vtkPolyData;
+
+class TISSUEMESHFILTERS_EXPORT LabelGradientFilter : public vtkAlgorithm
+{
+public:
+  static LabelGradientFilter* New();
+  vtkTypeMacro(LabelGradientFilter, vtkAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /// Radius of the counting ball and standard deviation of the Gaussian, in voxels of the
+  /// smallest spacing. Default 1.5. Must lie in (0, 50] (checked when the filter runs).
+  vtkSetMacro(Radius, double);
+  vtkGetMacro(Radius, double);
+  ///@}
+
+  ///@{
+  /// Label of the exterior of the tissue (0 is exterior too). Default 1.
+  vtkSetMacro(BackgroundLabel, int);
+  vtkGetMacro(BackgroundLabel, int);
+  ///@}
+
+  /// The pseudo-gradient image (port 0) and the image corners (port 1).
+  vtkImageData* GetGradientOutput();
+  vtkPolyData* GetCornersOutput();
+
+  /// Connects the label image.
+  void SetInputData(vtkDataObject* input);
+
+  vtkTypeBool ProcessRequest(
+    vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector) override;
+
+protected:
+  LabelGradientFilter();
+  ~LabelGradientFilter() override = default;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
+
+  /// Runs body(begin, end) over [0, n) in parallel, in a few consecutive blocks, reporting
+  /// progress from `from` to `to` between blocks. Returns false when aborted or when the body
+  /// threw (then `Failure` is set).
+  bool RunInBlocks(int64_t n, double from, double to, const std::function<void(int64_t, int64_t)>& body);
+
+  double Radius = 1.5;
+  int BackgroundLabel = 1;
+  bool Failure = false;
+
+private:
+  LabelGradientFilter(const LabelGradientFilter&) = delete;
+  void operator=(const LabelGradientFilter&) = delete;
+};
+
+#endif
