@@ -1,1 +1,19 @@
 # Files of the Optimization stage, appended to the module's lists (see ../CMakeLists.txt).
+# EnergyMeshOptimizer is the thin VTK filter; the energy terms, the corner matching and the
+# descent loop are VTK-free and tested on their own.
+list(APPEND classes Optimization/EnergyMeshOptimizer)
+list(APPEND sources
+  Optimization/CornerMatching.cxx
+  Optimization/GradientEnergy.cxx
+  Optimization/MeshOptimization.cxx
+  Optimization/PlanarityEnergy.cxx)
+list(APPEND private_headers
+  Optimization/CornerMatching.h
+  Optimization/GradientEnergy.h
+  Optimization/LineEnergy.h
+  Optimization/MeshOptimization.h
+  Optimization/ParallelRange.h
+  Optimization/PlanarityEnergy.h
+  Optimization/TriangleQualityEnergy.h
+  Optimization/TriangleSizeEnergy.h
+  Optimization/Vec3.h)

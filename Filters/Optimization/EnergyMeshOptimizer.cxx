@@ -1,0 +1,439 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "EnergyMeshOptimizer.h"
+
+#include "CornerMatching.h"
+#include "GradientEnergy.h"
+#include "MeshOptimization.h"
+#include "TissueMeshSMP.h"
+#include "TissueTopology.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSMPTools.h"
+#include "vtkTypeInt64Array.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(EnergyMeshOptimizer);
+
+namespace
+{
+bool IsIntegerType(int type)
+{
+  switch (type)
+  {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+    case VTK_UNSIGNED_CHAR:
+    case VTK_SHORT:
+    case VTK_UNSIGNED_SHORT:
+    case VTK_INT:
+    case VTK_UNSIGNED_INT:
+    case VTK_LONG:
+    case VTK_UNSIGNED_LONG:
+    case VTK_LONG_LONG:
+    case VTK_UNSIGNED_LONG_LONG:
+    case VTK_ID_TYPE:
+      return true;
+    default:
+      return false;
+  }
+}
+
+vtkSmartPointer<vtkDoubleArray> Series(const char* name, const std::vector<double>& values)
+{
+  auto a = vtkSmartPointer<vtkDoubleArray>::New();
+  a->SetName(name);
+  a->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
+  for (size_t i = 0; i < values.size(); ++i)
+  {
+    a->SetValue(static_cast<vtkIdType>(i), values[i]);
+  }
+  return a;
+}
+
+vtkSmartPointer<vtkTypeInt64Array> Counts(const char* name, const std::vector<int64_t>& values)
+{
+  auto a = vtkSmartPointer<vtkTypeInt64Array>::New();
+  a->SetName(name);
+  a->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
+  for (size_t i = 0; i < values.size(); ++i)
+  {
+    a->SetValue(static_cast<vtkIdType>(i), values[i]);
+  }
+  return a;
+}
+} // namespace
+
+EnergyMeshOptimizer::EnergyMeshOptimizer()
+{
+  this->SetNumberOfInputPorts(3);
+  this->SetNumberOfOutputPorts(1);
+}
+
+int EnergyMeshOptimizer::FillInputPortInformation(int port, vtkInformation* info)
+{
+  if (port == 0)
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  }
+  else if (port == 1)
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  }
+  else
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  }
+  return 1;
+}
+
+int EnergyMeshOptimizer::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // Nothing may escape into the pipeline (an exception kills ParaView).
+  try
+  {
+    return this->Execute(inputVector, outputVector);
+  }
+  catch (const std::exception& e)
+  {
+    vtkErrorMacro(<< "optimisation failed: " << e.what());
+  }
+  catch (...)
+  {
+    vtkErrorMacro(<< "optimisation failed with an unknown error");
+  }
+  return 0;
+}
+
+int EnergyMeshOptimizer::Execute(
+  vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* input = vtkPolyData::GetData(inputVector[0], 0);
+  vtkImageData* gradientImage = vtkImageData::GetData(inputVector[1], 0);
+  vtkPolyData* corners = vtkPolyData::GetData(inputVector[2], 0);
+  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
+  if (input == nullptr || output == nullptr)
+  {
+    vtkErrorMacro(<< "no input mesh");
+    return 0;
+  }
+
+  // --- The mesh: triangles with two integer labels each, finite points.
+  const vtkIdType nPoints = input->GetNumberOfPoints();
+  if (input->GetNumberOfVerts() > 0 || input->GetNumberOfLines() > 0 ||
+    input->GetNumberOfStrips() > 0)
+  {
+    vtkErrorMacro(<< "the mesh must hold triangles only; it has " << input->GetNumberOfVerts()
+                  << " vertex, " << input->GetNumberOfLines() << " line and "
+                  << input->GetNumberOfStrips() << " strip cells");
+    return 0;
+  }
+  vtkCellArray* polys = input->GetPolys();
+  const vtkIdType nTriangles = polys ? polys->GetNumberOfCells() : 0;
+  vtkDataArray* cellLabels = input->GetCellData()->GetArray("CellLabels");
+  if (cellLabels == nullptr)
+  {
+    vtkErrorMacro(<< "the mesh has no cell array 'CellLabels' (the two cell labels of each "
+                     "triangle, as CellComplexMesher writes them)");
+    return 0;
+  }
+  if (cellLabels->GetNumberOfComponents() != 2 || !IsIntegerType(cellLabels->GetDataType()) ||
+    cellLabels->GetNumberOfTuples() != nTriangles)
+  {
+    vtkErrorMacro(<< "'CellLabels' must be an integer array with 2 components and one tuple per "
+                     "triangle (it has "
+                  << cellLabels->GetNumberOfComponents() << " components of type "
+                  << cellLabels->GetDataTypeAsString() << " and " << cellLabels->GetNumberOfTuples()
+                  << " tuples for " << nTriangles << " triangles)");
+    return 0;
+  }
+  std::vector<std::array<int64_t, 3>> triangles(nTriangles);
+  std::vector<std::array<int64_t, 2>> labels(nTriangles);
+  {
+    vtkIdType npts = 0;
+    const vtkIdType* ids = nullptr;
+    vtkIdType t = 0;
+    for (polys->InitTraversal(); polys->GetNextCell(npts, ids); ++t)
+    {
+      if (npts != 3)
+      {
+        vtkErrorMacro(<< "the mesh must hold triangles only; polygon " << t << " has " << npts
+                      << " points");
+        return 0;
+      }
+      triangles[t] = { ids[0], ids[1], ids[2] };
+      for (int k = 0; k < 2; ++k)
+      {
+        const double l = cellLabels->GetComponent(t, k);
+        labels[t][k] = l == 0.0 ? this->BackgroundLabel : static_cast<int64_t>(l);
+      }
+    }
+  }
+  std::vector<double> physical(3 * static_cast<size_t>(nPoints));
+  for (vtkIdType i = 0; i < nPoints; ++i)
+  {
+    input->GetPoint(i, physical.data() + 3 * i);
+    for (int k = 0; k < 3; ++k)
+    {
+      if (!std::isfinite(physical[3 * i + k]))
+      {
+        vtkErrorMacro(<< "point " << i << " has a non-finite coordinate");
+        return 0;
+      }
+    }
+  }
+  tissuemesh::TissueTopology topology;
+  std::string error;
+  if (!topology.Build(nPoints, triangles, labels, this->BackgroundLabel, error))
+  {
+    vtkErrorMacro(<< "invalid tissue mesh: " << error);
+    return 0;
+  }
+
+  // --- The length unit and the gradient field.
+  double unit = 1.0;
+  tissuemesh::LabelGradientField field;
+  std::vector<float> converted;
+  if (gradientImage != nullptr)
+  {
+    double spacing[3], origin[3];
+    int dims[3];
+    gradientImage->GetSpacing(spacing);
+    gradientImage->GetOrigin(origin);
+    gradientImage->GetDimensions(dims);
+    vtkDataArray* values = gradientImage->GetPointData()->GetArray("LabelGradient");
+    if (values == nullptr || values->GetNumberOfComponents() != 1)
+    {
+      vtkErrorMacro(<< "the Gradient input has no one-component point array 'LabelGradient' "
+                       "(LabelGradientFilter port 0)");
+      return 0;
+    }
+    const vtkIdType nv = static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2];
+    if (values->GetNumberOfTuples() != nv || nv <= 0)
+    {
+      vtkErrorMacro(<< "'LabelGradient' has " << values->GetNumberOfTuples()
+                    << " values for an image of " << nv << " points");
+      return 0;
+    }
+    spacing[0] = std::fabs(spacing[0]);
+    spacing[1] = std::fabs(spacing[1]);
+    spacing[2] = std::fabs(spacing[2]);
+    unit = std::min({ spacing[0], spacing[1], spacing[2] });
+    if (!(unit > 0.0) || !std::isfinite(unit))
+    {
+      vtkErrorMacro(<< "the Gradient image has a non-positive spacing");
+      return 0;
+    }
+    const float* data = nullptr;
+    if (auto* f = vtkFloatArray::SafeDownCast(values))
+    {
+      data = f->GetPointer(0);
+    }
+    else
+    {
+      converted.resize(nv);
+      for (vtkIdType i = 0; i < nv; ++i)
+      {
+        converted[i] = static_cast<float>(values->GetComponent(i, 0));
+      }
+      data = converted.data();
+    }
+    if (!field.Set(data, dims, origin, spacing, unit))
+    {
+      vtkErrorMacro(<< "the Gradient image cannot be sampled (empty or bad spacing)");
+      return 0;
+    }
+  }
+
+  std::vector<double> points(physical.size());
+  for (size_t i = 0; i < physical.size(); ++i)
+  {
+    points[i] = physical[i] / unit;
+  }
+  if (field.IsSet())
+  {
+    vtkIdType used = 0, outside = 0;
+    for (vtkIdType i = 0; i < nPoints; ++i)
+    {
+      if (topology.VertexTriangles.Size(static_cast<int32_t>(i)) == 0)
+      {
+        continue;
+      }
+      ++used;
+      if (!field.Contains(tissuemesh::Vec3::From(points.data() + 3 * i)))
+      {
+        ++outside;
+      }
+    }
+    if (used > 0 && outside == used)
+    {
+      vtkErrorMacro(<< "the Gradient image does not cover the mesh at all (check its origin and "
+                       "spacing against the mesh's coordinates)");
+      return 0;
+    }
+    if (outside > 0)
+    {
+      vtkWarningMacro(<< outside << " of " << used
+                      << " mesh vertices lie outside the Gradient image; they are sampled on "
+                         "the image border and feel no image force across it");
+    }
+  }
+
+  // --- Image corners.
+  std::vector<tissuemesh::CornerMatch> matches;
+  if (corners != nullptr && corners->GetNumberOfPoints() > 0)
+  {
+    vtkDataArray* cl = corners->GetPointData()->GetArray("CornerLabels");
+    if (cl == nullptr || cl->GetNumberOfComponents() != 4 || !IsIntegerType(cl->GetDataType()))
+    {
+      vtkErrorMacro(<< "the Corners input has no integer point array 'CornerLabels' with 4 "
+                       "components (LabelGradientFilter port 1)");
+      return 0;
+    }
+    const vtkIdType nc = corners->GetNumberOfPoints();
+    std::vector<std::array<int64_t, 4>> cornerLabels(nc);
+    std::vector<double> cornerPositions(3 * nc);
+    for (vtkIdType i = 0; i < nc; ++i)
+    {
+      for (int k = 0; k < 4; ++k)
+      {
+        cornerLabels[i][k] = static_cast<int64_t>(cl->GetComponent(i, k));
+      }
+      corners->GetPoint(i, cornerPositions.data() + 3 * i);
+      for (int k = 0; k < 3; ++k)
+      {
+        cornerPositions[3 * i + k] /= unit;
+      }
+    }
+    matches = tissuemesh::MatchCorners(
+      topology, points.data(), cornerLabels, cornerPositions, this->BackgroundLabel);
+  }
+
+  // --- Optimise.
+  tissuemesh::OptimizerSettings settings;
+  settings.GradientWeight = this->GradientWeight;
+  settings.PlanarityWeight = this->PlanarityWeight;
+  settings.LineWeight = this->LineWeight;
+  settings.QualityWeight = this->QualityWeight;
+  settings.SizeWeight = this->SizeWeight;
+  settings.MaximumStep = this->MaximumStep;
+  settings.Iterations = this->Iterations;
+  settings.PreventFoldOvers = this->PreventFoldOvers;
+
+  tissuemesh::MeshOptimizer optimizer;
+  if (!optimizer.Setup(topology, points, field.IsSet() ? &field : nullptr, settings, error))
+  {
+    vtkErrorMacro(<< error);
+    return 0;
+  }
+  optimizer.SetCornerTargets(matches);
+  tissuemesh::UseThreadedSMPBackend();
+  optimizer.SetParallelFor([](int64_t n, const tissuemesh::RangeBody& body) {
+    vtkSMPTools::For(0, static_cast<vtkIdType>(n),
+      [&body](vtkIdType begin, vtkIdType end) { body(begin, end); });
+  });
+
+  this->SetProgressText("Optimising the tissue mesh");
+  this->UpdateProgress(0.0);
+  std::vector<tissuemesh::EnergyValues> history;
+  std::vector<int64_t> rejected;
+  const int iterations = settings.Iterations;
+  const bool finished = optimizer.Run(history, rejected, [this, iterations](int i) {
+    this->UpdateProgress(static_cast<double>(i + 1) / std::max(1, iterations));
+    return !this->CheckAbort();
+  });
+  if (!finished)
+  {
+    vtkWarningMacro(<< "optimisation aborted after " << rejected.size() << " iterations");
+  }
+
+  // --- Output: the input's arrays, new points, displacement and the energy history.
+  output->ShallowCopy(input);
+  const std::vector<double>& result = optimizer.GetPoints();
+  vtkNew<vtkPoints> outPoints;
+  outPoints->SetDataTypeToDouble();
+  outPoints->SetNumberOfPoints(nPoints);
+  vtkNew<vtkDoubleArray> displacement;
+  displacement->SetName("Displacement");
+  displacement->SetNumberOfComponents(3);
+  displacement->SetNumberOfTuples(nPoints);
+  for (vtkIdType i = 0; i < nPoints; ++i)
+  {
+    double p[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      p[k] = result[3 * i + k] * unit;
+      displacement->SetTypedComponent(i, k, p[k] - physical[3 * i + k]);
+    }
+    outPoints->SetPoint(i, p);
+  }
+  output->SetPoints(outPoints);
+  output->GetPointData()->AddArray(displacement);
+
+  std::vector<double> eg, ep, el, eq, es, et;
+  for (const auto& e : history)
+  {
+    eg.push_back(e.Gradient);
+    ep.push_back(e.Planarity);
+    el.push_back(e.Line);
+    eq.push_back(e.Quality);
+    es.push_back(e.Size);
+    et.push_back(e.Total);
+  }
+  vtkFieldData* fd = output->GetFieldData();
+  fd->AddArray(Series("EnergyGradient", eg));
+  fd->AddArray(Series("EnergyPlanarity", ep));
+  fd->AddArray(Series("EnergyLine", el));
+  fd->AddArray(Series("EnergyQuality", eq));
+  fd->AddArray(Series("EnergySize", es));
+  fd->AddArray(Series("EnergyTotal", et));
+  fd->AddArray(Counts("RejectedMoves", rejected));
+  const tissuemesh::TriangleDefects defects = optimizer.CountDefects();
+  fd->AddArray(Counts("InvertedTriangles", { defects.Inverted }));
+  fd->AddArray(Counts("DegenerateTriangles", { defects.Degenerate }));
+  fd->AddArray(Counts("MatchedCorners", { optimizer.NumberOfMatchedCorners() }));
+  fd->AddArray(Series("OptimizerLengthUnit", { unit }));
+  if (defects.Inverted > 0 || defects.Degenerate > 0)
+  {
+    vtkWarningMacro(<< "the optimised mesh has " << defects.Inverted << " inverted and "
+                    << defects.Degenerate << " degenerate triangles");
+  }
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+void EnergyMeshOptimizer::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Iterations: " << this->Iterations << "\n";
+  os << indent << "MaximumStep: " << this->MaximumStep << "\n";
+  os << indent << "GradientWeight: " << this->GradientWeight << "\n";
+  os << indent << "PlanarityWeight: " << this->PlanarityWeight << "\n";
+  os << indent << "LineWeight: " << this->LineWeight << "\n";
+  os << indent << "QualityWeight: " << this->QualityWeight << "\n";
+  os << indent << "SizeWeight: " << this->SizeWeight << "\n";
+  os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
+  os << indent << "PreventFoldOvers: " << (this->PreventFoldOvers ? "on" : "off") << "\n";
+}

@@ -1,0 +1,113 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class EnergyMeshOptimizer
+ * @brief Moves the vertices of a tissue mesh to minimise the energy of Cerutti & Godin (2015,
+ * section 4): image attachment + shape prior + triangle regularity. Topology is unchanged.
+ *
+ * Inputs:
+ * - port 0 `Input`: the tissue mesh (CellComplexMesher port 0): triangles only, cell array
+ *   `CellLabels` (integer x2, the cells on either side, exterior = BackgroundLabel or 0).
+ * - port 1 `Gradient` (optional): the pseudo-gradient image (LabelGradientFilter port 0) with the
+ *   point array `LabelGradient`. Without it the image term is off. Its smallest spacing is the
+ *   optimiser's length unit (one voxel); without it the unit is 1 physical unit.
+ * - port 2 `Corners` (optional): image cell corners (LabelGradientFilter port 1), point array
+ *   `CornerLabels` (integer x4). Without it no corner is matched and all corners follow forces.
+ *
+ * Energy and step: see MeshOptimization.h. All weights are dimensionless in voxel units (lengths
+ * divided by the unit above), so a mesh gives the same result whatever its physical scale.
+ * Mesh corners whose sorted label tuple matches an image corner travel linearly to it over the
+ * iterations and feel no force (CornerMatching.h); other vertices follow
+ * P <- P - min(1, MaximumStep / |dE/dP|) dE/dP.
+ *
+ * A gradient image that does not cover every vertex is sampled clamped onto its box (no image
+ * force across the border) with a warning that says how many vertices are outside; an image
+ * that covers no vertex at all is an error. Negative weights, step or iterations are clamped
+ * to 0 by the setters.
+ *
+ * Output: the input mesh with optimised points (float64) and the same arrays, plus
+ * - point array `Displacement` (float64 x3): output minus input position, physical units;
+ * - field arrays, Iterations + 1 values each (entry i: after i iterations; entry 0 = input), in
+ *   voxel units: `EnergyGradient`, `EnergyPlanarity`, `EnergyLine`, `EnergyQuality`,
+ *   `EnergySize` (each term unweighted) and `EnergyTotal` (the weighted sum that is descended);
+ * - field arrays `RejectedMoves` (int64, per iteration: moves cancelled by the fold-over
+ *   safeguard), `InvertedTriangles` and `DegenerateTriangles` (int64, final counts against the
+ *   input: normal turned by more than 90 degrees; area below 1e-6 of the mean input area),
+ *   `MatchedCorners` (int64), `OptimizerLengthUnit` (float64, physical length of one voxel).
+ */
+#ifndef EnergyMeshOptimizer_h
+#define EnergyMeshOptimizer_h
+
+#include "TissueMeshFiltersModule.h"
+#include "vtkPolyDataAlgorithm.h"
+
+class TISSUEMESHFILTERS_EXPORT EnergyMeshOptimizer : public vtkPolyDataAlgorithm
+{
+public:
+  static EnergyMeshOptimizer* New();
+  vtkTypeMacro(EnergyMeshOptimizer, vtkPolyDataAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  /// The pseudo-gradient image (port 1) and the image corners (port 2), both optional.
+  void SetGradientConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(1, output); }
+  void SetCornersConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(2, output); }
+
+  /// Number of descent iterations (default 20, the paper's).
+  vtkSetClampMacro(Iterations, int, 0, 100000);
+  vtkGetMacro(Iterations, int);
+
+  /// Largest move of a vertex per iteration, sigma_v, in voxels of the gradient image's smallest
+  /// spacing (physical units without a gradient image). Default 1.0.
+  vtkSetClampMacro(MaximumStep, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(MaximumStep, double);
+
+  /// Weight of the image attachment term -|grad S| (default 0.17). 0 switches it off.
+  vtkSetClampMacro(GradientWeight, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(GradientWeight, double);
+  /// Weight of the interface planarity term (default 0.47).
+  vtkSetClampMacro(PlanarityWeight, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(PlanarityWeight, double);
+  /// Weight of the junction line (Laplacian) term (default 1.3).
+  vtkSetClampMacro(LineWeight, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(LineWeight, double);
+  /// Weight of the triangle quality (sum of sines) term (default 2.0).
+  vtkSetClampMacro(QualityWeight, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(QualityWeight, double);
+  /// Weight of the triangle size homogeneity term (default 0.005).
+  vtkSetClampMacro(SizeWeight, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(SizeWeight, double);
+
+  /// Exterior label (default 1); label 0 is exterior too.
+  vtkSetMacro(BackgroundLabel, vtkTypeInt64);
+  vtkGetMacro(BackgroundLabel, vtkTypeInt64);
+
+  /// Cancel, for one iteration, the moves that would invert a triangle or collapse it to below
+  /// 1 % of its input area (default on). Off gives the paper's plain descent.
+  vtkSetMacro(PreventFoldOvers, bool);
+  vtkGetMacro(PreventFoldOvers, bool);
+  vtkBooleanMacro(PreventFoldOvers, bool);
+
+protected:
+  EnergyMeshOptimizer();
+  ~EnergyMeshOptimizer() override = default;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int Iterations = 20;
+  double MaximumStep = 1.0;
+  double GradientWeight = 0.17;
+  double PlanarityWeight = 0.47;
+  double LineWeight = 1.3;
+  double QualityWeight = 2.0;
+  double SizeWeight = 0.005;
+  vtkTypeInt64 BackgroundLabel = 1;
+  bool PreventFoldOvers = true;
+
+private:
+  int Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
+
+  EnergyMeshOptimizer(const EnergyMeshOptimizer&) = delete;
+  void operator=(const EnergyMeshOptimizer&) = delete;
+};
+
+#endif

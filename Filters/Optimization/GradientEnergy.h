@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Image attachment energy (paper section 4.2.1, equation 1): E_gradient(v) = -|grad S|(P(v)),
+// where |grad S| is the pseudo-gradient image (LabelGradientFilter's `LabelGradient` array),
+// sampled by trilinear interpolation.
+//
+// Force: the exact gradient of that trilinear interpolant (equation 6 with the interpolant as
+// |grad S|), not the interpolated `LabelGradientVector`. This keeps the energy that is reported
+// and the force that moves the vertices consistent (the descent direction is the true
+// derivative of the reported energy, which the finite-difference test checks), at the price of
+// a force that is continuous only inside each voxel; the Gaussian-smoothed field makes the jumps
+// across voxel faces small.
+//
+// Outside the image the position is clamped onto the image box (the value of the nearest
+// boundary point, no force along the clamped axes): a vertex outside feels only the other terms.
+#ifndef TissueMeshGradientEnergy_h
+#define TissueMeshGradientEnergy_h
+
+#include "TissueMeshFiltersModule.h"
+#include "Vec3.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace tissuemesh
+{
+class TISSUEMESHFILTERS_EXPORT LabelGradientField
+{
+public:
+  /// Sets the field: `values` (x fastest, dims[0] * dims[1] * dims[2] floats, not copied: it
+  /// must outlive this object), the image's origin and spacing (physical), and `unit`, the
+  /// physical length of one unit of the coordinates given to Sample (the optimiser works in
+  /// voxels of the smallest spacing). Returns false on empty dims or non-positive spacing.
+  bool Set(const float* values, const int dims[3], const double origin[3],
+    const double spacing[3], double unit);
+
+  bool IsSet() const { return this->Values != nullptr; }
+
+  /// True when q (in units of `unit`) lies inside the image box.
+  bool Contains(const Vec3& q) const;
+
+  /// Interpolated value at q and its exact gradient with respect to q (same units).
+  inline double Sample(const Vec3& q, Vec3& grad) const;
+
+private:
+  const float* Values = nullptr;
+  int Dims[3] = { 0, 0, 0 };
+  int64_t Strides[3] = { 1, 0, 0 };
+  double Scale[3] = { 1, 1, 1 };  // index coordinate = Scale * q + Offset
+  double Offset[3] = { 0, 0, 0 };
+};
+
+/// Image attachment energy of one vertex (-value) and its gradient (-grad of the interpolant).
+inline double GradientEnergy(const LabelGradientField& field, const Vec3& q, Vec3& grad)
+{
+  const double value = field.Sample(q, grad);
+  grad *= -1.0;
+  return -value;
+}
+
+inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad) const
+{
+  const double p[3] = { q.X, q.Y, q.Z };
+  int64_t base = 0;
+  double f[3], d[3];
+  int64_t step[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    double u = this->Scale[a] * p[a] + this->Offset[a];
+    const double hi = this->Dims[a] - 1;
+    d[a] = this->Scale[a]; // derivative of the index coordinate
+    if (!(u > 0.0)) // also catches NaN
+    {
+      u = 0.0;
+      d[a] = 0.0;
+    }
+    else if (u >= hi)
+    {
+      u = hi;
+      d[a] = 0.0;
+    }
+    int i = static_cast<int>(u);
+    if (i > this->Dims[a] - 2)
+    {
+      i = this->Dims[a] - 2; // the last cell; also -1 for a single layer, handled by step 0
+    }
+    if (i < 0)
+    {
+      i = 0;
+    }
+    f[a] = u - i;
+    step[a] = this->Dims[a] > 1 ? this->Strides[a] : 0;
+    base += i * this->Strides[a];
+  }
+  const float* v = this->Values + base;
+  const double c000 = v[0], c100 = v[step[0]];
+  const double c010 = v[step[1]], c110 = v[step[0] + step[1]];
+  const double c001 = v[step[2]], c101 = v[step[0] + step[2]];
+  const double c011 = v[step[1] + step[2]], c111 = v[step[0] + step[1] + step[2]];
+  const double fx = f[0], fy = f[1], fz = f[2];
+  // Interpolate along x, then y, then z, keeping the partial derivatives.
+  const double c00 = c000 + fx * (c100 - c000), c10 = c010 + fx * (c110 - c010);
+  const double c01 = c001 + fx * (c101 - c001), c11 = c011 + fx * (c111 - c011);
+  const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+  const double value = c0 + fz * (c1 - c0);
+  const double dx0 = (c100 - c000) + fy * ((c110 - c010) - (c100 - c000));
+  const double dx1 = (c101 - c001) + fy * ((c111 - c011) - (c101 - c001));
+  const double dvdx = dx0 + fz * (dx1 - dx0);
+  const double dvdy = (c10 - c00) + fz * ((c11 - c01) - (c10 - c00));
+  const double dvdz = c1 - c0;
+  grad = Vec3(dvdx * d[0], dvdy * d[1], dvdz * d[2]);
+  return value;
+}
+} // namespace tissuemesh
+
+#endif

@@ -1,0 +1,436 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "MeshOptimization.h"
+
+#include "LineEnergy.h"
+#include "TriangleQualityEnergy.h"
+#include "TriangleSizeEnergy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <utility>
+
+namespace tissuemesh
+{
+namespace
+{
+// Fills a CSR from (row, item) pairs, keeping their order within each row.
+void FillCSR(CSR& csr, int32_t rows, const std::vector<std::pair<int32_t, int32_t>>& pairs)
+{
+  csr.Offsets.assign(static_cast<size_t>(rows) + 1, 0);
+  for (const auto& p : pairs)
+  {
+    ++csr.Offsets[p.first + 1];
+  }
+  std::partial_sum(csr.Offsets.begin(), csr.Offsets.end(), csr.Offsets.begin());
+  csr.Items.resize(pairs.size());
+  std::vector<int32_t> cursor(csr.Offsets.begin(), csr.Offsets.end() - 1);
+  for (const auto& p : pairs)
+  {
+    csr.Items[cursor[p.first]++] = p.second;
+  }
+}
+
+// Sum in index order: the same value whatever the number of threads.
+double OrderedSum(const std::vector<double>& values)
+{
+  double s = 0.0;
+  for (double v : values)
+  {
+    s += v;
+  }
+  return s;
+}
+
+inline Vec3 Point(const double* points, int32_t v)
+{
+  return Vec3::From(points + 3 * static_cast<int64_t>(v));
+}
+} // namespace
+
+bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<double>& points,
+  const LabelGradientField* field, const OptimizerSettings& settings, std::string& error)
+{
+  if (points.size() != 3 * static_cast<size_t>(topology.NumberOfPoints))
+  {
+    error = "the point array does not match the topology";
+    return false;
+  }
+  for (size_t i = 0; i < points.size(); ++i)
+  {
+    if (!std::isfinite(points[i]))
+    {
+      error = "point " + std::to_string(i / 3) + " has a non-finite coordinate";
+      return false;
+    }
+  }
+  this->Topology = &topology;
+  this->Field = (field != nullptr && field->IsSet()) ? field : nullptr;
+  this->Settings = settings;
+  // Documented clamping of the settings: no negative weight, step or iteration count.
+  for (double* w : { &this->Settings.GradientWeight, &this->Settings.PlanarityWeight,
+         &this->Settings.LineWeight, &this->Settings.QualityWeight, &this->Settings.SizeWeight,
+         &this->Settings.MaximumStep })
+  {
+    if (!(*w >= 0.0)) // also NaN
+    {
+      *w = 0.0;
+    }
+  }
+  this->Settings.Iterations = std::max(0, this->Settings.Iterations);
+  this->Points = points;
+  this->NewPoints = points;
+
+  const size_t nt = topology.NumberOfTriangles;
+  const size_t nv = topology.NumberOfPoints;
+  this->TriNormal.assign(3 * nt, 0.0);
+  this->TriBarycentre.assign(3 * nt, 0.0);
+  this->TriArea.assign(nt, 0.0);
+  this->TriEnergyQ.assign(nt, 0.0);
+  this->TriGradQ.assign(9 * nt, 0.0);
+  this->TriGradA.assign(9 * nt, 0.0);
+  this->TriBad.assign(nt, 0);
+  this->Grad.assign(3 * nv, 0.0);
+  this->VertexEnergyG.assign(nv, 0.0);
+  this->VertexEnergyP.assign(nv, 0.0);
+  this->VertexEnergyL.assign(nv, 0.0);
+  this->Rejected.assign(nv, 0);
+  this->CornerIndex.assign(nv, -1);
+  this->CornerTargets.clear();
+  this->NumberOfMatched = 0;
+  this->BuildAdjacency();
+
+  // The input triangles are the reference of the safeguard and of the defect counts.
+  this->TriangleTerms(this->Points.data());
+  this->InitialNormal = this->TriNormal;
+  this->InitialArea = this->TriArea;
+  this->InitialMeanArea = nt > 0 ? OrderedSum(this->TriArea) / static_cast<double>(nt) : 0.0;
+  return true;
+}
+
+void MeshOptimizer::BuildAdjacency()
+{
+  const TissueTopology& topo = *this->Topology;
+  const int32_t nv = topo.NumberOfPoints;
+  std::vector<std::pair<int32_t, int32_t>> pairs;
+
+  pairs.reserve(topo.NumberOfTriangles);
+  for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
+  {
+    pairs.emplace_back(topo.TriangleInterface[t], t);
+  }
+  FillCSR(this->InterfaceTriangles, static_cast<int32_t>(topo.Interfaces.size()), pairs);
+
+  // Interfaces of each vertex: those of its triangles, sorted and unique.
+  this->VertexInterfaces.Offsets.assign(1, 0);
+  this->VertexInterfaces.Items.clear();
+  std::vector<int32_t> row;
+  for (int32_t v = 0; v < nv; ++v)
+  {
+    row.clear();
+    for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
+    {
+      row.push_back(topo.TriangleInterface[*t]);
+    }
+    std::sort(row.begin(), row.end());
+    row.erase(std::unique(row.begin(), row.end()), row.end());
+    this->VertexInterfaces.Items.insert(this->VertexInterfaces.Items.end(), row.begin(), row.end());
+    this->VertexInterfaces.Offsets.push_back(static_cast<int32_t>(this->VertexInterfaces.Items.size()));
+  }
+
+  // Junction neighbours: the other end of each junction edge, sorted by vertex id.
+  pairs.clear();
+  for (size_t e = 0; e < topo.Edges.size(); ++e)
+  {
+    if (topo.IsJunctionEdge(static_cast<int32_t>(e)))
+    {
+      pairs.emplace_back(topo.Edges[e][0], topo.Edges[e][1]);
+      pairs.emplace_back(topo.Edges[e][1], topo.Edges[e][0]);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  FillCSR(this->JunctionNeighbors, nv, pairs);
+
+  // Position of each vertex inside each of its triangles.
+  this->VertexTriangleSlot.assign(topo.VertexTriangles.Items.size(), 0);
+  for (int32_t v = 0; v < nv; ++v)
+  {
+    for (int32_t i = topo.VertexTriangles.Offsets[v]; i < topo.VertexTriangles.Offsets[v + 1]; ++i)
+    {
+      const auto& tri = topo.Triangles[topo.VertexTriangles.Items[i]];
+      this->VertexTriangleSlot[i] = static_cast<uint8_t>(tri[0] == v ? 0 : (tri[1] == v ? 1 : 2));
+    }
+  }
+}
+
+void MeshOptimizer::SetCornerTargets(const std::vector<CornerMatch>& matches)
+{
+  std::fill(this->CornerIndex.begin(), this->CornerIndex.end(), -1);
+  this->CornerTargets.clear();
+  this->NumberOfMatched = 0;
+  for (const CornerMatch& m : matches)
+  {
+    if (m.Vertex < 0 || m.Vertex >= this->Topology->NumberOfPoints ||
+      this->CornerIndex[m.Vertex] >= 0 || !std::isfinite(m.Target[0]) ||
+      !std::isfinite(m.Target[1]) || !std::isfinite(m.Target[2]))
+    {
+      continue;
+    }
+    this->CornerIndex[m.Vertex] = static_cast<int32_t>(this->CornerTargets.size() / 3);
+    this->CornerTargets.insert(this->CornerTargets.end(), m.Target, m.Target + 3);
+    ++this->NumberOfMatched;
+  }
+}
+
+// Per triangle: unit normal, barycentre, area and its gradient, quality energy and its gradient.
+void MeshOptimizer::TriangleTerms(const double* points)
+{
+  const TissueTopology& topo = *this->Topology;
+  this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
+    for (int64_t t = begin; t < end; ++t)
+    {
+      const auto& tri = topo.Triangles[t];
+      const Vec3 a = Point(points, tri[0]), b = Point(points, tri[1]), c = Point(points, tri[2]);
+      Vec3 ga, gb, gc;
+      const double area = TriangleArea(a, b, c, ga, gb, gc);
+      double* gA = this->TriGradA.data() + 9 * t;
+      ga.To(gA);
+      gb.To(gA + 3);
+      gc.To(gA + 6);
+      this->TriArea[t] = area;
+      const Vec3 n = Cross(b - a, c - a);
+      const Vec3 nh = area > 0.0 ? n * (0.5 / area) : Vec3();
+      nh.To(this->TriNormal.data() + 3 * t);
+      ((a + b + c) * (1.0 / 3.0)).To(this->TriBarycentre.data() + 3 * t);
+      this->TriEnergyQ[t] = TriangleQualityEnergy(a, b, c, ga, gb, gc);
+      double* gQ = this->TriGradQ.data() + 9 * t;
+      ga.To(gQ);
+      gb.To(gQ + 3);
+      gc.To(gQ + 6);
+    }
+  });
+}
+
+EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
+{
+  const TissueTopology& topo = *this->Topology;
+  const OptimizerSettings& s = this->Settings;
+  const double* points = this->Points.data();
+  const int32_t nt = topo.NumberOfTriangles;
+
+  this->TriangleTerms(points);
+  const double meanArea = nt > 0 ? OrderedSum(this->TriArea) / nt : 0.0;
+  FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(),
+    this->TriBarycentre.data(), this->Planes, this->For);
+
+  const double wq3 = s.QualityWeight / 3.0, ws3 = s.SizeWeight / 3.0;
+  // Per vertex: gather every term from its own adjacency (no scatter, no atomics).
+  this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+    for (int64_t vi = begin; vi < end; ++vi)
+    {
+      const int32_t v = static_cast<int32_t>(vi);
+      const Vec3 p = Point(points, v);
+      Vec3 g, gt;
+      double eg = 0.0;
+      if (this->Field != nullptr && topo.VertexTriangles.Size(v) > 0)
+      {
+        eg = GradientEnergy(*this->Field, p, gt);
+        g += gt * s.GradientWeight;
+      }
+      double ep = 0.0;
+      for (const int32_t* i = this->VertexInterfaces.Begin(v); i != this->VertexInterfaces.End(v);
+           ++i)
+      {
+        ep += PlaneEnergy(p, this->Planes[*i], gt);
+        g += gt * s.PlanarityWeight;
+      }
+      const double el = LineEnergy(
+        points, v, this->JunctionNeighbors.Begin(v), this->JunctionNeighbors.End(v), gt);
+      g += gt * s.LineWeight;
+      const int32_t o0 = topo.VertexTriangles.Offsets[v], o1 = topo.VertexTriangles.Offsets[v + 1];
+      for (int32_t i = o0; i < o1; ++i)
+      {
+        const int32_t t = topo.VertexTriangles.Items[i];
+        const int k = this->VertexTriangleSlot[i];
+        const double* gq = this->TriGradQ.data() + 9 * static_cast<int64_t>(t) + 3 * k;
+        const double* ga = this->TriGradA.data() + 9 * static_cast<int64_t>(t) + 3 * k;
+        const double sizeFactor = ws3 * 2.0 * (this->TriArea[t] - meanArea);
+        g.X += wq3 * gq[0] + sizeFactor * ga[0];
+        g.Y += wq3 * gq[1] + sizeFactor * ga[1];
+        g.Z += wq3 * gq[2] + sizeFactor * ga[2];
+      }
+      g.To(this->Grad.data() + 3 * vi);
+      this->VertexEnergyG[v] = eg;
+      this->VertexEnergyP[v] = ep;
+      this->VertexEnergyL[v] = el;
+    }
+  });
+
+  EnergyValues e;
+  e.Gradient = OrderedSum(this->VertexEnergyG);
+  e.Planarity = OrderedSum(this->VertexEnergyP);
+  e.Line = OrderedSum(this->VertexEnergyL);
+  e.Quality = OrderedSum(this->TriEnergyQ) / 3.0;
+  double size = 0.0;
+  for (int32_t t = 0; t < nt; ++t)
+  {
+    double unused;
+    size += TriangleSizeEnergy(this->TriArea[t], meanArea, unused);
+  }
+  e.Size = size / 3.0;
+  e.Total = s.GradientWeight * e.Gradient + s.PlanarityWeight * e.Planarity +
+    s.LineWeight * e.Line + s.QualityWeight * e.Quality + s.SizeWeight * e.Size;
+  if (gradient != nullptr)
+  {
+    *gradient = this->Grad;
+  }
+  return e;
+}
+
+bool MeshOptimizer::IsBad(int32_t t, const double* points) const
+{
+  const auto& tri = this->Topology->Triangles[t];
+  const Vec3 a = Point(points, tri[0]), b = Point(points, tri[1]), c = Point(points, tri[2]);
+  const Vec3 n = Cross(b - a, c - a); // twice the area, along the normal
+  const Vec3 n0 = Vec3::From(this->InitialNormal.data() + 3 * static_cast<int64_t>(t));
+  // Projected area on the input normal at least 1 % of the input area (NaN is bad too).
+  return !(0.5 * Dot(n, n0) >= 0.01 * this->InitialArea[t]);
+}
+
+int64_t MeshOptimizer::Step(int iteration)
+{
+  const TissueTopology& topo = *this->Topology;
+  const OptimizerSettings& s = this->Settings;
+  this->LastEnergy = this->Evaluate(nullptr);
+  const double* cur = this->Points.data();
+  double* next = this->NewPoints.data();
+  const int remaining = std::max(1, s.Iterations - iteration);
+
+  this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+    for (int64_t v = begin; v < end; ++v)
+    {
+      const Vec3 p = Vec3::From(cur + 3 * v);
+      Vec3 q = p;
+      const int32_t corner = this->CornerIndex[v];
+      if (corner >= 0)
+      {
+        // Linear travel: the remaining distance split over the remaining iterations.
+        const Vec3 target = Vec3::From(this->CornerTargets.data() + 3 * static_cast<int64_t>(corner));
+        q = p + (target - p) * (1.0 / remaining);
+      }
+      else if (topo.VertexTriangles.Size(static_cast<int32_t>(v)) > 0)
+      {
+        const Vec3 g = Vec3::From(this->Grad.data() + 3 * v);
+        const double len = Norm(g);
+        if (len > 0.0 && std::isfinite(len))
+        {
+          q = p - g * std::min(1.0, s.MaximumStep / len);
+        }
+      }
+      q.To(next + 3 * v);
+      this->Rejected[v] = 0;
+    }
+  });
+
+  int64_t rejectedCount = 0;
+  if (s.PreventFoldOvers)
+  {
+    // Cancel the moves around bad triangles until none is left (see the header).
+    for (;;)
+    {
+      this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
+        for (int64_t t = begin; t < end; ++t)
+        {
+          this->TriBad[t] = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
+        }
+      });
+      // Per vertex, gather the flags of its triangles; each vertex writes only itself.
+      std::vector<uint8_t>& rejected = this->Rejected;
+      this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+        for (int64_t v = begin; v < end; ++v)
+        {
+          if (rejected[v])
+          {
+            continue;
+          }
+          const int32_t vv = static_cast<int32_t>(v);
+          bool bad = false;
+          for (const int32_t* t = topo.VertexTriangles.Begin(vv); t != topo.VertexTriangles.End(vv);
+               ++t)
+          {
+            if (this->TriBad[*t])
+            {
+              bad = true;
+              break;
+            }
+          }
+          if (bad)
+          {
+            const double* p = cur + 3 * v;
+            double* q = next + 3 * v;
+            if (q[0] != p[0] || q[1] != p[1] || q[2] != p[2])
+            {
+              q[0] = p[0];
+              q[1] = p[1];
+              q[2] = p[2];
+              rejected[v] = 1;
+            }
+          }
+        }
+      });
+      // Stop when a pass cancels no further move.
+      const int64_t count = std::accumulate(rejected.begin(), rejected.end(), int64_t(0));
+      if (count == rejectedCount)
+      {
+        break;
+      }
+      rejectedCount = count;
+    }
+  }
+  std::swap(this->Points, this->NewPoints);
+  return rejectedCount;
+}
+
+bool MeshOptimizer::Run(std::vector<EnergyValues>& history, std::vector<int64_t>& rejected,
+  const std::function<bool(int)>& afterIteration)
+{
+  history.clear();
+  rejected.clear();
+  for (int i = 0; i < this->Settings.Iterations; ++i)
+  {
+    // Step evaluates the energy at the current positions first; record it from there.
+    rejected.push_back(this->Step(i));
+    history.push_back(this->LastEnergy);
+    if (afterIteration && !afterIteration(i))
+    {
+      return false;
+    }
+  }
+  history.push_back(this->Evaluate(nullptr));
+  return true;
+}
+
+TriangleDefects MeshOptimizer::CountDefects() const
+{
+  TriangleDefects d;
+  const TissueTopology& topo = *this->Topology;
+  const double* points = this->Points.data();
+  for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
+  {
+    const auto& tri = topo.Triangles[t];
+    const Vec3 a = Point(points, tri[0]), b = Point(points, tri[1]), c = Point(points, tri[2]);
+    const Vec3 n = Cross(b - a, c - a);
+    const Vec3 n0 = Vec3::From(this->InitialNormal.data() + 3 * static_cast<int64_t>(t));
+    const double area = 0.5 * Norm(n);
+    if (!(area > 1e-6 * this->InitialMeanArea))
+    {
+      ++d.Degenerate;
+    }
+    else if (Dot(n, n0) < 0.0)
+    {
+      ++d.Inverted;
+    }
+  }
+  return d;
+}
+} // namespace tissuemesh

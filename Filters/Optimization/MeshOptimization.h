@@ -1,0 +1,159 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The energy minimisation of the paper (section 4.3) on a tissue mesh, without VTK.
+//
+// Energy (all lengths in the optimiser's unit, one voxel of the image's smallest spacing):
+//
+//   E = wG E_gradient + wP E_planarity + wL E_line + wQ E_quality + wS E_size
+//
+//   E_gradient  = sum over vertices of -|grad S|(P(v))                     (GradientEnergy.h)
+//   E_planarity = sum over vertices, over the interfaces they lie on, of the
+//                 Huber distance to the interface's mean plane            (PlanarityEnergy.h)
+//   E_line      = 1/4 sum over junction edges of their squared length     (LineEnergy.h)
+//   E_quality   = 1/3 sum over triangles of E_qual(t)                     (TriangleQualityEnergy.h)
+//   E_size      = 1/3 sum over triangles of (A(t) - mean A)^2             (TriangleSizeEnergy.h)
+//
+// The factor 1/3 on the triangle terms is the paper's equation 7 ("one third per vertex"): with
+// it, the paper's per-vertex gradients are the exact gradients of the energies above, so the step
+// descends exactly the reported E (the interface planes being frozen during one evaluation, as
+// the paper says). The weights therefore keep the paper's meaning and defaults.
+//
+// Step (equation 5): P <- P - min(1, s / |dE/dP|) dE/dP, s = MaximumStep, for every vertex at
+// once (a Jacobi update: all gradients at the current positions, then all moves), so the result
+// does not depend on the order of the vertices nor on the number of threads. Matched corners
+// (CornerMatching.h) instead travel linearly from their start to their image corner over the
+// iterations and feel no force.
+//
+// Fold-over safeguard (PreventFoldOvers, on by default; beyond the paper, which only relies on
+// the small step): after the moves of one iteration, a triangle whose normal has turned by 90
+// degrees or more from the input mesh's normal, or whose area projected on that normal fell
+// below 1 % of its input area, is bad; the moves of its vertices are cancelled for this
+// iteration (repeated until no triangle is bad). Because the positions before the step were
+// good, this always ends, and no triangle of the output is inverted or degenerate.
+#ifndef TissueMeshMeshOptimization_h
+#define TissueMeshMeshOptimization_h
+
+#include "CornerMatching.h"
+#include "GradientEnergy.h"
+#include "ParallelRange.h"
+#include "PlanarityEnergy.h"
+#include "TissueMeshFiltersModule.h"
+#include "TissueTopology.h"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace tissuemesh
+{
+struct OptimizerSettings
+{
+  double GradientWeight = 0.17;
+  double PlanarityWeight = 0.47;
+  double LineWeight = 1.3;
+  double QualityWeight = 2.0;
+  double SizeWeight = 0.005;
+  /// Largest move of a vertex per iteration (sigma_v), in the optimiser's length unit.
+  double MaximumStep = 1.0;
+  int Iterations = 20;
+  bool PreventFoldOvers = true;
+};
+
+/// The unweighted value of each term (see the header comment) and the weighted total.
+struct EnergyValues
+{
+  double Gradient = 0, Planarity = 0, Line = 0, Quality = 0, Size = 0, Total = 0;
+};
+
+/// Counts of bad triangles against the input mesh: inverted = the normal turned by more than
+/// 90 degrees; degenerate = area below 1e-6 of the input's mean triangle area (or not finite).
+struct TriangleDefects
+{
+  int64_t Inverted = 0;
+  int64_t Degenerate = 0;
+};
+
+class TISSUEMESHFILTERS_EXPORT MeshOptimizer
+{
+public:
+  /// Prepares the optimisation of `points` (x, y, z per vertex of `topology`, in the optimiser's
+  /// unit; copied). `field` (may be null: no image term) must outlive the optimiser, as must the
+  /// topology. Returns false with a message on inconsistent sizes or non-finite coordinates.
+  bool Setup(const TissueTopology& topology, const std::vector<double>& points,
+    const LabelGradientField* field, const OptimizerSettings& settings, std::string& error);
+
+  /// Vertices that travel to a fixed target (matched corners), in the optimiser's unit.
+  void SetCornerTargets(const std::vector<CornerMatch>& matches);
+  /// Loops run through this function (default: sequential).
+  void SetParallelFor(ParallelFor parallelFor) { this->For = std::move(parallelFor); }
+
+  /// Energy at the current positions and, if `gradient` is not null, the exact gradient of the
+  /// weighted total (3 doubles per vertex; planes fitted at the current positions and frozen).
+  EnergyValues Evaluate(std::vector<double>* gradient = nullptr);
+
+  /// One iteration (0-based index among settings.Iterations); returns the number of vertices
+  /// whose move the safeguard cancelled.
+  int64_t Step(int iteration);
+
+  /// Runs all iterations. `history` receives Iterations + 1 energies (entry i: after i
+  /// iterations), `rejected` the safeguard count of each iteration. `afterIteration(i)` is called
+  /// after iteration i (0-based) and may return false to stop (then the history is shorter).
+  /// Returns false when stopped.
+  bool Run(std::vector<EnergyValues>& history, std::vector<int64_t>& rejected,
+    const std::function<bool(int)>& afterIteration = nullptr);
+
+  /// Bad triangles of the current positions against the input mesh.
+  TriangleDefects CountDefects() const;
+
+  const std::vector<double>& GetPoints() const { return this->Points; }
+  /// Replaces the current positions (same size; for tests and restarts). The input mesh stays
+  /// the reference of the safeguard.
+  void SetPoints(const std::vector<double>& points)
+  {
+    if (points.size() == this->Points.size())
+    {
+      this->Points = points;
+    }
+  }
+  const OptimizerSettings& GetSettings() const { return this->Settings; }
+  int64_t NumberOfMatchedCorners() const { return this->NumberOfMatched; }
+
+  /// Derived adjacency (exposed for tests): triangles of each interface, interfaces of each
+  /// vertex, junction neighbours of each vertex.
+  const CSR& GetInterfaceTriangles() const { return this->InterfaceTriangles; }
+  const CSR& GetVertexInterfaces() const { return this->VertexInterfaces; }
+  const CSR& GetJunctionNeighbors() const { return this->JunctionNeighbors; }
+  /// Planes of the last evaluation, indexed like TissueTopology::Interfaces.
+  const std::vector<InterfacePlane>& GetPlanes() const { return this->Planes; }
+
+private:
+  void BuildAdjacency();
+  void TriangleTerms(const double* points);
+  bool IsBad(int32_t t, const double* points) const;
+
+  const TissueTopology* Topology = nullptr;
+  const LabelGradientField* Field = nullptr;
+  OptimizerSettings Settings;
+  ParallelFor For = SequentialFor;
+
+  std::vector<double> Points, NewPoints;
+  CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
+  std::vector<uint8_t> VertexTriangleSlot; // aligned with VertexTriangles.Items
+  std::vector<int32_t> CornerIndex;        // per vertex: index into CornerTargets, or -1
+  std::vector<double> CornerTargets;
+  int64_t NumberOfMatched = 0;
+
+  // Per-triangle work arrays (allocated once).
+  std::vector<double> TriNormal, TriBarycentre, TriArea, TriEnergyQ, TriGradQ, TriGradA;
+  std::vector<double> InitialNormal, InitialArea; // unit normal and area of the input
+  double InitialMeanArea = 0;
+  std::vector<uint8_t> TriBad;
+  // Per-vertex work arrays.
+  std::vector<double> Grad, VertexEnergyG, VertexEnergyP, VertexEnergyL;
+  std::vector<uint8_t> Rejected;
+  std::vector<InterfacePlane> Planes;
+  EnergyValues LastEnergy;
+};
+} // namespace tissuemesh
+
+#endif

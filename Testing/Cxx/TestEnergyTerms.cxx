@@ -1,0 +1,385 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The optimiser's energy terms, without VTK: every analytic gradient against central finite
+// differences (random triangles, small hand-built tissues, a smooth field sampled on a grid),
+// and each term alone lowering its own energy on a perturbed tissue.
+#include "GradientEnergy.h"
+#include "LineEnergy.h"
+#include "MeshOptimization.h"
+#include "PlanarityEnergy.h"
+#include "TestMeshOptimizationGrid.h"
+#include "TissueTopology.h"
+#include "TriangleQualityEnergy.h"
+#include "TriangleSizeEnergy.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <cstdio>
+#include <numeric>
+#include <random>
+
+using namespace tissuemesh;
+using tissuemesh::testing::GridTissue;
+using tissuemesh::testing::MakeGridTissue;
+using tissuemesh::testing::Perturb;
+
+namespace
+{
+double Uniform(std::mt19937& rng, double lo, double hi)
+{
+  return lo + (hi - lo) * (rng() / 4294967295.0);
+}
+
+Vec3 RandomPoint(std::mt19937& rng, double scale)
+{
+  return Vec3(Uniform(rng, -scale, scale), Uniform(rng, -scale, scale), Uniform(rng, -scale, scale));
+}
+
+// Relative error |a - b| / max(|b|, floor) of two gradients stored as flat arrays.
+double RelativeError(const std::vector<double>& a, const std::vector<double>& b, double floor)
+{
+  double num = 0, den = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+  {
+    num += (a[i] - b[i]) * (a[i] - b[i]);
+    den += b[i] * b[i];
+  }
+  return std::sqrt(num) / std::max(std::sqrt(den), floor);
+}
+
+// Central differences of f over every coordinate of x.
+std::vector<double> CentralDifferences(
+  std::vector<double> x, const std::function<double(const std::vector<double>&)>& f, double h)
+{
+  std::vector<double> g(x.size());
+  for (size_t i = 0; i < x.size(); ++i)
+  {
+    const double x0 = x[i];
+    x[i] = x0 + h;
+    const double fp = f(x);
+    x[i] = x0 - h;
+    const double fm = f(x);
+    x[i] = x0;
+    g[i] = (fp - fm) / (2 * h);
+  }
+  return g;
+}
+
+// Triangle energy checked at its three vertices.
+void CheckTriangleGradient(
+  const std::function<double(const Vec3&, const Vec3&, const Vec3&, Vec3&, Vec3&, Vec3&)>& energy,
+  uint32_t seed)
+{
+  std::mt19937 rng(seed);
+  int checked = 0;
+  while (checked < 200)
+  {
+    const double scale = std::pow(10.0, Uniform(rng, -1, 1.5)); // 0.1 .. 30 voxels
+    const Vec3 a = RandomPoint(rng, scale), b = RandomPoint(rng, scale), c = RandomPoint(rng, scale);
+    if (TriangleQuality(a, b, c) < 0.05)
+    {
+      continue; // nearly degenerate: the energy is steep, FD needs tiny steps
+    }
+    Vec3 ga, gb, gc;
+    energy(a, b, c, ga, gb, gc);
+    std::vector<double> x = { a.X, a.Y, a.Z, b.X, b.Y, b.Z, c.X, c.Y, c.Z };
+    std::vector<double> g = { ga.X, ga.Y, ga.Z, gb.X, gb.Y, gb.Z, gc.X, gc.Y, gc.Z };
+    auto f = [&](const std::vector<double>& p) {
+      Vec3 u, v, w;
+      return energy(Vec3::From(p.data()), Vec3::From(p.data() + 3), Vec3::From(p.data() + 6), u, v, w);
+    };
+    const std::vector<double> fd = CentralDifferences(x, f, 1e-6 * scale);
+    double gnorm = 0;
+    for (double v : g)
+    {
+      gnorm += v * v;
+    }
+    EXPECT_LT(RelativeError(g, fd, 1e-12), 1e-5)
+      << "triangle " << checked << " scale " << scale << " |g| " << std::sqrt(gnorm);
+    ++checked;
+  }
+}
+
+struct SmallTissue
+{
+  GridTissue Grid;
+  TissueTopology Topology;
+};
+
+SmallTissue MakeSmall(int nx, int ny, int nz, int m, double noise, uint32_t seed)
+{
+  SmallTissue s;
+  s.Grid = MakeGridTissue(nx, ny, nz, m, 2.0);
+  Perturb(s.Grid.Points, noise, seed);
+  std::string error;
+  EXPECT_TRUE(s.Topology.Build(s.Grid.NumberOfPoints(), s.Grid.Triangles, s.Grid.Labels, 1, error))
+    << error;
+  return s;
+}
+
+OptimizerSettings Only(double gradient, double planarity, double line, double quality, double size)
+{
+  OptimizerSettings s;
+  s.GradientWeight = gradient;
+  s.PlanarityWeight = planarity;
+  s.LineWeight = line;
+  s.QualityWeight = quality;
+  s.SizeWeight = size;
+  return s;
+}
+
+// A smooth field with maxima on the walls of a grid of cubes of side `period`.
+double WallField(double x, double y, double z, double period)
+{
+  const double k = 2 * M_PI / period;
+  return 3.0 + std::cos(k * x) + std::cos(k * y) + std::cos(k * z) + 0.3 * std::sin(0.7 * x + 0.2 * z);
+}
+
+struct SampledField
+{
+  std::vector<float> Values;
+  int Dims[3];
+  double Origin[3];
+  double Spacing[3];
+  LabelGradientField Field;
+};
+
+// Samples WallField on a grid covering [lo, hi]^3 with an anisotropic spacing; unit = the
+// optimiser's length unit (physical length of one coordinate unit).
+void Sample(SampledField& s, double lo, double hi, double period, double unit)
+{
+  const double spacing[3] = { 0.5, 0.4, 0.6 };
+  for (int a = 0; a < 3; ++a)
+  {
+    s.Spacing[a] = spacing[a];
+    s.Origin[a] = lo;
+    s.Dims[a] = static_cast<int>(std::ceil((hi - lo) / spacing[a])) + 1;
+  }
+  s.Values.resize(static_cast<size_t>(s.Dims[0]) * s.Dims[1] * s.Dims[2]);
+  size_t n = 0;
+  for (int k = 0; k < s.Dims[2]; ++k)
+    for (int j = 0; j < s.Dims[1]; ++j)
+      for (int i = 0; i < s.Dims[0]; ++i)
+      {
+        s.Values[n++] = static_cast<float>(WallField(
+          lo + i * spacing[0], lo + j * spacing[1], lo + k * spacing[2], period));
+      }
+  ASSERT_TRUE(s.Field.Set(s.Values.data(), s.Dims, s.Origin, s.Spacing, unit));
+}
+} // namespace
+
+TEST(EnergyTerms, TriangleQualityGradientMatchesFiniteDifferences)
+{
+  CheckTriangleGradient(TriangleQualityEnergy, 11);
+}
+
+TEST(EnergyTerms, TriangleQualityValues)
+{
+  Vec3 ga, gb, gc;
+  // Equilateral: 0, and a minimum (zero gradient).
+  const double e = TriangleQualityEnergy(
+    Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(1, std::sqrt(3.0), 0), ga, gb, gc);
+  EXPECT_NEAR(e, 0.0, 1e-14);
+  EXPECT_NEAR(Norm(ga) + Norm(gb) + Norm(gc), 0.0, 1e-12);
+  // Right isosceles: 1 - 2/(3 sqrt 3) (1 + sqrt 2).
+  EXPECT_NEAR(TriangleQualityEnergy(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), ga, gb, gc),
+    1.0 - 2.0 / (3.0 * std::sqrt(3.0)) * (1.0 + std::sqrt(2.0)), 1e-14);
+  // Degenerate: 1, no gradient, no NaN.
+  EXPECT_EQ(TriangleQualityEnergy(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0), ga, gb, gc), 1.0);
+  EXPECT_EQ(Norm(ga), 0.0);
+  EXPECT_EQ(TriangleQualityEnergy(Vec3(1, 1, 1), Vec3(1, 1, 1), Vec3(2, 0, 0), ga, gb, gc), 1.0);
+}
+
+TEST(EnergyTerms, TriangleAreaGradientMatchesFiniteDifferences)
+{
+  CheckTriangleGradient(TriangleArea, 12);
+  Vec3 ga, gb, gc;
+  EXPECT_DOUBLE_EQ(TriangleArea(Vec3(0, 0, 0), Vec3(3, 0, 0), Vec3(0, 4, 0), ga, gb, gc), 6.0);
+}
+
+TEST(EnergyTerms, PlaneEnergyIsHuberDistance)
+{
+  InterfacePlane plane;
+  plane.Valid = true;
+  plane.Normal = Vec3(0, 0, 1);
+  plane.Point = Vec3(5, 5, 2);
+  Vec3 g;
+  EXPECT_DOUBLE_EQ(PlaneEnergy(Vec3(0, 0, 2.5), plane, g), 0.125);
+  EXPECT_DOUBLE_EQ(g.Z, 0.5);
+  EXPECT_DOUBLE_EQ(PlaneEnergy(Vec3(0, 0, -1), plane, g), 2.5); // distance 3 -> 3 - 1/2
+  EXPECT_DOUBLE_EQ(g.Z, -1.0);
+  plane.Valid = false;
+  EXPECT_EQ(PlaneEnergy(Vec3(0, 0, -1), plane, g), 0.0);
+}
+
+TEST(EnergyTerms, TrilinearFieldGradientMatchesFiniteDifferences)
+{
+  SampledField s;
+  Sample(s, -1.0, 9.0, 6.0, 0.5); // coordinates in units of 0.5
+  std::mt19937 rng(3);
+  int checked = 0;
+  double interpolationError = 0;
+  while (checked < 300)
+  {
+    // A point in coordinate units whose index coordinates stay 1e-3 away from voxel faces, so
+    // that the central difference does not straddle two trilinear pieces.
+    const Vec3 q(Uniform(rng, 0, 16), Uniform(rng, 0, 16), Uniform(rng, 0, 16));
+    bool nearFace = false;
+    const double p[3] = { q.X * 0.5, q.Y * 0.5, q.Z * 0.5 };
+    for (int a = 0; a < 3; ++a)
+    {
+      const double u = (p[a] - s.Origin[a]) / s.Spacing[a];
+      nearFace = nearFace || std::fabs(u - std::round(u)) < 1e-3;
+    }
+    if (nearFace)
+    {
+      continue;
+    }
+    Vec3 g;
+    const double e = GradientEnergy(s.Field, q, g);
+    std::vector<double> x = { q.X, q.Y, q.Z };
+    auto f = [&](const std::vector<double>& y) {
+      Vec3 unused;
+      return GradientEnergy(s.Field, Vec3::From(y.data()), unused);
+    };
+    const std::vector<double> fd = CentralDifferences(x, f, 1e-7);
+    EXPECT_LT(RelativeError({ g.X, g.Y, g.Z }, fd, 1e-6), 1e-5) << "at " << q.X << " " << q.Y << " " << q.Z;
+    // The interpolant approximates the analytic field.
+    interpolationError = std::max(interpolationError, std::fabs(-e - WallField(p[0], p[1], p[2], 6.0)));
+    ++checked;
+  }
+  EXPECT_LT(interpolationError, 0.1);
+}
+
+TEST(EnergyTerms, TrilinearFieldClampsOutsideTheImage)
+{
+  SampledField s;
+  Sample(s, 0.0, 4.0, 4.0, 1.0);
+  Vec3 gin, gout;
+  const double inside = s.Field.Sample(Vec3(4.0, 2.1, 1.3), gin);
+  const double outside = s.Field.Sample(Vec3(7.0, 2.1, 1.3), gout);
+  EXPECT_FALSE(s.Field.Contains(Vec3(7.0, 2.1, 1.3)));
+  EXPECT_TRUE(s.Field.Contains(Vec3(4.0, 2.1, 1.3)));
+  EXPECT_NEAR(inside, outside, 1e-12);
+  EXPECT_EQ(gout.X, 0.0); // no force across the border
+  EXPECT_NEAR(gout.Y, gin.Y, 1e-12);
+  const double nan = std::nan("");
+  EXPECT_TRUE(std::isfinite(s.Field.Sample(Vec3(nan, 1, 1), gout)));
+}
+
+// Mesh-level gradients: the optimiser's gather of each term against finite differences of the
+// reported energy on a small perturbed tissue (2 x 2 x 1 cells: interfaces, junction lines,
+// interior and surface corners).
+class MeshGradient : public ::testing::TestWithParam<int>
+{
+};
+
+TEST_P(MeshGradient, MatchesFiniteDifferencesOfTheEnergy)
+{
+  const int term = GetParam();
+  SmallTissue s = MakeSmall(2, 2, 1, 2, 0.3, 5);
+  SampledField field;
+  Sample(field, -2.0, 10.0, 4.0, 1.0);
+  OptimizerSettings settings = Only(term == 0 ? 0.17 : 0, term == 1 ? 0.47 : 0,
+    term == 2 ? 1.3 : 0, term == 3 ? 2.0 : 0, term == 4 ? 0.005 : 0);
+  if (term == 5) // everything but planarity (whose planes move with the points)
+  {
+    settings = Only(0.17, 0, 1.3, 2.0, 0.005);
+  }
+  MeshOptimizer opt;
+  std::string error;
+  ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, &field.Field, settings, error)) << error;
+  std::vector<double> grad;
+  opt.Evaluate(&grad);
+
+  std::function<double(const std::vector<double>&)> energy;
+  if (term == 1)
+  {
+    // Planes frozen at the evaluation point, as the paper and the optimiser do.
+    const std::vector<InterfacePlane> planes = opt.GetPlanes();
+    const CSR& vi = opt.GetVertexInterfaces();
+    energy = [&, planes](const std::vector<double>& p) {
+      double e = 0;
+      for (int32_t v = 0; v < s.Topology.NumberOfPoints; ++v)
+      {
+        for (const int32_t* i = vi.Begin(v); i != vi.End(v); ++i)
+        {
+          Vec3 g;
+          e += PlaneEnergy(Vec3::From(p.data() + 3 * v), planes[*i], g);
+        }
+      }
+      return settings.PlanarityWeight * e;
+    };
+  }
+  else
+  {
+    energy = [&](const std::vector<double>& p) {
+      opt.SetPoints(p);
+      return opt.Evaluate(nullptr).Total;
+    };
+  }
+  // The FD step must not cross a voxel face of the field: 1e-7 with points far from faces is
+  // not guaranteed here, so the gradient term uses a step that is tiny against the voxel.
+  const std::vector<double> fd = CentralDifferences(s.Grid.Points, energy, term == 1 ? 1e-6 : 1e-7);
+  double fdNorm = 0;
+  for (double v : fd)
+  {
+    fdNorm += v * v;
+  }
+  ASSERT_GT(fdNorm, 1e-6) << "the test must exercise a non-zero gradient";
+  EXPECT_LT(RelativeError(grad, fd, 1e-9), 1e-5) << "term " << term;
+}
+
+INSTANTIATE_TEST_SUITE_P(EachTerm, MeshGradient, ::testing::Values(0, 1, 2, 3, 4, 5));
+
+TEST(EnergyTerms, LineEnergyOnAJunctionLineIsTheLaplacianPull)
+{
+  // A straight path 0-1-2 with the middle vertex off the line: gradient = P1 - mean(P0, P2).
+  const double points[9] = { 0, 0, 0, 1, 0.5, 0, 2, 0, 0 };
+  const int32_t nb[2] = { 0, 2 };
+  Vec3 g;
+  const double e = LineEnergy(points, 1, nb, nb + 2, g);
+  EXPECT_NEAR(g.X, 0.0, 1e-15);
+  EXPECT_NEAR(g.Y, 0.5, 1e-15);
+  EXPECT_NEAR(e, 0.125 * (1.25 + 1.25), 1e-15);
+}
+
+// Each term alone, at its paper weight, lowers its own energy on a perturbed tissue.
+class TermAlone : public ::testing::TestWithParam<int>
+{
+};
+
+TEST_P(TermAlone, LowersItsOwnEnergy)
+{
+  const int term = GetParam();
+  SmallTissue s = MakeSmall(3, 3, 2, 3, 0.6, 9); // lattice step 2: cells of 6 units
+  SampledField field;
+  Sample(field, -3.0, 21.0, 6.0, 1.0); // field maxima on the walls x, y, z = 0, 6, 12, ...
+  OptimizerSettings settings = Only(term == 0 ? 0.17 : 0, term == 1 ? 0.47 : 0,
+    term == 2 ? 1.3 : 0, term == 3 ? 2.0 : 0, term == 4 ? 0.005 : 0);
+  MeshOptimizer opt;
+  std::string error;
+  ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, &field.Field, settings, error)) << error;
+  std::vector<EnergyValues> history;
+  std::vector<int64_t> rejected;
+  ASSERT_TRUE(opt.Run(history, rejected));
+  ASSERT_EQ(history.size(), 21u);
+  auto pick = [term](const EnergyValues& e) {
+    const double v[5] = { e.Gradient, e.Planarity, e.Line, e.Quality, e.Size };
+    return v[term];
+  };
+  const double first = pick(history.front()), last = pick(history.back());
+  EXPECT_LT(last, first - 1e-3 * std::fabs(first)) << "term " << term;
+  // The total is that term times its weight.
+  EXPECT_NEAR(history.back().Total,
+    last * (term == 0 ? 0.17 : term == 1 ? 0.47 : term == 2 ? 1.3 : term == 3 ? 2.0 : 0.005),
+    1e-9 * std::fabs(history.back().Total) + 1e-12);
+  const TriangleDefects d = opt.CountDefects();
+  EXPECT_EQ(d.Inverted, 0);
+  EXPECT_EQ(d.Degenerate, 0);
+  std::printf("term %d alone: %.6g -> %.6g, %lld moves cancelled\n", term, first, last,
+    static_cast<long long>(std::accumulate(rejected.begin(), rejected.end(), int64_t(0))));
+}
+
+INSTANTIATE_TEST_SUITE_P(EachTerm, TermAlone, ::testing::Values(0, 1, 2, 3, 4));
