@@ -4,6 +4,7 @@
 #include "QualityCriteria.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Mpzf.h>
 #include <CGAL/Polyhedron_3.h>
 #include <CGAL/convex_hull_3.h>
 
@@ -35,16 +36,31 @@ double ConvexHullVolume(const std::vector<double>& xyz, std::string* error)
     {
       pts.emplace_back(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
     }
-    // The hull's facets are computed with exact predicates; its volume is then the sum of the
-    // signed tetrahedra from the first point to each facet (all positive, the hull being convex).
+    // The hull's facets are computed with exact predicates. Its volume is the sum of the signed
+    // tetrahedra from a reference point to each facet, summed exactly (Mpzf, a multi-precision
+    // float) and rounded once: convex_hull_3 orders facets by pointer (std::map of handles) and
+    // may split a planar face of 4 or more vertices either way, so a floating-point sum would
+    // change in the last bits from run to run; the exact sum does not.
     Polyhedron hull;
     CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
     if (hull.size_of_facets() < 4)
     {
       return 0.0; // coplanar (or collinear) points: the hull is flat
     }
-    const Point ref = hull.vertices_begin()->point();
-    double volume = 0.0;
+    const Point ref = pts.front();
+    auto det = [&](const Point& a, const Point& b, const Point& c) {
+      const CGAL::Mpzf ax = CGAL::Mpzf(a.x()) - CGAL::Mpzf(ref.x());
+      const CGAL::Mpzf ay = CGAL::Mpzf(a.y()) - CGAL::Mpzf(ref.y());
+      const CGAL::Mpzf az = CGAL::Mpzf(a.z()) - CGAL::Mpzf(ref.z());
+      const CGAL::Mpzf bx = CGAL::Mpzf(b.x()) - CGAL::Mpzf(ref.x());
+      const CGAL::Mpzf by = CGAL::Mpzf(b.y()) - CGAL::Mpzf(ref.y());
+      const CGAL::Mpzf bz = CGAL::Mpzf(b.z()) - CGAL::Mpzf(ref.z());
+      const CGAL::Mpzf cx = CGAL::Mpzf(c.x()) - CGAL::Mpzf(ref.x());
+      const CGAL::Mpzf cy = CGAL::Mpzf(c.y()) - CGAL::Mpzf(ref.y());
+      const CGAL::Mpzf cz = CGAL::Mpzf(c.z()) - CGAL::Mpzf(ref.z());
+      return ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
+    };
+    CGAL::Mpzf sixVolume(0);
     for (auto f = hull.facets_begin(); f != hull.facets_end(); ++f)
     {
       auto h = f->facet_begin();
@@ -55,10 +71,10 @@ double ConvexHullVolume(const std::vector<double>& xyz, std::string* error)
       {
         const Point& p1 = g->vertex()->point();
         const Point& p2 = std::next(g)->vertex()->point();
-        volume += CGAL::to_double(CGAL::volume(ref, p0, p1, p2));
+        sixVolume += det(p0, p1, p2);
       }
     }
-    return std::abs(volume);
+    return std::abs(sixVolume.to_double()) / 6.0;
   }
   catch (const std::exception& e)
   {

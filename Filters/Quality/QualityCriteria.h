@@ -56,6 +56,12 @@ std::vector<double> TriangleAreas(const TissueTopology& topology, const double* 
 
 // ---- Cells ------------------------------------------------------------------------------------
 
+/// True when the cell's outward-oriented triangles form a closed surface: every edge is used as
+/// often in one direction as in the other (a 2-cycle), so the divergence theorem gives the
+/// enclosed volume. Unlike TissueTopology::IsCellClosed this accepts non-manifold edges where the
+/// cell touches itself (two voxels sharing only an edge, say), which do not spoil the volume.
+bool IsCellSurfaceClosed(const TissueTopology& topology, int32_t cell);
+
 /// Mesh lightness: min(1, 152 / mean number of triangles bounding a cell), over the given
 /// per-cell triangle counts.
 Score MeshLightness(const std::vector<int64_t>& trianglesPerCell);

@@ -414,7 +414,7 @@ int TissueQualityMetrics::RequestData(
         for (vtkIdType i = begin; i < end; ++i)
         {
           const int32_t c = cells[i];
-          closed[i] = topology.IsCellClosed(c) ? 1 : 0;
+          closed[i] = q::IsCellSurfaceClosed(topology, c) ? 1 : 0;
           meshVolume[i] = closed[i] ? volumes[c] : NaN;
           surfaceArea[i] = areas[c];
           triangleCount[i] = topology.CellTriangles.Size(c);
@@ -467,7 +467,7 @@ int TissueQualityMetrics::RequestData(
       if (!open.empty())
       {
         vtkWarningMacro(<< open.size() << " of " << ncell << " cells are not closed, consistently "
-                        << "oriented surfaces (labels " << LabelList(open) << "); they are left out "
+                        << "oriented surfaces (some edge is not used as often in both directions) (labels " << LabelList(open) << "); they are left out "
                         << "of the volume criteria (Closed = 0 in the cell table).");
         const std::string note = std::to_string(open.size()) + " open cells left out";
         rows[RowRegion].AddNote(note);

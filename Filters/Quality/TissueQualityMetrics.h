@@ -54,7 +54,8 @@
  * exterior), `Closed`, `InImage` (1 when the label has voxels in the image), `Dice` (NaN
  * without image). Volumes and areas are in physical units (the mesh's).
  *
- * A cell whose surface is not closed and consistently oriented is reported (Closed = 0), left out
+ * A cell whose surface is not closed and consistently oriented (each edge used as often in both
+ * directions; non-manifold edges where a cell touches itself are fine) is reported (Closed = 0), left out
  * of the volume criteria, and counted in a warning. Mesh labels absent from the image are left
  * out of the image criteria and reported. Without `CellLabels` only the triangle criteria are
  * computed. Per-cell work (hulls, voxelisation) runs in parallel with vtkSMPTools; the results do

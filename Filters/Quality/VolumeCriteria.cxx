@@ -73,6 +73,46 @@ Score MeanOver(const std::vector<double>& values, const std::vector<char>& use)
   return s;
 }
 
+bool IsCellSurfaceClosed(const TissueTopology& topology, int32_t cell)
+{
+  if (cell < 0 || cell >= topology.CellTriangles.Rows() || topology.CellTriangles.Size(cell) == 0)
+  {
+    return false;
+  }
+  // Each undirected edge (low, high) gets +1 per use low -> high and -1 per use high -> low.
+  std::vector<std::pair<uint64_t, int>> uses;
+  uses.reserve(3 * topology.CellTriangles.Size(cell));
+  for (const int32_t* it = topology.CellTriangles.Begin(cell);
+       it != topology.CellTriangles.End(cell); ++it)
+  {
+    const auto& tri = topology.Triangles[std::abs(*it) - 1];
+    const int sign = *it < 0 ? -1 : 1;
+    for (int k = 0; k < 3; ++k)
+    {
+      const uint32_t a = static_cast<uint32_t>(tri[k]);
+      const uint32_t b = static_cast<uint32_t>(tri[(k + 1) % 3]);
+      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+      uses.emplace_back(key, a < b ? sign : -sign);
+    }
+  }
+  std::sort(uses.begin(), uses.end());
+  for (size_t i = 0; i < uses.size();)
+  {
+    int balance = 0;
+    size_t j = i;
+    for (; j < uses.size() && uses[j].first == uses[i].first; ++j)
+    {
+      balance += uses[j].second;
+    }
+    if (balance != 0)
+    {
+      return false;
+    }
+    i = j;
+  }
+  return true;
+}
+
 std::vector<double> CellVertexCoordinates(
   const TissueTopology& topology, const double* points, int32_t cell)
 {

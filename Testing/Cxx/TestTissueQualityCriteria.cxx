@@ -144,6 +144,30 @@ TEST(TissueQualityCriteria, LShapedCellHull)
   EXPECT_NEAR(q::CellConvexity({ volume }, { hull }, { 1 }).Value, 6.0 / 7.0, 1e-12);
 }
 
+TEST(TissueQualityCriteria, ClosedSurfaceMayTouchItself)
+{
+  // Two voxels of cell 2 that share only an edge: the cell's surface is a closed 2-cycle (the
+  // divergence theorem holds) though not a manifold.
+  auto image = LabelImage(2, 2, 1, [](int i, int j, int) { return i == j ? 2 : 3; });
+  TestMesh m = VoxelFaceMesh(image);
+  TissueTopology t = Topology(m);
+  const std::vector<double> xyz = m.Flat();
+  const int32_t cell = t.CellIndex(2);
+  EXPECT_FALSE(t.IsCellClosed(cell)); // Core's check wants a manifold
+  EXPECT_TRUE(q::IsCellSurfaceClosed(t, cell));
+  EXPECT_NEAR(CellVolumes(t, xyz.data())[cell], 2.0, 1e-12);
+  // Without one triangle, it is open.
+  m.Triangles.erase(m.Triangles.begin());
+  m.Labels.erase(m.Labels.begin());
+  t = Topology(m);
+  EXPECT_FALSE(q::IsCellSurfaceClosed(t, t.CellIndex(m.Labels[0][0])) &&
+    q::IsCellSurfaceClosed(t, t.CellIndex(m.Labels[0][1])));
+  int open = 0;
+  for (int64_t l : { 2, 3 })
+    open += q::IsCellSurfaceClosed(t, t.CellIndex(l)) ? 0 : 1;
+  EXPECT_EQ(open, 1);
+}
+
 TEST(TissueQualityCriteria, HullOfDegenerateSets)
 {
   EXPECT_DOUBLE_EQ(q::ConvexHullVolume({}), 0.0);

@@ -277,6 +277,65 @@ inline TestMesh VoxelFaceMesh(vtkImageData* image, int64_t exterior = 1)
   return m;
 }
 
+/// Image cell corners as LabelGradientFilter's port 1 gives them (a reference for tests): the
+/// centre of each 2 x 2 x 2 voxel window holding exactly 4 distinct labels (0 read as exterior),
+/// averaged over the windows of the same sorted tuple; point array CornerLabels (int64 x4).
+inline vtkSmartPointer<vtkPolyData> ImageCorners(vtkImageData* image, int64_t exterior = 1)
+{
+  int dims[3];
+  image->GetDimensions(dims);
+  vtkDataArray* scalars = image->GetPointData()->GetScalars();
+  std::vector<int64_t> l(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+  for (size_t i = 0; i < l.size(); ++i)
+  {
+    l[i] = static_cast<int64_t>(scalars->GetComponent(static_cast<vtkIdType>(i), 0));
+    l[i] = l[i] == 0 ? exterior : l[i];
+  }
+  std::map<std::array<int64_t, 4>, std::array<double, 4>> sums; // x, y, z, count
+  for (int k = 0; k + 1 < dims[2]; ++k)
+    for (int j = 0; j + 1 < dims[1]; ++j)
+      for (int i = 0; i + 1 < dims[0]; ++i)
+      {
+        int64_t w[8];
+        int n = 0;
+        for (int dk = 0; dk < 2; ++dk)
+          for (int dj = 0; dj < 2; ++dj)
+            for (int di = 0; di < 2; ++di)
+              w[n++] = l[(i + di) + dims[0] * ((j + dj) + static_cast<size_t>(dims[1]) * (k + dk))];
+        std::sort(w, w + 8);
+        const int distinct = static_cast<int>(std::unique(w, w + 8) - w);
+        if (distinct != 4)
+          continue;
+        auto& s = sums[{ { w[0], w[1], w[2], w[3] } }];
+        s[0] += i + 0.5;
+        s[1] += j + 0.5;
+        s[2] += k + 0.5;
+        s[3] += 1;
+      }
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  vtkNew<vtkCellArray> verts;
+  vtkNew<vtkTypeInt64Array> tuples;
+  tuples->SetName("CornerLabels");
+  tuples->SetNumberOfComponents(4);
+  for (const auto& kv : sums)
+  {
+    double ijk[3] = { kv.second[0] / kv.second[3], kv.second[1] / kv.second[3],
+      kv.second[2] / kv.second[3] };
+    double xyz[3];
+    image->TransformContinuousIndexToPhysicalPoint(ijk, xyz);
+    const vtkIdType id = points->InsertNextPoint(xyz);
+    verts->InsertNextCell(1, &id);
+    const vtkTypeInt64 t[4] = { kv.first[0], kv.first[1], kv.first[2], kv.first[3] };
+    tuples->InsertNextTypedTuple(t);
+  }
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  pd->SetPoints(points);
+  pd->SetVerts(verts);
+  pd->GetPointData()->AddArray(tuples);
+  return pd;
+}
+
 /// A label image of the given dimensions filled by f(i, j, k) (uint16 point scalars).
 template <typename F>
 vtkSmartPointer<vtkImageData> LabelImage(int nx, int ny, int nz, F&& f,

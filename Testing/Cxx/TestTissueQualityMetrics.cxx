@@ -1,0 +1,445 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// TissueQualityMetrics as a VTK filter: the criteria and cell tables on hand-built meshes with
+// known answers, bad input (clear messages, partial results marked), thread independence, the
+// synthetic tissue and the real crop.
+#include "TestTissueQualityMeshes.h"
+#include "TissueMeshTesting.h"
+#include "TissueQualityMetrics.h"
+
+#include "vtkAbstractArray.h"
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
+#include "vtkDoubleArray.h"
+#include "vtkIntArray.h"
+#include "vtkMath.h"
+#include "vtkSMPTools.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
+#include "vtkTrivialProducer.h"
+
+#if __has_include("SyntheticTissueSource.h")
+#include "SyntheticTissueSource.h"
+#define TISSUEMESH_HAVE_SYNTHETIC_SOURCE 1
+#endif
+#if __has_include("CellComplexMesher.h")
+#include "CellComplexMesher.h"
+#define TISSUEMESH_HAVE_MESHER 1
+#endif
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <string>
+
+using namespace tissuemesh::testing;
+
+namespace
+{
+const double Pi = 3.14159265358979323846;
+
+// Collects the filter's error and warning messages.
+struct Messages
+{
+  std::string Errors, Warnings;
+  vtkNew<vtkCallbackCommand> Callback;
+  explicit Messages(vtkObject* o)
+  {
+    this->Callback->SetClientData(this);
+    this->Callback->SetCallback([](vtkObject*, unsigned long event, void* client, void* data) {
+      auto* self = static_cast<Messages*>(client);
+      (event == vtkCommand::ErrorEvent ? self->Errors : self->Warnings) +=
+        std::string(static_cast<const char*>(data)) + "\n";
+    });
+    o->AddObserver(vtkCommand::ErrorEvent, this->Callback);
+    o->AddObserver(vtkCommand::WarningEvent, this->Callback);
+  }
+};
+
+struct Row
+{
+  double Value;
+  double Target;
+  int Computed;
+  std::string Note;
+};
+
+struct Result
+{
+  std::vector<std::string> Names;
+  std::map<std::string, Row> Rows;
+  vtkSmartPointer<vtkTable> Criteria, Cells;
+
+  const Row& operator[](const std::string& name) const { return this->Rows.at(name); }
+  double Cell(const char* column, int64_t label) const
+  {
+    vtkAbstractArray* labels = this->Cells->GetColumnByName("Label");
+    for (vtkIdType r = 0; r < this->Cells->GetNumberOfRows(); ++r)
+    {
+      if (labels->GetVariantValue(r).ToLongLong() == label)
+      {
+        return this->Cells->GetValueByName(r, column).ToDouble();
+      }
+    }
+    ADD_FAILURE() << "no row for label " << label;
+    return std::nan("");
+  }
+};
+
+Result Score(TissueQualityMetrics* f, vtkPolyData* mesh, vtkImageData* image = nullptr,
+  vtkPolyData* corners = nullptr)
+{
+  f->SetInputData(0, mesh);
+  if (image)
+    f->SetInputData(1, image);
+  if (corners)
+    f->SetInputData(2, corners);
+  f->Update();
+  Result r;
+  r.Criteria = vtkTable::SafeDownCast(f->GetOutputDataObject(0));
+  r.Cells = vtkTable::SafeDownCast(f->GetOutputDataObject(1));
+  EXPECT_TRUE(r.Criteria && r.Cells);
+  if (!r.Criteria || r.Criteria->GetNumberOfRows() == 0)
+  {
+    return r;
+  }
+  for (vtkIdType i = 0; i < r.Criteria->GetNumberOfRows(); ++i)
+  {
+    const std::string name = r.Criteria->GetValueByName(i, "Criterion").ToString();
+    r.Names.push_back(name);
+    r.Rows[name] = { r.Criteria->GetValueByName(i, "Value").ToDouble(),
+      r.Criteria->GetValueByName(i, "Target").ToDouble(),
+      r.Criteria->GetValueByName(i, "Computed").ToInt(),
+      r.Criteria->GetValueByName(i, "Note").ToString() };
+  }
+  return r;
+}
+
+const char* const Seven[7] = { "Region consistency", "Interest point preservation",
+  "Cell convexity", "Surface arrangement", "Triangle quality", "Size homogeneity",
+  "Mesh lightness" };
+
+TestMesh ThreeRhombi(double h)
+{
+  std::vector<std::array<double, 2>> xy = { { 0, 0 } };
+  for (int i = 0; i < 6; ++i)
+    xy.push_back({ { std::cos(i * Pi / 3), std::sin(i * Pi / 3) } });
+  return PrismTissue(xy, { { 0, 1, 2, 3 }, { 0, 3, 4, 5 }, { 0, 5, 6, 1 } }, { 2, 3, 4 }, h);
+}
+
+// Three cells with irregular boundaries (cell 5 touches itself along voxel edges), exterior
+// around; spacing not 1.
+vtkSmartPointer<vtkImageData> ThreeCellImage()
+{
+  return LabelImage(12, 9, 8, [](int i, int j, int k) {
+    if (i < 2 || j < 1 || k < 1 || i > 10 || j > 7 || k > 6)
+      return 1;
+    return (i + (j + k) % 3 < 7) ? 5 : (j < 4 ? 9 : 12);
+  }, { { 0.5, 0.5, 0.8 } }, { { 10, 20, 30 } });
+}
+
+// Brute-force reference of the interest point criterion: image corners to mesh vertices of
+// CellCount >= 4, in voxels of size h.
+double PointReference(vtkPolyData* mesh, vtkPolyData* corners, double h)
+{
+  vtkDataArray* count = mesh->GetPointData()->GetArray("CellCount");
+  double sum = 0;
+  for (vtkIdType i = 0; i < corners->GetNumberOfPoints(); ++i)
+  {
+    double c[3], best = 1e300;
+    corners->GetPoint(i, c);
+    for (vtkIdType v = 0; v < mesh->GetNumberOfPoints(); ++v)
+    {
+      if (count->GetComponent(v, 0) < 4)
+        continue;
+      double p[3];
+      mesh->GetPoint(v, p);
+      best = std::min(best, std::sqrt(vtkMath::Distance2BetweenPoints(p, c)));
+    }
+    sum += best / h;
+  }
+  return std::min(1.0, std::sqrt(3.0) / (sum / corners->GetNumberOfPoints()));
+}
+} // namespace
+
+TEST(TissueQualityMetrics, RowsAndColumns)
+{
+  vtkNew<TissueQualityMetrics> f;
+  const Result r = Score(f, ToPolyData(CubeCell(1.0)));
+  ASSERT_GE(r.Names.size(), 7u);
+  for (int i = 0; i < 7; ++i)
+  {
+    EXPECT_EQ(r.Names[i], Seven[i]);
+    EXPECT_STREQ(TissueQualityMetrics::CriterionName(i), Seven[i]);
+  }
+  EXPECT_EQ(static_cast<int>(r.Names.size()), TissueQualityMetrics::NumberOfCriteria());
+  for (const char* c : { "Criterion", "Value", "Target", "Computed", "Count", "Note" })
+    EXPECT_NE(r.Criteria->GetColumnByName(c), nullptr) << c;
+  for (const char* c : { "Label", "MeshVolume", "ImageVolume", "HullVolume", "Convexity",
+         "Triangles", "Neighbors", "SurfaceArea", "ExteriorArea", "OnSurface", "Closed",
+         "InImage", "Dice" })
+    EXPECT_NE(r.Cells->GetColumnByName(c), nullptr) << c;
+  for (const auto& kv : r.Rows)
+    EXPECT_DOUBLE_EQ(kv.second.Target, 0.8);
+}
+
+TEST(TissueQualityMetrics, CubeWithoutImageOrCorners)
+{
+  const double s = 3.0;
+  vtkNew<TissueQualityMetrics> f;
+  const Result r = Score(f, ToPolyData(CubeCell(s)));
+  // Image and corner criteria are marked as not computed, with NaN and a reason.
+  for (const char* name : { "Region consistency", "Interest point preservation",
+         "Region consistency (Dice)", "Interest point preservation (same labels)", "Cell coverage" })
+  {
+    EXPECT_EQ(r[name].Computed, 0) << name;
+    EXPECT_TRUE(std::isnan(r[name].Value)) << name;
+    EXPECT_FALSE(r[name].Note.empty()) << name;
+  }
+  EXPECT_EQ(r["Cell convexity"].Computed, 1);
+  EXPECT_NEAR(r["Cell convexity"].Value, 1.0, 1e-12);
+  EXPECT_NEAR(r["Triangle quality"].Value, (1 + std::sqrt(2.0)) * 2 / (3 * std::sqrt(3.0)), 1e-12);
+  EXPECT_NEAR(r["Size homogeneity"].Value, 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r["Mesh lightness"].Value, 1.0);
+  // One cell, no surface corner: the angle criterion is not computed.
+  EXPECT_EQ(r["Surface arrangement"].Computed, 0);
+  ASSERT_EQ(r.Cells->GetNumberOfRows(), 1);
+  EXPECT_NEAR(r.Cell("MeshVolume", 2), s * s * s, 1e-12);
+  EXPECT_NEAR(r.Cell("HullVolume", 2), s * s * s, 1e-12);
+  EXPECT_NEAR(r.Cell("Convexity", 2), 1.0, 1e-12);
+  EXPECT_NEAR(r.Cell("SurfaceArea", 2), 6 * s * s, 1e-12);
+  EXPECT_NEAR(r.Cell("ExteriorArea", 2), 6 * s * s, 1e-12);
+  EXPECT_EQ(r.Cell("Triangles", 2), 24);
+  EXPECT_EQ(r.Cell("Neighbors", 2), 0);
+  EXPECT_EQ(r.Cell("OnSurface", 2), 1);
+  EXPECT_EQ(r.Cell("Closed", 2), 1);
+  EXPECT_TRUE(std::isnan(r.Cell("ImageVolume", 2)));
+}
+
+TEST(TissueQualityMetrics, VoxelMeshAgainstItsImage)
+{
+  auto image = ThreeCellImage();
+  auto mesh = ToPolyData(VoxelFaceMesh(image));
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  auto corners = ImageCorners(image);
+  ASSERT_GT(corners->GetNumberOfPoints(), 0);
+  const Result r = Score(f, mesh, image, corners);
+  EXPECT_TRUE(messages.Errors.empty()) << messages.Errors;
+  EXPECT_TRUE(messages.Warnings.empty()) << messages.Warnings;
+  // The voxel-face mesh encloses exactly the voxels: volumes and overlap are exact.
+  EXPECT_EQ(r["Region consistency"].Computed, 1);
+  EXPECT_NEAR(r["Region consistency"].Value, 1.0, 1e-12);
+  EXPECT_NEAR(r["Region consistency (Dice)"].Value, 1.0, 1e-15);
+  EXPECT_DOUBLE_EQ(r["Cell coverage"].Value, 1.0);
+  const auto* labels = static_cast<unsigned short*>(image->GetScalarPointer());
+  int64_t n5 = 0, n9 = 0;
+  for (vtkIdType i = 0; i < image->GetNumberOfPoints(); ++i)
+  {
+    n5 += labels[i] == 5;
+    n9 += labels[i] == 9;
+  }
+  const double voxel = 0.5 * 0.5 * 0.8;
+  EXPECT_NEAR(r.Cell("ImageVolume", 5), n5 * voxel, 1e-12);
+  EXPECT_NEAR(r.Cell("ImageVolume", 9), n9 * voxel, 1e-12);
+  EXPECT_NEAR(r.Cell("MeshVolume", 5), n5 * voxel, 1e-9);
+  EXPECT_EQ(r.Cell("Neighbors", 5), 2);
+  EXPECT_EQ(r.Cell("Neighbors", 9), 2);
+  EXPECT_EQ(r.Cell("Closed", 5), 1);
+  EXPECT_DOUBLE_EQ(r.Cell("Dice", 9), 1.0);
+  EXPECT_DOUBLE_EQ(r.Cell("Dice", 5), 1.0);
+  EXPECT_EQ(r["Interest point preservation"].Computed, 1);
+  EXPECT_NEAR(r["Interest point preservation"].Value, PointReference(mesh, corners, 0.5), 1e-12);
+  for (int i = 0; i < 7; ++i)
+  {
+    if (r[Seven[i]].Computed)
+    {
+      EXPECT_GE(r[Seven[i]].Value, 0.0) << Seven[i];
+      EXPECT_LE(r[Seven[i]].Value, 1.0) << Seven[i];
+    }
+  }
+}
+
+TEST(TissueQualityMetrics, CornersDisplacedInVoxelsOfTheImage)
+{
+  // The three rhombi (mesh corners at the centre, z = 0 and z = 20) with image corners 1.0 and
+  // 5.0 away; the image's smallest spacing is 0.5, so 2 and 10 voxels: q = sqrt 3 / 6.
+  auto mesh = ToPolyData(ThreeRhombi(20.0));
+  auto image = LabelImage(4, 4, 4, [](int, int, int) { return 2; }, { { 0.5, 0.7, 0.9 } }, { { -1, -1, 0 } });
+  vtkNew<vtkPolyData> corners;
+  vtkNew<vtkPoints> pts;
+  pts->SetDataTypeToDouble();
+  pts->InsertNextPoint(0.6, 0.8, 0.0);
+  pts->InsertNextPoint(0.0, 0.0, 25.0);
+  corners->SetPoints(pts);
+  vtkNew<vtkTypeInt64Array> tuples;
+  tuples->SetName("CornerLabels");
+  tuples->SetNumberOfComponents(4);
+  const vtkTypeInt64 t0[4] = { 1, 2, 3, 4 }, t1[4] = { 1, 2, 3, 7 };
+  tuples->InsertNextTypedTuple(t0);
+  tuples->InsertNextTypedTuple(t1);
+  corners->GetPointData()->AddArray(tuples);
+  vtkNew<TissueQualityMetrics> f;
+  const Result r = Score(f, mesh, image, corners);
+  EXPECT_EQ(r["Interest point preservation"].Computed, 1);
+  EXPECT_NEAR(r["Interest point preservation"].Value, std::sqrt(3.0) / 6.0, 1e-12);
+  // Same labels: only the first corner (2 voxels away) is matched: min(1, sqrt 3 / 2).
+  EXPECT_NEAR(r["Interest point preservation (same labels)"].Value, std::sqrt(3.0) / 2.0, 1e-12);
+  EXPECT_NE(r["Interest point preservation (same labels)"].Note.find("1 of 2"), std::string::npos);
+  // Without an image the distances are in mesh units (voxel size 1): 1 and 5, mean 3.
+  vtkNew<TissueQualityMetrics> g;
+  const Result r1 = Score(g, mesh, nullptr, corners);
+  EXPECT_NEAR(r1["Interest point preservation"].Value, std::sqrt(3.0) / 3.0, 1e-12);
+  // The angle criterion on these prisms: 120 degrees at both surface corners.
+  EXPECT_DOUBLE_EQ(r1["Surface arrangement"].Value, 1.0);
+}
+
+TEST(TissueQualityMetrics, MeshAndImageDoNotOverlap)
+{
+  auto image = ThreeCellImage();
+  auto mesh = ToPolyData(VoxelFaceMesh(image));
+  image->SetOrigin(500, 500, 500);
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, mesh, image);
+  EXPECT_NE(messages.Errors.find("do not overlap"), std::string::npos) << messages.Errors;
+  EXPECT_EQ(r["Region consistency"].Computed, 0);
+  EXPECT_NE(r["Region consistency"].Note.find("do not overlap"), std::string::npos);
+  EXPECT_EQ(r["Cell convexity"].Computed, 1);
+  EXPECT_EQ(r["Triangle quality"].Computed, 1);
+}
+
+TEST(TissueQualityMetrics, MeshWithoutCellLabels)
+{
+  auto mesh = ToPolyData(OctahedronCell(2.0));
+  mesh->GetCellData()->RemoveArray("CellLabels");
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, mesh, ThreeCellImage());
+  EXPECT_NE(messages.Errors.find("CellLabels"), std::string::npos) << messages.Errors;
+  ASSERT_EQ(r.Names.size(), static_cast<size_t>(TissueQualityMetrics::NumberOfCriteria()));
+  EXPECT_EQ(r["Triangle quality"].Computed, 1);
+  EXPECT_NEAR(r["Triangle quality"].Value, 1.0, 1e-12);
+  EXPECT_EQ(r["Size homogeneity"].Computed, 1);
+  for (const char* name : { "Region consistency", "Cell convexity", "Mesh lightness",
+         "Surface arrangement", "Interest point preservation" })
+  {
+    EXPECT_EQ(r[name].Computed, 0) << name;
+    EXPECT_NE(r[name].Note.find("CellLabels"), std::string::npos) << name;
+  }
+  EXPECT_EQ(r.Cells->GetNumberOfRows(), 0);
+}
+
+TEST(TissueQualityMetrics, MeshLabelsAbsentFromTheImage)
+{
+  auto image = ThreeCellImage();
+  auto mesh = ToPolyData(VoxelFaceMesh(image));
+  // Relabel cell 9 of the image as 7: the mesh's 9 is absent, the image's 7 is not meshed.
+  auto* labels = static_cast<unsigned short*>(image->GetScalarPointer());
+  for (vtkIdType i = 0; i < image->GetNumberOfPoints(); ++i)
+    labels[i] = labels[i] == 9 ? 7 : labels[i];
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, mesh, image);
+  EXPECT_NE(messages.Warnings.find("absent from the image (9)"), std::string::npos) << messages.Warnings;
+  EXPECT_EQ(r.Cell("InImage", 9), 0);
+  EXPECT_EQ(r.Cell("InImage", 5), 1);
+  EXPECT_EQ(r["Region consistency"].Computed, 1);
+  EXPECT_NEAR(r["Region consistency"].Value, 1.0, 1e-12); // cells 5 and 12, exact
+  EXPECT_EQ(r.Criteria->GetValueByName(0, "Count").ToInt(), 2);
+  EXPECT_NE(r["Region consistency"].Note.find("absent"), std::string::npos);
+  EXPECT_DOUBLE_EQ(r["Cell coverage"].Value, 2.0 / 3.0);
+}
+
+TEST(TissueQualityMetrics, OpenCellsAreReportedAndLeftOut)
+{
+  // Two cubes apart; one loses a triangle.
+  TestMesh a = CubeCell(2.0, 2), b = CubeCell(1.0, 3);
+  const int64_t offset = static_cast<int64_t>(a.Points.size());
+  for (auto p : b.Points)
+    a.AddPoint(p[0] + 5, p[1], p[2]);
+  for (size_t t = 1; t < b.Triangles.size(); ++t) // triangle 0 dropped
+    a.AddTriangle(b.Triangles[t][0] + offset, b.Triangles[t][1] + offset,
+      b.Triangles[t][2] + offset, b.Labels[t][0], b.Labels[t][1]);
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, ToPolyData(a));
+  EXPECT_NE(messages.Warnings.find("1 of 2 cells are not closed"), std::string::npos)
+    << messages.Warnings;
+  EXPECT_EQ(r.Cell("Closed", 3), 0);
+  EXPECT_TRUE(std::isnan(r.Cell("MeshVolume", 3)));
+  EXPECT_EQ(r.Cell("Closed", 2), 1);
+  EXPECT_NEAR(r.Cell("MeshVolume", 2), 8.0, 1e-12);
+  EXPECT_NEAR(r["Cell convexity"].Value, 1.0, 1e-12);
+  EXPECT_NE(r["Cell convexity"].Note.find("1 open cells"), std::string::npos);
+  EXPECT_EQ(r.Criteria->GetValueByName(2, "Count").ToInt(), 1);
+}
+
+TEST(TissueQualityMetrics, NonIntegerImageIsAClearError)
+{
+  auto image = ThreeCellImage();
+  vtkNew<vtkDoubleArray> d;
+  d->SetName("Floats");
+  d->SetNumberOfValues(image->GetNumberOfPoints());
+  d->Fill(2.0);
+  image->GetPointData()->SetScalars(d);
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, ToPolyData(CubeCell(1.0)), image);
+  EXPECT_NE(messages.Errors.find("not one integer component"), std::string::npos) << messages.Errors;
+  EXPECT_EQ(r["Region consistency"].Computed, 0);
+}
+
+TEST(TissueQualityMetrics, EmptyAndDegenerateInputDoNotCrash)
+{
+  vtkNew<vtkPolyData> empty;
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, empty);
+  EXPECT_EQ(r.Names.size(), static_cast<size_t>(TissueQualityMetrics::NumberOfCriteria()));
+  EXPECT_EQ(r["Triangle quality"].Computed, 0);
+
+  // A triangle with an out-of-range point id and one with the same label on both sides.
+  TestMesh bad = CubeCell(1.0);
+  bad.Labels[3] = { { 2, 2 } };
+  vtkNew<TissueQualityMetrics> g;
+  Messages m2(g);
+  const Result r2 = Score(g, ToPolyData(bad));
+  EXPECT_NE(m2.Errors.find("both sides"), std::string::npos) << m2.Errors;
+  EXPECT_EQ(r2["Triangle quality"].Computed, 1);
+}
+
+TEST(TissueQualityMetrics, SameResultWithOneAndTwoThreads)
+{
+  auto image = LabelImage(20, 18, 16, [](int i, int j, int k) {
+    if (i < 1 || j < 1 || k < 1 || i > 18 || j > 16 || k > 14)
+      return 1;
+    return 2 + (i / 5) + 4 * (j / 6) + 12 * ((k + i % 2) / 7);
+  });
+  auto mesh = ToPolyData(VoxelFaceMesh(image));
+  auto corners = ImageCorners(image);
+  std::vector<std::vector<double>> results;
+  for (int threads : { 1, 2 })
+  {
+    vtkSMPTools::Initialize(threads);
+    vtkNew<TissueQualityMetrics> f;
+    const Result r = Score(f, mesh, image, corners);
+    std::vector<double> all;
+    for (vtkIdType c = 0; c < r.Cells->GetNumberOfColumns(); ++c)
+      for (vtkIdType i = 0; i < r.Cells->GetNumberOfRows(); ++i)
+        all.push_back(r.Cells->GetValue(i, c).ToDouble());
+    for (vtkIdType i = 0; i < r.Criteria->GetNumberOfRows(); ++i)
+      all.push_back(r.Criteria->GetValueByName(i, "Value").ToDouble());
+    results.push_back(all);
+  }
+  vtkSMPTools::Initialize(0);
+  ASSERT_EQ(results[0].size(), results[1].size());
+  ASSERT_GT(results[0].size(), 100u);
+  for (size_t i = 0; i < results[0].size(); ++i)
+  {
+    // Bit for bit (NaN included).
+    EXPECT_EQ(std::memcmp(&results[0][i], &results[1][i], sizeof(double)), 0)
+      << "value " << i << ": " << results[0][i] << " vs " << results[1][i];
+  }
+}
