@@ -427,8 +427,8 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
     const std::size_t got = stream.Read(out + alreadyRead, want);
     if (got != want)
     {
-      diag.Error = !stream.Error().empty() ? stream.Error()
-                                           : "the file is truncated: its voxels end early";
+      diag.Error =
+        !stream.Error().empty() ? stream.Error() : "the file is truncated: its voxels end early";
       return false;
     }
     if (stream.Bound() > 0)
@@ -442,7 +442,12 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
     // Compressed: what the stream really holds is known only by decoding it, so the data is
     // collected in pieces first and the destination allocated once it is all there.
     // Pieces grow from 64 KiB, so that memory follows what the stream really holds.
-    std::vector<std::vector<unsigned char>> chunks;
+    struct Chunk
+    {
+      std::unique_ptr<unsigned char[]> Data; // not zero-filled: the stream overwrites it
+      std::size_t Size;
+    };
+    std::vector<Chunk> chunks;
     std::uint64_t total = alreadyRead;
     std::size_t chunkSize = std::size_t(64) << 10;
     while (total < payload)
@@ -450,8 +455,8 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
       const std::size_t want =
         static_cast<std::size_t>(std::min<std::uint64_t>(payload - total, chunkSize));
       chunkSize = std::min(2 * chunkSize, MaximumChunkSize);
-      chunks.emplace_back(want);
-      const std::size_t got = stream.Read(chunks.back().data(), want);
+      chunks.push_back({ std::unique_ptr<unsigned char[]>(new unsigned char[want]), want });
+      const std::size_t got = stream.Read(chunks.back().Data.get(), want);
       total += got;
       if (got != want)
       {
@@ -496,11 +501,11 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
     }
     std::memcpy(out, text.data() + headerEnd, alreadyRead);
     std::size_t offset = alreadyRead;
-    for (auto& chunk : chunks)
+    for (Chunk& chunk : chunks)
     {
-      std::memcpy(out + offset, chunk.data(), chunk.size());
-      offset += chunk.size();
-      std::vector<unsigned char>().swap(chunk); // give the memory back as we go
+      std::memcpy(out + offset, chunk.Data.get(), chunk.Size);
+      offset += chunk.Size;
+      chunk.Data.reset(); // give the memory back as we go
     }
   }
   if (header.BytesPerValue > 1 && header.BigEndian == IsLittleEndianMachine())
@@ -640,8 +645,8 @@ bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics
   const std::size_t close = FindTerminator(text, 0);
 
   bool seen[11] = {};
-  const char* keys[11] = { "XDIM", "YDIM", "ZDIM", "VDIM", "TYPE", "PIXSIZE", "SCALE", "CPU",
-    "VX", "VY", "VZ" };
+  const char* keys[11] = { "XDIM", "YDIM", "ZDIM", "VDIM", "TYPE", "PIXSIZE", "SCALE", "CPU", "VX",
+    "VY", "VZ" };
   std::int64_t pixelBits = 0;
   bool haveType = false;
 
@@ -813,8 +818,8 @@ bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics
   const bool floatSize = pixelBits == 32 || pixelBits == 64;
   if (header.Kind == ValueKind::Float ? !floatSize : !fixedSize)
   {
-    diag.Error = "PIXSIZE=" + std::to_string(pixelBits) + " bits is not supported for TYPE=" +
-      TypeName(header.Kind) + " (" +
+    diag.Error = "PIXSIZE=" + std::to_string(pixelBits) +
+      " bits is not supported for TYPE=" + TypeName(header.Kind) + " (" +
       (header.Kind == ValueKind::Float ? "32 or 64" : "8, 16, 32 or 64") + " bits are)";
     return false;
   }
@@ -827,8 +832,8 @@ bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics
     const auto n = static_cast<std::uint64_t>(header.Dimensions[axis]);
     if (bytes > MaximumPayload / n)
     {
-      diag.Error = "the INR header announces " + Describe(header) +
-        ": far too large to be a real image";
+      diag.Error =
+        "the INR header announces " + Describe(header) + ": far too large to be a real image";
       return false;
     }
     bytes *= n;
@@ -881,8 +886,8 @@ void SwapBytes(void* data, std::size_t count, int bytesPerValue)
   }
 }
 
-bool ReadMemory(const void* data, std::size_t size, Header& header, const Allocator& allocate,
-  Diagnostics& diag)
+bool ReadMemory(
+  const void* data, std::size_t size, Header& header, const Allocator& allocate, Diagnostics& diag)
 {
   try
   {
@@ -910,7 +915,8 @@ bool ReadMemory(const void* data, std::size_t size, Header& header, const Alloca
 bool ReadMemory(const void* data, std::size_t size, Header& header,
   std::vector<unsigned char>& values, Diagnostics& diag)
 {
-  const Allocator allocate = [&values](const Header& h) -> void* {
+  const Allocator allocate = [&values](const Header& h) -> void*
+  {
     values.resize(static_cast<std::size_t>(h.PayloadSize()));
     return values.data();
   };
@@ -930,8 +936,7 @@ bool ReadFileHeader(const std::string& path, Header& header, Diagnostics& diag)
   return false;
 }
 
-bool ReadFile(
-  const std::string& path, Header& header, const Allocator& allocate, Diagnostics& diag)
+bool ReadFile(const std::string& path, Header& header, const Allocator& allocate, Diagnostics& diag)
 {
   try
   {
@@ -981,7 +986,8 @@ bool WriteFile(const std::string& path, const Header& header, const void* values
       ok = gzwrite(gz, text.data(), static_cast<unsigned>(text.size())) == int(text.size());
       for (std::uint64_t done = 0; ok && done < payload;)
       {
-        const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
+        const std::size_t n =
+          static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
         const unsigned char* src = in + done;
         if (swap)
         {
@@ -1011,7 +1017,8 @@ bool WriteFile(const std::string& path, const Header& header, const void* values
       ok = std::fwrite(text.data(), 1, text.size(), file.get()) == text.size();
       for (std::uint64_t done = 0; ok && done < payload;)
       {
-        const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
+        const std::size_t n =
+          static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
         const unsigned char* src = in + done;
         if (swap)
         {

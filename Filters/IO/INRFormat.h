@@ -106,7 +106,8 @@ TISSUEMESH_INR_EXPORT std::size_t FindHeaderEnd(const char* data, std::size_t si
  * Unknown keys and comments are ignored; VDIM other than 1, an unknown TYPE or PIXSIZE, missing
  * or non-positive dimensions, or a payload too large to address are errors.
  */
-TISSUEMESH_INR_EXPORT bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool ParseHeader(
+  const char* data, std::size_t size, Header& header, Diagnostics& diag);
 
 /**
  * Formats a header for writing: the fields of header (HeaderSize ignored), padded with newlines
@@ -129,15 +130,16 @@ using Allocator = std::function<void*(const Header& header)>;
  * The voxels are written through allocate in the machine's byte order. The header's payload
  * size is checked against what the data can hold before anything is allocated.
  */
-TISSUEMESH_INR_EXPORT bool ReadMemory(const void* data, std::size_t size, Header& header, const Allocator& allocate,
-  Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool ReadMemory(
+  const void* data, std::size_t size, Header& header, const Allocator& allocate, Diagnostics& diag);
 
 /// Same as ReadMemory, into a vector.
 TISSUEMESH_INR_EXPORT bool ReadMemory(const void* data, std::size_t size, Header& header,
   std::vector<unsigned char>& values, Diagnostics& diag);
 
 /// Reads only the header of a file, plain or gzip-compressed.
-TISSUEMESH_INR_EXPORT bool ReadFileHeader(const std::string& path, Header& header, Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool ReadFileHeader(
+  const std::string& path, Header& header, Diagnostics& diag);
 
 /// Reads a whole file, plain or gzip-compressed (detected by its magic number, not its name).
 TISSUEMESH_INR_EXPORT bool ReadFile(
@@ -148,8 +150,8 @@ TISSUEMESH_INR_EXPORT bool ReadFile(
  * header.PayloadSize() bytes), swapped to header.BigEndian. gzip-compressed when compress is
  * true (level 1 to 9).
  */
-TISSUEMESH_INR_EXPORT bool WriteFile(const std::string& path, const Header& header, const void* values, bool compress,
-  int compressionLevel, Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool WriteFile(const std::string& path, const Header& header,
+  const void* values, bool compress, int compressionLevel, Diagnostics& diag);
 } // namespace inr
 } // namespace tissuemesh
 

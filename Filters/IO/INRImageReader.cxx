@@ -139,8 +139,8 @@ int INRImageReader::RequestData(
   tissuemesh::inr::Diagnostics diag;
   try
   {
-    const tissuemesh::inr::Allocator allocate = [&array](
-                                                  const tissuemesh::inr::Header& h) -> void* {
+    const tissuemesh::inr::Allocator allocate = [&array](const tissuemesh::inr::Header& h) -> void*
+    {
       array.TakeReference(vtkDataArray::CreateDataArray(VTKType(h)));
       if (!array)
       {

@@ -125,8 +125,8 @@ void INRImageWriter::WriteData()
   }
   if (scalars->GetNumberOfComponents() != 1)
   {
-    vtkErrorMacro(<< "Array '" << (scalars->GetName() ? scalars->GetName() : "")
-                  << "' has " << scalars->GetNumberOfComponents()
+    vtkErrorMacro(<< "Array '" << (scalars->GetName() ? scalars->GetName() : "") << "' has "
+                  << scalars->GetNumberOfComponents()
                   << " components; only images with one value per voxel are written.");
     return;
   }
@@ -140,8 +140,7 @@ void INRImageWriter::WriteData()
   tissuemesh::inr::Header header;
   if (!INRType(scalars->GetDataType(), header))
   {
-    vtkErrorMacro(<< "INR cannot store values of type " << scalars->GetDataTypeAsString()
-                  << ".");
+    vtkErrorMacro(<< "INR cannot store values of type " << scalars->GetDataTypeAsString() << ".");
     this->SetErrorCode(vtkErrorCode::UnknownError);
     return;
   }

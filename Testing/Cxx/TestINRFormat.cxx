@@ -95,7 +95,8 @@ bool Read(const std::vector<unsigned char>& file, inr::Header& header,
   {
     *allocated = false;
   }
-  const inr::Allocator allocate = [&](const inr::Header& h) -> void* {
+  const inr::Allocator allocate = [&](const inr::Header& h) -> void*
+  {
     if (allocated)
     {
       *allocated = true;
@@ -173,8 +174,8 @@ TEST(INRFormat, HeaderOfSeveralBlocksCommentsAndUnknownKeys)
   {
     comments += "#comment " + std::string(30, 'a' + i) + "\n";
   }
-  const std::string text =
-    MakeHeader(comments + Lines(4, 3, 2, "signed fixed", 16, "sun", "TX=5\n#GEOMETRY=CARTESIAN\n"), 2);
+  const std::string text = MakeHeader(
+    comments + Lines(4, 3, 2, "signed fixed", 16, "sun", "TX=5\n#GEOMETRY=CARTESIAN\n"), 2);
   ASSERT_EQ(text.size(), 512u);
   std::vector<unsigned char> file = Bytes(text);
   // 24 big-endian int16 values 0, -1, 2, -3, ...
@@ -290,7 +291,8 @@ TEST(INRFormat, BadHeadersAreErrors)
 
 TEST(INRFormat, OddButUsableHeadersGiveWarnings)
 {
-  const std::string text = MakeHeader(Lines(2, 2, 2, "float", 32, "decm", "VX=-1\nVY=nan\nSCALE=2**3\n"));
+  const std::string text =
+    MakeHeader(Lines(2, 2, 2, "float", 32, "decm", "VX=-1\nVY=nan\nSCALE=2**3\n"));
   inr::Header h;
   inr::Diagnostics diag;
   ASSERT_TRUE(inr::ParseHeader(text.data(), text.size(), h, diag)) << diag.Error;
@@ -329,14 +331,18 @@ TEST(INRFormat, BrokenFilesAreErrors)
   cases.push_back({ "empty", {}, "empty" });
   cases.push_back({ "garbage", Bytes(std::string(1000, 'x')), "not an INR" });
   cases.push_back({ "tiny", Bytes("#INR"), "not an INR" });
-  cases.push_back({ "no terminator", Bytes("#INRIMAGE-4#{\nXDIM=2\n" + std::string(2000, '\n')), "##}" });
-  cases.push_back({ "cut in the header", std::vector<unsigned char>(good.begin(), good.begin() + 100), "header" });
-  cases.push_back({ "truncated payload", std::vector<unsigned char>(good.begin(), good.end() - 1), "truncated" });
+  cases.push_back(
+    { "no terminator", Bytes("#INRIMAGE-4#{\nXDIM=2\n" + std::string(2000, '\n')), "##}" });
+  cases.push_back({ "cut in the header",
+    std::vector<unsigned char>(good.begin(), good.begin() + 100), "header" });
+  cases.push_back(
+    { "truncated payload", std::vector<unsigned char>(good.begin(), good.end() - 1), "truncated" });
   cases.push_back({ "header only", Bytes(header), "truncated" });
   std::vector<unsigned char> lying = Bytes(MakeHeader(Lines(4, 4, 5, "unsigned fixed", 16)));
   lying.insert(lying.end(), good.begin() + 256, good.end());
   cases.push_back({ "ZDIM larger than the payload", lying, "truncated" });
-  std::vector<unsigned char> absurd = Bytes(MakeHeader(Lines(1048576, 1048576, 1, "unsigned fixed", 8)));
+  std::vector<unsigned char> absurd =
+    Bytes(MakeHeader(Lines(1048576, 1048576, 1, "unsigned fixed", 8)));
   absurd.resize(absurd.size() + 4096, 0);
   cases.push_back({ "2^40 voxels", absurd, "truncated" });
   cases.push_back({ "gzip: empty", Gzip({}), "empty" });

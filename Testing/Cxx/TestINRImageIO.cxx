@@ -96,11 +96,12 @@ std::vector<unsigned char> ReadBytes(const std::string& path)
 void WriteBytes(const std::string& path, const std::vector<unsigned char>& bytes)
 {
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(
+    reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 
 // Values that exercise every byte: extremes, zero, and a pseudo-random fill.
-template <typename T>
+template<typename T>
 void Fill(vtkDataArray* array, vtkIdType n)
 {
   std::mt19937_64 random(12345);
@@ -175,8 +176,8 @@ bool SameBits(vtkDataArray* a, vtkDataArray* b)
   {
     return false;
   }
-  const std::size_t bytes =
-    static_cast<std::size_t>(a->GetNumberOfValues()) * static_cast<std::size_t>(a->GetDataTypeSize());
+  const std::size_t bytes = static_cast<std::size_t>(a->GetNumberOfValues()) *
+    static_cast<std::size_t>(a->GetDataTypeSize());
   return std::memcmp(a->GetVoidPointer(0), b->GetVoidPointer(0), bytes) == 0;
 }
 
@@ -219,9 +220,9 @@ int CanonicalType(int type)
 TEST(INRImageIO, EveryTypeAndByteOrderRoundTrips)
 {
   TempFolder folder;
-  const int types[] = { VTK_CHAR, VTK_SIGNED_CHAR, VTK_UNSIGNED_CHAR, VTK_SHORT,
-    VTK_UNSIGNED_SHORT, VTK_INT, VTK_UNSIGNED_INT, VTK_LONG, VTK_UNSIGNED_LONG, VTK_LONG_LONG,
-    VTK_UNSIGNED_LONG_LONG, VTK_ID_TYPE, VTK_FLOAT, VTK_DOUBLE };
+  const int types[] = { VTK_CHAR, VTK_SIGNED_CHAR, VTK_UNSIGNED_CHAR, VTK_SHORT, VTK_UNSIGNED_SHORT,
+    VTK_INT, VTK_UNSIGNED_INT, VTK_LONG, VTK_UNSIGNED_LONG, VTK_LONG_LONG, VTK_UNSIGNED_LONG_LONG,
+    VTK_ID_TYPE, VTK_FLOAT, VTK_DOUBLE };
   const int dims[3] = { 5, 4, 3 };
   const double spacing[3] = { 0.2, 0.35, 1.0 / 3.0 };
   for (int type : types)
@@ -245,8 +246,8 @@ TEST(INRImageIO, EveryTypeAndByteOrderRoundTrips)
 
         const std::vector<unsigned char> file = ReadBytes(path);
         ASSERT_GE(file.size(), 20u) << what;
-        EXPECT_EQ(tissuemesh::inr::IsGzip(file.data(), file.size()),
-          std::string(extension) == ".inr.gz")
+        EXPECT_EQ(
+          tissuemesh::inr::IsGzip(file.data(), file.size()), std::string(extension) == ".inr.gz")
           << what;
 
         ReadResult result = ReadINR(path);
@@ -283,13 +284,13 @@ TEST(INRImageIO, EveryTypeAndByteOrderRoundTrips)
           const std::string header(file.begin(), file.begin() + 256);
           EXPECT_NE(header.find(order == INRImageWriter::BigEndian ? "CPU=sun" : "CPU=decm"),
             std::string::npos);
-          const auto* native =
-            static_cast<const unsigned char*>(image->GetPointData()->GetScalars()->GetVoidPointer(0));
+          const auto* native = static_cast<const unsigned char*>(
+            image->GetPointData()->GetScalars()->GetVoidPointer(0));
           const int n = scalars->GetDataTypeSize();
           for (int k = 0; k < n; ++k)
           {
-            const bool swap = (order == INRImageWriter::BigEndian) ==
-              tissuemesh::inr::IsLittleEndianMachine();
+            const bool swap =
+              (order == INRImageWriter::BigEndian) == tissuemesh::inr::IsLittleEndianMachine();
             EXPECT_EQ(file[256 + k], native[swap ? n - 1 - k : k]) << what << " byte " << k;
           }
         }
@@ -325,9 +326,8 @@ TEST(INRImageIO, InformationBeforeReading)
   info->Get(vtkDataObject::SPACING(), s);
   EXPECT_EQ(s[0], 0.25);
   EXPECT_EQ(s[2], 2.0);
-  vtkInformation* scalarInfo =
-    vtkDataObject::GetActiveFieldInformation(info, vtkDataObject::FIELD_ASSOCIATION_POINTS,
-      vtkDataSetAttributes::SCALARS);
+  vtkInformation* scalarInfo = vtkDataObject::GetActiveFieldInformation(
+    info, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
   ASSERT_NE(scalarInfo, nullptr);
   EXPECT_EQ(scalarInfo->Get(vtkDataObject::FIELD_ARRAY_TYPE()), VTK_SHORT);
   // Nothing read yet.
@@ -435,15 +435,15 @@ TEST(INRImageIO, RealWholeMeristemMatchesMetaImage)
 TEST(INRImageIO, BrokenFilesGiveOneErrorAndNoOutput)
 {
   TempFolder folder;
-  auto header = [](const std::string& lines) {
+  auto header = [](const std::string& lines)
+  {
     std::string text = "#INRIMAGE-4#{\n" + lines;
     text.append(252 - text.size(), '\n');
     return text + "##}\n";
   };
   auto dimsLines = [](const std::string& x, const std::string& y, const std::string& z,
-                     const std::string& rest = "VDIM=1\nTYPE=unsigned fixed\nPIXSIZE=16 bits\n") {
-    return "XDIM=" + x + "\nYDIM=" + y + "\nZDIM=" + z + "\n" + rest;
-  };
+                     const std::string& rest = "VDIM=1\nTYPE=unsigned fixed\nPIXSIZE=16 bits\n")
+  { return "XDIM=" + x + "\nYDIM=" + y + "\nZDIM=" + z + "\n" + rest; };
   const std::string good = header(dimsLines("4", "4", "4"));
   std::vector<unsigned char> payload(128, 3);
 
@@ -464,7 +464,8 @@ TEST(INRImageIO, BrokenFilesGiveOneErrorAndNoOutput)
     std::string name;
     std::vector<unsigned char> bytes;
   };
-  auto with = [](const std::string& text, const std::vector<unsigned char>& data) {
+  auto with = [](const std::string& text, const std::vector<unsigned char>& data)
+  {
     std::vector<unsigned char> out(text.begin(), text.end());
     out.insert(out.end(), data.begin(), data.end());
     return out;
@@ -472,17 +473,19 @@ TEST(INRImageIO, BrokenFilesGiveOneErrorAndNoOutput)
   std::vector<Case> cases = {
     { "truncated-payload.inr", with(good, std::vector<unsigned char>(100, 3)) },
     { "truncated-stream.inr.gz",
-      std::vector<unsigned char>(zippedBytes.begin(), zippedBytes.begin() + zippedBytes.size() / 2) },
+      std::vector<unsigned char>(
+        zippedBytes.begin(), zippedBytes.begin() + zippedBytes.size() / 2) },
     { "zdim-too-large.inr", with(header(dimsLines("4", "4", "40")), payload) },
     { "garbage.inr", std::vector<unsigned char>(5000, 0xab) },
     { "empty.inr", {} },
     { "zero-dims.inr", with(header(dimsLines("4", "0", "4")), payload) },
     { "negative-dims.inr", with(header(dimsLines("4", "4", "-4")), payload) },
     { "absurd-dims.inr", with(header(dimsLines("1048576", "1048576", "1")), payload) },
-    { "vdim3.inr", with(header(dimsLines("4", "4", "4",
-                          "VDIM=3\nTYPE=unsigned fixed\nPIXSIZE=16 bits\n")), payload) },
-    { "unknown-type.inr", with(header(dimsLines("4", "4", "4",
-                                "VDIM=1\nTYPE=complex\nPIXSIZE=16 bits\n")), payload) },
+    { "vdim3.inr",
+      with(header(dimsLines("4", "4", "4", "VDIM=3\nTYPE=unsigned fixed\nPIXSIZE=16 bits\n")),
+        payload) },
+    { "unknown-type.inr",
+      with(header(dimsLines("4", "4", "4", "VDIM=1\nTYPE=complex\nPIXSIZE=16 bits\n")), payload) },
     { "header-cut.inr", std::vector<unsigned char>(good.begin(), good.begin() + 60) },
   };
   for (const Case& c : cases)

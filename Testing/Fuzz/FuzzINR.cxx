@@ -51,7 +51,8 @@ bool Read(const void* data, std::size_t size, std::uint64_t limit, inr::Header& 
   std::vector<unsigned char>& values)
 {
   inr::Diagnostics diag;
-  const inr::Allocator allocate = [&](const inr::Header& h) -> void* {
+  const inr::Allocator allocate = [&](const inr::Header& h) -> void*
+  {
     Check(h.PayloadSize() <= limit);
     values.resize(static_cast<std::size_t>(h.PayloadSize()));
     return values.data();
