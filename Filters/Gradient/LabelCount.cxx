@@ -77,8 +77,7 @@ void CountLabelsInBall(const LabelImageView<T>& image, const Ball& ball, const u
     linear[i] = o[0] + nx * (o[1] + ny * static_cast<int64_t>(o[2]));
   }
   std::vector<uint8_t> uniform(static_cast<size_t>(nx));
-  std::vector<T> seen;
-  seen.reserve(ball.Offsets.size());
+  std::vector<T> seen(ball.Offsets.size());
 
   for (int64_t z = zBegin; z < zEnd; ++z)
   {
@@ -112,17 +111,25 @@ void CountLabelsInBall(const LabelImageView<T>& image, const Ball& ball, const u
           out[x] = image.IsExterior(row[x]) ? 2.0f : 1.0f;
           continue;
         }
+        // Distinct labels seen so far, in a buffer as large as the ball; the centre's own label
+        // first, as most ball voxels carry it.
         bool exterior = false;
-        seen.clear();
+        size_t distinct = 0;
+        T* seenData = seen.data();
         auto add = [&](T v) {
           if (image.IsExterior(v))
           {
             exterior = true;
+            return;
           }
-          else if (std::find(seen.begin(), seen.end(), v) == seen.end())
+          for (size_t j = 0; j < distinct; ++j)
           {
-            seen.push_back(v);
+            if (seenData[j] == v)
+            {
+              return;
+            }
           }
+          seenData[distinct++] = v;
         };
         const T* centre = row + x;
         if (innerYZ && x >= hx && x < nx - hx)
@@ -144,7 +151,7 @@ void CountLabelsInBall(const LabelImageView<T>& image, const Ball& ball, const u
             }
           }
         }
-        const size_t count = seen.size() + (exterior ? 1 : 0);
+        const size_t count = distinct + (exterior ? 1 : 0);
         out[x] = static_cast<float>(exterior ? 2 * count : count);
       }
     }

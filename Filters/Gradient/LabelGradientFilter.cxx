@@ -4,6 +4,7 @@
 #include "CornerWindows.h"
 #include "LabelBall.h"
 #include "LabelCount.h"
+#include "LargeBuffer.h"
 #include "PhysicalGradient.h"
 #include "SeparableGaussian.h"
 #include "TissueMeshSMP.h"
@@ -82,15 +83,19 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
 
   const Ball ball = MakeBall(job.Radius, ratios);
   {
-    std::vector<uint8_t> flags(static_cast<size_t>(n));
+    LargeArray<uint8_t> flags = MakeLargeArray<uint8_t>(static_cast<size_t>(n));
+    if (!flags)
+    {
+      throw std::bad_alloc();
+    }
     if (!run(d[2], 0.1, 0.2, "Label count: uniform neighbourhoods", [&](int64_t b, int64_t e) {
-          ComputeUniformBoxFlags(image, ball.HalfWidth, flags.data(), b, e);
+          ComputeUniformBoxFlags(image, ball.HalfWidth, flags.get(), b, e);
         }))
     {
       return false;
     }
     if (!run(d[2], 0.2, 0.45, "Label count", [&](int64_t b, int64_t e) {
-          CountLabelsInBall(image, ball, flags.data(), job.Field, b, e);
+          CountLabelsInBall(image, ball, flags.get(), job.Field, b, e);
         }))
     {
       return false;
@@ -392,13 +397,21 @@ int LabelGradientFilter::RequestData(
     vtkNew<vtkFloatArray> vectors;
     vectors->SetName("LabelGradientVector");
     vectors->SetNumberOfComponents(3);
-    if (!field->Allocate(n) || !vectors->Allocate(3 * n))
+    float* fieldMemory = static_cast<float*>(AllocateLarge(static_cast<size_t>(n) * sizeof(float)));
+    if (fieldMemory)
+    {
+      field->SetArray(fieldMemory, n, 0, vtkFloatArray::VTK_DATA_ARRAY_FREE);
+    }
+    float* vectorMemory = static_cast<float*>(AllocateLarge(static_cast<size_t>(3 * n) * sizeof(float)));
+    if (vectorMemory)
+    {
+      vectors->SetArray(vectorMemory, 3 * n, 0, vtkFloatArray::VTK_DATA_ARRAY_FREE);
+    }
+    if (!fieldMemory || !vectorMemory)
     {
       vtkErrorMacro(<< "Not enough memory for the pseudo-gradient of " << n << " voxels.");
       return 0;
     }
-    field->SetNumberOfTuples(n);
-    vectors->SetNumberOfTuples(n);
     job.Field = field->GetPointer(0);
     job.Vectors = vectors->GetPointer(0);
 

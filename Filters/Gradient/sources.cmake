@@ -6,11 +6,13 @@ list(APPEND sources
   Gradient/LabelCount.cxx
   Gradient/SeparableGaussian.cxx
   Gradient/PhysicalGradient.cxx
-  Gradient/CornerWindows.cxx)
+  Gradient/CornerWindows.cxx
+  Gradient/LargeBuffer.cxx)
 list(APPEND private_headers
   Gradient/LabelImageView.h
   Gradient/LabelBall.h
   Gradient/LabelCount.h
   Gradient/SeparableGaussian.h
   Gradient/PhysicalGradient.h
-  Gradient/CornerWindows.h)
+  Gradient/CornerWindows.h
+  Gradient/LargeBuffer.h)
