@@ -310,6 +310,20 @@ int LabelGradientFilter::RequestData(
   const int64_t n = dims[0] * dims[1] * dims[2];
 
   vtkDataArray* labels = this->GetInputArrayToProcess(0, inputVector);
+  vtkInformation* selection = this->GetInputArrayInformation(0);
+  const char* requested = selection && selection->Has(vtkDataObject::FIELD_NAME())
+    ? selection->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
+  if (!labels && requested && *requested)
+  {
+    vtkErrorMacro(<< "The image has no point array named '" << requested << "' to read labels from.");
+    return 0;
+  }
+  if (!labels)
+  {
+    // No name chosen (e.g. a proxy created in pvpython before its reader ran): the point scalars.
+    labels = input->GetPointData()->GetScalars();
+  }
   if (!labels)
   {
     vtkErrorMacro(<< "The image has no label array: it needs integer point scalars (or select "

@@ -166,3 +166,27 @@ TEST(LabelGradientInput, EveryIntegerTypeRuns)
     EXPECT_EQ(values, first) << array->GetClassName();
   }
 }
+
+TEST(LabelGradientInput, MissingNamedArray)
+{
+  vtkNew<vtkShortArray> s;
+  s->SetName("labels");
+  auto image = Image(8, 8, 8, s);
+  vtkNew<LabelGradientFilter> filter;
+  filter->SetInputData(image);
+  filter->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "nope");
+  vtkNew<ErrorCatcher> errors;
+  filter->AddObserver(vtkCommand::ErrorEvent, errors);
+  filter->Update();
+  EXPECT_EQ(errors->Count, 1);
+  EXPECT_NE(errors->Message.find("no point array named 'nope'"), std::string::npos) << errors->Message;
+  // The right name works; an empty name falls back to the point scalars.
+  for (const char* name : { "labels", "" })
+  {
+    filter->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, name);
+    errors->Count = 0;
+    filter->Update();
+    EXPECT_EQ(errors->Count, 0) << "'" << name << "': " << errors->Message;
+    EXPECT_NE(filter->GetGradientOutput()->GetPointData()->GetArray("LabelGradient"), nullptr);
+  }
+}

@@ -1,0 +1,76 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <SourceProxy name="LabelGradientFilter" class="LabelGradientFilter" label="LabelGradientFilter">
+      <Documentation
+        short_help="Cell-boundary strength and cell corners of a segmented tissue image."
+        long_help="From a segmented (label) image of a tissue, computes how strongly each voxel lies on a cell boundary (the image attachment field of Cerutti and Godin 2015, section 4.2.1) and the points where four cells meet (cell corners).">
+        Output 1 (Pseudo-gradient) is an image on the same grid as the input. LabelGradient is,
+        for each voxel, the number of different cells inside a small ball around it (the
+        outside of the tissue counts as one cell, and the number is doubled when the ball
+        touches the outside), smoothed by a Gaussian of the same size. Before smoothing it is 1
+        inside a cell, 2 outside the tissue and on a wall between two cells, 4 on the tissue
+        surface, and higher where walls meet. LabelGradientVector is its gradient, per unit of
+        length of the image spacing (e.g. per micrometre). A mesh optimiser uses both to pull
+        vertices onto cell walls.
+        Output 2 (Image corners) holds one point per cell corner: the average centre of the
+        2x2x2 voxel blocks that contain exactly 4 different labels (the outside counted as one,
+        written as BackgroundLabel). CornerLabels lists the 4 labels, in ascending order;
+        WindowCount how many blocks were averaged. Blocks with 5 or more labels (corners closer
+        than one voxel) refine the corners of their 4-label subsets that are found elsewhere and
+        create no corner of their own.
+        A single-label image gives a constant field and no corner (with a warning). The label
+        image must be 3-D (at least 2 voxels along each axis) with integer labels.
+      </Documentation>
+
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkImageData" />
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="point" number_of_components="1" />
+        <Documentation>
+          The segmented tissue: a 3-D image whose voxels hold integer cell labels.
+        </Documentation>
+      </InputProperty>
+
+      <StringVectorProperty name="SelectInputScalars" command="SetInputArrayToProcess"
+        label="Scalars" number_of_elements="5" element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input" />
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>
+          The point array holding the cell labels (integers; by default the image's scalars).
+        </Documentation>
+      </StringVectorProperty>
+
+      <DoubleVectorProperty name="Radius" command="SetRadius" label="Radius"
+        number_of_elements="1" default_values="1.5">
+        <DoubleRangeDomain name="range" min="0.5" max="5" />
+        <Documentation>
+          Radius of the ball in which cell labels are counted, and standard deviation of the
+          Gaussian smoothing, in voxels of the smallest voxel size (with voxels of 0.2 x 0.2 x
+          0.4 um, 1.5 means 0.3 um in every direction). Larger values give a wider, smoother
+          boundary field. Must be greater than 0 and at most 50.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
+        label="BackgroundLabel" number_of_elements="1" default_values="1">
+        <Documentation>
+          Label of the outside of the tissue (1 in MARS segmentations). Label 0 is outside too.
+        </Documentation>
+      </IntVectorProperty>
+
+      <OutputPort name="Pseudo-gradient" index="0" />
+      <OutputPort name="Image corners" index="1" />
+      <Hints>
+        <ShowInMenu category="TissueMesh" />
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>
