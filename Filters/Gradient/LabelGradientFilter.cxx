@@ -223,6 +223,10 @@ int LabelGradientFilter::RequestInformation(
   {
     imageInfo->CopyEntry(inInfo, vtkDataObject::ORIGIN());
   }
+  if (inInfo && inInfo->Has(vtkDataObject::DIRECTION()))
+  {
+    imageInfo->CopyEntry(inInfo, vtkDataObject::DIRECTION());
+  }
   cornerInfo->Remove(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT());
   cornerInfo->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   return 1;

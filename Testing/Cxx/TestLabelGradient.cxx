@@ -14,6 +14,7 @@
 #include "vtkCommand.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
@@ -621,4 +622,79 @@ TEST(LabelGradientFilter, ReportsProgressAndHonoursAbort)
   EXPECT_EQ(std::count_if(progress.begin(), progress.end(), [](double p) { return p > 0.6 && p < 1.0; }), 0);
   EXPECT_EQ(filter->GetGradientOutput()->GetPointData()->GetArray("LabelGradient"), nullptr);
   filter->AbortExecuteOff();
+}
+
+// Anisotropic voxels: the ball and the Gaussian are physical. With spacing (1, 1, 2) and Radius
+// 2.5, the ball reaches 1 slice along z and the Gaussian has sigma 1.25 slices.
+TEST(LabelGradientFilter, AnisotropicSpacingIsPhysical)
+{
+  const Dimensions d{ 6, 5, 16 };
+  std::vector<unsigned short> labels(6 * 5 * 16);
+  for (size_t i = 0; i < labels.size(); ++i)
+  {
+    labels[i] = (i / 30) < 8 ? 2 : 5;
+  }
+  const double spacing[3] = { 1, 1, 2 };
+  vtkNew<LabelGradientFilter> filter;
+  filter->SetInputData(MakeImage(d, labels, spacing));
+  filter->SetRadius(2.5);
+  filter->Update();
+  auto* field = vtkFloatArray::SafeDownCast(
+    filter->GetGradientOutput()->GetPointData()->GetArray("LabelGradient"));
+  auto* vectors = vtkFloatArray::SafeDownCast(
+    filter->GetGradientOutput()->GetPointData()->GetArray("LabelGradientVector"));
+  ASSERT_NE(field, nullptr);
+  std::vector<double> raw(16, 1.0);
+  raw[7] = raw[8] = 2.0;
+  const std::vector<double> expected = SmoothProfile(raw, 1.25);
+  for (vtkIdType i = 0; i < field->GetNumberOfTuples(); ++i)
+  {
+    const int z = static_cast<int>(i / 30);
+    ASSERT_NEAR(field->GetValue(i), expected[z], 2e-5) << "z " << z;
+    if (z > 0 && z < 15)
+    {
+      ASSERT_NEAR(vectors->GetTypedComponent(i, 2), (expected[z + 1] - expected[z - 1]) / 4.0, 1e-4);
+    }
+    ASSERT_NEAR(vectors->GetTypedComponent(i, 0), 0.0, 1e-5);
+  }
+}
+
+// A direction matrix (the grid rotated by 90 degrees about z): corners are placed in world
+// coordinates and gradient vectors turned with the grid.
+TEST(LabelGradientFilter, DirectionMatrixIsHonoured)
+{
+  const Dimensions d{ 10, 10, 6 };
+  std::vector<unsigned short> labels(10 * 10 * 6);
+  for (int z = 0; z < 6; ++z)
+    for (int y = 0; y < 10; ++y)
+      for (int x = 0; x < 10; ++x)
+      {
+        labels[x + 10 * (y + 10 * z)] = static_cast<unsigned short>(2 + (x >= 5) + 2 * (y >= 3));
+      }
+  const double origin[3] = { 1, 2, 3 };
+  vtkSmartPointer<vtkImageData> plain = MakeImage(d, labels, nullptr, origin);
+  vtkSmartPointer<vtkImageData> turned = MakeImage(d, labels, nullptr, origin);
+  turned->SetDirectionMatrix(0, -1, 0, 1, 0, 0, 0, 0, 1);
+  vtkNew<LabelGradientFilter> a, b;
+  a->SetInputData(plain);
+  a->Update();
+  b->SetInputData(turned);
+  b->Update();
+  ASSERT_EQ(b->GetCornersOutput()->GetNumberOfPoints(), 1);
+  double p[3];
+  b->GetCornersOutput()->GetPoint(0, p);
+  // index (4.5, 2.5, 2.5) -> origin + D index = (1 - 2.5, 2 + 4.5, 3 + 2.5)
+  EXPECT_DOUBLE_EQ(p[0], -1.5);
+  EXPECT_DOUBLE_EQ(p[1], 6.5);
+  EXPECT_DOUBLE_EQ(p[2], 5.5);
+  auto* ga = vtkFloatArray::SafeDownCast(a->GetGradientOutput()->GetPointData()->GetArray("LabelGradientVector"));
+  auto* gb = vtkFloatArray::SafeDownCast(b->GetGradientOutput()->GetPointData()->GetArray("LabelGradientVector"));
+  ASSERT_NE(gb, nullptr);
+  for (vtkIdType i = 0; i < ga->GetNumberOfTuples(); ++i)
+  {
+    ASSERT_NEAR(gb->GetTypedComponent(i, 0), -ga->GetTypedComponent(i, 1), 1e-6);
+    ASSERT_NEAR(gb->GetTypedComponent(i, 1), ga->GetTypedComponent(i, 0), 1e-6);
+    ASSERT_NEAR(gb->GetTypedComponent(i, 2), ga->GetTypedComponent(i, 2), 1e-6);
+  }
+  EXPECT_EQ(b->GetGradientOutput()->GetDirectionMatrix()->GetElement(0, 1), -1.0);
 }
