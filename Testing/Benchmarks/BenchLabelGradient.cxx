@@ -3,9 +3,13 @@
 // wall time of the corners and of the field (label count + Gaussian + gradient, timed from the
 // filter's progress events), total, voxels per second, peak memory against the budget (4 x the
 // input + the outputs), and, in the same run, a plain vtkImageGaussianSmooth of the same image
-// cast to float (same sigma, same 3-sigma cut) as a yardstick.
+// cast to float (same sigma, same 3-sigma cut) as a yardstick. A second yardstick is the cost of
+// writing fresh memory of the outputs' size once (page faults and zeroing by the kernel), which
+// any filter producing these outputs pays: on the 2-core virtual machine of the project it costs
+// more than the computation itself.
 // usage: BenchLabelGradient [--no-yardstick] [image.mha]   (default: sam-977cells.mha)
 #include "LabelGradientFilter.h"
+#include "LargeBuffer.h"
 #include "Measure.h"
 #include "TissueMeshSMP.h"
 
@@ -23,7 +27,9 @@
 #include <sys/resource.h>
 
 #include <cstdio>
+#include <cstring>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace
@@ -203,6 +209,23 @@ int main(int argc, char* argv[])
         smoothTime, castTime);
       std::printf("ratio LabelGradientFilter total / vtkImageGaussianSmooth: %.2f\n",
         run.Total / smoothTime);
+    }
+  }
+  {
+    // After a pause: on virtual machines that hand freed memory back to the host (free page
+    // reporting, about 2 s), memory is cold again, as the filter's outputs were.
+    std::this_thread::sleep_for(std::chrono::seconds(4));
+    const size_t bytes = static_cast<size_t>(voxels) * 4 * sizeof(float);
+    const double t0 = Now(), c0 = CpuSeconds();
+    tissuemesh::gradient::LargeArray<char> fresh = tissuemesh::gradient::MakeLargeArray<char>(bytes);
+    if (fresh)
+    {
+      vtkSMPTools::For(0, static_cast<vtkIdType>(bytes >> 20), [&](vtkIdType b, vtkIdType e) {
+        std::memset(fresh.get() + (b << 20), 1, static_cast<size_t>(e - b) << 20);
+      });
+      std::printf("\nyardstick: first write of %.0f MiB of fresh memory (the outputs' size), %d "
+                  "threads: %.3f s wall, %.3f s cpu\n",
+        bytes / 1048576.0, vtkSMPTools::GetEstimatedNumberOfThreads(), Now() - t0, CpuSeconds() - c0);
     }
   }
   return 0;
