@@ -1,0 +1,305 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "CellComplexMesher.h"
+
+#include "CellComplexMeshing.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkDataArray.h"
+#include "vtkDataObject.h"
+#include "vtkDataSetAttributes.h"
+#include "vtkFieldData.h"
+#include "vtkIdTypeArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkMatrix3x3.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTypeInt64Array.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <exception>
+#include <sstream>
+
+vtkStandardNewMacro(CellComplexMesher);
+
+namespace
+{
+bool LabelTypeOf(int vtkType, tissuemesh::LabelType& type)
+{
+  using tissuemesh::LabelType;
+  switch (vtkType)
+  {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+      type = LabelType::Int8;
+      return true;
+    case VTK_UNSIGNED_CHAR:
+      type = LabelType::UInt8;
+      return true;
+    case VTK_SHORT:
+      type = LabelType::Int16;
+      return true;
+    case VTK_UNSIGNED_SHORT:
+      type = LabelType::UInt16;
+      return true;
+    case VTK_INT:
+      type = LabelType::Int32;
+      return true;
+    case VTK_UNSIGNED_INT:
+      type = LabelType::UInt32;
+      return true;
+    case VTK_LONG:
+      type = sizeof(long) == 8 ? LabelType::Int64 : LabelType::Int32;
+      return true;
+    case VTK_UNSIGNED_LONG:
+      type = sizeof(long) == 8 ? LabelType::UInt64 : LabelType::UInt32;
+      return true;
+    case VTK_LONG_LONG:
+    case VTK_ID_TYPE:
+      type = LabelType::Int64;
+      return true;
+    case VTK_UNSIGNED_LONG_LONG:
+      type = LabelType::UInt64;
+      return true;
+    default:
+      return false;
+  }
+}
+
+vtkSmartPointer<vtkTypeInt64Array> Int64Array(const char* name, const std::vector<int64_t>& values)
+{
+  vtkNew<vtkTypeInt64Array> array;
+  array->SetName(name);
+  array->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
+  for (size_t i = 0; i < values.size(); ++i)
+  {
+    array->SetValue(static_cast<vtkIdType>(i), values[i]);
+  }
+  return array;
+}
+
+vtkSmartPointer<vtkPoints> MakePoints(const std::vector<double>& xyz)
+{
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(xyz.size() / 3));
+  for (vtkIdType i = 0; i < points->GetNumberOfPoints(); ++i)
+  {
+    points->SetPoint(i, &xyz[static_cast<size_t>(3 * i)]);
+  }
+  return points;
+}
+}
+
+CellComplexMesher::CellComplexMesher()
+{
+  this->SetNumberOfInputPorts(1);
+  this->SetNumberOfOutputPorts(2);
+  this->UseParallel = tissuemesh::CellComplexMeshingHasParallel();
+  this->SetInputArrayToProcess(
+    0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+}
+
+bool CellComplexMesher::HasParallelSupport()
+{
+  return tissuemesh::CellComplexMeshingHasParallel();
+}
+
+vtkUnstructuredGrid* CellComplexMesher::GetTetrahedra()
+{
+  return vtkUnstructuredGrid::SafeDownCast(this->GetOutputDataObject(1));
+}
+
+int CellComplexMesher::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+  return 1;
+}
+
+int CellComplexMesher::FillOutputPortInformation(int port, vtkInformation* info)
+{
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), port == 0 ? "vtkPolyData" : "vtkUnstructuredGrid");
+  return 1;
+}
+
+int CellComplexMesher::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkImageData* input = vtkImageData::GetData(inputVector[0], 0);
+  vtkPolyData* surface = vtkPolyData::GetData(outputVector, 0);
+  vtkUnstructuredGrid* volume = vtkUnstructuredGrid::GetData(outputVector, 1);
+  if (input == nullptr || surface == nullptr || volume == nullptr)
+  {
+    vtkErrorMacro(<< "CellComplexMesher needs a vtkImageData input.");
+    return 0;
+  }
+  int dims[3];
+  input->GetDimensions(dims);
+  if (input->GetNumberOfPoints() == 0 || dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0)
+  {
+    vtkErrorMacro(<< "The label image is empty.");
+    return 0;
+  }
+  vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector);
+  if (scalars == nullptr)
+  {
+    vtkErrorMacro(<< "The label image has no point scalars (choose the label array).");
+    return 0;
+  }
+  tissuemesh::LabelType type;
+  if (!LabelTypeOf(scalars->GetDataType(), type))
+  {
+    vtkErrorMacro(<< "Labels must be integers (8 to 64 bits); array '"
+                  << (scalars->GetName() ? scalars->GetName() : "") << "' is "
+                  << scalars->GetDataTypeAsString() << ".");
+    return 0;
+  }
+  if (scalars->GetNumberOfComponents() != 1 ||
+    scalars->GetNumberOfTuples() != input->GetNumberOfPoints())
+  {
+    vtkErrorMacro(<< "The label array must have one component per image point.");
+    return 0;
+  }
+  vtkSmartPointer<vtkDataArray> contiguous = scalars;
+  if (!scalars->HasStandardMemoryLayout())
+  {
+    contiguous = vtkSmartPointer<vtkDataArray>::Take(
+      vtkDataArray::CreateDataArray(scalars->GetDataType()));
+    contiguous->DeepCopy(scalars);
+  }
+
+  tissuemesh::LabelImageView view;
+  view.Data = contiguous->GetVoidPointer(0);
+  view.Type = type;
+  double spacing[3], origin[3];
+  input->GetSpacing(spacing);
+  input->GetOrigin(origin);
+  int extent[6];
+  input->GetExtent(extent);
+  for (int a = 0; a < 3; ++a)
+  {
+    view.Dimensions[a] = dims[a];
+    view.Spacing[a] = spacing[a];
+    // The first point of the extent, which need not be index 0.
+    view.Origin[a] = origin[a] + extent[2 * a] * spacing[a];
+  }
+  if (input->GetDirectionMatrix() != nullptr && !input->GetDirectionMatrix()->IsIdentity())
+  {
+    vtkWarningMacro(<< "The image direction matrix is ignored (the mesh is axis-aligned).");
+  }
+
+  tissuemesh::CellComplexMeshingParameters parameters;
+  parameters.FacetDistance = this->FacetDistance;
+  parameters.FacetSize = this->FacetSize;
+  parameters.FacetAngle = this->FacetAngle;
+  parameters.CellRadiusEdgeRatio = this->CellRadiusEdgeRatio;
+  parameters.CellSize = this->CellSize;
+  parameters.BackgroundLabel = this->BackgroundLabel;
+  parameters.MinimumCellVoxels = this->MinimumCellVoxels;
+  parameters.RandomSeed = static_cast<uint32_t>(this->RandomSeed);
+  parameters.UseParallel = this->UseParallel;
+  parameters.MaximumNumberOfVertices = this->MaximumNumberOfVertices;
+  parameters.MaximumSeedingRounds = this->MaximumSeedingRounds;
+
+  tissuemesh::CellComplexMeshingCallbacks callbacks;
+  callbacks.Progress = [this](double progress, const char* text) {
+    this->SetProgressText(text);
+    this->UpdateProgress(progress);
+  };
+  callbacks.Abort = [this]() { return this->CheckAbort(); };
+
+  tissuemesh::CellComplexMeshingResult result;
+  std::string error;
+  bool ok = false;
+  try
+  {
+    ok = tissuemesh::MeshCellComplex(view, parameters, result, error, callbacks);
+  }
+  catch (...)
+  {
+    error = "meshing failed with an unexpected exception";
+  }
+  this->SetProgressText(nullptr);
+  if (!ok)
+  {
+    vtkErrorMacro(<< "CellComplexMesher: " << error);
+    return 0;
+  }
+  this->FacetDistanceUsed = result.Statistics.FacetDistanceVoxels;
+  for (const std::string& warning : result.Warnings)
+  {
+    vtkWarningMacro(<< warning);
+  }
+
+  // Port 0: the tissue mesh.
+  surface->SetPoints(MakePoints(result.SurfacePoints));
+  vtkNew<vtkCellArray> polys;
+  polys->AllocateExact(static_cast<vtkIdType>(result.Triangles.size()),
+    static_cast<vtkIdType>(3 * result.Triangles.size()));
+  for (const auto& t : result.Triangles)
+  {
+    const vtkIdType ids[3] = { t[0], t[1], t[2] };
+    polys->InsertNextCell(3, ids);
+  }
+  surface->SetPolys(polys);
+  vtkNew<vtkTypeInt64Array> cellLabels;
+  cellLabels->SetName("CellLabels");
+  cellLabels->SetNumberOfComponents(2);
+  cellLabels->SetNumberOfTuples(static_cast<vtkIdType>(result.TriangleLabels.size()));
+  for (size_t t = 0; t < result.TriangleLabels.size(); ++t)
+  {
+    cellLabels->SetTypedComponent(static_cast<vtkIdType>(t), 0, result.TriangleLabels[t][0]);
+    cellLabels->SetTypedComponent(static_cast<vtkIdType>(t), 1, result.TriangleLabels[t][1]);
+  }
+  surface->GetCellData()->AddArray(cellLabels);
+  vtkNew<vtkUnsignedCharArray> cellCount;
+  cellCount->SetName("CellCount");
+  cellCount->SetNumberOfTuples(static_cast<vtkIdType>(result.PointCellCount.size()));
+  for (size_t v = 0; v < result.PointCellCount.size(); ++v)
+  {
+    cellCount->SetValue(static_cast<vtkIdType>(v), result.PointCellCount[v]);
+  }
+  surface->GetPointData()->AddArray(cellCount);
+  surface->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
+  surface->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
+
+  // Port 1: the labelled tetrahedra.
+  volume->SetPoints(MakePoints(result.VolumePoints));
+  vtkNew<vtkCellArray> tets;
+  tets->AllocateExact(static_cast<vtkIdType>(result.Tetrahedra.size()),
+    static_cast<vtkIdType>(4 * result.Tetrahedra.size()));
+  for (const auto& t : result.Tetrahedra)
+  {
+    const vtkIdType ids[4] = { t[0], t[1], t[2], t[3] };
+    tets->InsertNextCell(4, ids);
+  }
+  volume->SetCells(VTK_TETRA, tets);
+  volume->GetCellData()->AddArray(Int64Array("Label", result.TetrahedronLabels));
+  volume->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
+  volume->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
+  return 1;
+}
+
+void CellComplexMesher::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "FacetDistance: " << this->FacetDistance << "\n";
+  os << indent << "FacetSize: " << this->FacetSize << "\n";
+  os << indent << "FacetAngle: " << this->FacetAngle << "\n";
+  os << indent << "CellRadiusEdgeRatio: " << this->CellRadiusEdgeRatio << "\n";
+  os << indent << "CellSize: " << this->CellSize << "\n";
+  os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
+  os << indent << "MinimumCellVoxels: " << this->MinimumCellVoxels << "\n";
+  os << indent << "RandomSeed: " << this->RandomSeed << "\n";
+  os << indent << "UseParallel: " << this->UseParallel << "\n";
+  os << indent << "MaximumNumberOfVertices: " << this->MaximumNumberOfVertices << "\n";
+  os << indent << "MaximumSeedingRounds: " << this->MaximumSeedingRounds << "\n";
+}

@@ -1,0 +1,150 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class CellComplexMesher
+ * @brief Conformal triangle mesh of every cell of a segmented tissue image (CGAL Mesh_3).
+ *
+ * Input: a label image (vtkImageData, integer point scalars, 8 to 64 bits); BackgroundLabel and 0
+ * are the exterior, every other value is a cell. The image is refined into labelled tetrahedra
+ * with CGAL Mesh_3 (Cerutti & Godin 2015, section 3.2) and the triangles between tetrahedra of
+ * different labels form the tissue mesh: one vertex where cells meet, each interface triangle
+ * once with both labels. Every cell with at least MinimumCellVoxels voxels is seeded on each of
+ * its interfaces, checked (closed, outward oriented) and re-seeded until it is; what is still
+ * missing, and what is below the minimum, is named in a warning and in MissingLabels.
+ *
+ * Output port 0 (vtkPolyData): triangles with cell array `CellLabels` (int64 x2; the normal points
+ * from CellLabels[0] to CellLabels[1]; the exterior is written as BackgroundLabel), point array
+ * `CellCount` (uint8: cells touching the vertex, exterior included), field arrays `Labels` (int64:
+ * every cell of the input) and `MissingLabels` (int64: cells not in the mesh).
+ * Output port 1 (vtkUnstructuredGrid): the tetrahedra of the cells, cell array `Label` (int64).
+ *
+ * Distances and sizes are in voxels of the smallest spacing; the output is in physical
+ * coordinates (origin and spacing of the image).
+ *
+ * Progress is reported between phases and, in sequential mode, during the refinement; abort is
+ * honoured at the same places (in parallel mode, between phases only).
+ */
+#ifndef CellComplexMesher_h
+#define CellComplexMesher_h
+
+#include "TissueMeshFiltersModule.h"
+#include "vtkPolyDataAlgorithm.h"
+
+class vtkUnstructuredGrid;
+
+class TISSUEMESHFILTERS_EXPORT CellComplexMesher : public vtkPolyDataAlgorithm
+{
+public:
+  static CellComplexMesher* New();
+  vtkTypeMacro(CellComplexMesher, vtkPolyDataAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /// Largest distance between a triangle and the cell boundary it approximates, in voxels of the
+  /// smallest spacing. 0 (default) = automatic: cbrt(mean cell volume) / (3 pi), the paper's
+  /// value (about 150 triangles per cell).
+  vtkSetMacro(FacetDistance, double);
+  vtkGetMacro(FacetDistance, double);
+  ///@}
+
+  ///@{
+  /// Largest radius of a triangle's surface Delaunay ball, in voxels (0 = no bound). Default 10.
+  vtkSetMacro(FacetSize, double);
+  vtkGetMacro(FacetSize, double);
+  ///@}
+
+  ///@{
+  /// Smallest triangle angle, in degrees (0..35; CGAL guarantees termination up to 30). Default 30.
+  vtkSetMacro(FacetAngle, double);
+  vtkGetMacro(FacetAngle, double);
+  ///@}
+
+  ///@{
+  /// Largest ratio circumradius / shortest edge of a tetrahedron (0 = no bound). Default 4.
+  vtkSetMacro(CellRadiusEdgeRatio, double);
+  vtkGetMacro(CellRadiusEdgeRatio, double);
+  ///@}
+
+  ///@{
+  /// Largest circumradius of a tetrahedron, in voxels (0 = no bound). Default 60.
+  vtkSetMacro(CellSize, double);
+  vtkGetMacro(CellSize, double);
+  ///@}
+
+  ///@{
+  /// Label of the exterior (0 is exterior too). Default 1.
+  vtkSetMacro(BackgroundLabel, vtkIdType);
+  vtkGetMacro(BackgroundLabel, vtkIdType);
+  ///@}
+
+  ///@{
+  /// Cells with fewer voxels are not meshed (treated as exterior) and are listed in MissingLabels:
+  /// below 2x2x2 voxels a cell cannot be resolved at facet distances of one voxel or more.
+  /// Default 8.
+  vtkSetMacro(MinimumCellVoxels, vtkIdType);
+  vtkGetMacro(MinimumCellVoxels, vtkIdType);
+  ///@}
+
+  ///@{
+  /// Seed of CGAL's random generator: the same seed gives the same mesh, bit for bit, in
+  /// sequential mode. Default 1.
+  vtkSetMacro(RandomSeed, int);
+  vtkGetMacro(RandomSeed, int);
+  ///@}
+
+  ///@{
+  /// Mesh on all cores with CGAL::Parallel_tag (when built with TBB). Default on. Parallel runs
+  /// give the same statistics but not the same vertices from run to run.
+  vtkSetMacro(UseParallel, bool);
+  vtkGetMacro(UseParallel, bool);
+  vtkBooleanMacro(UseParallel, bool);
+  ///@}
+
+  ///@{
+  /// The refinement stops with an error at this many vertices (bounds the time and memory of
+  /// settings that ask for too fine a mesh). Default 2,000,000.
+  vtkSetMacro(MaximumNumberOfVertices, vtkIdType);
+  vtkGetMacro(MaximumNumberOfVertices, vtkIdType);
+  ///@}
+
+  ///@{
+  /// Rounds of re-seeding and re-refinement for cells that are missing or not closed. Default 4.
+  vtkSetMacro(MaximumSeedingRounds, int);
+  vtkGetMacro(MaximumSeedingRounds, int);
+  ///@}
+
+  /// Whether this build can mesh in parallel (CGAL with TBB).
+  static bool HasParallelSupport();
+
+  /// The facet distance used by the last run, in voxels of the smallest spacing.
+  vtkGetMacro(FacetDistanceUsed, double);
+
+  /// The tetrahedra (port 1).
+  vtkUnstructuredGrid* GetTetrahedra();
+
+protected:
+  CellComplexMesher();
+  ~CellComplexMesher() override = default;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  double FacetDistance = 0.0;
+  double FacetSize = 10.0;
+  double FacetAngle = 30.0;
+  double CellRadiusEdgeRatio = 4.0;
+  double CellSize = 60.0;
+  vtkIdType BackgroundLabel = 1;
+  vtkIdType MinimumCellVoxels = 8;
+  int RandomSeed = 1;
+  bool UseParallel = true;
+  vtkIdType MaximumNumberOfVertices = 2000000;
+  int MaximumSeedingRounds = 4;
+  double FacetDistanceUsed = 0.0;
+
+private:
+  CellComplexMesher(const CellComplexMesher&) = delete;
+  void operator=(const CellComplexMesher&) = delete;
+};
+
+#endif

@@ -1,0 +1,1178 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "CellComplexMeshing.h"
+
+#include "CellComplexMeshingCGAL.h"
+#include "TissueTopology.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <functional>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <unordered_map>
+
+namespace tissuemesh
+{
+namespace
+{
+using detail::CompactImage;
+using detail::InteriorSeed;
+using detail::SurfaceSeed;
+using detail::TetrahedralMesh;
+
+constexpr double Pi = 3.14159265358979323846;
+
+double Seconds()
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+    .count();
+}
+
+void Report(const CellComplexMeshingCallbacks& callbacks, double progress, const char* text)
+{
+  if (callbacks.Progress)
+  {
+    callbacks.Progress(progress, text);
+  }
+}
+
+bool Aborted(const CellComplexMeshingCallbacks& callbacks)
+{
+  return callbacks.Abort && callbacks.Abort();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Labels: distinct values, voxel counts, compact padded image.
+
+struct LabelCensus
+{
+  std::vector<int64_t> Cells;  // sorted cell labels (exterior excluded)
+  std::vector<int64_t> Counts; // voxels of each
+  int64_t ExteriorVoxels = 0;
+};
+
+template <typename T>
+bool TakeCensus(const T* data, int64_t n, int64_t background, LabelCensus& census,
+  std::string& error)
+{
+  std::unordered_map<int64_t, int64_t> counts;
+  if (sizeof(T) <= 2)
+  {
+    const int64_t offset =
+      std::is_signed<T>::value ? -static_cast<int64_t>(std::numeric_limits<T>::min()) : 0;
+    std::vector<int64_t> table(size_t(1) << (8 * sizeof(T)), 0);
+    for (int64_t i = 0; i < n; ++i)
+    {
+      ++table[static_cast<size_t>(static_cast<int64_t>(data[i]) + offset)];
+    }
+    for (size_t v = 0; v < table.size(); ++v)
+    {
+      if (table[v] != 0)
+      {
+        counts[static_cast<int64_t>(v) - offset] = table[v];
+      }
+    }
+  }
+  else
+  {
+    T last = data[0];
+    int64_t run = 0;
+    for (int64_t i = 0; i < n; ++i)
+    {
+      if (data[i] == last)
+      {
+        ++run;
+        continue;
+      }
+      counts[static_cast<int64_t>(last)] += run;
+      last = data[i];
+      run = 1;
+      if (std::is_unsigned<T>::value && sizeof(T) == 8 &&
+        static_cast<uint64_t>(last) > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()))
+      {
+        error = "label values above 2^63-1 cannot be written as int64 labels";
+        return false;
+      }
+    }
+    if (std::is_unsigned<T>::value && sizeof(T) == 8 &&
+      static_cast<uint64_t>(last) > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()))
+    {
+      error = "label values above 2^63-1 cannot be written as int64 labels";
+      return false;
+    }
+    counts[static_cast<int64_t>(last)] += run;
+  }
+  std::vector<std::pair<int64_t, int64_t>> sorted(counts.begin(), counts.end());
+  std::sort(sorted.begin(), sorted.end());
+  for (const auto& entry : sorted)
+  {
+    if (entry.first == background || entry.first == 0)
+    {
+      census.ExteriorVoxels += entry.second;
+    }
+    else
+    {
+      census.Cells.push_back(entry.first);
+      census.Counts.push_back(entry.second);
+    }
+  }
+  return true;
+}
+
+/// Writes the padded compact image. `compact[c]` is the compact index of census cell c (0 when
+/// the cell is not meshed).
+template <typename T, typename Out>
+void FillCompact(const T* data, const std::array<int64_t, 3>& dims, const LabelCensus& census,
+  const std::vector<int32_t>& compact, int64_t background, Out* out)
+{
+  std::unordered_map<int64_t, int32_t> map;
+  map.reserve(census.Cells.size() * 2);
+  for (size_t c = 0; c < census.Cells.size(); ++c)
+  {
+    map.emplace(census.Cells[c], compact[c]);
+  }
+  const int64_t px = dims[0] + 2, py = dims[1] + 2;
+  bool haveLast = false;
+  T last = T();
+  int32_t lastValue = 0;
+  for (int64_t k = 0; k < dims[2]; ++k)
+  {
+    for (int64_t j = 0; j < dims[1]; ++j)
+    {
+      const T* row = data + (k * dims[1] + j) * dims[0];
+      Out* target = out + ((k + 1) * py + (j + 1)) * px + 1;
+      for (int64_t i = 0; i < dims[0]; ++i)
+      {
+        const T v = row[i];
+        if (!haveLast || v != last)
+        {
+          const int64_t value = static_cast<int64_t>(v);
+          if (value == background || value == 0)
+          {
+            lastValue = 0;
+          }
+          else
+          {
+            lastValue = map.find(value)->second;
+          }
+          last = v;
+          haveLast = true;
+        }
+        target[i] = static_cast<Out>(lastValue);
+      }
+    }
+  }
+}
+
+template <typename T>
+bool BuildCompactImage(const LabelImageView& view, const CellComplexMeshingParameters& parameters,
+  LabelCensus& census, std::vector<int32_t>& compact, CompactImage& image, std::string& error)
+{
+  const T* data = static_cast<const T*>(view.Data);
+  const auto& dims = view.Dimensions;
+  const int64_t n = dims[0] * dims[1] * dims[2];
+  if (!TakeCensus(data, n, parameters.BackgroundLabel, census, error))
+  {
+    return false;
+  }
+  if (census.Cells.empty())
+  {
+    std::ostringstream s;
+    s << "the image holds only the exterior (label " << parameters.BackgroundLabel
+      << " and/or 0): there is no cell to mesh";
+    error = s.str();
+    return false;
+  }
+  if (census.ExteriorVoxels == 0)
+  {
+    std::ostringstream s;
+    s << "the image has no exterior voxel (BackgroundLabel = " << parameters.BackgroundLabel
+      << ", or 0)";
+    if (census.Cells.size() == 1)
+    {
+      s << " and a single label (" << census.Cells[0] << ")";
+    }
+    s << ": set BackgroundLabel to the label of the space around the tissue";
+    error = s.str();
+    return false;
+  }
+  compact.assign(census.Cells.size(), 0);
+  int32_t next = 0;
+  for (size_t c = 0; c < census.Cells.size(); ++c)
+  {
+    if (census.Counts[c] >= parameters.MinimumCellVoxels)
+    {
+      compact[c] = ++next;
+    }
+  }
+  if (next == 0)
+  {
+    error = "every cell has fewer voxels than MinimumCellVoxels: there is no cell to mesh";
+    return false;
+  }
+  image.NumberOfCells = next;
+  image.Dimensions = { dims[0] + 2, dims[1] + 2, dims[2] + 2 };
+  image.Spacing = view.Spacing;
+  for (int a = 0; a < 3; ++a)
+  {
+    image.Origin[a] = view.Origin[a] - view.Spacing[a];
+  }
+  const int64_t padded = image.Dimensions[0] * image.Dimensions[1] * image.Dimensions[2];
+  if (next < 65535)
+  {
+    image.Data16.assign(static_cast<size_t>(padded), 0);
+    FillCompact(data, dims, census, compact, parameters.BackgroundLabel, image.Data16.data());
+  }
+  else
+  {
+    image.Data32.assign(static_cast<size_t>(padded), 0);
+    FillCompact(data, dims, census, compact, parameters.BackgroundLabel, image.Data32.data());
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Seeds from the voxels.
+
+uint64_t InterfaceKey(int32_t a, int32_t b)
+{
+  return (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
+}
+
+/// Calls f(from, to, labelFrom, labelTo) for every pair of face neighbours with different labels
+/// (each pair once, in a fixed order).
+template <typename F>
+void ForEachBoundaryPair(const CompactImage& image, F&& f)
+{
+  const auto& d = image.Dimensions;
+  const int64_t strides[3] = { 1, d[0], d[0] * d[1] };
+  for (int64_t k = 0; k < d[2]; ++k)
+  {
+    for (int64_t j = 0; j < d[1]; ++j)
+    {
+      const int64_t rowStart = (k * d[1] + j) * d[0];
+      for (int64_t i = 0; i < d[0]; ++i)
+      {
+        const int64_t p = rowStart + i;
+        const int32_t a = image.At(p);
+        const bool inside[3] = { i + 1 < d[0], j + 1 < d[1], k + 1 < d[2] };
+        for (int axis = 0; axis < 3; ++axis)
+        {
+          if (!inside[axis])
+          {
+            continue;
+          }
+          const int64_t q = p + strides[axis];
+          const int32_t b = image.At(q);
+          if (a != b)
+          {
+            f(p, q, a, b, axis);
+          }
+        }
+      }
+    }
+  }
+}
+
+std::array<int64_t, 3> VoxelIndex(const CompactImage& image, int64_t p)
+{
+  const auto& d = image.Dimensions;
+  return { p % d[0], (p / d[0]) % d[1], p / (d[0] * d[1]) };
+}
+
+/// Round 0: the boundary pair nearest to the centre of every interface (exterior included).
+std::vector<SurfaceSeed> InterfaceSeeds(const CompactImage& image)
+{
+  struct Accumulator
+  {
+    double Sum[3] = { 0, 0, 0 };
+    int64_t Count = 0;
+    double Best = std::numeric_limits<double>::max();
+    SurfaceSeed Seed;
+  };
+  std::unordered_map<uint64_t, Accumulator> interfaces;
+  const auto& s = image.Spacing;
+  // Midpoints in doubled voxel units (exact integers), scaled by the spacing for distances.
+  auto midpoint = [&](int64_t p, int64_t q, double m[3]) {
+    const auto a = VoxelIndex(image, p);
+    const auto b = VoxelIndex(image, q);
+    for (int c = 0; c < 3; ++c)
+    {
+      m[c] = 0.5 * static_cast<double>(a[c] + b[c]) * s[c];
+    }
+  };
+  uint64_t lastKey = ~uint64_t(0);
+  Accumulator* last = nullptr;
+  ForEachBoundaryPair(image, [&](int64_t p, int64_t q, int32_t a, int32_t b, int) {
+    const uint64_t key = InterfaceKey(a, b);
+    if (key != lastKey)
+    {
+      last = &interfaces[key];
+      lastKey = key;
+    }
+    double m[3];
+    midpoint(p, q, m);
+    for (int c = 0; c < 3; ++c)
+    {
+      last->Sum[c] += m[c];
+    }
+    ++last->Count;
+  });
+  lastKey = ~uint64_t(0);
+  ForEachBoundaryPair(image, [&](int64_t p, int64_t q, int32_t a, int32_t b, int) {
+    const uint64_t key = InterfaceKey(a, b);
+    if (key != lastKey)
+    {
+      last = &interfaces[key];
+      lastKey = key;
+    }
+    double m[3];
+    midpoint(p, q, m);
+    double d2 = 0;
+    for (int c = 0; c < 3; ++c)
+    {
+      const double diff = m[c] - last->Sum[c] / static_cast<double>(last->Count);
+      d2 += diff * diff;
+    }
+    if (d2 < last->Best)
+    {
+      last->Best = d2;
+      last->Seed = { p, q };
+    }
+  });
+  std::vector<std::pair<uint64_t, SurfaceSeed>> sorted;
+  sorted.reserve(interfaces.size());
+  for (const auto& entry : interfaces)
+  {
+    sorted.emplace_back(entry.first, entry.second.Seed);
+  }
+  std::sort(sorted.begin(), sorted.end(),
+    [](const std::pair<uint64_t, SurfaceSeed>& x, const std::pair<uint64_t, SurfaceSeed>& y) {
+      return x.first < y.first;
+    });
+  std::vector<SurfaceSeed> seeds;
+  seeds.reserve(sorted.size());
+  for (const auto& entry : sorted)
+  {
+    seeds.push_back(entry.second);
+  }
+  return seeds;
+}
+
+/// Later rounds, for the cells in `cells` (compact labels): the 6 extreme boundary points of each
+/// cell, `samples` boundary pairs drawn uniformly (reservoir sampling, fixed seed), and the voxel
+/// nearest to the cell's voxel centroid.
+void ExtraSeeds(const CompactImage& image, const std::vector<int32_t>& cells, int samples,
+  uint32_t seed, std::vector<SurfaceSeed>& surface, std::vector<InteriorSeed>& interior)
+{
+  const int32_t K = image.NumberOfCells;
+  std::vector<int32_t> slot(static_cast<size_t>(K) + 1, -1);
+  for (size_t c = 0; c < cells.size(); ++c)
+  {
+    slot[static_cast<size_t>(cells[c])] = static_cast<int32_t>(c);
+  }
+  struct PerCell
+  {
+    int64_t Extreme[6];
+    SurfaceSeed ExtremeSeed[6];
+    bool HaveExtreme[6] = { false, false, false, false, false, false };
+    std::vector<SurfaceSeed> Reservoir;
+    int64_t Seen = 0;
+    double Sum[3] = { 0, 0, 0 };
+    int64_t Voxels = 0;
+    double Best = std::numeric_limits<double>::max();
+    int64_t BestVoxel = -1;
+  };
+  std::vector<PerCell> per(cells.size());
+  std::mt19937_64 random(seed);
+  auto visit = [&](int32_t label, int64_t from, int64_t to) {
+    if (label <= 0 || slot[static_cast<size_t>(label)] < 0)
+    {
+      return;
+    }
+    PerCell& cell = per[static_cast<size_t>(slot[static_cast<size_t>(label)])];
+    const auto a = VoxelIndex(image, from);
+    const auto b = VoxelIndex(image, to);
+    for (int c = 0; c < 3; ++c)
+    {
+      const int64_t twice = a[c] + b[c];
+      if (!cell.HaveExtreme[2 * c] || twice < cell.Extreme[2 * c])
+      {
+        cell.HaveExtreme[2 * c] = true;
+        cell.Extreme[2 * c] = twice;
+        cell.ExtremeSeed[2 * c] = { from, to };
+      }
+      if (!cell.HaveExtreme[2 * c + 1] || twice > cell.Extreme[2 * c + 1])
+      {
+        cell.HaveExtreme[2 * c + 1] = true;
+        cell.Extreme[2 * c + 1] = twice;
+        cell.ExtremeSeed[2 * c + 1] = { from, to };
+      }
+    }
+    ++cell.Seen;
+    if (static_cast<int>(cell.Reservoir.size()) < samples)
+    {
+      cell.Reservoir.push_back({ from, to });
+    }
+    else
+    {
+      const uint64_t r = random() % static_cast<uint64_t>(cell.Seen);
+      if (r < static_cast<uint64_t>(samples))
+      {
+        cell.Reservoir[static_cast<size_t>(r)] = { from, to };
+      }
+    }
+  };
+  ForEachBoundaryPair(image, [&](int64_t p, int64_t q, int32_t a, int32_t b, int) {
+    visit(a, p, q);
+    visit(b, q, p);
+  });
+  const int64_t n = image.Dimensions[0] * image.Dimensions[1] * image.Dimensions[2];
+  for (int64_t p = 0; p < n; ++p)
+  {
+    const int32_t a = image.At(p);
+    if (a > 0 && slot[static_cast<size_t>(a)] >= 0)
+    {
+      PerCell& cell = per[static_cast<size_t>(slot[static_cast<size_t>(a)])];
+      const auto v = VoxelIndex(image, p);
+      for (int c = 0; c < 3; ++c)
+      {
+        cell.Sum[c] += static_cast<double>(v[c]);
+      }
+      ++cell.Voxels;
+    }
+  }
+  for (int64_t p = 0; p < n; ++p)
+  {
+    const int32_t a = image.At(p);
+    if (a > 0 && slot[static_cast<size_t>(a)] >= 0)
+    {
+      PerCell& cell = per[static_cast<size_t>(slot[static_cast<size_t>(a)])];
+      const auto v = VoxelIndex(image, p);
+      double d2 = 0;
+      for (int c = 0; c < 3; ++c)
+      {
+        const double diff =
+          (static_cast<double>(v[c]) - cell.Sum[c] / static_cast<double>(cell.Voxels)) *
+          image.Spacing[c];
+        d2 += diff * diff;
+      }
+      if (d2 < cell.Best)
+      {
+        cell.Best = d2;
+        cell.BestVoxel = p;
+      }
+    }
+  }
+  for (size_t c = 0; c < cells.size(); ++c)
+  {
+    const PerCell& cell = per[c];
+    for (int e = 0; e < 6; ++e)
+    {
+      if (cell.HaveExtreme[e])
+      {
+        surface.push_back(cell.ExtremeSeed[e]);
+      }
+    }
+    surface.insert(surface.end(), cell.Reservoir.begin(), cell.Reservoir.end());
+    if (cell.BestVoxel >= 0)
+    {
+      interior.push_back({ cell.BestVoxel, cells[c] });
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Surface of the labelled tetrahedra.
+
+struct FaceRef
+{
+  std::array<int64_t, 3> Key; // sorted vertex ids
+  int64_t Tet;
+  int Face;
+};
+
+// Faces of a positively oriented tetrahedron, wound outward; face f is opposite vertex f.
+constexpr int OutwardFace[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+
+/// Triangles between tetrahedra of different labels (label 0 = no tetrahedron = exterior), each
+/// once, wound so that the normal points from TriangleCells[t][0] to TriangleCells[t][1].
+void BoundaryTriangles(const TetrahedralMesh& mesh, const std::vector<int32_t>& labels,
+  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int32_t, 2>>& cells)
+{
+  std::vector<FaceRef> faces;
+  faces.reserve(mesh.Tetrahedra.size() * 4);
+  for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
+  {
+    if (labels[t] <= 0)
+    {
+      continue;
+    }
+    const auto& tet = mesh.Tetrahedra[t];
+    for (int f = 0; f < 4; ++f)
+    {
+      std::array<int64_t, 3> key = { tet[OutwardFace[f][0]], tet[OutwardFace[f][1]],
+        tet[OutwardFace[f][2]] };
+      std::sort(key.begin(), key.end());
+      faces.push_back({ key, static_cast<int64_t>(t), f });
+    }
+  }
+  std::sort(faces.begin(), faces.end(), [](const FaceRef& a, const FaceRef& b) {
+    return a.Key != b.Key ? a.Key < b.Key : a.Tet < b.Tet;
+  });
+  triangles.clear();
+  cells.clear();
+  auto emit = [&](const FaceRef& face, int32_t other) {
+    const auto& tet = mesh.Tetrahedra[static_cast<size_t>(face.Tet)];
+    triangles.push_back({ tet[OutwardFace[face.Face][0]], tet[OutwardFace[face.Face][1]],
+      tet[OutwardFace[face.Face][2]] });
+    cells.push_back({ labels[static_cast<size_t>(face.Tet)], other });
+  };
+  for (size_t i = 0; i < faces.size();)
+  {
+    if (i + 1 < faces.size() && faces[i + 1].Key == faces[i].Key)
+    {
+      const int32_t a = labels[static_cast<size_t>(faces[i].Tet)];
+      const int32_t b = labels[static_cast<size_t>(faces[i + 1].Tet)];
+      if (a != b)
+      {
+        // Emit from the side of the lower label (outward from it).
+        if (a < b)
+        {
+          emit(faces[i], b);
+        }
+        else
+        {
+          emit(faces[i + 1], a);
+        }
+      }
+      i += 2;
+    }
+    else
+    {
+      emit(faces[i], 0);
+      i += 1;
+    }
+  }
+}
+
+/// Removes non-manifold edges of cells: where a cell's tetrahedra around an edge form two or more
+/// fans (connected through faces on the edge), the smallest fan is given to the label of the
+/// tetrahedra next to it. Returns the number of tetrahedra relabelled.
+int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh, std::vector<int32_t>& labels)
+{
+  int64_t changed = 0;
+  const int64_t nPoints = static_cast<int64_t>(mesh.Points.size() / 3);
+  for (int iteration = 0; iteration < 8; ++iteration)
+  {
+    std::vector<std::array<int64_t, 3>> triangles;
+    std::vector<std::array<int32_t, 2>> cells;
+    BoundaryTriangles(mesh, labels, triangles, cells);
+    // (cell, edge) incidences of the cells' boundaries.
+    struct Incidence
+    {
+      int32_t Cell;
+      int64_t A, B;
+      bool operator<(const Incidence& o) const
+      {
+        return Cell != o.Cell ? Cell < o.Cell : (A != o.A ? A < o.A : B < o.B);
+      }
+      bool operator==(const Incidence& o) const
+      {
+        return Cell == o.Cell && A == o.A && B == o.B;
+      }
+    };
+    std::vector<Incidence> incidences;
+    incidences.reserve(triangles.size() * 6);
+    for (size_t t = 0; t < triangles.size(); ++t)
+    {
+      for (int side = 0; side < 2; ++side)
+      {
+        const int32_t cell = cells[t][side];
+        if (cell <= 0)
+        {
+          continue;
+        }
+        for (int k = 0; k < 3; ++k)
+        {
+          const int64_t a = triangles[t][k], b = triangles[t][(k + 1) % 3];
+          incidences.push_back({ cell, std::min(a, b), std::max(a, b) });
+        }
+      }
+    }
+    std::sort(incidences.begin(), incidences.end());
+    std::vector<Incidence> bad;
+    for (size_t i = 0; i < incidences.size();)
+    {
+      size_t j = i;
+      while (j < incidences.size() && incidences[j] == incidences[i])
+      {
+        ++j;
+      }
+      if (j - i > 2)
+      {
+        bad.push_back(incidences[i]);
+      }
+      i = j;
+    }
+    if (bad.empty())
+    {
+      break;
+    }
+    // Vertex -> tetrahedra.
+    std::vector<int64_t> offsets(static_cast<size_t>(nPoints) + 1, 0);
+    for (const auto& tet : mesh.Tetrahedra)
+    {
+      for (int64_t v : tet)
+      {
+        ++offsets[static_cast<size_t>(v) + 1];
+      }
+    }
+    std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+    std::vector<int64_t> items(static_cast<size_t>(offsets.back()));
+    {
+      std::vector<int64_t> fill(offsets.begin(), offsets.end() - 1);
+      for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
+      {
+        for (int64_t v : mesh.Tetrahedra[t])
+        {
+          items[static_cast<size_t>(fill[static_cast<size_t>(v)]++)] = static_cast<int64_t>(t);
+        }
+      }
+    }
+    std::vector<char> touched(mesh.Tetrahedra.size(), 0);
+    for (const Incidence& edge : bad)
+    {
+      // Tetrahedra of the cell on the edge.
+      std::vector<int64_t> fan;
+      for (int64_t o = offsets[static_cast<size_t>(edge.A)];
+           o < offsets[static_cast<size_t>(edge.A) + 1]; ++o)
+      {
+        const int64_t t = items[static_cast<size_t>(o)];
+        const auto& tet = mesh.Tetrahedra[static_cast<size_t>(t)];
+        if (labels[static_cast<size_t>(t)] == edge.Cell &&
+          std::find(tet.begin(), tet.end(), edge.B) != tet.end())
+        {
+          fan.push_back(t);
+        }
+      }
+      bool skip = false;
+      for (int64_t t : fan)
+      {
+        skip = skip || touched[static_cast<size_t>(t)];
+      }
+      if (skip || fan.size() < 2)
+      {
+        continue;
+      }
+      // Group by shared faces containing the edge (3 shared vertices).
+      std::vector<int> group(fan.size());
+      std::iota(group.begin(), group.end(), 0);
+      std::function<int(int)> root = [&](int x) {
+        return group[static_cast<size_t>(x)] == x ? x : group[static_cast<size_t>(x)] = root(group[static_cast<size_t>(x)]);
+      };
+      for (size_t x = 0; x < fan.size(); ++x)
+      {
+        for (size_t y = x + 1; y < fan.size(); ++y)
+        {
+          const auto& p = mesh.Tetrahedra[static_cast<size_t>(fan[x])];
+          const auto& q = mesh.Tetrahedra[static_cast<size_t>(fan[y])];
+          int shared = 0;
+          for (int64_t v : p)
+          {
+            shared += std::find(q.begin(), q.end(), v) != q.end() ? 1 : 0;
+          }
+          if (shared == 3)
+          {
+            group[static_cast<size_t>(root(static_cast<int>(x)))] = root(static_cast<int>(y));
+          }
+        }
+      }
+      std::map<int, std::vector<int64_t>> groups;
+      for (size_t x = 0; x < fan.size(); ++x)
+      {
+        groups[root(static_cast<int>(x))].push_back(fan[x]);
+      }
+      if (groups.size() < 2)
+      {
+        continue;
+      }
+      const std::vector<int64_t>* smallest = nullptr;
+      for (const auto& g : groups)
+      {
+        if (smallest == nullptr || g.second.size() < smallest->size())
+        {
+          smallest = &g.second;
+        }
+      }
+      // The most frequent other label among the tetrahedra around the edge (0 if none).
+      std::map<int32_t, int> votes;
+      for (int64_t o = offsets[static_cast<size_t>(edge.A)];
+           o < offsets[static_cast<size_t>(edge.A) + 1]; ++o)
+      {
+        const int64_t t = items[static_cast<size_t>(o)];
+        const auto& tet = mesh.Tetrahedra[static_cast<size_t>(t)];
+        if (labels[static_cast<size_t>(t)] != edge.Cell &&
+          std::find(tet.begin(), tet.end(), edge.B) != tet.end())
+        {
+          ++votes[labels[static_cast<size_t>(t)]];
+        }
+      }
+      int32_t target = 0;
+      int best = 0;
+      for (const auto& vote : votes)
+      {
+        if (vote.second > best)
+        {
+          best = vote.second;
+          target = vote.first;
+        }
+      }
+      for (int64_t t : *smallest)
+      {
+        labels[static_cast<size_t>(t)] = target;
+        touched[static_cast<size_t>(t)] = 1;
+        ++changed;
+      }
+    }
+  }
+  return changed;
+}
+
+/// Cells (compact labels 1..K) that have no tetrahedron or whose surface is not closed.
+std::vector<int32_t> FailingCells(int32_t K, const std::vector<double>& points,
+  const std::vector<std::array<int64_t, 3>>& triangles,
+  const std::vector<std::array<int32_t, 2>>& cells, TissueTopology& topology, bool& built,
+  std::string& error)
+{
+  std::vector<std::array<int64_t, 2>> labels(cells.size());
+  for (size_t t = 0; t < cells.size(); ++t)
+  {
+    labels[t] = { cells[t][0], cells[t][1] };
+  }
+  built = topology.Build(static_cast<int64_t>(points.size() / 3), triangles, labels, 0, error);
+  std::vector<int32_t> failing;
+  for (int32_t c = 1; c <= K; ++c)
+  {
+    const int32_t index = built ? topology.CellIndex(c) : -1;
+    if (index < 0 || !topology.IsCellClosed(index))
+    {
+      failing.push_back(c);
+    }
+  }
+  return failing;
+}
+
+} // namespace
+
+// -----------------------------------------------------------------------------------------------
+
+std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParameters& p)
+{
+  std::ostringstream s;
+  auto finite = [](double x) { return std::isfinite(x); };
+  if (!finite(p.FacetDistance) || (p.FacetDistance != 0 && p.FacetDistance < 0.05))
+  {
+    s << "FacetDistance must be 0 (automatic) or at least 0.05 voxel (got " << p.FacetDistance
+      << ")";
+  }
+  else if (p.FacetDistance > 1e4)
+  {
+    s << "FacetDistance is absurdly large (" << p.FacetDistance << " voxels)";
+  }
+  else if (!finite(p.FacetSize) || (p.FacetSize != 0 && p.FacetSize < 0.5))
+  {
+    s << "FacetSize must be 0 (no bound) or at least 0.5 voxel (got " << p.FacetSize << ")";
+  }
+  else if (!finite(p.FacetAngle) || p.FacetAngle < 0 || p.FacetAngle > 35)
+  {
+    s << "FacetAngle must be between 0 and 35 degrees (CGAL guarantees termination up to 30; got "
+      << p.FacetAngle << ")";
+  }
+  else if (!finite(p.CellRadiusEdgeRatio) ||
+    (p.CellRadiusEdgeRatio != 0 && p.CellRadiusEdgeRatio < 2))
+  {
+    s << "CellRadiusEdgeRatio must be 0 (no bound) or at least 2 (got " << p.CellRadiusEdgeRatio
+      << ")";
+  }
+  else if (!finite(p.CellSize) || (p.CellSize != 0 && p.CellSize < 0.5))
+  {
+    s << "CellSize must be 0 (no bound) or at least 0.5 voxel (got " << p.CellSize << ")";
+  }
+  else if (p.MinimumCellVoxels < 1)
+  {
+    s << "MinimumCellVoxels must be at least 1 (got " << p.MinimumCellVoxels << ")";
+  }
+  else if (p.MaximumNumberOfVertices < 100)
+  {
+    s << "MaximumNumberOfVertices must be at least 100 (got " << p.MaximumNumberOfVertices << ")";
+  }
+  else if (p.MaximumSeedingRounds < 0 || p.MaximumSeedingRounds > 100)
+  {
+    s << "MaximumSeedingRounds must be between 0 and 100 (got " << p.MaximumSeedingRounds << ")";
+  }
+  return s.str();
+}
+
+namespace
+{
+bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingParameters& parameters,
+  CellComplexMeshingResult& result, std::string& error,
+  const CellComplexMeshingCallbacks& callbacks)
+{
+  result = CellComplexMeshingResult();
+  auto& stats = result.Statistics;
+  error = ValidateCellComplexMeshingParameters(parameters);
+  if (!error.empty())
+  {
+    return false;
+  }
+  const auto& dims = view.Dimensions;
+  if (view.Data == nullptr || dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0)
+  {
+    error = "the image is empty";
+    return false;
+  }
+  if (dims[0] > 60000 || dims[1] > 60000 || dims[2] > 60000)
+  {
+    error = "the image is too large (more than 60000 voxels along an axis)";
+    return false;
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (!std::isfinite(view.Spacing[a]) || view.Spacing[a] <= 0 || !std::isfinite(view.Origin[a]))
+    {
+      error = "the image spacing must be positive and finite, and its origin finite";
+      return false;
+    }
+  }
+
+  // Labels.
+  double t0 = Seconds();
+  Report(callbacks, 0.0, "Mapping labels");
+  LabelCensus census;
+  std::vector<int32_t> compact;
+  CompactImage image;
+  bool ok = false;
+  switch (view.Type)
+  {
+    case LabelType::Int8:
+      ok = BuildCompactImage<int8_t>(view, parameters, census, compact, image, error);
+      break;
+    case LabelType::UInt8:
+      ok = BuildCompactImage<uint8_t>(view, parameters, census, compact, image, error);
+      break;
+    case LabelType::Int16:
+      ok = BuildCompactImage<int16_t>(view, parameters, census, compact, image, error);
+      break;
+    case LabelType::UInt16:
+      ok = BuildCompactImage<uint16_t>(view, parameters, census, compact, image, error);
+      break;
+    case LabelType::Int32:
+      ok = BuildCompactImage<int32_t>(view, parameters, census, compact, image, error);
+      break;
+    case LabelType::UInt32:
+      ok = BuildCompactImage<uint32_t>(view, parameters, census, compact, image, error);
+      break;
+    case LabelType::Int64:
+      ok = BuildCompactImage<int64_t>(view, parameters, census, compact, image, error);
+      break;
+    case LabelType::UInt64:
+      ok = BuildCompactImage<uint64_t>(view, parameters, census, compact, image, error);
+      break;
+  }
+  if (!ok)
+  {
+    return false;
+  }
+  result.Labels = census.Cells;
+  std::vector<int64_t> compactToLabel(static_cast<size_t>(image.NumberOfCells) + 1,
+    parameters.BackgroundLabel);
+  int64_t meshedVoxels = 0;
+  for (size_t c = 0; c < census.Cells.size(); ++c)
+  {
+    if (compact[c] > 0)
+    {
+      compactToLabel[static_cast<size_t>(compact[c])] = census.Cells[c];
+      meshedVoxels += census.Counts[c];
+    }
+    else
+    {
+      result.SmallLabels.push_back(census.Cells[c]);
+      result.SmallLabelVoxels.push_back(census.Counts[c]);
+    }
+  }
+  const int32_t K = image.NumberOfCells;
+  stats.NumberOfCells = static_cast<int64_t>(census.Cells.size());
+  stats.NumberOfMeshedCells = K;
+  stats.MeanCellVoxels = static_cast<double>(meshedVoxels) / K;
+  const double minSpacing = std::min({ view.Spacing[0], view.Spacing[1], view.Spacing[2] });
+  const double voxelVolume = view.Spacing[0] * view.Spacing[1] * view.Spacing[2];
+  // The paper's value, in voxels of the smallest spacing.
+  const double automatic =
+    std::cbrt(stats.MeanCellVoxels * voxelVolume) / (3.0 * Pi) / minSpacing;
+  stats.FacetDistanceVoxels =
+    parameters.FacetDistance > 0 ? parameters.FacetDistance : std::max(0.05, automatic);
+  stats.TimeLabels = Seconds() - t0;
+  if (Aborted(callbacks))
+  {
+    error = "aborted by the user";
+    return false;
+  }
+
+  // Seeds and the first refinement.
+  t0 = Seconds();
+  Report(callbacks, 0.05, "Seeding every interface");
+  std::vector<SurfaceSeed> seeds = InterfaceSeeds(image);
+  detail::PhysicalCriteria criteria;
+  criteria.FacetAngle = parameters.FacetAngle;
+  criteria.FacetSize = parameters.FacetSize * minSpacing;
+  criteria.FacetDistance = stats.FacetDistanceVoxels * minSpacing;
+  criteria.CellRadiusEdgeRatio = parameters.CellRadiusEdgeRatio;
+  criteria.CellSize = parameters.CellSize * minSpacing;
+  const bool parallel = parameters.UseParallel && CellComplexMeshingHasParallel();
+  detail::Mesh3Session session(
+    image, criteria, parameters.RandomSeed, parallel, parameters.MaximumNumberOfVertices);
+  stats.Parallel = session.IsParallel();
+  stats.NumberOfInitialPoints = session.InsertSurfaceSeeds(seeds);
+  if (session.NumberOfVertices() < 8 || K < 4)
+  {
+    // Few interfaces: add the extremes of every cell so that the triangulation is 3-D.
+    std::vector<int32_t> all(static_cast<size_t>(K));
+    std::iota(all.begin(), all.end(), 1);
+    std::vector<SurfaceSeed> more;
+    std::vector<InteriorSeed> inner;
+    ExtraSeeds(image, all, 0, parameters.RandomSeed, more, inner);
+    stats.NumberOfInitialPoints += session.InsertSurfaceSeeds(more);
+  }
+  stats.TimeSeeds = Seconds() - t0;
+
+  TetrahedralMesh mesh;
+  std::vector<int32_t> labels;
+  std::vector<std::array<int64_t, 3>> triangles;
+  std::vector<std::array<int32_t, 2>> cells;
+  TissueTopology topology;
+  bool built = false;
+  std::vector<int32_t> failing;
+  const int rounds = 1 + parameters.MaximumSeedingRounds;
+  for (int round = 0; round < rounds; ++round)
+  {
+    if (Aborted(callbacks))
+    {
+      error = "aborted by the user";
+      return false;
+    }
+    double t1 = Seconds();
+    const double from = 0.1 + 0.8 * round / rounds;
+    if (!session.Refine(callbacks, from, from + 0.8 / rounds, error))
+    {
+      return false;
+    }
+    stats.TimeRefine += Seconds() - t1;
+    ++stats.NumberOfRounds;
+    t1 = Seconds();
+    Report(callbacks, from + 0.8 / rounds, "Checking every cell");
+    session.Extract(mesh);
+    labels = mesh.Labels;
+    stats.NumberOfRepairedTetrahedra += RepairNonManifoldEdges(mesh, labels);
+    BoundaryTriangles(mesh, labels, triangles, cells);
+    std::string topologyError;
+    failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
+    stats.TimeExtract += Seconds() - t1;
+    if (!built)
+    {
+      error = "internal error: the extracted surface is not a valid tissue mesh: " + topologyError;
+      return false;
+    }
+    if (failing.empty() || round + 1 == rounds)
+    {
+      break;
+    }
+    t1 = Seconds();
+    std::vector<SurfaceSeed> more;
+    std::vector<InteriorSeed> inner;
+    ExtraSeeds(image, failing, 8 * (round + 1), parameters.RandomSeed + 7919u * (round + 1), more,
+      inner);
+    stats.NumberOfAddedSeeds += session.InsertSurfaceSeeds(more);
+    stats.NumberOfAddedSeeds += session.InsertInteriorSeeds(inner);
+    stats.TimeSeeds += Seconds() - t1;
+  }
+  stats.NumberOfVertices = session.NumberOfVertices();
+
+  // Cells still failing leave the complex (their space becomes exterior), so that every cell of
+  // the output is closed; they are reported.
+  std::vector<char> missing(static_cast<size_t>(K) + 1, 0);
+  for (int attempt = 0; attempt < 4 && !failing.empty(); ++attempt)
+  {
+    for (int32_t c : failing)
+    {
+      missing[static_cast<size_t>(c)] = 1;
+    }
+    for (auto& label : labels)
+    {
+      if (label > 0 && missing[static_cast<size_t>(label)])
+      {
+        label = 0;
+      }
+    }
+    stats.NumberOfRepairedTetrahedra += RepairNonManifoldEdges(mesh, labels);
+    BoundaryTriangles(mesh, labels, triangles, cells);
+    std::string topologyError;
+    failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
+    if (!built)
+    {
+      error = "internal error: the extracted surface is not a valid tissue mesh: " + topologyError;
+      return false;
+    }
+    failing.erase(std::remove_if(failing.begin(), failing.end(),
+                    [&](int32_t c) { return missing[static_cast<size_t>(c)] != 0; }),
+      failing.end());
+  }
+  for (int32_t c : failing)
+  {
+    missing[static_cast<size_t>(c)] = 1;
+  }
+
+  // Output in input labels.
+  Report(callbacks, 0.95, "Writing the mesh");
+  std::vector<int64_t> surfaceIndex(mesh.Points.size() / 3, -1);
+  result.Triangles.reserve(triangles.size());
+  result.TriangleLabels.reserve(triangles.size());
+  for (size_t t = 0; t < triangles.size(); ++t)
+  {
+    std::array<int64_t, 3> tri;
+    for (int k = 0; k < 3; ++k)
+    {
+      int64_t& s = surfaceIndex[static_cast<size_t>(triangles[t][k])];
+      if (s < 0)
+      {
+        s = static_cast<int64_t>(result.SurfacePoints.size() / 3);
+        for (int c = 0; c < 3; ++c)
+        {
+          result.SurfacePoints.push_back(mesh.Points[static_cast<size_t>(3 * triangles[t][k] + c)]);
+        }
+      }
+      tri[k] = s;
+    }
+    result.Triangles.push_back(tri);
+    result.TriangleLabels.push_back({ compactToLabel[static_cast<size_t>(cells[t][0])],
+      compactToLabel[static_cast<size_t>(cells[t][1])] });
+  }
+  result.PointCellCount.assign(result.SurfacePoints.size() / 3, 0);
+  for (size_t v = 0; v < surfaceIndex.size(); ++v)
+  {
+    if (surfaceIndex[v] >= 0)
+    {
+      result.PointCellCount[static_cast<size_t>(surfaceIndex[v])] =
+        static_cast<uint8_t>(std::min<int32_t>(255, topology.CellCount(static_cast<int32_t>(v))));
+    }
+  }
+  // Tetrahedra of the meshed cells, with only the points they use.
+  std::vector<int64_t> volumeIndex(mesh.Points.size() / 3, -1);
+  for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
+  {
+    if (labels[t] <= 0)
+    {
+      continue;
+    }
+    std::array<int64_t, 4> tet;
+    for (int k = 0; k < 4; ++k)
+    {
+      int64_t& s = volumeIndex[static_cast<size_t>(mesh.Tetrahedra[t][k])];
+      if (s < 0)
+      {
+        s = static_cast<int64_t>(result.VolumePoints.size() / 3);
+        for (int c = 0; c < 3; ++c)
+        {
+          result.VolumePoints.push_back(
+            mesh.Points[static_cast<size_t>(3 * mesh.Tetrahedra[t][k] + c)]);
+        }
+      }
+      tet[k] = s;
+    }
+    result.Tetrahedra.push_back(tet);
+    result.TetrahedronLabels.push_back(compactToLabel[static_cast<size_t>(labels[t])]);
+  }
+
+  // Statistics and the report of what is missing.
+  int64_t present = 0, triangleSum = 0;
+  for (int32_t c = 1; c <= K; ++c)
+  {
+    const int32_t index = topology.CellIndex(c);
+    if (!missing[static_cast<size_t>(c)] && index >= 0)
+    {
+      ++present;
+      triangleSum += topology.CellTriangles.Size(index);
+    }
+    else
+    {
+      result.MissingLabels.push_back(compactToLabel[static_cast<size_t>(c)]);
+    }
+  }
+  stats.NumberOfPresentCells = present;
+  stats.MeanTrianglesPerCell = present > 0 ? static_cast<double>(triangleSum) / present : 0.0;
+  if (!result.MissingLabels.empty())
+  {
+    std::ostringstream s;
+    s << result.MissingLabels.size() << " cell(s) could not be meshed as closed surfaces after "
+      << stats.NumberOfRounds << " refinement round(s) and are left out: labels";
+    for (int64_t label : result.MissingLabels)
+    {
+      s << ' ' << label;
+    }
+    result.Warnings.push_back(s.str());
+  }
+  if (!result.SmallLabels.empty())
+  {
+    std::ostringstream s;
+    s << result.SmallLabels.size() << " cell(s) below MinimumCellVoxels ("
+      << parameters.MinimumCellVoxels << ") are not meshed (treated as exterior): label(voxels)";
+    for (size_t i = 0; i < result.SmallLabels.size(); ++i)
+    {
+      s << ' ' << result.SmallLabels[i] << '(' << result.SmallLabelVoxels[i] << ')';
+    }
+    result.Warnings.push_back(s.str());
+  }
+  result.MissingLabels.insert(
+    result.MissingLabels.end(), result.SmallLabels.begin(), result.SmallLabels.end());
+  std::sort(result.MissingLabels.begin(), result.MissingLabels.end());
+  if (present == 0)
+  {
+    error = "no cell could be meshed";
+    return false;
+  }
+  Report(callbacks, 1.0, "Done");
+  return true;
+}
+} // namespace
+
+bool MeshCellComplex(const LabelImageView& image, const CellComplexMeshingParameters& parameters,
+  CellComplexMeshingResult& result, std::string& error,
+  const CellComplexMeshingCallbacks& callbacks)
+{
+  try
+  {
+    return MeshCellComplexImpl(image, parameters, result, error, callbacks);
+  }
+  catch (const std::bad_alloc&)
+  {
+    error = "out of memory while meshing";
+  }
+  catch (const std::exception& e)
+  {
+    error = std::string("meshing failed: ") + e.what();
+  }
+  catch (...)
+  {
+    error = "meshing failed with an unknown exception";
+  }
+  result = CellComplexMeshingResult();
+  return false;
+}
+
+} // namespace tissuemesh

@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// CellComplexMeshing: the conformal mesh of every cell of a label image (paper section 3.2),
+// without VTK.
+//
+// The label image is mapped to compact indices (exterior -> 0, cells -> 1..K in increasing label
+// order), so that any 8/16/32/64-bit label value is kept exactly and no graph colouring is needed.
+// CGAL Mesh_3 refines a Delaunay triangulation of that compact image (Labeled_mesh_domain_3 with
+// value_outside = 0, which is the exterior after the mapping). The initial points are our own: one
+// point in the middle of every interface between two cells (the exterior included), found from
+// the voxels, so that no cell depends on CGAL's random rays. After refinement each cell is checked
+// (it has tetrahedra, its surface is closed and oriented); cells that fail get more points (the
+// extremes of their boundary, samples of all their interfaces, an interior point) and the mesh is
+// refined again, for a bounded number of rounds. The surface is the set of triangles between
+// tetrahedra of different labels, with vertices shared by every cell that meets there.
+//
+// The CGAL instantiation lives in one translation unit (CellComplexMeshingCGAL.cxx); this header
+// includes no CGAL header.
+#ifndef CellComplexMeshing_h
+#define CellComplexMeshing_h
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace tissuemesh
+{
+
+/// Scalar type of the label buffer.
+enum class LabelType
+{
+  Int8,
+  UInt8,
+  Int16,
+  UInt16,
+  Int32,
+  UInt32,
+  Int64,
+  UInt64
+};
+
+/// A label image: x fastest, then y, then z (VTK's point order).
+struct LabelImageView
+{
+  const void* Data = nullptr;
+  LabelType Type = LabelType::UInt16;
+  std::array<int64_t, 3> Dimensions{ 0, 0, 0 };
+  std::array<double, 3> Spacing{ 1, 1, 1 };
+  std::array<double, 3> Origin{ 0, 0, 0 };
+};
+
+/// Mesh_3 parameters. Distances and sizes are in voxels of the smallest spacing.
+struct CellComplexMeshingParameters
+{
+  /// Upper bound of the distance between a triangle and the image boundary it approximates;
+  /// 0 = automatic: cbrt(mean cell volume) / (3 pi) (the paper's empirical value).
+  double FacetDistance = 0.0;
+  /// Upper bound of the radius of the surface Delaunay balls of the triangles (0 = no bound).
+  double FacetSize = 10.0;
+  /// Lower bound of the triangles' angles, in degrees (CGAL guarantees termination up to 30).
+  double FacetAngle = 30.0;
+  /// Upper bound of the ratio circumradius / shortest edge of the tetrahedra (0 = no bound).
+  double CellRadiusEdgeRatio = 4.0;
+  /// Upper bound of the circumradius of the tetrahedra (0 = no bound).
+  double CellSize = 60.0;
+  /// Label of the exterior; 0 is exterior too.
+  int64_t BackgroundLabel = 1;
+  /// Cells with fewer voxels are not meshed (they become exterior) and are reported.
+  int64_t MinimumCellVoxels = 8;
+  /// Seed of the random generator CGAL uses; the same seed gives the same mesh (sequential mode).
+  uint32_t RandomSeed = 1;
+  /// Mesh with CGAL::Parallel_tag (TBB) when the library was built with it.
+  bool UseParallel = true;
+  /// Refinement stops with an error when the triangulation reaches this many vertices.
+  int64_t MaximumNumberOfVertices = 2000000;
+  /// Rounds of re-seeding and re-refinement for cells that are missing or not closed.
+  int MaximumSeedingRounds = 4;
+};
+
+/// What a run produced and how.
+struct CellComplexMeshingStatistics
+{
+  double FacetDistanceVoxels = 0;     ///< the facet distance used, in voxels of smallest spacing
+  double MeanCellVoxels = 0;          ///< mean number of voxels of the meshed cells
+  int64_t NumberOfCells = 0;          ///< cells in the input (labels other than the exterior)
+  int64_t NumberOfMeshedCells = 0;    ///< cells at or above MinimumCellVoxels, sent to CGAL
+  int64_t NumberOfPresentCells = 0;   ///< cells with a closed surface in the output
+  int64_t NumberOfVertices = 0;       ///< vertices of the final triangulation
+  int64_t NumberOfInitialPoints = 0;  ///< points we inserted before the first refinement
+  int64_t NumberOfAddedSeeds = 0;     ///< points inserted in the later rounds
+  int NumberOfRounds = 0;             ///< refinements run (1 when nothing was missing)
+  int64_t NumberOfRepairedTetrahedra = 0; ///< tetrahedra relabelled to remove non-manifold edges
+  double MeanTrianglesPerCell = 0;    ///< mean over present cells of their bounding triangles
+  bool Parallel = false;              ///< whether CGAL::Parallel_tag was used
+  double TimeLabels = 0, TimeSeeds = 0, TimeRefine = 0, TimeExtract = 0; ///< seconds
+};
+
+/// The mesh. Points are physical coordinates (origin and spacing honoured).
+struct CellComplexMeshingResult
+{
+  /// Surface: points (x,y,z), triangles, the two labels of each triangle (the winding makes the
+  /// normal point from TriangleLabels[t][0] to TriangleLabels[t][1]; the exterior is written as
+  /// BackgroundLabel), and per point the number of cells (exterior included) touching it.
+  std::vector<double> SurfacePoints;
+  std::vector<std::array<int64_t, 3>> Triangles;
+  std::vector<std::array<int64_t, 2>> TriangleLabels;
+  std::vector<uint8_t> PointCellCount;
+  /// Volume: points (x,y,z), positively oriented tetrahedra (VTK order) and their labels.
+  std::vector<double> VolumePoints;
+  std::vector<std::array<int64_t, 4>> Tetrahedra;
+  std::vector<int64_t> TetrahedronLabels;
+  /// Every cell label of the input, sorted.
+  std::vector<int64_t> Labels;
+  /// Cells not in the output as a closed surface: those below MinimumCellVoxels and those that
+  /// could not be meshed; sorted.
+  std::vector<int64_t> MissingLabels;
+  /// The subset of MissingLabels below MinimumCellVoxels.
+  std::vector<int64_t> SmallLabels;
+  std::vector<int64_t> SmallLabelVoxels; ///< voxel count of each SmallLabels entry
+  CellComplexMeshingStatistics Statistics;
+  std::vector<std::string> Warnings;
+};
+
+/// Progress (0..1 with a phase name) and abort (return true to stop) callbacks. Both are called
+/// from the calling thread only.
+struct CellComplexMeshingCallbacks
+{
+  std::function<void(double, const char*)> Progress;
+  std::function<bool()> Abort;
+};
+
+/// Whether the library was built with TBB (CGAL::Parallel_tag available).
+bool CellComplexMeshingHasParallel();
+
+/// Checks the parameters; returns "" or a message that says what is wrong.
+std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParameters& parameters);
+
+/// Meshes the image. Returns false with `error` set on bad input, abort, or a CGAL failure; no
+/// exception escapes.
+bool MeshCellComplex(const LabelImageView& image, const CellComplexMeshingParameters& parameters,
+  CellComplexMeshingResult& result, std::string& error,
+  const CellComplexMeshingCallbacks& callbacks = CellComplexMeshingCallbacks());
+
+} // namespace tissuemesh
+
+#endif

@@ -1,0 +1,475 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The only translation unit that instantiates CGAL Mesh_3 (it takes long to compile).
+//
+// Bounded runtime: CGAL 5.5's sequential refinement has no callback and checks its vertex bound
+// and stop flag only between its phases, so the facet and cell criteria are wrapped: every 1024th
+// evaluation counts the vertices, calls the abort and progress callbacks (on the calling thread
+// only), and once a limit is hit every element is declared good, which empties CGAL's queues at
+// once. The same flag is CGAL's stop pointer, which the parallel mesher checks in its tasks.
+
+// The parallel mesher can count its vertices only with this (about 3% slower insertions).
+#define CGAL_CONCURRENT_COMPACT_CONTAINER_APPROXIMATE_SIZE 1
+
+#include "CellComplexMeshingCGAL.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Image_3.h>
+#include <CGAL/ImageIO.h>
+#include <CGAL/Labeled_mesh_domain_3.h>
+#include <CGAL/Mesh_3/Image_to_labeled_function_wrapper.h>
+#include <CGAL/Mesh_complex_3_in_triangulation_3.h>
+#include <CGAL/Mesh_criteria_3.h>
+#include <CGAL/Mesh_triangulation_3.h>
+#include <CGAL/Random.h>
+#include <CGAL/refine_mesh_3.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <sstream>
+#include <thread>
+#include <unordered_map>
+
+namespace tissuemesh
+{
+namespace detail
+{
+namespace
+{
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Domain = CGAL::Labeled_mesh_domain_3<Kernel>;
+
+/// Shared state of the wrapped criteria: limits, stop flag, callbacks.
+struct Guard
+{
+  std::atomic<bool> Stop{ false };
+  std::atomic<int> Reason{ 0 }; // 1: vertex bound, 2: abort
+  std::atomic<uint64_t> Calls{ 0 };
+  std::atomic<uint64_t> BadVerdicts{ 0 };
+  int64_t MaximumVertices = 0;
+  int64_t StartVertices = 0;
+  bool Parallel = false;
+  std::thread::id Caller;
+  const CellComplexMeshingCallbacks* Callbacks = nullptr;
+  double ProgressFrom = 0, ProgressTo = 1;
+  std::chrono::steady_clock::time_point LastProgress;
+
+  template <typename Tr>
+  bool Check(const Tr& tr)
+  {
+    if (this->Stop.load(std::memory_order_relaxed))
+    {
+      return true;
+    }
+    const uint64_t n = this->Calls.fetch_add(1, std::memory_order_relaxed);
+    if ((n & 1023) != 0)
+    {
+      return false;
+    }
+    // The parallel containers cannot be counted safely from here: the number of bad verdicts (each
+    // leads to at most one insertion) bounds the growth from above.
+    const int64_t vertices = this->Parallel
+      ? this->StartVertices + static_cast<int64_t>(this->BadVerdicts.load())
+      : static_cast<int64_t>(tr.number_of_vertices());
+    if (this->MaximumVertices > 0 && vertices >= this->MaximumVertices)
+    {
+      this->Reason = 1;
+      this->Stop = true;
+      return true;
+    }
+    if (this->Callbacks != nullptr && std::this_thread::get_id() == this->Caller)
+    {
+      if (this->Callbacks->Abort && this->Callbacks->Abort())
+      {
+        this->Reason = 2;
+        this->Stop = true;
+        return true;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (this->Callbacks->Progress && now - this->LastProgress > std::chrono::milliseconds(200))
+      {
+        this->LastProgress = now;
+        // The final size is unknown: a saturating curve in the number of new vertices.
+        const double added = static_cast<double>(vertices - this->StartVertices);
+        const double scale = 2.0 * static_cast<double>(this->StartVertices) + 1000.0;
+        const double f = added / (added + scale);
+        this->Callbacks->Progress(
+          this->ProgressFrom + f * (this->ProgressTo - this->ProgressFrom), "Refining (CGAL Mesh_3)");
+      }
+    }
+    return false;
+  }
+};
+
+template <typename Tr>
+class GuardedFacetCriteria : public CGAL::Mesh_facet_criteria_3<Tr>
+{
+  using Base = CGAL::Mesh_facet_criteria_3<Tr>;
+
+public:
+  using typename Base::Is_facet_bad;
+  GuardedFacetCriteria(double angle, double size, double distance, Guard* guard)
+    : Base(angle, size, distance)
+    , G(guard)
+  {
+  }
+  Is_facet_bad operator()(const Tr& tr, const typename Tr::Facet& facet) const
+  {
+    if (this->G->Check(tr))
+    {
+      return Is_facet_bad();
+    }
+    Is_facet_bad bad = Base::operator()(tr, facet);
+    if (bad)
+    {
+      this->G->BadVerdicts.fetch_add(1, std::memory_order_relaxed);
+    }
+    return bad;
+  }
+
+private:
+  Guard* G;
+};
+
+template <typename Tr>
+class GuardedCellCriteria : public CGAL::Mesh_cell_criteria_3<Tr>
+{
+  using Base = CGAL::Mesh_cell_criteria_3<Tr>;
+
+public:
+  using typename Base::Is_cell_bad;
+  GuardedCellCriteria(double radiusEdge, double size, Guard* guard)
+    : Base(radiusEdge, size)
+    , G(guard)
+  {
+  }
+  Is_cell_bad operator()(const Tr& tr, const typename Tr::Cell_handle& cell) const
+  {
+    if (this->G->Check(tr))
+    {
+      return Is_cell_bad();
+    }
+    Is_cell_bad bad = Base::operator()(tr, cell);
+    if (bad)
+    {
+      this->G->BadVerdicts.fetch_add(1, std::memory_order_relaxed);
+    }
+    return bad;
+  }
+
+private:
+  Guard* G;
+};
+
+/// What both concurrency tags share through a virtual interface.
+struct EngineBase
+{
+  virtual ~EngineBase() = default;
+  virtual int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) = 0;
+  virtual int64_t InsertInterior(const std::vector<InteriorSeed>& seeds) = 0;
+  virtual bool Refine(const CellComplexMeshingCallbacks& callbacks, double from, double to,
+    std::string& error) = 0;
+  virtual void Extract(TetrahedralMesh& mesh) const = 0;
+  virtual int64_t Vertices() const = 0;
+};
+
+template <typename ConcurrencyTag>
+struct Engine : public EngineBase
+{
+  using Tr = typename CGAL::Mesh_triangulation_3<Domain, CGAL::Default, ConcurrencyTag>::type;
+  using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr>;
+  using Criteria = CGAL::Mesh_criteria_3<Tr, CGAL::Mesh_edge_criteria_3<Tr>,
+    GuardedFacetCriteria<Tr>, GuardedCellCriteria<Tr>>;
+  using Point = typename Tr::Bare_point;
+
+  const CompactImage& Image;
+  CGAL::Image_3 CgalImage;
+  CGAL::Random Random;
+  std::unique_ptr<Domain> MeshDomain;
+  Guard Limits;
+  PhysicalCriteria Physical;
+  C3t3 Complex;
+
+  Engine(const CompactImage& image, const PhysicalCriteria& criteria, uint32_t seed,
+    int64_t maximumVertices)
+    : Image(image)
+    , Random(seed)
+    , Physical(criteria)
+  {
+    // CGAL draws from its default generator in places we do not control: seed it too.
+    CGAL::get_default_random() = CGAL::Random(seed);
+    const bool wide = image.Data16.empty();
+    _image* im = ::_createImage(1, 1, 1, 1, image.Spacing[0], image.Spacing[1], image.Spacing[2],
+      wide ? 4 : 2, WK_FIXED, wide ? SGN_SIGNED : SGN_UNSIGNED);
+    if (im == nullptr)
+    {
+      throw std::runtime_error("cannot allocate the CGAL image header");
+    }
+    ImageIO_free(im->data);
+    im->xdim = static_cast<std::size_t>(image.Dimensions[0]);
+    im->ydim = static_cast<std::size_t>(image.Dimensions[1]);
+    im->zdim = static_cast<std::size_t>(image.Dimensions[2]);
+    im->tx = image.Origin[0];
+    im->ty = image.Origin[1];
+    im->tz = image.Origin[2];
+    // The image views our buffer; it does not own it.
+    im->data = wide ? static_cast<void*>(const_cast<int32_t*>(image.Data32.data()))
+                    : static_cast<void*>(const_cast<uint16_t*>(image.Data16.data()));
+    this->CgalImage = CGAL::Image_3(im, CGAL::Image_3::DO_NOT_OWN_THE_DATA);
+
+    Domain::Fct function;
+    if (wide)
+    {
+      function = CGAL::Mesh_3::Image_to_labeled_function_wrapper<int32_t, int, int>(
+        this->CgalImage, CGAL::Identity<int>(), 0);
+    }
+    else
+    {
+      function = CGAL::Mesh_3::Image_to_labeled_function_wrapper<uint16_t, int, int>(
+        this->CgalImage, CGAL::Identity<int>(), 0);
+    }
+    // One voxel beyond the padded grid on every side, like CGAL's own bounding box of an image.
+    const auto& d = image.Dimensions;
+    const auto& s = image.Spacing;
+    const auto& o = image.Origin;
+    const CGAL::Bbox_3 box(o[0] - s[0], o[1] - s[1], o[2] - s[2], o[0] + d[0] * s[0],
+      o[1] + d[1] * s[1], o[2] + d[2] * s[2]);
+    this->MeshDomain.reset(
+      new Domain(function, box, 1e-3, CGAL::Null_subdomain_index(), &this->Random));
+
+    this->Limits.MaximumVertices = maximumVertices;
+    this->Limits.Parallel = std::is_same<ConcurrencyTag, CGAL::Parallel_tag>::value;
+  }
+
+  Point VoxelCentre(int64_t index) const
+  {
+    const auto& d = this->Image.Dimensions;
+    const int64_t i = index % d[0];
+    const int64_t j = (index / d[0]) % d[1];
+    const int64_t k = index / (d[0] * d[1]);
+    return Point(this->Image.Origin[0] + i * this->Image.Spacing[0],
+      this->Image.Origin[1] + j * this->Image.Spacing[1],
+      this->Image.Origin[2] + k * this->Image.Spacing[2]);
+  }
+
+  bool InsertPoint(const Point& p, int dimension, const typename Domain::Index& index)
+  {
+    Tr& tr = this->Complex.triangulation();
+    const auto before = tr.number_of_vertices();
+    typename Tr::Vertex_handle v =
+      tr.insert(tr.geom_traits().construct_weighted_point_3_object()(p));
+    if (v == typename Tr::Vertex_handle() || tr.number_of_vertices() == before)
+    {
+      return false; // already there
+    }
+    this->Complex.set_dimension(v, dimension);
+    this->Complex.set_index(v, index);
+    return true;
+  }
+
+  int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) override
+  {
+    const auto intersect = this->MeshDomain->construct_intersection_object();
+    int64_t inserted = 0;
+    for (const SurfaceSeed& seed : seeds)
+    {
+      const Point a = this->VoxelCentre(seed.From);
+      const Point b = this->VoxelCentre(seed.To);
+      const typename Domain::Intersection hit = intersect(typename Kernel::Segment_3(a, b));
+      if (std::get<2>(hit) == 0)
+      {
+        continue; // no label change found on the segment (cannot happen between two labels)
+      }
+      inserted += this->InsertPoint(std::get<0>(hit), 2, std::get<1>(hit)) ? 1 : 0;
+    }
+    return inserted;
+  }
+
+  int64_t InsertInterior(const std::vector<InteriorSeed>& seeds) override
+  {
+    int64_t inserted = 0;
+    for (const InteriorSeed& seed : seeds)
+    {
+      const typename Domain::Index index =
+        this->MeshDomain->index_from_subdomain_index(seed.Cell);
+      inserted += this->InsertPoint(this->VoxelCentre(seed.Voxel), 3, index) ? 1 : 0;
+    }
+    return inserted;
+  }
+
+  bool Refine(const CellComplexMeshingCallbacks& callbacks, double from, double to,
+    std::string& error) override
+  {
+    if (this->Complex.triangulation().dimension() < 3)
+    {
+      error = "too few initial points to start the refinement (the triangulation is flat)";
+      return false;
+    }
+    Guard& g = this->Limits;
+    g.Stop = false;
+    g.Reason = 0;
+    g.Calls = 0;
+    g.BadVerdicts = 0;
+    g.StartVertices = static_cast<int64_t>(this->Complex.triangulation().number_of_vertices());
+    g.Caller = std::this_thread::get_id();
+    g.Callbacks = &callbacks;
+    g.ProgressFrom = from;
+    g.ProgressTo = to;
+    g.LastProgress = std::chrono::steady_clock::now();
+
+    GuardedFacetCriteria<Tr> facets(
+      this->Physical.FacetAngle, this->Physical.FacetSize, this->Physical.FacetDistance, &g);
+    GuardedCellCriteria<Tr> cells(this->Physical.CellRadiusEdgeRatio, this->Physical.CellSize, &g);
+    Criteria criteria(facets, cells);
+    CGAL::Mesh_error_code code = CGAL::CGAL_MESH_3_NO_ERROR;
+    namespace p = CGAL::parameters;
+    CGAL::refine_mesh_3(this->Complex, *this->MeshDomain, criteria, p::no_perturb(),
+      p::no_exude(), p::no_reset_c3t3(),
+      p::mesh_3_options(p::pointer_to_error_code = &code,
+        p::pointer_to_stop_atomic_boolean = &g.Stop));
+    if (g.Reason == 1)
+    {
+      std::ostringstream s;
+      s << "refinement stopped at about " << g.MaximumVertices
+        << " vertices (MaximumNumberOfVertices): the parameters ask for a mesh that is too fine "
+           "or cannot be reached; raise FacetDistance/FacetSize or lower FacetAngle";
+      error = s.str();
+      return false;
+    }
+    if (g.Reason == 2)
+    {
+      error = "aborted by the user";
+      return false;
+    }
+    return true;
+  }
+
+  void Extract(TetrahedralMesh& mesh) const override
+  {
+    const Tr& tr = this->Complex.triangulation();
+    std::unordered_map<typename Tr::Vertex_handle, int64_t> index;
+    mesh.Points.clear();
+    mesh.Tetrahedra.clear();
+    mesh.Labels.clear();
+    for (auto c = this->Complex.cells_in_complex_begin(); c != this->Complex.cells_in_complex_end();
+         ++c)
+    {
+      std::array<int64_t, 4> tet;
+      for (int k = 0; k < 4; ++k)
+      {
+        const typename Tr::Vertex_handle v = c->vertex(k);
+        auto found = index.find(v);
+        if (found == index.end())
+        {
+          found = index.emplace(v, static_cast<int64_t>(mesh.Points.size() / 3)).first;
+          const auto& p = tr.point(v);
+          mesh.Points.push_back(CGAL::to_double(p.x()));
+          mesh.Points.push_back(CGAL::to_double(p.y()));
+          mesh.Points.push_back(CGAL::to_double(p.z()));
+        }
+        tet[k] = found->second;
+      }
+      mesh.Tetrahedra.push_back(tet);
+      mesh.Labels.push_back(static_cast<int32_t>(this->Complex.subdomain_index(c)));
+    }
+  }
+
+  int64_t Vertices() const override
+  {
+    return static_cast<int64_t>(this->Complex.triangulation().number_of_vertices());
+  }
+};
+
+std::string DescribeCgalFailure(const char* what)
+{
+  return std::string("CGAL Mesh_3 failed: ") + what;
+}
+} // namespace
+
+struct Mesh3Session::Impl
+{
+  std::unique_ptr<EngineBase> Engine;
+  bool Parallel = false;
+};
+
+Mesh3Session::Mesh3Session(const CompactImage& image, const PhysicalCriteria& criteria,
+  uint32_t seed, bool parallel, int64_t maximumNumberOfVertices)
+  : Internals(new Impl)
+{
+#ifdef CGAL_LINKED_WITH_TBB
+  if (parallel)
+  {
+    this->Internals->Engine.reset(
+      new Engine<CGAL::Parallel_tag>(image, criteria, seed, maximumNumberOfVertices));
+    this->Internals->Parallel = true;
+    return;
+  }
+#else
+  (void)parallel;
+#endif
+  this->Internals->Engine.reset(
+    new Engine<CGAL::Sequential_tag>(image, criteria, seed, maximumNumberOfVertices));
+}
+
+Mesh3Session::~Mesh3Session() = default;
+
+int64_t Mesh3Session::InsertSurfaceSeeds(const std::vector<SurfaceSeed>& seeds)
+{
+  return this->Internals->Engine->InsertSurface(seeds);
+}
+
+int64_t Mesh3Session::InsertInteriorSeeds(const std::vector<InteriorSeed>& seeds)
+{
+  return this->Internals->Engine->InsertInterior(seeds);
+}
+
+bool Mesh3Session::Refine(const CellComplexMeshingCallbacks& callbacks, double progressFrom,
+  double progressTo, std::string& error)
+{
+  try
+  {
+    return this->Internals->Engine->Refine(callbacks, progressFrom, progressTo, error);
+  }
+  catch (const CGAL::Failure_exception& e)
+  {
+    error = DescribeCgalFailure(e.what());
+  }
+  catch (const std::exception& e)
+  {
+    error = DescribeCgalFailure(e.what());
+  }
+  catch (...)
+  {
+    error = DescribeCgalFailure("unknown exception");
+  }
+  return false;
+}
+
+void Mesh3Session::Extract(TetrahedralMesh& mesh) const
+{
+  this->Internals->Engine->Extract(mesh);
+}
+
+int64_t Mesh3Session::NumberOfVertices() const
+{
+  return this->Internals->Engine->Vertices();
+}
+
+bool Mesh3Session::IsParallel() const
+{
+  return this->Internals->Parallel;
+}
+
+} // namespace detail
+
+bool CellComplexMeshingHasParallel()
+{
+#ifdef CGAL_LINKED_WITH_TBB
+  return true;
+#else
+  return false;
+#endif
+}
+
+} // namespace tissuemesh

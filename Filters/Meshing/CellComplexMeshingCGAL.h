@@ -1,0 +1,99 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The CGAL Mesh_3 part of CellComplexMeshing, behind an interface without CGAL types: one
+// translation unit (CellComplexMeshingCGAL.cxx) instantiates Mesh_3, which is slow to compile.
+#ifndef CellComplexMeshingCGAL_h
+#define CellComplexMeshingCGAL_h
+
+#include "CellComplexMeshing.h"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace tissuemesh
+{
+namespace detail
+{
+
+/// The compact label image CGAL meshes: exterior 0, cells 1..K, padded with one layer of
+/// exterior voxels on every side so that cells touching the image border are closed half a voxel
+/// beyond it, like their voxels. Exactly one of Data16 / Data32 is used.
+struct CompactImage
+{
+  std::vector<uint16_t> Data16;
+  std::vector<int32_t> Data32;
+  std::array<int64_t, 3> Dimensions{ 0, 0, 0 }; ///< padded dimensions
+  std::array<double, 3> Spacing{ 1, 1, 1 };
+  std::array<double, 3> Origin{ 0, 0, 0 }; ///< physical position of padded voxel (0,0,0)
+  int32_t NumberOfCells = 0;               ///< K
+
+  int32_t At(int64_t index) const
+  {
+    return this->Data16.empty() ? this->Data32[index] : this->Data16[index];
+  }
+};
+
+/// A point on the boundary between two face-adjacent voxels of different labels: CGAL finds the
+/// exact boundary point of its labelled function on the segment between the voxel centres.
+struct SurfaceSeed
+{
+  int64_t From = 0; ///< padded voxel index
+  int64_t To = 0;   ///< padded voxel index of a face neighbour with another label
+};
+
+/// A point inside a cell (voxel centre) that becomes a vertex of the volume.
+struct InteriorSeed
+{
+  int64_t Voxel = 0;
+  int32_t Cell = 0; ///< compact label
+};
+
+/// Mesh_3 criteria in physical units.
+struct PhysicalCriteria
+{
+  double FacetAngle = 30, FacetSize = 0, FacetDistance = 1, CellRadiusEdgeRatio = 4, CellSize = 0;
+};
+
+/// Labelled tetrahedra taken from the complex (physical points, compact labels 1..K).
+struct TetrahedralMesh
+{
+  std::vector<double> Points;
+  std::vector<std::array<int64_t, 4>> Tetrahedra; ///< positively oriented
+  std::vector<int32_t> Labels;
+};
+
+/// One Mesh_3 run that can be re-seeded and refined again.
+class Mesh3Session
+{
+public:
+  Mesh3Session(const CompactImage& image, const PhysicalCriteria& criteria, uint32_t seed,
+    bool parallel, int64_t maximumNumberOfVertices);
+  ~Mesh3Session();
+  Mesh3Session(const Mesh3Session&) = delete;
+  Mesh3Session& operator=(const Mesh3Session&) = delete;
+
+  /// Inserts boundary points; returns how many new vertices were inserted.
+  int64_t InsertSurfaceSeeds(const std::vector<SurfaceSeed>& seeds);
+  /// Inserts interior points; returns how many new vertices were inserted.
+  int64_t InsertInteriorSeeds(const std::vector<InteriorSeed>& seeds);
+  /// Refines (refine_mesh_3, no perturbation, no exudation). Returns false with `error` when the
+  /// vertex bound was reached, the user aborted, or CGAL failed. Progress is reported between
+  /// `progressFrom` and `progressTo`.
+  bool Refine(const CellComplexMeshingCallbacks& callbacks, double progressFrom,
+    double progressTo, std::string& error);
+  /// The labelled tetrahedra of the complex.
+  void Extract(TetrahedralMesh& mesh) const;
+  int64_t NumberOfVertices() const;
+  bool IsParallel() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> Internals;
+};
+
+} // namespace detail
+} // namespace tissuemesh
+
+#endif

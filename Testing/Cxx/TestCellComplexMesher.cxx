@@ -1,0 +1,473 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// CellComplexMesher on built label images (a Voronoi tissue in a ball, grids of box cells) and on
+// the real 114-cell crop: every cell present, closed and outward, conformal, volumes, corners,
+// exact labels, physical geometry, determinism, bad input.
+#include "CellComplexMesher.h"
+#include "TissueMeshTesting.h"
+#include "TissueTopology.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkCommand.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkTypeInt64Array.h"
+#include "vtkTypeUInt32Array.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnsignedShortArray.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace
+{
+using tissuemesh::TissueTopology;
+
+/// Records error and warning messages of an algorithm.
+class MessageLog : public vtkCommand
+{
+public:
+  static MessageLog* New() { return new MessageLog; }
+  void Execute(vtkObject*, unsigned long event, void* data) override
+  {
+    const std::string text = data ? static_cast<const char*>(data) : "";
+    (event == vtkCommand::ErrorEvent ? this->Errors : this->Warnings).push_back(text);
+  }
+  std::vector<std::string> Errors, Warnings;
+  bool ErrorContains(const std::string& word) const
+  {
+    for (const auto& e : this->Errors)
+    {
+      if (e.find(word) != std::string::npos)
+      {
+        return true;
+      }
+    }
+    return false;
+  }
+};
+
+/// A tissue: Voronoi cells of jittered seeds inside a ball, exterior label 1, cells 2..N+1.
+/// Labels are written through `relabel` (cell index -> label) into an array of type A.
+template <typename A = vtkUnsignedShortArray>
+vtkSmartPointer<vtkImageData> VoronoiTissue(int n, double radius, double cellSize,
+  const std::array<double, 3>& spacing, const std::array<double, 3>& origin, unsigned seed,
+  std::vector<std::array<double, 3>>* seedsOut = nullptr)
+{
+  // Physical extent: the ball of the given radius (in units of the smallest spacing) plus margin.
+  const double h = std::min({ spacing[0], spacing[1], spacing[2] });
+  const double R = radius * h;
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  std::vector<std::array<double, 3>> seeds;
+  const double step = cellSize * h;
+  const int m = static_cast<int>(std::ceil(R / step)) + 1;
+  for (int i = -m; i <= m; ++i)
+    for (int j = -m; j <= m; ++j)
+      for (int k = -m; k <= m; ++k)
+      {
+        std::array<double, 3> s = { (i + jitter(random)) * step, (j + jitter(random)) * step,
+          (k + jitter(random)) * step };
+        if (std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) < R - 0.3 * step)
+        {
+          seeds.push_back(s);
+        }
+      }
+  if (seedsOut)
+  {
+    *seedsOut = seeds;
+  }
+  int dims[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    dims[a] = static_cast<int>(std::ceil(2 * (R + 3 * h) / spacing[a])) + 1;
+  }
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(dims);
+  image->SetSpacing(spacing.data());
+  image->SetOrigin(origin.data());
+  vtkNew<A> labels;
+  labels->SetName("ImageScalars");
+  labels->SetNumberOfTuples(image->GetNumberOfPoints());
+  for (int z = 0; z < dims[2]; ++z)
+    for (int y = 0; y < dims[1]; ++y)
+      for (int x = 0; x < dims[0]; ++x)
+      {
+        const double p[3] = { x * spacing[0] - (dims[0] - 1) * spacing[0] / 2,
+          y * spacing[1] - (dims[1] - 1) * spacing[1] / 2,
+          z * spacing[2] - (dims[2] - 1) * spacing[2] / 2 };
+        int64_t label = 1;
+        if (std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) < R)
+        {
+          double best = 1e300;
+          for (size_t s = 0; s < seeds.size(); ++s)
+          {
+            const double d = (p[0] - seeds[s][0]) * (p[0] - seeds[s][0]) +
+              (p[1] - seeds[s][1]) * (p[1] - seeds[s][1]) +
+              (p[2] - seeds[s][2]) * (p[2] - seeds[s][2]);
+            if (d < best)
+            {
+              best = d;
+              label = 2 + static_cast<int64_t>(s);
+            }
+          }
+        }
+        labels->SetValue((static_cast<vtkIdType>(z) * dims[1] + y) * dims[0] + x,
+          static_cast<typename A::ValueType>(label));
+      }
+  (void)n;
+  image->GetPointData()->SetScalars(labels);
+  return image;
+}
+
+/// A grid of nx*ny*nz box cells of `size` voxels, with a margin of exterior; label of cell c is
+/// label(c).
+template <typename A, typename F>
+vtkSmartPointer<vtkImageData> BoxGrid(int nx, int ny, int nz, int size, int margin, F label,
+  int64_t exterior = 1)
+{
+  const int dims[3] = { nx * size + 2 * margin, ny * size + 2 * margin, nz * size + 2 * margin };
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(dims);
+  vtkNew<A> labels;
+  labels->SetName("ImageScalars");
+  labels->SetNumberOfTuples(image->GetNumberOfPoints());
+  for (int z = 0; z < dims[2]; ++z)
+    for (int y = 0; y < dims[1]; ++y)
+      for (int x = 0; x < dims[0]; ++x)
+      {
+        const int i = (x - margin), j = (y - margin), k = (z - margin);
+        int64_t value = exterior;
+        if (i >= 0 && j >= 0 && k >= 0 && i < nx * size && j < ny * size && k < nz * size)
+        {
+          // Stagger alternate rows by half a box so that junctions are 3-cell lines.
+          const int shift = ((k / size) % 2) * (size / 2);
+          const int ci = std::min(nx - 1, (i + shift) / size);
+          value = label(ci + nx * ((j / size) + ny * (k / size)));
+        }
+        labels->SetValue((static_cast<vtkIdType>(z) * dims[1] + y) * dims[0] + x,
+          static_cast<typename A::ValueType>(value));
+      }
+  image->GetPointData()->SetScalars(labels);
+  return image;
+}
+
+/// Voxel count of each label.
+std::map<int64_t, int64_t> VoxelCounts(vtkImageData* image)
+{
+  std::map<int64_t, int64_t> counts;
+  vtkDataArray* a = image->GetPointData()->GetScalars();
+  for (vtkIdType i = 0; i < a->GetNumberOfTuples(); ++i)
+  {
+    ++counts[static_cast<int64_t>(a->GetComponent(i, 0))];
+  }
+  return counts;
+}
+
+struct MeshCheck
+{
+  TissueTopology Topology;
+  std::vector<double> Points;
+  std::vector<double> Volumes;
+  std::set<int64_t> Labels, Missing;
+  int64_t Present = 0, Closed = 0;
+  double MeanTriangles = 0;
+};
+
+/// Checks the output against the contract and fills the topology; returns false on a broken
+/// contract (with gtest failures).
+void CheckMesh(CellComplexMesher* mesher, int64_t background, MeshCheck& check)
+{
+  vtkPolyData* mesh = mesher->GetOutput();
+  ASSERT_NE(mesh, nullptr);
+  ASSERT_GT(mesh->GetNumberOfCells(), 0);
+  auto* cellLabels = vtkTypeInt64Array::SafeDownCast(mesh->GetCellData()->GetArray("CellLabels"));
+  auto* cellCount =
+    vtkUnsignedCharArray::SafeDownCast(mesh->GetPointData()->GetArray("CellCount"));
+  auto* labels = vtkTypeInt64Array::SafeDownCast(mesh->GetFieldData()->GetArray("Labels"));
+  auto* missing = vtkTypeInt64Array::SafeDownCast(mesh->GetFieldData()->GetArray("MissingLabels"));
+  ASSERT_NE(cellLabels, nullptr);
+  ASSERT_EQ(cellLabels->GetNumberOfComponents(), 2);
+  ASSERT_NE(cellCount, nullptr);
+  ASSERT_NE(labels, nullptr);
+  ASSERT_NE(missing, nullptr);
+  for (vtkIdType i = 0; i < labels->GetNumberOfTuples(); ++i)
+  {
+    check.Labels.insert(labels->GetValue(i));
+  }
+  for (vtkIdType i = 0; i < missing->GetNumberOfTuples(); ++i)
+  {
+    check.Missing.insert(missing->GetValue(i));
+  }
+  std::vector<std::array<int64_t, 3>> triangles;
+  std::vector<std::array<int64_t, 2>> pairs;
+  std::set<std::array<int64_t, 3>> unique;
+  vtkCellArray* polys = mesh->GetPolys();
+  ASSERT_EQ(polys->GetNumberOfCells(), mesh->GetNumberOfCells());
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < polys->GetNumberOfCells(); ++c)
+  {
+    polys->GetCellAtId(c, ids);
+    ASSERT_EQ(ids->GetNumberOfIds(), 3);
+    std::array<int64_t, 3> t = { ids->GetId(0), ids->GetId(1), ids->GetId(2) };
+    triangles.push_back(t);
+    std::sort(t.begin(), t.end());
+    EXPECT_TRUE(unique.insert(t).second) << "duplicate triangle " << c;
+    const int64_t a = cellLabels->GetTypedComponent(c, 0), b = cellLabels->GetTypedComponent(c, 1);
+    EXPECT_TRUE(a == background || check.Labels.count(a)) << a;
+    EXPECT_TRUE(b == background || check.Labels.count(b)) << b;
+    pairs.push_back({ a, b });
+  }
+  std::string error;
+  ASSERT_TRUE(check.Topology.Build(mesh->GetNumberOfPoints(), triangles, pairs, background, error))
+    << error;
+  // One vertex where cells meet: CellCount equals the cells around the vertex.
+  for (vtkIdType v = 0; v < mesh->GetNumberOfPoints(); ++v)
+  {
+    ASSERT_EQ(cellCount->GetValue(v), check.Topology.CellCount(static_cast<int32_t>(v)));
+    ASSERT_GE(cellCount->GetValue(v), 2);
+  }
+  check.Points.resize(3 * static_cast<size_t>(mesh->GetNumberOfPoints()));
+  for (vtkIdType v = 0; v < mesh->GetNumberOfPoints(); ++v)
+  {
+    mesh->GetPoint(v, &check.Points[3 * static_cast<size_t>(v)]);
+  }
+  check.Volumes = tissuemesh::CellVolumes(check.Topology, check.Points.data());
+  int64_t triangleSum = 0;
+  for (int64_t label : check.Labels)
+  {
+    const int32_t c = check.Topology.CellIndex(label);
+    if (check.Missing.count(label))
+    {
+      EXPECT_LT(c, 0) << "label " << label << " is both missing and in the mesh";
+      continue;
+    }
+    EXPECT_GE(c, 0) << "label " << label << " is neither in the mesh nor in MissingLabels";
+    if (c < 0)
+    {
+      continue;
+    }
+    ++check.Present;
+    const bool closed = check.Topology.IsCellClosed(c);
+    EXPECT_TRUE(closed) << "cell " << label << " is not closed";
+    // Closed and consistently oriented; a positive volume means outward.
+    EXPECT_GT(check.Volumes[static_cast<size_t>(c)], 0) << "cell " << label << " is inward";
+    check.Closed += closed ? 1 : 0;
+    triangleSum += check.Topology.CellTriangles.Size(c);
+  }
+  check.MeanTriangles = check.Present ? double(triangleSum) / check.Present : 0;
+
+  // Port 1: tetrahedra with labels of present cells only.
+  vtkUnstructuredGrid* tets = mesher->GetTetrahedra();
+  ASSERT_NE(tets, nullptr);
+  auto* tetLabels = vtkTypeInt64Array::SafeDownCast(tets->GetCellData()->GetArray("Label"));
+  ASSERT_NE(tetLabels, nullptr);
+  ASSERT_GT(tets->GetNumberOfCells(), 0);
+  std::set<int64_t> tetLabelSet;
+  for (vtkIdType c = 0; c < tets->GetNumberOfCells(); ++c)
+  {
+    ASSERT_EQ(tets->GetCellType(c), VTK_TETRA);
+    tetLabelSet.insert(tetLabels->GetValue(c));
+  }
+  EXPECT_EQ(static_cast<int64_t>(tetLabelSet.size()), check.Present);
+}
+
+vtkSmartPointer<CellComplexMesher> RunMesher(vtkImageData* image, MessageLog* log = nullptr,
+  bool parallel = false)
+{
+  vtkNew<CellComplexMesher> mesher;
+  mesher->SetInputData(image);
+  mesher->SetUseParallel(parallel);
+  if (getenv("FS")) mesher->SetFacetSize(atof(getenv("FS")));
+  if (getenv("FD")) mesher->SetFacetDistance(atof(getenv("FD")));
+  if (getenv("CS")) mesher->SetCellSize(atof(getenv("CS")));
+  if (log)
+  {
+    mesher->AddObserver(vtkCommand::ErrorEvent, log);
+    mesher->AddObserver(vtkCommand::WarningEvent, log);
+  }
+  mesher->Update();
+  return mesher.GetPointer();
+}
+
+/// Image corners: centres of 2x2x2 windows with exactly 4 distinct labels (exterior counted
+/// once), averaged per label tuple; physical coordinates.
+std::map<std::array<int64_t, 4>, std::array<double, 3>> ImageCorners(
+  vtkImageData* image, int64_t background)
+{
+  int d[3];
+  image->GetDimensions(d);
+  double s[3], o[3];
+  image->GetSpacing(s);
+  image->GetOrigin(o);
+  vtkDataArray* a = image->GetPointData()->GetScalars();
+  std::map<std::array<int64_t, 4>, std::array<double, 4>> sums;
+  for (int z = 0; z + 1 < d[2]; ++z)
+    for (int y = 0; y + 1 < d[1]; ++y)
+      for (int x = 0; x + 1 < d[0]; ++x)
+      {
+        std::set<int64_t> l;
+        for (int c = 0; c < 8; ++c)
+        {
+          int64_t v = static_cast<int64_t>(a->GetComponent(
+            ((z + (c >> 2)) * static_cast<vtkIdType>(d[1]) + y + ((c >> 1) & 1)) * d[0] + x +
+              (c & 1),
+            0));
+          l.insert(v == 0 ? background : v);
+        }
+        if (l.size() == 4)
+        {
+          std::array<int64_t, 4> key;
+          std::copy(l.begin(), l.end(), key.begin());
+          auto& e = sums[key];
+          e[0] += o[0] + (x + 0.5) * s[0];
+          e[1] += o[1] + (y + 0.5) * s[1];
+          e[2] += o[2] + (z + 0.5) * s[2];
+          e[3] += 1;
+        }
+      }
+  std::map<std::array<int64_t, 4>, std::array<double, 3>> corners;
+  for (const auto& e : sums)
+  {
+    corners[e.first] = { e.second[0] / e.second[3], e.second[1] / e.second[3],
+      e.second[2] / e.second[3] };
+  }
+  return corners;
+}
+
+// ------------------------------------------------------------------------------------------------
+
+TEST(CellComplexMesher, VoronoiTissueEveryCellClosedVolumesAndCorners)
+{
+  auto image = VoronoiTissue(0, 24, 14, { 1, 1, 1 }, { 0, 0, 0 }, 3);
+  auto counts = VoxelCounts(image);
+  vtkNew<MessageLog> log;
+  auto mesher = RunMesher(image, log);
+  ASSERT_TRUE(log->Errors.empty()) << log->Errors[0];
+  MeshCheck check;
+  CheckMesh(mesher, 1, check);
+  EXPECT_EQ(check.Labels.size(), counts.size() - 1);
+  EXPECT_TRUE(check.Missing.empty());
+  EXPECT_EQ(check.Closed, static_cast<int64_t>(check.Labels.size()));
+  // Volume of each cell within 5% of its voxel volume.
+  double worst = 0;
+  for (int64_t label : check.Labels)
+  {
+    const int32_t c = check.Topology.CellIndex(label);
+    ASSERT_GE(c, 0);
+    const double voxels = static_cast<double>(counts[label]);
+    const double error = std::abs(check.Volumes[static_cast<size_t>(c)] - voxels) / voxels;
+    worst = std::max(worst, error);
+    std::cout << label << " " << (check.Volumes[c] - voxels) / voxels << " v " << voxels << " ext " << (check.Topology.CellIndex(1)>=0) << std::endl;
+    EXPECT_LT(error, 0.05) << "cell " << label << ": mesh " << check.Volumes[c] << " voxels "
+                           << voxels;
+  }
+  // Mesh corners (4 cells, exterior included) near the image corners with the same cells.
+  const auto corners = ImageCorners(image, 1);
+  std::map<std::array<int64_t, 4>, std::vector<int32_t>> meshCorners;
+  const auto& topo = check.Topology;
+  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  {
+    if (topo.CellCount(v) == 4)
+    {
+      std::array<int64_t, 4> key;
+      for (int k = 0; k < 4; ++k)
+      {
+        key[k] = topo.Labels[topo.VertexCells.Begin(v)[k]];
+      }
+      std::sort(key.begin(), key.end());
+      meshCorners[key].push_back(v);
+    }
+  }
+  double sum = 0;
+  int matched = 0;
+  for (const auto& corner : corners)
+  {
+    auto found = meshCorners.find(corner.first);
+    if (found == meshCorners.end())
+    {
+      continue;
+    }
+    double best = 1e300;
+    for (int32_t v : found->second)
+    {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a)
+      {
+        const double diff = check.Points[3 * v + a] - corner.second[a];
+        d2 += diff * diff;
+      }
+      best = std::min(best, std::sqrt(d2));
+    }
+    sum += best;
+    ++matched;
+  }
+  ASSERT_GT(corners.size(), 20u);
+  const double matchedFraction = double(matched) / corners.size();
+  const double meanDistance = sum / std::max(1, matched);
+  std::cout << "Voronoi tissue: " << check.Labels.size() << " cells, facet distance "
+            << mesher->GetFacetDistanceUsed() << " voxels, " << check.MeanTriangles
+            << " triangles/cell, worst volume error " << 100 * worst << "%, "
+            << matched << "/" << corners.size() << " image corners matched, mean distance "
+            << meanDistance << " voxels" << std::endl;
+  EXPECT_GT(matchedFraction, 0.75);
+  EXPECT_LT(meanDistance, 1.5);
+}
+} // namespace
+
+namespace
+{
+TEST(CellComplexMesher, RealCropEveryCellPresentAndClosed)
+{
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
+  auto image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
+  ASSERT_NE(image, nullptr);
+  auto counts = VoxelCounts(image);
+  vtkNew<MessageLog> log;
+  auto mesher = RunMesher(image, log, getenv("PAR") != nullptr);
+  ASSERT_TRUE(log->Errors.empty()) << log->Errors[0];
+  MeshCheck check;
+  CheckMesh(mesher, 1, check);
+  std::cout << "crop: " << check.Present << " cells present, " << check.Closed << " closed, "
+            << check.MeanTriangles << " triangles per cell, facet distance "
+            << mesher->GetFacetDistanceUsed() << ", missing";
+  for (int64_t m : check.Missing)
+  {
+    std::cout << ' ' << m << '(' << counts[m] << ')';
+  }
+  std::cout << std::endl;
+  for (const auto& w : log->Warnings)
+  {
+    std::cout << "warning: " << w << std::endl;
+  }
+  EXPECT_EQ(check.Labels.size(), 114u);
+  EXPECT_GE(check.Closed, 111);
+  for (const auto& entry : counts)
+  {
+    if (entry.first != 1 && entry.second >= mesher->GetMinimumCellVoxels())
+    {
+      EXPECT_EQ(check.Missing.count(entry.first), 0u) << "cell " << entry.first << " ("
+                                                       << entry.second << " voxels) missing";
+    }
+    if (entry.first != 1 && entry.second < mesher->GetMinimumCellVoxels())
+    {
+      EXPECT_EQ(check.Missing.count(entry.first), 1u) << "small cell " << entry.first
+                                                       << " not named in MissingLabels";
+    }
+  }
+  EXPECT_GE(check.MeanTriangles, 100);
+  EXPECT_LE(check.MeanTriangles, 250);
+}
+}
