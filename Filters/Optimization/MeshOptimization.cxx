@@ -87,8 +87,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->TriBarycentre.assign(3 * nt, 0.0);
   this->TriArea.assign(nt, 0.0);
   this->TriEnergyQ.assign(nt, 0.0);
-  this->TriGradQ.assign(9 * nt, 0.0);
-  this->TriGradA.assign(9 * nt, 0.0);
+  this->TriGrad.assign(9 * nt, 0.0);
   this->TriBad.assign(nt, 0);
   this->Grad.assign(3 * nv, 0.0);
   this->VertexEnergyG.assign(nv, 0.0);
@@ -182,31 +181,31 @@ void MeshOptimizer::SetCornerTargets(const std::vector<CornerMatch>& matches)
   }
 }
 
-// Per triangle: unit normal, barycentre, area and its gradient, quality energy and its gradient.
+// Per triangle: unit normal, barycentre, area, quality energy, and the part of the regularity
+// gradient that does not depend on the mean area: 1/3 (wQ dE_qual + wS 2 A dA) per vertex. The
+// remaining -1/3 wS 2 meanA dA is added in the vertex gather (dA from the stored unit normal),
+// which keeps the gradient exact without a second pass over the triangles.
 void MeshOptimizer::TriangleTerms(const double* points)
 {
   const TissueTopology& topo = *this->Topology;
+  const double wq3 = this->Settings.QualityWeight / 3.0;
+  const double ws3 = this->Settings.SizeWeight / 3.0;
   this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
     for (int64_t t = begin; t < end; ++t)
     {
       const auto& tri = topo.Triangles[t];
       const Vec3 a = Point(points, tri[0]), b = Point(points, tri[1]), c = Point(points, tri[2]);
-      Vec3 ga, gb, gc;
-      const double area = TriangleArea(a, b, c, ga, gb, gc);
-      double* gA = this->TriGradA.data() + 9 * t;
-      ga.To(gA);
-      gb.To(gA + 3);
-      gc.To(gA + 6);
+      Vec3 ga, gb, gc, nh, da, db, dc;
+      double area;
+      this->TriEnergyQ[t] = TriangleQualityEnergy(a, b, c, ga, gb, gc, area, nh, da, db, dc);
       this->TriArea[t] = area;
-      const Vec3 n = Cross(b - a, c - a);
-      const Vec3 nh = area > 0.0 ? n * (0.5 / area) : Vec3();
       nh.To(this->TriNormal.data() + 3 * t);
       ((a + b + c) * (1.0 / 3.0)).To(this->TriBarycentre.data() + 3 * t);
-      this->TriEnergyQ[t] = TriangleQualityEnergy(a, b, c, ga, gb, gc);
-      double* gQ = this->TriGradQ.data() + 9 * t;
-      ga.To(gQ);
-      gb.To(gQ + 3);
-      gc.To(gQ + 6);
+      const double s2 = ws3 * 2.0 * area;
+      double* g = this->TriGrad.data() + 9 * t;
+      (ga * wq3 + da * s2).To(g);
+      (gb * wq3 + db * s2).To(g + 3);
+      (gc * wq3 + dc * s2).To(g + 6);
     }
   });
 }
@@ -223,7 +222,7 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
   FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(),
     this->TriBarycentre.data(), this->Planes, this->For);
 
-  const double wq3 = s.QualityWeight / 3.0, ws3 = s.SizeWeight / 3.0;
+  const double meanTerm = s.SizeWeight / 3.0 * 2.0 * meanArea;
   // Per vertex: gather every term from its own adjacency (no scatter, no atomics).
   this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
     for (int64_t vi = begin; vi < end; ++vi)
@@ -248,17 +247,21 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
         points, v, this->JunctionNeighbors.Begin(v), this->JunctionNeighbors.End(v), gt);
       g += gt * s.LineWeight;
       const int32_t o0 = topo.VertexTriangles.Offsets[v], o1 = topo.VertexTriangles.Offsets[v + 1];
+      Vec3 areaGradient;
       for (int32_t i = o0; i < o1; ++i)
       {
         const int32_t t = topo.VertexTriangles.Items[i];
         const int k = this->VertexTriangleSlot[i];
-        const double* gq = this->TriGradQ.data() + 9 * static_cast<int64_t>(t) + 3 * k;
-        const double* ga = this->TriGradA.data() + 9 * static_cast<int64_t>(t) + 3 * k;
-        const double sizeFactor = ws3 * 2.0 * (this->TriArea[t] - meanArea);
-        g.X += wq3 * gq[0] + sizeFactor * ga[0];
-        g.Y += wq3 * gq[1] + sizeFactor * ga[1];
-        g.Z += wq3 * gq[2] + sizeFactor * ga[2];
+        const double* gt3 = this->TriGrad.data() + 9 * static_cast<int64_t>(t) + 3 * k;
+        g.X += gt3[0];
+        g.Y += gt3[1];
+        g.Z += gt3[2];
+        // dA/dP(v) = 1/2 (P(next) - P(previous)) x n, in the triangle's winding order.
+        const auto& tri = topo.Triangles[t];
+        const Vec3 d = Point(points, tri[k == 2 ? 0 : k + 1]) - Point(points, tri[k == 0 ? 2 : k - 1]);
+        areaGradient += Cross(d, Vec3::From(this->TriNormal.data() + 3 * static_cast<int64_t>(t)));
       }
+      g -= areaGradient * (0.5 * meanTerm);
       g.To(this->Grad.data() + 3 * vi);
       this->VertexEnergyG[v] = eg;
       this->VertexEnergyP[v] = ep;
@@ -266,18 +269,22 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
     }
   });
 
+  // Sums in index order, one pass per array family: the same bits whatever the threads.
   EnergyValues e;
-  e.Gradient = OrderedSum(this->VertexEnergyG);
-  e.Planarity = OrderedSum(this->VertexEnergyP);
-  e.Line = OrderedSum(this->VertexEnergyL);
-  e.Quality = OrderedSum(this->TriEnergyQ) / 3.0;
-  double size = 0.0;
+  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  {
+    e.Gradient += this->VertexEnergyG[v];
+    e.Planarity += this->VertexEnergyP[v];
+    e.Line += this->VertexEnergyL[v];
+  }
   for (int32_t t = 0; t < nt; ++t)
   {
     double unused;
-    size += TriangleSizeEnergy(this->TriArea[t], meanArea, unused);
+    e.Quality += this->TriEnergyQ[t];
+    e.Size += TriangleSizeEnergy(this->TriArea[t], meanArea, unused);
   }
-  e.Size = size / 3.0;
+  e.Quality /= 3.0;
+  e.Size /= 3.0;
   e.Total = s.GradientWeight * e.Gradient + s.PlanarityWeight * e.Planarity +
     s.LineWeight * e.Line + s.QualityWeight * e.Quality + s.SizeWeight * e.Size;
   if (gradient != nullptr)
@@ -335,22 +342,29 @@ int64_t MeshOptimizer::Step(int iteration)
   int64_t rejectedCount = 0;
   if (s.PreventFoldOvers)
   {
-    // Cancel the moves around bad triangles until none is left (see the header).
-    for (;;)
+    // Cancel the moves around bad triangles until none is left (see the header). Rejected[v]
+    // is 2 for a vertex cancelled in the last round, 1 for one cancelled before; after the first
+    // round only triangles with a just-cancelled vertex can change.
+    std::vector<uint8_t>& rejected = this->Rejected;
+    for (int round = 0;; ++round)
     {
       this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
         for (int64_t t = begin; t < end; ++t)
         {
-          this->TriBad[t] = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
+          const auto& tri = topo.Triangles[t];
+          if (round == 0 || rejected[tri[0]] == 2 || rejected[tri[1]] == 2 || rejected[tri[2]] == 2)
+          {
+            this->TriBad[t] = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
+          }
         }
       });
       // Per vertex, gather the flags of its triangles; each vertex writes only itself.
-      std::vector<uint8_t>& rejected = this->Rejected;
       this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
         for (int64_t v = begin; v < end; ++v)
         {
           if (rejected[v])
           {
+            rejected[v] = 1;
             continue;
           }
           const int32_t vv = static_cast<int32_t>(v);
@@ -358,33 +372,30 @@ int64_t MeshOptimizer::Step(int iteration)
           for (const int32_t* t = topo.VertexTriangles.Begin(vv); t != topo.VertexTriangles.End(vv);
                ++t)
           {
-            if (this->TriBad[*t])
-            {
-              bad = true;
-              break;
-            }
+            bad = bad || this->TriBad[*t];
           }
-          if (bad)
+          double* q = next + 3 * v;
+          const double* p = cur + 3 * v;
+          if (bad && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
           {
-            const double* p = cur + 3 * v;
-            double* q = next + 3 * v;
-            if (q[0] != p[0] || q[1] != p[1] || q[2] != p[2])
-            {
-              q[0] = p[0];
-              q[1] = p[1];
-              q[2] = p[2];
-              rejected[v] = 1;
-            }
+            q[0] = p[0];
+            q[1] = p[1];
+            q[2] = p[2];
+            rejected[v] = 2;
           }
         }
       });
-      // Stop when a pass cancels no further move.
-      const int64_t count = std::accumulate(rejected.begin(), rejected.end(), int64_t(0));
-      if (count == rejectedCount)
+      // Stop when a round cancels no further move.
+      int64_t added = 0;
+      for (uint8_t r : rejected)
+      {
+        added += r == 2;
+      }
+      if (added == 0)
       {
         break;
       }
-      rejectedCount = count;
+      rejectedCount += added;
     }
   }
   std::swap(this->Points, this->NewPoints);

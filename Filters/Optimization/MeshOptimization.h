@@ -144,7 +144,7 @@ private:
   int64_t NumberOfMatched = 0;
 
   // Per-triangle work arrays (allocated once).
-  std::vector<double> TriNormal, TriBarycentre, TriArea, TriEnergyQ, TriGradQ, TriGradA;
+  std::vector<double> TriNormal, TriBarycentre, TriArea, TriEnergyQ, TriGrad;
   std::vector<double> InitialNormal, InitialArea; // unit normal and area of the input
   double InitialMeanArea = 0;
   std::vector<uint8_t> TriBad;

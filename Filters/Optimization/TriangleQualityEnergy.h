@@ -16,9 +16,10 @@ namespace tissuemesh
 {
 /// Value of E_qual for the triangle (a, b, c) and its gradient with respect to each vertex
 /// (the full derivative of this triangle's energy; the optimiser applies the paper's one third).
-/// A degenerate triangle (zero area or a zero edge) gives 1 and a zero gradient.
-inline double TriangleQualityEnergy(
-  const Vec3& a, const Vec3& b, const Vec3& c, Vec3& ga, Vec3& gb, Vec3& gc)
+/// Also gives the area, the unit normal and the area gradients, which the quality gradient
+/// needs anyway. A degenerate triangle (zero area or a zero edge) gives 1 and zero gradients.
+inline double TriangleQualityEnergy(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& ga,
+  Vec3& gb, Vec3& gc, double& area, Vec3& unitNormal, Vec3& dAa, Vec3& dAb, Vec3& dAc)
 {
   constexpr double k = 0.769800358919501; // 4 / (3 sqrt 3)
   const Vec3 ab = b - a, bc = c - b, ca = a - c;
@@ -28,28 +29,40 @@ inline double TriangleQualityEnergy(
   const double prod = lab * lbc * lca;
   if (!(twiceArea > 0.0) || !(prod > 0.0))
   {
-    ga = gb = gc = Vec3();
+    ga = gb = gc = dAa = dAb = dAc = unitNormal = Vec3();
+    area = 0.5 * twiceArea;
     return 1.0;
   }
-  const double area = 0.5 * twiceArea;
+  area = 0.5 * twiceArea;
   const double perimeter = lab + lbc + lca;
-  const double f = area * perimeter / prod;
-  const Vec3 nh = n * (1.0 / twiceArea);
-  // Area gradients: 1/2 (opposite edge) x unit normal.
-  const Vec3 dAa = Cross(b - c, nh) * 0.5;
-  const Vec3 dAb = Cross(c - a, nh) * 0.5;
-  const Vec3 dAc = Cross(a - b, nh) * 0.5;
+  const double invProd = 1.0 / prod; // one division for the three inverse lengths
+  const double f = area * perimeter * invProd;
+  unitNormal = n * (1.0 / twiceArea);
+  // Area gradients: dA/da = 1/2 (b - c) x n, and cyclically.
+  dAa = Cross(unitNormal, bc) * 0.5;
+  dAb = Cross(unitNormal, ca) * 0.5;
+  dAc = Cross(unitNormal, ab) * 0.5;
   // Unit edge directions; d l_ab / d a = -uab, d l_ab / d b = uab, and so on.
-  const Vec3 uab = ab * (1.0 / lab), ubc = bc * (1.0 / lbc), uca = ca * (1.0 / lca);
-  const double sp = perimeter / prod, ap = area / prod;
+  const double iab = lbc * lca * invProd, ibc = lab * lca * invProd, ica = lab * lbc * invProd;
+  const Vec3 uab = ab * iab, ubc = bc * ibc, uca = ca * ica;
+  const double sp = perimeter * invProd, ap = area * invProd;
   // df = (S/P) dA + (A/P) dS - f sum(dl_i / l_i)
-  const Vec3 dfa = dAa * sp + (uca - uab) * ap - (uca * (1.0 / lca) - uab * (1.0 / lab)) * f;
-  const Vec3 dfb = dAb * sp + (uab - ubc) * ap - (uab * (1.0 / lab) - ubc * (1.0 / lbc)) * f;
-  const Vec3 dfc = dAc * sp + (ubc - uca) * ap - (ubc * (1.0 / lbc) - uca * (1.0 / lca)) * f;
+  const Vec3 dfa = dAa * sp + (uca - uab) * ap - (uca * ica - uab * iab) * f;
+  const Vec3 dfb = dAb * sp + (uab - ubc) * ap - (uab * iab - ubc * ibc) * f;
+  const Vec3 dfc = dAc * sp + (ubc - uca) * ap - (ubc * ibc - uca * ica) * f;
   ga = dfa * (-k);
   gb = dfb * (-k);
   gc = dfc * (-k);
   return 1.0 - k * f;
+}
+
+/// E_qual and its gradient only.
+inline double TriangleQualityEnergy(
+  const Vec3& a, const Vec3& b, const Vec3& c, Vec3& ga, Vec3& gb, Vec3& gc)
+{
+  double area;
+  Vec3 n, da, db, dc;
+  return TriangleQualityEnergy(a, b, c, ga, gb, gc, area, n, da, db, dc);
 }
 
 /// Quality 1 - E_qual = 2/(3 sqrt 3) (sin A + sin B + sin C) of a triangle, in [0, 1].

@@ -171,7 +171,23 @@ void Sample(SampledField& s, double lo, double hi, double period, double unit)
 
 TEST(EnergyTerms, TriangleQualityGradientMatchesFiniteDifferences)
 {
-  CheckTriangleGradient(TriangleQualityEnergy, 11);
+  CheckTriangleGradient(
+    [](const Vec3& a, const Vec3& b, const Vec3& c, Vec3& ga, Vec3& gb, Vec3& gc) {
+      return TriangleQualityEnergy(a, b, c, ga, gb, gc);
+    },
+    11);
+  // The area outputs of the full overload agree with TriangleArea.
+  std::mt19937 rng(4);
+  for (int i = 0; i < 50; ++i)
+  {
+    const Vec3 a = RandomPoint(rng, 3), b = RandomPoint(rng, 3), c = RandomPoint(rng, 3);
+    Vec3 ga, gb, gc, n, da, db, dc, ea, eb, ec;
+    double area;
+    TriangleQualityEnergy(a, b, c, ga, gb, gc, area, n, da, db, dc);
+    EXPECT_NEAR(area, TriangleArea(a, b, c, ea, eb, ec), 1e-12);
+    EXPECT_NEAR(Norm(da - ea) + Norm(db - eb) + Norm(dc - ec), 0.0, 1e-12);
+    EXPECT_NEAR(Norm(n), 1.0, 1e-12);
+  }
 }
 
 TEST(EnergyTerms, TriangleQualityValues)
