@@ -527,7 +527,24 @@ int TissueQualityMetrics::RequestData(
       double spacing[3];
       image->GetSpacing(spacing);
       voxelSize = std::min({ spacing[0], spacing[1], spacing[2] });
-      vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector);
+      // The array named by SetInputArrayToProcess(0, ...), looked up in the image whatever port
+      // the caller wrote (ParaView's array selection does not always say port 1); otherwise the
+      // active point scalars.
+      vtkDataArray* scalars = image->GetPointData()->GetScalars();
+      if (vtkInformation* arrayInfo = this->GetInputArrayInformation(0))
+      {
+        if (arrayInfo->Has(vtkDataObject::FIELD_NAME()) && arrayInfo->Get(vtkDataObject::FIELD_NAME()))
+        {
+          scalars = image->GetPointData()->GetArray(arrayInfo->Get(vtkDataObject::FIELD_NAME()));
+          if (!scalars)
+          {
+            vtkWarningMacro(<< "The label image has no point array '"
+                            << arrayInfo->Get(vtkDataObject::FIELD_NAME())
+                            << "'; its active scalars are used.");
+            scalars = image->GetPointData()->GetScalars();
+          }
+        }
+      }
       std::string imageProblem;
       if (!scalars)
       {
