@@ -250,9 +250,9 @@ int main()
       c.Mesh = vtkSmartPointer<vtkPolyData>::New();
       c.Mesh->ShallowCopy(mesher->GetOutput(0));
       c.Gradient = vtkSmartPointer<vtkImageData>::New();
-      c.Gradient->ShallowCopy(gradient->GetOutput(0));
+      c.Gradient->ShallowCopy(gradient->GetOutputDataObject(0));
       c.Corners = vtkSmartPointer<vtkPolyData>::New();
-      c.Corners->ShallowCopy(gradient->GetOutput(1));
+      c.Corners->ShallowCopy(gradient->GetOutputDataObject(1));
       Run(c);
     }
     return 0;
