@@ -9,32 +9,38 @@ paraview_add_plugin(TissueMesh
   SERVER_MANAGER_XML ${tissuemesh_xml})
 
 # The installed paraview and pvpython load every plugin found in <their folder>/plugins/<Name>/
-# at start-up. Linking our installed plugin folder there makes the filters available without
-# PV_PLUGIN_PATH or a LoadPlugin call.
+# at start-up, and the GUI lists the macros of <their folder>/Macros. Linking the installed
+# plugin folder and macro there makes the filters and the one-action pipeline available without
+# PV_PLUGIN_PATH, LoadPlugin or importing the macro.
 find_program(TISSUEMESH_PVPYTHON NAMES pvpython HINTS "${ParaView_PREFIX_PATH}/bin")
 if (TISSUEMESH_PVPYTHON)
-  get_filename_component(pv_bin_dir "${TISSUEMESH_PVPYTHON}" DIRECTORY)
-  set(default_autoload_dir "${pv_bin_dir}/plugins")
+  get_filename_component(default_paraview_bin "${TISSUEMESH_PVPYTHON}" DIRECTORY)
 else ()
-  set(default_autoload_dir "${ParaView_PREFIX_PATH}/bin/plugins")
+  set(default_paraview_bin "${ParaView_PREFIX_PATH}/bin")
 endif ()
-set(TISSUEMESH_PARAVIEW_AUTOLOAD_DIR "${default_autoload_dir}" CACHE PATH
-  "Folder from which the installed ParaView loads plugins at start-up (empty: do not link)")
-if (TISSUEMESH_PARAVIEW_AUTOLOAD_DIR)
+set(TISSUEMESH_PARAVIEW_BIN_DIR "${default_paraview_bin}" CACHE PATH
+  "Folder of the installed paraview and pvpython, whose plugins/ and Macros/ folders they read at start-up (empty: link nothing)")
+if (TISSUEMESH_PARAVIEW_BIN_DIR)
   # Only an install into the configured prefix is linked: a staged (DESTDIR) or relocated
   # install must not touch the system's ParaView.
   set(plugin_subdir
     "${CMAKE_INSTALL_LIBDIR}/paraview-${ParaView_VERSION_MAJOR}.${ParaView_VERSION_MINOR}/plugins/TissueMesh")
+  set(macro_file "${CMAKE_INSTALL_DATADIR}/tissuemesh/Macros/TissueMesh pipeline.py")
   install(CODE "
-    set(target \"\${CMAKE_INSTALL_PREFIX}/${plugin_subdir}\")
-    set(link \"${TISSUEMESH_PARAVIEW_AUTOLOAD_DIR}/TissueMesh\")
     if (NOT \"\$ENV{DESTDIR}\" STREQUAL \"\" OR NOT \"\${CMAKE_INSTALL_PREFIX}\" STREQUAL \"${CMAKE_INSTALL_PREFIX}\")
-      message(STATUS \"Not linking the plugin into ParaView's auto-load folder (staged or relocated install); use PV_PLUGIN_PATH=\${target}\")
+      message(STATUS \"Staged or relocated install: not linking into ${TISSUEMESH_PARAVIEW_BIN_DIR}; load the plugin with PV_PLUGIN_PATH=\${CMAKE_INSTALL_PREFIX}/${plugin_subdir}\")
     else ()
-      file(MAKE_DIRECTORY \"${TISSUEMESH_PARAVIEW_AUTOLOAD_DIR}\")
-      file(REMOVE \"\${link}\")
-      message(STATUS \"Linking: \${link} -> \${target}\")
-      file(CREATE_LINK \"\${target}\" \"\${link}\" SYMBOLIC)
+      foreach (pair \"plugins/TissueMesh|${plugin_subdir}\" \"Macros/TissueMesh pipeline.py|${macro_file}\")
+        string(REPLACE \"|\" \";\" pair \"\${pair}\")
+        list(GET pair 0 link)
+        list(GET pair 1 target)
+        set(link \"${TISSUEMESH_PARAVIEW_BIN_DIR}/\${link}\")
+        get_filename_component(folder \"\${link}\" DIRECTORY)
+        file(MAKE_DIRECTORY \"\${folder}\")
+        file(REMOVE \"\${link}\")
+        message(STATUS \"Linking: \${link} -> ${CMAKE_INSTALL_PREFIX}/\${target}\")
+        file(CREATE_LINK \"${CMAKE_INSTALL_PREFIX}/\${target}\" \"\${link}\" SYMBOLIC)
+      endforeach ()
     endif ()")
 endif ()
 
@@ -50,6 +56,12 @@ set(TISSUEMESH_PYTHON_INSTALL_DIR "${default_python_dir}" CACHE STRING
   "Folder (relative to the prefix) for the tissuemesh Python package")
 install(DIRECTORY Python/tissuemesh DESTINATION "${TISSUEMESH_PYTHON_INSTALL_DIR}"
   PATTERN "__pycache__" EXCLUDE)
+
+# The GUI's one-action pipeline: a macro (Macros menu) that knows where the package lives.
+set(TISSUEMESH_PYTHON_FULL_DIR "${CMAKE_INSTALL_PREFIX}/${TISSUEMESH_PYTHON_INSTALL_DIR}")
+configure_file("Macros/TissueMesh pipeline.py.in" "${CMAKE_CURRENT_BINARY_DIR}/Macros/TissueMesh pipeline.py" @ONLY)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/Macros/TissueMesh pipeline.py"
+  DESTINATION "${CMAKE_INSTALL_DATADIR}/tissuemesh/Macros")
 install(PROGRAMS Python/tissuemesh-command DESTINATION "${CMAKE_INSTALL_BINDIR}" RENAME tissuemesh)
 
 # In the build tree, bin/tissuemesh runs the command from the sources with the built plugin.
