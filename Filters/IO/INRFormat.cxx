@@ -401,7 +401,8 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
   }
 
   const std::uint64_t payload = header.PayloadSize();
-  const std::uint64_t alreadyRead = text.size() - headerEnd; // 0 with whole blocks
+  // Bytes read past the header with its last block (none when whole blocks were read).
+  const std::uint64_t alreadyRead = std::min<std::uint64_t>(text.size() - headerEnd, payload);
   const std::uint64_t available = stream.Bound() + alreadyRead;
   if (payload > available)
   {

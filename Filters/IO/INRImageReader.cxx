@@ -5,6 +5,7 @@
 
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
+#include "vtkDataSetAttributes.h"
 #include "vtkErrorCode.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
@@ -113,7 +114,8 @@ int INRImageReader::RequestInformation(
   outInfo->Set(vtkDataObject::SPACING(), header.Spacing.data(), 3);
   const double origin[3] = { 0.0, 0.0, 0.0 };
   outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
-  vtkDataObject::SetPointDataActiveScalarInfo(outInfo, VTKType(header), 1);
+  vtkDataObject::SetActiveAttributeInfo(outInfo, vtkDataObject::FIELD_ASSOCIATION_POINTS,
+    vtkDataSetAttributes::SCALARS, "ImageScalars", VTKType(header), 1, -1);
   return 1;
 }
 

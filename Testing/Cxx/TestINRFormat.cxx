@@ -389,6 +389,21 @@ TEST(INRFormat, TrailingDataAndConcatenatedMembers)
   EXPECT_EQ(values, (std::vector<unsigned char>{ 7, 9 }));
   EXPECT_EQ(diag.Warnings.size(), 1u);
 
+  // The same inside a gzip stream, and with bytes after the end of the gzip stream.
+  diag = inr::Diagnostics();
+  const std::vector<unsigned char> zippedLonger = Gzip(longer);
+  ASSERT_TRUE(inr::ReadMemory(zippedLonger.data(), zippedLonger.size(), h, values, diag))
+    << diag.Error;
+  EXPECT_EQ(values, (std::vector<unsigned char>{ 7, 9 }));
+  EXPECT_EQ(diag.Warnings.size(), 1u);
+  diag = inr::Diagnostics();
+  std::vector<unsigned char> zippedThenJunk = Gzip(file);
+  zippedThenJunk.push_back('x');
+  ASSERT_TRUE(inr::ReadMemory(zippedThenJunk.data(), zippedThenJunk.size(), h, values, diag))
+    << diag.Error;
+  EXPECT_EQ(values, (std::vector<unsigned char>{ 7, 9 }));
+  EXPECT_EQ(diag.Warnings.size(), 1u);
+
   // Two gzip members (as "cat a.gz b.gz" makes) form one stream.
   std::vector<unsigned char> first(file.begin(), file.begin() + 100);
   std::vector<unsigned char> second(file.begin() + 100, file.end());

@@ -330,6 +330,8 @@ TEST(INRImageIO, InformationBeforeReading)
     info, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
   ASSERT_NE(scalarInfo, nullptr);
   EXPECT_EQ(scalarInfo->Get(vtkDataObject::FIELD_ARRAY_TYPE()), VTK_SHORT);
+  EXPECT_STREQ(scalarInfo->Get(vtkDataObject::FIELD_NAME()), "ImageScalars");
+  EXPECT_EQ(scalarInfo->Get(vtkDataObject::FIELD_NUMBER_OF_COMPONENTS()), 1);
   // Nothing read yet.
   EXPECT_EQ(reader->GetOutput()->GetNumberOfPoints(), 0);
 }
