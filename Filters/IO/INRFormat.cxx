@@ -33,9 +33,8 @@ constexpr std::string_view Terminator = "\n##}";
 constexpr std::uint64_t MaximumPayload = std::uint64_t(1) << 62;
 // deflate never expands data more than about 1032 times; with slack for inflate's own state.
 constexpr std::uint64_t MaximumInflateRatio = 1040;
-// Decompressed data is collected in pieces of at most this size before the destination is
-// allocated.
-constexpr std::size_t MaximumChunkSize = std::size_t(16) << 20;
+// The first size of the destination of decompressed voxels (it then doubles as they arrive).
+constexpr std::uint64_t MinimumGrowth = std::uint64_t(1) << 20;
 // At most this much data after the voxels is decoded (to check the gzip trailer) before it is
 // skipped with a warning.
 constexpr std::size_t MaximumTrailingCheck = std::size_t(1) << 20;
@@ -415,15 +414,25 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
   }
 
   unsigned char* out = nullptr;
-  if (stream.IsExact())
+  std::uint64_t capacity = 0;
+  const auto grow = [&](std::uint64_t bytes) -> bool
   {
-    out = static_cast<unsigned char*>((*allocate)(header));
+    out = static_cast<unsigned char*>((*allocate)(header, bytes));
+    capacity = bytes;
     if (!out)
     {
-      diag.Error = "cannot allocate " + Plural(payload, "byte") + " for the voxels";
+      diag.Error = "cannot allocate " + Plural(bytes, "byte") + " for the voxels";
+    }
+    return out != nullptr;
+  };
+  if (stream.IsExact())
+  {
+    // Plain data: the size check above is exact, so the destination is allocated at once.
+    if (!grow(payload))
+    {
       return false;
     }
-    std::memcpy(out, text.data() + headerEnd, alreadyRead);
+    std::memcpy(out, text.data() + headerEnd, static_cast<std::size_t>(alreadyRead));
     const std::size_t want = static_cast<std::size_t>(payload - alreadyRead);
     const std::size_t got = stream.Read(out + alreadyRead, want);
     if (got != want)
@@ -440,24 +449,23 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
   }
   else
   {
-    // Compressed: what the stream really holds is known only by decoding it, so the data is
-    // collected in pieces first and the destination allocated once it is all there.
-    // Pieces grow from 64 KiB, so that memory follows what the stream really holds.
-    struct Chunk
+    // Compressed: what the stream really holds is known only by decoding it, so the
+    // destination grows (doubling, from 1 MiB) as the decoded voxels arrive.
+    std::uint64_t total = 0;
+    if (!grow(std::min<std::uint64_t>(payload, MinimumGrowth)))
     {
-      std::unique_ptr<unsigned char[]> Data; // not zero-filled: the stream overwrites it
-      std::size_t Size;
-    };
-    std::vector<Chunk> chunks;
-    std::uint64_t total = alreadyRead;
-    std::size_t chunkSize = std::size_t(64) << 10;
+      return false;
+    }
+    std::memcpy(out, text.data() + headerEnd, static_cast<std::size_t>(alreadyRead));
+    total = alreadyRead;
     while (total < payload)
     {
-      const std::size_t want =
-        static_cast<std::size_t>(std::min<std::uint64_t>(payload - total, chunkSize));
-      chunkSize = std::min(2 * chunkSize, MaximumChunkSize);
-      chunks.push_back({ std::unique_ptr<unsigned char[]>(new unsigned char[want]), want });
-      const std::size_t got = stream.Read(chunks.back().Data.get(), want);
+      if (total == capacity && !grow(std::min<std::uint64_t>(payload, 2 * capacity)))
+      {
+        return false;
+      }
+      const std::size_t want = static_cast<std::size_t>(capacity - total);
+      const std::size_t got = stream.Read(out + total, want);
       total += got;
       if (got != want)
       {
@@ -493,20 +501,6 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
     if (!stream.Note().empty())
     {
       diag.Warnings.push_back(stream.Note());
-    }
-    out = static_cast<unsigned char*>((*allocate)(header));
-    if (!out)
-    {
-      diag.Error = "cannot allocate " + Plural(payload, "byte") + " for the voxels";
-      return false;
-    }
-    std::memcpy(out, text.data() + headerEnd, alreadyRead);
-    std::size_t offset = alreadyRead;
-    for (Chunk& chunk : chunks)
-    {
-      std::memcpy(out + offset, chunk.Data.get(), chunk.Size);
-      offset += chunk.Size;
-      chunk.Data.reset(); // give the memory back as we go
     }
   }
   if (header.BytesPerValue > 1 && header.BigEndian == IsLittleEndianMachine())
@@ -916,9 +910,9 @@ bool ReadMemory(
 bool ReadMemory(const void* data, std::size_t size, Header& header,
   std::vector<unsigned char>& values, Diagnostics& diag)
 {
-  const Allocator allocate = [&values](const Header& h) -> void*
+  const Allocator allocate = [&values](const Header&, std::uint64_t bytes) -> void*
   {
-    values.resize(static_cast<std::size_t>(h.PayloadSize()));
+    values.resize(static_cast<std::size_t>(bytes));
     return values.data();
   };
   return ReadMemory(data, size, header, allocate, diag);

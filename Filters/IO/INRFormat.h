@@ -120,10 +120,14 @@ TISSUEMESH_INR_EXPORT std::string FormatHeader(const Header& header);
 TISSUEMESH_INR_EXPORT void SwapBytes(void* data, std::size_t count, int bytesPerValue);
 
 /**
- * Gives the destination of the voxels once the header is known: a buffer of
- * header.PayloadSize() bytes, or nullptr to stop (for instance when allocation failed).
+ * Gives the destination of the voxels: a buffer of at least 'bytes' bytes that keeps the
+ * content of the buffer returned by the previous call (realloc semantics), or nullptr to stop
+ * (allocation failed). Called once with header.PayloadSize() for plain data; for compressed
+ * data with growing sizes (at most twice what the stream has really produced so far, and at
+ * least 1 MiB), ending with header.PayloadSize(), so that a lying header cannot make the
+ * reader reserve memory for voxels that are not there. 'bytes' is a multiple of the value size.
  */
-using Allocator = std::function<void*(const Header& header)>;
+using Allocator = std::function<void*(const Header& header, std::uint64_t bytes)>;
 
 /**
  * Reads a whole image, plain or gzip-compressed (detected by its magic number), from memory.

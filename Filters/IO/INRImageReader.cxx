@@ -15,7 +15,10 @@
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 
+#include <cstdint>
+#include <cstdlib>
 #include <exception>
+#include <limits>
 
 vtkStandardNewMacro(INRImageReader);
 
@@ -136,24 +139,30 @@ int INRImageReader::RequestData(
   this->SetProgressText("Reading INR image");
   this->UpdateProgress(0.0);
 
-  vtkSmartPointer<vtkDataArray> array;
+  // The voxels go into a malloc'd buffer that grows with realloc while compressed data is
+  // decoded (cheap: large blocks are remapped, not copied), then the array adopts it.
+  struct Buffer
+  {
+    void* Data = nullptr;
+    ~Buffer() { std::free(this->Data); }
+  } buffer;
   tissuemesh::inr::Header header;
   tissuemesh::inr::Diagnostics diag;
   try
   {
-    const tissuemesh::inr::Allocator allocate = [&array](const tissuemesh::inr::Header& h) -> void*
+    const tissuemesh::inr::Allocator allocate = [&buffer](const tissuemesh::inr::Header&,
+                                                  std::uint64_t bytes) -> void*
     {
-      array.TakeReference(vtkDataArray::CreateDataArray(VTKType(h)));
-      if (!array)
+      if (bytes > std::numeric_limits<std::size_t>::max())
       {
         return nullptr;
       }
-      array->SetNumberOfComponents(1);
-      if (!array->SetNumberOfValues(static_cast<vtkIdType>(h.ValueCount())))
+      void* grown = std::realloc(buffer.Data, static_cast<std::size_t>(bytes));
+      if (grown)
       {
-        return nullptr;
+        buffer.Data = grown;
       }
-      return array->GetVoidPointer(0);
+      return grown;
     };
     tissuemesh::inr::ReadFile(this->FileName, header, allocate, diag);
   }
@@ -177,6 +186,12 @@ int INRImageReader::RequestData(
     vtkWarningMacro(<< "INR image '" << this->FileName << "': " << warning);
   }
 
+  vtkSmartPointer<vtkDataArray> array;
+  array.TakeReference(vtkDataArray::CreateDataArray(VTKType(header)));
+  array->SetNumberOfComponents(1);
+  array->SetVoidArray(buffer.Data, static_cast<vtkIdType>(header.ValueCount()), 0,
+    vtkAbstractArray::VTK_DATA_ARRAY_FREE);
+  buffer.Data = nullptr; // the array owns it now
   array->SetName("ImageScalars");
   output->SetExtent(0, static_cast<int>(header.Dimensions[0] - 1), 0,
     static_cast<int>(header.Dimensions[1] - 1), 0, static_cast<int>(header.Dimensions[2] - 1));

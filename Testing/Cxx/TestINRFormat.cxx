@@ -95,13 +95,16 @@ bool Read(const std::vector<unsigned char>& file, inr::Header& header,
   {
     *allocated = false;
   }
-  const inr::Allocator allocate = [&](const inr::Header& h) -> void*
+  const inr::Allocator allocate = [&](const inr::Header& h, std::uint64_t bytes) -> void*
   {
     if (allocated)
     {
       *allocated = true;
     }
-    values.resize(static_cast<std::size_t>(h.PayloadSize()));
+    // Never more than the announced voxels, and a multiple of the value size.
+    EXPECT_LE(bytes, h.PayloadSize());
+    EXPECT_EQ(bytes % static_cast<std::uint64_t>(h.BytesPerValue), 0u);
+    values.resize(static_cast<std::size_t>(bytes));
     return values.data();
   };
   const bool ok = inr::ReadMemory(file.data(), file.size(), header, allocate, diag);

@@ -12,6 +12,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -46,15 +47,17 @@ std::vector<unsigned char> GzipOf(const std::uint8_t* data, std::size_t size)
   return out;
 }
 
-// Reads data; the allocator checks that the announced voxels fit in 'limit' bytes.
+// Reads data; the allocator checks that no request exceeds 'limit' bytes, nor the announced
+// voxels, and that each is a whole number of values.
 bool Read(const void* data, std::size_t size, std::uint64_t limit, inr::Header& header,
   std::vector<unsigned char>& values)
 {
   inr::Diagnostics diag;
-  const inr::Allocator allocate = [&](const inr::Header& h) -> void*
+  const inr::Allocator allocate = [&](const inr::Header& h, std::uint64_t bytes) -> void*
   {
-    Check(h.PayloadSize() <= limit);
-    values.resize(static_cast<std::size_t>(h.PayloadSize()));
+    Check(bytes <= limit && bytes <= h.PayloadSize() && bytes >= values.size());
+    Check(bytes % static_cast<std::uint64_t>(h.BytesPerValue) == 0);
+    values.resize(static_cast<std::size_t>(bytes));
     return values.data();
   };
   const bool ok = inr::ReadMemory(data, size, header, allocate, diag);
@@ -93,7 +96,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The whole image, as it comes (plain, or gzip when it starts with the gzip magic).
   inr::Header plainHeader;
   std::vector<unsigned char> plainValues;
-  const std::uint64_t limit = inr::IsGzip(data, size) ? std::uint64_t(size) * 1040 + 4096 : size;
+  // Plain: what the data holds. Compressed: the destination grows from 1 MiB by doubling, so at
+  // most max(1 MiB, twice what deflate can expand these bytes to).
+  const std::uint64_t oneMiB = std::uint64_t(1) << 20;
+  const std::uint64_t limit = inr::IsGzip(data, size)
+    ? std::max<std::uint64_t>(oneMiB, 2 * (std::uint64_t(size) * 1040 + 4096))
+    : size;
   const bool plainOk = Read(data, size, limit, plainHeader, plainValues);
 
   // The same bytes inside a gzip stream: the same answer, and no allocation beyond the size of
@@ -103,7 +111,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::vector<unsigned char> zipped = GzipOf(data, size);
     inr::Header zippedHeader;
     std::vector<unsigned char> zippedValues;
-    const bool zippedOk = Read(zipped.data(), zipped.size(), size, zippedHeader, zippedValues);
+    const bool zippedOk = Read(zipped.data(), zipped.size(),
+      std::max<std::uint64_t>(oneMiB, 2 * size), zippedHeader, zippedValues);
     Check(zippedOk == plainOk);
     if (plainOk)
     {
