@@ -570,3 +570,58 @@ TEST(INRImageIO, WriterRefusesWhatINRCannotHold)
   EXPECT_EQ(events->Warnings.size(), 1u);
   EXPECT_TRUE(fs::exists(path));
 }
+
+TEST(INRImageIO, GzipIsRecognisedByContentAndLongHeadersRead)
+{
+  TempFolder folder;
+  const int dims[3] = { 6, 5, 4 };
+  const double spacing[3] = { 0.5, 0.5, 2.0 };
+  vtkSmartPointer<vtkImageData> image = MakeImage(VTK_UNSIGNED_SHORT, dims, spacing);
+  vtkDataArray* original = image->GetPointData()->GetScalars();
+  const std::string zipped = folder.File("a.inr.gz");
+  const std::string plain = folder.File("a.inr");
+  for (const std::string& path : { zipped, plain })
+  {
+    vtkNew<INRImageWriter> writer;
+    writer->SetInputData(image);
+    writer->SetFileName(path.c_str());
+    ASSERT_EQ(writer->Write(), 1);
+  }
+  // Names that say the opposite of the content.
+  const std::string zippedNamedPlain = folder.File("zipped-named-plain.inr");
+  const std::string plainNamedZipped = folder.File("plain-named-zipped.inr.gz");
+  fs::copy_file(zipped, zippedNamedPlain);
+  fs::copy_file(plain, plainNamedZipped);
+  for (const std::string& path : { zippedNamedPlain, plainNamedZipped })
+  {
+    ReadResult result = ReadINR(path);
+    ASSERT_TRUE(result.Errors.empty()) << path;
+    EXPECT_TRUE(SameBits(result.Image->GetPointData()->GetScalars(), original)) << path;
+  }
+
+  // A header of two blocks (512 bytes, long comments) in front of the same voxels.
+  const std::vector<unsigned char> bytes = ReadBytes(plain);
+  std::string header(bytes.begin(), bytes.begin() + 256);
+  const std::size_t close = header.find("\n##}");
+  header = header.substr(0, header.find("\n\n") + 1); // the fields, without the padding
+  for (int i = 0; i < 6; ++i)
+  {
+    header +=
+      "# a comment line long enough to need a second header block: " + std::to_string(i) + "\n";
+  }
+  ASSERT_NE(close, std::string::npos);
+  ASSERT_GT(header.size() + 4, 256u);
+  ASSERT_LT(header.size() + 4, 512u);
+  header.append(512 - 4 - header.size(), '\n');
+  header += "##}\n";
+  std::vector<unsigned char> longer(header.begin(), header.end());
+  longer.insert(longer.end(), bytes.begin() + 256, bytes.end());
+  const std::string longPath = folder.File("long-header.inr");
+  WriteBytes(longPath, longer);
+  ReadResult result = ReadINR(longPath);
+  ASSERT_TRUE(result.Errors.empty()) << result.Errors.front();
+  EXPECT_TRUE(SameBits(result.Image->GetPointData()->GetScalars(), original));
+  double s[3];
+  result.Image->GetSpacing(s);
+  EXPECT_EQ(s[2], 2.0);
+}
