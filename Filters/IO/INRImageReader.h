@@ -10,7 +10,9 @@
  * the file's first bytes, whatever its name. Only VDIM=1 images are read.
  *
  * A file that cannot be read (missing, empty, garbage, truncated, a header that announces more
- * voxels than the file holds, ...) gives one error and an empty output.
+ * voxels than the file holds, ...) gives one error and an empty output, and sets the error code
+ * (GetErrorCode() == vtkErrorCode::FileFormatError). The request itself does not fail, so that
+ * the pipeline does not add its own second message and no stale image survives.
  */
 #ifndef INRImageReader_h
 #define INRImageReader_h

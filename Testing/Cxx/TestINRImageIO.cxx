@@ -153,6 +153,7 @@ struct ReadResult
   vtkSmartPointer<vtkImageData> Image;
   std::vector<std::string> Errors;
   std::vector<std::string> Warnings;
+  unsigned long ErrorCode = 0;
 };
 
 ReadResult ReadINR(const std::string& path)
@@ -166,6 +167,7 @@ ReadResult ReadINR(const std::string& path)
   result.Image = reader->GetOutput();
   result.Errors = events->Errors;
   result.Warnings = events->Warnings;
+  result.ErrorCode = reader->GetErrorCode();
   return result;
 }
 
@@ -252,6 +254,7 @@ TEST(INRImageIO, EveryTypeAndByteOrderRoundTrips)
 
         ReadResult result = ReadINR(path);
         ASSERT_TRUE(result.Errors.empty()) << what << ": " << result.Errors.front();
+        EXPECT_EQ(result.ErrorCode, 0u) << what;
         EXPECT_TRUE(result.Warnings.empty()) << what;
         vtkImageData* back = result.Image;
         int backDims[3];
@@ -496,6 +499,7 @@ TEST(INRImageIO, BrokenFilesGiveOneErrorAndNoOutput)
     WriteBytes(path, c.bytes);
     ReadResult result = ReadINR(path);
     EXPECT_EQ(result.Errors.size(), 1u) << c.name;
+    EXPECT_NE(result.ErrorCode, 0u) << c.name;
     if (!result.Errors.empty())
     {
       std::cout << c.name << ": " << result.Errors.front();
