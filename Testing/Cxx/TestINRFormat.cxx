@@ -95,13 +95,16 @@ bool Read(const std::vector<unsigned char>& file, inr::Header& header,
   {
     *allocated = false;
   }
-  const inr::Allocator allocate = [&](const inr::Header& h) -> void*
+  const inr::Allocator allocate = [&](const inr::Header& h, std::uint64_t bytes) -> void*
   {
     if (allocated)
     {
       *allocated = true;
     }
-    values.resize(static_cast<std::size_t>(h.PayloadSize()));
+    // Never more than the announced voxels, and a multiple of the value size.
+    EXPECT_LE(bytes, h.PayloadSize());
+    EXPECT_EQ(bytes % static_cast<std::uint64_t>(h.BytesPerValue), 0u);
+    values.resize(static_cast<std::size_t>(bytes));
     return values.data();
   };
   const bool ok = inr::ReadMemory(file.data(), file.size(), header, allocate, diag);
@@ -386,6 +389,21 @@ TEST(INRFormat, TrailingDataAndConcatenatedMembers)
   inr::Diagnostics diag;
   std::vector<unsigned char> values;
   ASSERT_TRUE(inr::ReadMemory(longer.data(), longer.size(), h, values, diag)) << diag.Error;
+  EXPECT_EQ(values, (std::vector<unsigned char>{ 7, 9 }));
+  EXPECT_EQ(diag.Warnings.size(), 1u);
+
+  // The same inside a gzip stream, and with bytes after the end of the gzip stream.
+  diag = inr::Diagnostics();
+  const std::vector<unsigned char> zippedLonger = Gzip(longer);
+  ASSERT_TRUE(inr::ReadMemory(zippedLonger.data(), zippedLonger.size(), h, values, diag))
+    << diag.Error;
+  EXPECT_EQ(values, (std::vector<unsigned char>{ 7, 9 }));
+  EXPECT_EQ(diag.Warnings.size(), 1u);
+  diag = inr::Diagnostics();
+  std::vector<unsigned char> zippedThenJunk = Gzip(file);
+  zippedThenJunk.push_back('x');
+  ASSERT_TRUE(inr::ReadMemory(zippedThenJunk.data(), zippedThenJunk.size(), h, values, diag))
+    << diag.Error;
   EXPECT_EQ(values, (std::vector<unsigned char>{ 7, 9 }));
   EXPECT_EQ(diag.Warnings.size(), 1u);
 

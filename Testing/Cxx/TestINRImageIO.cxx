@@ -153,6 +153,7 @@ struct ReadResult
   vtkSmartPointer<vtkImageData> Image;
   std::vector<std::string> Errors;
   std::vector<std::string> Warnings;
+  unsigned long ErrorCode = 0;
 };
 
 ReadResult ReadINR(const std::string& path)
@@ -166,6 +167,7 @@ ReadResult ReadINR(const std::string& path)
   result.Image = reader->GetOutput();
   result.Errors = events->Errors;
   result.Warnings = events->Warnings;
+  result.ErrorCode = reader->GetErrorCode();
   return result;
 }
 
@@ -252,6 +254,7 @@ TEST(INRImageIO, EveryTypeAndByteOrderRoundTrips)
 
         ReadResult result = ReadINR(path);
         ASSERT_TRUE(result.Errors.empty()) << what << ": " << result.Errors.front();
+        EXPECT_EQ(result.ErrorCode, 0u) << what;
         EXPECT_TRUE(result.Warnings.empty()) << what;
         vtkImageData* back = result.Image;
         int backDims[3];
@@ -330,6 +333,8 @@ TEST(INRImageIO, InformationBeforeReading)
     info, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
   ASSERT_NE(scalarInfo, nullptr);
   EXPECT_EQ(scalarInfo->Get(vtkDataObject::FIELD_ARRAY_TYPE()), VTK_SHORT);
+  EXPECT_STREQ(scalarInfo->Get(vtkDataObject::FIELD_NAME()), "ImageScalars");
+  EXPECT_EQ(scalarInfo->Get(vtkDataObject::FIELD_NUMBER_OF_COMPONENTS()), 1);
   // Nothing read yet.
   EXPECT_EQ(reader->GetOutput()->GetNumberOfPoints(), 0);
 }
@@ -494,6 +499,7 @@ TEST(INRImageIO, BrokenFilesGiveOneErrorAndNoOutput)
     WriteBytes(path, c.bytes);
     ReadResult result = ReadINR(path);
     EXPECT_EQ(result.Errors.size(), 1u) << c.name;
+    EXPECT_NE(result.ErrorCode, 0u) << c.name;
     if (!result.Errors.empty())
     {
       std::cout << c.name << ": " << result.Errors.front();
@@ -567,4 +573,59 @@ TEST(INRImageIO, WriterRefusesWhatINRCannotHold)
   EXPECT_TRUE(events->Errors.empty());
   EXPECT_EQ(events->Warnings.size(), 1u);
   EXPECT_TRUE(fs::exists(path));
+}
+
+TEST(INRImageIO, GzipIsRecognisedByContentAndLongHeadersRead)
+{
+  TempFolder folder;
+  const int dims[3] = { 6, 5, 4 };
+  const double spacing[3] = { 0.5, 0.5, 2.0 };
+  vtkSmartPointer<vtkImageData> image = MakeImage(VTK_UNSIGNED_SHORT, dims, spacing);
+  vtkDataArray* original = image->GetPointData()->GetScalars();
+  const std::string zipped = folder.File("a.inr.gz");
+  const std::string plain = folder.File("a.inr");
+  for (const std::string& path : { zipped, plain })
+  {
+    vtkNew<INRImageWriter> writer;
+    writer->SetInputData(image);
+    writer->SetFileName(path.c_str());
+    ASSERT_EQ(writer->Write(), 1);
+  }
+  // Names that say the opposite of the content.
+  const std::string zippedNamedPlain = folder.File("zipped-named-plain.inr");
+  const std::string plainNamedZipped = folder.File("plain-named-zipped.inr.gz");
+  fs::copy_file(zipped, zippedNamedPlain);
+  fs::copy_file(plain, plainNamedZipped);
+  for (const std::string& path : { zippedNamedPlain, plainNamedZipped })
+  {
+    ReadResult result = ReadINR(path);
+    ASSERT_TRUE(result.Errors.empty()) << path;
+    EXPECT_TRUE(SameBits(result.Image->GetPointData()->GetScalars(), original)) << path;
+  }
+
+  // A header of two blocks (512 bytes, long comments) in front of the same voxels.
+  const std::vector<unsigned char> bytes = ReadBytes(plain);
+  std::string header(bytes.begin(), bytes.begin() + 256);
+  const std::size_t close = header.find("\n##}");
+  header = header.substr(0, header.find("\n\n") + 1); // the fields, without the padding
+  for (int i = 0; i < 6; ++i)
+  {
+    header +=
+      "# a comment line long enough to need a second header block: " + std::to_string(i) + "\n";
+  }
+  ASSERT_NE(close, std::string::npos);
+  ASSERT_GT(header.size() + 4, 256u);
+  ASSERT_LT(header.size() + 4, 512u);
+  header.append(512 - 4 - header.size(), '\n');
+  header += "##}\n";
+  std::vector<unsigned char> longer(header.begin(), header.end());
+  longer.insert(longer.end(), bytes.begin() + 256, bytes.end());
+  const std::string longPath = folder.File("long-header.inr");
+  WriteBytes(longPath, longer);
+  ReadResult result = ReadINR(longPath);
+  ASSERT_TRUE(result.Errors.empty()) << result.Errors.front();
+  EXPECT_TRUE(SameBits(result.Image->GetPointData()->GetScalars(), original));
+  double s[3];
+  result.Image->GetSpacing(s);
+  EXPECT_EQ(s[2], 2.0);
 }
