@@ -1,0 +1,1535 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "SyntheticTissue.h"
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_cell_base_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <utility>
+
+namespace tissuemesh
+{
+namespace
+{
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K>;
+using Cb = CGAL::Delaunay_triangulation_cell_base_3<K>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
+using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
+using Point = K::Point_3;
+
+constexpr double Pi = 3.14159265358979323846;
+
+// The standard library's distributions are implementation-defined: map the engine ourselves so
+// that a seed gives the same tissue with every compiler.
+double Uniform(std::mt19937_64& engine)
+{
+  return double(engine() >> 11) * (1.0 / 9007199254740992.0); // [0, 1)
+}
+
+void UnitVector(std::mt19937_64& engine, double u[3])
+{
+  for (;;)
+  {
+    double n2 = 0.0;
+    for (int k = 0; k < 3; ++k)
+    {
+      u[k] = 2.0 * Uniform(engine) - 1.0;
+      n2 += u[k] * u[k];
+    }
+    if (n2 > 1e-6 && n2 <= 1.0)
+    {
+      const double n = std::sqrt(n2);
+      for (int k = 0; k < 3; ++k)
+      {
+        u[k] /= n;
+      }
+      return;
+    }
+  }
+}
+
+double Distance2(const double* a, const double* b)
+{
+  const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  return dx * dx + dy * dy + dz * dz;
+}
+
+double HemisphereVolume(double r)
+{
+  return r > 0.0 ? (2.0 / 3.0) * Pi * r * r * r : 0.0;
+}
+
+// Signed area of the intersection of the disc of radius r centred at the origin with the
+// triangle (origin, a, b).
+double TriangleDiscArea(const double a[2], const double b[2], double r)
+{
+  const double d[2] = { b[0] - a[0], b[1] - a[1] };
+  const double qa = d[0] * d[0] + d[1] * d[1];
+  if (qa <= 0.0)
+  {
+    return 0.0;
+  }
+  const double qb = 2.0 * (a[0] * d[0] + a[1] * d[1]);
+  const double qc = a[0] * a[0] + a[1] * a[1] - r * r;
+  double ts[4] = { 0.0, 0.0, 0.0, 1.0 };
+  int n = 1;
+  const double disc = qb * qb - 4.0 * qa * qc;
+  if (disc > 0.0)
+  {
+    const double s = std::sqrt(disc);
+    const double t1 = (-qb - s) / (2.0 * qa), t2 = (-qb + s) / (2.0 * qa);
+    if (t1 > 0.0 && t1 < 1.0)
+    {
+      ts[n++] = t1;
+    }
+    if (t2 > 0.0 && t2 < 1.0)
+    {
+      ts[n++] = t2;
+    }
+  }
+  ts[n++] = 1.0;
+  double area = 0.0;
+  for (int k = 0; k + 1 < n; ++k)
+  {
+    const double p[2] = { a[0] + ts[k] * d[0], a[1] + ts[k] * d[1] };
+    const double q[2] = { a[0] + ts[k + 1] * d[0], a[1] + ts[k + 1] * d[1] };
+    const double tm = 0.5 * (ts[k] + ts[k + 1]);
+    const double m[2] = { a[0] + tm * d[0], a[1] + tm * d[1] };
+    const double cross = p[0] * q[1] - p[1] * q[0];
+    if (m[0] * m[0] + m[1] * m[1] <= r * r)
+    {
+      area += 0.5 * cross;
+    }
+    else
+    {
+      area += 0.5 * r * r * std::atan2(cross, p[0] * q[0] + p[1] * q[1]);
+    }
+  }
+  return area;
+}
+
+// Keeps the part of the convex polygon where nx*x + ny*y <= c.
+void ClipPolygon(std::vector<double>& poly, std::vector<double>& tmp, double nx, double ny, double c)
+{
+  tmp.clear();
+  const size_t n = poly.size() / 2;
+  for (size_t i = 0; i < n; ++i)
+  {
+    const double* p = &poly[2 * i];
+    const double* q = &poly[2 * ((i + 1) % n)];
+    const double fp = nx * p[0] + ny * p[1] - c;
+    const double fq = nx * q[0] + ny * q[1] - c;
+    if (fp <= 0.0)
+    {
+      tmp.push_back(p[0]);
+      tmp.push_back(p[1]);
+    }
+    if ((fp < 0.0 && fq > 0.0) || (fp > 0.0 && fq < 0.0))
+    {
+      const double t = fp / (fp - fq);
+      tmp.push_back(p[0] + t * (q[0] - p[0]));
+      tmp.push_back(p[1] + t * (q[1] - p[1]));
+    }
+  }
+  poly.swap(tmp);
+}
+
+// Circumcentre of four points; the caller orders them (by seed) so that the rounding, hence the
+// result, does not depend on how CGAL stores the tetrahedron.
+std::array<double, 3> Circumcentre(const double* p0, const double* p1, const double* p2, const double* p3)
+{
+  const double a[3] = { p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2] };
+  const double b[3] = { p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2] };
+  const double c[3] = { p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2] };
+  const double bc[3] = { b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0] };
+  const double ca[3] = { c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2], c[0] * a[1] - c[1] * a[0] };
+  const double ab[3] = { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
+  const double det = 2.0 * (a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]);
+  const double la = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+  const double lb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+  const double lc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+  std::array<double, 3> r;
+  for (int k = 0; k < 3; ++k)
+  {
+    r[k] = p0[k] + (la * bc[k] + lb * ca[k] + lc * ab[k]) / det;
+  }
+  return r;
+}
+
+struct RawCorner
+{
+  SyntheticTissueCorner Corner;
+  std::array<int, 4> Seeds{ { -1, -1, -1, -1 } };
+  bool Ambiguous = false; // too close to another corner, to the surface or to the rim
+};
+} // namespace
+
+bool SyntheticTissue::Inside(const double p[3]) const
+{
+  return p[2] >= this->Center[2] && Distance2(p, this->Center.data()) <= this->Radius * this->Radius;
+}
+
+bool SyntheticTissue::Plan(const SyntheticTissueParameters& parameters, std::string& error)
+{
+  std::ostringstream msg;
+  const SyntheticTissueParameters& p = parameters;
+  if (p.NumberOfCells < 1 || p.NumberOfCells > MaximumCells)
+  {
+    msg << "NumberOfCells must be between 1 and " << MaximumCells << ", not " << p.NumberOfCells;
+  }
+  else if (!std::isfinite(p.CellSize) || p.CellSize < 3.0 || p.CellSize > 1000.0)
+  {
+    msg << "CellSize (mean cell diameter in voxels) must be between 3 and 1000, not " << p.CellSize;
+  }
+  else if (p.NumberOfLayers < 1 || p.NumberOfLayers > 64)
+  {
+    msg << "NumberOfLayers must be between 1 and 64, not " << p.NumberOfLayers;
+  }
+  else
+  {
+    for (double s : p.Spacing)
+    {
+      if (!std::isfinite(s) || s <= 0.0)
+      {
+        msg << "Spacing must be three positive numbers, not " << p.Spacing[0] << " "
+            << p.Spacing[1] << " " << p.Spacing[2];
+        break;
+      }
+    }
+  }
+  if (msg.str().empty())
+  {
+    const double hmin = std::min({ p.Spacing[0], p.Spacing[1], p.Spacing[2] });
+    const double hmax = std::max({ p.Spacing[0], p.Spacing[1], p.Spacing[2] });
+    if (hmax / hmin > 100.0)
+    {
+      msg << "Spacing is too anisotropic (largest / smallest > 100): " << p.Spacing[0] << " "
+          << p.Spacing[1] << " " << p.Spacing[2];
+    }
+  }
+  if (!msg.str().empty())
+  {
+    error = msg.str();
+    return false;
+  }
+
+  this->Parameters = p;
+  this->Spacing = p.Spacing;
+  const double hmin = std::min({ p.Spacing[0], p.Spacing[1], p.Spacing[2] });
+  const double hmax = std::max({ p.Spacing[0], p.Spacing[1], p.Spacing[2] });
+  // Mean cell volume pi/6 d^3, dome volume 2/3 pi R^3 = N pi/6 d^3.
+  this->CellDiameter = p.CellSize * hmin;
+  const double d = this->CellDiameter;
+  this->Radius = std::cbrt(double(p.NumberOfCells) * d * d * d / 4.0);
+  // Layers as thick as their cells are wide (hexagonal sheet of cells of the mean volume).
+  this->LayerThickness = std::cbrt(Pi / 6.0 / (std::sqrt(3.0) / 2.0)) * d;
+  const double margin = std::max(2.0 * hmax, 0.25 * d);
+  const double R = this->Radius;
+  double dims[3];
+  for (int k = 0; k < 2; ++k)
+  {
+    dims[k] = std::ceil((2.0 * R + 2.0 * margin) / p.Spacing[k]) + 1.0;
+  }
+  // The base plane half-way between two voxel planes: no voxel centre lies on it.
+  const double zb = (std::floor(margin / p.Spacing[2]) + 0.5) * p.Spacing[2];
+  dims[2] = std::ceil((zb + R + margin) / p.Spacing[2]) + 1.0;
+  const double total = dims[0] * dims[1] * dims[2];
+  if (!(total <= double(MaximumVoxels)))
+  {
+    msg << "the image would have " << dims[0] << " x " << dims[1] << " x " << dims[2] << " = "
+        << total << " voxels, more than the limit of " << MaximumVoxels
+        << " (512^3): use fewer or smaller cells, or a coarser spacing";
+    error = msg.str();
+    return false;
+  }
+  for (int k = 0; k < 3; ++k)
+  {
+    this->Dimensions[k] = int(dims[k]);
+  }
+  this->Center = { { 0.5 * (dims[0] - 1.0) * p.Spacing[0], 0.5 * (dims[1] - 1.0) * p.Spacing[1],
+    zb } };
+
+  // Where each layer's seeds go, and how many: in proportion to the layer's volume.
+  const double t = this->LayerThickness;
+  const int L = p.NumberOfLayers;
+  std::vector<Domain> domains;
+  std::vector<double> volumes;
+  for (int k = 1; k < L; ++k)
+  {
+    Domain dom;
+    dom.Shell = true;
+    dom.Rho = R - (k - 0.5) * t;
+    dom.ZMin = 0.5 * t;
+    dom.Layer = k;
+    const double v = HemisphereVolume(R - (k - 1) * t) - HemisphereVolume(R - k * t);
+    if (dom.Rho >= dom.ZMin + 0.25 * t)
+    {
+      domains.push_back(dom);
+      volumes.push_back(v);
+    }
+    else if (!volumes.empty())
+    {
+      volumes.back() += v;
+    }
+  }
+  {
+    Domain dom;
+    dom.Shell = false;
+    dom.Rho = R - (L - 1) * t - 0.4 * t;
+    dom.ZMin = 0.4 * t;
+    dom.Layer = L;
+    const double v = HemisphereVolume(R - (L - 1) * t);
+    if (dom.Rho >= dom.ZMin + 0.25 * t)
+    {
+      domains.push_back(dom);
+      volumes.push_back(v);
+    }
+    else if (!volumes.empty())
+    {
+      volumes.back() += v;
+    }
+  }
+  if (domains.empty())
+  {
+    // A dome too small for layers: one ball of seeds well inside it.
+    Domain dom;
+    dom.Shell = false;
+    dom.Rho = 0.7 * R;
+    dom.ZMin = 0.2 * R;
+    dom.Layer = 1;
+    domains.push_back(dom);
+    volumes.push_back(HemisphereVolume(R));
+  }
+  // Largest remainder rounding so that the counts sum to N.
+  const double vsum = std::accumulate(volumes.begin(), volumes.end(), 0.0);
+  int assigned = 0;
+  std::vector<std::pair<double, int>> remainders;
+  for (size_t k = 0; k < domains.size(); ++k)
+  {
+    const double exact = p.NumberOfCells * volumes[k] / vsum;
+    domains[k].Count = int(std::floor(exact));
+    assigned += domains[k].Count;
+    remainders.emplace_back(-(exact - domains[k].Count), int(k));
+  }
+  std::sort(remainders.begin(), remainders.end());
+  for (size_t k = 0; assigned < p.NumberOfCells; ++k)
+  {
+    ++domains[remainders[k % remainders.size()].second].Count;
+    ++assigned;
+  }
+  for (size_t k = 0; k < domains.size(); ++k)
+  {
+    Domain& dom = domains[k];
+    if (dom.Count == 0)
+    {
+      continue;
+    }
+    if (dom.Shell)
+    {
+      const double area = 2.0 * Pi * dom.Rho * (dom.Rho - dom.ZMin);
+      dom.Spacing = std::sqrt(area / (dom.Count * std::sqrt(3.0) / 2.0));
+    }
+    else
+    {
+      // Face-centred cubic packing: s^3 / sqrt(2) per seed.
+      dom.Spacing = std::cbrt(volumes[k] / dom.Count * std::sqrt(2.0));
+    }
+  }
+  this->Domains = domains;
+  this->Cells.clear();
+  this->Corners.clear();
+  this->AllCorners.clear();
+  this->Image.clear();
+  return true;
+}
+
+void SyntheticTissue::Project(const Domain& dom, double p[3]) const
+{
+  // Seeds that leave their domain are reflected back in, not clamped: clamping would stack them
+  // on one circle or plane, i.e. on cospherical configurations (degenerate Voronoi vertices).
+  double r[3] = { p[0] - this->Center[0], p[1] - this->Center[1], p[2] - this->Center[2] };
+  if (dom.Shell)
+  {
+    double n = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    if (n < 1e-12 * dom.Rho)
+    {
+      r[0] = 0.0, r[1] = 0.0, r[2] = n = 1.0;
+    }
+    for (int k = 0; k < 3; ++k)
+    {
+      r[k] *= dom.Rho / n;
+    }
+    if (r[2] < dom.ZMin)
+    {
+      r[2] = std::min(dom.Rho, 2.0 * dom.ZMin - r[2]);
+      const double h = std::sqrt(std::max(0.0, dom.Rho * dom.Rho - r[2] * r[2]));
+      double m = std::sqrt(r[0] * r[0] + r[1] * r[1]);
+      if (m < 1e-12 * dom.Rho)
+      {
+        r[0] = 1.0, r[1] = 0.0, m = 1.0;
+      }
+      r[0] *= h / m;
+      r[1] *= h / m;
+    }
+  }
+  else
+  {
+    if (r[2] < dom.ZMin)
+    {
+      r[2] = std::min(dom.Rho, 2.0 * dom.ZMin - r[2]);
+    }
+    const double n = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    if (n > dom.Rho)
+    {
+      // Reflect through the sphere, then keep above the floor.
+      const double target = std::max(0.0, 2.0 * dom.Rho - n);
+      for (int k = 0; k < 3; ++k)
+      {
+        r[k] *= target / n;
+      }
+      if (r[2] < dom.ZMin)
+      {
+        r[2] = dom.ZMin + 0.5 * (dom.Rho - dom.ZMin) * (dom.ZMin - r[2]) / dom.Rho;
+        const double h = std::sqrt(std::max(0.0, dom.Rho * dom.Rho - r[2] * r[2]));
+        const double m = std::sqrt(r[0] * r[0] + r[1] * r[1]);
+        if (m > h && m > 0.0)
+        {
+          r[0] *= h / m;
+          r[1] *= h / m;
+        }
+      }
+    }
+  }
+  for (int k = 0; k < 3; ++k)
+  {
+    p[k] = this->Center[k] + r[k];
+  }
+}
+
+void SyntheticTissue::BuildSeedGrid()
+{
+  const int n = int(this->Cells.size());
+  this->SeedXYZ.resize(3 * size_t(n));
+  for (int i = 0; i < n; ++i)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      this->SeedXYZ[3 * i + k] = this->Cells[i].Seed[k];
+    }
+  }
+  const double R = this->Radius;
+  double mean = 0.0;
+  for (const Domain& dom : this->Domains)
+  {
+    mean += dom.Spacing * dom.Count;
+  }
+  mean /= std::max(1, n);
+  this->GridStep = std::max(mean * 0.8, 1e-9);
+  this->GridOrigin = { { this->Center[0] - R, this->Center[1] - R, this->Center[2] } };
+  const double extent[3] = { 2 * R, 2 * R, R };
+  for (int k = 0; k < 3; ++k)
+  {
+    this->GridSize[k] = std::max(1, std::min(1024, int(std::ceil(extent[k] / this->GridStep))));
+  }
+  const size_t buckets = size_t(this->GridSize[0]) * this->GridSize[1] * this->GridSize[2];
+  std::vector<int32_t> bucketOf(n);
+  this->GridStart.assign(buckets + 1, 0);
+  for (int i = 0; i < n; ++i)
+  {
+    int c[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      c[k] = int(std::floor((this->SeedXYZ[3 * i + k] - this->GridOrigin[k]) / this->GridStep));
+      c[k] = std::max(0, std::min(this->GridSize[k] - 1, c[k]));
+    }
+    bucketOf[i] = int32_t((size_t(c[2]) * this->GridSize[1] + c[1]) * this->GridSize[0] + c[0]);
+    ++this->GridStart[bucketOf[i] + 1];
+  }
+  for (size_t b = 0; b < buckets; ++b)
+  {
+    this->GridStart[b + 1] += this->GridStart[b];
+  }
+  this->GridItems.assign(n, 0);
+  std::vector<int32_t> fill(this->GridStart.begin(), this->GridStart.end() - 1);
+  for (int i = 0; i < n; ++i)
+  {
+    this->GridItems[fill[bucketOf[i]]++] = i;
+  }
+}
+
+int SyntheticTissue::Nearest(const double q[3], int hint) const
+{
+  const int n = int(this->Cells.size());
+  const double* seeds = this->SeedXYZ.data();
+  int best = -1;
+  double bestD = std::numeric_limits<double>::infinity();
+  int c[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    c[k] = int(std::floor((q[k] - this->GridOrigin[k]) / this->GridStep));
+    c[k] = std::max(0, std::min(this->GridSize[k] - 1, c[k]));
+  }
+  auto scan = [&](const int lo[3], const int hi[3]) {
+    for (int z = lo[2]; z <= hi[2]; ++z)
+    {
+      for (int y = lo[1]; y <= hi[1]; ++y)
+      {
+        const size_t row = (size_t(z) * this->GridSize[1] + y) * this->GridSize[0];
+        const int32_t* b = this->GridItems.data() + this->GridStart[row + lo[0]];
+        const int32_t* e = this->GridItems.data() + this->GridStart[row + hi[0] + 1];
+        for (; b != e; ++b)
+        {
+          const double dd = Distance2(q, seeds + 3 * *b);
+          if (dd < bestD || (dd == bestD && *b < best))
+          {
+            bestD = dd;
+            best = *b;
+          }
+        }
+      }
+    }
+  };
+  if (hint >= 0 && hint < n)
+  {
+    best = hint;
+    bestD = Distance2(q, seeds + 3 * hint);
+  }
+  else
+  {
+    int lo[3], hi[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      lo[k] = std::max(0, c[k] - 1);
+      hi[k] = std::min(this->GridSize[k] - 1, c[k] + 1);
+    }
+    scan(lo, hi);
+    if (best < 0)
+    {
+      for (int i = 0; i < n; ++i)
+      {
+        const double dd = Distance2(q, seeds + 3 * i);
+        if (dd < bestD)
+        {
+          bestD = dd;
+          best = i;
+        }
+      }
+      return best;
+    }
+  }
+  // Every seed at least as close as the current best lies in this box of buckets.
+  const double r = std::sqrt(bestD) * (1.0 + 1e-9) + 1e-12;
+  int lo[3], hi[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    lo[k] = std::max(0, int(std::floor((q[k] - r - this->GridOrigin[k]) / this->GridStep)));
+    hi[k] = std::min(this->GridSize[k] - 1, int(std::floor((q[k] + r - this->GridOrigin[k]) / this->GridStep)));
+  }
+  scan(lo, hi);
+  return best;
+}
+
+bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*abort)(void*), void* data)
+{
+  try
+  {
+    std::mt19937_64 engine(this->Parameters.RandomSeed);
+    const double R = this->Radius;
+    // 1. Random start in each layer's domain.
+    std::vector<std::array<double, 3>> seeds;
+    std::vector<int> domainOf;
+    for (size_t k = 0; k < this->Domains.size(); ++k)
+    {
+      const Domain& dom = this->Domains[k];
+      for (int i = 0; i < dom.Count; ++i)
+      {
+        double p[3];
+        if (dom.Shell)
+        {
+          const double z = dom.ZMin + (dom.Rho - dom.ZMin) * Uniform(engine); // uniform in area
+          const double phi = 2.0 * Pi * Uniform(engine);
+          const double h = std::sqrt(std::max(0.0, dom.Rho * dom.Rho - z * z));
+          p[0] = this->Center[0] + h * std::cos(phi);
+          p[1] = this->Center[1] + h * std::sin(phi);
+          p[2] = this->Center[2] + z;
+        }
+        else
+        {
+          for (;;)
+          {
+            p[0] = dom.Rho * (2.0 * Uniform(engine) - 1.0);
+            p[1] = dom.Rho * (2.0 * Uniform(engine) - 1.0);
+            p[2] = dom.ZMin + (dom.Rho - dom.ZMin) * Uniform(engine);
+            if (p[0] * p[0] + p[1] * p[1] + p[2] * p[2] <= dom.Rho * dom.Rho)
+            {
+              break;
+            }
+          }
+          for (int c = 0; c < 3; ++c)
+          {
+            p[c] += this->Center[c];
+          }
+        }
+        seeds.push_back({ { p[0], p[1], p[2] } });
+        domainOf.push_back(int(k));
+      }
+    }
+    const int n = int(seeds.size());
+
+    // 2. Repulsion: seeds closer than their spacing push each other apart (Jacobi steps, so the
+    // order of the loop does not matter), then go back onto their layer.
+    {
+      double step = 0.0;
+      for (const Domain& dom : this->Domains)
+      {
+        step = std::max(step, dom.Spacing);
+      }
+      const double reach = 1.1 * step;
+      std::vector<std::array<double, 3>> move(n);
+      std::vector<int32_t> start, items, bucket(n);
+      int gs[3];
+      const double go[3] = { this->Center[0] - R, this->Center[1] - R, this->Center[2] };
+      const double ext[3] = { 2 * R, 2 * R, R };
+      for (int k = 0; k < 3; ++k)
+      {
+        gs[k] = std::max(1, std::min(512, int(std::ceil(ext[k] / reach))));
+      }
+      const size_t nb = size_t(gs[0]) * gs[1] * gs[2];
+      const int iterations = 80;
+      for (int it = 0; it < iterations && n > 1; ++it)
+      {
+        if (abort && abort(data))
+        {
+          error = "aborted";
+          return false;
+        }
+        start.assign(nb + 1, 0);
+        auto cellOf = [&](const std::array<double, 3>& p, int c[3]) {
+          for (int k = 0; k < 3; ++k)
+          {
+            c[k] = std::max(0, std::min(gs[k] - 1, int(std::floor((p[k] - go[k]) / reach))));
+          }
+        };
+        for (int i = 0; i < n; ++i)
+        {
+          int c[3];
+          cellOf(seeds[i], c);
+          bucket[i] = int32_t((size_t(c[2]) * gs[1] + c[1]) * gs[0] + c[0]);
+          ++start[bucket[i] + 1];
+        }
+        for (size_t b = 0; b < nb; ++b)
+        {
+          start[b + 1] += start[b];
+        }
+        items.assign(n, 0);
+        {
+          std::vector<int32_t> fill(start.begin(), start.end() - 1);
+          for (int i = 0; i < n; ++i)
+          {
+            items[fill[bucket[i]]++] = i;
+          }
+        }
+        for (int i = 0; i < n; ++i)
+        {
+          int c[3];
+          cellOf(seeds[i], c);
+          double m[3] = { 0, 0, 0 };
+          const double si = this->Domains[domainOf[i]].Spacing;
+          for (int z = std::max(0, c[2] - 1); z <= std::min(gs[2] - 1, c[2] + 1); ++z)
+          {
+            for (int y = std::max(0, c[1] - 1); y <= std::min(gs[1] - 1, c[1] + 1); ++y)
+            {
+              for (int x = std::max(0, c[0] - 1); x <= std::min(gs[0] - 1, c[0] + 1); ++x)
+              {
+                const size_t b = (size_t(z) * gs[1] + y) * gs[0] + x;
+                for (int32_t j = start[b]; j < start[b + 1]; ++j)
+                {
+                  const int o = items[j];
+                  if (o == i)
+                  {
+                    continue;
+                  }
+                  const double r = 1.05 * 0.5 * (si + this->Domains[domainOf[o]].Spacing);
+                  const double dd = std::sqrt(Distance2(seeds[i].data(), seeds[o].data()));
+                  if (dd < r && dd > 0.0)
+                  {
+                    const double f = 0.3 * (r - dd) / dd;
+                    for (int k = 0; k < 3; ++k)
+                    {
+                      m[k] += f * (seeds[i][k] - seeds[o][k]);
+                    }
+                  }
+                  else if (dd == 0.0)
+                  {
+                    m[0] += 0.1 * si * ((i < o) ? 1.0 : -1.0);
+                  }
+                }
+              }
+            }
+          }
+          const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+          const double cap = 0.25 * si;
+          const double scale = len > cap ? cap / len : 1.0;
+          for (int k = 0; k < 3; ++k)
+          {
+            move[i][k] = m[k] * scale;
+          }
+        }
+        for (int i = 0; i < n; ++i)
+        {
+          for (int k = 0; k < 3; ++k)
+          {
+            seeds[i][k] += move[i][k];
+          }
+          this->Project(this->Domains[domainOf[i]], seeds[i].data());
+        }
+      }
+    }
+
+    // 3. Labels by layer, then from the apex down (stable, deterministic order).
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const int la = this->Domains[domainOf[a]].Layer, lb = this->Domains[domainOf[b]].Layer;
+      if (la != lb)
+      {
+        return la < lb;
+      }
+      if (seeds[a][2] != seeds[b][2])
+      {
+        return seeds[a][2] > seeds[b][2];
+      }
+      if (seeds[a][0] != seeds[b][0])
+      {
+        return seeds[a][0] < seeds[b][0];
+      }
+      if (seeds[a][1] != seeds[b][1])
+      {
+        return seeds[a][1] < seeds[b][1];
+      }
+      return a < b;
+    });
+    this->Cells.assign(n, SyntheticTissueCell());
+    this->SeedDomain.assign(n, 0);
+    for (int i = 0; i < n; ++i)
+    {
+      SyntheticTissueCell& cell = this->Cells[i];
+      cell.Label = i + 2;
+      cell.Seed = seeds[order[i]];
+      this->SeedDomain[i] = domainOf[order[i]];
+      cell.Layer = this->Domains[this->SeedDomain[i]].Layer;
+    }
+
+    // 4. Remove near-degenerate Voronoi configurations by small seed moves.
+    this->BuildSeedGrid();
+    auto minimumDistance = [&]() {
+      double best = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < n; ++i)
+      {
+        const double* q = this->SeedXYZ.data() + 3 * i;
+        int c[3];
+        for (int k = 0; k < 3; ++k)
+        {
+          c[k] = std::max(0, std::min(this->GridSize[k] - 1,
+                                int(std::floor((q[k] - this->GridOrigin[k]) / this->GridStep))));
+        }
+        for (int z = std::max(0, c[2] - 2); z <= std::min(this->GridSize[2] - 1, c[2] + 2); ++z)
+          for (int y = std::max(0, c[1] - 2); y <= std::min(this->GridSize[1] - 1, c[1] + 2); ++y)
+            for (int x = std::max(0, c[0] - 2); x <= std::min(this->GridSize[0] - 1, c[0] + 2); ++x)
+            {
+              const size_t b = (size_t(z) * this->GridSize[1] + y) * this->GridSize[0] + x;
+              for (int32_t j = this->GridStart[b]; j < this->GridStart[b + 1]; ++j)
+              {
+                const int o = this->GridItems[j];
+                if (o != i)
+                {
+                  best = std::min(best, Distance2(q, this->SeedXYZ.data() + 3 * o));
+                }
+              }
+            }
+      }
+      return std::sqrt(best);
+    };
+    const double relaxedMinimum = n > 1 ? minimumDistance() : 0.0;
+    const double keepApart = 0.95 * relaxedMinimum;
+    // Greedy: move one seed of each bad configuration a little; keep the moves that do not make
+    // the seed's own count of bad configurations worse.
+    using Bad = std::vector<std::pair<std::vector<int>, double>>;
+    auto evaluate = [&](Bad& bad) {
+      bad.clear();
+      if (!this->ComputeCorners(&bad, false, error))
+      {
+        return false;
+      }
+      // The order of CGAL's cells depends on its insertion shuffle: sort the groups.
+      for (auto& g : bad)
+      {
+        std::sort(g.first.begin(), g.first.end());
+      }
+      std::sort(bad.begin(), bad.end());
+      bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
+      return true;
+    };
+    // How badly each seed is involved: the sum of the severities (0..1) of its configurations.
+    auto perSeed = [&](const Bad& bad) {
+      std::vector<double> score(n, 0.0);
+      for (const auto& g : bad)
+      {
+        for (int i : g.first)
+        {
+          score[i] += g.second;
+        }
+      }
+      return score;
+    };
+    // A budget of rounds that keeps the repair within about a second: small tissues (the ones
+    // tests use) converge; what remains in big ones is left out of the corners (AmbiguousCorners).
+    const int maxRounds = std::max(2, std::min(200, 20000 / std::max(1, n)));
+    this->RepairRounds = 0;
+    Bad bad;
+    if (!evaluate(bad))
+    {
+      return false;
+    }
+    for (int round = 0; !bad.empty() && round < maxRounds; ++round)
+    {
+      if (abort && abort(data))
+      {
+        error = "aborted";
+        return false;
+      }
+      ++this->RepairRounds;
+      const std::vector<double> before = perSeed(bad);
+      this->BuildSeedGrid();
+      std::vector<char> moved(n, 0);
+      std::vector<std::pair<int, std::array<double, 3>>> old;
+      for (const auto& g : bad)
+      {
+        const std::vector<int>& group = g.first;
+        const int i = group[size_t(engine() % group.size())];
+        if (moved[i])
+        {
+          continue;
+        }
+        moved[i] = 1;
+        const Domain& dom = this->Domains[this->SeedDomain[i]];
+        for (int attempt = 0; attempt < 8; ++attempt)
+        {
+          double u[3], p[3];
+          UnitVector(engine, u);
+          for (int k = 0; k < 3; ++k)
+          {
+            p[k] = this->Cells[i].Seed[k] + 0.08 * dom.Spacing * u[k];
+          }
+          this->Project(dom, p);
+          // Seeds move at most once per round by less than a bucket: the 5^3 buckets around
+          // hold every seed closer than keepApart.
+          bool ok = true;
+          int c[3];
+          for (int k = 0; k < 3; ++k)
+          {
+            c[k] = std::max(0, std::min(this->GridSize[k] - 1,
+                                  int(std::floor((p[k] - this->GridOrigin[k]) / this->GridStep))));
+          }
+          for (int z = std::max(0, c[2] - 2); ok && z <= std::min(this->GridSize[2] - 1, c[2] + 2); ++z)
+            for (int y = std::max(0, c[1] - 2); ok && y <= std::min(this->GridSize[1] - 1, c[1] + 2); ++y)
+              for (int x = std::max(0, c[0] - 2); ok && x <= std::min(this->GridSize[0] - 1, c[0] + 2); ++x)
+              {
+                const size_t b = (size_t(z) * this->GridSize[1] + y) * this->GridSize[0] + x;
+                for (int32_t j = this->GridStart[b]; j < this->GridStart[b + 1]; ++j)
+                {
+                  const int o = this->GridItems[j];
+                  if (o != i && Distance2(p, this->Cells[o].Seed.data()) < keepApart * keepApart)
+                  {
+                    ok = false;
+                    break;
+                  }
+                }
+              }
+          if (ok)
+          {
+            old.emplace_back(i, this->Cells[i].Seed);
+            this->Cells[i].Seed = { { p[0], p[1], p[2] } };
+            break;
+          }
+        }
+      }
+      Bad after;
+      if (!evaluate(after))
+      {
+        return false;
+      }
+      const std::vector<double> now = perSeed(after);
+      bool reverted = false;
+      for (const auto& o : old)
+      {
+        if (now[o.first] >= before[o.first])
+        {
+          this->Cells[o.first].Seed = o.second;
+          reverted = true;
+        }
+      }
+      if (reverted)
+      {
+        if (!evaluate(bad))
+        {
+          return false;
+        }
+      }
+      else
+      {
+        bad.swap(after);
+      }
+    }
+    this->RemainingDegeneracies = int(bad.size());
+    // Final corners, the cells' neighbours for the volumes, and the corners left ambiguous.
+    if (!this->ComputeCorners(nullptr, true, error))
+    {
+      return false;
+    }
+    this->BuildSeedGrid();
+    this->MinimumSeedDistance = n > 1 ? minimumDistance() : 0.0;
+    this->ComputeExactVolumes(this->Neighbours, this->Breaks, this->InteriorCell);
+  }
+  catch (const std::exception& e)
+  {
+    error = std::string("seed placement failed: ") + e.what();
+    return false;
+  }
+  catch (...)
+  {
+    error = "seed placement failed with an unknown exception";
+    return false;
+  }
+  return true;
+}
+
+bool SyntheticTissue::ComputeCorners(
+  std::vector<std::pair<std::vector<int>, double>>* bad, bool cells, std::string& error)
+{
+  const int n = int(this->Cells.size());
+  const double* C = this->Center.data();
+  const double R = this->Radius;
+  const double hmax = std::max({ this->Spacing[0], this->Spacing[1], this->Spacing[2] });
+  std::vector<RawCorner> raw;
+  this->Neighbours.assign(n, std::vector<int>());
+  this->Breaks.assign(n, std::vector<double>());
+  this->InteriorCell.assign(n, 0);
+
+  // Where the segment a + t (b - a), t in [0, tmax], crosses the dome surface.
+  auto crossings = [&](const double a[3], const double dir[3], double tmax, const std::array<int, 4>& s) {
+    const double e[3] = { a[0] - C[0], a[1] - C[1], a[2] - C[2] };
+    const double qa = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+    const double qb = 2.0 * (e[0] * dir[0] + e[1] * dir[1] + e[2] * dir[2]);
+    const double qc = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] - R * R;
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (qa <= 0.0 || disc <= 0.0)
+    {
+      return;
+    }
+    const double sq = std::sqrt(disc);
+    double lo = (-qb - sq) / (2.0 * qa), hi = (-qb + sq) / (2.0 * qa);
+    int loKind = 1, hiKind = 1; // 1 sphere, 2 base
+    if (dir[2] > 0.0)
+    {
+      const double tz = -e[2] / dir[2];
+      if (tz > lo)
+      {
+        lo = tz, loKind = 2;
+      }
+    }
+    else if (dir[2] < 0.0)
+    {
+      const double tz = -e[2] / dir[2];
+      if (tz < hi)
+      {
+        hi = tz, hiKind = 2;
+      }
+    }
+    else if (e[2] < 0.0)
+    {
+      return;
+    }
+    if (!(lo < hi))
+    {
+      return;
+    }
+    const double tl[2] = { lo, hi };
+    const int kinds[2] = { loKind, hiKind };
+    for (int w = 0; w < 2; ++w)
+    {
+      const double tt = tl[w];
+      if (!(tt > 0.0 && tt < tmax))
+      {
+        continue;
+      }
+      RawCorner rc;
+      double* p = rc.Corner.Position.data();
+      for (int k = 0; k < 3; ++k)
+      {
+        p[k] = a[k] + tt * dir[k];
+      }
+      double normal[3];
+      if (kinds[w] == 1)
+      {
+        const double r = std::sqrt(Distance2(p, C));
+        for (int k = 0; k < 3; ++k)
+        {
+          normal[k] = (p[k] - C[k]) / r;
+          p[k] = C[k] + R * normal[k]; // exactly on the sphere
+        }
+      }
+      else
+      {
+        p[2] = C[2]; // exactly on the base
+        normal[0] = 0.0, normal[1] = 0.0, normal[2] = -1.0;
+      }
+      rc.Corner.OnSurface = true;
+      rc.Seeds = s;
+      rc.Seeds[3] = -1;
+      raw.push_back(rc);
+      {
+        const double dl = std::sqrt(qa);
+        const double cosine = std::fabs(normal[0] * dir[0] + normal[1] * dir[1] + normal[2] * dir[2]) / dl;
+        double rim;
+        if (kinds[w] == 1)
+        {
+          rim = p[2] - C[2];
+        }
+        else
+        {
+          rim = R - std::sqrt((p[0] - C[0]) * (p[0] - C[0]) + (p[1] - C[1]) * (p[1] - C[1]));
+        }
+        if (cosine < 0.25 || rim < 1.5 * hmax)
+        {
+          raw.back().Ambiguous = true;
+          if (bad)
+          {
+            bad->push_back({ { s[0], s[1], s[2] },
+              std::max(0.0, 1.0 - cosine / 0.25) + std::max(0.0, 1.0 - rim / (1.5 * hmax)) });
+          }
+        }
+      }
+    }
+  };
+
+  if (n == 3)
+  {
+    // One Voronoi edge: the line through the circumcentre of the three seeds, normal to them.
+    const Point p0(this->Cells[0].Seed[0], this->Cells[0].Seed[1], this->Cells[0].Seed[2]);
+    const Point p1(this->Cells[1].Seed[0], this->Cells[1].Seed[1], this->Cells[1].Seed[2]);
+    const Point p2(this->Cells[2].Seed[0], this->Cells[2].Seed[1], this->Cells[2].Seed[2]);
+    if (!CGAL::collinear(p0, p1, p2))
+    {
+      const Point cc = CGAL::circumcenter(p0, p1, p2);
+      const K::Vector_3 nv = CGAL::cross_product(p1 - p0, p2 - p0);
+      const double len = std::sqrt(nv.squared_length());
+      const double dir[3] = { nv.x() / len, nv.y() / len, nv.z() / len };
+      const double a[3] = { cc.x() - 3 * R * dir[0], cc.y() - 3 * R * dir[1], cc.z() - 3 * R * dir[2] };
+      crossings(a, dir, 6 * R, { { 0, 1, 2, -1 } });
+    }
+    for (int i = 0; i < 3; ++i)
+    {
+      for (int j = 0; j < 3; ++j)
+      {
+        if (i != j)
+        {
+          this->Neighbours[i].push_back(j);
+        }
+      }
+    }
+  }
+  else if (n == 2)
+  {
+    this->Neighbours[0].push_back(1);
+    this->Neighbours[1].push_back(0);
+  }
+  else if (n >= 4)
+  {
+    std::vector<std::pair<Point, int>> points;
+    points.reserve(n);
+    for (int i = 0; i < n; ++i)
+    {
+      points.emplace_back(Point(this->Cells[i].Seed[0], this->Cells[i].Seed[1], this->Cells[i].Seed[2]), i);
+    }
+    Delaunay dt(points.begin(), points.end());
+    if (dt.dimension() < 3)
+    {
+      error = "the seeds are coplanar (no 3-D Voronoi diagram)";
+      return false;
+    }
+    for (auto v = dt.finite_vertices_begin(); cells && v != dt.finite_vertices_end(); ++v)
+    {
+      std::vector<Delaunay::Vertex_handle> adj;
+      dt.finite_adjacent_vertices(v, std::back_inserter(adj));
+      std::vector<int>& nb = this->Neighbours[v->info()];
+      for (const auto& w : adj)
+      {
+        nb.push_back(w->info());
+      }
+      std::sort(nb.begin(), nb.end());
+    }
+    std::vector<char> unbounded(n, 0), outside(n, 0);
+    for (auto c = dt.all_cells_begin(); cells && c != dt.all_cells_end(); ++c)
+    {
+      if (dt.is_infinite(c))
+      {
+        for (int k = 0; k < 4; ++k)
+        {
+          if (!dt.is_infinite(c->vertex(k)))
+          {
+            unbounded[c->vertex(k)->info()] = 1;
+          }
+        }
+      }
+    }
+    auto centre = [&](Delaunay::Cell_handle c) {
+      std::array<int, 4> v{ { c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
+        c->vertex(3)->info() } };
+      std::sort(v.begin(), v.end());
+      return Circumcentre(this->Cells[v[0]].Seed.data(), this->Cells[v[1]].Seed.data(),
+        this->Cells[v[2]].Seed.data(), this->Cells[v[3]].Seed.data());
+    };
+    for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c)
+    {
+      const std::array<double, 3> cc = centre(c);
+      const double p[3] = { cc[0], cc[1], cc[2] };
+      const bool in = this->Inside(p);
+      for (int k = 0; k < 4; ++k)
+      {
+        const int s = c->vertex(k)->info();
+        if (cells)
+        {
+          outside[s] = outside[s] || !in;
+          this->Breaks[s].push_back(p[2]);
+        }
+      }
+      if (!in)
+      {
+        continue;
+      }
+      RawCorner rc;
+      rc.Corner.Position = { { p[0], p[1], p[2] } };
+      rc.Corner.OnSurface = false;
+      for (int k = 0; k < 4; ++k)
+      {
+        rc.Seeds[k] = c->vertex(k)->info();
+      }
+      raw.push_back(rc);
+      {
+        const double depth = std::min(R - std::sqrt(Distance2(p, C)), p[2] - C[2]);
+        if (depth < 1.0 * hmax)
+        {
+          raw.back().Ambiguous = true;
+          if (bad)
+          {
+            bad->push_back({ { rc.Seeds[0], rc.Seeds[1], rc.Seeds[2], rc.Seeds[3] }, 1.0 - depth / hmax });
+          }
+        }
+      }
+    }
+    for (int i = 0; i < n; ++i)
+    {
+      this->InteriorCell[i] = !unbounded[i] && !outside[i];
+    }
+    for (auto f = dt.finite_facets_begin(); f != dt.finite_facets_end(); ++f)
+    {
+      const Delaunay::Cell_handle c = f->first;
+      const int i = f->second;
+      std::array<int, 4> s{ { -1, -1, -1, -1 } };
+      for (int k = 0, m = 0; k < 4; ++k)
+      {
+        if (k != i)
+        {
+          s[m++] = c->vertex(k)->info();
+        }
+      }
+      std::sort(s.begin(), s.begin() + 3);
+      Point fp[3];
+      for (int k = 0; k < 3; ++k)
+      {
+        fp[k] = Point(this->Cells[s[k]].Seed[0], this->Cells[s[k]].Seed[1], this->Cells[s[k]].Seed[2]);
+      }
+      const Delaunay::Cell_handle o = c->neighbor(i);
+      const bool cInf = dt.is_infinite(c), oInf = dt.is_infinite(o);
+      if (!cInf && !oInf)
+      {
+        // From the lexicographically smaller end, whichever way CGAL stores the facet.
+        std::array<double, 3> a = centre(c), b = centre(o);
+        if (b < a)
+        {
+          std::swap(a, b);
+        }
+        const double dir[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+        crossings(a.data(), dir, 1.0, s);
+      }
+      else
+      {
+        // A ray from the finite cell's circumcentre, away from its opposite vertex.
+        const Delaunay::Cell_handle fin = cInf ? o : c;
+        const Point apex = cInf ? o->vertex(o->index(c))->point() : c->vertex(i)->point();
+        const std::array<double, 3> a = centre(fin);
+        K::Vector_3 nv = CGAL::cross_product(fp[1] - fp[0], fp[2] - fp[0]);
+        if (nv * (apex - fp[0]) > 0.0)
+        {
+          nv = -nv;
+        }
+        const double len = std::sqrt(nv.squared_length());
+        if (len <= 0.0)
+        {
+          continue;
+        }
+        const double* pa = a.data();
+        const double dir[3] = { nv.x() / len, nv.y() / len, nv.z() / len };
+        const double reach = std::sqrt(Distance2(pa, C)) + 2.0 * R;
+        crossings(pa, dir, reach, s);
+      }
+    }
+  }
+
+  // Labels, sorted; pairs of corners closer than the minimum separation (in voxels).
+  for (RawCorner& rc : raw)
+  {
+    std::array<int64_t, 4>& l = rc.Corner.Labels;
+    for (int k = 0; k < 4; ++k)
+    {
+      l[k] = rc.Seeds[k] >= 0 ? rc.Seeds[k] + 2 : ExteriorLabel;
+    }
+    std::sort(l.begin(), l.end());
+  }
+  // Canonical order (CGAL's cell order depends on its insertion shuffle).
+  std::sort(raw.begin(), raw.end(), [](const RawCorner& a, const RawCorner& b) {
+    if (a.Corner.Labels != b.Corner.Labels)
+    {
+      return a.Corner.Labels < b.Corner.Labels;
+    }
+    return a.Corner.Position < b.Corner.Position;
+  });
+  const double sep = MinimumCornerSeparation;
+  double minimum = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<double, std::pair<size_t, size_t>>> close;
+  {
+    // Bucket the corners by cells of `sep` voxels, sort by bucket, and compare each corner with
+    // the corners of the 27 buckets around it. The three buckets dx = -1, 0, 1 of a row have
+    // consecutive keys, and in key order each row's window only moves forward: a sweep.
+    const size_t m = raw.size();
+    std::vector<std::pair<int64_t, int>> keys(m);
+    const int64_t big = 1 << 20;
+    for (size_t i = 0; i < m; ++i)
+    {
+      int64_t c[3];
+      for (int k = 0; k < 3; ++k)
+      {
+        c[k] = int64_t(std::floor(raw[i].Corner.Position[k] / this->Spacing[k] / sep)) + 2;
+      }
+      keys[i] = { (c[2] * big + c[1]) * big + c[0], int(i) };
+    }
+    std::sort(keys.begin(), keys.end());
+    size_t cursor[9] = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };
+    for (size_t q = 0; q < m; ++q)
+    {
+      const size_t i = size_t(keys[q].second);
+      int row = 0;
+      for (int64_t dz = -1; dz <= 1; ++dz)
+        for (int64_t dy = -1; dy <= 1; ++dy, ++row)
+        {
+          const int64_t key0 = keys[q].first + (dz * big + dy) * big - 1;
+          size_t& it = cursor[row];
+          while (it < m && keys[it].first < key0)
+          {
+            ++it;
+          }
+          for (size_t w = it; w < m && keys[w].first <= key0 + 2; ++w)
+          {
+            const size_t j = size_t(keys[w].second);
+            if (j <= i)
+            {
+              continue;
+            }
+            double d2 = 0.0;
+            for (int k = 0; k < 3; ++k)
+            {
+              const double dd = (raw[i].Corner.Position[k] - raw[j].Corner.Position[k]) / this->Spacing[k];
+              d2 += dd * dd;
+            }
+            const double d = std::sqrt(d2);
+            close.emplace_back(d, std::make_pair(i, j));
+            if (d < sep)
+            {
+              raw[i].Ambiguous = raw[j].Ambiguous = true;
+              if (bad)
+              {
+                std::vector<int> group;
+                for (int k = 0; k < 4; ++k)
+                {
+                  if (raw[i].Seeds[k] >= 0)
+                  {
+                    group.push_back(raw[i].Seeds[k]);
+                  }
+                  if (raw[j].Seeds[k] >= 0)
+                  {
+                    group.push_back(raw[j].Seeds[k]);
+                  }
+                }
+                std::sort(group.begin(), group.end());
+                group.erase(std::unique(group.begin(), group.end()), group.end());
+                bad->push_back({ group, 1.0 - d / sep });
+              }
+            }
+          }
+        }
+    }
+  }
+  // Closest pair among the corners kept (pairs beyond the buckets are farther than sep).
+  minimum = std::numeric_limits<double>::infinity();
+  for (const auto& c : close)
+  {
+    if (!raw[c.second.first].Ambiguous && !raw[c.second.second].Ambiguous)
+    {
+      minimum = std::min(minimum, c.first);
+    }
+  }
+  this->MinimumCornerDistance = std::isfinite(minimum) ? minimum : 2.0 * sep;
+  this->AllCorners.clear();
+  this->AmbiguousCorners = 0;
+  for (const RawCorner& rc : raw)
+  {
+    if (rc.Ambiguous)
+    {
+      ++this->AmbiguousCorners;
+    }
+    else
+    {
+      this->AllCorners.push_back(rc.Corner);
+    }
+  }
+  return true;
+}
+
+void SyntheticTissue::ComputeExactVolumes(const std::vector<std::vector<int>>& neighbours,
+  const std::vector<std::vector<double>>& breaks, const std::vector<char>& interior)
+{
+  const int n = int(this->Cells.size());
+  const double* C = this->Center.data();
+  const double R = this->Radius;
+  const double zTop = C[2] + R;
+  std::vector<double> poly, tmp;
+  // Area of the horizontal slice of cell i at height z: its Voronoi polygon within the disc.
+  auto slice = [&](int i, double z) {
+    const double rr = R * R - (z - C[2]) * (z - C[2]);
+    if (rr <= 0.0 || z < C[2])
+    {
+      return 0.0;
+    }
+    const double r = std::sqrt(rr);
+    poly = { C[0] - 1.01 * R, C[1] - 1.01 * R, C[0] + 1.01 * R, C[1] - 1.01 * R, C[0] + 1.01 * R,
+      C[1] + 1.01 * R, C[0] - 1.01 * R, C[1] + 1.01 * R };
+    const double* s = this->Cells[i].Seed.data();
+    for (int j : neighbours[i])
+    {
+      const double* o = this->Cells[j].Seed.data();
+      // (x - (s + o) / 2) . (o - s) <= 0
+      const double a[3] = { o[0] - s[0], o[1] - s[1], o[2] - s[2] };
+      const double c = 0.5 * (a[0] * (o[0] + s[0]) + a[1] * (o[1] + s[1]) + a[2] * (o[2] + s[2])) - a[2] * z;
+      if (a[0] == 0.0 && a[1] == 0.0)
+      {
+        if (c < 0.0)
+        {
+          return 0.0;
+        }
+        continue;
+      }
+      ClipPolygon(poly, tmp, a[0], a[1], c);
+      if (poly.size() < 6)
+      {
+        return 0.0;
+      }
+    }
+    double area = 0.0;
+    const size_t m = poly.size() / 2;
+    for (size_t k = 0; k < m; ++k)
+    {
+      const double pa[2] = { poly[2 * k] - C[0], poly[2 * k + 1] - C[1] };
+      const double pb[2] = { poly[2 * ((k + 1) % m)] - C[0], poly[2 * ((k + 1) % m) + 1] - C[1] };
+      area += TriangleDiscArea(pa, pb, r);
+    }
+    return area;
+  };
+  // Gauss-Legendre, 5 points on [a, b].
+  static const double gx[5] = { 0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
+    0.9061798459386640 };
+  static const double gw[5] = { 0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
+    0.2369268850561891, 0.2369268850561891 };
+  auto gauss = [&](int i, double a, double b) {
+    const double h = 0.5 * (b - a), m = 0.5 * (a + b);
+    double sum = 0.0;
+    for (int k = 0; k < 5; ++k)
+    {
+      sum += gw[k] * slice(i, m + h * gx[k]);
+    }
+    return sum * h;
+  };
+  const double tolerance = 1e-10 * this->CellDiameter * this->CellDiameter * this->CellDiameter;
+  // Adaptive bisection where the slice area is not polynomial (the sphere, tangencies).
+  std::function<double(int, double, double, double, int)> adapt = [&](int i, double a, double b,
+                                                                   double whole, int depth) {
+    const double m = 0.5 * (a + b);
+    const double left = gauss(i, a, m), right = gauss(i, m, b);
+    if (depth >= 24 || std::fabs(left + right - whole) <= tolerance)
+    {
+      return left + right;
+    }
+    return adapt(i, a, m, left, depth + 1) + adapt(i, m, b, right, depth + 1);
+  };
+  for (int i = 0; i < n; ++i)
+  {
+    std::vector<double> z = { C[2], zTop };
+    for (double b : breaks[i])
+    {
+      if (b > C[2] && b < zTop)
+      {
+        z.push_back(b);
+      }
+    }
+    std::sort(z.begin(), z.end());
+    z.erase(std::unique(z.begin(), z.end()), z.end());
+    // Beyond its lowest and highest Voronoi vertices a bounded cell has no volume.
+    double volume = 0.0;
+    for (size_t k = 0; k + 1 < z.size(); ++k)
+    {
+      const double a = z[k], b = z[k + 1];
+      if (b - a <= 0.0)
+      {
+        continue;
+      }
+      const double g = gauss(i, a, b);
+      // Inside the dome the slice area of a polytope is quadratic between vertex heights: one
+      // Gauss rule is exact. Elsewhere the sphere makes it transcendental: refine.
+      volume += interior[i] ? g : adapt(i, a, b, g, 0);
+    }
+    this->Cells[i].ExactVolume = volume;
+  }
+}
+
+void SyntheticTissue::LabelSlices(uint16_t* labels, int zBegin, int zEnd) const
+{
+  const int nx = this->Dimensions[0], ny = this->Dimensions[1];
+  for (int z = zBegin; z < zEnd; ++z)
+  {
+    for (int y = 0; y < ny; ++y)
+    {
+      uint16_t* row = labels + (size_t(z) * ny + y) * nx;
+      int hint = -1;
+      double q[3] = { 0.0, y * this->Spacing[1], z * this->Spacing[2] };
+      for (int x = 0; x < nx; ++x)
+      {
+        q[0] = x * this->Spacing[0];
+        if (!this->Inside(q))
+        {
+          row[x] = uint16_t(ExteriorLabel);
+          continue;
+        }
+        hint = this->Nearest(q, hint);
+        row[x] = uint16_t(hint + 2);
+      }
+    }
+  }
+}
+
+void SyntheticTissue::Measure(const uint16_t* labels)
+{
+  const int nx = this->Dimensions[0], ny = this->Dimensions[1], nz = this->Dimensions[2];
+  const int n = int(this->Cells.size());
+  std::vector<int64_t> count(n + 2, 0);
+  std::vector<char> surface(n + 2, 0);
+  const size_t sy = size_t(nx), sz = size_t(nx) * ny;
+  for (int z = 0; z < nz; ++z)
+  {
+    for (int y = 0; y < ny; ++y)
+    {
+      const uint16_t* row = labels + (size_t(z) * ny + y) * nx;
+      for (int x = 0; x < nx; ++x)
+      {
+        const uint16_t l = row[x];
+        if (l < 2 || int(l) >= n + 2)
+        {
+          continue;
+        }
+        ++count[l];
+        if (!surface[l])
+        {
+          const uint16_t* v = row + x;
+          if (x == 0 || x == nx - 1 || y == 0 || y == ny - 1 || z == 0 || z == nz - 1 ||
+            v[-1] < 2 || v[1] < 2 || v[-ptrdiff_t(sy)] < 2 || v[sy] < 2 || v[-ptrdiff_t(sz)] < 2 ||
+            v[sz] < 2)
+          {
+            surface[l] = 1;
+          }
+        }
+      }
+    }
+  }
+  const double voxel = this->Spacing[0] * this->Spacing[1] * this->Spacing[2];
+  for (int i = 0; i < n; ++i)
+  {
+    this->Cells[i].VoxelCount = count[i + 2];
+    this->Cells[i].VoxelVolume = double(count[i + 2]) * voxel;
+    this->Cells[i].OnSurface = surface[i + 2] != 0;
+  }
+  // Keep a corner when its cells all meet in the 4x4x4 voxels around it.
+  this->Corners.clear();
+  this->DroppedCorners = 0;
+  for (const SyntheticTissueCorner& c : this->AllCorners)
+  {
+    int lo[3], hi[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      const int b = int(std::floor(c.Position[k] / this->Spacing[k]));
+      lo[k] = std::max(0, b - 1);
+      hi[k] = std::min(this->Dimensions[k] - 1, b + 2);
+    }
+    bool found[4] = { false, false, false, false };
+    for (int z = lo[2]; z <= hi[2]; ++z)
+      for (int y = lo[1]; y <= hi[1]; ++y)
+        for (int x = lo[0]; x <= hi[0]; ++x)
+        {
+          const int64_t l = labels[(size_t(z) * ny + y) * nx + x];
+          for (int k = 0; k < 4; ++k)
+          {
+            found[k] = found[k] || (l == c.Labels[k]);
+          }
+        }
+    if (found[0] && found[1] && found[2] && found[3])
+    {
+      this->Corners.push_back(c);
+    }
+    else
+    {
+      ++this->DroppedCorners;
+    }
+  }
+}
+
+bool SyntheticTissue::Generate(const SyntheticTissueParameters& parameters, std::string& error)
+{
+  if (!this->Plan(parameters, error) || !this->PlaceSeeds(error))
+  {
+    return false;
+  }
+  this->Image.assign(size_t(this->NumberOfVoxels()), uint16_t(ExteriorLabel));
+  this->LabelSlices(this->Image.data(), 0, this->Dimensions[2]);
+  this->Measure(this->Image.data());
+  return true;
+}
+
+} // namespace tissuemesh
