@@ -285,8 +285,8 @@ bool SyntheticTissue::Plan(const SyntheticTissueParameters& parameters, std::str
   {
     Domain dom;
     dom.Shell = false;
-    dom.Rho = R - (L - 1) * t - 0.4 * t;
-    dom.ZMin = 0.4 * t;
+    dom.Rho = R - (L - 1) * t - 0.25 * t;
+    dom.ZMin = 0.25 * t;
     dom.Layer = L;
     const double v = HemisphereVolume(R - (L - 1) * t);
     if (dom.Rho >= dom.ZMin + 0.25 * t)
@@ -298,6 +298,15 @@ bool SyntheticTissue::Plan(const SyntheticTissueParameters& parameters, std::str
     {
       volumes.back() += v;
     }
+  }
+  if (!domains.empty() && domains.back().Shell)
+  {
+    // No room for a core: the deepest layer fills it. A shell with nothing inside would put all
+    // its seeds on one sphere, whose Voronoi vertices all coincide at the centre.
+    Domain& dom = domains.back();
+    dom.Shell = false;
+    dom.Rho = R - (dom.Layer - 1) * t - 0.25 * t;
+    dom.ZMin = 0.25 * t;
   }
   if (domains.empty())
   {
@@ -341,8 +350,10 @@ bool SyntheticTissue::Plan(const SyntheticTissueParameters& parameters, std::str
     }
     else
     {
-      // Face-centred cubic packing: s^3 / sqrt(2) per seed.
-      dom.Spacing = std::cbrt(volumes[k] / dom.Count * std::sqrt(2.0));
+      // Face-centred cubic packing (s^3 / sqrt(2) per seed) of the ball cap the seeds go in.
+      const double h = dom.Rho - dom.ZMin;
+      const double cap = Pi * h * h * (3.0 * dom.Rho - h) / 3.0;
+      dom.Spacing = std::cbrt(cap / dom.Count * std::sqrt(2.0));
     }
   }
   this->Domains = domains;
