@@ -14,11 +14,21 @@
 //   seeds; labels = the 4 seeds' cells);
 // - surface corners: points where Voronoi edges (duals of Delaunay triangles: 3 cells) cross the
 //   dome surface, sphere or base (labels = the 3 cells and the exterior 1).
-// Near-degenerate configurations (two corners closer than MinimumCornerSeparation voxels, a cell
+// Near-degenerate configurations (two corners closer than MinimumCornerSeparation voxel, a cell
 // corner less than a voxel under the surface, a Voronoi edge grazing the surface, a surface corner
-// on the rim of the base) are removed before voxelisation by moving one of the seeds involved a
-// little and recomputing, so that the corners are well separated in the image. A corner is kept
-// only when its cells are all present and all meet in the 4x4x4 voxel window around it.
+// within 1.5 voxels of the rim of the base) are removed before voxelisation by small greedy seed
+// moves (a move is kept when it lowers the badness of the seed's configurations), for a budget
+// of rounds that shrinks with the cell count (20000 / N, at most 200). Random seeds, even well
+// spread ones, make such configurations often (e.g. where the L1/L2 interface's junctions cross);
+// tissues up to ~150 cells are usually fully repaired. Corners still ambiguous after the budget
+// are left out of the ground truth and counted (AmbiguousCorners), as are corners whose cells do
+// not all meet in the 4x4x4 voxel window around them (DroppedCorners).
+//
+// Distances in voxels are measured with the largest spacing (or per axis, for corner pairs).
+// The exact volume of each cell (Voronoi cell within the dome) is integrated over horizontal
+// slices (polygon within a disc, exact in closed form): one Gauss rule between vertex heights is
+// exact for cells inside the dome, adaptive Gauss-Legendre to ~1e-10 d^3 for cells on its
+// surface, so volumes are exact to rounding (they sum to the dome's volume within 1e-6).
 #ifndef SyntheticTissue_h
 #define SyntheticTissue_h
 

@@ -12,6 +12,8 @@
 #include "vtkExecutive.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkIntArray.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
@@ -180,6 +182,27 @@ TEST(SyntheticTissueSource, OutputsAndCellsPresent)
   ASSERT_NE(cl, nullptr);
   EXPECT_EQ(cl->GetNumberOfComponents(), 4);
   EXPECT_EQ(r.Corners->GetNumberOfVerts(), r.Corners->GetNumberOfPoints());
+}
+
+TEST(SyntheticTissueSource, InformationBeforeData)
+{
+  vtkNew<SyntheticTissueSource> source;
+  source->SetSpacing(0.5, 0.5, 1.0);
+  source->UpdateInformation();
+  vtkInformation* info = source->GetOutputInformation(0);
+  int extent[6];
+  info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent);
+  double spacing[3];
+  info->Get(vtkDataObject::SPACING(), spacing);
+  EXPECT_EQ(spacing[0], 0.5);
+  EXPECT_EQ(spacing[2], 1.0);
+  EXPECT_EQ(source->GetImageOutput()->GetNumberOfPoints(), 0); // nothing generated yet
+  source->Update();
+  int dims[3];
+  source->GetImageOutput()->GetDimensions(dims);
+  EXPECT_EQ(extent[1], dims[0] - 1);
+  EXPECT_EQ(extent[3], dims[1] - 1);
+  EXPECT_EQ(extent[5], dims[2] - 1);
 }
 
 TEST(SyntheticTissueSource, Deterministic)
