@@ -166,6 +166,90 @@ std::array<double, 3> Circumcentre(const double* p0, const double* p1, const dou
   return r;
 }
 
+struct Crossing
+{
+  double P[3];
+  double Cosine; // |cos| of the angle between the edge and the surface normal
+  double Rim;    // distance to the rim circle of the base, along the surface piece it is on
+};
+
+// Where a + t dir, t in (0, tmax), crosses the surface of the dome {|x - C| <= R, z >= C_z}.
+int DomeCrossings(const double* C, double R, const double a[3], const double dir[3], double tmax, Crossing out[2])
+{
+  const double e[3] = { a[0] - C[0], a[1] - C[1], a[2] - C[2] };
+  const double qa = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+  const double qb = 2.0 * (e[0] * dir[0] + e[1] * dir[1] + e[2] * dir[2]);
+  const double qc = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] - R * R;
+  const double disc = qb * qb - 4.0 * qa * qc;
+  if (qa <= 0.0 || disc <= 0.0)
+  {
+    return 0;
+  }
+  const double sq = std::sqrt(disc);
+  double lo = (-qb - sq) / (2.0 * qa), hi = (-qb + sq) / (2.0 * qa);
+  int loKind = 1, hiKind = 1; // 1 sphere, 2 base
+  if (dir[2] > 0.0)
+  {
+    const double tz = -e[2] / dir[2];
+    if (tz > lo)
+    {
+      lo = tz, loKind = 2;
+    }
+  }
+  else if (dir[2] < 0.0)
+  {
+    const double tz = -e[2] / dir[2];
+    if (tz < hi)
+    {
+      hi = tz, hiKind = 2;
+    }
+  }
+  else if (e[2] < 0.0)
+  {
+    return 0;
+  }
+  if (!(lo < hi))
+  {
+    return 0;
+  }
+  const double tl[2] = { lo, hi };
+  const int kinds[2] = { loKind, hiKind };
+  int count = 0;
+  for (int w = 0; w < 2; ++w)
+  {
+    const double tt = tl[w];
+    if (!(tt > 0.0 && tt < tmax))
+    {
+      continue;
+    }
+    Crossing& c = out[count++];
+    double* p = c.P;
+    for (int k = 0; k < 3; ++k)
+    {
+      p[k] = a[k] + tt * dir[k];
+    }
+    double normal[3];
+    if (kinds[w] == 1)
+    {
+      const double r = std::sqrt(Distance2(p, C));
+      for (int k = 0; k < 3; ++k)
+      {
+        normal[k] = (p[k] - C[k]) / r;
+        p[k] = C[k] + R * normal[k]; // exactly on the sphere
+      }
+      c.Rim = p[2] - C[2];
+    }
+    else
+    {
+      p[2] = C[2]; // exactly on the base
+      normal[0] = 0.0, normal[1] = 0.0, normal[2] = -1.0;
+      c.Rim = R - std::sqrt((p[0] - C[0]) * (p[0] - C[0]) + (p[1] - C[1]) * (p[1] - C[1]));
+    }
+    c.Cosine = std::fabs(normal[0] * dir[0] + normal[1] * dir[1] + normal[2] * dir[2]) / std::sqrt(qa);
+  }
+  return count;
+}
+
 struct RawCorner
 {
   SyntheticTissueCorner Corner;
@@ -803,8 +887,8 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*abort)(void*), void*
       }
       return score;
     };
-    // A budget of rounds that keeps the repair within about a second: small tissues (the ones
-    // tests use) converge; what remains in big ones is left out of the corners (AmbiguousCorners).
+    // Phase 1, global: a budget of rounds that keeps it within about a second; small tissues
+    // (the ones tests use) converge.
     const int maxRounds = std::max(2, std::min(200, 20000 / std::max(1, n)));
     this->RepairRounds = 0;
     Bad bad;
@@ -902,6 +986,107 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*abort)(void*), void*
         bad.swap(after);
       }
     }
+    // Phase 2, local, for what remains: sweeps find the bad configurations in the whole diagram, then for one seed of each try a
+    // few small moves, scored on the Delaunay triangulation of the seeds around it only, and keep
+    // the best move when it lowers the local badness. Sequential and seeded: deterministic.
+    double smax = 0.0;
+    for (const Domain& dom : this->Domains)
+    {
+      smax = std::max(smax, dom.Spacing);
+    }
+    const double rCheck = 1.0 * smax, rLoc = 2.0 * smax;
+    const int maxSweeps = 20;
+    const int candidates = 8;
+    // Within a bounded number of local evaluations (about 0.1 ms each).
+    int64_t budget = 12000;
+    for (int sweep = 0; !bad.empty() && sweep < maxSweeps && budget > 0; ++sweep)
+    {
+      if (abort && abort(data))
+      {
+        error = "aborted";
+        return false;
+      }
+      ++this->RepairRounds;
+      this->BuildSeedGrid();
+      std::vector<char> moved(n, 0);
+      const int span = int(std::ceil((rLoc + 0.2 * smax) / this->GridStep));
+      std::vector<int> near;
+      for (const auto& g : bad)
+      {
+        const std::vector<int>& group = g.first;
+        const int i = group[size_t(engine() % group.size())];
+        if (moved[i] || budget <= 0)
+        {
+          continue;
+        }
+        moved[i] = 1;
+        const std::array<double, 3> old = this->Cells[i].Seed;
+        // The seeds around (live positions; seeds move once per sweep by < 0.2 smax).
+        near.clear();
+        int c[3];
+        for (int k = 0; k < 3; ++k)
+        {
+          c[k] = std::max(0, std::min(this->GridSize[k] - 1,
+                                int(std::floor((old[k] - this->GridOrigin[k]) / this->GridStep))));
+        }
+        for (int z = std::max(0, c[2] - span); z <= std::min(this->GridSize[2] - 1, c[2] + span); ++z)
+          for (int y = std::max(0, c[1] - span); y <= std::min(this->GridSize[1] - 1, c[1] + span); ++y)
+            for (int x = std::max(0, c[0] - span); x <= std::min(this->GridSize[0] - 1, c[0] + span); ++x)
+            {
+              const size_t b = (size_t(z) * this->GridSize[1] + y) * this->GridSize[0] + x;
+              for (int32_t j = this->GridStart[b]; j < this->GridStart[b + 1]; ++j)
+              {
+                const int o = this->GridItems[j];
+                if (Distance2(this->Cells[o].Seed.data(), old.data()) < (rLoc + 0.2 * smax) * (rLoc + 0.2 * smax))
+                {
+                  near.push_back(o);
+                }
+              }
+            }
+        std::sort(near.begin(), near.end());
+        const double base = this->LocalScore(i, old.data(), near, old.data(), rCheck, rLoc);
+        --budget;
+        double best = base;
+        std::array<double, 3> bestP = old;
+        const Domain& dom = this->Domains[this->SeedDomain[i]];
+        for (int attempt = 0; attempt < candidates && best > 0.0; ++attempt)
+        {
+          double u[3], q[3];
+          UnitVector(engine, u);
+          const double step = (attempt % 2 == 0 ? 0.06 : 0.12) * dom.Spacing;
+          for (int k = 0; k < 3; ++k)
+          {
+            q[k] = old[k] + step * u[k];
+          }
+          this->Project(dom, q);
+          bool ok = true;
+          for (int o : near)
+          {
+            if (o != i && Distance2(q, this->Cells[o].Seed.data()) < keepApart * keepApart)
+            {
+              ok = false;
+              break;
+            }
+          }
+          if (!ok)
+          {
+            continue;
+          }
+          const double score = this->LocalScore(i, q, near, old.data(), rCheck, rLoc);
+          --budget;
+          if (score < best)
+          {
+            best = score;
+            bestP = { { q[0], q[1], q[2] } };
+          }
+        }
+        this->Cells[i].Seed = bestP;
+      }
+      if (!evaluate(bad))
+      {
+        return false;
+      }
+    }
     this->RemainingDegeneracies = int(bad.size());
     // Final corners, the cells' neighbours for the volumes, and the corners left ambiguous.
     if (!this->ComputeCorners(nullptr, true, error))
@@ -939,98 +1124,25 @@ bool SyntheticTissue::ComputeCorners(
 
   // Where the segment a + t (b - a), t in [0, tmax], crosses the dome surface.
   auto crossings = [&](const double a[3], const double dir[3], double tmax, const std::array<int, 4>& s) {
-    const double e[3] = { a[0] - C[0], a[1] - C[1], a[2] - C[2] };
-    const double qa = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
-    const double qb = 2.0 * (e[0] * dir[0] + e[1] * dir[1] + e[2] * dir[2]);
-    const double qc = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] - R * R;
-    const double disc = qb * qb - 4.0 * qa * qc;
-    if (qa <= 0.0 || disc <= 0.0)
+    Crossing cr[2];
+    const int count = DomeCrossings(C, R, a, dir, tmax, cr);
+    for (int w = 0; w < count; ++w)
     {
-      return;
-    }
-    const double sq = std::sqrt(disc);
-    double lo = (-qb - sq) / (2.0 * qa), hi = (-qb + sq) / (2.0 * qa);
-    int loKind = 1, hiKind = 1; // 1 sphere, 2 base
-    if (dir[2] > 0.0)
-    {
-      const double tz = -e[2] / dir[2];
-      if (tz > lo)
-      {
-        lo = tz, loKind = 2;
-      }
-    }
-    else if (dir[2] < 0.0)
-    {
-      const double tz = -e[2] / dir[2];
-      if (tz < hi)
-      {
-        hi = tz, hiKind = 2;
-      }
-    }
-    else if (e[2] < 0.0)
-    {
-      return;
-    }
-    if (!(lo < hi))
-    {
-      return;
-    }
-    const double tl[2] = { lo, hi };
-    const int kinds[2] = { loKind, hiKind };
-    for (int w = 0; w < 2; ++w)
-    {
-      const double tt = tl[w];
-      if (!(tt > 0.0 && tt < tmax))
-      {
-        continue;
-      }
       RawCorner rc;
-      double* p = rc.Corner.Position.data();
-      for (int k = 0; k < 3; ++k)
-      {
-        p[k] = a[k] + tt * dir[k];
-      }
-      double normal[3];
-      if (kinds[w] == 1)
-      {
-        const double r = std::sqrt(Distance2(p, C));
-        for (int k = 0; k < 3; ++k)
-        {
-          normal[k] = (p[k] - C[k]) / r;
-          p[k] = C[k] + R * normal[k]; // exactly on the sphere
-        }
-      }
-      else
-      {
-        p[2] = C[2]; // exactly on the base
-        normal[0] = 0.0, normal[1] = 0.0, normal[2] = -1.0;
-      }
+      rc.Corner.Position = { { cr[w].P[0], cr[w].P[1], cr[w].P[2] } };
       rc.Corner.OnSurface = true;
       rc.Seeds = s;
       rc.Seeds[3] = -1;
-      raw.push_back(rc);
+      if (cr[w].Cosine < 0.25 || cr[w].Rim < 1.5 * hmax)
       {
-        const double dl = std::sqrt(qa);
-        const double cosine = std::fabs(normal[0] * dir[0] + normal[1] * dir[1] + normal[2] * dir[2]) / dl;
-        double rim;
-        if (kinds[w] == 1)
+        rc.Ambiguous = true;
+        if (bad)
         {
-          rim = p[2] - C[2];
-        }
-        else
-        {
-          rim = R - std::sqrt((p[0] - C[0]) * (p[0] - C[0]) + (p[1] - C[1]) * (p[1] - C[1]));
-        }
-        if (cosine < 0.25 || rim < 1.5 * hmax)
-        {
-          raw.back().Ambiguous = true;
-          if (bad)
-          {
-            bad->push_back({ { s[0], s[1], s[2] },
-              std::max(0.0, 1.0 - cosine / 0.25) + std::max(0.0, 1.0 - rim / (1.5 * hmax)) });
-          }
+          bad->push_back({ { s[0], s[1], s[2] },
+            std::max(0.0, 1.0 - cr[w].Cosine / 0.25) + std::max(0.0, 1.0 - cr[w].Rim / (1.5 * hmax)) });
         }
       }
+      raw.push_back(rc);
     }
   };
 
@@ -1325,6 +1437,159 @@ bool SyntheticTissue::ComputeCorners(
     }
   }
   return true;
+}
+
+double SyntheticTissue::LocalScore(int moved, const double p[3], const std::vector<int>& near,
+  const double centre[3], double rCheck, double rLoc) const
+{
+  if (near.size() < 5)
+  {
+    return 0.0;
+  }
+  const double* C = this->Center.data();
+  const double R = this->Radius;
+  const double hmax = std::max({ this->Spacing[0], this->Spacing[1], this->Spacing[2] });
+  const double sep = MinimumCornerSeparation;
+  auto pos = [&](int id) { return id == moved ? p : this->Cells[id].Seed.data(); };
+  std::vector<std::pair<Point, int>> points;
+  points.reserve(near.size());
+  for (int id : near)
+  {
+    const double* q = pos(id);
+    points.emplace_back(Point(q[0], q[1], q[2]), id);
+  }
+  Delaunay dt(points.begin(), points.end());
+  if (dt.dimension() < 3)
+  {
+    return 0.0;
+  }
+  struct Local
+  {
+    std::array<int, 4> S;
+    std::array<double, 3> P;
+    double Single;
+    bool operator<(const Local& o) const { return S != o.S ? S < o.S : P < o.P; }
+  };
+  std::vector<Local> corners;
+  const double reach = rCheck + sep * hmax;
+  // A corner is trusted when the ball through its seeds lies within the local seeds' ball.
+  auto keep = [&](const double* q, int seed) {
+    const double dc = std::sqrt(Distance2(q, centre));
+    return dc < reach && dc + std::sqrt(Distance2(q, pos(seed))) < rLoc;
+  };
+  auto centreOf = [&](Delaunay::Cell_handle c) {
+    std::array<int, 4> v{ { c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info() } };
+    std::sort(v.begin(), v.end());
+    return Circumcentre(pos(v[0]), pos(v[1]), pos(v[2]), pos(v[3]));
+  };
+  for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c)
+  {
+    const std::array<double, 3> cc = centreOf(c);
+    if (!this->Inside(cc.data()) || !keep(cc.data(), c->vertex(0)->info()))
+    {
+      continue;
+    }
+    Local l;
+    l.S = { { c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info() } };
+    std::sort(l.S.begin(), l.S.end());
+    l.P = cc;
+    const double depth = std::min(R - std::sqrt(Distance2(cc.data(), C)), cc[2] - C[2]);
+    l.Single = depth < hmax ? 1.0 - depth / hmax : 0.0;
+    corners.push_back(l);
+  }
+  for (auto f = dt.finite_facets_begin(); f != dt.finite_facets_end(); ++f)
+  {
+    const Delaunay::Cell_handle c = f->first;
+    const int i = f->second;
+    std::array<int, 4> s{ { -1, -1, -1, -1 } };
+    for (int k = 0, m = 0; k < 4; ++k)
+    {
+      if (k != i)
+      {
+        s[m++] = c->vertex(k)->info();
+      }
+    }
+    std::sort(s.begin(), s.begin() + 3);
+    const Delaunay::Cell_handle o = c->neighbor(i);
+    const bool cInf = dt.is_infinite(c), oInf = dt.is_infinite(o);
+    Crossing cr[2];
+    int count = 0;
+    if (!cInf && !oInf)
+    {
+      std::array<double, 3> a = centreOf(c), b = centreOf(o);
+      if (b < a)
+      {
+        std::swap(a, b);
+      }
+      const double dir[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+      count = DomeCrossings(C, R, a.data(), dir, 1.0, cr);
+    }
+    else
+    {
+      const Delaunay::Cell_handle fin = cInf ? o : c;
+      const int apexId = cInf ? o->vertex(o->index(c))->info() : c->vertex(i)->info();
+      const std::array<double, 3> a = centreOf(fin);
+      const double* f0 = pos(s[0]);
+      const double* f1 = pos(s[1]);
+      const double* f2 = pos(s[2]);
+      const double* ap = pos(apexId);
+      const double u[3] = { f1[0] - f0[0], f1[1] - f0[1], f1[2] - f0[2] };
+      const double v[3] = { f2[0] - f0[0], f2[1] - f0[1], f2[2] - f0[2] };
+      double nv[3] = { u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0] };
+      if (nv[0] * (ap[0] - f0[0]) + nv[1] * (ap[1] - f0[1]) + nv[2] * (ap[2] - f0[2]) > 0.0)
+      {
+        nv[0] = -nv[0], nv[1] = -nv[1], nv[2] = -nv[2];
+      }
+      const double len = std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+      if (len <= 0.0)
+      {
+        continue;
+      }
+      const double dir[3] = { nv[0] / len, nv[1] / len, nv[2] / len };
+      count = DomeCrossings(C, R, a.data(), dir, std::sqrt(Distance2(a.data(), C)) + 2.0 * R, cr);
+    }
+    for (int w = 0; w < count; ++w)
+    {
+      if (!keep(cr[w].P, s[0]))
+      {
+        continue;
+      }
+      Local l;
+      l.S = { { -1, s[0], s[1], s[2] } };
+      l.P = { { cr[w].P[0], cr[w].P[1], cr[w].P[2] } };
+      l.Single = std::max(0.0, 1.0 - cr[w].Cosine / 0.25) + std::max(0.0, 1.0 - cr[w].Rim / (1.5 * hmax));
+      corners.push_back(l);
+    }
+  }
+  // A canonical order, so that the sum does not depend on CGAL's internal order.
+  std::sort(corners.begin(), corners.end());
+  double score = 0.0;
+  for (size_t a = 0; a < corners.size(); ++a)
+  {
+    const bool ina = Distance2(corners[a].P.data(), centre) < rCheck * rCheck;
+    if (ina)
+    {
+      score += corners[a].Single;
+    }
+    for (size_t b = a + 1; b < corners.size(); ++b)
+    {
+      if (!ina && Distance2(corners[b].P.data(), centre) >= rCheck * rCheck)
+      {
+        continue;
+      }
+      double d2 = 0.0;
+      for (int k = 0; k < 3; ++k)
+      {
+        const double dd = (corners[a].P[k] - corners[b].P[k]) / this->Spacing[k];
+        d2 += dd * dd;
+      }
+      if (d2 < sep * sep)
+      {
+        score += 1.0 - std::sqrt(d2) / sep;
+      }
+    }
+  }
+  return score;
 }
 
 void SyntheticTissue::ComputeExactVolumes(const std::vector<std::vector<int>>& neighbours,

@@ -17,12 +17,14 @@
 // Near-degenerate configurations (two corners closer than MinimumCornerSeparation voxel, a cell
 // corner less than a voxel under the surface, a Voronoi edge grazing the surface, a surface corner
 // within 1.5 voxels of the rim of the base) are removed before voxelisation by small greedy seed
-// moves (a move is kept when it lowers the badness of the seed's configurations), for a budget
-// of rounds that shrinks with the cell count (20000 / N, at most 200). Random seeds, even well
-// spread ones, make such configurations often (e.g. where the L1/L2 interface's junctions cross);
-// tissues up to ~150 cells are usually fully repaired. Corners still ambiguous after the budget
-// are left out of the ground truth and counted (AmbiguousCorners), as are corners whose cells do
-// not all meet in the 4x4x4 voxel window around them (DroppedCorners).
+// moves: first rounds over the whole diagram (a move is kept when it lowers the badness of the
+// seed's configurations; 20000 / N rounds, at most 200), then sweeps where each remaining bad
+// seed tries a few moves scored on the Delaunay triangulation of its neighbourhood only (a fixed
+// budget of local evaluations). Random seeds, even well spread ones, make such configurations
+// often (e.g. where the junctions of the L1/L2 interface cross); tissues up to ~500 cells are
+// (almost) fully repaired in 1-2 s. Corners still ambiguous after the budget are left out of the
+// ground truth and counted (AmbiguousCorners), as are corners whose cells do not all meet in
+// the 4x4x4 voxel window around them (DroppedCorners).
 //
 // Distances in voxels are measured with the largest spacing (or per axis, for corner pairs).
 // The exact volume of each cell (Voronoi cell within the dome) is integrated over horizontal
@@ -147,6 +149,11 @@ private:
   /// configurations. Returns false when CGAL fails.
   bool ComputeCorners(
     std::vector<std::pair<std::vector<int>, double>>* bad, bool cells, std::string& error);
+  /// Badness of the corners within rCheck of `centre` with seed `moved` at `p`, from the Delaunay
+  /// triangulation of the seeds `near` alone; only corners whose empty ball lies within rLoc of
+  /// `centre` are trusted (they are then corners of the whole diagram too).
+  double LocalScore(int moved, const double p[3], const std::vector<int>& near, const double centre[3],
+    double rCheck, double rLoc) const;
   void ComputeExactVolumes(const std::vector<std::vector<int>>& neighbours,
     const std::vector<std::vector<double>>& breaks, const std::vector<char>& interior);
   std::vector<std::vector<int>> Neighbours;
