@@ -2,6 +2,7 @@
 #include "CornerWindows.h"
 
 #include <algorithm>
+#include <cstring>
 
 namespace tissuemesh
 {
@@ -13,7 +14,7 @@ void ScanCornerWindows(const LabelImageView<T>& image, int64_t zBegin, int64_t z
 {
   const int64_t nx = image.Dims[0], ny = image.Dims[1];
   const int64_t slice = nx * ny;
-  std::vector<uint8_t> column(static_cast<size_t>(nx));
+  std::vector<uint8_t> column(static_cast<size_t>(nx)), uniform(static_cast<size_t>(nx));
   for (int64_t z = zBegin; z < zEnd; ++z)
   {
     for (int64_t y = 0; y + 1 < ny; ++y)
@@ -31,7 +32,23 @@ void ScanCornerWindows(const LabelImageView<T>& image, int64_t zBegin, int64_t z
       }
       for (int64_t x = 0; x + 1 < nx; ++x)
       {
-        if (column[x] & column[x + 1] & static_cast<uint8_t>(r00[x] == r00[x + 1]))
+        uniform[x] = column[x] & column[x + 1] & static_cast<uint8_t>(r00[x] == r00[x + 1]);
+      }
+      uniform[nx - 1] = 1;
+      for (int64_t x = 0; x + 1 < nx; ++x)
+      {
+        // Skip 8 uniform windows at a time.
+        if (x + 8 <= nx)
+        {
+          uint64_t word;
+          std::memcpy(&word, uniform.data() + x, 8);
+          if (word == 0x0101010101010101ull)
+          {
+            x += 7;
+            continue;
+          }
+        }
+        if (uniform[x])
         {
           continue;
         }

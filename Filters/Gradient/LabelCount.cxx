@@ -104,11 +104,25 @@ void CountLabelsInBall(const LabelImageView<T>& image, const Ball& ball, const u
 
       float* out = counts + rowStart;
       const bool innerYZ = y >= hy && y < ny - hy && z >= hz && z < nz - hz;
+      // Every voxel first as if its ball were uniform (vectorised), then the others.
       for (int64_t x = 0; x < nx; ++x)
       {
+        out[x] = image.IsExterior(row[x]) ? 2.0f : 1.0f;
+      }
+      for (int64_t x = 0; x < nx; ++x)
+      {
+        if (x + 8 <= nx)
+        {
+          uint64_t word;
+          std::memcpy(&word, uniform.data() + x, 8);
+          if (word == 0x0101010101010101ull)
+          {
+            x += 7;
+            continue;
+          }
+        }
         if (uniform[x])
         {
-          out[x] = image.IsExterior(row[x]) ? 2.0f : 1.0f;
           continue;
         }
         // Distinct labels seen so far, in a buffer as large as the ball; the centre's own label
