@@ -348,6 +348,25 @@ TEST(LabelCount, MatchesBruteForceOnRandomTissues)
     VoronoiLabels<unsigned long long>(d, 20, 5, { 0, 1, 2, 3, ~0ull }), d, spacings[2], 1.5, 1);
 }
 
+// Tiny images, where the ball is wider than the image along some axes (every border case).
+TEST(LabelCount, MatchesBruteForceOnTinyImages)
+{
+  const Dimensions shapes[] = { { 2, 2, 2 }, { 2, 3, 17 }, { 1, 5, 4 }, { 7, 1, 1 }, { 3, 3, 3 } };
+  const double spacings[2][3] = { { 1, 1, 1 }, { 0.3, 1.0, 0.6 } };
+  unsigned seed = 100;
+  for (const Dimensions& d : shapes)
+  {
+    for (const auto& spacing : spacings)
+    {
+      for (double radius : { 0.3, 1.0, 1.5, 2.9, 6.0 })
+      {
+        ExpectCountMatchesReference(
+          VoronoiLabels<short>(d, 6, ++seed, { 0, 1, 2, 3, 4, 5 }), d, spacing, radius, 1);
+      }
+    }
+  }
+}
+
 TEST(LabelCount, MatchesBruteForceOnRealCrop)
 {
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
