@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "LabelGradientFilter.h"
 
+#include "CornerRefinement.h"
 #include "CornerWindows.h"
 #include "LabelBall.h"
 #include "LabelCount.h"
@@ -53,6 +54,7 @@ struct Job
   double Radius;
   int64_t Background;
   const double* WorldFromAxes; // null: identity direction
+  bool RefineCorners;
   float* Field;
   float* Vectors;
   CornerResult Corners;
@@ -80,6 +82,15 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
   }
   job.Corners = MergeCornerScans(scans);
   scans.clear();
+  if (job.RefineCorners && !job.Corners.Corners.empty())
+  {
+    std::vector<Corner>& corners = job.Corners.Corners;
+    if (!run(static_cast<int64_t>(corners.size()), 0.1, 0.12, "Image corners: sub-voxel refinement",
+          [&](int64_t b, int64_t e) { RefineCorners(image, corners, b, e); }))
+    {
+      return false;
+    }
+  }
 
   const Ball ball = MakeBall(job.Radius, ratios);
   {
@@ -88,7 +99,7 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
     {
       throw std::bad_alloc();
     }
-    if (!run(d[2], 0.1, 0.2, "Label count: uniform neighbourhoods", [&](int64_t b, int64_t e) {
+    if (!run(d[2], 0.12, 0.2, "Label count: uniform neighbourhoods", [&](int64_t b, int64_t e) {
           ComputeUniformBoxFlags(image, ball.HalfWidth, flags.get(), b, e);
         }))
     {
@@ -157,6 +168,7 @@ void LabelGradientFilter::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Radius: " << this->Radius << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
+  os << indent << "RefineCorners: " << (this->RefineCorners ? "on" : "off") << "\n";
 }
 
 vtkImageData* LabelGradientFilter::GetGradientOutput()
@@ -383,6 +395,7 @@ int LabelGradientFilter::RequestData(
     }
   }
   job.Radius = this->Radius;
+  job.RefineCorners = this->RefineCorners;
   job.Background = this->BackgroundLabel;
 
   double worldFromAxes[9];

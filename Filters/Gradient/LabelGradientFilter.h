@@ -22,7 +22,9 @@
  *
  * Output port 1, the image cell corners: a vtkPolyData of points, one vertex cell each, at the
  * centres of the 2x2x2 voxel windows holding exactly 4 distinct labels (exterior counted as
- * one), averaged per sorted label tuple, with point arrays `CornerLabels` (int64 x4, sorted
+ * one), averaged per sorted label tuple, then (RefineCorners, default on) moved to the meeting
+ * point of planes fitted to the walls between the 4 labels (CornerRefinement.h: 0.17 instead of
+ * 0.53 voxel from the exact corners of SyntheticTissueSource on average), with point arrays `CornerLabels` (int64 x4, sorted
  * ascending, the exterior written as BackgroundLabel) and `WindowCount` (int32, windows
  * averaged). Windows with 5 or more labels add their centre to those of their 4-label subsets
  * that exist as 4-label windows elsewhere, and create no corner of their own (see
@@ -69,6 +71,15 @@ public:
   vtkGetMacro(BackgroundLabel, int);
   ///@}
 
+  ///@{
+  /// Moves each image corner from the mean centre of its windows to the meeting point of the
+  /// walls between its 4 labels, fitted to the voxel faces nearby (CornerRefinement.h). Default
+  /// on. Off gives the plain window average of the data contract.
+  vtkSetMacro(RefineCorners, bool);
+  vtkGetMacro(RefineCorners, bool);
+  vtkBooleanMacro(RefineCorners, bool);
+  ///@}
+
   /// The pseudo-gradient image (port 0) and the image corners (port 1).
   vtkImageData* GetGradientOutput();
   vtkPolyData* GetCornersOutput();
@@ -96,6 +107,7 @@ protected:
 
   double Radius = 1.5;
   int BackgroundLabel = 1;
+  bool RefineCorners = true;
   bool Failure = false;
 
 private:

@@ -7,6 +7,7 @@ list(APPEND sources
   Gradient/SeparableGaussian.cxx
   Gradient/PhysicalGradient.cxx
   Gradient/CornerWindows.cxx
+  Gradient/CornerRefinement.cxx
   Gradient/LargeBuffer.cxx)
 list(APPEND private_headers
   Gradient/LabelImageView.h
@@ -15,4 +16,5 @@ list(APPEND private_headers
   Gradient/SeparableGaussian.h
   Gradient/PhysicalGradient.h
   Gradient/CornerWindows.h
+  Gradient/CornerRefinement.h
   Gradient/LargeBuffer.h)

@@ -15,6 +15,8 @@
 #include "vtkUnsignedShortArray.h"
 
 #include <algorithm>
+#include <cmath>
+#include <iostream>
 #include <functional>
 #include <map>
 #include <set>
@@ -59,11 +61,13 @@ struct Found
   int Windows;
 };
 
-std::vector<Found> RunCorners(vtkImageData* image, int background = 1)
+// The window definition (RefineCorners off) unless `refine`.
+std::vector<Found> RunCorners(vtkImageData* image, int background = 1, bool refine = false)
 {
   vtkNew<LabelGradientFilter> filter;
   filter->SetInputData(image);
   filter->SetBackgroundLabel(background);
+  filter->SetRefineCorners(refine);
   filter->Update();
   vtkPolyData* corners = filter->GetCornersOutput();
   auto* labels = vtkTypeInt64Array::SafeDownCast(corners->GetPointData()->GetArray("CornerLabels"));
@@ -167,6 +171,7 @@ TEST(ImageCorners, FiveLabelWindowRefinesExistingCornersOnly)
 
   vtkNew<LabelGradientFilter> filter;
   filter->SetInputData(image);
+  filter->SetRefineCorners(false);
   filter->Update();
   vtkFieldData* fd = filter->GetCornersOutput()->GetFieldData();
   ASSERT_NE(fd->GetArray("ManyLabelWindows"), nullptr);
@@ -257,6 +262,25 @@ TEST(ImageCorners, RealCropHas351Tuples)
       EXPECT_NEAR(c.Point[a], (r.second.first[a] + e.first[a]) / windows, 1e-9);
     }
   }
+  // Sub-voxel refinement (the default) keeps the tuples and window counts and moves the points by
+  // at most 1.5 voxel.
+  const std::vector<Found> refined = RunCorners(image, 1, true);
+  ASSERT_EQ(refined.size(), corners.size());
+  int moved = 0;
+  for (size_t k = 0; k < refined.size(); ++k)
+  {
+    EXPECT_EQ(refined[k].Labels, corners[k].Labels);
+    EXPECT_EQ(refined[k].Windows, corners[k].Windows);
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a)
+    {
+      d2 += (refined[k].Point[a] - corners[k].Point[a]) * (refined[k].Point[a] - corners[k].Point[a]);
+    }
+    EXPECT_LE(std::sqrt(d2), 1.5 + 1e-9);
+    moved += d2 > 0;
+  }
+  EXPECT_GT(moved, 300) << "most corners of the real crop are refined";
+  std::cout << "real crop: " << moved << " of " << refined.size() << " corners refined\n";
   std::cout << "real crop: " << corners.size() << " corners, " << withExterior
             << " with the exterior, " << many.size() << " windows with 5+ labels\n";
 }

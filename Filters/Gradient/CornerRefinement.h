@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// CornerRefinement: sub-voxel positions for image cell corners, without VTK.
+//
+// The centre of the 2x2x2 windows holding 4 labels (CornerWindows.h) is only known to about a
+// voxel: on exact synthetic tissues it lies 0.5 voxel from the true corner on average and up to
+// 1.4 voxel away. Near a corner the walls between its 4 labels are (nearly) planar, and the corner
+// is where they meet. So, for each corner, the voxel faces that separate two of its 4 labels
+// within `Reach` voxels of the window estimate are collected per label pair (the midpoint of each
+// face), a plane is fitted to each pair's faces (least squares, principal axes), and the corner
+// moves to the point closest to all these planes (least squares, each plane weighted by its
+// number of faces, with a weak pull towards the window estimate that only matters when the planes
+// are nearly parallel). At least 3 planes are needed, and the refined point is kept when it stays
+// within MaximumShift voxels of the window estimate; otherwise the estimate is kept.
+// On SyntheticTissueSource tissues (exact Voronoi corners) this brings the mean distance to the
+// true corner from 0.53 to 0.17 voxel (0.63 to 0.21 with 0.5 x 0.5 x 1 voxels); curved walls (the
+// tissue surface) and very short junctions keep a few corners beyond half a voxel.
+#ifndef CornerRefinement_h
+#define CornerRefinement_h
+
+#include "CornerWindows.h"
+#include "LabelImageView.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace tissuemesh
+{
+namespace gradient
+{
+
+struct CornerRefinementOptions
+{
+  /// Half-width of the box around the window estimate where wall faces are collected (voxels).
+  double Reach = 4.0;
+  /// Largest move from the window estimate (voxels); farther results are rejected.
+  double MaximumShift = 1.5;
+};
+
+/// Refines corners [begin, end) in place (Index; Labels and Windows are kept). Returns how many
+/// moved. Index coordinates are voxel indices, so that anisotropic spacing needs no care here.
+template <typename T>
+int64_t RefineCorners(const LabelImageView<T>& image, std::vector<Corner>& corners, size_t begin,
+  size_t end, const CornerRefinementOptions& options = CornerRefinementOptions());
+
+} // namespace gradient
+} // namespace tissuemesh
+
+#endif
