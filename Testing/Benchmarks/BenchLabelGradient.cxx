@@ -111,7 +111,7 @@ Run RunFilter(vtkImageData* image)
     run.PhaseCpu.push_back(clock.CpuEnds[i] - previousCpu);
     previousCpu = clock.CpuEnds[i];
     run.Phases.emplace_back(phase.first, phase.second - previous);
-    if (phase.first == "Image corners")
+    if (phase.first.rfind("Image corners", 0) == 0)
     {
       run.Corners += phase.second - previous;
     }

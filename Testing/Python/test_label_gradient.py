@@ -14,6 +14,7 @@ reader = OpenDataFile(path)
 g = LabelGradientFilter(Input=reader)
 tmtest.check(abs(g.Radius - 1.5) < 1e-12, "default Radius is 1.5, got %r" % g.Radius)
 tmtest.check(g.BackgroundLabel == 1, "default BackgroundLabel is 1, got %r" % g.BackgroundLabel)
+tmtest.check(g.RefineCorners == 1, "default RefineCorners is on, got %r" % g.RefineCorners)
 g.UpdatePipeline()
 
 # The ports as the pipeline browser sees them, then the data itself.
