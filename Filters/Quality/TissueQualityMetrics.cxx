@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -45,6 +46,15 @@ using tissuemesh::TissueTopology;
 namespace q = tissuemesh::quality;
 
 const double NaN = std::numeric_limits<double>::quiet_NaN();
+
+// Surface corners closer than this (voxels of each axis) to the outermost voxel faces of the
+// image are where the image border cuts the tissue.
+constexpr double BorderMarginVoxels = 2.0;
+
+double Now()
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 enum Row
 {
@@ -204,6 +214,11 @@ int TissueQualityMetrics::NumberOfCriteria()
   return NumberOfRows;
 }
 
+double TissueQualityMetrics::GetCriterionSeconds(int row) const
+{
+  return row >= 0 && row < NumberOfRows ? this->Seconds[row] : 0.0;
+}
+
 TissueQualityMetrics::TissueQualityMetrics()
 {
   this->SetNumberOfInputPorts(3);
@@ -269,6 +284,16 @@ int TissueQualityMetrics::RequestData(
     return 0;
   }
 
+  static_assert(NumberOfRows <= 16, "Seconds holds 16 rows");
+  std::fill(std::begin(this->Seconds), std::end(this->Seconds), 0.0);
+  this->PreparationSeconds = 0.0;
+  double clock = Now();
+  // Charges the time since the last call to a row (or to the preparation, row < 0).
+  auto charge = [&](int row) {
+    const double now = Now();
+    (row < 0 ? this->PreparationSeconds : this->Seconds[row]) += now - clock;
+    clock = now;
+  };
   try
   {
     std::vector<Criterion> rows(NumberOfRows);
@@ -374,16 +399,21 @@ int TissueQualityMetrics::RequestData(
     }
     this->SetProgressText("Triangle criteria");
     this->UpdateProgress(0.1);
+    charge(-1);
 
     // ---- Triangle criteria (need no labels) -------------------------------------------------
     {
       const std::string why = "the mesh has no triangles";
       rows[RowTriangle].Set(q::TriangleQuality(topology, points.data()), why);
+      charge(RowTriangle);
       rows[RowTriangleEccentricity].Set(
         q::TriangleEccentricityQuality(topology, points.data()), why);
+      charge(RowTriangleEccentricity);
       const std::vector<double> areas = q::TriangleAreas(topology, points.data());
       rows[RowHomogeneity].Set(q::SizeHomogeneity(areas), why);
+      charge(RowHomogeneity);
       rows[RowHomogeneityRatio].Set(q::SizeHomogeneityRatio(areas), why);
+      charge(RowHomogeneityRatio);
     }
 
     // ---- Per-cell measures ------------------------------------------------------------------
@@ -477,9 +507,43 @@ int TissueQualityMetrics::RequestData(
 
       rows[RowConvexity].Set(q::CellConvexity(meshVolume, hullVolume, closed),
         ncell == 0 ? "the mesh has no cells" : "no closed cell with a solid hull");
+      charge(RowConvexity);
       rows[RowLightness].Set(q::MeshLightness(triangleCount), "the mesh has no cells");
-      rows[RowAngle].Set(q::SurfaceArrangement(q::SurfaceCornerAngles(topology, points.data())),
-        "the mesh has no surface corner (3 cells and the exterior)");
+      charge(RowLightness);
+      {
+        // Where the image border cuts the tissue, the "exterior" is the end of the image, not
+        // the tissue surface: surface corners there are left out (when the image is known).
+        std::vector<q::SurfaceCorner> corners = q::SurfaceCornerAngles(topology, points.data());
+        size_t cut = 0;
+        if (image && image->GetNumberOfPoints() > 0)
+        {
+          double b[6], sp[3];
+          image->GetBounds(b);
+          image->GetSpacing(sp);
+          auto atBorder = [&](const q::SurfaceCorner& c) {
+            const double* p = &points[3 * static_cast<size_t>(c.Vertex)];
+            for (int i = 0; i < 3; ++i)
+            {
+              const double margin = (0.5 + BorderMarginVoxels) * std::abs(sp[i]);
+              if (p[i] < b[2 * i] + margin || p[i] > b[2 * i + 1] - margin)
+              {
+                return true;
+              }
+            }
+            return false;
+          };
+          const size_t before = corners.size();
+          corners.erase(std::remove_if(corners.begin(), corners.end(), atBorder), corners.end());
+          cut = before - corners.size();
+        }
+        rows[RowAngle].Set(q::SurfaceArrangement(corners),
+          "the mesh has no surface corner (3 cells and the exterior) away from the image border");
+        if (cut > 0)
+        {
+          rows[RowAngle].AddNote(std::to_string(cut) + " corners at the image border left out");
+        }
+      }
+      charge(RowAngle);
     }
     else
     {
@@ -510,6 +574,7 @@ int TissueQualityMetrics::RequestData(
     };
 
     // ---- Image criteria ---------------------------------------------------------------------
+    charge(-1);
     double voxelSize = 1.0;
     if (!image)
     {
@@ -638,6 +703,7 @@ int TissueQualityMetrics::RequestData(
         }
         rows[RowRegion].Set(q::RegionConsistency(meshVolume, imageVolume, useRegion),
           "no closed mesh cell is found in the image");
+        charge(RowRegion);
 
         // Coverage: the image's cells that the mesh has.
         int64_t imageCells = 0, meshed = 0;
@@ -664,6 +730,7 @@ int TissueQualityMetrics::RequestData(
         {
           rows[RowCoverage].NotComputed("the image has no cell");
         }
+        charge(RowCoverage);
 
         if (this->ComputeDice)
         {
@@ -703,6 +770,7 @@ int TissueQualityMetrics::RequestData(
             }
           });
           rows[RowDice].Set(q::MeanOver(dice, useRegion), "no closed mesh cell is found in the image");
+          charge(RowDice);
         }
         else
         {
@@ -717,6 +785,7 @@ int TissueQualityMetrics::RequestData(
     this->UpdateProgress(0.8);
 
     // ---- Corner criteria --------------------------------------------------------------------
+    charge(-1);
     if (haveLabels)
     {
       if (!cornerSet || cornerSet->GetNumberOfPoints() == 0)
@@ -746,6 +815,7 @@ int TissueQualityMetrics::RequestData(
         rows[RowPoint].Set(
           q::InterestPointPreservation(imageCorners, meshCorners.Coordinates, voxelSize),
           "the mesh has no corner (vertex of 4 or more cells)");
+        charge(RowPoint);
         std::vector<int64_t> flat;
         if (ReadInt64Tuples(
               cornerSet->GetPointData()->GetArray("CornerLabels"), 0, ncorner, 4, flat))
@@ -761,6 +831,7 @@ int TissueQualityMetrics::RequestData(
             "no image corner has a mesh corner with the same 4 labels");
           rows[RowPointSameLabels].AddNote(std::to_string(matched) + " of " +
             std::to_string(ncorner) + " image corners matched by labels");
+          charge(RowPointSameLabels);
         }
         else
         {
@@ -770,6 +841,7 @@ int TissueQualityMetrics::RequestData(
     }
 
     // ---- Output tables ----------------------------------------------------------------------
+    charge(-1);
     vtkNew<vtkStringArray> name;
     name->SetName("Criterion");
     vtkNew<vtkDoubleArray> value;
@@ -836,6 +908,7 @@ int TissueQualityMetrics::RequestData(
     addInt("InImage", [&](size_t i) { return inImage[i]; });
     addDouble("Dice", dice);
 
+    charge(-1);
     this->UpdateProgress(1.0);
     return 1;
   }

@@ -27,6 +27,8 @@
  *     CGAL convex_hull_3).
  *  4. `Surface arrangement`: the paper's angle formula on the surface corners (3 cells and the
  *     exterior); tangent plane normal = mean of the unit exterior-facing triangle normals there.
+ *     With an image, corners within 2 voxels of its outermost voxel faces are left out: there
+ *     the image border, not the tissue surface, cuts the cells.
  *  5. `Triangle quality`: mean (2 / (3 sqrt 3)) (sin A + sin B + sin C) over all triangles.
  *  6. `Size homogeneity`: min(1, sqrt 2 - std(A) / mean(A)) over all triangle areas.
  *  7. `Mesh lightness`: min(1, 152 / mean number of triangles per cell).
@@ -93,6 +95,14 @@ public:
   void SetImageConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(1, output); }
   void SetCornersConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(2, output); }
 
+  /// Wall-clock seconds spent on one criterion row in the last run (0 when not computed), and
+  /// on reading the mesh and building its topology, which all criteria share. The per-cell
+  /// measures (closure, volumes, hulls) count for Cell convexity, the label count of the image
+  /// for Region consistency. For benchmarks; not part of the output, which stays identical
+  /// from run to run.
+  double GetCriterionSeconds(int row) const;
+  vtkGetMacro(PreparationSeconds, double);
+
   /// The criterion names, in row order (the first seven are the paper's).
   static const char* CriterionName(int row);
   static int NumberOfCriteria();
@@ -108,6 +118,8 @@ protected:
   vtkIdType BackgroundLabel = 1;
   double TargetValue = 0.8;
   bool ComputeDice = true;
+  double PreparationSeconds = 0.0;
+  double Seconds[16] = { 0 };
 
 private:
   TissueQualityMetrics(const TissueQualityMetrics&) = delete;

@@ -10,7 +10,8 @@
         the label image), Interest point preservation (distance, in voxels, from each image cell
         corner to the nearest mesh corner), Cell convexity (cell volume over the volume of the
         convex hull of its vertices), Surface arrangement (angles of three cells meeting on the
-        tissue surface, ideally 120 degrees), Triangle quality (how close triangles are to
+        tissue surface, ideally 120 degrees; where the image border cuts the tissue, within 2
+        voxels of it, corners are left out), Triangle quality (how close triangles are to
         equilateral), Size homogeneity (spread of the triangle areas) and Mesh lightness
         (about 152 triangles per cell or fewer). Output 'Criteria' is a table with one row per
         criterion: Value (0 to 1, 1 best), Target (acceptability threshold), Computed (0 when

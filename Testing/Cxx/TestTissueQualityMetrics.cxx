@@ -30,6 +30,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <map>
 #include <string>
 
@@ -63,6 +64,7 @@ struct Row
   double Target;
   int Computed;
   std::string Note;
+  int64_t Count;
 };
 
 struct Result
@@ -111,7 +113,8 @@ Result Score(TissueQualityMetrics* f, vtkPolyData* mesh, vtkImageData* image = n
     r.Rows[name] = { r.Criteria->GetValueByName(i, "Value").ToDouble(),
       r.Criteria->GetValueByName(i, "Target").ToDouble(),
       r.Criteria->GetValueByName(i, "Computed").ToInt(),
-      r.Criteria->GetValueByName(i, "Note").ToString() };
+      r.Criteria->GetValueByName(i, "Note").ToString(),
+      r.Criteria->GetValueByName(i, "Count").ToLongLong() };
   }
   return r;
 }
@@ -293,6 +296,16 @@ TEST(TissueQualityMetrics, CornersDisplacedInVoxelsOfTheImage)
   EXPECT_NEAR(r1["Interest point preservation"].Value, std::sqrt(3.0) / 3.0, 1e-12);
   // The angle criterion on these prisms: 120 degrees at both surface corners.
   EXPECT_DOUBLE_EQ(r1["Surface arrangement"].Value, 1.0);
+  // With the small image, both corners lie at (or beyond) its border: left out, and said so.
+  EXPECT_EQ(r["Surface arrangement"].Computed, 0);
+  EXPECT_NE(r["Surface arrangement"].Note.find("2 corners at the image border"), std::string::npos)
+    << r["Surface arrangement"].Note;
+  // An image that holds the tissue with room to spare keeps them.
+  vtkNew<TissueQualityMetrics> h;
+  auto big = LabelImage(12, 12, 40, [](int, int, int) { return 2; }, { { 1, 1, 1 } }, { { -6, -6, -10 } });
+  const Result r2 = Score(h, mesh, big, corners);
+  EXPECT_EQ(r2["Surface arrangement"].Count, 2);
+  EXPECT_DOUBLE_EQ(r2["Surface arrangement"].Value, 1.0);
 }
 
 TEST(TissueQualityMetrics, MeshAndImageDoNotOverlap)
@@ -442,4 +455,99 @@ TEST(TissueQualityMetrics, SameResultWithOneAndTwoThreads)
     EXPECT_EQ(std::memcmp(&results[0][i], &results[1][i], sizeof(double)), 0)
       << "value " << i << ": " << results[0][i] << " vs " << results[1][i];
   }
+}
+
+namespace
+{
+// The mesh of a label image: CellComplexMesher's default output when it is in the build, the
+// voxel-face mesh otherwise.
+vtkSmartPointer<vtkPolyData> MeshOf(vtkImageData* image, std::string& how)
+{
+#ifdef TISSUEMESH_HAVE_MESHER
+  vtkNew<CellComplexMesher> mesher;
+  mesher->SetInputData(image);
+  mesher->Update();
+  how = "CellComplexMesher";
+  return vtkPolyData::SafeDownCast(mesher->GetOutputDataObject(0));
+#else
+  how = "voxel-face mesh (no CellComplexMesher in this build)";
+  return ToPolyData(VoxelFaceMesh(image));
+#endif
+}
+
+// Checks that hold on any tissue mesh: a cell's volume never exceeds its hull's, the per-cell
+// exterior areas add up to the area of the exterior triangles.
+void CheckInvariants(const Result& r, vtkPolyData* mesh)
+{
+  for (vtkIdType i = 0; i < r.Cells->GetNumberOfRows(); ++i)
+  {
+    if (r.Cells->GetValueByName(i, "Closed").ToInt())
+    {
+      const double v = r.Cells->GetValueByName(i, "MeshVolume").ToDouble();
+      const double h = r.Cells->GetValueByName(i, "HullVolume").ToDouble();
+      EXPECT_LE(v, h * (1 + 1e-9)) << "cell " << r.Cells->GetValueByName(i, "Label").ToString();
+      EXPECT_GT(v, 0.0);
+    }
+  }
+  double exterior = 0, sum = 0;
+  vtkDataArray* labels = mesh->GetCellData()->GetArray("CellLabels");
+  for (vtkIdType t = 0; t < mesh->GetNumberOfCells(); ++t)
+  {
+    if (labels->GetComponent(t, 0) == 1 || labels->GetComponent(t, 1) == 1)
+    {
+      double p[3][3];
+      vtkIdType n;
+      const vtkIdType* ids;
+      mesh->GetCellPoints(t, n, ids);
+      for (int k = 0; k < 3; ++k)
+        mesh->GetPoint(ids[k], p[k]);
+      double u[3], w[3], c[3];
+      vtkMath::Subtract(p[1], p[0], u);
+      vtkMath::Subtract(p[2], p[0], w);
+      vtkMath::Cross(u, w, c);
+      exterior += 0.5 * vtkMath::Norm(c);
+    }
+  }
+  for (vtkIdType i = 0; i < r.Cells->GetNumberOfRows(); ++i)
+    sum += r.Cells->GetValueByName(i, "ExteriorArea").ToDouble();
+  EXPECT_NEAR(sum, exterior, 1e-9 * exterior);
+}
+} // namespace
+
+TEST(TissueQualityMetrics, RealCrop)
+{
+  vtkSmartPointer<vtkImageData> image = ReadSharedImage("sam-crop-114cells.mha");
+  if (!image)
+  {
+    GTEST_SKIP() << "shared data file 'sam-crop-114cells.mha' is absent: test skipped";
+  }
+  std::string how;
+  vtkSmartPointer<vtkPolyData> mesh = MeshOf(image, how);
+  ASSERT_TRUE(mesh && mesh->GetNumberOfCells() > 0);
+  vtkSmartPointer<vtkPolyData> corners = ImageCorners(image);
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, mesh, image, corners);
+  EXPECT_TRUE(messages.Errors.empty()) << messages.Errors;
+  std::cout << "sam-crop-114cells, " << how << ": " << mesh->GetNumberOfCells() << " triangles, "
+            << r.Cells->GetNumberOfRows() << " cells, " << corners->GetNumberOfPoints()
+            << " image corners\n";
+  for (size_t i = 0; i < r.Names.size(); ++i)
+  {
+    std::cout << "  " << r.Names[i] << ": " << r[r.Names[i]].Value << " ("
+              << r.Criteria->GetValueByName(i, "Count").ToString() << ") " << r[r.Names[i]].Note
+              << "\n";
+  }
+  for (const char* name : Seven)
+  {
+    EXPECT_EQ(r[name].Computed, 1) << name << ": " << r[name].Note;
+    EXPECT_GE(r[name].Value, 0.0) << name;
+    EXPECT_LE(r[name].Value, 1.0) << name;
+  }
+  EXPECT_GE(r.Cells->GetNumberOfRows(), 100);
+  CheckInvariants(r, mesh);
+  // A usable mesh of the crop: most cells meshed, mean volume error and overlap within 40 %.
+  EXPECT_GT(r["Cell coverage"].Value, 0.9);
+  EXPECT_GT(r["Region consistency"].Value, 0.6);
+  EXPECT_GT(r["Region consistency (Dice)"].Value, 0.6);
 }
