@@ -6,10 +6,11 @@ the voxels of each cell, so region consistency and the Dice overlap are 1."""
 IMAGE_SCRIPT = r"""
 import numpy as np
 from vtkmodules.util import numpy_support
-nx, ny, nz = 12, 9, 8
+nx, ny, nz = 16, 13, 12
 i, j, k = np.meshgrid(np.arange(nx), np.arange(ny), np.arange(nz), indexing="ij")
-lab = np.where((i + (j + k) % 3) < 7, 5, np.where(j < 4, 9, 12))
-outside = (i < 2) | (j < 1) | (k < 1) | (i > 10) | (j > 7) | (k > 6)
+lab = np.where((i + (j + k) % 3) < 9, 5, np.where(j < 6, 9, 12))
+# Three voxels of exterior all round: the tissue surface is away from the image border.
+outside = (i < 3) | (j < 3) | (k < 3) | (i > 12) | (j > 9) | (k > 8)
 lab = np.where(outside, 1, lab).astype(np.uint16)
 out = self.GetOutput()
 out.SetDimensions(nx, ny, nz)
@@ -22,7 +23,7 @@ out.GetPointData().SetScalars(a)
 
 IMAGE_INFO_SCRIPT = r"""
 from paraview import util
-util.SetOutputWholeExtent(self, [0, 11, 0, 8, 0, 7])
+util.SetOutputWholeExtent(self, [0, 15, 0, 12, 0, 11])
 """
 
 MESH_SCRIPT = r"""
