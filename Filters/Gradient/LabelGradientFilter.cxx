@@ -4,6 +4,7 @@
 #include "CornerWindows.h"
 #include "LabelBall.h"
 #include "LabelCount.h"
+#include "LargeBuffer.h"
 #include "PhysicalGradient.h"
 #include "SeparableGaussian.h"
 #include "TissueMeshSMP.h"
@@ -82,15 +83,19 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
 
   const Ball ball = MakeBall(job.Radius, ratios);
   {
-    std::vector<uint8_t> flags(static_cast<size_t>(n));
+    LargeArray<uint8_t> flags = MakeLargeArray<uint8_t>(static_cast<size_t>(n));
+    if (!flags)
+    {
+      throw std::bad_alloc();
+    }
     if (!run(d[2], 0.1, 0.2, "Label count: uniform neighbourhoods", [&](int64_t b, int64_t e) {
-          ComputeUniformBoxFlags(image, ball.HalfWidth, flags.data(), b, e);
+          ComputeUniformBoxFlags(image, ball.HalfWidth, flags.get(), b, e);
         }))
     {
       return false;
     }
     if (!run(d[2], 0.2, 0.45, "Label count", [&](int64_t b, int64_t e) {
-          CountLabelsInBall(image, ball, flags.data(), job.Field, b, e);
+          CountLabelsInBall(image, ball, flags.get(), job.Field, b, e);
         }))
     {
       return false;
@@ -218,6 +223,10 @@ int LabelGradientFilter::RequestInformation(
   {
     imageInfo->CopyEntry(inInfo, vtkDataObject::ORIGIN());
   }
+  if (inInfo && inInfo->Has(vtkDataObject::DIRECTION()))
+  {
+    imageInfo->CopyEntry(inInfo, vtkDataObject::DIRECTION());
+  }
   cornerInfo->Remove(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT());
   cornerInfo->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   return 1;
@@ -305,6 +314,20 @@ int LabelGradientFilter::RequestData(
   const int64_t n = dims[0] * dims[1] * dims[2];
 
   vtkDataArray* labels = this->GetInputArrayToProcess(0, inputVector);
+  vtkInformation* selection = this->GetInputArrayInformation(0);
+  const char* requested = selection && selection->Has(vtkDataObject::FIELD_NAME())
+    ? selection->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
+  if (!labels && requested && *requested)
+  {
+    vtkErrorMacro(<< "The image has no point array named '" << requested << "' to read labels from.");
+    return 0;
+  }
+  if (!labels)
+  {
+    // No name chosen (e.g. a proxy created in pvpython before its reader ran): the point scalars.
+    labels = input->GetPointData()->GetScalars();
+  }
   if (!labels)
   {
     vtkErrorMacro(<< "The image has no label array: it needs integer point scalars (or select "
@@ -392,13 +415,21 @@ int LabelGradientFilter::RequestData(
     vtkNew<vtkFloatArray> vectors;
     vectors->SetName("LabelGradientVector");
     vectors->SetNumberOfComponents(3);
-    if (!field->Allocate(n) || !vectors->Allocate(3 * n))
+    float* fieldMemory = static_cast<float*>(AllocateLarge(static_cast<size_t>(n) * sizeof(float)));
+    if (fieldMemory)
+    {
+      field->SetArray(fieldMemory, n, 0, vtkFloatArray::VTK_DATA_ARRAY_FREE);
+    }
+    float* vectorMemory = static_cast<float*>(AllocateLarge(static_cast<size_t>(3 * n) * sizeof(float)));
+    if (vectorMemory)
+    {
+      vectors->SetArray(vectorMemory, 3 * n, 0, vtkFloatArray::VTK_DATA_ARRAY_FREE);
+    }
+    if (!fieldMemory || !vectorMemory)
     {
       vtkErrorMacro(<< "Not enough memory for the pseudo-gradient of " << n << " voxels.");
       return 0;
     }
-    field->SetNumberOfTuples(n);
-    vectors->SetNumberOfTuples(n);
     job.Field = field->GetPointer(0);
     job.Vectors = vectors->GetPointer(0);
 
