@@ -223,6 +223,10 @@ int LabelGradientFilter::RequestInformation(
   {
     imageInfo->CopyEntry(inInfo, vtkDataObject::ORIGIN());
   }
+  if (inInfo && inInfo->Has(vtkDataObject::DIRECTION()))
+  {
+    imageInfo->CopyEntry(inInfo, vtkDataObject::DIRECTION());
+  }
   cornerInfo->Remove(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT());
   cornerInfo->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   return 1;
@@ -310,6 +314,20 @@ int LabelGradientFilter::RequestData(
   const int64_t n = dims[0] * dims[1] * dims[2];
 
   vtkDataArray* labels = this->GetInputArrayToProcess(0, inputVector);
+  vtkInformation* selection = this->GetInputArrayInformation(0);
+  const char* requested = selection && selection->Has(vtkDataObject::FIELD_NAME())
+    ? selection->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
+  if (!labels && requested && *requested)
+  {
+    vtkErrorMacro(<< "The image has no point array named '" << requested << "' to read labels from.");
+    return 0;
+  }
+  if (!labels)
+  {
+    // No name chosen (e.g. a proxy created in pvpython before its reader ran): the point scalars.
+    labels = input->GetPointData()->GetScalars();
+  }
   if (!labels)
   {
     vtkErrorMacro(<< "The image has no label array: it needs integer point scalars (or select "
