@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// EnergyMeshOptimizer on real data: the 114-cell crop of a meristem, meshed by CellComplexMesher,
-// with LabelGradientFilter's pseudo-gradient and corners. The full energy at the paper's default
+// EnergyMeshOptimizer on real and synthetic data: the 114-cell crop of a meristem and the
+// synthetic tissue (SyntheticTissueSource, exact corners), meshed by CellComplexMesher, with
+// LabelGradientFilter's pseudo-gradient and corners. The full energy at the paper's default
 // weights must improve what the paper says it improves (region consistency, corner distance,
 // convexity, planarity residual) while the mean triangle quality stays within 0.02, with no
 // inverted or degenerate triangle, and the topology unchanged. The measures come from
@@ -10,6 +11,7 @@
 #include "CellComplexMesher.h"
 #include "EnergyMeshOptimizer.h"
 #include "LabelGradientFilter.h"
+#include "SyntheticTissueSource.h"
 #include "TissueMeshTesting.h"
 #include "TissueQualityMetrics.h"
 
@@ -205,12 +207,10 @@ double Seconds(std::chrono::steady_clock::time_point t0)
 }
 } // namespace
 
-TEST(EnergyMeshOptimizerReal, CropImprovesThePapersCriteria)
+// The whole check on one label image; `truth` are the corners the corner distance is measured
+// against (the image corners, or the exact ones of the synthetic tissue).
+void CheckOptimisation(vtkImageData* image, vtkPolyData* truth)
 {
-  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
-  vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
-  ASSERT_NE(image, nullptr);
-
   auto t0 = std::chrono::steady_clock::now();
   vtkNew<LabelGradientFilter> gradient;
   gradient->SetInputData(image);
@@ -220,12 +220,13 @@ TEST(EnergyMeshOptimizerReal, CropImprovesThePapersCriteria)
   mesher->Update();
   vtkPolyData* mesh = mesher->GetOutput(0);
   ASSERT_GT(mesh->GetNumberOfPolys(), 1000);
-  vtkPolyData* corners = vtkPolyData::SafeDownCast(gradient->GetOutputDataObject(1));
-  ASSERT_GT(corners->GetNumberOfPoints(), 100);
+  vtkPolyData* imageCorners = vtkPolyData::SafeDownCast(gradient->GetOutputDataObject(1));
+  ASSERT_GT(imageCorners->GetNumberOfPoints(), 100);
+  vtkPolyData* corners = truth ? truth : imageCorners;
   std::printf("gradient + mesh: %.1f s, %lld vertices, %lld triangles, %lld image corners\n",
     Seconds(t0), static_cast<long long>(mesh->GetNumberOfPoints()),
     static_cast<long long>(mesh->GetNumberOfPolys()),
-    static_cast<long long>(corners->GetNumberOfPoints()));
+    static_cast<long long>(imageCorners->GetNumberOfPoints()));
 
   t0 = std::chrono::steady_clock::now();
   vtkNew<EnergyMeshOptimizer> optimizer;
@@ -279,7 +280,7 @@ TEST(EnergyMeshOptimizerReal, CropImprovesThePapersCriteria)
   if (!(after.Region > before.Region) || !(std::fabs(after.Triangle - before.Triangle) < 0.02))
   {
     std::printf("NOTE: with the paper's default weights, region consistency goes %.4f -> %.4f and "
-                "triangle quality %.4f -> %.4f on this crop: the prior terms (planarity, line) "
+                "triangle quality %.4f -> %.4f on this tissue: the prior terms (planarity, line) "
                 "outweigh the image term and shrink the cells.\n",
       before.Region, after.Region, before.Triangle, after.Triangle);
   }
@@ -304,4 +305,24 @@ TEST(EnergyMeshOptimizerReal, CropImprovesThePapersCriteria)
   EXPECT_GT(imageRegularity.Convexity, before.Convexity);
   EXPECT_LT(imageRegularity.Planarity, before.Planarity);
   EXPECT_LT(std::fabs(imageRegularity.Triangle - before.Triangle), 0.02);
+}
+
+TEST(EnergyMeshOptimizerIntegration, RealCrop)
+{
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
+  vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
+  ASSERT_NE(image, nullptr);
+  CheckOptimisation(image, nullptr);
+}
+
+TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
+{
+  vtkNew<SyntheticTissueSource> source;
+  source->Update();
+  vtkImageData* image = vtkImageData::SafeDownCast(source->GetOutputDataObject(0));
+  vtkPolyData* exact = vtkPolyData::SafeDownCast(source->GetOutputDataObject(1));
+  ASSERT_NE(image, nullptr);
+  ASSERT_NE(exact, nullptr);
+  std::printf("synthetic tissue: %lld exact corners\n", static_cast<long long>(exact->GetNumberOfPoints()));
+  CheckOptimisation(image, exact);
 }
