@@ -551,3 +551,78 @@ TEST(TissueQualityMetrics, RealCrop)
   EXPECT_GT(r["Region consistency"].Value, 0.6);
   EXPECT_GT(r["Region consistency (Dice)"].Value, 0.6);
 }
+
+#ifdef TISSUEMESH_HAVE_SYNTHETIC_SOURCE
+TEST(TissueQualityMetrics, SyntheticTissueVolumes)
+{
+  vtkNew<SyntheticTissueSource> source;
+  source->SetNumberOfCells(40);
+  source->Update();
+  auto* image = vtkImageData::SafeDownCast(source->GetOutputDataObject(0));
+  auto* corners = vtkPolyData::SafeDownCast(source->GetOutputDataObject(1));
+  auto* truth = vtkTable::SafeDownCast(source->GetOutputDataObject(2));
+  ASSERT_TRUE(image && corners && truth);
+  ASSERT_EQ(truth->GetNumberOfRows(), 40);
+  auto truthOf = [&](const char* column, int64_t label) {
+    for (vtkIdType i = 0; i < truth->GetNumberOfRows(); ++i)
+      if (truth->GetValueByName(i, "Label").ToLongLong() == label)
+        return truth->GetValueByName(i, column).ToDouble();
+    ADD_FAILURE() << "label " << label << " not in the source's table";
+    return std::nan("");
+  };
+
+  // The voxel-face mesh: image and mesh volumes are the source's voxel volumes, exactly.
+  {
+    auto mesh = ToPolyData(VoxelFaceMesh(image));
+    vtkNew<TissueQualityMetrics> f;
+    const Result r = Score(f, mesh, image, corners);
+    ASSERT_EQ(r.Cells->GetNumberOfRows(), 40);
+    for (vtkIdType i = 0; i < 40; ++i)
+    {
+      const int64_t label = r.Cells->GetValueByName(i, "Label").ToLongLong();
+      const double voxels = truthOf("VoxelVolume", label);
+      EXPECT_DOUBLE_EQ(r.Cell("ImageVolume", label), voxels) << label;
+      EXPECT_NEAR(r.Cell("MeshVolume", label), voxels, 1e-9 * voxels) << label;
+      EXPECT_DOUBLE_EQ(r.Cell("Dice", label), 1.0) << label;
+      EXPECT_EQ(r.Cell("OnSurface", label), truthOf("OnSurface", label)) << label;
+    }
+    EXPECT_NEAR(r["Region consistency"].Value, 1.0, 1e-9);
+  }
+
+  // The mesher's mesh against the exact (convex) cells.
+#ifdef TISSUEMESH_HAVE_MESHER
+  std::string how;
+  auto mesh = MeshOf(image, how);
+  vtkNew<TissueQualityMetrics> f;
+  const Result r = Score(f, mesh, image, corners);
+  double sumError = 0, sumVoxelError = 0;
+  int n = 0;
+  for (vtkIdType i = 0; i < r.Cells->GetNumberOfRows(); ++i)
+  {
+    if (!r.Cells->GetValueByName(i, "Closed").ToInt())
+      continue;
+    const int64_t label = r.Cells->GetValueByName(i, "Label").ToLongLong();
+    const double exact = truthOf("ExactVolume", label);
+    const double mv = r.Cell("MeshVolume", label);
+    sumError += std::abs(mv - exact) / exact;
+    sumVoxelError += std::abs(truthOf("VoxelVolume", label) - exact) / exact;
+    ++n;
+  }
+  ASSERT_GE(n, 36) << "most cells meshed and closed";
+  std::cout << "synthetic, " << how << ": " << n << " closed cells, mean |V_mesh - V_exact| / "
+            << "V_exact = " << sumError / n << " (voxels vs exact: " << sumVoxelError / n
+            << "); convexity " << r["Cell convexity"].Value << ", region "
+            << r["Region consistency"].Value << ", points " << r["Interest point preservation"].Value
+            << ", angles " << r["Surface arrangement"].Value << "\n";
+  EXPECT_LT(sumError / n, 0.15);
+  // The exact cells are convex; the mesh of their voxels is less so (about 0.77 here): vertices
+  // follow the voxel staircase.
+  EXPECT_GT(r["Cell convexity"].Value, 0.6);
+  CheckInvariants(r, mesh);
+  for (const char* name : Seven)
+  {
+    EXPECT_EQ(r[name].Computed, 1) << name << ": " << r[name].Note;
+  }
+#endif
+}
+#endif
