@@ -122,10 +122,11 @@ TISSUEMESH_INR_EXPORT void SwapBytes(void* data, std::size_t count, int bytesPer
 /**
  * Gives the destination of the voxels: a buffer of at least 'bytes' bytes that keeps the
  * content of the buffer returned by the previous call (realloc semantics), or nullptr to stop
- * (allocation failed). Called once with header.PayloadSize() for plain data; for compressed
- * data with growing sizes (at most twice what the stream has really produced so far, and at
- * least 1 MiB), ending with header.PayloadSize(), so that a lying header cannot make the
- * reader reserve memory for voxels that are not there. 'bytes' is a multiple of the value size.
+ * (allocation failed). Called once with header.PayloadSize() for plain data (whose size is
+ * checked first). For compressed data, first with min(1 MiB, payload), then with a doubled size
+ * each time the buffer is full of decoded voxels, the last call with header.PayloadSize(): a
+ * lying header cannot make the reader reserve memory for voxels that are not there. 'bytes' is
+ * always a whole number of values.
  */
 using Allocator = std::function<void*(const Header& header, std::uint64_t bytes)>;
 
