@@ -889,7 +889,9 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*abort)(void*), void*
     };
     // Phase 1, global: a budget of rounds that keeps it within about a second; small tissues
     // (the ones tests use) converge.
-    const int maxRounds = std::max(2, std::min(200, 20000 / std::max(1, n)));
+    // Cells under 6 voxels across cannot keep their corners a voxel apart: no repair then.
+    const bool repair = this->Parameters.CellSize >= 6.0;
+    const int maxRounds = !repair || n > 5000 ? 0 : std::max(2, std::min(200, 20000 / std::max(1, n)));
     this->RepairRounds = 0;
     Bad bad;
     if (!evaluate(bad))
@@ -998,7 +1000,7 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*abort)(void*), void*
     const int maxSweeps = 20;
     const int candidates = 8;
     // Within a bounded number of local evaluations (about 0.1 ms each).
-    int64_t budget = 12000;
+    int64_t budget = repair ? 12000 : 0;
     for (int sweep = 0; !bad.empty() && sweep < maxSweeps && budget > 0; ++sweep)
     {
       if (abort && abort(data))
@@ -1655,7 +1657,7 @@ void SyntheticTissue::ComputeExactVolumes(const std::vector<std::vector<int>>& n
     }
     return sum * h;
   };
-  const double tolerance = 1e-10 * this->CellDiameter * this->CellDiameter * this->CellDiameter;
+  const double tolerance = 1e-9 * this->CellDiameter * this->CellDiameter * this->CellDiameter;
   // Adaptive bisection where the slice area is not polynomial (the sphere, tangencies).
   std::function<double(int, double, double, double, int)> adapt = [&](int i, double a, double b,
                                                                    double whole, int depth) {
@@ -1669,17 +1671,21 @@ void SyntheticTissue::ComputeExactVolumes(const std::vector<std::vector<int>>& n
   };
   for (int i = 0; i < n; ++i)
   {
-    std::vector<double> z = { C[2], zTop };
+    // A bounded cell inside the dome lies between its lowest and highest Voronoi vertices.
+    std::vector<double> z;
+    if (!interior[i])
+    {
+      z = { C[2], zTop };
+    }
     for (double b : breaks[i])
     {
-      if (b > C[2] && b < zTop)
+      if (interior[i] || (b > C[2] && b < zTop))
       {
         z.push_back(b);
       }
     }
     std::sort(z.begin(), z.end());
     z.erase(std::unique(z.begin(), z.end()), z.end());
-    // Beyond its lowest and highest Voronoi vertices a bounded cell has no volume.
     double volume = 0.0;
     for (size_t k = 0; k + 1 < z.size(); ++k)
     {
@@ -1688,10 +1694,18 @@ void SyntheticTissue::ComputeExactVolumes(const std::vector<std::vector<int>>& n
       {
         continue;
       }
-      const double g = gauss(i, a, b);
-      // Inside the dome the slice area of a polytope is quadratic between vertex heights: one
-      // Gauss rule is exact. Elsewhere the sphere makes it transcendental: refine.
-      volume += interior[i] ? g : adapt(i, a, b, g, 0);
+      if (interior[i])
+      {
+        // The slice area of a polytope is quadratic between vertex heights: the 2-point Gauss
+        // rule is exact.
+        const double h = 0.5 * (b - a), m = 0.5 * (a + b), x = h / std::sqrt(3.0);
+        volume += h * (slice(i, m - x) + slice(i, m + x));
+      }
+      else
+      {
+        // On the dome's surface the sphere makes it transcendental: refine.
+        volume += adapt(i, a, b, gauss(i, a, b), 0);
+      }
     }
     this->Cells[i].ExactVolume = volume;
   }
