@@ -634,7 +634,7 @@ int SyntheticTissue::Nearest(const double q[3], int hint) const
   return best;
 }
 
-bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*abort)(void*), void* data)
+bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*poll)(void*, double), void* data)
 {
   try
   {
@@ -703,7 +703,7 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*abort)(void*), void*
       const int iterations = 80;
       for (int it = 0; it < iterations && n > 1; ++it)
       {
-        if (abort && abort(data))
+        if (poll && poll(data, 0.3 * it / iterations))
         {
           error = "aborted";
           return false;
@@ -900,7 +900,7 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*abort)(void*), void*
     }
     for (int round = 0; !bad.empty() && round < maxRounds; ++round)
     {
-      if (abort && abort(data))
+      if (poll && poll(data, 0.3 + 0.4 * round / maxRounds))
       {
         error = "aborted";
         return false;
@@ -1003,7 +1003,7 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*abort)(void*), void*
     int64_t budget = repair ? 12000 : 0;
     for (int sweep = 0; !bad.empty() && sweep < maxSweeps && budget > 0; ++sweep)
     {
-      if (abort && abort(data))
+      if (poll && poll(data, 0.7 + 0.25 * (1.0 - double(budget) / 12000.0)))
       {
         error = "aborted";
         return false;

@@ -83,8 +83,9 @@ public:
   /// Checks the parameters and lays out the dome and the image grid (cheap: no seeds yet).
   bool Plan(const SyntheticTissueParameters& parameters, std::string& error);
   /// Places the seeds, relaxes them, repairs near-degenerate Voronoi configurations and computes
-  /// the exact corners and volumes. Needs Plan(). `abort` (may be null) is polled.
-  bool PlaceSeeds(std::string& error, bool (*abort)(void*) = nullptr, void* data = nullptr);
+  /// the exact corners and volumes. Needs Plan(). `poll` (may be null) is called with `data` and
+  /// the fraction done; when it returns true the work stops (error "aborted").
+  bool PlaceSeeds(std::string& error, bool (*poll)(void*, double) = nullptr, void* data = nullptr);
   /// Labels the voxels of slices [zBegin, zEnd) into `labels` (x fastest, whole image layout).
   /// Independent per voxel: any split over threads gives the same image.
   void LabelSlices(uint16_t* labels, int zBegin, int zEnd) const;

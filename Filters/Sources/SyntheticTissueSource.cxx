@@ -44,9 +44,12 @@ tissuemesh::SyntheticTissueParameters ParametersOf(int cells, double size, int l
   return p;
 }
 
-bool AbortRequested(void* self)
+// Progress of the seed placement (the first 20 %), and the user's abort.
+bool PollSeeds(void* self, double fraction)
 {
-  return static_cast<SyntheticTissueSource*>(self)->CheckAbort();
+  auto* source = static_cast<SyntheticTissueSource*>(self);
+  source->UpdateProgress(0.2 * fraction);
+  return source->CheckAbort();
 }
 
 vtkSmartPointer<vtkDoubleArray> Scalar(const char* name, double value)
@@ -164,7 +167,7 @@ int SyntheticTissueSource::RequestData(
       vtkErrorMacro(<< error);
       return 0;
     }
-    if (!tissue.PlaceSeeds(error, &AbortRequested, this))
+    if (!tissue.PlaceSeeds(error, &PollSeeds, this))
     {
       if (!this->GetAbortExecute())
       {
