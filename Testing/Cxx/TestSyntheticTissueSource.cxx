@@ -647,3 +647,22 @@ TEST(SyntheticTissueSource, AbortLeavesNoOutput)
   source->Update();
   EXPECT_EQ(source->GetImageOutput()->GetNumberOfPoints(), 0);
 }
+
+// A bigger tissue (the size the later stages are benchmarked at) keeps almost all its corners.
+TEST(SyntheticTissueSource, LargerTissueKeepsItsCorners)
+{
+  const Result r = Make(300, 20.0);
+  ASSERT_TRUE(r.Ok) << r.Message;
+  const double n = double(r.Corners->GetNumberOfPoints());
+  const double ambiguous = Field(r.Corners->GetFieldData(), "AmbiguousCorners");
+  const double dropped = Field(r.Corners->GetFieldData(), "DroppedCorners");
+  std::cout << n << " corners kept, " << ambiguous << " ambiguous, " << dropped << " dropped"
+            << std::endl;
+  EXPECT_GT(n, 5.0 * 300);
+  EXPECT_LE(ambiguous + dropped, 0.01 * n);
+  vtkDataArray* voxels = vtkDataArray::SafeDownCast(r.Cells->GetColumnByName("VoxelCount"));
+  for (vtkIdType i = 0; i < 300; ++i)
+  {
+    EXPECT_GT(voxels->GetTuple1(i), 0.0);
+  }
+}
