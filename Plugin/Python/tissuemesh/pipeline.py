@@ -75,18 +75,28 @@ class _ErrorCollector:
         def on_error(_obj, _event, message):
             self.messages.append(_clean_vtk_message(message))
 
-        self.tags = [self.algorithm.AddObserver("ErrorEvent", on_error)]
+        self.tags = [(self.algorithm, self.algorithm.AddObserver("ErrorEvent", on_error))]
         self.warnings = []
+        self.executive_messages = []
+
+        # The executive adds a generic "returned failure for request" error of its own; keep it
+        # only as a fallback when the algorithm said nothing.
+        @calldata_type(VTK_STRING)
+        def on_executive_error(_obj, _event, message):
+            self.executive_messages.append(_clean_vtk_message(message))
+
+        executive = self.algorithm.GetExecutive()
+        self.tags.append((executive, executive.AddObserver("ErrorEvent", on_executive_error)))
 
         @calldata_type(VTK_STRING)
         def on_warning(_obj, _event, message):
             self.warnings.append(_clean_vtk_message(message))
 
-        self.tags.append(self.algorithm.AddObserver("WarningEvent", on_warning))
+        self.tags.append((self.algorithm, self.algorithm.AddObserver("WarningEvent", on_warning)))
 
     def close(self):
-        for tag in self.tags:
-            self.algorithm.RemoveObserver(tag)
+        for obj, tag in self.tags:
+            obj.RemoveObserver(tag)
 
 
 def _clean_vtk_message(message):
@@ -110,7 +120,15 @@ def _update(proxy, stage, log):
         log("  warning (%s): %s" % (stage, warning))
     if collector.messages:
         raise PipelineError("%s failed: %s" % (stage, collector.messages[0]))
+    if collector.executive_messages:
+        raise PipelineError("%s failed (no message from the filter)" % stage)
     return elapsed
+
+
+def _select_labels(proxy, array):
+    """Names the label array explicitly (the image's own scalars), where the filter asks."""
+    if array and proxy.GetProperty("SelectInputScalars") is not None:
+        proxy.SetPropertyWithName("SelectInputScalars", array)
 
 
 def output(proxy, port=0):
@@ -172,8 +190,10 @@ def run(path, params=None, log=print, optimise=True):
     stage_line(1, "read", t, "%s: %dx%dx%d voxels, labels %d..%d" %
                (os.path.basename(path), dims[0], dims[1], dims[2], lo, hi))
 
+    labels_array = ["POINTS", scalars.GetName()] if scalars.GetName() else None
     gradient = simple.LabelGradientFilter(Input=reader, Radius=p["radius"],
                                           BackgroundLabel=p["background_label"])
+    _select_labels(gradient, labels_array)
     t = _update(gradient, "LabelGradientFilter", log)
     timings["gradient"] = t
     corners = output(gradient, 1)
@@ -184,6 +204,7 @@ def run(path, params=None, log=print, optimise=True):
                                       BackgroundLabel=p["background_label"],
                                       MinimumCellVoxels=p["minimum_cell_voxels"],
                                       RandomSeed=p["random_seed"])
+    _select_labels(mesher, labels_array)
     t = _update(mesher, "CellComplexMesher", log)
     timings["mesh"] = t
     initial = output(mesher, 0)
@@ -216,18 +237,21 @@ def run(path, params=None, log=print, optimise=True):
     quality_initial = simple.TissueQualityMetrics(Input=mesher, Image=reader,
                                                   Corners=simple.OutputPort(gradient, 1),
                                                   BackgroundLabel=p["background_label"])
+    _select_labels(quality_initial, labels_array)
     _update(quality_initial, "TissueQualityMetrics (initial mesh)", log)
     quality_final = simple.TissueQualityMetrics(Input=final_proxy, Image=reader,
                                                 Corners=simple.OutputPort(gradient, 1),
                                                 BackgroundLabel=p["background_label"])
+    _select_labels(quality_final, labels_array)
     _update(quality_final, "TissueQualityMetrics (optimised mesh)", log)
     t = time.perf_counter() - t0
     timings["quality"] = t
     criteria = {"initial": criteria_rows(output(quality_initial, 0)),
                 "optimised": criteria_rows(output(quality_final, 0))}
-    stage_line(5, "quality", t, ", ".join(
-        "%s %.2f" % (row["criterion"].split()[0].lower(), row["value"])
-        for row in criteria["optimised"] if row["computed"]))
+    short = ("region", "corners", "convexity", "angles", "triangles", "sizes", "lightness")
+    stage_line(5, "quality", t, "optimised: " + ", ".join(
+        "%s %s" % (name, ("%.2f" % row["value"]) if row["computed"] else "n/a")
+        for name, row in zip(short, criteria["optimised"][:7])))
 
     return {
         "params": p,
