@@ -11,6 +11,7 @@ stage can be timed and its errors reported by name) and returns the VTK outputs.
 built-in session that pvpython starts by default.
 """
 import os
+import sys
 import time
 
 from paraview import simple
@@ -99,6 +100,38 @@ class _ErrorCollector:
             obj.RemoveObserver(tag)
 
 
+class captured_vtk_output:
+    """Context manager: VTK's messages go to a string instead of the terminal, so that a failure
+    is reported once, by the pipeline, with the filter's own words (see last_error())."""
+
+    def __enter__(self):
+        from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow, vtkStringOutputWindow
+        # ParaView also logs errors to stderr through vtkLogger: silence that sink meanwhile.
+        self.verbosity = vtkLogger.GetCurrentVerbosityCutoff()
+        vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
+        self.previous = vtkOutputWindow.GetInstance()
+        self.previous.Register(None)
+        self.window = vtkStringOutputWindow()
+        vtkOutputWindow.SetInstance(self.window)
+        return self
+
+    def last_error(self):
+        """The text of the last error VTK reported, without its file/line/object prefix."""
+        text = self.window.GetOutput()
+        errors = [chunk for chunk in text.split("ERROR: ") if chunk.strip()]
+        if "ERROR: " not in text or not errors:
+            return None
+        message = errors[-1].strip().splitlines()[-1]
+        return message.split("): ", 1)[-1].strip()
+
+    def __exit__(self, *exc):
+        from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow
+        vtkOutputWindow.SetInstance(self.previous)
+        vtkLogger.SetStderrVerbosity(self.verbosity)
+        self.previous.UnRegister(None)
+        return False
+
+
 def _clean_vtk_message(message):
     """Keeps the text of a vtkErrorMacro message, without the file/line/object prefix."""
     text = str(message).strip()
@@ -136,8 +169,9 @@ def output(proxy, port=0):
     return proxy.GetClientSideObject().GetOutputDataObject(port)
 
 
-def read_image(path):
-    """A reader proxy for a label image: INR through the plugin, other formats through ParaView."""
+def read_image(path, messages=None):
+    """A reader proxy for a label image: INR through the plugin, other formats through ParaView.
+    `messages` (a captured_vtk_output) lets a reader's own error explain a failure."""
     if not os.path.isfile(path):
         raise PipelineError("input file %s does not exist or is not a file" % path)
     lower = path.lower()
@@ -149,7 +183,7 @@ def read_image(path):
     return reader
 
 
-def _check_label_image(image, path):
+def _check_label_image(image, path, messages=None):
     from vtkmodules.vtkCommonDataModel import vtkImageData
     if not isinstance(image, vtkImageData):
         raise PipelineError("%s is not an image (read as %s)" % (path, image.GetClassName()))
@@ -157,7 +191,9 @@ def _check_label_image(image, path):
     if scalars is None and image.GetPointData().GetNumberOfArrays() > 0:
         scalars = image.GetPointData().GetArray(0)
     if scalars is None or image.GetNumberOfPoints() == 0:
-        raise PipelineError("%s holds no voxel values" % path)
+        reason = messages.last_error() if messages is not None else None
+        raise PipelineError("cannot read %s: %s" % (path, reason) if reason else
+                            "%s holds no voxel values" % path)
     if scalars.GetDataType() in (10, 11):  # VTK_FLOAT, VTK_DOUBLE
         raise PipelineError("%s is not a label image: its voxels are %s, not integers" %
                             (path, scalars.GetDataTypeAsString()))
@@ -167,11 +203,24 @@ def _check_label_image(image, path):
     return scalars
 
 
-def run(path, params=None, log=print, optimise=True):
+def print_progress(line):
+    """Writes a progress line to the process's real standard output: pvpython routes Python's
+    sys.stdout through VTK's output window, which run() captures."""
+    stream = sys.__stdout__ or sys.stdout
+    stream.write(line + "\n")
+    stream.flush()
+
+
+def run(path, params=None, log=print_progress, optimise=True):
     """Runs every stage on the label image at `path`.
 
     Returns a dict with the proxies, their VTK outputs and the wall time of each stage.
     """
+    with captured_vtk_output() as messages:
+        return _run(path, params, log, optimise, messages)
+
+
+def _run(path, params, log, optimise, messages):
     p = dict(DEFAULTS)
     p.update(params or {})
     timings = {}
@@ -180,10 +229,10 @@ def run(path, params=None, log=print, optimise=True):
     def stage_line(index, name, seconds, text):
         log("[%d/6] %-9s %6.2f s  %s" % (index, name, seconds, text))
 
-    reader = read_image(path)
+    reader = read_image(path, messages)
     t = _update(reader, "reading", log)
     image = output(reader)
-    scalars = _check_label_image(image, path)
+    scalars = _check_label_image(image, path, messages)
     lo, hi = scalars.GetRange()
     dims = image.GetDimensions()
     timings["read"] = t
