@@ -6,9 +6,12 @@
                                  |                                      ^
                                  +---------- TissueQualityMetrics ------+ (initial vs optimised)
 
-`run()` builds the proxies with paraview.simple, updates them one stage at a time (so that each
-stage can be timed and its errors reported by name) and returns the VTK outputs. It runs in the
-built-in session that pvpython starts by default.
+`run()` creates each filter as a server-manager proxy (so that it has the plugin's documented
+defaults) but connects and updates the VTK algorithms themselves, one stage at a time, so that
+each stage can be timed and its errors reported by name. Connecting proxies would make ParaView
+gather "data information" (array ranges) of every output for its domains: about 25 s on a
+63 M-voxel image with ParaView 5.11's unoptimised VTK, more than the whole pipeline. It runs in
+the built-in session that pvpython starts by default.
 """
 import os
 import sys
@@ -141,11 +144,11 @@ def _clean_vtk_message(message):
 
 
 def _update(proxy, stage, log):
-    """Updates one proxy, raising PipelineError with the algorithm's own message on failure."""
+    """Updates one proxy's algorithm, raising PipelineError with its own message on failure."""
     collector = _ErrorCollector(proxy)
     try:
         start = time.perf_counter()
-        proxy.UpdatePipeline()
+        proxy.GetClientSideObject().Update()
         elapsed = time.perf_counter() - start
     finally:
         collector.close()
@@ -169,6 +172,21 @@ def output(proxy, port=0):
     return proxy.GetClientSideObject().GetOutputDataObject(port)
 
 
+def new_filter(name, inputs=(), **properties):
+    """A TissueMesh filter as a proxy with `properties`, its VTK algorithm connected to
+    `inputs` (a list of (proxy, output port), one per input port) without ParaView's domains."""
+    from paraview import servermanager
+    group = servermanager.filters if hasattr(servermanager.filters, name) else \
+        servermanager.sources
+    proxy = getattr(group, name)(**properties)
+    algorithm = proxy.GetClientSideObject()
+    for port, (upstream, upstream_port) in enumerate(inputs):
+        if upstream is not None:
+            algorithm.SetInputConnection(
+                port, upstream.GetClientSideObject().GetOutputPort(upstream_port))
+    return proxy
+
+
 def read_image(path, messages=None):
     """A reader proxy for a label image: INR through the plugin, other formats through ParaView.
     `messages` (a captured_vtk_output) lets a reader's own error explain a failure."""
@@ -176,7 +194,7 @@ def read_image(path, messages=None):
         raise PipelineError("input file %s does not exist or is not a file" % path)
     lower = path.lower()
     if lower.endswith(".inr") or lower.endswith(".inr.gz"):
-        return simple.INRImageReader(FileName=path)
+        return new_filter("INRImageReader", FileName=path)
     reader = simple.OpenDataFile(path)
     if reader is None:
         raise PipelineError("ParaView has no reader for %s" % path)
@@ -240,8 +258,8 @@ def _run(path, params, log, optimise, messages):
                (os.path.basename(path), dims[0], dims[1], dims[2], lo, hi))
 
     labels_array = ["POINTS", scalars.GetName()] if scalars.GetName() else None
-    gradient = simple.LabelGradientFilter(Input=reader, Radius=p["radius"],
-                                          BackgroundLabel=p["background_label"])
+    gradient = new_filter("LabelGradientFilter", [(reader, 0)], Radius=p["radius"],
+                          BackgroundLabel=p["background_label"])
     _select_labels(gradient, labels_array)
     t = _update(gradient, "LabelGradientFilter", log)
     timings["gradient"] = t
@@ -249,10 +267,10 @@ def _run(path, params, log, optimise, messages):
     stage_line(2, "gradient", t, "pseudo-gradient field and %d image cell corners" %
                corners.GetNumberOfPoints())
 
-    mesher = simple.CellComplexMesher(Input=reader, FacetDistance=p["facet_distance"],
-                                      BackgroundLabel=p["background_label"],
-                                      MinimumCellVoxels=p["minimum_cell_voxels"],
-                                      RandomSeed=p["random_seed"])
+    mesher = new_filter("CellComplexMesher", [(reader, 0)], FacetDistance=p["facet_distance"],
+                        BackgroundLabel=p["background_label"],
+                        MinimumCellVoxels=p["minimum_cell_voxels"],
+                        RandomSeed=p["random_seed"])
     _select_labels(mesher, labels_array)
     t = _update(mesher, "CellComplexMesher", log)
     timings["mesh"] = t
@@ -266,9 +284,8 @@ def _run(path, params, log, optimise, messages):
         (", %d not meshed (see MissingLabels)" % nmissing) if nmissing else ""))
 
     if optimise:
-        optimiser = simple.EnergyMeshOptimizer(
-            Input=mesher, Gradient=simple.OutputPort(gradient, 0),
-            Corners=simple.OutputPort(gradient, 1),
+        optimiser = new_filter(
+            "EnergyMeshOptimizer", [(mesher, 0), (gradient, 0), (gradient, 1)],
             Iterations=p["iterations"], MaximumStep=p["maximum_step"],
             GradientWeight=p["gradient_weight"], PlanarityWeight=p["planarity_weight"],
             LineWeight=p["line_weight"], QualityWeight=p["quality_weight"],
@@ -283,14 +300,13 @@ def _run(path, params, log, optimise, messages):
         final_proxy = mesher
 
     t0 = time.perf_counter()
-    quality_initial = simple.TissueQualityMetrics(Input=mesher, Image=reader,
-                                                  Corners=simple.OutputPort(gradient, 1),
-                                                  BackgroundLabel=p["background_label"])
+    quality_initial = new_filter("TissueQualityMetrics", [(mesher, 0), (reader, 0), (gradient, 1)],
+                                 BackgroundLabel=p["background_label"])
     _select_labels(quality_initial, labels_array)
     _update(quality_initial, "TissueQualityMetrics (initial mesh)", log)
-    quality_final = simple.TissueQualityMetrics(Input=final_proxy, Image=reader,
-                                                Corners=simple.OutputPort(gradient, 1),
-                                                BackgroundLabel=p["background_label"])
+    quality_final = new_filter("TissueQualityMetrics",
+                               [(final_proxy, 0), (reader, 0), (gradient, 1)],
+                               BackgroundLabel=p["background_label"])
     _select_labels(quality_final, labels_array)
     _update(quality_final, "TissueQualityMetrics (optimised mesh)", log)
     t = time.perf_counter() - t0
