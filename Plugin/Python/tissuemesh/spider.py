@@ -143,7 +143,7 @@ def draw_spider(figure, series, title=None, targets=None, criteria=CRITERIA):
     ax = figure.add_subplot(111)
     ax.set_aspect("equal")
     ax.axis("off")
-    ax.set_xlim(-1.45, 1.45)
+    ax.set_xlim(-1.6, 1.6)
     ax.set_ylim(-1.3, 1.3)
 
     # Grid: rings every 0.2 and the spokes.

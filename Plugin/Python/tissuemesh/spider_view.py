@@ -1,11 +1,12 @@
 # Script of a ParaView "Python View" that draws the TissueMesh quality spider chart.
 #
 # In the GUI: apply TissueQualityMetrics, split the view, choose "Python View", paste this file
-# into the view's Script property (or, in pvpython: view = CreateView('PythonView');
-# view.Script = open(path_of_this_file).read()), and show the filter's Criteria output in it. Each
-# visible Criteria table becomes one polygon (for example the initial and the optimised mesh);
-# the green band runs from the target to 1. The tissuemesh Python package must be importable
-# (PYTHONPATH, or TISSUEMESH_PYTHONPATH naming the folder that holds it).
+# into the view's Script property, and make the filter's Criteria output visible in that view.
+# In pvpython: view = CreateView('PythonView'); view.Script = open(path_of_this_file).read();
+# Show(OutputPort(q, 0), view). Each visible Criteria table becomes one polygon (for example the
+# initial and the optimised mesh); the green band runs from the target to 1. The tissuemesh
+# Python package must be importable (PYTHONPATH, or TISSUEMESH_PYTHONPATH naming the folder that
+# holds it). Debian's ParaView 5.11 has the Python View and matplotlib works in it (Agg).
 #
 # Series names: the view knows only the data, not the pipeline names; list names here to
 # replace "mesh 1", "mesh 2", ...
