@@ -4,6 +4,7 @@
 // synthetic tissue and the real crop.
 #include "TestTissueQualityMeshes.h"
 #include "TissueMeshTesting.h"
+#include "TissueMeshSMP.h"
 #include "TissueQualityMetrics.h"
 
 #include "vtkAbstractArray.h"
@@ -433,9 +434,11 @@ TEST(TissueQualityMetrics, SameResultWithOneAndTwoThreads)
   auto mesh = ToPolyData(VoxelFaceMesh(image));
   auto corners = ImageCorners(image);
   std::vector<std::vector<double>> results;
+  tissuemesh::UseThreadedSMPBackend(); // before Initialize, which it would otherwise undo
   for (int threads : { 1, 2 })
   {
     vtkSMPTools::Initialize(threads);
+    EXPECT_EQ(vtkSMPTools::GetEstimatedNumberOfThreads(), threads);
     vtkNew<TissueQualityMetrics> f;
     const Result r = Score(f, mesh, image, corners);
     std::vector<double> all;
