@@ -106,7 +106,8 @@ TISSUEMESH_INR_EXPORT std::size_t FindHeaderEnd(const char* data, std::size_t si
  * Unknown keys and comments are ignored; VDIM other than 1, an unknown TYPE or PIXSIZE, missing
  * or non-positive dimensions, or a payload too large to address are errors.
  */
-TISSUEMESH_INR_EXPORT bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool ParseHeader(
+  const char* data, std::size_t size, Header& header, Diagnostics& diag);
 
 /**
  * Formats a header for writing: the fields of header (HeaderSize ignored), padded with newlines
@@ -119,25 +120,31 @@ TISSUEMESH_INR_EXPORT std::string FormatHeader(const Header& header);
 TISSUEMESH_INR_EXPORT void SwapBytes(void* data, std::size_t count, int bytesPerValue);
 
 /**
- * Gives the destination of the voxels once the header is known: a buffer of
- * header.PayloadSize() bytes, or nullptr to stop (for instance when allocation failed).
+ * Gives the destination of the voxels: a buffer of at least 'bytes' bytes that keeps the
+ * content of the buffer returned by the previous call (realloc semantics), or nullptr to stop
+ * (allocation failed). Called once with header.PayloadSize() for plain data (whose size is
+ * checked first). For compressed data, first with min(1 MiB, payload), then with a doubled size
+ * each time the buffer is full of decoded voxels, the last call with header.PayloadSize(): a
+ * lying header cannot make the reader reserve memory for voxels that are not there. 'bytes' is
+ * always a whole number of values.
  */
-using Allocator = std::function<void*(const Header& header)>;
+using Allocator = std::function<void*(const Header& header, std::uint64_t bytes)>;
 
 /**
  * Reads a whole image, plain or gzip-compressed (detected by its magic number), from memory.
  * The voxels are written through allocate in the machine's byte order. The header's payload
  * size is checked against what the data can hold before anything is allocated.
  */
-TISSUEMESH_INR_EXPORT bool ReadMemory(const void* data, std::size_t size, Header& header, const Allocator& allocate,
-  Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool ReadMemory(
+  const void* data, std::size_t size, Header& header, const Allocator& allocate, Diagnostics& diag);
 
 /// Same as ReadMemory, into a vector.
 TISSUEMESH_INR_EXPORT bool ReadMemory(const void* data, std::size_t size, Header& header,
   std::vector<unsigned char>& values, Diagnostics& diag);
 
 /// Reads only the header of a file, plain or gzip-compressed.
-TISSUEMESH_INR_EXPORT bool ReadFileHeader(const std::string& path, Header& header, Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool ReadFileHeader(
+  const std::string& path, Header& header, Diagnostics& diag);
 
 /// Reads a whole file, plain or gzip-compressed (detected by its magic number, not its name).
 TISSUEMESH_INR_EXPORT bool ReadFile(
@@ -148,8 +155,8 @@ TISSUEMESH_INR_EXPORT bool ReadFile(
  * header.PayloadSize() bytes), swapped to header.BigEndian. gzip-compressed when compress is
  * true (level 1 to 9).
  */
-TISSUEMESH_INR_EXPORT bool WriteFile(const std::string& path, const Header& header, const void* values, bool compress,
-  int compressionLevel, Diagnostics& diag);
+TISSUEMESH_INR_EXPORT bool WriteFile(const std::string& path, const Header& header,
+  const void* values, bool compress, int compressionLevel, Diagnostics& diag);
 } // namespace inr
 } // namespace tissuemesh
 

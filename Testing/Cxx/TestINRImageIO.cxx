@@ -96,11 +96,12 @@ std::vector<unsigned char> ReadBytes(const std::string& path)
 void WriteBytes(const std::string& path, const std::vector<unsigned char>& bytes)
 {
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(
+    reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 
 // Values that exercise every byte: extremes, zero, and a pseudo-random fill.
-template <typename T>
+template<typename T>
 void Fill(vtkDataArray* array, vtkIdType n)
 {
   std::mt19937_64 random(12345);
@@ -152,6 +153,7 @@ struct ReadResult
   vtkSmartPointer<vtkImageData> Image;
   std::vector<std::string> Errors;
   std::vector<std::string> Warnings;
+  unsigned long ErrorCode = 0;
 };
 
 ReadResult ReadINR(const std::string& path)
@@ -165,6 +167,7 @@ ReadResult ReadINR(const std::string& path)
   result.Image = reader->GetOutput();
   result.Errors = events->Errors;
   result.Warnings = events->Warnings;
+  result.ErrorCode = reader->GetErrorCode();
   return result;
 }
 
@@ -175,8 +178,8 @@ bool SameBits(vtkDataArray* a, vtkDataArray* b)
   {
     return false;
   }
-  const std::size_t bytes =
-    static_cast<std::size_t>(a->GetNumberOfValues()) * static_cast<std::size_t>(a->GetDataTypeSize());
+  const std::size_t bytes = static_cast<std::size_t>(a->GetNumberOfValues()) *
+    static_cast<std::size_t>(a->GetDataTypeSize());
   return std::memcmp(a->GetVoidPointer(0), b->GetVoidPointer(0), bytes) == 0;
 }
 
@@ -219,9 +222,9 @@ int CanonicalType(int type)
 TEST(INRImageIO, EveryTypeAndByteOrderRoundTrips)
 {
   TempFolder folder;
-  const int types[] = { VTK_CHAR, VTK_SIGNED_CHAR, VTK_UNSIGNED_CHAR, VTK_SHORT,
-    VTK_UNSIGNED_SHORT, VTK_INT, VTK_UNSIGNED_INT, VTK_LONG, VTK_UNSIGNED_LONG, VTK_LONG_LONG,
-    VTK_UNSIGNED_LONG_LONG, VTK_ID_TYPE, VTK_FLOAT, VTK_DOUBLE };
+  const int types[] = { VTK_CHAR, VTK_SIGNED_CHAR, VTK_UNSIGNED_CHAR, VTK_SHORT, VTK_UNSIGNED_SHORT,
+    VTK_INT, VTK_UNSIGNED_INT, VTK_LONG, VTK_UNSIGNED_LONG, VTK_LONG_LONG, VTK_UNSIGNED_LONG_LONG,
+    VTK_ID_TYPE, VTK_FLOAT, VTK_DOUBLE };
   const int dims[3] = { 5, 4, 3 };
   const double spacing[3] = { 0.2, 0.35, 1.0 / 3.0 };
   for (int type : types)
@@ -245,12 +248,13 @@ TEST(INRImageIO, EveryTypeAndByteOrderRoundTrips)
 
         const std::vector<unsigned char> file = ReadBytes(path);
         ASSERT_GE(file.size(), 20u) << what;
-        EXPECT_EQ(tissuemesh::inr::IsGzip(file.data(), file.size()),
-          std::string(extension) == ".inr.gz")
+        EXPECT_EQ(
+          tissuemesh::inr::IsGzip(file.data(), file.size()), std::string(extension) == ".inr.gz")
           << what;
 
         ReadResult result = ReadINR(path);
         ASSERT_TRUE(result.Errors.empty()) << what << ": " << result.Errors.front();
+        EXPECT_EQ(result.ErrorCode, 0u) << what;
         EXPECT_TRUE(result.Warnings.empty()) << what;
         vtkImageData* back = result.Image;
         int backDims[3];
@@ -283,13 +287,13 @@ TEST(INRImageIO, EveryTypeAndByteOrderRoundTrips)
           const std::string header(file.begin(), file.begin() + 256);
           EXPECT_NE(header.find(order == INRImageWriter::BigEndian ? "CPU=sun" : "CPU=decm"),
             std::string::npos);
-          const auto* native =
-            static_cast<const unsigned char*>(image->GetPointData()->GetScalars()->GetVoidPointer(0));
+          const auto* native = static_cast<const unsigned char*>(
+            image->GetPointData()->GetScalars()->GetVoidPointer(0));
           const int n = scalars->GetDataTypeSize();
           for (int k = 0; k < n; ++k)
           {
-            const bool swap = (order == INRImageWriter::BigEndian) ==
-              tissuemesh::inr::IsLittleEndianMachine();
+            const bool swap =
+              (order == INRImageWriter::BigEndian) == tissuemesh::inr::IsLittleEndianMachine();
             EXPECT_EQ(file[256 + k], native[swap ? n - 1 - k : k]) << what << " byte " << k;
           }
         }
@@ -325,11 +329,12 @@ TEST(INRImageIO, InformationBeforeReading)
   info->Get(vtkDataObject::SPACING(), s);
   EXPECT_EQ(s[0], 0.25);
   EXPECT_EQ(s[2], 2.0);
-  vtkInformation* scalarInfo =
-    vtkDataObject::GetActiveFieldInformation(info, vtkDataObject::FIELD_ASSOCIATION_POINTS,
-      vtkDataSetAttributes::SCALARS);
+  vtkInformation* scalarInfo = vtkDataObject::GetActiveFieldInformation(
+    info, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
   ASSERT_NE(scalarInfo, nullptr);
   EXPECT_EQ(scalarInfo->Get(vtkDataObject::FIELD_ARRAY_TYPE()), VTK_SHORT);
+  EXPECT_STREQ(scalarInfo->Get(vtkDataObject::FIELD_NAME()), "ImageScalars");
+  EXPECT_EQ(scalarInfo->Get(vtkDataObject::FIELD_NUMBER_OF_COMPONENTS()), 1);
   // Nothing read yet.
   EXPECT_EQ(reader->GetOutput()->GetNumberOfPoints(), 0);
 }
@@ -435,15 +440,15 @@ TEST(INRImageIO, RealWholeMeristemMatchesMetaImage)
 TEST(INRImageIO, BrokenFilesGiveOneErrorAndNoOutput)
 {
   TempFolder folder;
-  auto header = [](const std::string& lines) {
+  auto header = [](const std::string& lines)
+  {
     std::string text = "#INRIMAGE-4#{\n" + lines;
     text.append(252 - text.size(), '\n');
     return text + "##}\n";
   };
   auto dimsLines = [](const std::string& x, const std::string& y, const std::string& z,
-                     const std::string& rest = "VDIM=1\nTYPE=unsigned fixed\nPIXSIZE=16 bits\n") {
-    return "XDIM=" + x + "\nYDIM=" + y + "\nZDIM=" + z + "\n" + rest;
-  };
+                     const std::string& rest = "VDIM=1\nTYPE=unsigned fixed\nPIXSIZE=16 bits\n")
+  { return "XDIM=" + x + "\nYDIM=" + y + "\nZDIM=" + z + "\n" + rest; };
   const std::string good = header(dimsLines("4", "4", "4"));
   std::vector<unsigned char> payload(128, 3);
 
@@ -464,7 +469,8 @@ TEST(INRImageIO, BrokenFilesGiveOneErrorAndNoOutput)
     std::string name;
     std::vector<unsigned char> bytes;
   };
-  auto with = [](const std::string& text, const std::vector<unsigned char>& data) {
+  auto with = [](const std::string& text, const std::vector<unsigned char>& data)
+  {
     std::vector<unsigned char> out(text.begin(), text.end());
     out.insert(out.end(), data.begin(), data.end());
     return out;
@@ -472,17 +478,19 @@ TEST(INRImageIO, BrokenFilesGiveOneErrorAndNoOutput)
   std::vector<Case> cases = {
     { "truncated-payload.inr", with(good, std::vector<unsigned char>(100, 3)) },
     { "truncated-stream.inr.gz",
-      std::vector<unsigned char>(zippedBytes.begin(), zippedBytes.begin() + zippedBytes.size() / 2) },
+      std::vector<unsigned char>(
+        zippedBytes.begin(), zippedBytes.begin() + zippedBytes.size() / 2) },
     { "zdim-too-large.inr", with(header(dimsLines("4", "4", "40")), payload) },
     { "garbage.inr", std::vector<unsigned char>(5000, 0xab) },
     { "empty.inr", {} },
     { "zero-dims.inr", with(header(dimsLines("4", "0", "4")), payload) },
     { "negative-dims.inr", with(header(dimsLines("4", "4", "-4")), payload) },
     { "absurd-dims.inr", with(header(dimsLines("1048576", "1048576", "1")), payload) },
-    { "vdim3.inr", with(header(dimsLines("4", "4", "4",
-                          "VDIM=3\nTYPE=unsigned fixed\nPIXSIZE=16 bits\n")), payload) },
-    { "unknown-type.inr", with(header(dimsLines("4", "4", "4",
-                                "VDIM=1\nTYPE=complex\nPIXSIZE=16 bits\n")), payload) },
+    { "vdim3.inr",
+      with(header(dimsLines("4", "4", "4", "VDIM=3\nTYPE=unsigned fixed\nPIXSIZE=16 bits\n")),
+        payload) },
+    { "unknown-type.inr",
+      with(header(dimsLines("4", "4", "4", "VDIM=1\nTYPE=complex\nPIXSIZE=16 bits\n")), payload) },
     { "header-cut.inr", std::vector<unsigned char>(good.begin(), good.begin() + 60) },
   };
   for (const Case& c : cases)
@@ -491,6 +499,7 @@ TEST(INRImageIO, BrokenFilesGiveOneErrorAndNoOutput)
     WriteBytes(path, c.bytes);
     ReadResult result = ReadINR(path);
     EXPECT_EQ(result.Errors.size(), 1u) << c.name;
+    EXPECT_NE(result.ErrorCode, 0u) << c.name;
     if (!result.Errors.empty())
     {
       std::cout << c.name << ": " << result.Errors.front();
@@ -564,4 +573,59 @@ TEST(INRImageIO, WriterRefusesWhatINRCannotHold)
   EXPECT_TRUE(events->Errors.empty());
   EXPECT_EQ(events->Warnings.size(), 1u);
   EXPECT_TRUE(fs::exists(path));
+}
+
+TEST(INRImageIO, GzipIsRecognisedByContentAndLongHeadersRead)
+{
+  TempFolder folder;
+  const int dims[3] = { 6, 5, 4 };
+  const double spacing[3] = { 0.5, 0.5, 2.0 };
+  vtkSmartPointer<vtkImageData> image = MakeImage(VTK_UNSIGNED_SHORT, dims, spacing);
+  vtkDataArray* original = image->GetPointData()->GetScalars();
+  const std::string zipped = folder.File("a.inr.gz");
+  const std::string plain = folder.File("a.inr");
+  for (const std::string& path : { zipped, plain })
+  {
+    vtkNew<INRImageWriter> writer;
+    writer->SetInputData(image);
+    writer->SetFileName(path.c_str());
+    ASSERT_EQ(writer->Write(), 1);
+  }
+  // Names that say the opposite of the content.
+  const std::string zippedNamedPlain = folder.File("zipped-named-plain.inr");
+  const std::string plainNamedZipped = folder.File("plain-named-zipped.inr.gz");
+  fs::copy_file(zipped, zippedNamedPlain);
+  fs::copy_file(plain, plainNamedZipped);
+  for (const std::string& path : { zippedNamedPlain, plainNamedZipped })
+  {
+    ReadResult result = ReadINR(path);
+    ASSERT_TRUE(result.Errors.empty()) << path;
+    EXPECT_TRUE(SameBits(result.Image->GetPointData()->GetScalars(), original)) << path;
+  }
+
+  // A header of two blocks (512 bytes, long comments) in front of the same voxels.
+  const std::vector<unsigned char> bytes = ReadBytes(plain);
+  std::string header(bytes.begin(), bytes.begin() + 256);
+  const std::size_t close = header.find("\n##}");
+  header = header.substr(0, header.find("\n\n") + 1); // the fields, without the padding
+  for (int i = 0; i < 6; ++i)
+  {
+    header +=
+      "# a comment line long enough to need a second header block: " + std::to_string(i) + "\n";
+  }
+  ASSERT_NE(close, std::string::npos);
+  ASSERT_GT(header.size() + 4, 256u);
+  ASSERT_LT(header.size() + 4, 512u);
+  header.append(512 - 4 - header.size(), '\n');
+  header += "##}\n";
+  std::vector<unsigned char> longer(header.begin(), header.end());
+  longer.insert(longer.end(), bytes.begin() + 256, bytes.end());
+  const std::string longPath = folder.File("long-header.inr");
+  WriteBytes(longPath, longer);
+  ReadResult result = ReadINR(longPath);
+  ASSERT_TRUE(result.Errors.empty()) << result.Errors.front();
+  EXPECT_TRUE(SameBits(result.Image->GetPointData()->GetScalars(), original));
+  double s[3];
+  result.Image->GetSpacing(s);
+  EXPECT_EQ(s[2], 2.0);
 }
