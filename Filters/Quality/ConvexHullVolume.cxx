@@ -28,6 +28,17 @@ double ConvexHullVolume(const std::vector<double>& xyz, std::string* error)
   {
     return 0.0;
   }
+  for (double x : xyz)
+  {
+    if (!std::isfinite(x))
+    {
+      if (error)
+      {
+        *error = "a vertex coordinate is not finite";
+      }
+      return std::numeric_limits<double>::quiet_NaN(); // CGAL's predicates assume finite input
+    }
+  }
   try
   {
     std::vector<Point> pts;

@@ -32,6 +32,7 @@
 #include <cmath>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -422,6 +423,19 @@ TEST(TissueQualityMetrics, EmptyAndDegenerateInputDoNotCrash)
   const Result r2 = Score(g, ToPolyData(bad));
   EXPECT_NE(m2.Errors.find("both sides"), std::string::npos) << m2.Errors;
   EXPECT_EQ(r2["Triangle quality"].Computed, 1);
+}
+
+TEST(TissueQualityMetrics, NonFinitePointsDoNotCrash)
+{
+  auto image = ThreeCellImage();
+  TestMesh m = VoxelFaceMesh(image);
+  m.Points[3][1] = std::nan("");
+  m.Points[7][0] = std::numeric_limits<double>::infinity();
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, ToPolyData(m), image, ImageCorners(image));
+  ASSERT_EQ(r.Names.size(), static_cast<size_t>(TissueQualityMetrics::NumberOfCriteria()));
+  EXPECT_NE(messages.Warnings.find("convex hull failed"), std::string::npos) << messages.Warnings;
 }
 
 TEST(TissueQualityMetrics, SameResultWithOneAndTwoThreads)
