@@ -4,6 +4,7 @@
 // synthetic tissue and the real crop.
 #include "TestTissueQualityMeshes.h"
 #include "TissueMeshTesting.h"
+#include "TissueMeshSMP.h"
 #include "TissueQualityMetrics.h"
 
 #include "vtkAbstractArray.h"
@@ -31,6 +32,7 @@
 #include <cmath>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -423,6 +425,19 @@ TEST(TissueQualityMetrics, EmptyAndDegenerateInputDoNotCrash)
   EXPECT_EQ(r2["Triangle quality"].Computed, 1);
 }
 
+TEST(TissueQualityMetrics, NonFinitePointsDoNotCrash)
+{
+  auto image = ThreeCellImage();
+  TestMesh m = VoxelFaceMesh(image);
+  m.Points[3][1] = std::nan("");
+  m.Points[7][0] = std::numeric_limits<double>::infinity();
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, ToPolyData(m), image, ImageCorners(image));
+  ASSERT_EQ(r.Names.size(), static_cast<size_t>(TissueQualityMetrics::NumberOfCriteria()));
+  EXPECT_NE(messages.Warnings.find("convex hull failed"), std::string::npos) << messages.Warnings;
+}
+
 TEST(TissueQualityMetrics, SameResultWithOneAndTwoThreads)
 {
   auto image = LabelImage(20, 18, 16, [](int i, int j, int k) {
@@ -433,9 +448,11 @@ TEST(TissueQualityMetrics, SameResultWithOneAndTwoThreads)
   auto mesh = ToPolyData(VoxelFaceMesh(image));
   auto corners = ImageCorners(image);
   std::vector<std::vector<double>> results;
+  tissuemesh::UseThreadedSMPBackend(); // before Initialize, which it would otherwise undo
   for (int threads : { 1, 2 })
   {
     vtkSMPTools::Initialize(threads);
+    EXPECT_EQ(vtkSMPTools::GetEstimatedNumberOfThreads(), threads);
     vtkNew<TissueQualityMetrics> f;
     const Result r = Score(f, mesh, image, corners);
     std::vector<double> all;
