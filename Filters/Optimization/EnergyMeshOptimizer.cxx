@@ -4,6 +4,7 @@
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
 #include "MeshOptimization.h"
+#include "SpatialOrder.h"
 #include "TissueMeshSMP.h"
 #include "TissueTopology.h"
 
@@ -183,6 +184,15 @@ int EnergyMeshOptimizer::Execute(
                       << " points");
         return 0;
       }
+      for (int k = 0; k < 3; ++k)
+      {
+        if (ids[k] < 0 || ids[k] >= nPoints)
+        {
+          vtkErrorMacro(<< "triangle " << t << " uses point id " << ids[k] << ", outside [0, "
+                        << nPoints << ")");
+          return 0;
+        }
+      }
       triangles[t] = { ids[0], ids[1], ids[2] };
       for (int k = 0; k < 2; ++k)
       {
@@ -203,6 +213,35 @@ int EnergyMeshOptimizer::Execute(
         return 0;
       }
     }
+  }
+  // Renumber vertices along a Morton curve and sort the triangles by their first new vertex, for
+  // cache locality in the loops; the output keeps the input's numbering.
+  const std::vector<int64_t> newToOld = tissuemesh::MortonOrder(physical.data(), nPoints);
+  std::vector<int64_t> oldToNew(nPoints);
+  for (vtkIdType i = 0; i < nPoints; ++i)
+  {
+    oldToNew[newToOld[i]] = i;
+  }
+  {
+    std::vector<std::pair<int64_t, int64_t>> triangleOrder(nTriangles);
+    for (vtkIdType t = 0; t < nTriangles; ++t)
+    {
+      for (auto& v : triangles[t])
+      {
+        v = oldToNew[v];
+      }
+      triangleOrder[t] = { std::min({ triangles[t][0], triangles[t][1], triangles[t][2] }), t };
+    }
+    std::sort(triangleOrder.begin(), triangleOrder.end());
+    std::vector<std::array<int64_t, 3>> sortedTriangles(nTriangles);
+    std::vector<std::array<int64_t, 2>> sortedLabels(nTriangles);
+    for (vtkIdType t = 0; t < nTriangles; ++t)
+    {
+      sortedTriangles[t] = triangles[triangleOrder[t].second];
+      sortedLabels[t] = labels[triangleOrder[t].second];
+    }
+    triangles.swap(sortedTriangles);
+    labels.swap(sortedLabels);
   }
   tissuemesh::TissueTopology topology;
   std::string error;
@@ -268,9 +307,12 @@ int EnergyMeshOptimizer::Execute(
   }
 
   std::vector<double> points(physical.size());
-  for (size_t i = 0; i < physical.size(); ++i)
+  for (vtkIdType i = 0; i < nPoints; ++i)
   {
-    points[i] = physical[i] / unit;
+    for (int k = 0; k < 3; ++k)
+    {
+      points[3 * i + k] = physical[3 * newToOld[i] + k] / unit;
+    }
   }
   if (field.IsSet())
   {
@@ -351,7 +393,15 @@ int EnergyMeshOptimizer::Execute(
   optimizer.SetCornerTargets(matches);
   tissuemesh::UseThreadedSMPBackend();
   optimizer.SetParallelFor([](int64_t n, const tissuemesh::RangeBody& body) {
-    vtkSMPTools::For(0, static_cast<vtkIdType>(n),
+    // Small loops, or a single thread, run in place: no task overhead.
+    const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
+    if (threads <= 1 || n < 4096)
+    {
+      tissuemesh::SequentialFor(n, body);
+      return;
+    }
+    const vtkIdType grain = std::max<vtkIdType>(1024, static_cast<vtkIdType>(n) / (8 * threads));
+    vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
       [&body](vtkIdType begin, vtkIdType end) { body(begin, end); });
   });
 
@@ -382,9 +432,10 @@ int EnergyMeshOptimizer::Execute(
   for (vtkIdType i = 0; i < nPoints; ++i)
   {
     double p[3];
+    const int64_t j = oldToNew[i];
     for (int k = 0; k < 3; ++k)
     {
-      p[k] = result[3 * i + k] * unit;
+      p[k] = result[3 * j + k] * unit;
       displacement->SetTypedComponent(i, k, p[k] - physical[3 * i + k]);
     }
     outPoints->SetPoint(i, p);

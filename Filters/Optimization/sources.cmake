@@ -6,7 +6,8 @@ list(APPEND sources
   Optimization/CornerMatching.cxx
   Optimization/GradientEnergy.cxx
   Optimization/MeshOptimization.cxx
-  Optimization/PlanarityEnergy.cxx)
+  Optimization/PlanarityEnergy.cxx
+  Optimization/SpatialOrder.cxx)
 list(APPEND private_headers
   Optimization/CornerMatching.h
   Optimization/GradientEnergy.h
@@ -14,6 +15,7 @@ list(APPEND private_headers
   Optimization/MeshOptimization.h
   Optimization/ParallelRange.h
   Optimization/PlanarityEnergy.h
+  Optimization/SpatialOrder.h
   Optimization/TriangleQualityEnergy.h
   Optimization/TriangleSizeEnergy.h
   Optimization/Vec3.h)

@@ -9,6 +9,7 @@
 #include "EnergyMeshOptimizer.h"
 #include "Measure.h"
 #include "MeshOptimization.h"
+#include "SpatialOrder.h"
 #include "TissueTopology.h"
 
 #include "../Cxx/TestMeshOptimizationGrid.h"
@@ -167,14 +168,30 @@ Timing TimeCoreLoop(const Case& c)
     tris[t] = { ids[0], ids[1], ids[2] };
     labels[t] = { static_cast<int64_t>(cl->GetComponent(t, 0)), static_cast<int64_t>(cl->GetComponent(t, 1)) };
   }
+  std::vector<double> input(3 * mesh->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < mesh->GetNumberOfPoints(); ++i)
+  {
+    mesh->GetPoint(i, input.data() + 3 * i);
+  }
+  // The same Morton renumbering as the filter.
+  const std::vector<int64_t> order = tissuemesh::MortonOrder(input.data(), mesh->GetNumberOfPoints());
+  std::vector<int64_t> inverse(order.size());
+  std::vector<double> points(input.size());
+  for (size_t i = 0; i < order.size(); ++i)
+  {
+    inverse[order[i]] = static_cast<int64_t>(i);
+    std::copy(input.begin() + 3 * order[i], input.begin() + 3 * order[i] + 3, points.begin() + 3 * i);
+  }
+  for (auto& tri : tris)
+  {
+    for (auto& v : tri)
+    {
+      v = inverse[v];
+    }
+  }
   tissuemesh::TissueTopology topo;
   std::string error;
   topo.Build(mesh->GetNumberOfPoints(), tris, labels, 1, error);
-  std::vector<double> points(3 * mesh->GetNumberOfPoints());
-  for (vtkIdType i = 0; i < mesh->GetNumberOfPoints(); ++i)
-  {
-    mesh->GetPoint(i, points.data() + 3 * i);
-  }
   tissuemesh::MeshOptimizer opt;
   tissuemesh::OptimizerSettings settings;
   opt.Setup(topo, points, nullptr, settings, error);
@@ -248,11 +265,11 @@ int main()
       c.Name = facetDistance == 0.0 ? "sam-977cells, default mesher settings"
                                     : "sam-977cells, FacetDistance 1 voxel";
       c.Mesh = vtkSmartPointer<vtkPolyData>::New();
-      c.Mesh->ShallowCopy(mesher->GetOutput(0));
+      c.Mesh->ShallowCopy(mesher->GetOutputDataObject(0));
       c.Gradient = vtkSmartPointer<vtkImageData>::New();
-      c.Gradient->ShallowCopy(gradient->GetOutput(0));
+      c.Gradient->ShallowCopy(gradient->GetOutputDataObject(0));
       c.Corners = vtkSmartPointer<vtkPolyData>::New();
-      c.Corners->ShallowCopy(gradient->GetOutput(1));
+      c.Corners->ShallowCopy(gradient->GetOutputDataObject(1));
       Run(c);
     }
     return 0;

@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "SpatialOrder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace tissuemesh
+{
+namespace
+{
+// Spreads the low 21 bits of x to every third bit.
+uint64_t Spread(uint64_t x)
+{
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+}
+
+std::vector<int64_t> MortonOrder(const double* points, int64_t n)
+{
+  std::vector<int64_t> order(static_cast<size_t>(std::max<int64_t>(0, n)));
+  std::iota(order.begin(), order.end(), int64_t(0));
+  if (n < 2)
+  {
+    return order;
+  }
+  double lo[3] = { points[0], points[1], points[2] }, hi[3] = { lo[0], lo[1], lo[2] };
+  for (int64_t i = 1; i < n; ++i)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = std::min(lo[a], points[3 * i + a]);
+      hi[a] = std::max(hi[a], points[3 * i + a]);
+    }
+  }
+  const double extent = std::max({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-300 });
+  const double scale = 2097151.0 / extent;
+  std::vector<uint64_t> keys(order.size());
+  for (int64_t i = 0; i < n; ++i)
+  {
+    uint64_t key = 0;
+    for (int a = 0; a < 3; ++a)
+    {
+      const double q = std::floor((points[3 * i + a] - lo[a]) * scale);
+      const uint64_t c = static_cast<uint64_t>(std::min(2097151.0, std::max(0.0, q)));
+      key |= Spread(c) << a;
+    }
+    keys[i] = key;
+  }
+  std::stable_sort(order.begin(), order.end(),
+    [&keys](int64_t a, int64_t b) { return keys[a] < keys[b]; });
+  return order;
+}
+}
