@@ -342,60 +342,81 @@ int64_t MeshOptimizer::Step(int iteration)
   int64_t rejectedCount = 0;
   if (s.PreventFoldOvers)
   {
-    // Cancel the moves around bad triangles until none is left (see the header). Rejected[v]
-    // is 2 for a vertex cancelled in the last round, 1 for one cancelled before; after the first
-    // round only triangles with a just-cancelled vertex can change.
+    // Cancel the moves around bad triangles until none is left (see the header). First a
+    // parallel pass over every triangle and vertex; then only the triangles around the vertices
+    // just cancelled can change, and they are few: a sequential work list, processed wave by
+    // wave in sorted order, so the outcome is the same for any number of threads.
     std::vector<uint8_t>& rejected = this->Rejected;
-    for (int round = 0;; ++round)
+    this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
+      for (int64_t t = begin; t < end; ++t)
+      {
+        this->TriBad[t] = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
+      }
+    });
+    // Per vertex, gather the flags of its triangles; each vertex writes only itself.
+    this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+      for (int64_t v = begin; v < end; ++v)
+      {
+        const int32_t vv = static_cast<int32_t>(v);
+        bool bad = false;
+        for (const int32_t* t = topo.VertexTriangles.Begin(vv); t != topo.VertexTriangles.End(vv);
+             ++t)
+        {
+          bad = bad || this->TriBad[*t];
+        }
+        double* q = next + 3 * v;
+        const double* p = cur + 3 * v;
+        if (bad && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
+        {
+          q[0] = p[0];
+          q[1] = p[1];
+          q[2] = p[2];
+          rejected[v] = 1;
+        }
+      }
+    });
+    std::vector<int32_t>& wave = this->Wave;
+    std::vector<int32_t>& candidates = this->Candidates;
+    wave.clear();
+    for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
     {
-      this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
-        for (int64_t t = begin; t < end; ++t)
+      if (rejected[v])
+      {
+        wave.push_back(v);
+      }
+    }
+    while (!wave.empty())
+    {
+      rejectedCount += static_cast<int64_t>(wave.size());
+      candidates.clear();
+      for (int32_t v : wave)
+      {
+        for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
         {
-          const auto& tri = topo.Triangles[t];
-          if (round == 0 || rejected[tri[0]] == 2 || rejected[tri[1]] == 2 || rejected[tri[2]] == 2)
+          this->TriBad[*t] = this->IsBad(*t, next) ? 1 : 0;
+          if (this->TriBad[*t])
           {
-            this->TriBad[t] = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
+            const auto& tri = topo.Triangles[*t];
+            candidates.insert(candidates.end(), tri.begin(), tri.end());
           }
         }
-      });
-      // Per vertex, gather the flags of its triangles; each vertex writes only itself.
-      this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
-        for (int64_t v = begin; v < end; ++v)
+      }
+      std::sort(candidates.begin(), candidates.end());
+      candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+      wave.clear();
+      for (int32_t v : candidates)
+      {
+        double* q = next + 3 * static_cast<int64_t>(v);
+        const double* p = cur + 3 * static_cast<int64_t>(v);
+        if (!rejected[v] && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
         {
-          if (rejected[v])
-          {
-            rejected[v] = 1;
-            continue;
-          }
-          const int32_t vv = static_cast<int32_t>(v);
-          bool bad = false;
-          for (const int32_t* t = topo.VertexTriangles.Begin(vv); t != topo.VertexTriangles.End(vv);
-               ++t)
-          {
-            bad = bad || this->TriBad[*t];
-          }
-          double* q = next + 3 * v;
-          const double* p = cur + 3 * v;
-          if (bad && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
-          {
-            q[0] = p[0];
-            q[1] = p[1];
-            q[2] = p[2];
-            rejected[v] = 2;
-          }
+          q[0] = p[0];
+          q[1] = p[1];
+          q[2] = p[2];
+          rejected[v] = 1;
+          wave.push_back(v);
         }
-      });
-      // Stop when a round cancels no further move.
-      int64_t added = 0;
-      for (uint8_t r : rejected)
-      {
-        added += r == 2;
       }
-      if (added == 0)
-      {
-        break;
-      }
-      rejectedCount += added;
     }
   }
   std::swap(this->Points, this->NewPoints);

@@ -151,6 +151,7 @@ private:
   // Per-vertex work arrays.
   std::vector<double> Grad, VertexEnergyG, VertexEnergyP, VertexEnergyL;
   std::vector<uint8_t> Rejected;
+  std::vector<int32_t> Wave, Candidates; // work lists of the fold-over guard (capacity reused)
   std::vector<InterfacePlane> Planes;
   EnergyValues LastEnergy;
 };
