@@ -175,10 +175,10 @@ struct Scene
   vtkSmartPointer<vtkPolyData> Corners;
 };
 
-Scene MakeScene(double noise = 0.5)
+Scene MakeScene(double noise = 0.5, int n = 3)
 {
   Scene s;
-  s.Grid = MakeGridTissue(3, 3, 2, 4, 1.5); // cells of 6 units, lattice step 1.5
+  s.Grid = MakeGridTissue(n, n, n - 1, 4, 1.5); // cells of 6 units, lattice step 1.5
   s.Initial = s.Grid.Points;
   Perturb(s.Initial, noise, 21);
   s.Mesh = ToPolyData(s.Grid, s.Initial);
@@ -345,7 +345,9 @@ TEST(EnergyMeshOptimizer, WithoutImageInputsTheImageTermIsOff)
 
 TEST(EnergyMeshOptimizer, OneAndTwoThreadsGiveTheSameBits)
 {
-  Scene s = MakeScene();
+  // Large enough (about 8 k vertices, 20 k triangles) for the loops to be split across threads.
+  Scene s = MakeScene(0.5, 6);
+  ASSERT_GT(s.Mesh->GetNumberOfPoints(), 2 * 4096); // loops of 4096 or more run in parallel
   std::vector<double> results[2];
   for (int threads = 1; threads <= 2; ++threads)
   {
