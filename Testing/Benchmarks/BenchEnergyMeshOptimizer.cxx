@@ -219,6 +219,7 @@ void Run(const Case& c)
     static_cast<long long>(nv), static_cast<long long>(c.Mesh->GetNumberOfPolys()),
     c.Gradient ? ", with gradient image" : "");
   vtkNew<vtkPolyData> out;
+  TimeOptimizer(c, 2); // warm-up: first-touch page faults and thread start are not timed
   const Timing t1 = TimeOptimizer(c, 1, out);
   const Timing t2 = TimeOptimizer(c, 2);
   const Timing core = TimeCoreLoop(c);
