@@ -22,6 +22,7 @@
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
+#include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
@@ -33,6 +34,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -325,4 +327,52 @@ TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
   ASSERT_NE(exact, nullptr);
   std::printf("synthetic tissue: %lld exact corners\n", static_cast<long long>(exact->GetNumberOfPoints()));
   CheckOptimisation(image, exact);
+}
+
+TEST(EnergyMeshOptimizerIntegration, EachTermAloneLowersItsEnergyOnThePerturbedSyntheticTissue)
+{
+  vtkNew<SyntheticTissueSource> source;
+  vtkNew<LabelGradientFilter> gradient;
+  gradient->SetInputConnection(source->GetOutputPort(0));
+  vtkNew<CellComplexMesher> mesher;
+  mesher->SetInputConnection(source->GetOutputPort(0));
+  mesher->Update();
+  gradient->Update();
+  vtkNew<vtkPolyData> perturbed;
+  perturbed->DeepCopy(mesher->GetOutputDataObject(0));
+  std::mt19937 rng(17);
+  for (vtkIdType i = 0; i < perturbed->GetNumberOfPoints(); ++i)
+  {
+    double p[3];
+    perturbed->GetPoint(i, p);
+    for (double& x : p)
+    {
+      x += 0.5 * (2.0 * (rng() / 4294967295.0) - 1.0); // half a voxel
+    }
+    perturbed->GetPoints()->SetPoint(i, p);
+  }
+  const char* names[5] = { "EnergyGradient", "EnergyPlanarity", "EnergyLine", "EnergyQuality",
+    "EnergySize" };
+  const double paper[5] = { 0.17, 0.47, 1.3, 2.0, 0.005 };
+  for (int term = 0; term < 5; ++term)
+  {
+    vtkNew<EnergyMeshOptimizer> o;
+    o->SetInputData(0, perturbed);
+    o->SetInputConnection(1, gradient->GetOutputPort(0));
+    double w[5] = { 0, 0, 0, 0, 0 };
+    w[term] = paper[term];
+    o->SetGradientWeight(w[0]);
+    o->SetPlanarityWeight(w[1]);
+    o->SetLineWeight(w[2]);
+    o->SetQualityWeight(w[3]);
+    o->SetSizeWeight(w[4]);
+    o->Update();
+    vtkFieldData* fd = o->GetOutput()->GetFieldData();
+    const double first = fd->GetArray(names[term])->GetTuple1(0);
+    const double last = fd->GetArray(names[term])->GetTuple1(20);
+    std::printf("%s alone: %.6g -> %.6g\n", names[term], first, last);
+    EXPECT_LT(last, first - 1e-3 * std::fabs(first)) << names[term];
+    EXPECT_EQ(fd->GetArray("InvertedTriangles")->GetTuple1(0), 0) << names[term];
+    EXPECT_EQ(fd->GetArray("DegenerateTriangles")->GetTuple1(0), 0) << names[term];
+  }
 }
