@@ -149,6 +149,20 @@ int CellComplexMesher::RequestData(
     return 0;
   }
   vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector);
+  vtkInformation* selection = this->GetInputArrayInformation(0);
+  const char* requested = selection && selection->Has(vtkDataObject::FIELD_NAME())
+    ? selection->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
+  if (scalars == nullptr && requested != nullptr && *requested != '\0')
+  {
+    vtkErrorMacro(<< "The image has no point array named '" << requested << "' to read labels from.");
+    return 0;
+  }
+  if (scalars == nullptr)
+  {
+    // No array chosen (e.g. a proxy made in pvpython before its reader ran): the point scalars.
+    scalars = input->GetPointData()->GetScalars();
+  }
   if (scalars == nullptr)
   {
     vtkErrorMacro(<< "The label image has no point scalars (choose the label array).");
@@ -233,7 +247,15 @@ int CellComplexMesher::RequestData(
     vtkErrorMacro(<< "CellComplexMesher: " << error);
     return 0;
   }
-  this->FacetDistanceUsed = result.Statistics.FacetDistanceVoxels;
+  const auto& stats = result.Statistics;
+  this->FacetDistanceUsed = stats.FacetDistanceVoxels;
+  this->NumberOfRounds = stats.NumberOfRounds;
+  this->NumberOfAddedSeeds = stats.NumberOfAddedSeeds;
+  this->NumberOfTriangulationVertices = stats.NumberOfVertices;
+  this->LabelSeconds = stats.TimeLabels;
+  this->SeedSeconds = stats.TimeSeeds;
+  this->RefineSeconds = stats.TimeRefine;
+  this->ExtractSeconds = stats.TimeExtract;
   for (const std::string& warning : result.Warnings)
   {
     vtkWarningMacro(<< warning);

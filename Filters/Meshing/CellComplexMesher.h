@@ -118,6 +118,19 @@ public:
   /// The facet distance used by the last run, in voxels of the smallest spacing.
   vtkGetMacro(FacetDistanceUsed, double);
 
+  ///@{
+  /// What the last run did: refinement rounds (1 when no cell needed re-seeding), points added in
+  /// the later rounds, vertices of the triangulation, and seconds spent mapping labels, seeding,
+  /// refining (CGAL) and extracting/checking the surface.
+  vtkGetMacro(NumberOfRounds, int);
+  vtkGetMacro(NumberOfAddedSeeds, vtkIdType);
+  vtkGetMacro(NumberOfTriangulationVertices, vtkIdType);
+  vtkGetMacro(LabelSeconds, double);
+  vtkGetMacro(SeedSeconds, double);
+  vtkGetMacro(RefineSeconds, double);
+  vtkGetMacro(ExtractSeconds, double);
+  ///@}
+
   /// The tetrahedra (port 1).
   vtkUnstructuredGrid* GetTetrahedra();
 
@@ -141,6 +154,10 @@ protected:
   vtkIdType MaximumNumberOfVertices = 2000000;
   int MaximumSeedingRounds = 4;
   double FacetDistanceUsed = 0.0;
+  int NumberOfRounds = 0;
+  vtkIdType NumberOfAddedSeeds = 0;
+  vtkIdType NumberOfTriangulationVertices = 0;
+  double LabelSeconds = 0, SeedSeconds = 0, RefineSeconds = 0, ExtractSeconds = 0;
 
 private:
   CellComplexMesher(const CellComplexMesher&) = delete;

@@ -500,19 +500,14 @@ struct FaceRef
 // Faces of a positively oriented tetrahedron, wound outward; face f is opposite vertex f.
 constexpr int OutwardFace[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
 
-/// Triangles between tetrahedra of different labels (label 0 = no tetrahedron = exterior), each
-/// once, wound so that the normal points from TriangleCells[t][0] to TriangleCells[t][1].
-void BoundaryTriangles(const TetrahedralMesh& mesh, const std::vector<int32_t>& labels,
-  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int32_t, 2>>& cells)
+/// The tetrahedron across each face (face f opposite vertex f), or -1; it does not depend on
+/// the labels, so it is computed once per refinement.
+std::vector<std::array<int64_t, 4>> FaceNeighbours(const TetrahedralMesh& mesh)
 {
   std::vector<FaceRef> faces;
   faces.reserve(mesh.Tetrahedra.size() * 4);
   for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
   {
-    if (labels[t] <= 0)
-    {
-      continue;
-    }
     const auto& tet = mesh.Tetrahedra[t];
     for (int f = 0; f < 4; ++f)
     {
@@ -522,57 +517,68 @@ void BoundaryTriangles(const TetrahedralMesh& mesh, const std::vector<int32_t>& 
       faces.push_back({ key, static_cast<int64_t>(t), f });
     }
   }
-  std::sort(faces.begin(), faces.end(), [](const FaceRef& a, const FaceRef& b) {
-    return a.Key != b.Key ? a.Key < b.Key : a.Tet < b.Tet;
+  std::sort(faces.begin(), faces.end(), [](const FaceRef& x, const FaceRef& y) {
+    return x.Key != y.Key ? x.Key < y.Key : x.Tet < y.Tet;
   });
+  std::vector<std::array<int64_t, 4>> neighbours(mesh.Tetrahedra.size(), { -1, -1, -1, -1 });
+  for (size_t i = 0; i + 1 < faces.size(); ++i)
+  {
+    if (faces[i + 1].Key == faces[i].Key)
+    {
+      neighbours[static_cast<size_t>(faces[i].Tet)][faces[i].Face] = faces[i + 1].Tet;
+      neighbours[static_cast<size_t>(faces[i + 1].Tet)][faces[i + 1].Face] = faces[i].Tet;
+      ++i;
+    }
+  }
+  return neighbours;
+}
+
+/// Triangles between tetrahedra of different labels (label 0 or no tetrahedron = exterior), each
+/// once, wound so that the normal points from cells[t][0] to cells[t][1] (emitted from the side of
+/// the lower label, or of the cell when the other side is the exterior).
+void BoundaryTriangles(const TetrahedralMesh& mesh,
+  const std::vector<std::array<int64_t, 4>>& neighbours, const std::vector<int32_t>& labels,
+  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int32_t, 2>>& cells)
+{
   triangles.clear();
   cells.clear();
-  auto emit = [&](const FaceRef& face, int32_t other) {
-    const auto& tet = mesh.Tetrahedra[static_cast<size_t>(face.Tet)];
-    triangles.push_back({ tet[OutwardFace[face.Face][0]], tet[OutwardFace[face.Face][1]],
-      tet[OutwardFace[face.Face][2]] });
-    cells.push_back({ labels[static_cast<size_t>(face.Tet)], other });
-  };
-  for (size_t i = 0; i < faces.size();)
+  for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
   {
-    if (i + 1 < faces.size() && faces[i + 1].Key == faces[i].Key)
+    const int32_t a = labels[t];
+    if (a <= 0)
     {
-      const int32_t a = labels[static_cast<size_t>(faces[i].Tet)];
-      const int32_t b = labels[static_cast<size_t>(faces[i + 1].Tet)];
-      if (a != b)
-      {
-        // Emit from the side of the lower label (outward from it).
-        if (a < b)
-        {
-          emit(faces[i], b);
-        }
-        else
-        {
-          emit(faces[i + 1], a);
-        }
-      }
-      i += 2;
+      continue;
     }
-    else
+    const auto& tet = mesh.Tetrahedra[t];
+    for (int f = 0; f < 4; ++f)
     {
-      emit(faces[i], 0);
-      i += 1;
+      const int64_t n = neighbours[t][f];
+      const int32_t b = n < 0 ? 0 : labels[static_cast<size_t>(n)];
+      if (b == a || (b > 0 && b < a))
+      {
+        continue;
+      }
+      triangles.push_back({ tet[OutwardFace[f][0]], tet[OutwardFace[f][1]], tet[OutwardFace[f][2]] });
+      cells.push_back({ a, b });
     }
   }
 }
 
 /// Removes non-manifold edges of cells: where a cell's tetrahedra around an edge form two or more
 /// fans (connected through faces on the edge), the smallest fan is given to the label of the
-/// tetrahedra next to it. Returns the number of tetrahedra relabelled.
-int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh, std::vector<int32_t>& labels)
+/// tetrahedra next to it. Returns the number of tetrahedra relabelled, and the boundary triangles
+/// of the final labels.
+int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
+  const std::vector<std::array<int64_t, 4>>& neighbours, std::vector<int32_t>& labels,
+  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int32_t, 2>>& cells)
 {
   int64_t changed = 0;
   const int64_t nPoints = static_cast<int64_t>(mesh.Points.size() / 3);
+  bool clean = false;
+  std::vector<int64_t> offsets, items;
   for (int iteration = 0; iteration < 8; ++iteration)
   {
-    std::vector<std::array<int64_t, 3>> triangles;
-    std::vector<std::array<int32_t, 2>> cells;
-    BoundaryTriangles(mesh, labels, triangles, cells);
+    BoundaryTriangles(mesh, neighbours, labels, triangles, cells);
     // (cell, edge) incidences of the cells' boundaries.
     struct Incidence
     {
@@ -622,10 +628,13 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh, std::vector<int32_t>
     }
     if (bad.empty())
     {
+      clean = true;
       break;
     }
-    // Vertex -> tetrahedra.
-    std::vector<int64_t> offsets(static_cast<size_t>(nPoints) + 1, 0);
+    // Vertex -> tetrahedra (once).
+    if (offsets.empty())
+    {
+    offsets.assign(static_cast<size_t>(nPoints) + 1, 0);
     for (const auto& tet : mesh.Tetrahedra)
     {
       for (int64_t v : tet)
@@ -634,7 +643,7 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh, std::vector<int32_t>
       }
     }
     std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
-    std::vector<int64_t> items(static_cast<size_t>(offsets.back()));
+    items.assign(static_cast<size_t>(offsets.back()), 0);
     {
       std::vector<int64_t> fill(offsets.begin(), offsets.end() - 1);
       for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
@@ -644,6 +653,7 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh, std::vector<int32_t>
           items[static_cast<size_t>(fill[static_cast<size_t>(v)]++)] = static_cast<int64_t>(t);
         }
       }
+    }
     }
     std::vector<char> touched(mesh.Tetrahedra.size(), 0);
     for (const Incidence& edge : bad)
@@ -741,6 +751,11 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh, std::vector<int32_t>
       }
     }
   }
+  if (!clean)
+  {
+    // The surface after the last relabelling.
+    BoundaryTriangles(mesh, neighbours, labels, triangles, cells);
+  }
   return changed;
 }
 
@@ -803,6 +818,16 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
   else if (!finite(p.CellSize) || (p.CellSize != 0 && p.CellSize < 0.5))
   {
     s << "CellSize must be 0 (no bound) or at least 0.5 voxel (got " << p.CellSize << ")";
+  }
+  else if (!finite(p.ExteriorFacetDistanceRatio) || p.ExteriorFacetDistanceRatio < 0.1 ||
+    p.ExteriorFacetDistanceRatio > 10)
+  {
+    s << "ExteriorFacetDistanceRatio must be between 0.1 and 10 (got "
+      << p.ExteriorFacetDistanceRatio << ")";
+  }
+  else if (p.FacetTopology < 0 || p.FacetTopology > 2)
+  {
+    s << "FacetTopology must be 0, 1 or 2 (got " << p.FacetTopology << ")";
   }
   else if (p.MinimumCellVoxels < 1)
   {
@@ -933,6 +958,8 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
   criteria.FacetAngle = parameters.FacetAngle;
   criteria.FacetSize = parameters.FacetSize * minSpacing;
   criteria.FacetDistance = stats.FacetDistanceVoxels * minSpacing;
+  criteria.ExteriorFacetDistance = criteria.FacetDistance * parameters.ExteriorFacetDistanceRatio;
+  criteria.FacetTopology = parameters.FacetTopology;
   criteria.CellRadiusEdgeRatio = parameters.CellRadiusEdgeRatio;
   criteria.CellSize = parameters.CellSize * minSpacing;
   const bool parallel = parameters.UseParallel && CellComplexMeshingHasParallel();
@@ -953,6 +980,7 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
   stats.TimeSeeds = Seconds() - t0;
 
   TetrahedralMesh mesh;
+  std::vector<std::array<int64_t, 4>> neighbours;
   std::vector<int32_t> labels;
   std::vector<std::array<int64_t, 3>> triangles;
   std::vector<std::array<int32_t, 2>> cells;
@@ -979,8 +1007,9 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
     Report(callbacks, from + 0.8 / rounds, "Checking every cell");
     session.Extract(mesh);
     labels = mesh.Labels;
-    stats.NumberOfRepairedTetrahedra += RepairNonManifoldEdges(mesh, labels);
-    BoundaryTriangles(mesh, labels, triangles, cells);
+    neighbours = FaceNeighbours(mesh);
+    stats.NumberOfRepairedTetrahedra +=
+      RepairNonManifoldEdges(mesh, neighbours, labels, triangles, cells);
     std::string topologyError;
     failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
     stats.TimeExtract += Seconds() - t1;
@@ -1003,6 +1032,11 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
     stats.TimeSeeds += Seconds() - t1;
   }
   stats.NumberOfVertices = session.NumberOfVertices();
+  if (Aborted(callbacks))
+  {
+    error = "aborted by the user";
+    return false;
+  }
 
   // Cells still failing leave the complex (their space becomes exterior), so that every cell of
   // the output is closed; they are reported.
@@ -1020,8 +1054,8 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
         label = 0;
       }
     }
-    stats.NumberOfRepairedTetrahedra += RepairNonManifoldEdges(mesh, labels);
-    BoundaryTriangles(mesh, labels, triangles, cells);
+    stats.NumberOfRepairedTetrahedra +=
+      RepairNonManifoldEdges(mesh, neighbours, labels, triangles, cells);
     std::string topologyError;
     failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
     if (!built)

@@ -23,6 +23,7 @@
 #include <CGAL/Random.h>
 #include <CGAL/refine_mesh_3.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -102,6 +103,25 @@ struct Guard
   }
 };
 
+/// Facet distance per surface patch: the tissue's outer surface (a patch with the exterior, 0)
+/// is curved, where chords lose volume, and gets its own bound; interfaces between cells are
+/// nearly flat.
+template <typename Tr>
+struct PatchDistance
+{
+  double Interface = 1, Exterior = 1;
+  typename Tr::Geom_traits::FT operator()(
+    const typename Tr::Bare_point&, int, const typename Tr::Vertex::Index& index) const
+  {
+    const auto* patch = boost::get<Domain::Surface_patch_index>(&index);
+    if (patch != nullptr && (patch->first == 0 || patch->second == 0))
+    {
+      return this->Exterior;
+    }
+    return this->Interface;
+  }
+};
+
 template <typename Tr>
 class GuardedFacetCriteria : public CGAL::Mesh_facet_criteria_3<Tr>
 {
@@ -109,8 +129,9 @@ class GuardedFacetCriteria : public CGAL::Mesh_facet_criteria_3<Tr>
 
 public:
   using typename Base::Is_facet_bad;
-  GuardedFacetCriteria(double angle, double size, double distance, Guard* guard)
-    : Base(angle, size, distance)
+  GuardedFacetCriteria(double angle, double size, const PatchDistance<Tr>& distance,
+    CGAL::Mesh_facet_topology topology, Guard* guard)
+    : Base(angle, size, distance, topology)
     , G(guard)
   {
   }
@@ -235,8 +256,13 @@ struct Engine : public EngineBase
     const auto& o = image.Origin;
     const CGAL::Bbox_3 box(o[0] - s[0], o[1] - s[1], o[2] - s[2], o[0] + d[0] * s[0],
       o[1] + d[1] * s[1], o[2] + d[2] * s[2]);
-    this->MeshDomain.reset(
-      new Domain(function, box, 1e-3, CGAL::Null_subdomain_index(), &this->Random));
+    // Boundary points to 1/100 of the smallest voxel size (CGAL's bound is relative to the
+    // bounding box diagonal; its default, 1e-3, is a quarter voxel on the crop).
+    const double h = std::min({ s[0], s[1], s[2] });
+    const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) +
+      CGAL::square(box.ymax() - box.ymin()) + CGAL::square(box.zmax() - box.zmin()));
+    this->MeshDomain.reset(new Domain(
+      function, box, 0.01 * h / diagonal, CGAL::Null_subdomain_index(), &this->Random));
 
     this->Limits.MaximumVertices = maximumVertices;
     this->Limits.Parallel = std::is_same<ConcurrencyTag, CGAL::Parallel_tag>::value;
@@ -318,8 +344,15 @@ struct Engine : public EngineBase
     g.ProgressTo = to;
     g.LastProgress = std::chrono::steady_clock::now();
 
+    PatchDistance<Tr> distance;
+    distance.Interface = this->Physical.FacetDistance;
+    distance.Exterior = this->Physical.ExteriorFacetDistance;
+    const CGAL::Mesh_facet_topology topology = this->Physical.FacetTopology == 2
+      ? CGAL::FACET_VERTICES_ON_SAME_SURFACE_PATCH_WITH_ADJACENCY_CHECK
+      : (this->Physical.FacetTopology == 1 ? CGAL::FACET_VERTICES_ON_SAME_SURFACE_PATCH
+                                           : CGAL::FACET_VERTICES_ON_SURFACE);
     GuardedFacetCriteria<Tr> facets(
-      this->Physical.FacetAngle, this->Physical.FacetSize, this->Physical.FacetDistance, &g);
+      this->Physical.FacetAngle, this->Physical.FacetSize, distance, topology, &g);
     GuardedCellCriteria<Tr> cells(this->Physical.CellRadiusEdgeRatio, this->Physical.CellSize, &g);
     Criteria criteria(facets, cells);
     CGAL::Mesh_error_code code = CGAL::CGAL_MESH_3_NO_ERROR;

@@ -54,6 +54,10 @@ struct InteriorSeed
 struct PhysicalCriteria
 {
   double FacetAngle = 30, FacetSize = 0, FacetDistance = 1, CellRadiusEdgeRatio = 4, CellSize = 0;
+  double ExteriorFacetDistance = 1; ///< on the patches between a cell and the exterior
+  /// CGAL::Mesh_facet_topology: 0 vertices on the surface, 1 on the same surface patch, 2 the same
+  /// with the adjacency check.
+  int FacetTopology = 0;
 };
 
 /// Labelled tetrahedra taken from the complex (physical points, compact labels 1..K).
