@@ -33,8 +33,8 @@ constexpr std::string_view Terminator = "\n##}";
 constexpr std::uint64_t MaximumPayload = std::uint64_t(1) << 62;
 // deflate never expands data more than about 1032 times; with slack for inflate's own state.
 constexpr std::uint64_t MaximumInflateRatio = 1040;
-// Decompressed data is collected in pieces of this size before the destination is allocated.
-constexpr std::size_t ChunkSize = std::size_t(16) << 20;
+// The first size of the destination of decompressed voxels (it then doubles as they arrive).
+constexpr std::uint64_t MinimumGrowth = std::uint64_t(1) << 20;
 // At most this much data after the voxels is decoded (to check the gzip trailer) before it is
 // skipped with a warning.
 constexpr std::size_t MaximumTrailingCheck = std::size_t(1) << 20;
@@ -400,7 +400,8 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
   }
 
   const std::uint64_t payload = header.PayloadSize();
-  const std::uint64_t alreadyRead = text.size() - headerEnd; // 0 with whole blocks
+  // Bytes read past the header with its last block (none when whole blocks were read).
+  const std::uint64_t alreadyRead = std::min<std::uint64_t>(text.size() - headerEnd, payload);
   const std::uint64_t available = stream.Bound() + alreadyRead;
   if (payload > available)
   {
@@ -413,21 +414,31 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
   }
 
   unsigned char* out = nullptr;
-  if (stream.IsExact())
+  std::uint64_t capacity = 0;
+  const auto grow = [&](std::uint64_t bytes) -> bool
   {
-    out = static_cast<unsigned char*>((*allocate)(header));
+    out = static_cast<unsigned char*>((*allocate)(header, bytes));
+    capacity = bytes;
     if (!out)
     {
-      diag.Error = "cannot allocate " + Plural(payload, "byte") + " for the voxels";
+      diag.Error = "cannot allocate " + Plural(bytes, "byte") + " for the voxels";
+    }
+    return out != nullptr;
+  };
+  if (stream.IsExact())
+  {
+    // Plain data: the size check above is exact, so the destination is allocated at once.
+    if (!grow(payload))
+    {
       return false;
     }
-    std::memcpy(out, text.data() + headerEnd, alreadyRead);
+    std::memcpy(out, text.data() + headerEnd, static_cast<std::size_t>(alreadyRead));
     const std::size_t want = static_cast<std::size_t>(payload - alreadyRead);
     const std::size_t got = stream.Read(out + alreadyRead, want);
     if (got != want)
     {
-      diag.Error = !stream.Error().empty() ? stream.Error()
-                                           : "the file is truncated: its voxels end early";
+      diag.Error =
+        !stream.Error().empty() ? stream.Error() : "the file is truncated: its voxels end early";
       return false;
     }
     if (stream.Bound() > 0)
@@ -438,16 +449,23 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
   }
   else
   {
-    // Compressed: what the stream really holds is known only by decoding it, so the data is
-    // collected in pieces first and the destination allocated once it is all there.
-    std::vector<std::vector<unsigned char>> chunks;
-    std::uint64_t total = alreadyRead;
+    // Compressed: what the stream really holds is known only by decoding it, so the
+    // destination grows (doubling, from 1 MiB) as the decoded voxels arrive.
+    std::uint64_t total = 0;
+    if (!grow(std::min<std::uint64_t>(payload, MinimumGrowth)))
+    {
+      return false;
+    }
+    std::memcpy(out, text.data() + headerEnd, static_cast<std::size_t>(alreadyRead));
+    total = alreadyRead;
     while (total < payload)
     {
-      const std::size_t want =
-        static_cast<std::size_t>(std::min<std::uint64_t>(payload - total, ChunkSize));
-      chunks.emplace_back(want);
-      const std::size_t got = stream.Read(chunks.back().data(), want);
+      if (total == capacity && !grow(std::min<std::uint64_t>(payload, 2 * capacity)))
+      {
+        return false;
+      }
+      const std::size_t want = static_cast<std::size_t>(capacity - total);
+      const std::size_t got = stream.Read(out + total, want);
       total += got;
       if (got != want)
       {
@@ -483,20 +501,6 @@ bool ReadStream(Stream& stream, Header& header, const Allocator* allocate, Diagn
     if (!stream.Note().empty())
     {
       diag.Warnings.push_back(stream.Note());
-    }
-    out = static_cast<unsigned char*>((*allocate)(header));
-    if (!out)
-    {
-      diag.Error = "cannot allocate " + Plural(payload, "byte") + " for the voxels";
-      return false;
-    }
-    std::memcpy(out, text.data() + headerEnd, alreadyRead);
-    std::size_t offset = alreadyRead;
-    for (auto& chunk : chunks)
-    {
-      std::memcpy(out + offset, chunk.data(), chunk.size());
-      offset += chunk.size();
-      std::vector<unsigned char>().swap(chunk); // give the memory back as we go
     }
   }
   if (header.BytesPerValue > 1 && header.BigEndian == IsLittleEndianMachine())
@@ -636,8 +640,8 @@ bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics
   const std::size_t close = FindTerminator(text, 0);
 
   bool seen[11] = {};
-  const char* keys[11] = { "XDIM", "YDIM", "ZDIM", "VDIM", "TYPE", "PIXSIZE", "SCALE", "CPU",
-    "VX", "VY", "VZ" };
+  const char* keys[11] = { "XDIM", "YDIM", "ZDIM", "VDIM", "TYPE", "PIXSIZE", "SCALE", "CPU", "VX",
+    "VY", "VZ" };
   std::int64_t pixelBits = 0;
   bool haveType = false;
 
@@ -809,8 +813,8 @@ bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics
   const bool floatSize = pixelBits == 32 || pixelBits == 64;
   if (header.Kind == ValueKind::Float ? !floatSize : !fixedSize)
   {
-    diag.Error = "PIXSIZE=" + std::to_string(pixelBits) + " bits is not supported for TYPE=" +
-      TypeName(header.Kind) + " (" +
+    diag.Error = "PIXSIZE=" + std::to_string(pixelBits) +
+      " bits is not supported for TYPE=" + TypeName(header.Kind) + " (" +
       (header.Kind == ValueKind::Float ? "32 or 64" : "8, 16, 32 or 64") + " bits are)";
     return false;
   }
@@ -823,8 +827,8 @@ bool ParseHeader(const char* data, std::size_t size, Header& header, Diagnostics
     const auto n = static_cast<std::uint64_t>(header.Dimensions[axis]);
     if (bytes > MaximumPayload / n)
     {
-      diag.Error = "the INR header announces " + Describe(header) +
-        ": far too large to be a real image";
+      diag.Error =
+        "the INR header announces " + Describe(header) + ": far too large to be a real image";
       return false;
     }
     bytes *= n;
@@ -877,8 +881,8 @@ void SwapBytes(void* data, std::size_t count, int bytesPerValue)
   }
 }
 
-bool ReadMemory(const void* data, std::size_t size, Header& header, const Allocator& allocate,
-  Diagnostics& diag)
+bool ReadMemory(
+  const void* data, std::size_t size, Header& header, const Allocator& allocate, Diagnostics& diag)
 {
   try
   {
@@ -906,8 +910,9 @@ bool ReadMemory(const void* data, std::size_t size, Header& header, const Alloca
 bool ReadMemory(const void* data, std::size_t size, Header& header,
   std::vector<unsigned char>& values, Diagnostics& diag)
 {
-  const Allocator allocate = [&values](const Header& h) -> void* {
-    values.resize(static_cast<std::size_t>(h.PayloadSize()));
+  const Allocator allocate = [&values](const Header&, std::uint64_t bytes) -> void*
+  {
+    values.resize(static_cast<std::size_t>(bytes));
     return values.data();
   };
   return ReadMemory(data, size, header, allocate, diag);
@@ -926,8 +931,7 @@ bool ReadFileHeader(const std::string& path, Header& header, Diagnostics& diag)
   return false;
 }
 
-bool ReadFile(
-  const std::string& path, Header& header, const Allocator& allocate, Diagnostics& diag)
+bool ReadFile(const std::string& path, Header& header, const Allocator& allocate, Diagnostics& diag)
 {
   try
   {
@@ -977,7 +981,8 @@ bool WriteFile(const std::string& path, const Header& header, const void* values
       ok = gzwrite(gz, text.data(), static_cast<unsigned>(text.size())) == int(text.size());
       for (std::uint64_t done = 0; ok && done < payload;)
       {
-        const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
+        const std::size_t n =
+          static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
         const unsigned char* src = in + done;
         if (swap)
         {
@@ -1007,7 +1012,8 @@ bool WriteFile(const std::string& path, const Header& header, const void* values
       ok = std::fwrite(text.data(), 1, text.size(), file.get()) == text.size();
       for (std::uint64_t done = 0; ok && done < payload;)
       {
-        const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
+        const std::size_t n =
+          static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
         const unsigned char* src = in + done;
         if (swap)
         {
