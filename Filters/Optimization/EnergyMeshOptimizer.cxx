@@ -324,7 +324,9 @@ int EnergyMeshOptimizer::Execute(
         continue;
       }
       ++used;
-      if (!field.Contains(tissuemesh::Vec3::From(points.data() + 3 * i)))
+      // The mesher puts the walls of cells cut by the image border up to about half a voxel
+      // outside the last voxel centres: only vertices more than one voxel out are reported.
+      if (!field.Contains(tissuemesh::Vec3::From(points.data() + 3 * i), 1.0))
       {
         ++outside;
       }
@@ -338,8 +340,8 @@ int EnergyMeshOptimizer::Execute(
     if (outside > 0)
     {
       vtkWarningMacro(<< outside << " of " << used
-                      << " mesh vertices lie outside the Gradient image; they are sampled on "
-                         "the image border and feel no image force across it");
+                      << " mesh vertices lie more than one voxel outside the Gradient image; they "
+                         "are sampled on the image border and feel no image force across it");
     }
   }
 

@@ -20,8 +20,8 @@
  * P <- P - min(1, MaximumStep / |dE/dP|) dE/dP.
  *
  * A gradient image that does not cover every vertex is sampled clamped onto its box (no image
- * force across the border) with a warning that says how many vertices are outside; an image
- * that covers no vertex at all is an error. Negative weights, step or iterations are clamped
+ * force across the border) with a warning that says how many vertices lie more than one voxel
+ * outside; an image that covers no vertex at all is an error. Negative weights, step or iterations are clamped
  * to 0 by the setters.
  *
  * Output: the input mesh with optimised points (float64) and the same arrays, plus

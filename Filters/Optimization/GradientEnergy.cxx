@@ -28,13 +28,13 @@ bool LabelGradientField::Set(const float* values, const int dims[3], const doubl
   return true;
 }
 
-bool LabelGradientField::Contains(const Vec3& q) const
+bool LabelGradientField::Contains(const Vec3& q, double margin) const
 {
   const double p[3] = { q.X, q.Y, q.Z };
   for (int a = 0; a < 3; ++a)
   {
     const double u = this->Scale[a] * p[a] + this->Offset[a];
-    if (!(u >= 0.0 && u <= this->Dims[a] - 1))
+    if (!(u >= -margin && u <= this->Dims[a] - 1 + margin))
     {
       return false;
     }

@@ -35,8 +35,9 @@ public:
 
   bool IsSet() const { return this->Values != nullptr; }
 
-  /// True when q (in units of `unit`) lies inside the image box.
-  bool Contains(const Vec3& q) const;
+  /// True when q (in units of `unit`) lies inside the image box grown by `margin` voxels on
+  /// each side.
+  bool Contains(const Vec3& q, double margin = 0.0) const;
 
   /// Interpolated value at q and its exact gradient with respect to q (same units).
   inline double Sample(const Vec3& q, Vec3& grad) const;

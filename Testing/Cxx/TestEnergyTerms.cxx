@@ -277,6 +277,10 @@ TEST(EnergyTerms, TrilinearFieldClampsOutsideTheImage)
   const double outside = s.Field.Sample(Vec3(7.0, 2.1, 1.3), gout);
   EXPECT_FALSE(s.Field.Contains(Vec3(7.0, 2.1, 1.3)));
   EXPECT_TRUE(s.Field.Contains(Vec3(4.0, 2.1, 1.3)));
+  // The x spacing is 0.5: 4.2 is 0.4 voxel past the last sample, 4.6 is 1.2 voxels past it.
+  EXPECT_FALSE(s.Field.Contains(Vec3(4.2, 2.1, 1.3)));
+  EXPECT_TRUE(s.Field.Contains(Vec3(4.2, 2.1, 1.3), 1.0));
+  EXPECT_FALSE(s.Field.Contains(Vec3(4.6, 2.1, 1.3), 1.0));
   EXPECT_NEAR(inside, outside, 1e-12);
   EXPECT_EQ(gout.X, 0.0); // no force across the border
   EXPECT_NEAR(gout.Y, gin.Y, 1e-12);
