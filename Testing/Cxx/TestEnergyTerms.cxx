@@ -2,6 +2,7 @@
 // The optimiser's energy terms, without VTK: every analytic gradient against central finite
 // differences (random triangles, small hand-built tissues, a smooth field sampled on a grid),
 // and each term alone lowering its own energy on a perturbed tissue.
+#include "CornerMatching.h"
 #include "GradientEnergy.h"
 #include "LineEnergy.h"
 #include "MeshOptimization.h"
@@ -13,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <cstdio>
@@ -403,3 +405,79 @@ TEST_P(TermAlone, LowersItsOwnEnergy)
 }
 
 INSTANTIATE_TEST_SUITE_P(EachTerm, TermAlone, ::testing::Values(0, 1, 2, 3, 4));
+
+TEST(EnergyTerms, CornerMatchingTakesTheNearestVertexOfATuple)
+{
+  // In a grid of cubes 4 cells meet along whole lines: all the vertices of such a line share one
+  // label tuple. The image corner of that tuple is matched to the nearest of them only.
+  SmallTissue s = MakeSmall(2, 2, 1, 3, 0.0, 1);
+  std::vector<int32_t> withTuple;
+  std::array<int64_t, 4> tuple{};
+  for (int32_t v = 0; v < s.Topology.NumberOfPoints; ++v)
+  {
+    if (s.Topology.VertexCells.Size(v) == 4 && !s.Topology.TouchesExterior(v))
+    {
+      withTuple.push_back(v);
+      int k = 0;
+      for (const int32_t* c = s.Topology.VertexCells.Begin(v); c != s.Topology.VertexCells.End(v); ++c)
+      {
+        tuple[k++] = s.Topology.Labels[*c];
+      }
+    }
+  }
+  ASSERT_GE(withTuple.size(), 2u); // the inner vertical line of the 2 x 2 x 1 grid
+  const int32_t chosen = withTuple[1];
+  const double* p = s.Grid.Points.data() + 3 * chosen;
+  std::vector<std::array<int64_t, 4>> labels = { { tuple[3], tuple[1], tuple[0], tuple[2] },
+    { 1, 1, 2, 3 } }; // the second has a repeated label: ignored
+  std::vector<double> positions = { p[0] + 0.1, p[1] - 0.2, p[2] + 0.3, 0, 0, 0 };
+  std::vector<CornerMatch> m = MatchCorners(s.Topology, s.Grid.Points.data(), labels, positions, 1);
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].Vertex, chosen);
+  EXPECT_DOUBLE_EQ(m[0].Target[1], p[1] - 0.2);
+
+  // Two image corners with the same tuple are averaged, and label 0 reads as the exterior label
+  // (here the exterior label passed is one of the tuple's cells, written 0 in the image tuple).
+  std::array<int64_t, 4> withZero = tuple;
+  withZero[0] = 0;
+  labels = { withZero, tuple };
+  positions = { p[0] - 1, p[1], p[2], p[0] + 1, p[1], p[2] + 0.5 };
+  m = MatchCorners(s.Topology, s.Grid.Points.data(), labels, positions, tuple[0]);
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].Vertex, chosen);
+  EXPECT_DOUBLE_EQ(m[0].Target[0], p[0]);
+  EXPECT_DOUBLE_EQ(m[0].Target[2], p[2] + 0.25);
+}
+
+TEST(EnergyTerms, MatchedCornersTravelLinearlyToTheirTargets)
+{
+  SmallTissue s = MakeSmall(2, 2, 1, 3, 0.2, 2);
+  OptimizerSettings settings = Only(0, 0, 0, 0, 0); // no force: only the corner travel
+  settings.Iterations = 4;
+  MeshOptimizer opt;
+  std::string error;
+  ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, nullptr, settings, error)) << error;
+  CornerMatch m;
+  m.Vertex = 5;
+  const double* p0 = s.Grid.Points.data() + 15;
+  m.Target[0] = p0[0] + 0.4;
+  m.Target[1] = p0[1] - 0.8;
+  m.Target[2] = p0[2];
+  opt.SetCornerTargets({ m });
+  for (int i = 0; i < 4; ++i)
+  {
+    opt.Step(i);
+    const double* p = opt.GetPoints().data() + 15;
+    EXPECT_NEAR(p[0], p0[0] + 0.1 * (i + 1), 1e-12);
+    EXPECT_NEAR(p[1], p0[1] - 0.2 * (i + 1), 1e-12);
+  }
+  EXPECT_EQ(opt.GetPoints()[16], m.Target[1]);
+  // Every other vertex stayed.
+  for (size_t i = 0; i < s.Grid.Points.size(); ++i)
+  {
+    if (i / 3 != 5)
+    {
+      ASSERT_EQ(opt.GetPoints()[i], s.Grid.Points[i]);
+    }
+  }
+}
