@@ -424,11 +424,10 @@ TEST(EnergyMeshOptimizer, ProgressAndAbort)
   Messages m(o);
   o->Update();
   EXPECT_GE(events, 3);
-  vtkDataArray* rejected = Field(o->GetOutput(), "RejectedMoves");
-  if (rejected != nullptr)
-  {
-    EXPECT_LT(rejected->GetNumberOfTuples(), 20) << "abort must stop the iterations";
-  }
+  std::printf("%d progress events before the abort took effect: %s\n", events, m.Warnings.c_str());
+  // The filter stops after the iteration in progress (the executive then empties the output).
+  EXPECT_NE(m.Warnings.find("aborted after"), std::string::npos) << m.Warnings;
+  EXPECT_LT(events, 12) << "abort must stop the iterations (one progress event per iteration)";
 }
 
 TEST(EnergyMeshOptimizer, NegativeParametersAreClampedToZero)
