@@ -175,10 +175,10 @@ struct Scene
   vtkSmartPointer<vtkPolyData> Corners;
 };
 
-Scene MakeScene(double noise = 0.5)
+Scene MakeScene(double noise = 0.5, int n = 3)
 {
   Scene s;
-  s.Grid = MakeGridTissue(3, 3, 2, 4, 1.5); // cells of 6 units, lattice step 1.5
+  s.Grid = MakeGridTissue(n, n, n - 1, 4, 1.5); // cells of 6 units, lattice step 1.5
   s.Initial = s.Grid.Points;
   Perturb(s.Initial, noise, 21);
   s.Mesh = ToPolyData(s.Grid, s.Initial);
@@ -345,7 +345,9 @@ TEST(EnergyMeshOptimizer, WithoutImageInputsTheImageTermIsOff)
 
 TEST(EnergyMeshOptimizer, OneAndTwoThreadsGiveTheSameBits)
 {
-  Scene s = MakeScene();
+  // Large enough (about 8 k vertices, 20 k triangles) for the loops to be split across threads.
+  Scene s = MakeScene(0.5, 6);
+  ASSERT_GT(s.Mesh->GetNumberOfPoints(), 2 * 4096); // loops of 4096 or more run in parallel
   std::vector<double> results[2];
   for (int threads = 1; threads <= 2; ++threads)
   {
@@ -422,11 +424,10 @@ TEST(EnergyMeshOptimizer, ProgressAndAbort)
   Messages m(o);
   o->Update();
   EXPECT_GE(events, 3);
-  vtkDataArray* rejected = Field(o->GetOutput(), "RejectedMoves");
-  if (rejected != nullptr)
-  {
-    EXPECT_LT(rejected->GetNumberOfTuples(), 20) << "abort must stop the iterations";
-  }
+  std::printf("%d progress events before the abort took effect: %s\n", events, m.Warnings.c_str());
+  // The filter stops after the iteration in progress (the executive then empties the output).
+  EXPECT_NE(m.Warnings.find("aborted after"), std::string::npos) << m.Warnings;
+  EXPECT_LT(events, 12) << "abort must stop the iterations (one progress event per iteration)";
 }
 
 TEST(EnergyMeshOptimizer, NegativeParametersAreClampedToZero)
