@@ -246,17 +246,21 @@ uint64_t InterfaceKey(int32_t a, int32_t b)
 
 /// Calls f(from, to, labelFrom, labelTo) for every pair of face neighbours with different labels
 /// (each pair once, in a fixed order).
+using Box = std::array<int64_t, 6>; // i0, i1, j0, j1, k0, k1 (inclusive)
+
 template <typename F>
-void ForEachBoundaryPair(const CompactImage& image, F&& f)
+void ForEachBoundaryPair(const CompactImage& image, F&& f, const Box* box = nullptr)
 {
   const auto& d = image.Dimensions;
   const int64_t strides[3] = { 1, d[0], d[0] * d[1] };
-  for (int64_t k = 0; k < d[2]; ++k)
+  const Box all = { 0, d[0] - 1, 0, d[1] - 1, 0, d[2] - 1 };
+  const Box& b = box ? *box : all;
+  for (int64_t k = b[4]; k <= b[5]; ++k)
   {
-    for (int64_t j = 0; j < d[1]; ++j)
+    for (int64_t j = b[2]; j <= b[3]; ++j)
     {
       const int64_t rowStart = (k * d[1] + j) * d[0];
-      for (int64_t i = 0; i < d[0]; ++i)
+      for (int64_t i = b[0]; i <= b[1]; ++i)
       {
         const int64_t p = rowStart + i;
         const int32_t a = image.At(p);
@@ -283,6 +287,32 @@ std::array<int64_t, 3> VoxelIndex(const CompactImage& image, int64_t p)
 {
   const auto& d = image.Dimensions;
   return { p % d[0], (p / d[0]) % d[1], p / (d[0] * d[1]) };
+}
+
+/// Bounding box of the voxels of each compact label (index 0, the exterior, unused).
+std::vector<Box> CellBoxes(const CompactImage& image)
+{
+  const auto& d = image.Dimensions;
+  std::vector<Box> boxes(static_cast<size_t>(image.NumberOfCells) + 1,
+    Box{ d[0], -1, d[1], -1, d[2], -1 });
+  int64_t p = 0;
+  for (int64_t k = 0; k < d[2]; ++k)
+    for (int64_t j = 0; j < d[1]; ++j)
+      for (int64_t i = 0; i < d[0]; ++i, ++p)
+      {
+        const int32_t a = image.At(p);
+        if (a > 0)
+        {
+          Box& b = boxes[static_cast<size_t>(a)];
+          b[0] = std::min(b[0], i);
+          b[1] = std::max(b[1], i);
+          b[2] = std::min(b[2], j);
+          b[3] = std::max(b[3], j);
+          b[4] = std::min(b[4], k);
+          b[5] = std::max(b[5], k);
+        }
+      }
+  return boxes;
 }
 
 /// Round 0: the boundary pair nearest to the centre of every interface (exterior included).
@@ -367,8 +397,9 @@ std::vector<SurfaceSeed> InterfaceSeeds(const CompactImage& image)
 /// Later rounds, for the cells in `cells` (compact labels): the 6 extreme boundary points of each
 /// cell, `samples` boundary pairs drawn uniformly (reservoir sampling, fixed seed), and the voxel
 /// nearest to the cell's voxel centroid.
-void ExtraSeeds(const CompactImage& image, const std::vector<int32_t>& cells, int samples,
-  uint32_t seed, std::vector<SurfaceSeed>& surface, std::vector<InteriorSeed>& interior)
+void ExtraSeeds(const CompactImage& image, const std::vector<Box>& boxes,
+  const std::vector<int32_t>& cells, int samples, uint32_t seed, std::vector<SurfaceSeed>& surface,
+  std::vector<InteriorSeed>& interior)
 {
   const int32_t K = image.NumberOfCells;
   std::vector<int32_t> slot(static_cast<size_t>(K) + 1, -1);
@@ -390,6 +421,22 @@ void ExtraSeeds(const CompactImage& image, const std::vector<int32_t>& cells, in
   };
   std::vector<PerCell> per(cells.size());
   std::mt19937_64 random(seed);
+  // Only the region of these cells (grown by one voxel) is scanned: usually a few small cells.
+  const auto& dims = image.Dimensions;
+  Box box = { dims[0], -1, dims[1], -1, dims[2], -1 };
+  for (int32_t c : cells)
+  {
+    const Box& b = boxes[static_cast<size_t>(c)];
+    for (int a = 0; a < 3; ++a)
+    {
+      box[2 * a] = std::min(box[2 * a], std::max<int64_t>(0, b[2 * a] - 1));
+      box[2 * a + 1] = std::max(box[2 * a + 1], std::min<int64_t>(dims[a] - 1, b[2 * a + 1] + 1));
+    }
+  }
+  if (box[1] < box[0])
+  {
+    return;
+  }
   auto visit = [&](int32_t label, int64_t from, int64_t to) {
     if (label <= 0 || slot[static_cast<size_t>(label)] < 0)
     {
@@ -428,12 +475,21 @@ void ExtraSeeds(const CompactImage& image, const std::vector<int32_t>& cells, in
       }
     }
   };
-  ForEachBoundaryPair(image, [&](int64_t p, int64_t q, int32_t a, int32_t b, int) {
-    visit(a, p, q);
-    visit(b, q, p);
-  });
-  const int64_t n = image.Dimensions[0] * image.Dimensions[1] * image.Dimensions[2];
-  for (int64_t p = 0; p < n; ++p)
+  ForEachBoundaryPair(
+    image,
+    [&](int64_t p, int64_t q, int32_t a, int32_t b, int) {
+      visit(a, p, q);
+      visit(b, q, p);
+    },
+    &box);
+  std::vector<int64_t> voxels;
+  for (int64_t k = box[4]; k <= box[5]; ++k)
+    for (int64_t j = box[2]; j <= box[3]; ++j)
+      for (int64_t i = box[0]; i <= box[1]; ++i)
+      {
+        voxels.push_back((k * dims[1] + j) * dims[0] + i);
+      }
+  for (int64_t p : voxels)
   {
     const int32_t a = image.At(p);
     if (a > 0 && slot[static_cast<size_t>(a)] >= 0)
@@ -447,7 +503,7 @@ void ExtraSeeds(const CompactImage& image, const std::vector<int32_t>& cells, in
       ++cell.Voxels;
     }
   }
-  for (int64_t p = 0; p < n; ++p)
+  for (int64_t p : voxels)
   {
     const int32_t a = image.At(p);
     if (a > 0 && slot[static_cast<size_t>(a)] >= 0)
@@ -579,21 +635,10 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
   for (int iteration = 0; iteration < 8; ++iteration)
   {
     BoundaryTriangles(mesh, neighbours, labels, triangles, cells);
-    // (cell, edge) incidences of the cells' boundaries.
-    struct Incidence
-    {
-      int32_t Cell;
-      int64_t A, B;
-      bool operator<(const Incidence& o) const
-      {
-        return Cell != o.Cell ? Cell < o.Cell : (A != o.A ? A < o.A : B < o.B);
-      }
-      bool operator==(const Incidence& o) const
-      {
-        return Cell == o.Cell && A == o.A && B == o.B;
-      }
-    };
-    std::vector<Incidence> incidences;
+    // (cell, edge) incidences of the cells' boundaries, packed as cell:64 | low vertex:32 |
+    // high vertex:32 so that one integer sort groups them.
+    using Packed = unsigned __int128;
+    std::vector<Packed> incidences;
     incidences.reserve(triangles.size() * 6);
     for (size_t t = 0; t < triangles.size(); ++t)
     {
@@ -606,12 +651,19 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
         }
         for (int k = 0; k < 3; ++k)
         {
-          const int64_t a = triangles[t][k], b = triangles[t][(k + 1) % 3];
-          incidences.push_back({ cell, std::min(a, b), std::max(a, b) });
+          const uint64_t u = static_cast<uint64_t>(triangles[t][k]);
+          const uint64_t v = static_cast<uint64_t>(triangles[t][(k + 1) % 3]);
+          incidences.push_back((static_cast<Packed>(static_cast<uint32_t>(cell)) << 64) |
+            (static_cast<Packed>(std::min(u, v)) << 32) | std::max(u, v));
         }
       }
     }
     std::sort(incidences.begin(), incidences.end());
+    struct Incidence
+    {
+      int32_t Cell;
+      int64_t A, B;
+    };
     std::vector<Incidence> bad;
     for (size_t i = 0; i < incidences.size();)
     {
@@ -622,7 +674,10 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
       }
       if (j - i > 2)
       {
-        bad.push_back(incidences[i]);
+        const Packed x = incidences[i];
+        bad.push_back({ static_cast<int32_t>(static_cast<uint64_t>(x >> 64)),
+          static_cast<int64_t>(static_cast<uint64_t>(x >> 32) & 0xffffffffu),
+          static_cast<int64_t>(static_cast<uint64_t>(x) & 0xffffffffu) });
       }
       i = j;
     }
@@ -974,12 +1029,13 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
     std::iota(all.begin(), all.end(), 1);
     std::vector<SurfaceSeed> more;
     std::vector<InteriorSeed> inner;
-    ExtraSeeds(image, all, 0, parameters.RandomSeed, more, inner);
+    ExtraSeeds(image, CellBoxes(image), all, 0, parameters.RandomSeed, more, inner);
     stats.NumberOfInitialPoints += session.InsertSurfaceSeeds(more);
   }
   stats.TimeSeeds = Seconds() - t0;
 
   TetrahedralMesh mesh;
+  std::vector<Box> boxes;
   std::vector<std::array<int64_t, 4>> neighbours;
   std::vector<int32_t> labels;
   std::vector<std::array<int64_t, 3>> triangles;
@@ -1025,8 +1081,12 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
     t1 = Seconds();
     std::vector<SurfaceSeed> more;
     std::vector<InteriorSeed> inner;
-    ExtraSeeds(image, failing, 8 * (round + 1), parameters.RandomSeed + 7919u * (round + 1), more,
-      inner);
+    if (boxes.empty())
+    {
+      boxes = CellBoxes(image);
+    }
+    ExtraSeeds(image, boxes, failing, 8 * (round + 1), parameters.RandomSeed + 7919u * (round + 1),
+      more, inner);
     stats.NumberOfAddedSeeds += session.InsertSurfaceSeeds(more);
     stats.NumberOfAddedSeeds += session.InsertInteriorSeeds(inner);
     stats.TimeSeeds += Seconds() - t1;
