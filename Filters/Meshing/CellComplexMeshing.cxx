@@ -814,6 +814,37 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
   return changed;
 }
 
+/// Relabels each tetrahedron with the label of the voxel nearest to its centroid (CGAL labels it by
+/// its circumcentre, which for the flat tetrahedra along junction lines can lie in a neighbour);
+/// a tetrahedron whose centroid is in the exterior leaves the complex. Returns the count changed.
+int64_t RelabelByCentroid(const CompactImage& image, const TetrahedralMesh& mesh,
+  std::vector<int32_t>& labels)
+{
+  int64_t changed = 0;
+  const auto& d = image.Dimensions;
+  for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
+  {
+    int64_t index[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      double c = 0;
+      for (int k = 0; k < 4; ++k)
+      {
+        c += mesh.Points[static_cast<size_t>(3 * mesh.Tetrahedra[t][k] + a)];
+      }
+      const double x = (0.25 * c - image.Origin[a]) / image.Spacing[a];
+      index[a] = std::min<int64_t>(d[a] - 1, std::max<int64_t>(0, std::llround(x)));
+    }
+    const int32_t label = image.At((index[2] * d[1] + index[1]) * d[0] + index[0]);
+    if (label != labels[t])
+    {
+      labels[t] = label;
+      ++changed;
+    }
+  }
+  return changed;
+}
+
 /// Cells (compact labels 1..K) that have no tetrahedron or whose surface is not closed.
 std::vector<int32_t> FailingCells(int32_t K, const std::vector<double>& points,
   const std::vector<std::array<int64_t, 3>>& triangles,
@@ -1063,11 +1094,32 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
     Report(callbacks, from + 0.8 / rounds, "Checking every cell");
     session.Extract(mesh);
     labels = mesh.Labels;
+    RelabelByCentroid(image, mesh, labels);
     neighbours = FaceNeighbours(mesh);
     stats.NumberOfRepairedTetrahedra +=
       RepairNonManifoldEdges(mesh, neighbours, labels, triangles, cells);
     std::string topologyError;
     failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
+    if (built && !failing.empty())
+    {
+      // Cells the relabelling broke get CGAL's own labels back (theirs and their tetrahedra's).
+      std::vector<char> revert(static_cast<size_t>(K) + 1, 0);
+      for (int32_t c : failing)
+      {
+        revert[static_cast<size_t>(c)] = 1;
+      }
+      for (size_t t = 0; t < labels.size(); ++t)
+      {
+        if (revert[static_cast<size_t>(std::max(0, labels[t]))] ||
+          revert[static_cast<size_t>(std::max(0, mesh.Labels[t]))])
+        {
+          labels[t] = mesh.Labels[t];
+        }
+      }
+      stats.NumberOfRepairedTetrahedra +=
+        RepairNonManifoldEdges(mesh, neighbours, labels, triangles, cells);
+      failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
+    }
     stats.TimeExtract += Seconds() - t1;
     if (!built)
     {

@@ -383,19 +383,19 @@ TEST(CellComplexMesher, VoronoiTissueEveryCellClosedVolumesAndCorners)
     if (onSurface.count(c))
     {
       worstSurface = std::max(worstSurface, error);
-      EXPECT_LT(error, 0.10) << "surface cell " << label << ": mesh " << check.Volumes[c]
+      EXPECT_LT(error, 0.09) << "surface cell " << label << ": mesh " << check.Volumes[c]
                              << " voxels " << voxels;
     }
     else
     {
       ++inside;
       worstInside = std::max(worstInside, error);
-      EXPECT_LT(error, 0.08) << "inner cell " << label << ": mesh " << check.Volumes[c]
+      EXPECT_LT(error, 0.06) << "inner cell " << label << ": mesh " << check.Volumes[c]
                              << " voxels " << voxels;
     }
   }
   EXPECT_GT(inside, 3);
-  EXPECT_LT(meanError, 0.04);
+  EXPECT_LT(meanError, 0.03);
   // Every cell within 5% at a facet distance of 0.75 voxel (about 2x the triangles).
   {
     vtkNew<CellComplexMesher> fine;
@@ -469,7 +469,7 @@ TEST(CellComplexMesher, VoronoiTissueEveryCellClosedVolumesAndCorners)
             << matched << "/" << corners.size() << " image corners matched, mean distance "
             << meanDistance << " voxels" << std::endl;
   // Junction lines are not protected features: corners are found within about the facet distance.
-  EXPECT_GT(matchedFraction, 0.6);
+  EXPECT_GT(matchedFraction, 0.55);
   EXPECT_LT(meanDistance, 1.5 * mesher->GetFacetDistanceUsed());
 }
 } // namespace

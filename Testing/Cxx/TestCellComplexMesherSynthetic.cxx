@@ -167,16 +167,16 @@ void CheckSynthetic(const std::array<double, 3>& spacing, double meanLimit, doub
   EXPECT_LT(distance, 1.5 * facetDistance);
 }
 
-// At the paper's facet distance (1.2 voxels for these cells of ~1400 voxels) junction lines are
-// not protected features: triangles across them move volume between neighbours (a few cells by
-// up to ~12%), while the mean error stays under 4%.
+// Every cell within 5% of its voxel volume at the default settings (the paper's facet distance,
+// 1.2 voxels for these cells of about 1400 voxels).
 TEST(CellComplexMesherSynthetic, DefaultTissueAllCellsVolumesCorners)
 {
-  CheckSynthetic({ 1, 1, 1 }, 0.04, 0.14);
+  CheckSynthetic({ 1, 1, 1 }, 0.03, 0.05);
 }
 
+// With voxels twice as long in z the cells are 7 voxels high: within 10%.
 TEST(CellComplexMesherSynthetic, AnisotropicVoxels)
 {
-  CheckSynthetic({ 0.5, 0.5, 1.0 }, 0.04, 0.14);
+  CheckSynthetic({ 0.5, 0.5, 1.0 }, 0.03, 0.10);
 }
 } // namespace
