@@ -560,6 +560,10 @@ constexpr int OutwardFace[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 
 /// the labels, so it is computed once per refinement.
 std::vector<std::array<int64_t, 4>> FaceNeighbours(const TetrahedralMesh& mesh)
 {
+  if (mesh.Neighbours.size() == mesh.Tetrahedra.size())
+  {
+    return mesh.Neighbours; // from the triangulation itself
+  }
   std::vector<FaceRef> faces;
   faces.reserve(mesh.Tetrahedra.size() * 4);
   for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)

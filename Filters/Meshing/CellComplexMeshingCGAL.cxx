@@ -385,9 +385,24 @@ struct Engine : public EngineBase
     mesh.Points.clear();
     mesh.Tetrahedra.clear();
     mesh.Labels.clear();
+    mesh.Neighbours.clear();
+    std::unordered_map<typename Tr::Cell_handle, int64_t> cellIndex;
     for (auto c = this->Complex.cells_in_complex_begin(); c != this->Complex.cells_in_complex_end();
          ++c)
     {
+      const typename Tr::Cell_handle h = c;
+      cellIndex.emplace(h, static_cast<int64_t>(cellIndex.size()));
+    }
+    for (auto c = this->Complex.cells_in_complex_begin(); c != this->Complex.cells_in_complex_end();
+         ++c)
+    {
+      std::array<int64_t, 4> across;
+      for (int k = 0; k < 4; ++k)
+      {
+        const auto found = cellIndex.find(c->neighbor(k));
+        across[k] = found == cellIndex.end() ? -1 : found->second;
+      }
+      mesh.Neighbours.push_back(across);
       std::array<int64_t, 4> tet;
       for (int k = 0; k < 4; ++k)
       {

@@ -66,6 +66,8 @@ struct TetrahedralMesh
   std::vector<double> Points;
   std::vector<std::array<int64_t, 4>> Tetrahedra; ///< positively oriented
   std::vector<int32_t> Labels;
+  /// Per tetrahedron, the tetrahedron across face f (opposite vertex f), or -1 outside the complex.
+  std::vector<std::array<int64_t, 4>> Neighbours;
 };
 
 /// One Mesh_3 run that can be re-seeded and refined again.
