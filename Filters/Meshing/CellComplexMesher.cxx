@@ -153,15 +153,17 @@ int CellComplexMesher::RequestData(
   const char* requested = selection && selection->Has(vtkDataObject::FIELD_NAME())
     ? selection->Get(vtkDataObject::FIELD_NAME())
     : nullptr;
-  if (scalars == nullptr && requested != nullptr && *requested != '\0')
-  {
-    vtkErrorMacro(<< "The image has no point array named '" << requested << "' to read labels from.");
-    return 0;
-  }
   if (scalars == nullptr)
   {
-    // No array chosen (e.g. a proxy made in pvpython before its reader ran): the point scalars.
+    // No array chosen, or one the image does not have (pvpython may preselect an array of the
+    // previously active source): the point scalars.
     scalars = input->GetPointData()->GetScalars();
+    if (scalars != nullptr && requested != nullptr && *requested != '\0')
+    {
+      vtkWarningMacro(<< "The image has no point array named '" << requested
+                      << "': the labels are read from its point scalars '"
+                      << (scalars->GetName() ? scalars->GetName() : "") << "'.");
+    }
   }
   if (scalars == nullptr)
   {

@@ -67,3 +67,13 @@ again = servermanager.Fetch(m, idx=0)
 tmtest.check(again.GetNumberOfPolys() == mesh.GetNumberOfPolys(), "same mesh again (sequential, same seed)")
 print("CellComplexMesher: %d triangles, %d cells present, missing %s" % (
     mesh.GetNumberOfPolys(), len(present), sorted(missing_set)))
+
+# A second mesher made while the first is active (pvpython may preselect an array of the active
+# source, here CellCount) still reads the labels, and another RandomSeed gives another valid mesh.
+m2 = CellComplexMesher(Input=reader, UseParallel=0, RandomSeed=2)
+m2.UpdatePipeline()
+other = servermanager.Fetch(m2, idx=0)
+pairs2 = vtk_to_numpy(other.GetCellData().GetArray("CellLabels"))
+tmtest.check(len(set(pairs2.ravel().tolist()) - {1}) >= 111, "RandomSeed 2: every cell present")
+tmtest.check(other.GetNumberOfPoints() != mesh.GetNumberOfPoints() or
+             other.GetNumberOfPolys() != mesh.GetNumberOfPolys(), "RandomSeed changes the mesh")
