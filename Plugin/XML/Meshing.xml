@@ -1,0 +1,158 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <SourceProxy name="CellComplexMesher" class="CellComplexMesher" label="CellComplexMesher">
+      <Documentation
+        short_help="Light conformal triangle mesh of every cell of a segmented tissue image."
+        long_help="From a segmented (label) image of a tissue, builds one triangle mesh of all cells, with the vertices shared where cells meet, by Delaunay refinement with CGAL Mesh_3 (Cerutti and Godin 2015, section 3.2).">
+        The image is filled with tetrahedra that follow the cell boundaries (CGAL Mesh_3); the
+        triangles between tetrahedra of different cells (the outside of the tissue counted as
+        one more cell) form the tissue mesh. Every cell with at least MinimumCellVoxels voxels is
+        seeded on each of its walls, checked (its surface must be closed and oriented outward)
+        and seeded again until it is; a cell that still cannot be meshed, and every cell below
+        the minimum, is named in a warning and in the field array MissingLabels, never dropped
+        silently.
+        Output 1 (Tissue mesh): triangles with CellLabels (the two cells on either side; the
+        triangle's normal points from the first to the second; the outside is written as
+        BackgroundLabel), CellCount per vertex (how many cells, outside included, touch it: 4 or
+        more at cell corners), and the field arrays Labels (every cell of the image) and
+        MissingLabels.
+        Output 2 (Tetrahedra): the tetrahedra of the cells, with their cell Label.
+        Sizes and distances are in voxels of the smallest voxel size; the mesh is in the
+        image's physical coordinates (origin and voxel size honoured).
+      </Documentation>
+
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkImageData" />
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="point" number_of_components="1" />
+        <Documentation>
+          The segmented tissue: a 3-D image whose voxels hold integer cell labels (8 to 64 bits).
+        </Documentation>
+      </InputProperty>
+
+      <StringVectorProperty name="SelectInputScalars" command="SetInputArrayToProcess"
+        label="Scalars" number_of_elements="5" element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input" />
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>
+          The point array holding the cell labels (integers; by default the image's scalars).
+        </Documentation>
+      </StringVectorProperty>
+
+      <DoubleVectorProperty name="FacetDistance" command="SetFacetDistance" label="FacetDistance"
+        number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="20" />
+        <Documentation>
+          How far a triangle may lie from the cell wall it approximates, in voxels of the
+          smallest voxel size. 0 (default) chooses it from the cells: the cube root of the mean
+          cell volume divided by 3 pi (the paper's value, about 2.7 voxels for cells of 26,000
+          voxels). Smaller values follow the walls more closely with many more triangles. On the
+          outer surface of the tissue half this distance is used (it is curved, and coarse
+          triangles would cut volume off the surface cells).
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="FacetSize" command="SetFacetSize" label="FacetSize"
+        number_of_elements="1" default_values="10">
+        <DoubleRangeDomain name="range" min="0" max="200" />
+        <Documentation>
+          Largest triangle size: the radius of the sphere through a triangle's corners centred on
+          the wall, in voxels of the smallest voxel size (0 = no limit).
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="FacetAngle" command="SetFacetAngle" label="FacetAngle"
+        number_of_elements="1" default_values="30">
+        <DoubleRangeDomain name="range" min="0" max="35" />
+        <Documentation>
+          Smallest angle of the triangles, in degrees (at most 35; the refinement is only
+          guaranteed to end up to 30).
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="CellRadiusEdgeRatio" command="SetCellRadiusEdgeRatio"
+        label="CellRadiusEdgeRatio" number_of_elements="1" default_values="4">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          Largest ratio between the radius of a tetrahedron's circumscribed sphere and its
+          shortest edge (shape of the tetrahedra; 0 = no limit, otherwise at least 2).
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="CellSize" command="SetCellSize" label="CellSize"
+        number_of_elements="1" default_values="60">
+        <DoubleRangeDomain name="range" min="0" max="1000" />
+        <Documentation>
+          Largest radius of a tetrahedron's circumscribed sphere, in voxels of the smallest voxel
+          size (0 = no limit).
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IdTypeVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
+        label="BackgroundLabel" number_of_elements="1" default_values="1">
+        <Documentation>
+          Label of the outside of the tissue (1 in MARS segmentations). Label 0 is outside too.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IdTypeVectorProperty name="MinimumCellVoxels" command="SetMinimumCellVoxels"
+        label="MinimumCellVoxels" number_of_elements="1" default_values="8">
+        <Documentation>
+          Cells with fewer voxels (segmentation fragments; a 2 x 2 x 2 block is 8) are not meshed:
+          their space counts as outside, and they are listed in MissingLabels.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IntVectorProperty name="RandomSeed" command="SetRandomSeed" label="RandomSeed"
+        number_of_elements="1" default_values="1">
+        <Documentation>
+          Seed of the mesher's random numbers: the same seed gives the same mesh (exactly, when
+          UseParallel is off).
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="UseParallel" command="SetUseParallel" label="UseParallel"
+        number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Mesh on all processor cores (CGAL parallel Mesh_3 with TBB, when this build has it).
+          Parallel runs give meshes of the same size and quality, but not the same vertices from
+          one run to the next; turn it off for exactly reproducible meshes.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IdTypeVectorProperty name="MaximumNumberOfVertices" command="SetMaximumNumberOfVertices"
+        label="MaximumNumberOfVertices" number_of_elements="1" default_values="2000000"
+        panel_visibility="advanced">
+        <Documentation>
+          Safety limit: the meshing stops with an error when the mesh reaches this many vertices
+          (settings asking for too fine a mesh would otherwise run for hours and fill the memory).
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IntVectorProperty name="MaximumSeedingRounds" command="SetMaximumSeedingRounds"
+        label="MaximumSeedingRounds" number_of_elements="1" default_values="4"
+        panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="20" />
+        <Documentation>
+          How many times cells that came out missing or open are seeded again and the mesh
+          refined again before they are reported in MissingLabels.
+        </Documentation>
+      </IntVectorProperty>
+
+      <OutputPort name="Tissue mesh" index="0" />
+      <OutputPort name="Tetrahedra" index="1" />
+      <Hints>
+        <ShowInMenu category="TissueMesh" />
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>
