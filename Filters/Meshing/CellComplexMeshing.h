@@ -59,7 +59,7 @@ struct CellComplexMeshingParameters
   /// Facet distance on the tissue's outer surface (triangles between a cell and the exterior),
   /// relative to FacetDistance. The outer surface is curved, and chords through it lose volume
   /// from every surface cell; interfaces between cells are nearly flat. 0.5 halves the volume
-  /// loss and gives about 150 triangles per cell on the real meristem (the paper's figure) where
+  /// loss and gives about 165 triangles per cell on the real crop (the paper: about 150) where
   /// 1.0 (the paper's uniform bound) gives about 110.
   double ExteriorFacetDistanceRatio = 0.5;
   /// Which vertices a surface triangle may have (CGAL::Mesh_facet_topology): 0 = on the surface

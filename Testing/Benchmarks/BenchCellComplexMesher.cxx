@@ -142,23 +142,45 @@ int main(int argc, char* argv[])
   std::printf("BenchCellComplexMesher: %d x %d x %d voxels, %s CGAL parallel support\n", d[0],
     d[1], d[2], CellComplexMesher::HasParallelSupport() ? "with" : "without");
 
+  // Cells the mesher must deliver: every label other than 0 and 1 with at least
+  // MinimumCellVoxels voxels (smaller fragments are reported, not meshed).
+  std::map<int64_t, int64_t> voxelCounts;
+  {
+    vtkDataArray* labels = image->GetPointData()->GetScalars();
+    for (vtkIdType i = 0; i < labels->GetNumberOfTuples(); ++i)
+    {
+      ++voxelCounts[static_cast<int64_t>(labels->GetComponent(i, 0))];
+    }
+  }
+  vtkNew<CellComplexMesher> defaults;
+  int64_t expected = 0;
+  for (const auto& e : voxelCounts)
+  {
+    expected += (e.first != 0 && e.first != 1 && e.second >= defaults->GetMinimumCellVoxels());
+  }
+  std::printf("cells with >= %lld voxels: %lld\n",
+    static_cast<long long>(defaults->GetMinimumCellVoxels()), static_cast<long long>(expected));
+
   const Numbers sequential = RunMesher(image, false);
   Print("mesher, sequential", sequential);
+  std::fflush(stdout);
   const Numbers parallel = RunMesher(image, true);
   Print("mesher, parallel", parallel);
 
+  std::printf("target < 5 s with every cell of >= %lld voxels present: sequential %s, parallel %s\n",
+    static_cast<long long>(defaults->GetMinimumCellVoxels()),
+    sequential.Seconds < 5 && sequential.Present == expected ? "met" : "NOT met",
+    parallel.Seconds < 5 && parallel.Present == expected ? "met" : "NOT met");
+  std::fflush(stdout);
   if (!withYardstick)
   {
     return 0;
   }
   // Yardstick: every label's voxel surface by discrete flying edges (no refinement at all).
-  vtkDataArray* scalars = image->GetPointData()->GetScalars();
-  double range[2];
-  scalars->GetRange(range);
   std::set<int64_t> values;
-  for (vtkIdType i = 0; i < scalars->GetNumberOfTuples(); ++i)
+  for (const auto& e : voxelCounts)
   {
-    values.insert(static_cast<int64_t>(scalars->GetComponent(i, 0)));
+    values.insert(e.first);
   }
   vtkNew<vtkDiscreteFlyingEdges3D> edges;
   edges->SetInputData(image);
@@ -180,10 +202,7 @@ int main(int argc, char* argv[])
     "vtkDiscreteFlyingEdges3D", yardstick, PeakMemoryMiB(),
     static_cast<long long>(edges->GetOutput()->GetNumberOfCells()),
     c ? double(edges->GetOutput()->GetNumberOfCells()) / c : 0.0);
-  std::printf("ratio mesher/yardstick: sequential %.2f, parallel %.2f; target < 5 s with every "
-              "cell present: sequential %s, parallel %s\n",
-    sequential.Seconds / yardstick, parallel.Seconds / yardstick,
-    sequential.Seconds < 5 && sequential.Missing == 0 ? "met" : "NOT met",
-    parallel.Seconds < 5 && parallel.Missing == 0 ? "met" : "NOT met");
+  std::printf("ratio mesher/yardstick: sequential %.3f, parallel %.3f\n",
+    sequential.Seconds / yardstick, parallel.Seconds / yardstick);
   return 0;
 }
