@@ -1141,7 +1141,7 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
     {
       boxes = CellBoxes(image);
     }
-    ExtraSeeds(image, boxes, failing, 8 * (round + 1), parameters.RandomSeed + 7919u * (round + 1),
+    ExtraSeeds(image, boxes, failing, 24 * (round + 1), parameters.RandomSeed + 7919u * (round + 1),
       more, inner);
     stats.NumberOfAddedSeeds += session.InsertSurfaceSeeds(more);
     stats.NumberOfAddedSeeds += session.InsertInteriorSeeds(inner);
