@@ -19,6 +19,7 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -202,7 +203,9 @@ def main():
         if not args.skip_peer:
             peer_json = os.path.join(work, name + "-peer.json")
             start = time.perf_counter()
-            proc = subprocess.run([sys.executable, os.path.abspath(__file__), "--peer", image,
+            # Inside pvpython, sys.executable names a vtkpython that Debian does not ship.
+            pvpython = shutil.which("pvpython") or "pvpython"
+            proc = subprocess.run([pvpython, os.path.abspath(__file__), "--peer", image,
                                    str(mesh.GetNumberOfCells()), peer_json],
                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             entry["peer_wall"] = time.perf_counter() - start
