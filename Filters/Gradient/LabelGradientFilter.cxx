@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "LabelGradientFilter.h"
+#include "ScalarTypes.h"
 
 #include "CornerRefinement.h"
 #include "CornerWindows.h"
@@ -132,27 +133,6 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
   });
 }
 
-bool IsSupportedLabelType(int type)
-{
-  switch (type)
-  {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-    case VTK_UNSIGNED_CHAR:
-    case VTK_SHORT:
-    case VTK_UNSIGNED_SHORT:
-    case VTK_INT:
-    case VTK_UNSIGNED_INT:
-    case VTK_LONG:
-    case VTK_UNSIGNED_LONG:
-    case VTK_LONG_LONG:
-    case VTK_UNSIGNED_LONG_LONG:
-    case VTK_ID_TYPE:
-      return true;
-    default:
-      return false;
-  }
-}
 } // namespace
 
 LabelGradientFilter::LabelGradientFilter()
@@ -347,7 +327,7 @@ int LabelGradientFilter::RequestData(
     return 0;
   }
   const char* name = labels->GetName() ? labels->GetName() : "(unnamed)";
-  if (!IsSupportedLabelType(labels->GetDataType()))
+  if (!tissuemesh::IsIntegerScalarType(labels->GetDataType()))
   {
     vtkErrorMacro(<< "The label array '" << name << "' holds " << labels->GetDataTypeAsString()
                   << " values: a label image needs integer labels (8, 16, 32 or 64 bits).");

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "EnergyMeshOptimizer.h"
+#include "ScalarTypes.h"
 
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
@@ -37,28 +38,6 @@ vtkStandardNewMacro(EnergyMeshOptimizer);
 
 namespace
 {
-bool IsIntegerType(int type)
-{
-  switch (type)
-  {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-    case VTK_UNSIGNED_CHAR:
-    case VTK_SHORT:
-    case VTK_UNSIGNED_SHORT:
-    case VTK_INT:
-    case VTK_UNSIGNED_INT:
-    case VTK_LONG:
-    case VTK_UNSIGNED_LONG:
-    case VTK_LONG_LONG:
-    case VTK_UNSIGNED_LONG_LONG:
-    case VTK_ID_TYPE:
-      return true;
-    default:
-      return false;
-  }
-}
-
 vtkSmartPointer<vtkDoubleArray> Series(const char* name, const std::vector<double>& values)
 {
   auto a = vtkSmartPointer<vtkDoubleArray>::New();
@@ -160,7 +139,7 @@ int EnergyMeshOptimizer::Execute(
                      "triangle, as CellComplexMesher writes them)");
     return 0;
   }
-  if (cellLabels->GetNumberOfComponents() != 2 || !IsIntegerType(cellLabels->GetDataType()) ||
+  if (cellLabels->GetNumberOfComponents() != 2 || !tissuemesh::IsIntegerScalarType(cellLabels->GetDataType()) ||
     cellLabels->GetNumberOfTuples() != nTriangles)
   {
     vtkErrorMacro(<< "'CellLabels' must be an integer array with 2 components and one tuple per "
@@ -350,7 +329,7 @@ int EnergyMeshOptimizer::Execute(
   if (corners != nullptr && corners->GetNumberOfPoints() > 0)
   {
     vtkDataArray* cl = corners->GetPointData()->GetArray("CornerLabels");
-    if (cl == nullptr || cl->GetNumberOfComponents() != 4 || !IsIntegerType(cl->GetDataType()))
+    if (cl == nullptr || cl->GetNumberOfComponents() != 4 || !tissuemesh::IsIntegerScalarType(cl->GetDataType()))
     {
       vtkErrorMacro(<< "the Corners input has no integer point array 'CornerLabels' with 4 "
                        "components (LabelGradientFilter port 1)");

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "TissueQualityMetrics.h"
+#include "ScalarTypes.h"
 
 #include "QualityCriteria.h"
 #include "TissueMeshSMP.h"
@@ -123,28 +124,6 @@ std::string LabelList(const std::vector<int64_t>& labels)
     os << " and " << labels.size() - shown << " more";
   }
   return os.str();
-}
-
-bool IsIntegerType(int type)
-{
-  switch (type)
-  {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-    case VTK_UNSIGNED_CHAR:
-    case VTK_SHORT:
-    case VTK_UNSIGNED_SHORT:
-    case VTK_INT:
-    case VTK_UNSIGNED_INT:
-    case VTK_LONG:
-    case VTK_UNSIGNED_LONG:
-    case VTK_LONG_LONG:
-    case VTK_UNSIGNED_LONG_LONG:
-    case VTK_ID_TYPE:
-      return true;
-    default:
-      return false;
-  }
 }
 
 // Integer label image access, by scalar type.
@@ -615,7 +594,7 @@ int TissueQualityMetrics::RequestData(
       {
         imageProblem = "the label image has no point scalars";
       }
-      else if (!IsIntegerType(scalars->GetDataType()) || scalars->GetNumberOfComponents() != 1)
+      else if (!tissuemesh::IsIntegerScalarType(scalars->GetDataType()) || scalars->GetNumberOfComponents() != 1)
       {
         imageProblem = std::string("the label image's array '") +
           (scalars->GetName() ? scalars->GetName() : "") + "' is not one integer component (" +
