@@ -205,8 +205,15 @@ def main():
             start = time.perf_counter()
             # Inside pvpython, sys.executable names a vtkpython that Debian does not ship.
             pvpython = shutil.which("pvpython") or "pvpython"
+            env = dict(os.environ)
+            env["PYTHONPATH"] = os.pathsep.join(
+                [os.path.join(SOURCE, "Plugin", "Python")] +
+                ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+            env.setdefault("TISSUEMESH_PLUGIN", os.path.join(
+                os.path.dirname(os.path.abspath(args.tissuemesh)), "..", "lib", "paraview-5.11",
+                "plugins", "TissueMesh", "TissueMesh.so"))
             proc = subprocess.run([pvpython, os.path.abspath(__file__), "--peer", image,
-                                   str(mesh.GetNumberOfCells()), peer_json],
+                                   str(mesh.GetNumberOfCells()), peer_json], env=env,
                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             entry["peer_wall"] = time.perf_counter() - start
             entry["peer_peak"] = child_peak_mib()
