@@ -45,7 +45,7 @@ def label_peer_triangles(mesh):
     from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
     points = vtk_to_numpy(mesh.GetPoints().GetData()).astype(float)
     tris = vtk_to_numpy(mesh.GetPolys().GetConnectivityArray()).reshape(-1, 3)
-    label = vtk_to_numpy(mesh.GetPointData().GetScalars()).astype(np.int64)[tris[:, 0]]
+    label = np.rint(vtk_to_numpy(mesh.GetPointData().GetScalars())).astype(np.int64)[tris[:, 0]]
     a, b, c = points[tris[:, 0]], points[tris[:, 1]], points[tris[:, 2]]
     signed = np.einsum("ij,ij->i", a - a.mean(axis=0), np.cross(b - a, c - a)) / 6.0
     uniq, inverse = np.unique(label, return_inverse=True)
@@ -130,6 +130,13 @@ def run_peer(image_path, target_triangles, out_json):
     reduction = 1.0 - float(target_triangles) / max(smooth.GetOutput().GetNumberOfCells(), 1)
     decimate.SetTargetReduction(min(max(reduction, 0.0), 0.999))
     decimate.VolumePreservationOn()
+    # Carry the label (point scalars) through: each surface has one label, so the interpolated
+    # value stays exact; the other attributes are absent.
+    decimate.AttributeErrorMetricOn()
+    decimate.ScalarsAttributeOn()
+    for off in ("VectorsAttributeOff", "NormalsAttributeOff", "TCoordsAttributeOff",
+                "TensorsAttributeOff"):
+        getattr(decimate, off)()
     decimate.Update()
     t_dec = time.perf_counter() - start
     decimated = vtkPolyData()
@@ -260,10 +267,9 @@ def print_tables(rows):
             print(text)
         if "peer" in r:
             p, d = r["peer"]["peer"], r["peer"]["peer_decimated"]
-            better = sum(1 for c in CRITERIA
-                         if r["quality"].get(c, {}).get("optimised") is not None and
-                         (d["criteria"].get(c) is None or
-                          r["quality"][c]["optimised"] > d["criteria"][c]))
+            both = [c for c in CRITERIA if r["quality"].get(c, {}).get("optimised") is not None
+                    and d["criteria"].get(c) is not None]
+            better = sum(1 for c in both if r["quality"][c]["optimised"] > d["criteria"][c])
             print("\n| mesh | time | triangles | triangles/cell |\n|---|---|---|---|")
             print("| TissueMesh (whole command) | %s s | %d | %.0f |" %
                   (fmt(r["timings"]["total"]), r["triangles"], r["triangles"] /
@@ -273,9 +279,11 @@ def print_tables(rows):
             print("| FE + WindowedSinc + QuadricDecimation | %s s | %d | %.0f |" %
                   (fmt(d["seconds"]["total"]), d["triangles"], d["triangles_per_cell"]))
             print("\nTime ratio peer / TissueMesh: %.1fx (smoothed), %.1fx (decimated). "
-                  "TissueMesh better than the decimated peer on %d of 7 criteria.\n" %
+                  "TissueMesh better than the decimated peer on %d of the %d criteria computed "
+                  "for both (n/a: the peer's cells are not closed, or it has no vertex shared "
+                  "by four cells).\n" %
                   (p["seconds"]["total"] / r["timings"]["total"],
-                   d["seconds"]["total"] / r["timings"]["total"], better))
+                   d["seconds"]["total"] / r["timings"]["total"], better, len(both)))
 
 
 if __name__ == "__main__":
