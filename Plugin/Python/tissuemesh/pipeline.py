@@ -24,7 +24,7 @@ DEFAULTS = {
     "background_label": 1,
     "radius": 1.5,
     "facet_distance": 0.0,
-    "minimum_cell_voxels": 10,
+    "minimum_cell_voxels": 8,
     "random_seed": 1,
     "iterations": 20,
     "maximum_step": 1.0,
