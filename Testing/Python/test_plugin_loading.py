@@ -43,4 +43,32 @@ proc = subprocess.run(["pvpython", "-c", script], env=env, stdout=subprocess.PIP
 tmtest.check("MISSING []" in proc.stdout, "PV_PLUGIN_PATH did not load every proxy:\n" +
              proc.stdout)
 print("PV_PLUGIN_PATH loads %d proxies: %s" % (len(names), ", ".join(names)))
+
+# The tissuemesh command's defaults are the proxies' defaults.
+from tissuemesh.pipeline import DEFAULTS
+xml_defaults = {}
+for path in sorted(glob.glob(os.path.join(xml_folder, "*.xml"))):
+    for proxy in ET.parse(path).getroot().iter("SourceProxy"):
+        for prop in proxy:
+            if prop.get("default_values") is not None:
+                xml_defaults[(proxy.get("label"), prop.get("name"))] = prop.get("default_values")
+pairs = {"background_label": ("CellComplexMesher", "BackgroundLabel"),
+         "radius": ("LabelGradientFilter", "Radius"),
+         "facet_distance": ("CellComplexMesher", "FacetDistance"),
+         "minimum_cell_voxels": ("CellComplexMesher", "MinimumCellVoxels"),
+         "random_seed": ("CellComplexMesher", "RandomSeed"),
+         "iterations": ("EnergyMeshOptimizer", "Iterations"),
+         "maximum_step": ("EnergyMeshOptimizer", "MaximumStep"),
+         "gradient_weight": ("EnergyMeshOptimizer", "GradientWeight"),
+         "planarity_weight": ("EnergyMeshOptimizer", "PlanarityWeight"),
+         "line_weight": ("EnergyMeshOptimizer", "LineWeight"),
+         "quality_weight": ("EnergyMeshOptimizer", "QualityWeight"),
+         "size_weight": ("EnergyMeshOptimizer", "SizeWeight")}
+tmtest.check(set(pairs) == set(DEFAULTS), "DEFAULTS keys changed: %s" % sorted(DEFAULTS))
+for key, where in pairs.items():
+    tmtest.check(where in xml_defaults, "no default_values for %s.%s" % where)
+    tmtest.check(float(xml_defaults[where]) == float(DEFAULTS[key]),
+                 "tissuemesh default %s = %r but %s.%s defaults to %s" %
+                 (key, DEFAULTS[key], where[0], where[1], xml_defaults[where]))
+print("the command's %d defaults equal the proxies'" % len(pairs))
 sys.exit(0)
