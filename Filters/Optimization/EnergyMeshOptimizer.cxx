@@ -385,6 +385,7 @@ int EnergyMeshOptimizer::Execute(
   settings.MaximumStep = this->MaximumStep;
   settings.Iterations = this->Iterations;
   settings.PreventFoldOvers = this->PreventFoldOvers;
+  settings.KeepImageBorder = this->KeepImageBorder;
 
   tissuemesh::MeshOptimizer optimizer;
   if (!optimizer.Setup(topology, points, field.IsSet() ? &field : nullptr, settings, error))
@@ -489,4 +490,5 @@ void EnergyMeshOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "SizeWeight: " << this->SizeWeight << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "PreventFoldOvers: " << (this->PreventFoldOvers ? "on" : "off") << "\n";
+  os << indent << "KeepImageBorder: " << (this->KeepImageBorder ? "on" : "off") << "\n";
 }

@@ -86,6 +86,14 @@ public:
   vtkGetMacro(PreventFoldOvers, bool);
   vtkBooleanMacro(PreventFoldOvers, bool);
 
+  /// Keep the vertices that lie on the Gradient image's box (the closure of the cells the image
+  /// border cuts, within 0.6 voxel of a box face) on that face: they only slide within it, and
+  /// the box triangles are left out of the mean plane of the cells' outer surface (default on).
+  /// Off treats them like the tissue surface, as the paper does.
+  vtkSetMacro(KeepImageBorder, bool);
+  vtkGetMacro(KeepImageBorder, bool);
+  vtkBooleanMacro(KeepImageBorder, bool);
+
 protected:
   EnergyMeshOptimizer();
   ~EnergyMeshOptimizer() override = default;
@@ -102,6 +110,7 @@ protected:
   double SizeWeight = 0.005;
   vtkTypeInt64 BackgroundLabel = 1;
   bool PreventFoldOvers = true;
+  bool KeepImageBorder = true;
 
 private:
   int Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector);

@@ -39,6 +39,14 @@ public:
   /// each side.
   bool Contains(const Vec3& q, double margin = 0.0) const;
 
+  /// Index coordinate of q along axis a (0 at the first grid point, dims[a] - 1 at the last).
+  double IndexCoordinate(const Vec3& q, int a) const
+  {
+    const double p[3] = { q.X, q.Y, q.Z };
+    return this->Scale[a] * p[a] + this->Offset[a];
+  }
+  int Dimension(int a) const { return this->Dims[a]; }
+
   /// Interpolated value at q and its exact gradient with respect to q (same units).
   inline double Sample(const Vec3& q, Vec3& grad) const;
 

@@ -97,6 +97,32 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->CornerIndex.assign(nv, -1);
   this->CornerTargets.clear();
   this->NumberOfMatched = 0;
+  // Border vertices (KeepImageBorder): exterior vertices on or beyond a face of the image box.
+  // The face is told apart by axis only: a box face low and high on the same axis would need an
+  // image at most 1.2 voxels thick.
+  this->BorderAxes.assign(nv, 0);
+  if (this->Field != nullptr && this->Settings.KeepImageBorder)
+  {
+    for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
+    {
+      if (!topology.TouchesExterior(v))
+      {
+        continue;
+      }
+      const Vec3 p = Point(points.data(), v);
+      uint8_t axes = 0;
+      for (int a = 0; a < 3; ++a)
+      {
+        const double u = this->Field->IndexCoordinate(p, a);
+        const double hi = this->Field->Dimension(a) - 1;
+        if (u <= BorderTolerance || u >= hi - BorderTolerance)
+        {
+          axes |= static_cast<uint8_t>(1u << a);
+        }
+      }
+      this->BorderAxes[v] = axes;
+    }
+  }
   this->BuildAdjacency();
 
   // The input triangles are the reference of the safeguard and of the defect counts.
@@ -116,6 +142,15 @@ void MeshOptimizer::BuildAdjacency()
   pairs.reserve(topo.NumberOfTriangles);
   for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
   {
+    // Triangles on the image box are not part of the tissue surface: not in its mean plane.
+    const auto& tri = topo.Triangles[t];
+    const uint8_t common =
+      this->BorderAxes[tri[0]] & this->BorderAxes[tri[1]] & this->BorderAxes[tri[2]];
+    const auto& cells = topo.TriangleCells[t];
+    if (common != 0 && (cells[0] == topo.Exterior || cells[1] == topo.Exterior))
+    {
+      continue;
+    }
     pairs.emplace_back(topo.TriangleInterface[t], t);
   }
   FillCSR(this->InterfaceTriangles, static_cast<int32_t>(topo.Interfaces.size()), pairs);
@@ -332,6 +367,20 @@ int64_t MeshOptimizer::Step(int iteration)
         if (len > 0.0 && std::isfinite(len))
         {
           q = p - g * std::min(1.0, s.MaximumStep / len);
+        }
+        // Border vertices slide within their box face(s): no move along those axes.
+        const uint8_t axes = this->BorderAxes[v];
+        if (axes & 1u)
+        {
+          q.X = p.X;
+        }
+        if (axes & 2u)
+        {
+          q.Y = p.Y;
+        }
+        if (axes & 4u)
+        {
+          q.Z = p.Z;
         }
       }
       q.To(next + 3 * v);

@@ -29,6 +29,17 @@
 // below 1 % of its input area, is bad; the moves of its vertices are cancelled for this
 // iteration (repeated until no triangle is bad). Because the positions before the step were
 // good, this always ends, and no triangle of the output is inverted or degenerate.
+//
+// Image border (KeepImageBorder, on by default; beyond the paper, whose data had the whole
+// meristem inside the image): cells cut by the image border are closed by the mesher with
+// triangles on the image box, whose "exterior" is not the tissue surface. A vertex touching the
+// exterior and lying within BorderTolerance (0.6) voxel of a face of the gradient image's box
+// (or outside it: the mesher puts box vertices up to half a voxel out) is a border vertex of
+// that face; the component of its move normal to that face is zeroed (on an edge or a corner of
+// the box, along both or all three axes), so no force pulls it off the box. Triangles whose three
+// vertices are border vertices of a common face are left out of the mean plane of their exterior
+// interface: the plane of a cell's outer surface is fitted to its real tissue surface only.
+// Matched corners still travel to their image corner.
 #ifndef TissueMeshMeshOptimization_h
 #define TissueMeshMeshOptimization_h
 
@@ -57,6 +68,10 @@ struct OptimizerSettings
   double MaximumStep = 1.0;
   int Iterations = 20;
   bool PreventFoldOvers = true;
+  /// Vertices of the exterior surface lying on a face of the gradient image's box (the mesher's
+  /// closure of the cells the image border cuts) only slide within that face, and the triangles
+  /// on the box do not count in the mean plane of the exterior surface (see the header comment).
+  bool KeepImageBorder = true;
 };
 
 /// The unweighted value of each term (see the header comment) and the weighted total.
@@ -116,6 +131,9 @@ public:
     }
   }
   const OptimizerSettings& GetSettings() const { return this->Settings; }
+  /// Per vertex, the axes (bit a for axis a) of the box faces it is held on (KeepImageBorder).
+  const std::vector<uint8_t>& GetBorderAxes() const { return this->BorderAxes; }
+  static constexpr double BorderTolerance = 0.6;
   int64_t NumberOfMatchedCorners() const { return this->NumberOfMatched; }
 
   /// Derived adjacency (exposed for tests): triangles of each interface, interfaces of each
@@ -138,6 +156,7 @@ private:
 
   std::vector<double> Points, NewPoints;
   CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
+  std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   std::vector<uint8_t> VertexTriangleSlot; // aligned with VertexTriangles.Items
   std::vector<int32_t> CornerIndex;        // per vertex: index into CornerTargets, or -1
   std::vector<double> CornerTargets;

@@ -116,6 +116,15 @@
           descent.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="KeepImageBorder" command="SetKeepImageBorder" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Cells cut by the border of the image are closed by flat walls on the image box, which
+          are not the tissue surface. With this on, mesh points on the image box (within 0.6
+          voxel of a box face) only slide along that face, and the box walls do not count in the
+          flatness of the cells' outer surface. Off treats them like the real tissue surface.
+        </Documentation>
+      </IntVectorProperty>
       <Hints>
         <ShowInMenu category="TissueMesh" />
       </Hints>

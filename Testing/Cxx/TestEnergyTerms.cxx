@@ -481,3 +481,64 @@ TEST(EnergyTerms, MatchedCornersTravelLinearlyToTheirTargets)
     }
   }
 }
+
+// KeepImageBorder: exterior vertices on a face of the gradient image's box (here the three low
+// faces, the image starting at 0 where the tissue does) slide within that face and keep their
+// coordinate along its normal exactly, under all the terms; without it, they leave the face.
+TEST(EnergyTerms, VerticesOnTheImageBoxStayOnIt)
+{
+  SmallTissue s = MakeSmall(2, 2, 1, 2, 0.2, 7); // lattice step 2: cells of 4 units, 0..8
+  SampledField field;
+  Sample(field, 0.0, 9.0, 4.0, 1.0); // low box faces at 0; high faces beyond the tissue
+  for (bool keep : { true, false })
+  {
+    OptimizerSettings settings; // the paper's weights
+    settings.KeepImageBorder = keep;
+    MeshOptimizer opt;
+    std::string error;
+    ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, &field.Field, settings, error)) << error;
+    // Expected border axes: the lattice coordinate 0 (perturbed by at most 0.2 < 0.6 voxel).
+    int64_t onFace = 0, moved = 0, movedInFace = 0;
+    for (int32_t v = 0; v < s.Topology.NumberOfPoints; ++v)
+    {
+      uint8_t expected = 0;
+      for (int a = 0; a < 3; ++a)
+      {
+        expected |= static_cast<uint8_t>((s.Grid.Points[3 * v + a] < 1.0 ? 1u : 0u) << a);
+      }
+      onFace += expected != 0;
+      EXPECT_EQ(opt.GetBorderAxes()[v], keep ? expected : 0) << "vertex " << v;
+    }
+    ASSERT_GT(onFace, 20);
+    std::vector<EnergyValues> history;
+    std::vector<int64_t> rejected;
+    ASSERT_TRUE(opt.Run(history, rejected));
+    const std::vector<double>& out = opt.GetPoints();
+    for (int32_t v = 0; v < s.Topology.NumberOfPoints; ++v)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        if (s.Grid.Points[3 * v + a] < 1.0)
+        {
+          moved += out[3 * v + a] != s.Grid.Points[3 * v + a];
+        }
+        else if (s.Grid.Points[3 * v + (a + 1) % 3] < 1.0)
+        {
+          movedInFace += out[3 * v + a] != s.Grid.Points[3 * v + a];
+        }
+      }
+    }
+    if (keep)
+    {
+      EXPECT_EQ(moved, 0) << "a border vertex left its box face";
+      EXPECT_GT(movedInFace, 0) << "border vertices must still slide within their face";
+    }
+    else
+    {
+      EXPECT_GT(moved, 0) << "the test must be able to fail";
+    }
+    const TriangleDefects d = opt.CountDefects();
+    EXPECT_EQ(d.Inverted, 0);
+    EXPECT_EQ(d.Degenerate, 0);
+  }
+}
