@@ -3,7 +3,8 @@
 // synthetic tissue (SyntheticTissueSource, exact corners), meshed by CellComplexMesher, with
 // LabelGradientFilter's pseudo-gradient and corners. Asserted for the paper's default weights:
 // topology unchanged, no inverted or degenerate triangle, lower total energy, and better corner
-// distance, convexity and planarity residual. Region consistency and triangle quality are printed
+// distance, convexity and planarity residual; on the crop, whose border cuts cells, higher region
+// consistency with KeepImageBorder on than off. Region consistency and triangle quality are printed
 // (the defaults lower both on these data, see Filters/Optimization/README.md). The measures come
 // from TissueQualityMetrics, except two computed here without clamping: the mean distance from
 // each image corner to the nearest mesh corner, and the planarity residual (RMS distance of each
@@ -211,7 +212,8 @@ double Seconds(std::chrono::steady_clock::time_point t0)
 
 // The whole check on one label image; `truth` are the corners the corner distance is measured
 // against (the image corners, or the exact ones of the synthetic tissue).
-void CheckOptimisation(vtkImageData* image, vtkPolyData* truth)
+// `cutByBorder`: the image border cuts cells (the real crop), so KeepImageBorder must help.
+void CheckOptimisation(vtkImageData* image, vtkPolyData* truth, bool cutByBorder)
 {
   auto t0 = std::chrono::steady_clock::now();
   vtkNew<LabelGradientFilter> gradient;
@@ -288,6 +290,21 @@ void CheckOptimisation(vtkImageData* image, vtkPolyData* truth)
       before.Region, after.Region, before.Triangle, after.Triangle);
   }
 
+  // The same defaults with KeepImageBorder off: the vertices on the image box move freely and
+  // the box walls count in the planes of the cells' outer surfaces.
+  vtkNew<EnergyMeshOptimizer> free;
+  free->SetInputData(0, mesh);
+  free->SetInputConnection(1, gradient->GetOutputPort(0));
+  free->SetInputConnection(2, gradient->GetOutputPort(1));
+  free->KeepImageBorderOff();
+  free->Update();
+  const Measures freeBorder = Measure(free->GetOutput(), image, corners);
+  Print("defaults, KeepImageBorder off", freeBorder);
+  if (cutByBorder)
+  {
+    EXPECT_GT(after.Region, freeBorder.Region);
+  }
+
   // Image attachment + triangle quality + corner travel only (PlanarityWeight = LineWeight =
   // SizeWeight = 0), the paper's weights otherwise: it keeps the triangles and brings the corners
   // in; its effect on region, convexity and planarity is small either way and only reported.
@@ -312,7 +329,7 @@ TEST(EnergyMeshOptimizerIntegration, RealCrop)
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
   ASSERT_NE(image, nullptr);
-  CheckOptimisation(image, nullptr);
+  CheckOptimisation(image, nullptr, true);
 }
 
 TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
@@ -324,7 +341,7 @@ TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
   ASSERT_NE(image, nullptr);
   ASSERT_NE(exact, nullptr);
   std::printf("synthetic tissue: %lld exact corners\n", static_cast<long long>(exact->GetNumberOfPoints()));
-  CheckOptimisation(image, exact);
+  CheckOptimisation(image, exact, false);
 }
 
 TEST(EnergyMeshOptimizerIntegration, EachTermAloneLowersItsEnergyOnThePerturbedSyntheticTissue)
