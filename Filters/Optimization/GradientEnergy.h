@@ -46,6 +46,8 @@ public:
     return this->Scale[a] * p[a] + this->Offset[a];
   }
   int Dimension(int a) const { return this->Dims[a]; }
+  /// Coordinate along axis a (units of `unit`) of the index coordinate u.
+  double Coordinate(double u, int a) const { return (u - this->Offset[a]) / this->Scale[a]; }
 
   /// Interpolated value at q and its exact gradient with respect to q (same units).
   inline double Sample(const Vec3& q, Vec3& grad) const;

@@ -103,6 +103,13 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->BorderAxes.assign(nv, 0);
   if (this->Field != nullptr && this->Settings.KeepImageBorder)
   {
+    for (int a = 0; a < 3; ++a)
+    {
+      const double u0 = this->Field->Coordinate(-0.5, a);
+      const double u1 = this->Field->Coordinate(this->Field->Dimension(a) - 0.5, a);
+      this->BoxLow[a] = std::min(u0, u1);
+      this->BoxHigh[a] = std::max(u0, u1);
+    }
     for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
     {
       if (!topology.TouchesExterior(v))
@@ -110,7 +117,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
         continue;
       }
       const Vec3 p = Point(points.data(), v);
-      uint8_t axes = 0;
+      uint8_t axes = ClampToBox;
       for (int a = 0; a < 3; ++a)
       {
         const double u = this->Field->IndexCoordinate(p, a);
@@ -381,6 +388,18 @@ int64_t MeshOptimizer::Step(int iteration)
         if (axes & 4u)
         {
           q.Z = p.Z;
+        }
+        if (axes & ClampToBox)
+        {
+          // Never beyond the voxel box (nor back if the input already was, the mesher's few
+          // hundredths of a voxel): a vertex reaching a face stops on it.
+          double* c[3] = { &q.X, &q.Y, &q.Z };
+          const double o[3] = { p.X, p.Y, p.Z };
+          for (int a = 0; a < 3; ++a)
+          {
+            const double lo = std::min(this->BoxLow[a], o[a]), hi = std::max(this->BoxHigh[a], o[a]);
+            *c[a] = std::min(hi, std::max(lo, *c[a]));
+          }
         }
       }
       q.To(next + 3 * v);

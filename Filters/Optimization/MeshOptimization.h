@@ -39,6 +39,8 @@
 // the box, along both or all three axes), so no force pulls it off the box. Triangles whose three
 // vertices are border vertices of a common face are left out of the mean plane of their exterior
 // interface: the plane of a cell's outer surface is fitted to its real tissue surface only.
+// And no vertex touching the exterior moves beyond the box of the image's voxels (half a voxel
+// outside the first and last grid points): one reaching it stops on it.
 // Matched corners still travel to their image corner.
 #ifndef TissueMeshMeshOptimization_h
 #define TissueMeshMeshOptimization_h
@@ -134,6 +136,7 @@ public:
   /// Per vertex, the axes (bit a for axis a) of the box faces it is held on (KeepImageBorder).
   const std::vector<uint8_t>& GetBorderAxes() const { return this->BorderAxes; }
   static constexpr double BorderTolerance = 0.6;
+  static constexpr uint8_t ClampToBox = 8; // BorderAxes flag: an exterior vertex, kept in the box
   int64_t NumberOfMatchedCorners() const { return this->NumberOfMatched; }
 
   /// Derived adjacency (exposed for tests): triangles of each interface, interfaces of each
@@ -157,6 +160,7 @@ private:
   std::vector<double> Points, NewPoints;
   CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
+  double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
   std::vector<uint8_t> VertexTriangleSlot; // aligned with VertexTriangles.Items
   std::vector<int32_t> CornerIndex;        // per vertex: index into CornerTargets, or -1
   std::vector<double> CornerTargets;

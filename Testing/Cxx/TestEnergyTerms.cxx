@@ -507,7 +507,10 @@ TEST(EnergyTerms, VerticesOnTheImageBoxStayOnIt)
         expected |= static_cast<uint8_t>((s.Grid.Points[3 * v + a] < 1.0 ? 1u : 0u) << a);
       }
       onFace += expected != 0;
-      EXPECT_EQ(opt.GetBorderAxes()[v], keep ? expected : 0) << "vertex " << v;
+      EXPECT_EQ(opt.GetBorderAxes()[v] & 7u, keep ? expected : 0) << "vertex " << v;
+      // Every vertex of this tissue touches the exterior except the inner ones.
+      EXPECT_EQ((opt.GetBorderAxes()[v] & MeshOptimizer::ClampToBox) != 0,
+        keep && s.Topology.TouchesExterior(v)) << "vertex " << v;
     }
     ASSERT_GT(onFace, 20);
     std::vector<EnergyValues> history;
@@ -518,6 +521,12 @@ TEST(EnergyTerms, VerticesOnTheImageBoxStayOnIt)
     {
       for (int a = 0; a < 3; ++a)
       {
+        if (keep && s.Topology.TouchesExterior(v))
+        {
+          // Never beyond the box of the image's voxels (half a voxel before the first point).
+          EXPECT_GE(out[3 * v + a], std::min(s.Grid.Points[3 * v + a],
+            field.Field.Coordinate(-0.5, a))) << "vertex " << v;
+        }
         if (s.Grid.Points[3 * v + a] < 1.0)
         {
           moved += out[3 * v + a] != s.Grid.Points[3 * v + a];

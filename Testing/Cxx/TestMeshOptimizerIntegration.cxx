@@ -3,8 +3,8 @@
 // synthetic tissue (SyntheticTissueSource, exact corners), meshed by CellComplexMesher, with
 // LabelGradientFilter's pseudo-gradient and corners. Asserted for the paper's default weights:
 // topology unchanged, no inverted or degenerate triangle, lower total energy, and better corner
-// distance, convexity and planarity residual; on the crop, whose border cuts cells, higher region
-// consistency with KeepImageBorder on than off. Region consistency and triangle quality are printed
+// distance, convexity and planarity residual, and higher region consistency with KeepImageBorder
+// on than off (both images reach their border). Region consistency and triangle quality are printed
 // (the defaults lower both on these data, see Filters/Optimization/README.md). The measures come
 // from TissueQualityMetrics, except two computed here without clamping: the mean distance from
 // each image corner to the nearest mesh corner, and the planarity residual (RMS distance of each
@@ -212,8 +212,7 @@ double Seconds(std::chrono::steady_clock::time_point t0)
 
 // The whole check on one label image; `truth` are the corners the corner distance is measured
 // against (the image corners, or the exact ones of the synthetic tissue).
-// `cutByBorder`: the image border cuts cells (the real crop), so KeepImageBorder must help.
-void CheckOptimisation(vtkImageData* image, vtkPolyData* truth, bool cutByBorder)
+void CheckOptimisation(vtkImageData* image, vtkPolyData* truth)
 {
   auto t0 = std::chrono::steady_clock::now();
   vtkNew<LabelGradientFilter> gradient;
@@ -300,10 +299,7 @@ void CheckOptimisation(vtkImageData* image, vtkPolyData* truth, bool cutByBorder
   free->Update();
   const Measures freeBorder = Measure(free->GetOutput(), image, corners);
   Print("defaults, KeepImageBorder off", freeBorder);
-  if (cutByBorder)
-  {
-    EXPECT_GT(after.Region, freeBorder.Region);
-  }
+  EXPECT_GT(after.Region, freeBorder.Region);
 
   // Image attachment + triangle quality + corner travel only (PlanarityWeight = LineWeight =
   // SizeWeight = 0), the paper's weights otherwise: it keeps the triangles and brings the corners
@@ -329,7 +325,7 @@ TEST(EnergyMeshOptimizerIntegration, RealCrop)
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
   ASSERT_NE(image, nullptr);
-  CheckOptimisation(image, nullptr, true);
+  CheckOptimisation(image, nullptr);
 }
 
 TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
@@ -341,7 +337,7 @@ TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
   ASSERT_NE(image, nullptr);
   ASSERT_NE(exact, nullptr);
   std::printf("synthetic tissue: %lld exact corners\n", static_cast<long long>(exact->GetNumberOfPoints()));
-  CheckOptimisation(image, exact, false);
+  CheckOptimisation(image, exact);
 }
 
 TEST(EnergyMeshOptimizerIntegration, EachTermAloneLowersItsEnergyOnThePerturbedSyntheticTissue)
