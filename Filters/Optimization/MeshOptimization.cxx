@@ -183,7 +183,11 @@ void MeshOptimizer::BuildAdjacency()
   pairs.clear();
   for (size_t e = 0; e < topo.Edges.size(); ++e)
   {
-    if (topo.IsJunctionEdge(static_cast<int32_t>(e)))
+    // An edge on the image box (both ends held on a common box face) borders the box's
+    // artificial exterior: the trace of a cut wall, not a junction line of the tissue.
+    const bool onBox =
+      (this->BorderAxes[topo.Edges[e][0]] & this->BorderAxes[topo.Edges[e][1]] & 7u) != 0;
+    if (topo.IsJunctionEdge(static_cast<int32_t>(e)) && !onBox)
     {
       pairs.emplace_back(topo.Edges[e][0], topo.Edges[e][1]);
       pairs.emplace_back(topo.Edges[e][1], topo.Edges[e][0]);
@@ -287,7 +291,12 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
       }
       const double el = LineEnergy(
         points, v, this->JunctionNeighbors.Begin(v), this->JunctionNeighbors.End(v), gt);
-      g += gt * s.LineWeight;
+      // A border vertex ends lines that the image border cuts: their Laplacian there is one-sided
+      // (the line goes on beyond the image), so no line force on it (KeepImageBorder).
+      if ((this->BorderAxes[v] & 7u) == 0)
+      {
+        g += gt * s.LineWeight;
+      }
       const int32_t o0 = topo.VertexTriangles.Offsets[v], o1 = topo.VertexTriangles.Offsets[v + 1];
       Vec3 areaGradient;
       for (int32_t i = o0; i < o1; ++i)

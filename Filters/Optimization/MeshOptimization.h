@@ -39,6 +39,9 @@
 // the box, along both or all three axes), so no force pulls it off the box. Triangles whose three
 // vertices are border vertices of a common face are left out of the mean plane of their exterior
 // interface: the plane of a cell's outer surface is fitted to its real tissue surface only.
+// Likewise, edges whose two ends are border vertices of a common face are not junction lines
+// (they trace walls cut by the image border, bordered by the box's artificial exterior): the
+// line term ignores them.
 // And no vertex touching the exterior moves beyond the box of the image's voxels (half a voxel
 // outside the first and last grid points): one reaching it stops on it.
 // Matched corners still travel to their image corner.

@@ -513,6 +513,27 @@ TEST(EnergyTerms, VerticesOnTheImageBoxStayOnIt)
         keep && s.Topology.TouchesExterior(v)) << "vertex " << v;
     }
     ASSERT_GT(onFace, 20);
+    // Edges within a box face trace cut walls: not junction lines when the border is kept.
+    int64_t boxJunctions = 0;
+    const CSR& jn = opt.GetJunctionNeighbors();
+    for (int32_t v = 0; v < s.Topology.NumberOfPoints; ++v)
+    {
+      for (const int32_t* u = jn.Begin(v); u != jn.End(v); ++u)
+      {
+        for (int a = 0; a < 3; ++a)
+        {
+          boxJunctions += s.Grid.Points[3 * v + a] < 1.0 && s.Grid.Points[3 * *u + a] < 1.0;
+        }
+      }
+    }
+    if (keep)
+    {
+      EXPECT_EQ(boxJunctions, 0);
+    }
+    else
+    {
+      EXPECT_GT(boxJunctions, 0);
+    }
     std::vector<EnergyValues> history;
     std::vector<int64_t> rejected;
     ASSERT_TRUE(opt.Run(history, rejected));
