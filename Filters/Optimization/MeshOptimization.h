@@ -41,7 +41,8 @@
 // interface: the plane of a cell's outer surface is fitted to its real tissue surface only.
 // Likewise, edges whose two ends are border vertices of a common face are not junction lines
 // (they trace walls cut by the image border, bordered by the box's artificial exterior): the
-// line term ignores them.
+// line term ignores them, and a border vertex feels no line force (it ends lines that the
+// border cuts, whose Laplacian there is one-sided).
 // And no vertex touching the exterior moves beyond the box of the image's voxels (half a voxel
 // outside the first and last grid points): one reaching it stops on it.
 // Matched corners still travel to their image corner.
