@@ -97,6 +97,39 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->CornerIndex.assign(nv, -1);
   this->CornerTargets.clear();
   this->NumberOfMatched = 0;
+  // Border vertices (KeepImageBorder): exterior vertices on or beyond a face of the image box.
+  // The face is told apart by axis only: a box face low and high on the same axis would need an
+  // image at most 1.2 voxels thick.
+  this->BorderAxes.assign(nv, 0);
+  if (this->Field != nullptr && this->Settings.KeepImageBorder)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      const double u0 = this->Field->Coordinate(-0.5, a);
+      const double u1 = this->Field->Coordinate(this->Field->Dimension(a) - 0.5, a);
+      this->BoxLow[a] = std::min(u0, u1);
+      this->BoxHigh[a] = std::max(u0, u1);
+    }
+    for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
+    {
+      if (!topology.TouchesExterior(v))
+      {
+        continue;
+      }
+      const Vec3 p = Point(points.data(), v);
+      uint8_t axes = ClampToBox;
+      for (int a = 0; a < 3; ++a)
+      {
+        const double u = this->Field->IndexCoordinate(p, a);
+        const double hi = this->Field->Dimension(a) - 1;
+        if (u <= BorderTolerance || u >= hi - BorderTolerance)
+        {
+          axes |= static_cast<uint8_t>(1u << a);
+        }
+      }
+      this->BorderAxes[v] = axes;
+    }
+  }
   this->BuildAdjacency();
 
   // The input triangles are the reference of the safeguard and of the defect counts.
@@ -116,6 +149,15 @@ void MeshOptimizer::BuildAdjacency()
   pairs.reserve(topo.NumberOfTriangles);
   for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
   {
+    // Triangles on the image box are not part of the tissue surface: not in its mean plane.
+    const auto& tri = topo.Triangles[t];
+    const uint8_t common =
+      this->BorderAxes[tri[0]] & this->BorderAxes[tri[1]] & this->BorderAxes[tri[2]];
+    const auto& cells = topo.TriangleCells[t];
+    if (common != 0 && (cells[0] == topo.Exterior || cells[1] == topo.Exterior))
+    {
+      continue;
+    }
     pairs.emplace_back(topo.TriangleInterface[t], t);
   }
   FillCSR(this->InterfaceTriangles, static_cast<int32_t>(topo.Interfaces.size()), pairs);
@@ -141,7 +183,11 @@ void MeshOptimizer::BuildAdjacency()
   pairs.clear();
   for (size_t e = 0; e < topo.Edges.size(); ++e)
   {
-    if (topo.IsJunctionEdge(static_cast<int32_t>(e)))
+    // An edge on the image box (both ends held on a common box face) borders the box's
+    // artificial exterior: the trace of a cut wall, not a junction line of the tissue.
+    const bool onBox =
+      (this->BorderAxes[topo.Edges[e][0]] & this->BorderAxes[topo.Edges[e][1]] & 7u) != 0;
+    if (topo.IsJunctionEdge(static_cast<int32_t>(e)) && !onBox)
     {
       pairs.emplace_back(topo.Edges[e][0], topo.Edges[e][1]);
       pairs.emplace_back(topo.Edges[e][1], topo.Edges[e][0]);
@@ -245,7 +291,12 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
       }
       const double el = LineEnergy(
         points, v, this->JunctionNeighbors.Begin(v), this->JunctionNeighbors.End(v), gt);
-      g += gt * s.LineWeight;
+      // A border vertex ends lines that the image border cuts: their Laplacian there is one-sided
+      // (the line goes on beyond the image), so no line force on it (KeepImageBorder).
+      if ((this->BorderAxes[v] & 7u) == 0)
+      {
+        g += gt * s.LineWeight;
+      }
       const int32_t o0 = topo.VertexTriangles.Offsets[v], o1 = topo.VertexTriangles.Offsets[v + 1];
       Vec3 areaGradient;
       for (int32_t i = o0; i < o1; ++i)
@@ -332,6 +383,32 @@ int64_t MeshOptimizer::Step(int iteration)
         if (len > 0.0 && std::isfinite(len))
         {
           q = p - g * std::min(1.0, s.MaximumStep / len);
+        }
+        // Border vertices slide within their box face(s): no move along those axes.
+        const uint8_t axes = this->BorderAxes[v];
+        if (axes & 1u)
+        {
+          q.X = p.X;
+        }
+        if (axes & 2u)
+        {
+          q.Y = p.Y;
+        }
+        if (axes & 4u)
+        {
+          q.Z = p.Z;
+        }
+        if (axes & ClampToBox)
+        {
+          // Never beyond the voxel box (nor back if the input already was, the mesher's few
+          // hundredths of a voxel): a vertex reaching a face stops on it.
+          double* c[3] = { &q.X, &q.Y, &q.Z };
+          const double o[3] = { p.X, p.Y, p.Z };
+          for (int a = 0; a < 3; ++a)
+          {
+            const double lo = std::min(this->BoxLow[a], o[a]), hi = std::max(this->BoxHigh[a], o[a]);
+            *c[a] = std::min(hi, std::max(lo, *c[a]));
+          }
         }
       }
       q.To(next + 3 * v);

@@ -29,6 +29,23 @@
 // below 1 % of its input area, is bad; the moves of its vertices are cancelled for this
 // iteration (repeated until no triangle is bad). Because the positions before the step were
 // good, this always ends, and no triangle of the output is inverted or degenerate.
+//
+// Image border (KeepImageBorder, on by default; beyond the paper, whose data had the whole
+// meristem inside the image): cells cut by the image border are closed by the mesher with
+// triangles on the image box, whose "exterior" is not the tissue surface. A vertex touching the
+// exterior and lying within BorderTolerance (0.6) voxel of a face of the gradient image's box
+// (or outside it: the mesher puts box vertices up to half a voxel out) is a border vertex of
+// that face; the component of its move normal to that face is zeroed (on an edge or a corner of
+// the box, along both or all three axes), so no force pulls it off the box. Triangles whose three
+// vertices are border vertices of a common face are left out of the mean plane of their exterior
+// interface: the plane of a cell's outer surface is fitted to its real tissue surface only.
+// Likewise, edges whose two ends are border vertices of a common face are not junction lines
+// (they trace walls cut by the image border, bordered by the box's artificial exterior): the
+// line term ignores them, and a border vertex feels no line force (it ends lines that the
+// border cuts, whose Laplacian there is one-sided).
+// And no vertex touching the exterior moves beyond the box of the image's voxels (half a voxel
+// outside the first and last grid points): one reaching it stops on it.
+// Matched corners still travel to their image corner.
 #ifndef TissueMeshMeshOptimization_h
 #define TissueMeshMeshOptimization_h
 
@@ -57,6 +74,10 @@ struct OptimizerSettings
   double MaximumStep = 1.0;
   int Iterations = 20;
   bool PreventFoldOvers = true;
+  /// Vertices of the exterior surface lying on a face of the gradient image's box (the mesher's
+  /// closure of the cells the image border cuts) only slide within that face, and the triangles
+  /// on the box do not count in the mean plane of the exterior surface (see the header comment).
+  bool KeepImageBorder = true;
 };
 
 /// The unweighted value of each term (see the header comment) and the weighted total.
@@ -116,6 +137,10 @@ public:
     }
   }
   const OptimizerSettings& GetSettings() const { return this->Settings; }
+  /// Per vertex, the axes (bit a for axis a) of the box faces it is held on (KeepImageBorder).
+  const std::vector<uint8_t>& GetBorderAxes() const { return this->BorderAxes; }
+  static constexpr double BorderTolerance = 0.6;
+  static constexpr uint8_t ClampToBox = 8; // BorderAxes flag: an exterior vertex, kept in the box
   int64_t NumberOfMatchedCorners() const { return this->NumberOfMatched; }
 
   /// Derived adjacency (exposed for tests): triangles of each interface, interfaces of each
@@ -138,6 +163,8 @@ private:
 
   std::vector<double> Points, NewPoints;
   CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
+  std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
+  double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
   std::vector<uint8_t> VertexTriangleSlot; // aligned with VertexTriangles.Items
   std::vector<int32_t> CornerIndex;        // per vertex: index into CornerTargets, or -1
   std::vector<double> CornerTargets;

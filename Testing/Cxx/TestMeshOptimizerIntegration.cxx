@@ -3,7 +3,8 @@
 // synthetic tissue (SyntheticTissueSource, exact corners), meshed by CellComplexMesher, with
 // LabelGradientFilter's pseudo-gradient and corners. Asserted for the paper's default weights:
 // topology unchanged, no inverted or degenerate triangle, lower total energy, and better corner
-// distance, convexity and planarity residual. Region consistency and triangle quality are printed
+// distance, convexity and planarity residual, and higher region consistency with KeepImageBorder
+// on than off (both images reach their border). Region consistency and triangle quality are printed
 // (the defaults lower both on these data, see Filters/Optimization/README.md). The measures come
 // from TissueQualityMetrics, except two computed here without clamping: the mean distance from
 // each image corner to the nearest mesh corner, and the planarity residual (RMS distance of each
@@ -287,6 +288,18 @@ void CheckOptimisation(vtkImageData* image, vtkPolyData* truth)
                 "outweigh the image term and shrink the cells.\n",
       before.Region, after.Region, before.Triangle, after.Triangle);
   }
+
+  // The same defaults with KeepImageBorder off: the vertices on the image box move freely and
+  // the box walls count in the planes of the cells' outer surfaces.
+  vtkNew<EnergyMeshOptimizer> free;
+  free->SetInputData(0, mesh);
+  free->SetInputConnection(1, gradient->GetOutputPort(0));
+  free->SetInputConnection(2, gradient->GetOutputPort(1));
+  free->KeepImageBorderOff();
+  free->Update();
+  const Measures freeBorder = Measure(free->GetOutput(), image, corners);
+  Print("defaults, KeepImageBorder off", freeBorder);
+  EXPECT_GT(after.Region, freeBorder.Region);
 
   // Image attachment + triangle quality + corner travel only (PlanarityWeight = LineWeight =
   // SizeWeight = 0), the paper's weights otherwise: it keeps the triangles and brings the corners
