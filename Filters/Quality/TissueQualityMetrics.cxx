@@ -577,7 +577,9 @@ int TissueQualityMetrics::RequestData(
       vtkDataArray* scalars = image->GetPointData()->GetScalars();
       if (vtkInformation* arrayInfo = this->GetInputArrayInformation(0))
       {
-        if (arrayInfo->Has(vtkDataObject::FIELD_NAME()) && arrayInfo->Get(vtkDataObject::FIELD_NAME()))
+        // An empty name is no choice at all (ParaView's default before the user picks one).
+        if (arrayInfo->Has(vtkDataObject::FIELD_NAME()) && arrayInfo->Get(vtkDataObject::FIELD_NAME()) &&
+          *arrayInfo->Get(vtkDataObject::FIELD_NAME()) != '\0')
         {
           scalars = image->GetPointData()->GetArray(arrayInfo->Get(vtkDataObject::FIELD_NAME()));
           if (!scalars)
