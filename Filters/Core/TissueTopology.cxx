@@ -12,24 +12,6 @@ namespace tissuemesh
 
 namespace
 {
-// Fills a CSR from (row, item) pairs; rows in [0, rows). Items keep their order of arrival.
-template <typename PairRange>
-void FillCSR(CSR& csr, int32_t rows, const PairRange& pairs)
-{
-  csr.Offsets.assign(static_cast<size_t>(rows) + 1, 0);
-  for (const auto& p : pairs)
-  {
-    ++csr.Offsets[p.first + 1];
-  }
-  std::partial_sum(csr.Offsets.begin(), csr.Offsets.end(), csr.Offsets.begin());
-  csr.Items.resize(pairs.size());
-  std::vector<int32_t> cursor(csr.Offsets.begin(), csr.Offsets.end() - 1);
-  for (const auto& p : pairs)
-  {
-    csr.Items[cursor[p.first]++] = p.second;
-  }
-}
-
 // Sorts each row and removes repeated items in place.
 void SortUniqueRows(CSR& csr)
 {
@@ -59,6 +41,22 @@ void Cross(const double a[3], const double b[3], double c[3])
   c[2] = a[0] * b[1] - a[1] * b[0];
 }
 } // namespace
+
+void FillCSR(CSR& csr, int32_t rows, const std::vector<std::pair<int32_t, int32_t>>& pairs)
+{
+  csr.Offsets.assign(static_cast<size_t>(rows) + 1, 0);
+  for (const auto& p : pairs)
+  {
+    ++csr.Offsets[p.first + 1];
+  }
+  std::partial_sum(csr.Offsets.begin(), csr.Offsets.end(), csr.Offsets.begin());
+  csr.Items.resize(pairs.size());
+  std::vector<int32_t> cursor(csr.Offsets.begin(), csr.Offsets.end() - 1);
+  for (const auto& p : pairs)
+  {
+    csr.Items[cursor[p.first]++] = p.second;
+  }
+}
 
 int32_t TissueTopology::CellIndex(int64_t label) const
 {

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tissuemesh
@@ -29,6 +30,9 @@ struct CSR
   const int32_t* Begin(int32_t r) const { return this->Items.data() + this->Offsets[r]; }
   const int32_t* End(int32_t r) const { return this->Items.data() + this->Offsets[r + 1]; }
 };
+
+/// Fills `csr` from (row, item) pairs, rows in [0, rows); items keep their order of arrival.
+void FillCSR(CSR& csr, int32_t rows, const std::vector<std::pair<int32_t, int32_t>>& pairs);
 
 class TissueTopology
 {

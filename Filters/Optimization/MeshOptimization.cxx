@@ -14,23 +14,6 @@ namespace tissuemesh
 {
 namespace
 {
-// Fills a CSR from (row, item) pairs, keeping their order within each row.
-void FillCSR(CSR& csr, int32_t rows, const std::vector<std::pair<int32_t, int32_t>>& pairs)
-{
-  csr.Offsets.assign(static_cast<size_t>(rows) + 1, 0);
-  for (const auto& p : pairs)
-  {
-    ++csr.Offsets[p.first + 1];
-  }
-  std::partial_sum(csr.Offsets.begin(), csr.Offsets.end(), csr.Offsets.begin());
-  csr.Items.resize(pairs.size());
-  std::vector<int32_t> cursor(csr.Offsets.begin(), csr.Offsets.end() - 1);
-  for (const auto& p : pairs)
-  {
-    csr.Items[cursor[p.first]++] = p.second;
-  }
-}
-
 // Sum in index order: the same value whatever the number of threads.
 double OrderedSum(const std::vector<double>& values)
 {
