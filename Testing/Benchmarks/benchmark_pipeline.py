@@ -171,6 +171,10 @@ def main():
                         help="the tissuemesh command to run (default: the build tree's)")
     parser.add_argument("--datasets", nargs="*", default=DATASETS)
     parser.add_argument("--skip-peer", action="store_true")
+    parser.add_argument("--peer-cache", metavar="DIR",
+                        help="reuse NAME-peer.json from DIR (a previous run's work folder, "
+                        "printed at the end) instead of running the peer again; the table says "
+                        "so")
     parser.add_argument("--peer", nargs=3, metavar=("IMAGE", "TRIANGLES", "JSON"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -207,7 +211,11 @@ def main():
                  "quality": {q["criterion"]: q for q in quality},
                  "vertices": mesh.GetNumberOfPoints(), "triangles": mesh.GetNumberOfCells(),
                  "cells": cells}
-        if not args.skip_peer:
+        cached = os.path.join(args.peer_cache, name + "-peer.json") if args.peer_cache else None
+        if cached and os.path.exists(cached):
+            entry["peer"] = json.load(open(cached))
+            entry["peer_cached"] = cached
+        elif not args.skip_peer:
             peer_json = os.path.join(work, name + "-peer.json")
             start = time.perf_counter()
             # Inside pvpython, sys.executable names a vtkpython that Debian does not ship.
@@ -232,13 +240,14 @@ def main():
         rows.append(entry)
 
     print_tables(rows)
+    print("work folder (outputs, peer results): %s" % work)
     return 0
 
 
 def print_tables(rows):
     print("\n## TissueMesh pipeline (`tissuemesh` command, one process per image)\n")
     print("| image | read | gradient | mesh | optimise | quality | write | total (command) |"
-          " process wall | peak memory | vertices | triangles/cell |")
+          " process wall | peak memory | vertices | triangles/cells |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         t = r["timings"]
@@ -270,6 +279,9 @@ def print_tables(rows):
             both = [c for c in CRITERIA if r["quality"].get(c, {}).get("optimised") is not None
                     and d["criteria"].get(c) is not None]
             better = sum(1 for c in both if r["quality"][c]["optimised"] > d["criteria"][c])
+            if r.get("peer_cached"):
+                print("\n(peer results reused from %s, an earlier run on the same machine)" %
+                      r["peer_cached"])
             print("\n| mesh | time | triangles | triangles/cell |\n|---|---|---|---|")
             print("| TissueMesh (whole command) | %s s | %d | %.0f |" %
                   (fmt(r["timings"]["total"]), r["triangles"], r["triangles"] /
