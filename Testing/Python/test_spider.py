@@ -19,22 +19,7 @@ from tissuemesh import spider
 out = tempfile.mkdtemp(prefix="tm_spider_")
 
 
-def pixels(path):
-    from matplotlib.image import imread
-    check(os.path.exists(path) and os.path.getsize(path) > 1000, "%s written" % path)
-    img = imread(path)
-    if img.dtype != np.uint8:
-        img = (img * 255).astype(np.uint8)
-    return img[:, :, :3].astype(int)
-
-
-def count_colour(img, rgb, tol=40):
-    return int((np.abs(img - np.array(rgb)).sum(axis=2) < tol).sum())
-
-
-def band_pixels(img):
-    # The acceptable band: green at alpha 0.25 over white, about (202, 231, 202).
-    return count_colour(img, (202, 231, 202), tol=30)
+pixels, count_colour, band_pixels = tmquality.pixels, tmquality.count_colour, tmquality.band_pixels
 
 
 # 1. Plain values, two series, one value not computed.

@@ -103,3 +103,27 @@ def criteria(proxy, port=0):
         rows[name] = (t.GetColumnByName("Value").GetValue(i), t.GetColumnByName("Target").GetValue(i),
                       t.GetColumnByName("Computed").GetValue(i), t.GetColumnByName("Note").GetValue(i))
     return names, rows, t
+
+
+# Reading the charts back: pixels of a PNG, and how many are of a colour.
+def pixels(path):
+    """The RGB pixels (int) of the PNG at path, which must exist and not be trivially small."""
+    import os
+    import numpy as np
+    from matplotlib.image import imread
+    from tmtest import check
+    check(os.path.exists(path) and os.path.getsize(path) > 1000, "%s written" % path)
+    img = imread(path)
+    if img.dtype != np.uint8:
+        img = (img * 255).astype(np.uint8)
+    return img[:, :, :3].astype(int)
+
+
+def count_colour(img, rgb, tol=40):
+    import numpy as np
+    return int((np.abs(img - np.array(rgb)).sum(axis=2) < tol).sum())
+
+
+def band_pixels(img):
+    # The acceptable band: green at alpha 0.25 over white, about (202, 231, 202).
+    return count_colour(img, (202, 231, 202), tol=30)
