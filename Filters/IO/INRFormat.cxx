@@ -965,6 +965,25 @@ bool WriteFile(const std::string& path, const Header& header, const void* values
     const std::size_t piece = std::size_t(4) << 20;
     std::vector<unsigned char> scratch(swap ? piece : 0);
     const auto* in = static_cast<const unsigned char*>(values);
+    // The header, then the values piece by piece, through `write` (gzip or plain file).
+    auto writeAll = [&](const auto& write) {
+      bool good = write(text.data(), text.size());
+      for (std::uint64_t done = 0; good && done < payload;)
+      {
+        const std::size_t n =
+          static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
+        const unsigned char* src = in + done;
+        if (swap)
+        {
+          std::memcpy(scratch.data(), src, n);
+          SwapBytes(scratch.data(), n / header.BytesPerValue, header.BytesPerValue);
+          src = scratch.data();
+        }
+        good = write(src, n);
+        done += n;
+      }
+      return good;
+    };
 
     bool ok = true;
     if (compress)
@@ -978,21 +997,9 @@ bool WriteFile(const std::string& path, const Header& header, const void* values
         return false;
       }
       gzbuffer(gz, 1 << 18);
-      ok = gzwrite(gz, text.data(), static_cast<unsigned>(text.size())) == int(text.size());
-      for (std::uint64_t done = 0; ok && done < payload;)
-      {
-        const std::size_t n =
-          static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
-        const unsigned char* src = in + done;
-        if (swap)
-        {
-          std::memcpy(scratch.data(), src, n);
-          SwapBytes(scratch.data(), n / header.BytesPerValue, header.BytesPerValue);
-          src = scratch.data();
-        }
-        ok = gzwrite(gz, src, static_cast<unsigned>(n)) == int(n);
-        done += n;
-      }
+      ok = writeAll([gz](const void* data, std::size_t n) {
+        return gzwrite(gz, data, static_cast<unsigned>(n)) == int(n);
+      });
       int errnum = Z_OK;
       const std::string gzMessage = ok ? std::string() : gzerror(gz, &errnum);
       ok = (gzclose(gz) == Z_OK) && ok;
@@ -1009,21 +1016,8 @@ bool WriteFile(const std::string& path, const Header& header, const void* values
         diag.Error = "cannot create '" + path + "': " + std::strerror(errno);
         return false;
       }
-      ok = std::fwrite(text.data(), 1, text.size(), file.get()) == text.size();
-      for (std::uint64_t done = 0; ok && done < payload;)
-      {
-        const std::size_t n =
-          static_cast<std::size_t>(std::min<std::uint64_t>(piece, payload - done));
-        const unsigned char* src = in + done;
-        if (swap)
-        {
-          std::memcpy(scratch.data(), src, n);
-          SwapBytes(scratch.data(), n / header.BytesPerValue, header.BytesPerValue);
-          src = scratch.data();
-        }
-        ok = std::fwrite(src, 1, n, file.get()) == n;
-        done += n;
-      }
+      std::FILE* f = file.get();
+      ok = writeAll([f](const void* data, std::size_t n) { return std::fwrite(data, 1, n, f) == n; });
       ok = (std::fclose(file.release()) == 0) && ok;
       if (!ok)
       {
