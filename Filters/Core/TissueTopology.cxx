@@ -198,64 +198,69 @@ bool TissueTopology::Build(int64_t numberOfPoints,
 
 bool TissueTopology::BuildEdges(std::string& /*error*/)
 {
-  // Half-edges keyed by their sorted end points; equal keys are one edge.
+  // Edges from each vertex's triangles: for vertex v, the edges (v, u) with u > v of its
+  // triangles, sorted by (u, triangle). Taken in vertex order this is the order of the sorted
+  // (min, max) end points, with each edge's triangles ascending, as a global sort of all
+  // half-edges would give, in a few small sorts over neighbouring memory instead of one large one.
   struct HalfEdge
   {
-    uint64_t Key;
+    int32_t Other;
     int32_t Triangle;
     int32_t Slot;
   };
-  std::vector<HalfEdge> half(3 * static_cast<size_t>(this->NumberOfTriangles));
-  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
-  {
-    for (int k = 0; k < 3; ++k)
-    {
-      const uint32_t a = static_cast<uint32_t>(this->Triangles[t][k]);
-      const uint32_t b = static_cast<uint32_t>(this->Triangles[t][(k + 1) % 3]);
-      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-      half[3 * static_cast<size_t>(t) + k] = { key, t, k };
-    }
-  }
-  std::sort(half.begin(), half.end(), [](const HalfEdge& x, const HalfEdge& y) {
-    return x.Key < y.Key || (x.Key == y.Key && x.Triangle < y.Triangle);
-  });
-
   this->TriangleEdges.resize(this->NumberOfTriangles);
   this->Edges.clear();
+  this->Edges.reserve(3 * static_cast<size_t>(this->NumberOfTriangles) / 2 + 1);
   this->EdgeTriangles.Offsets.assign(1, 0);
+  this->EdgeTriangles.Offsets.reserve(this->Edges.capacity() + 1);
   this->EdgeTriangles.Items.clear();
-  this->EdgeTriangles.Items.reserve(half.size());
-  for (size_t i = 0; i < half.size();)
+  this->EdgeTriangles.Items.reserve(3 * static_cast<size_t>(this->NumberOfTriangles));
+  this->EdgeCellCount.clear();
+  this->EdgeCellCount.reserve(this->Edges.capacity());
+  std::vector<HalfEdge> around;
+  for (int32_t v = 0; v < this->NumberOfPoints; ++v)
   {
-    size_t j = i;
-    const int32_t e = static_cast<int32_t>(this->Edges.size());
-    while (j < half.size() && half[j].Key == half[i].Key)
+    around.clear();
+    for (const int32_t* t = this->VertexTriangles.Begin(v); t != this->VertexTriangles.End(v); ++t)
     {
-      this->TriangleEdges[half[j].Triangle][half[j].Slot] = e;
-      this->EdgeTriangles.Items.push_back(half[j].Triangle);
-      ++j;
+      const auto& tri = this->Triangles[*t];
+      for (int k = 0; k < 3; ++k)
+      {
+        const int32_t a = tri[k], b = tri[(k + 1) % 3];
+        if (std::min(a, b) == v)
+        {
+          around.push_back({ std::max(a, b), *t, k });
+        }
+      }
     }
-    this->Edges.push_back(
-      { static_cast<int32_t>(half[i].Key >> 32), static_cast<int32_t>(half[i].Key & 0xffffffffu) });
-    this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));
-    i = j;
-  }
-
-  // Distinct cells around each edge.
-  this->EdgeCellCount.assign(this->Edges.size(), 0);
-  std::vector<int32_t> cells;
-  for (size_t e = 0; e < this->Edges.size(); ++e)
-  {
-    cells.clear();
-    for (const int32_t* t = this->EdgeTriangles.Begin(static_cast<int32_t>(e));
-         t != this->EdgeTriangles.End(static_cast<int32_t>(e)); ++t)
+    std::sort(around.begin(), around.end(), [](const HalfEdge& x, const HalfEdge& y) {
+      return x.Other < y.Other || (x.Other == y.Other && x.Triangle < y.Triangle);
+    });
+    for (size_t i = 0; i < around.size();)
     {
-      cells.push_back(this->TriangleCells[*t][0]);
-      cells.push_back(this->TriangleCells[*t][1]);
+      const int32_t e = static_cast<int32_t>(this->Edges.size());
+      // Distinct cells around the edge: its few triangles' labels, counted without sorting.
+      int32_t cells[16];
+      int n = 0;
+      size_t j = i;
+      for (; j < around.size() && around[j].Other == around[i].Other; ++j)
+      {
+        this->TriangleEdges[around[j].Triangle][around[j].Slot] = e;
+        this->EdgeTriangles.Items.push_back(around[j].Triangle);
+        for (const int32_t c : this->TriangleCells[around[j].Triangle])
+        {
+          if (n < 16 && std::find(cells, cells + n, c) == cells + n)
+          {
+            cells[n++] = c;
+          }
+        }
+      }
+      this->Edges.push_back({ v, around[i].Other });
+      this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));
+      // More than 16 cells around one edge does not occur in a tissue; the count saturates there.
+      this->EdgeCellCount.push_back(static_cast<uint8_t>(n));
+      i = j;
     }
-    std::sort(cells.begin(), cells.end());
-    const size_t n = std::unique(cells.begin(), cells.end()) - cells.begin();
-    this->EdgeCellCount[e] = static_cast<uint8_t>(std::min<size_t>(n, 255));
   }
 
   // 1-ring of each vertex.
@@ -266,8 +271,9 @@ bool TissueTopology::BuildEdges(std::string& /*error*/)
     pairs.emplace_back(edge[0], edge[1]);
     pairs.emplace_back(edge[1], edge[0]);
   }
+  // Edges are unique and sorted by (min, max) end point, and FillCSR keeps the order of the
+  // pairs: each row is already sorted (smaller neighbours first, from earlier edges).
   FillCSR(this->VertexNeighbors, this->NumberOfPoints, pairs);
-  SortUniqueRows(this->VertexNeighbors);
   return true;
 }
 

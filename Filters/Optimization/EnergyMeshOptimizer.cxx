@@ -230,8 +230,25 @@ int EnergyMeshOptimizer::Execute(
     return 0;
   }
 
-  // --- The length unit and the gradient field.
-  double unit = 1.0;
+  // --- The energies' length unit (see LengthUnit), the voxel and the gradient field.
+  std::vector<double> points(physical.size()); // in the new numbering
+  for (vtkIdType i = 0; i < nPoints; ++i)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      points[3 * i + k] = physical[3 * newToOld[i] + k];
+    }
+  }
+  double unit = this->LengthUnit;
+  if (!(unit > 0.0))
+  {
+    unit = tissuemesh::MeanEdgeLength(topology, points);
+  }
+  if (!(unit > 0.0) || !std::isfinite(unit))
+  {
+    unit = 1.0; // no edge of non-zero length (an empty mesh): nothing to measure
+  }
+  double voxel = 1.0;
   tissuemesh::LabelGradientField field;
   std::vector<float> converted;
   if (gradientImage != nullptr)
@@ -258,8 +275,8 @@ int EnergyMeshOptimizer::Execute(
     spacing[0] = std::fabs(spacing[0]);
     spacing[1] = std::fabs(spacing[1]);
     spacing[2] = std::fabs(spacing[2]);
-    unit = std::min({ spacing[0], spacing[1], spacing[2] });
-    if (!(unit > 0.0) || !std::isfinite(unit))
+    voxel = std::min({ spacing[0], spacing[1], spacing[2] });
+    if (!(voxel > 0.0) || !std::isfinite(voxel))
     {
       vtkErrorMacro(<< "the Gradient image has a non-positive spacing");
       return 0;
@@ -285,14 +302,11 @@ int EnergyMeshOptimizer::Execute(
     }
   }
 
-  std::vector<double> points(physical.size());
-  for (vtkIdType i = 0; i < nPoints; ++i)
+  for (double& x : points)
   {
-    for (int k = 0; k < 3; ++k)
-    {
-      points[3 * i + k] = physical[3 * newToOld[i] + k] / unit;
-    }
+    x /= unit;
   }
+  const std::vector<double> start = points; // to give unmoved vertices their exact input position
   if (field.IsSet())
   {
     vtkIdType used = 0, outside = 0;
@@ -361,7 +375,7 @@ int EnergyMeshOptimizer::Execute(
   settings.LineWeight = this->LineWeight;
   settings.QualityWeight = this->QualityWeight;
   settings.SizeWeight = this->SizeWeight;
-  settings.MaximumStep = this->MaximumStep;
+  settings.MaximumStep = this->MaximumStep * voxel / unit; // MaximumStep is in voxels
   settings.Iterations = this->Iterations;
   settings.PreventFoldOvers = this->PreventFoldOvers;
   settings.KeepImageBorder = this->KeepImageBorder;
@@ -417,8 +431,9 @@ int EnergyMeshOptimizer::Execute(
     const int64_t j = oldToNew[i];
     for (int k = 0; k < 3; ++k)
     {
-      p[k] = result[3 * j + k] * unit;
-      displacement->SetTypedComponent(i, k, p[k] - physical[3 * i + k]);
+      const double d = (result[3 * j + k] - start[3 * j + k]) * unit;
+      p[k] = physical[3 * i + k] + d;
+      displacement->SetTypedComponent(i, k, d);
     }
     outPoints->SetPoint(i, p);
   }
@@ -448,6 +463,7 @@ int EnergyMeshOptimizer::Execute(
   fd->AddArray(Counts("DegenerateTriangles", { defects.Degenerate }));
   fd->AddArray(Counts("MatchedCorners", { optimizer.NumberOfMatchedCorners() }));
   fd->AddArray(Series("OptimizerLengthUnit", { unit }));
+  fd->AddArray(Series("OptimizerVoxelSize", { voxel }));
   if (defects.Inverted > 0 || defects.Degenerate > 0)
   {
     vtkWarningMacro(<< "the optimised mesh has " << defects.Inverted << " inverted and "
@@ -462,6 +478,7 @@ void EnergyMeshOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Iterations: " << this->Iterations << "\n";
   os << indent << "MaximumStep: " << this->MaximumStep << "\n";
+  os << indent << "LengthUnit: " << this->LengthUnit << "\n";
   os << indent << "GradientWeight: " << this->GradientWeight << "\n";
   os << indent << "PlanarityWeight: " << this->PlanarityWeight << "\n";
   os << indent << "LineWeight: " << this->LineWeight << "\n";

@@ -9,12 +9,13 @@
  *   `CellLabels` (integer x2, the cells on either side, exterior = BackgroundLabel or 0).
  * - port 1 `Gradient` (optional): the pseudo-gradient image (LabelGradientFilter port 0) with the
  *   point array `LabelGradient`. Without it the image term is off. Its smallest spacing is the
- *   optimiser's length unit (one voxel); without it the unit is 1 physical unit.
+ *   voxel of MaximumStep; without it the voxel is 1 physical unit.
  * - port 2 `Corners` (optional): image cell corners (LabelGradientFilter port 1), point array
  *   `CornerLabels` (integer x4). Without it no corner is matched and all corners follow forces.
  *
- * Energy and step: see MeshOptimization.h. All weights are dimensionless in voxel units (lengths
- * divided by the unit above), so a mesh gives the same result whatever its physical scale.
+ * Energy and step: see MeshOptimization.h. Lengths are divided by LengthUnit (by default the
+ * mean edge length of the input mesh), so a mesh gives the same result whatever its physical
+ * scale; MaximumStep is in voxels of the Gradient image.
  * Mesh corners whose sorted label tuple matches an image corner travel linearly to it over the
  * iterations and feel no force (CornerMatching.h); other vertices follow
  * P <- P - min(1, MaximumStep / |dE/dP|) dE/dP.
@@ -27,12 +28,13 @@
  * Output: the input mesh with optimised points (float64) and the same arrays, plus
  * - point array `Displacement` (float64 x3): output minus input position, physical units;
  * - field arrays, Iterations + 1 values each (entry i: after i iterations; entry 0 = input), in
- *   voxel units: `EnergyGradient`, `EnergyPlanarity`, `EnergyLine`, `EnergyQuality`,
+ *   units of LengthUnit: `EnergyGradient`, `EnergyPlanarity`, `EnergyLine`, `EnergyQuality`,
  *   `EnergySize` (each term unweighted) and `EnergyTotal` (the weighted sum that is descended);
  * - field arrays `RejectedMoves` (int64, per iteration: moves cancelled by the fold-over
  *   safeguard), `InvertedTriangles` and `DegenerateTriangles` (int64, final counts against the
  *   input: normal turned by more than 90 degrees; area below 1e-6 of the mean input area),
- *   `MatchedCorners` (int64), `OptimizerLengthUnit` (float64, physical length of one voxel).
+ *   `MatchedCorners` (int64), `OptimizerLengthUnit` (float64, the physical length the energies were
+ *   measured in), `OptimizerVoxelSize` (float64, the physical voxel of MaximumStep).
  */
 #ifndef EnergyMeshOptimizer_h
 #define EnergyMeshOptimizer_h
@@ -59,6 +61,15 @@ public:
   /// spacing (physical units without a gradient image). Default 1.0.
   vtkSetClampMacro(MaximumStep, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(MaximumStep, double);
+
+  /// Physical length in which the energies are measured (default 0: the mean edge length of the
+  /// input mesh). The paper gives its weights without a unit, and its terms scale differently
+  /// with length (triangle quality and image pull grow as the unit shrinks, the size term shrinks,
+  /// planarity and line do not change), so the weights balance only in a unit tied to the mesh.
+  /// The mean edge length makes the result independent of the physical scale and of the image's
+  /// resolution. MaximumStep stays in voxels. Negative values are clamped to 0.
+  vtkSetClampMacro(LengthUnit, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(LengthUnit, double);
 
   /// Weight of the image attachment term -|grad S| (default 0.17). 0 switches it off.
   vtkSetClampMacro(GradientWeight, double, 0.0, VTK_DOUBLE_MAX);
@@ -103,6 +114,7 @@ protected:
 
   int Iterations = 20;
   double MaximumStep = 1.0;
+  double LengthUnit = 0.0;
   double GradientWeight = 0.17;
   double PlanarityWeight = 0.47;
   double LineWeight = 1.3;

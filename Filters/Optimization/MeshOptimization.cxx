@@ -25,11 +25,29 @@ double OrderedSum(const std::vector<double>& values)
   return s;
 }
 
+// How many vertices ahead the image field is prefetched: enough to cover a memory access with
+// the work of the vertices in between (8 to 32 measured alike).
+constexpr int32_t PrefetchDistance = 16;
+
 inline Vec3 Point(const double* points, int32_t v)
 {
   return Vec3::From(points + 3 * static_cast<int64_t>(v));
 }
 } // namespace
+
+double MeanEdgeLength(const TissueTopology& topology, const std::vector<double>& points)
+{
+  if (topology.Edges.empty() || points.size() != 3 * static_cast<size_t>(topology.NumberOfPoints))
+  {
+    return 0.0;
+  }
+  double sum = 0.0;
+  for (const auto& e : topology.Edges)
+  {
+    sum += Norm(Point(points.data(), e[0]) - Point(points.data(), e[1]));
+  }
+  return sum / static_cast<double>(topology.Edges.size());
+}
 
 bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<double>& points,
   const LabelGradientField* field, const OptimizerSettings& settings, std::string& error)
@@ -129,21 +147,41 @@ void MeshOptimizer::BuildAdjacency()
   const int32_t nv = topo.NumberOfPoints;
   std::vector<std::pair<int32_t, int32_t>> pairs;
 
-  pairs.reserve(topo.NumberOfTriangles);
+  // Triangles of each interface's mean plane: those off its contour (no vertex on a junction
+  // line). Near a junction the mesh rounds the corner between walls, and the barycentres and
+  // normals of the many small triangles there tilt and shift the plane: fitted to all triangles,
+  // the planes of the flat walls of a Voronoi tissue lay 0.36 voxel from the true walls on average
+  // after planarity alone, against 0.16 fitted off the contour. An interface without such
+  // triangles (narrow, or all contour) keeps all of them.
+  const int32_t ni = static_cast<int32_t>(topo.Interfaces.size());
+  std::vector<uint8_t> hasInner(ni, 0);
+  std::vector<uint8_t> inner(topo.NumberOfTriangles, 0);
+  std::vector<uint8_t> onBox(topo.NumberOfTriangles, 0);
   for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
   {
     // Triangles on the image box are not part of the tissue surface: not in its mean plane.
     const auto& tri = topo.Triangles[t];
     const uint8_t common =
-      this->BorderAxes[tri[0]] & this->BorderAxes[tri[1]] & this->BorderAxes[tri[2]];
+      this->BorderAxes[tri[0]] & this->BorderAxes[tri[1]] & this->BorderAxes[tri[2]] & 7u;
     const auto& cells = topo.TriangleCells[t];
-    if (common != 0 && (cells[0] == topo.Exterior || cells[1] == topo.Exterior))
+    onBox[t] = common != 0 && (cells[0] == topo.Exterior || cells[1] == topo.Exterior);
+    inner[t] = topo.CellCount(tri[0]) <= 2 && topo.CellCount(tri[1]) <= 2 &&
+      topo.CellCount(tri[2]) <= 2;
+    if (inner[t] && !onBox[t])
     {
-      continue;
+      hasInner[topo.TriangleInterface[t]] = 1;
     }
-    pairs.emplace_back(topo.TriangleInterface[t], t);
   }
-  FillCSR(this->InterfaceTriangles, static_cast<int32_t>(topo.Interfaces.size()), pairs);
+  pairs.reserve(topo.NumberOfTriangles);
+  for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
+  {
+    const int32_t i = topo.TriangleInterface[t];
+    if (!onBox[t] && (inner[t] || !hasInner[i]))
+    {
+      pairs.emplace_back(i, t);
+    }
+  }
+  FillCSR(this->InterfaceTriangles, ni, pairs);
 
   // Interfaces of each vertex: those of its triangles, sorted and unique.
   this->VertexInterfaces.Offsets.assign(1, 0);
@@ -176,7 +214,7 @@ void MeshOptimizer::BuildAdjacency()
       pairs.emplace_back(topo.Edges[e][1], topo.Edges[e][0]);
     }
   }
-  std::sort(pairs.begin(), pairs.end());
+  // Rows come out sorted: edges are sorted by (min, max) end point and FillCSR keeps the order.
   FillCSR(this->JunctionNeighbors, nv, pairs);
 
   // Position of each vertex inside each of its triangles.
@@ -262,6 +300,11 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
       double eg = 0.0;
       if (this->Field != nullptr && topo.VertexTriangles.Size(v) > 0)
       {
+        // Prefetch the field where a vertex a few places ahead samples it (see Prefetch).
+        if (vi + PrefetchDistance < end)
+        {
+          this->Field->Prefetch(Point(points, v + PrefetchDistance));
+        }
         eg = GradientEnergy(*this->Field, p, gt);
         g += gt * s.GradientWeight;
       }

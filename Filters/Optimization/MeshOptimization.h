@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The energy minimisation of the paper (section 4.3) on a tissue mesh, without VTK.
 //
-// Energy (all lengths in the optimiser's unit, one voxel of the image's smallest spacing):
+// Energy (all lengths in the optimiser's unit, which EnergyMeshOptimizer sets to the mean edge
+// length of the input mesh by default; see its LengthUnit):
 //
 //   E = wG E_gradient + wP E_planarity + wL E_line + wQ E_quality + wS E_size
 //
@@ -93,6 +94,11 @@ struct TriangleDefects
   int64_t Inverted = 0;
   int64_t Degenerate = 0;
 };
+
+/// Mean length of the edges of `topology` at `points` (x, y, z per vertex); 0 without edges.
+/// The optimiser's default length unit (EnergyMeshOptimizer::LengthUnit).
+TISSUEMESHFILTERS_EXPORT double MeanEdgeLength(
+  const TissueTopology& topology, const std::vector<double>& points);
 
 class TISSUEMESHFILTERS_EXPORT MeshOptimizer
 {

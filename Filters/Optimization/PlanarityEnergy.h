@@ -8,8 +8,8 @@
 // frozen while the gradient is evaluated (they are refitted at the start of each iteration), so
 // the gradient at a vertex is the derivative of its distances to fixed planes.
 //
-// Distance function: rho(d) = d^2 / 2 for |d| <= 1 voxel, |d| - 1/2 beyond (a Huber function with
-// a one-voxel knee). Far from the plane it is the paper's distance; near it, its derivative is
+// Distance function: rho(d) = d^2 / 2 for |d| <= 1 (one length unit), |d| - 1/2 beyond (a Huber
+// function with a knee at one unit). Far from the plane it is the paper's distance; near it, its derivative is
 // the authors' published pull -((p - b).n) n with its length clipped to 1, so a vertex settles on
 // the plane instead of oscillating across it with a constant unit force.
 #ifndef TissueMeshPlanarityEnergy_h

@@ -12,7 +12,7 @@
         neighbours), triangle quality (triangles become more equilateral) and size (triangle areas
         become more equal). Cell corners found in the image with the same four labels travel in a
         straight line to the image corner over the iterations. The Gradient and Corners inputs are
-        optional: without Gradient the image attachment term is off and lengths are in physical
+        optional: without Gradient the image attachment term is off and MaximumStep is in physical
         units instead of voxels; without Corners no corner is pulled to the image. A weight of 0
         switches its term off (e.g. GradientWeight 0 gives the regularity-only variant). The
         output has the same triangles and arrays, plus the point array Displacement (movement of
@@ -80,6 +80,15 @@
         <Documentation>
           Largest move of a vertex in one step, in voxels of the smallest spacing of the Gradient
           image (in physical units when there is no Gradient input). Negative values are read as 0.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="LengthUnit" command="SetLengthUnit" number_of_elements="1" default_values="0.0">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          Length in which the energies are measured, in physical units. 0 (the default) uses the
+          mean edge length of the input mesh, so that the weights act the same whatever the voxel
+          size and the mesh density. The paper's weights give no unit; they balance the terms only
+          in a unit tied to the mesh. The value used is in the field array OptimizerLengthUnit.
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="GradientWeight" command="SetGradientWeight" number_of_elements="1" default_values="0.17">

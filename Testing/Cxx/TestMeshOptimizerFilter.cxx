@@ -14,6 +14,7 @@
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
@@ -337,7 +338,32 @@ TEST(EnergyMeshOptimizer, WithoutImageInputsTheImageTermIsOff)
   EXPECT_EQ(Field(out, "EnergyGradient")->GetTuple1(0), 0.0);
   EXPECT_EQ(Field(out, "EnergyGradient")->GetTuple1(20), 0.0);
   EXPECT_EQ(Field(out, "MatchedCorners")->GetTuple1(0), 0.0);
-  EXPECT_EQ(Field(out, "OptimizerLengthUnit")->GetTuple1(0), 1.0);
+  // Lengths are measured in the mean edge length of the input (LengthUnit 0), steps in physical
+  // units (no voxel without a gradient image).
+  {
+    double sum = 0;
+    int n = 0;
+    std::set<std::pair<vtkIdType, vtkIdType>> edges;
+    vtkIdType npts;
+    const vtkIdType* ids;
+    for (s.Mesh->GetPolys()->InitTraversal(); s.Mesh->GetPolys()->GetNextCell(npts, ids);)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        const vtkIdType a = std::min(ids[k], ids[(k + 1) % 3]), b = std::max(ids[k], ids[(k + 1) % 3]);
+        if (edges.insert({ a, b }).second)
+        {
+          double pa[3], pb[3];
+          s.Mesh->GetPoint(a, pa);
+          s.Mesh->GetPoint(b, pb);
+          sum += std::sqrt(vtkMath::Distance2BetweenPoints(pa, pb));
+          ++n;
+        }
+      }
+    }
+    EXPECT_NEAR(Field(out, "OptimizerLengthUnit")->GetTuple1(0), sum / n, 1e-12 * sum / n);
+    EXPECT_EQ(Field(out, "OptimizerVoxelSize")->GetTuple1(0), 1.0);
+  }
   EXPECT_LT(Field(out, "EnergyTotal")->GetTuple1(20), Field(out, "EnergyTotal")->GetTuple1(0));
   EXPECT_EQ(Field(out, "InvertedTriangles")->GetTuple1(0), 0);
   EXPECT_EQ(Field(out, "DegenerateTriangles")->GetTuple1(0), 0);

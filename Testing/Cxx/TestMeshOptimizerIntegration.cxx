@@ -2,10 +2,12 @@
 // EnergyMeshOptimizer on real and synthetic data: the 114-cell crop of a meristem and the
 // synthetic tissue (SyntheticTissueSource, exact corners), meshed by CellComplexMesher, with
 // LabelGradientFilter's pseudo-gradient and corners. Asserted for the paper's default weights:
-// topology unchanged, no inverted or degenerate triangle, lower total energy, and better corner
-// distance, convexity and planarity residual, and higher region consistency with KeepImageBorder
-// on than off (both images reach their border). Region consistency and triangle quality are printed
-// (the defaults lower both on these data, see Filters/Optimization/README.md). The measures come
+// topology unchanged, no inverted or degenerate triangle, lower total energy, better corner
+// distance, convexity and planarity residual, triangle quality within 0.02 of the initial mesh's
+// (0.03 on the small synthetic cells),
+// region consistency at most 0.04 below it (the defaults lower it on these data, see
+// Filters/Optimization/README.md), and higher region consistency with KeepImageBorder on than
+// off (both images reach their border). The measures come
 // from TissueQualityMetrics, except two computed here without clamping: the mean distance from
 // each image corner to the nearest mesh corner, and the planarity residual (RMS distance of each
 // interface's vertices to their least-squares plane, averaged over interfaces).
@@ -212,7 +214,8 @@ double Seconds(std::chrono::steady_clock::time_point t0)
 
 // The whole check on one label image; `truth` are the corners the corner distance is measured
 // against (the image corners, or the exact ones of the synthetic tissue).
-void CheckOptimisation(vtkImageData* image, vtkPolyData* truth)
+// `triangleTolerance` bounds the change of triangle quality at the defaults.
+void CheckOptimisation(vtkImageData* image, vtkPolyData* truth, double triangleTolerance)
 {
   auto t0 = std::chrono::steady_clock::now();
   vtkNew<LabelGradientFilter> gradient;
@@ -277,15 +280,21 @@ void CheckOptimisation(vtkImageData* image, vtkPolyData* truth)
   const Measures after = Measure(out, image, corners);
   Print("initial mesh", before);
   Print("optimised (defaults)", after);
-  // The paper's defaults: what they improve, asserted; what they do not, reported.
+  // The paper's defaults: corners, convexity and planarity improve and the triangles keep their
+  // quality (within 0.02). Region consistency does not improve on these meshes, whose cell
+  // volumes already match the image within 1-3 %: it is bounded (it fell by 0.02-0.03 when this
+  // was written, by 0.035-0.04 before the mesh-edge length unit) and reported.
   EXPECT_LT(after.CornerDistance, before.CornerDistance);
   EXPECT_GT(after.Convexity, before.Convexity);
   EXPECT_LT(after.Planarity, before.Planarity);
-  if (!(after.Region > before.Region) || !(std::fabs(after.Triangle - before.Triangle) < 0.02))
+  EXPECT_LT(std::fabs(after.Triangle - before.Triangle), triangleTolerance);
+  EXPECT_GT(after.Region, before.Region - 0.04);
+  if (!(after.Region > before.Region))
   {
-    std::printf("NOTE: with the paper's default weights, region consistency goes %.4f -> %.4f and "
-                "triangle quality %.4f -> %.4f on this tissue: the prior terms (planarity, line) "
-                "outweigh the image term and shrink the cells.\n",
+    std::printf("NOTE: with the paper's default weights, region consistency goes %.4f -> %.4f "
+                "(triangle quality %.4f -> %.4f) on this tissue: the prior terms move the walls "
+                "of an initial mesh that already fits the cell volumes, and the image term, flat "
+                "within a voxel of a wall, does not bring them back.\n",
       before.Region, after.Region, before.Triangle, after.Triangle);
   }
 
@@ -302,8 +311,8 @@ void CheckOptimisation(vtkImageData* image, vtkPolyData* truth)
   EXPECT_GT(after.Region, freeBorder.Region);
 
   // Image attachment + triangle quality + corner travel only (PlanarityWeight = LineWeight =
-  // SizeWeight = 0), the paper's weights otherwise: it keeps the triangles and brings the corners
-  // in; its effect on region, convexity and planarity is small either way and only reported.
+  // SizeWeight = 0), the paper's weights otherwise: it keeps or improves the triangles and brings
+  // the corners in; its effect on region, convexity and planarity is only reported.
   vtkNew<EnergyMeshOptimizer> variant;
   variant->SetInputData(0, mesh);
   variant->SetInputConnection(1, gradient->GetOutputPort(0));
@@ -317,7 +326,7 @@ void CheckOptimisation(vtkImageData* image, vtkPolyData* truth)
   EXPECT_EQ(variant->GetOutput()->GetFieldData()->GetArray("InvertedTriangles")->GetTuple1(0), 0);
   EXPECT_EQ(variant->GetOutput()->GetFieldData()->GetArray("DegenerateTriangles")->GetTuple1(0), 0);
   EXPECT_LT(imageRegularity.CornerDistance, before.CornerDistance);
-  EXPECT_LT(std::fabs(imageRegularity.Triangle - before.Triangle), 0.02);
+  EXPECT_GT(imageRegularity.Triangle, before.Triangle - 0.02);
 }
 
 TEST(EnergyMeshOptimizerIntegration, RealCrop)
@@ -325,7 +334,7 @@ TEST(EnergyMeshOptimizerIntegration, RealCrop)
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
   ASSERT_NE(image, nullptr);
-  CheckOptimisation(image, nullptr);
+  CheckOptimisation(image, nullptr, 0.02);
 }
 
 TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
@@ -337,7 +346,9 @@ TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
   ASSERT_NE(image, nullptr);
   ASSERT_NE(exact, nullptr);
   std::printf("synthetic tissue: %lld exact corners\n", static_cast<long long>(exact->GetNumberOfPoints()));
-  CheckOptimisation(image, exact);
+  // Small cells (CellSize 14: edges of about 5 voxels) on a strongly curved dome: the triangles
+  // lose 0.02-0.025 here, against 0.01-0.015 on the crop and on the bundled sample.
+  CheckOptimisation(image, exact, 0.03);
 }
 
 TEST(EnergyMeshOptimizerIntegration, EachTermAloneLowersItsEnergyOnThePerturbedSyntheticTissue)

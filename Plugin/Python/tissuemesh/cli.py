@@ -50,6 +50,9 @@ def parse_args(argv):
                    help="number of iterations; default %(default)s")
     g.add_argument("--max-step", type=float, default=d["maximum_step"],
                    help="largest move of a vertex per iteration, in voxels; default %(default)s")
+    g.add_argument("--length-unit", type=float, default=d["length_unit"],
+                   help="length the energies are measured in, physical units; 0 uses the mean "
+                   "edge length of the initial mesh; default %(default)s")
     for name, key, what in (("gradient", "gradient_weight", "attraction to the image's cell "
                              "interfaces"),
                             ("planarity", "planarity_weight", "flatness of cell interfaces"),
@@ -106,7 +109,8 @@ def main(argv=None):
             "background_label": args.background_label, "radius": args.radius,
             "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
             "random_seed": args.seed, "iterations": args.iterations,
-            "maximum_step": args.max_step, "gradient_weight": args.gradient_weight,
+            "maximum_step": args.max_step, "length_unit": args.length_unit,
+            "gradient_weight": args.gradient_weight,
             "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
             "quality_weight": args.quality_weight, "size_weight": args.size_weight,
         }

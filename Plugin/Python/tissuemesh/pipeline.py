@@ -28,6 +28,7 @@ DEFAULTS = {
     "random_seed": 1,
     "iterations": 20,
     "maximum_step": 1.0,
+    "length_unit": 0.0,
     "gradient_weight": 0.17,
     "planarity_weight": 0.47,
     "line_weight": 1.3,
@@ -287,7 +288,7 @@ def _run(path, params, log, optimise, messages):
         optimiser = new_filter(
             "EnergyMeshOptimizer", [(mesher, 0), (gradient, 0), (gradient, 1)],
             Iterations=p["iterations"], MaximumStep=p["maximum_step"],
-            GradientWeight=p["gradient_weight"], PlanarityWeight=p["planarity_weight"],
+            LengthUnit=p["length_unit"], GradientWeight=p["gradient_weight"], PlanarityWeight=p["planarity_weight"],
             LineWeight=p["line_weight"], QualityWeight=p["quality_weight"],
             SizeWeight=p["size_weight"], BackgroundLabel=p["background_label"])
         t = _update(optimiser, "EnergyMeshOptimizer", log)
