@@ -306,7 +306,6 @@ int EnergyMeshOptimizer::Execute(
   {
     x /= unit;
   }
-  const std::vector<double> start = points; // to give unmoved vertices their exact input position
   if (field.IsSet())
   {
     vtkIdType used = 0, outside = 0;
@@ -431,7 +430,8 @@ int EnergyMeshOptimizer::Execute(
     const int64_t j = oldToNew[i];
     for (int k = 0; k < 3; ++k)
     {
-      const double d = (result[3 * j + k] - start[3 * j + k]) * unit;
+      // From the move in the optimiser's unit: an unmoved vertex keeps its exact input position.
+      const double d = (result[3 * j + k] - points[3 * j + k]) * unit;
       p[k] = physical[3 * i + k] + d;
       displacement->SetTypedComponent(i, k, d);
     }

@@ -60,6 +60,15 @@ public:
   inline void Prefetch(const Vec3& q) const;
 
 private:
+  /// Index along axis a of the first grid point of the cell that Sample interpolates in at index
+  /// coordinate u (clamped to the grid; NaN gives 0).
+  int LowerIndex(double u, int a) const
+  {
+    // The last cell holds the last grid point; a single layer gives 0 (handled by step 0).
+    const int last = std::max(0, this->Dims[a] - 2);
+    return u > 0.0 ? static_cast<int>(std::min(u, static_cast<double>(last))) : 0;
+  }
+
   const float* Values = nullptr;
   int Dims[3] = { 0, 0, 0 };
   int64_t Strides[3] = { 1, 0, 0 };
@@ -94,10 +103,7 @@ inline void LabelGradientField::Prefetch(const Vec3& q) const
   int64_t base = 0;
   for (int a = 0; a < 3; ++a)
   {
-    const double u = this->Scale[a] * p[a] + this->Offset[a];
-    const int hi = this->Dims[a] > 1 ? this->Dims[a] - 2 : 0;
-    int i = u > 0.0 ? static_cast<int>(std::min(u, static_cast<double>(hi))) : 0; // NaN -> 0
-    base += i * this->Strides[a];
+    base += this->LowerIndex(this->Scale[a] * p[a] + this->Offset[a], a) * this->Strides[a];
   }
   const float* v = this->Values + base;
   const int64_t sy = this->Dims[1] > 1 ? this->Strides[1] : 0;
@@ -129,15 +135,7 @@ inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad) const
       u = hi;
       d[a] = 0.0;
     }
-    int i = static_cast<int>(u);
-    if (i > this->Dims[a] - 2)
-    {
-      i = this->Dims[a] - 2; // the last cell; also -1 for a single layer, handled by step 0
-    }
-    if (i < 0)
-    {
-      i = 0;
-    }
+    const int i = this->LowerIndex(u, a);
     f[a] = u - i;
     step[a] = this->Dims[a] > 1 ? this->Strides[a] : 0;
     base += i * this->Strides[a];
