@@ -277,6 +277,52 @@ bool TissueTopology::BuildEdges(std::string& /*error*/)
   return true;
 }
 
+std::vector<uint8_t> TissueTopology::ClosedCells() const
+{
+  const int32_t nc = this->CellTriangles.Rows();
+  std::vector<uint8_t> closed(nc, 0);
+  for (int32_t c = 0; c < nc; ++c)
+  {
+    closed[c] = this->CellTriangles.Size(c) > 0 ? 1 : 0;
+  }
+  // Per edge: the cells on it, with how often each runs it forward and backward.
+  std::vector<std::array<int32_t, 3>> uses; // cell, forward, backward
+  for (size_t e = 0; e < this->Edges.size(); ++e)
+  {
+    const int32_t a = this->Edges[e][0], b = this->Edges[e][1];
+    uses.clear();
+    for (const int32_t* t = this->EdgeTriangles.Begin(static_cast<int32_t>(e));
+         t != this->EdgeTriangles.End(static_cast<int32_t>(e)); ++t)
+    {
+      const auto& tri = this->Triangles[*t];
+      const bool forward = (tri[0] == a && tri[1] == b) || (tri[1] == a && tri[2] == b) ||
+        (tri[2] == a && tri[0] == b);
+      for (int k = 0; k < 2; ++k)
+      {
+        // Cell 0 faces outward as wound, cell 1 reversed.
+        const bool f = (k == 0) == forward;
+        const int32_t cell = this->TriangleCells[*t][k];
+        auto it = std::find_if(uses.begin(), uses.end(),
+          [cell](const std::array<int32_t, 3>& u) { return u[0] == cell; });
+        if (it == uses.end())
+        {
+          uses.push_back({ cell, 0, 0 });
+          it = uses.end() - 1;
+        }
+        ++(*it)[f ? 1 : 2];
+      }
+    }
+    for (const auto& u : uses)
+    {
+      if (u[1] != 1 || u[2] != 1)
+      {
+        closed[u[0]] = 0;
+      }
+    }
+  }
+  return closed;
+}
+
 bool TissueTopology::IsCellClosed(int32_t cell) const
 {
   if (cell < 0 || cell >= this->CellTriangles.Rows() || this->CellTriangles.Size(cell) == 0)

@@ -90,6 +90,10 @@ public:
   /// A cell is closed when each of its edges is used by exactly two of its triangles, once in
   /// each direction (so the surface is closed and consistently oriented).
   bool IsCellClosed(int32_t cell) const;
+  /// IsCellClosed for every cell at once (1 = closed), from the edges in one pass: a cell is
+  /// closed when it has triangles and, on each edge it uses, one of its triangles runs the edge
+  /// forward and one backward (as the cell faces outward), and no other does.
+  std::vector<uint8_t> ClosedCells() const;
 
 private:
   bool BuildEdges(std::string& error);

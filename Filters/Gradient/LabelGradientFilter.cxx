@@ -6,6 +6,7 @@
 #include "CornerWindows.h"
 #include "LabelBall.h"
 #include "LabelCount.h"
+#include "LabelVoxelCounts.h"
 #include "LargeBuffer.h"
 #include "PhysicalGradient.h"
 #include "SeparableGaussian.h"
@@ -15,6 +16,7 @@
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"
+#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -36,7 +38,9 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <map>
 #include <new>
+#include <unordered_map>
 #include <vector>
 
 vtkStandardNewMacro(LabelGradientFilter);
@@ -133,6 +137,54 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
   });
 }
 
+// Field arrays `CellVolumeLabels` (int64, ascending) and `CellVolumes` (double, voxel count x
+// voxel volume) of every cell label of the image (BackgroundLabel and 0 left out): the image
+// volumes that EnergyMeshOptimizer's volume term pulls the mesh cells to. Counted in blocks in
+// parallel and merged in block order.
+void AddCellVolumes(vtkDataArray* labels, const double spacing[3], int64_t background, vtkImageData* output)
+{
+  const int64_t n = labels->GetNumberOfTuples();
+  const int64_t blocks = std::max<int64_t>(1, std::min<int64_t>(64, n / 65536));
+  std::vector<std::unordered_map<int64_t, int64_t>> partial(blocks);
+  void* raw = labels->GetVoidPointer(0);
+  vtkSMPTools::For(0, blocks, 1, [&](vtkIdType b0, vtkIdType b1) {
+    for (vtkIdType b = b0; b < b1; ++b)
+    {
+      const int64_t first = n * b / blocks, last = n * (b + 1) / blocks;
+      switch (labels->GetDataType())
+      {
+        vtkTemplateMacro(tissuemesh::CountLabels(
+          static_cast<const VTK_TT*>(raw) + first, last - first, partial[b]));
+      }
+    }
+  });
+  std::map<int64_t, int64_t> counts;
+  for (const auto& m : partial)
+  {
+    for (const auto& kv : m)
+    {
+      counts[kv.first] += kv.second;
+    }
+  }
+  counts.erase(background);
+  counts.erase(0);
+  const double voxelVolume = std::fabs(spacing[0] * spacing[1] * spacing[2]);
+  vtkNew<vtkTypeInt64Array> ids;
+  ids->SetName("CellVolumeLabels");
+  ids->SetNumberOfTuples(static_cast<vtkIdType>(counts.size()));
+  vtkNew<vtkDoubleArray> volumes;
+  volumes->SetName("CellVolumes");
+  volumes->SetNumberOfTuples(static_cast<vtkIdType>(counts.size()));
+  vtkIdType i = 0;
+  for (const auto& kv : counts)
+  {
+    ids->SetValue(i, kv.first);
+    volumes->SetValue(i, static_cast<double>(kv.second) * voxelVolume);
+    ++i;
+  }
+  output->GetFieldData()->AddArray(ids);
+  output->GetFieldData()->AddArray(volumes);
+}
 } // namespace
 
 LabelGradientFilter::LabelGradientFilter()
@@ -467,6 +519,7 @@ int LabelGradientFilter::RequestData(
     output->SetDirectionMatrix(input->GetDirectionMatrix());
     output->GetPointData()->SetScalars(field);
     output->GetPointData()->SetVectors(vectors);
+    AddCellVolumes(contiguous, input->GetSpacing(), this->BackgroundLabel, output);
 
     const CornerResult& result = job.Corners;
     const vtkIdType count = static_cast<vtkIdType>(result.Corners.size());

@@ -19,6 +19,10 @@
  *   between two cells, 4 on the tissue surface, 6 on a surface junction, 8 at a surface corner.
  * - `LabelGradientVector` (float32 x3): the gradient of LabelGradient in physical units (per
  *   unit of length of the spacing), central differences inside, one-sided at the image border.
+ * and field arrays `CellVolumeLabels` (int64, ascending) and `CellVolumes` (float64): every
+ * cell label of the image (BackgroundLabel and 0 left out) and its volume, voxel count x voxel
+ * volume. EnergyMeshOptimizer holds the mesh cells at these volumes (its VolumeConstraint);
+ * they travel with the pseudo-gradient so the optimiser needs no fourth input.
  *
  * Output port 1, the image cell corners: a vtkPolyData of points, one vertex cell each, at the
  * centres of the 2x2x2 voxel windows holding exactly 4 distinct labels (exterior counted as

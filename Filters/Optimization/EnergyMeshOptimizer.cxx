@@ -376,6 +376,7 @@ int EnergyMeshOptimizer::Execute(
   settings.SizeWeight = this->SizeWeight;
   settings.MaximumStep = this->MaximumStep * voxel / unit; // MaximumStep is in voxels
   settings.Iterations = this->Iterations;
+  settings.VolumeConstraint = this->VolumeConstraint;
   settings.PreventFoldOvers = this->PreventFoldOvers;
   settings.KeepImageBorder = this->KeepImageBorder;
 
@@ -386,6 +387,34 @@ int EnergyMeshOptimizer::Execute(
     return 0;
   }
   optimizer.SetCornerTargets(matches);
+  int64_t volumeTargets = 0;
+  if (gradientImage != nullptr && settings.VolumeConstraint > 0.0)
+  {
+    vtkDataArray* ids = gradientImage->GetFieldData()->GetArray("CellVolumeLabels");
+    vtkDataArray* volumes = gradientImage->GetFieldData()->GetArray("CellVolumes");
+    if (ids == nullptr || volumes == nullptr || ids->GetNumberOfTuples() != volumes->GetNumberOfTuples() ||
+      ids->GetNumberOfComponents() != 1 || volumes->GetNumberOfComponents() != 1)
+    {
+      vtkWarningMacro(<< "the Gradient input has no field arrays 'CellVolumeLabels' and "
+                         "'CellVolumes' of one value per cell (LabelGradientFilter writes them): "
+                         "the cell volumes are left free");
+    }
+    else
+    {
+      // Image volumes by compact cell index, in the optimiser's unit cubed.
+      std::vector<double> targets(topology.Labels.size(), 0.0);
+      const double unit3 = unit * unit * unit;
+      for (vtkIdType i = 0; i < ids->GetNumberOfTuples(); ++i)
+      {
+        const int32_t cell = topology.CellIndex(static_cast<int64_t>(ids->GetComponent(i, 0)));
+        if (cell >= 0)
+        {
+          targets[cell] = volumes->GetComponent(i, 0) / unit3;
+        }
+      }
+      volumeTargets = optimizer.SetCellVolumeTargets(targets);
+    }
+  }
   tissuemesh::UseThreadedSMPBackend();
   optimizer.SetParallelFor([](int64_t n, const tissuemesh::RangeBody& body) {
     // Small loops, or a single thread, run in place: no task overhead.
@@ -440,10 +469,11 @@ int EnergyMeshOptimizer::Execute(
   output->SetPoints(outPoints);
   output->GetPointData()->AddArray(displacement);
 
-  std::vector<double> eg, ep, el, eq, es, et;
+  std::vector<double> eg, ep, el, eq, es, et, ve;
   for (const auto& e : history)
   {
     eg.push_back(e.Gradient);
+    ve.push_back(e.VolumeError);
     ep.push_back(e.Planarity);
     el.push_back(e.Line);
     eq.push_back(e.Quality);
@@ -464,6 +494,14 @@ int EnergyMeshOptimizer::Execute(
   fd->AddArray(Counts("MatchedCorners", { optimizer.NumberOfMatchedCorners() }));
   fd->AddArray(Series("OptimizerLengthUnit", { unit }));
   fd->AddArray(Series("OptimizerVoxelSize", { voxel }));
+  fd->AddArray(Series("VolumeError", ve));
+  fd->AddArray(Counts("VolumeTargets", { volumeTargets }));
+  if (optimizer.NumberOfFailedVolumeCorrections() > 0)
+  {
+    vtkWarningMacro(<< "the volume correction could not be computed in "
+                    << optimizer.NumberOfFailedVolumeCorrections() << " of " << rejected.size()
+                    << " iterations (singular system); those steps left the volumes free");
+  }
   if (defects.Inverted > 0 || defects.Degenerate > 0)
   {
     vtkWarningMacro(<< "the optimised mesh has " << defects.Inverted << " inverted and "
@@ -480,6 +518,7 @@ void EnergyMeshOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumStep: " << this->MaximumStep << "\n";
   os << indent << "LengthUnit: " << this->LengthUnit << "\n";
   os << indent << "GradientWeight: " << this->GradientWeight << "\n";
+  os << indent << "VolumeConstraint: " << this->VolumeConstraint << "\n";
   os << indent << "PlanarityWeight: " << this->PlanarityWeight << "\n";
   os << indent << "LineWeight: " << this->LineWeight << "\n";
   os << indent << "QualityWeight: " << this->QualityWeight << "\n";

@@ -8,8 +8,11 @@
  * - port 0 `Input`: the tissue mesh (CellComplexMesher port 0): triangles only, cell array
  *   `CellLabels` (integer x2, the cells on either side, exterior = BackgroundLabel or 0).
  * - port 1 `Gradient` (optional): the pseudo-gradient image (LabelGradientFilter port 0) with the
- *   point array `LabelGradient`. Without it the image term is off. Its smallest spacing is the
- *   voxel of MaximumStep; without it the voxel is 1 physical unit.
+ *   point array `LabelGradient`. Without it the image terms are off. Its smallest spacing is the
+ *   voxel of MaximumStep; without it the voxel is 1 physical unit. Its field arrays
+ *   `CellVolumeLabels` and `CellVolumes` (which LabelGradientFilter writes) are the image volumes
+ *   of the cells for VolumeConstraint; without them the volumes are left free (a warning says
+ *   so when VolumeConstraint is not 0).
  * - port 2 `Corners` (optional): image cell corners (LabelGradientFilter port 1), point array
  *   `CornerLabels` (integer x4). Without it no corner is matched and all corners follow forces.
  *
@@ -34,7 +37,9 @@
  *   safeguard), `InvertedTriangles` and `DegenerateTriangles` (int64, final counts against the
  *   input: normal turned by more than 90 degrees; area below 1e-6 of the mean input area),
  *   `MatchedCorners` (int64), `OptimizerLengthUnit` (float64, the physical length the energies were
- *   measured in), `OptimizerVoxelSize` (float64, the physical voxel of MaximumStep).
+ *   measured in), `OptimizerVoxelSize` (float64, the physical voxel of MaximumStep),
+ *   `VolumeError` (float64, Iterations + 1 values: mean |V_mesh - V_image| / V_image over the
+ *   constrained cells), `VolumeTargets` (int64, the number of constrained cells).
  */
 #ifndef EnergyMeshOptimizer_h
 #define EnergyMeshOptimizer_h
@@ -56,6 +61,15 @@ public:
   /// Number of descent iterations (default 20, the paper's).
   vtkSetClampMacro(Iterations, int, 0, 100000);
   vtkGetMacro(Iterations, int);
+
+  /// Fraction of each cell's volume error, against its volume in the image, that is removed
+  /// after every step (default 1; beyond the paper; 0 leaves the volumes free as the paper does).
+  /// The paper's image term cannot hold walls that are already within a voxel of the image (its
+  /// field is nearly flat there), so the shape and regularity terms shift them and the cells'
+  /// volumes drift; the constraint adds to each step the smallest move that puts the volumes
+  /// back (VolumeConstraint.h). Needs the CellVolumes of the Gradient input.
+  vtkSetClampMacro(VolumeConstraint, double, 0.0, 1.0);
+  vtkGetMacro(VolumeConstraint, double);
 
   /// Largest move of a vertex per iteration, sigma_v, in voxels of the gradient image's smallest
   /// spacing (physical units without a gradient image). Default 1.0.
@@ -113,6 +127,7 @@ protected:
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   int Iterations = 20;
+  double VolumeConstraint = 1.0;
   double MaximumStep = 1.0;
   double LengthUnit = 0.0;
   double GradientWeight = 0.17;

@@ -79,6 +79,8 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
     }
   }
   this->Settings.Iterations = std::max(0, this->Settings.Iterations);
+  const double fraction = this->Settings.VolumeConstraint;
+  this->Settings.VolumeConstraint = fraction > 0.0 ? std::min(1.0, fraction) : 0.0; // NaN: 0
   this->Points = points;
   this->NewPoints = points;
 
@@ -90,6 +92,15 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->TriEnergyQ.assign(nt, 0.0);
   this->TriGrad.assign(9 * nt, 0.0);
   this->TriBad.assign(nt, 0);
+  this->TriVolume.assign(nt, 0.0);
+  this->CellVolume.assign(topology.Labels.size(), 0.0);
+  this->Volumes.SetTargets(topology, {});
+  this->FailedVolumeCorrections = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    // Tetrahedra against a point of the mesh keep the round-off of the volumes small.
+    this->VolumeOrigin[a] = nv > 0 ? points[a] : 0.0;
+  }
   this->Grad.assign(3 * nv, 0.0);
   this->VertexEnergyG.assign(nv, 0.0);
   this->VertexEnergyP.assign(nv, 0.0);
@@ -229,6 +240,11 @@ void MeshOptimizer::BuildAdjacency()
   }
 }
 
+int64_t MeshOptimizer::SetCellVolumeTargets(const std::vector<double>& volumes)
+{
+  return this->Volumes.SetTargets(*this->Topology, volumes);
+}
+
 void MeshOptimizer::SetCornerTargets(const std::vector<CornerMatch>& matches)
 {
   std::fill(this->CornerIndex.begin(), this->CornerIndex.end(), -1);
@@ -257,6 +273,8 @@ void MeshOptimizer::TriangleTerms(const double* points)
   const TissueTopology& topo = *this->Topology;
   const double wq3 = this->Settings.QualityWeight / 3.0;
   const double ws3 = this->Settings.SizeWeight / 3.0;
+  const bool volumes = this->Volumes.NumberOfConstrainedCells() > 0;
+  const Vec3 origin = Vec3::From(this->VolumeOrigin);
   this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
     for (int64_t t = begin; t < end; ++t)
     {
@@ -273,8 +291,24 @@ void MeshOptimizer::TriangleTerms(const double* points)
       (ga * wq3 + da * s2).To(g);
       (gb * wq3 + db * s2).To(g + 3);
       (gc * wq3 + dc * s2).To(g + 6);
+      if (volumes)
+      {
+        this->TriVolume[t] = Dot(a - origin, Cross(b - origin, c - origin)) / 6.0;
+      }
     }
   });
+}
+
+// The cells' volumes at the positions of the last TriangleTerms, summed in triangle order.
+void MeshOptimizer::CellVolumes()
+{
+  const TissueTopology& topo = *this->Topology;
+  std::fill(this->CellVolume.begin(), this->CellVolume.end(), 0.0);
+  for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
+  {
+    this->CellVolume[topo.TriangleCells[t][0]] += this->TriVolume[t];
+    this->CellVolume[topo.TriangleCells[t][1]] -= this->TriVolume[t];
+  }
 }
 
 EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
@@ -285,6 +319,12 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
   const int32_t nt = topo.NumberOfTriangles;
 
   this->TriangleTerms(points);
+  double volumeError = 0.0;
+  if (this->Volumes.NumberOfConstrainedCells() > 0)
+  {
+    this->CellVolumes();
+    volumeError = this->Volumes.MeanRelativeError(this->CellVolume);
+  }
   const double meanArea = nt > 0 ? OrderedSum(this->TriArea) / nt : 0.0;
   FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(),
     this->TriBarycentre.data(), this->Planes, this->For);
@@ -362,6 +402,7 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
   }
   e.Quality /= 3.0;
   e.Size /= 3.0;
+  e.VolumeError = volumeError;
   e.Total = s.GradientWeight * e.Gradient + s.PlanarityWeight * e.Planarity +
     s.LineWeight * e.Line + s.QualityWeight * e.Quality + s.SizeWeight * e.Size;
   if (gradient != nullptr)
@@ -379,6 +420,112 @@ bool MeshOptimizer::IsBad(int32_t t, const double* points) const
   const Vec3 n0 = Vec3::From(this->InitialNormal.data() + 3 * static_cast<int64_t>(t));
   // Projected area on the input normal at least 1 % of the input area (NaN is bad too).
   return !(0.5 * Dot(n, n0) >= 0.01 * this->InitialArea[t]);
+}
+
+// Never beyond the voxel box (nor back if the input already was, the mesher's few hundredths of
+// a voxel): an exterior vertex reaching a face stops on it. Matched corners are not clamped.
+void MeshOptimizer::ClampIntoBox(const double* cur, double* next)
+{
+  this->For(this->Topology->NumberOfPoints, [&](int64_t begin, int64_t end) {
+    for (int64_t v = begin; v < end; ++v)
+    {
+      if ((this->BorderAxes[v] & ClampToBox) && this->CornerIndex[v] < 0)
+      {
+        for (int a = 0; a < 3; ++a)
+        {
+          const double o = cur[3 * v + a];
+          const double lo = std::min(this->BoxLow[a], o), hi = std::max(this->BoxHigh[a], o);
+          next[3 * v + a] = std::min(hi, std::max(lo, next[3 * v + a]));
+        }
+      }
+    }
+  });
+}
+
+// Cancels the moves (back to `cur`) around bad triangles of `next` until none is left (see the
+// header); returns the number of vertices cancelled, and flags them in Rejected.
+int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
+{
+  const TissueTopology& topo = *this->Topology;
+  int64_t rejectedCount = 0;
+  // Cancel the moves around bad triangles until none is left (see the header). First a
+  // parallel pass over every triangle and vertex; then only the triangles around the vertices
+  // just cancelled can change, and they are few: a sequential work list, processed wave by
+  // wave in sorted order, so the outcome is the same for any number of threads.
+  std::vector<uint8_t>& rejected = this->Rejected;
+  this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
+    for (int64_t t = begin; t < end; ++t)
+    {
+      this->TriBad[t] = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
+    }
+  });
+  // Per vertex, gather the flags of its triangles; each vertex writes only itself.
+  this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+    for (int64_t v = begin; v < end; ++v)
+    {
+      const int32_t vv = static_cast<int32_t>(v);
+      bool bad = false;
+      for (const int32_t* t = topo.VertexTriangles.Begin(vv); t != topo.VertexTriangles.End(vv);
+           ++t)
+      {
+        bad = bad || this->TriBad[*t];
+      }
+      double* q = next + 3 * v;
+      const double* p = cur + 3 * v;
+      if (bad && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
+      {
+        q[0] = p[0];
+        q[1] = p[1];
+        q[2] = p[2];
+        rejected[v] = 2; // cancelled in this call
+      }
+    }
+  });
+  std::vector<int32_t>& wave = this->Wave;
+  std::vector<int32_t>& candidates = this->Candidates;
+  wave.clear();
+  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  {
+    if (rejected[v] == 2)
+    {
+      rejected[v] = 1;
+      wave.push_back(v);
+    }
+  }
+  while (!wave.empty())
+  {
+    rejectedCount += static_cast<int64_t>(wave.size());
+    candidates.clear();
+    for (int32_t v : wave)
+    {
+      for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
+      {
+        this->TriBad[*t] = this->IsBad(*t, next) ? 1 : 0;
+        if (this->TriBad[*t])
+        {
+          const auto& tri = topo.Triangles[*t];
+          candidates.insert(candidates.end(), tri.begin(), tri.end());
+        }
+      }
+    }
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    wave.clear();
+    for (int32_t v : candidates)
+    {
+      double* q = next + 3 * static_cast<int64_t>(v);
+      const double* p = cur + 3 * static_cast<int64_t>(v);
+      if (!rejected[v] && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
+      {
+        q[0] = p[0];
+        q[1] = p[1];
+        q[2] = p[2];
+        rejected[v] = 1;
+        wave.push_back(v);
+      }
+    }
+  }
+  return rejectedCount;
 }
 
 int64_t MeshOptimizer::Step(int iteration)
@@ -424,102 +571,42 @@ int64_t MeshOptimizer::Step(int iteration)
         {
           q.Z = p.Z;
         }
-        if (axes & ClampToBox)
-        {
-          // Never beyond the voxel box (nor back if the input already was, the mesher's few
-          // hundredths of a voxel): a vertex reaching a face stops on it.
-          double* c[3] = { &q.X, &q.Y, &q.Z };
-          const double o[3] = { p.X, p.Y, p.Z };
-          for (int a = 0; a < 3; ++a)
-          {
-            const double lo = std::min(this->BoxLow[a], o[a]), hi = std::max(this->BoxHigh[a], o[a]);
-            *c[a] = std::min(hi, std::max(lo, *c[a]));
-          }
-        }
       }
       q.To(next + 3 * v);
       this->Rejected[v] = 0;
     }
   });
 
+  this->ClampIntoBox(cur, next);
   int64_t rejectedCount = 0;
   if (s.PreventFoldOvers)
   {
-    // Cancel the moves around bad triangles until none is left (see the header). First a
-    // parallel pass over every triangle and vertex; then only the triangles around the vertices
-    // just cancelled can change, and they are few: a sequential work list, processed wave by
-    // wave in sorted order, so the outcome is the same for any number of threads.
-    std::vector<uint8_t>& rejected = this->Rejected;
-    this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
-      for (int64_t t = begin; t < end; ++t)
-      {
-        this->TriBad[t] = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
-      }
-    });
-    // Per vertex, gather the flags of its triangles; each vertex writes only itself.
-    this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
-      for (int64_t v = begin; v < end; ++v)
-      {
-        const int32_t vv = static_cast<int32_t>(v);
-        bool bad = false;
-        for (const int32_t* t = topo.VertexTriangles.Begin(vv); t != topo.VertexTriangles.End(vv);
-             ++t)
-        {
-          bad = bad || this->TriBad[*t];
-        }
-        double* q = next + 3 * v;
-        const double* p = cur + 3 * v;
-        if (bad && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
-        {
-          q[0] = p[0];
-          q[1] = p[1];
-          q[2] = p[2];
-          rejected[v] = 1;
-        }
-      }
-    });
-    std::vector<int32_t>& wave = this->Wave;
-    std::vector<int32_t>& candidates = this->Candidates;
-    wave.clear();
+    rejectedCount += this->CancelFoldOvers(cur, next);
+  }
+  if (s.VolumeConstraint > 0.0 && this->Volumes.NumberOfConstrainedCells() > 0)
+  {
+    // The smallest move that puts the volumes back (VolumeConstraint.h). Matched corners travel
+    // on their own, border vertices keep to their box faces, and vertices whose move the guard
+    // cancelled stay where they are.
+    this->HeldAxes.resize(topo.NumberOfPoints);
     for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
     {
-      if (rejected[v])
-      {
-        wave.push_back(v);
-      }
+      this->HeldAxes[v] = this->CornerIndex[v] >= 0 || this->Rejected[v]
+        ? 7u
+        : static_cast<uint8_t>(this->BorderAxes[v] & 7u);
     }
-    while (!wave.empty())
+    // Evaluate left the triangles and the cells' volumes of the current positions.
+    if (!this->Volumes.Project(cur, next, this->TriNormal.data(), this->TriArea.data(),
+          this->CellVolume, this->HeldAxes.data(), s.VolumeConstraint, s.MaximumStep, this->For))
     {
-      rejectedCount += static_cast<int64_t>(wave.size());
-      candidates.clear();
-      for (int32_t v : wave)
-      {
-        for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
-        {
-          this->TriBad[*t] = this->IsBad(*t, next) ? 1 : 0;
-          if (this->TriBad[*t])
-          {
-            const auto& tri = topo.Triangles[*t];
-            candidates.insert(candidates.end(), tri.begin(), tri.end());
-          }
-        }
-      }
-      std::sort(candidates.begin(), candidates.end());
-      candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-      wave.clear();
-      for (int32_t v : candidates)
-      {
-        double* q = next + 3 * static_cast<int64_t>(v);
-        const double* p = cur + 3 * static_cast<int64_t>(v);
-        if (!rejected[v] && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
-        {
-          q[0] = p[0];
-          q[1] = p[1];
-          q[2] = p[2];
-          rejected[v] = 1;
-          wave.push_back(v);
-        }
-      }
+      ++this->FailedVolumeCorrections;
+    }
+    // The correction may push an exterior vertex out of the box or fold a triangle: the same
+    // rules again.
+    this->ClampIntoBox(cur, next);
+    if (s.PreventFoldOvers)
+    {
+      rejectedCount += this->CancelFoldOvers(cur, next);
     }
   }
   std::swap(this->Points, this->NewPoints);

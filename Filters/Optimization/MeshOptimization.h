@@ -24,6 +24,11 @@
 // (CornerMatching.h) instead travel linearly from their start to their image corner over the
 // iterations and feel no force.
 //
+// Volume constraint (VolumeConstraint, 1 by default; beyond the paper): when the cells' image
+// volumes are given (SetCellVolumeTargets), each step is followed by the smallest correction
+// that brings the constrained cells' volumes, to first order, that fraction of the way to their
+// image volumes (VolumeConstraint.h). Held axes (box faces, matched corners) stay held.
+//
 // Fold-over safeguard (PreventFoldOvers, on by default; beyond the paper, which only relies on
 // the small step): after the moves of one iteration, a triangle whose normal has turned by 90
 // degrees or more from the input mesh's normal, or whose area projected on that normal fell
@@ -56,6 +61,7 @@
 #include "PlanarityEnergy.h"
 #include "TissueMeshFiltersModule.h"
 #include "TissueTopology.h"
+#include "VolumeConstraint.h"
 
 #include <cstdint>
 #include <functional>
@@ -74,6 +80,9 @@ struct OptimizerSettings
   /// Largest move of a vertex per iteration (sigma_v), in the optimiser's length unit.
   double MaximumStep = 1.0;
   int Iterations = 20;
+  /// Fraction of the cells' volume error (against SetCellVolumeTargets) removed after each step,
+  /// in [0, 1]; 0 leaves the volumes free, as the paper does.
+  double VolumeConstraint = 1.0;
   bool PreventFoldOvers = true;
   /// Vertices of the exterior surface lying on a face of the gradient image's box (the mesher's
   /// closure of the cells the image border cuts) only slide within that face, and the triangles
@@ -81,10 +90,12 @@ struct OptimizerSettings
   bool KeepImageBorder = true;
 };
 
-/// The unweighted value of each term (see the header comment) and the weighted total.
+/// The unweighted value of each term (see the header comment) and the weighted total; and, not
+/// an energy, the mean relative volume error of the constrained cells (0 without targets).
 struct EnergyValues
 {
   double Gradient = 0, Planarity = 0, Line = 0, Quality = 0, Size = 0, Total = 0;
+  double VolumeError = 0;
 };
 
 /// Counts of bad triangles against the input mesh: inverted = the normal turned by more than
@@ -111,6 +122,13 @@ public:
 
   /// Vertices that travel to a fixed target (matched corners), in the optimiser's unit.
   void SetCornerTargets(const std::vector<CornerMatch>& matches);
+  /// Image volume of each cell, indexed like TissueTopology::Labels, in the optimiser's unit
+  /// cubed, for the volume constraint (the exterior's entry, entries that are not positive and
+  /// finite, and cells whose surface is not closed are left free). Call after Setup. Returns the
+  /// number of constrained cells.
+  int64_t SetCellVolumeTargets(const std::vector<double>& volumes);
+  /// Steps whose volume correction could not be computed (its system singular); 0 normally.
+  int64_t NumberOfFailedVolumeCorrections() const { return this->FailedVolumeCorrections; }
   /// Loops run through this function (default: sequential).
   void SetParallelFor(ParallelFor parallelFor) { this->For = std::move(parallelFor); }
 
@@ -160,7 +178,10 @@ public:
 private:
   void BuildAdjacency();
   void TriangleTerms(const double* points);
+  void CellVolumes();
   bool IsBad(int32_t t, const double* points) const;
+  void ClampIntoBox(const double* cur, double* next);
+  int64_t CancelFoldOvers(const double* cur, double* next);
 
   const TissueTopology* Topology = nullptr;
   const LabelGradientField* Field = nullptr;
@@ -178,6 +199,12 @@ private:
 
   // Per-triangle work arrays (allocated once).
   std::vector<double> TriNormal, TriBarycentre, TriArea, TriEnergyQ, TriGrad;
+  std::vector<double> TriVolume;  // signed volume of the tetrahedron (VolumeOrigin, triangle)
+  double VolumeOrigin[3] = { 0, 0, 0 };
+  std::vector<double> CellVolume; // per compact cell, at the current positions
+  CellVolumeConstraint Volumes;
+  std::vector<uint8_t> HeldAxes; // per vertex: axes the volume correction must not move
+  int64_t FailedVolumeCorrections = 0;
   std::vector<double> InitialNormal, InitialArea; // unit normal and area of the input
   double InitialMeanArea = 0;
   std::vector<uint8_t> TriBad;

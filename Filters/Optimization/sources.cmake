@@ -7,7 +7,8 @@ list(APPEND sources
   Optimization/GradientEnergy.cxx
   Optimization/MeshOptimization.cxx
   Optimization/PlanarityEnergy.cxx
-  Optimization/SpatialOrder.cxx)
+  Optimization/SpatialOrder.cxx
+  Optimization/VolumeConstraint.cxx)
 list(APPEND private_headers
   Optimization/CornerMatching.h
   Optimization/GradientEnergy.h
@@ -18,4 +19,5 @@ list(APPEND private_headers
   Optimization/SpatialOrder.h
   Optimization/TriangleQualityEnergy.h
   Optimization/TriangleSizeEnergy.h
-  Optimization/Vec3.h)
+  Optimization/Vec3.h
+  Optimization/VolumeConstraint.h)

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "TissueQualityMetrics.h"
+#include "LabelVoxelCounts.h"
 #include "ScalarTypes.h"
 
 #include "QualityCriteria.h"
@@ -127,23 +128,6 @@ std::string LabelList(const std::vector<int64_t>& labels)
 }
 
 // Integer label image access, by scalar type.
-template <typename T>
-void CountLabels(const T* data, int64_t n, std::unordered_map<int64_t, int64_t>& counts)
-{
-  int64_t i = 0;
-  while (i < n)
-  {
-    const T v = data[i];
-    int64_t j = i + 1;
-    while (j < n && data[j] == v)
-    {
-      ++j; // runs of one label are long in a segmentation: count them at once
-    }
-    counts[static_cast<int64_t>(v)] += j - i;
-    i = j;
-  }
-}
-
 template <typename T>
 int64_t CountMatches(const T* data, int64_t first, int64_t length, int64_t label)
 {
@@ -650,7 +634,7 @@ int TissueQualityMetrics::RequestData(
         std::unordered_map<int64_t, int64_t> counts;
         switch (scalars->GetDataType())
         {
-          vtkTemplateMacro(CountLabels(static_cast<const VTK_TT*>(raw), nvox, counts));
+          vtkTemplateMacro(tissuemesh::CountLabels(static_cast<const VTK_TT*>(raw), nvox, counts));
         }
         const double voxelVolume = spacing[0] * spacing[1] * spacing[2];
         std::vector<int64_t> absent;

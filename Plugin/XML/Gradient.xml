@@ -11,7 +11,9 @@
         inside a cell, 2 outside the tissue and on a wall between two cells, 4 on the tissue
         surface, and higher where walls meet. LabelGradientVector is its gradient, per unit of
         length of the image spacing (e.g. per micrometre). A mesh optimiser uses both to pull
-        vertices onto cell walls.
+        vertices onto cell walls. Its field data CellVolumeLabels and CellVolumes give every
+        cell's volume in the image (voxel count times voxel volume), which EnergyMeshOptimizer
+        holds the mesh cells to.
         Output 2 (Image corners) holds one point per cell corner: the average centre of the
         2x2x2 voxel blocks that contain exactly 4 different labels (the outside counted as one,
         written as BackgroundLabel), moved (RefineCorners) to where the walls between the 4 cells

@@ -20,7 +20,9 @@
         EnergyPlanarity, EnergyLine, EnergyQuality, EnergySize (each term without its weight) and
         EnergyTotal (the weighted sum that is minimised), one value per iteration (the first is
         the input mesh); RejectedMoves (moves cancelled by the fold-over guard, per iteration),
-        InvertedTriangles and DegenerateTriangles (final counts, expected 0), MatchedCorners.
+        InvertedTriangles and DegenerateTriangles (final counts, expected 0), MatchedCorners,
+        VolumeError (mean relative volume error of the constrained cells, per iteration),
+        VolumeTargets (number of constrained cells).
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection" port_index="0">
         <ProxyGroupDomain name="groups">
@@ -89,6 +91,18 @@
           mean edge length of the input mesh, so that the weights act the same whatever the voxel
           size and the mesh density. The paper's weights give no unit; they balance the terms only
           in a unit tied to the mesh. The value used is in the field array OptimizerLengthUnit.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="VolumeConstraint" command="SetVolumeConstraint" number_of_elements="1" default_values="1.0">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+        <Documentation>
+          Fraction of each cell's volume error, against its volume in the image, removed after
+          every step (beyond the paper). The paper's image attachment cannot hold walls that are
+          already within a voxel of the image (its field is nearly flat there), so the shape and
+          regularity energies shift them and the cell volumes drift; the constraint adds to each
+          step the smallest move that puts the volumes back. It needs the CellVolumes that
+          LabelGradientFilter writes with the Gradient. 0 leaves the volumes free, as the paper
+          does.
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="GradientWeight" command="SetGradientWeight" number_of_elements="1" default_values="0.17">

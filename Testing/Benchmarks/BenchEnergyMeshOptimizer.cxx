@@ -130,10 +130,11 @@ Case GridCase(int n, int m, const char* what)
   return c;
 }
 
-Timing TimeOptimizer(const Case& c, int threads, vtkPolyData* keep = nullptr)
+Timing TimeOptimizer(const Case& c, int threads, vtkPolyData* keep = nullptr, double volumeConstraint = 1.0)
 {
   vtkSMPTools::Initialize(threads);
   vtkNew<EnergyMeshOptimizer> o;
+  o->SetVolumeConstraint(volumeConstraint);
   o->SetInputData(0, c.Mesh);
   if (c.Gradient)
   {
@@ -222,6 +223,7 @@ void Run(const Case& c)
   TimeOptimizer(c, 2); // warm-up: first-touch page faults and thread start are not timed
   const Timing t1 = TimeOptimizer(c, 1, out);
   const Timing t2 = TimeOptimizer(c, 2);
+  const Timing free1 = TimeOptimizer(c, 1, nullptr, 0.0);
   const Timing core = TimeCoreLoop(c);
   const Timing sinc = TimeWindowedSinc(c);
   const double vi = 20.0 * nv;
@@ -230,6 +232,8 @@ void Run(const Case& c)
     t1.Cpu, vi / t1.Wall / 1e6, vi / t1.Cpu / 1e6);
   std::printf("EnergyMeshOptimizer, 2 threads, whole filter: %8.3f %8.3f   %6.2f (%6.2f)\n", t2.Wall,
     t2.Cpu, vi / t2.Wall / 1e6, vi / t2.Cpu / 1e6);
+  std::printf("  the same, VolumeConstraint 0, 1 thread     : %8.3f %8.3f   %6.2f (%6.2f)\n", free1.Wall,
+    free1.Cpu, vi / free1.Wall / 1e6, vi / free1.Cpu / 1e6);
   std::printf("descent loop alone, 1 thread, no image      : %8.3f %8.3f   %6.2f (%6.2f)\n", core.Wall,
     core.Cpu, vi / core.Wall / 1e6, vi / core.Cpu / 1e6);
   std::printf("vtkWindowedSincPolyDataFilter, 20 iterations: %8.3f %8.3f\n", sinc.Wall, sinc.Cpu);

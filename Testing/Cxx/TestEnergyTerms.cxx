@@ -497,6 +497,14 @@ TEST(EnergyTerms, VerticesOnTheImageBoxStayOnIt)
     MeshOptimizer opt;
     std::string error;
     ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, &field.Field, settings, error)) << error;
+    // The volume correction must keep to the faces too: every cell gets a target 3 % above its
+    // volume, so it has something to move.
+    std::vector<double> targets = CellVolumes(s.Topology, s.Grid.Points.data());
+    for (double& t : targets)
+    {
+      t *= 1.03;
+    }
+    EXPECT_EQ(opt.SetCellVolumeTargets(targets), static_cast<int64_t>(targets.size()) - 1);
     // Expected border axes: the lattice coordinate 0 (perturbed by at most 0.2 < 0.6 voxel).
     int64_t onFace = 0, moved = 0, movedInFace = 0;
     for (int32_t v = 0; v < s.Topology.NumberOfPoints; ++v)

@@ -12,6 +12,7 @@
 
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
+#include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkMatrix3x3.h"
@@ -26,6 +27,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <map>
 #include <random>
 #include <set>
 #include <vector>
@@ -511,6 +513,51 @@ TEST(LabelGradientFilter, PlanarInterfaceSmoothedProfileAndGradient)
   EXPECT_GT(vectors->GetTypedComponent(5, 0), 0.0f);
   EXPECT_LT(vectors->GetTypedComponent(14, 0), 0.0f);
   EXPECT_EQ(filter->GetCornersOutput()->GetNumberOfPoints(), 0);
+}
+
+// The image volume of every cell, for the optimiser's volume constraint: field arrays on port 0,
+// labels ascending, the exterior (BackgroundLabel and 0) left out, count x voxel volume.
+TEST(LabelGradientFilter, WritesTheCellVolumes)
+{
+  const Dimensions d{ 300, 300, 2 }; // enough voxels to be counted in several blocks
+  std::vector<unsigned short> labels(300 * 300 * 2);
+  std::map<int, int64_t> counts;
+  std::mt19937 rng(3);
+  for (size_t i = 0; i < labels.size(); ++i)
+  {
+    // Runs of random length and label: 0, 1 (exterior), 5, 7, 12 or a large label.
+    static const int values[6] = { 0, 1, 5, 7, 12, 65000 };
+    static int current = 5, left = 0;
+    if (left-- <= 0)
+    {
+      current = values[rng() % 6];
+      left = static_cast<int>(rng() % 200);
+    }
+    labels[i] = static_cast<unsigned short>(current);
+    ++counts[current];
+  }
+  const double spacing[3] = { 0.5, 0.25, 2.0 };
+  const double origin[3] = { 0, 0, 0 };
+  vtkNew<LabelGradientFilter> filter;
+  filter->SetInputData(MakeImage(d, labels, spacing, origin));
+  filter->Update();
+  vtkFieldData* fd = filter->GetGradientOutput()->GetFieldData();
+  vtkDataArray* ids = fd->GetArray("CellVolumeLabels");
+  vtkDataArray* volumes = fd->GetArray("CellVolumes");
+  ASSERT_NE(ids, nullptr);
+  ASSERT_NE(volumes, nullptr);
+  EXPECT_EQ(ids->GetDataType(), VTK_TYPE_INT64);
+  EXPECT_EQ(volumes->GetDataType(), VTK_DOUBLE);
+  counts.erase(0);
+  counts.erase(1);
+  ASSERT_EQ(ids->GetNumberOfTuples(), static_cast<vtkIdType>(counts.size()));
+  vtkIdType i = 0;
+  for (const auto& kv : counts)
+  {
+    EXPECT_EQ(ids->GetTuple1(i), kv.first);
+    EXPECT_EQ(volumes->GetTuple1(i), kv.second * 0.25);
+    ++i;
+  }
 }
 
 TEST(LabelGradientFilter, SingleLabelGivesConstantFieldAndAWarning)

@@ -125,6 +125,18 @@ vtkSmartPointer<vtkImageData> WallImage(const GridTissue& g, double margin)
           static_cast<float>(3 + std::cos(k * p[0]) + std::cos(k * p[1]) + std::cos(k * p[2])));
       }
   image->GetPointData()->AddArray(values);
+  // The cells' image volumes, as LabelGradientFilter writes them: cubes of side M * Step.
+  vtkNew<vtkTypeInt64Array> ids;
+  ids->SetName("CellVolumeLabels");
+  vtkNew<vtkDoubleArray> volumes;
+  volumes->SetName("CellVolumes");
+  for (int c = 0; c < g.N[0] * g.N[1] * g.N[2]; ++c)
+  {
+    ids->InsertNextValue(2 + c);
+    volumes->InsertNextValue(period * period * period);
+  }
+  image->GetFieldData()->AddArray(ids);
+  image->GetFieldData()->AddArray(volumes);
   return image;
 }
 
@@ -207,6 +219,8 @@ TEST(EnergyMeshOptimizer, DefaultsAreThePapers)
   EXPECT_EQ(o->GetBackgroundLabel(), 1);
   EXPECT_TRUE(o->GetPreventFoldOvers());
   EXPECT_EQ(o->GetNumberOfInputPorts(), 3);
+  // Beyond the paper: the image volumes are held (0 gives the paper's free descent).
+  EXPECT_EQ(o->GetVolumeConstraint(), 1.0);
 }
 
 TEST(EnergyMeshOptimizer, FullEnergyOnAPerturbedTissue)
@@ -283,6 +297,12 @@ TEST(EnergyMeshOptimizer, FullEnergyOnAPerturbedTissue)
     }
     std::printf("\n");
   }
+  std::printf("VolumeError     ");
+  for (vtkIdType i = 0; i < 21; i += 2)
+  {
+    std::printf(" %9.4g", Field(out, "VolumeError")->GetTuple1(i));
+  }
+  std::printf("\n");
   std::printf("RejectedMoves   ");
   for (vtkIdType i = 0; i < 20; i += 2)
   {
@@ -294,6 +314,18 @@ TEST(EnergyMeshOptimizer, FullEnergyOnAPerturbedTissue)
   // Planarity improves. (The image term need not: on this box-shaped tissue the mean plane of
   // a corner cell's outer surface cuts the box corner, against the image.)
   EXPECT_LT(Field(out, "EnergyPlanarity")->GetTuple1(20), Field(out, "EnergyPlanarity")->GetTuple1(0));
+
+  // The cells keep their image volumes (the perturbed input is off by a few per cent).
+  ASSERT_NE(Field(out, "VolumeError"), nullptr);
+  ASSERT_EQ(Field(out, "VolumeError")->GetNumberOfTuples(), 21);
+  EXPECT_EQ(Field(out, "VolumeTargets")->GetTuple1(0), 3 * 3 * 2);
+  std::printf("VolumeError %.4f -> %.2e\n", Field(out, "VolumeError")->GetTuple1(0),
+    Field(out, "VolumeError")->GetTuple1(20));
+  // (Here the fold-over guard holds back hundreds of vertices per iteration, whose moves the
+  // correction then cannot use; on the real meshes the error ends at 0.1-0.3 %.)
+  EXPECT_GT(Field(out, "VolumeError")->GetTuple1(0), 0.02);
+  EXPECT_LT(Field(out, "VolumeError")->GetTuple1(20), 0.01);
+  EXPECT_LT(Field(out, "VolumeError")->GetTuple1(20), Field(out, "VolumeError")->GetTuple1(0) / 3);
 
   // No folded triangle, and the counts are reported.
   ASSERT_NE(Field(out, "InvertedTriangles"), nullptr);
@@ -367,6 +399,52 @@ TEST(EnergyMeshOptimizer, WithoutImageInputsTheImageTermIsOff)
   EXPECT_LT(Field(out, "EnergyTotal")->GetTuple1(20), Field(out, "EnergyTotal")->GetTuple1(0));
   EXPECT_EQ(Field(out, "InvertedTriangles")->GetTuple1(0), 0);
   EXPECT_EQ(Field(out, "DegenerateTriangles")->GetTuple1(0), 0);
+}
+
+TEST(EnergyMeshOptimizer, WithoutCellVolumesTheVolumesAreFree)
+{
+  Scene s = MakeScene();
+  for (int variant = 0; variant < 3; ++variant)
+  {
+    vtkNew<vtkImageData> gradient;
+    gradient->ShallowCopy(s.Gradient);
+    vtkNew<vtkFieldData> fields;
+    if (variant == 1) // one array only
+    {
+      fields->AddArray(s.Gradient->GetFieldData()->GetArray("CellVolumes"));
+    }
+    else if (variant == 2) // lengths that do not match
+    {
+      fields->AddArray(s.Gradient->GetFieldData()->GetArray("CellVolumes"));
+      vtkNew<vtkTypeInt64Array> ids;
+      ids->SetName("CellVolumeLabels");
+      ids->InsertNextValue(2);
+      fields->AddArray(ids);
+    }
+    gradient->SetFieldData(fields);
+    vtkNew<EnergyMeshOptimizer> o;
+    o->SetInputData(0, s.Mesh);
+    o->SetInputData(1, gradient);
+    Messages m(o);
+    o->Update();
+    EXPECT_TRUE(m.Errors.empty()) << m.Errors;
+    EXPECT_NE(m.Warnings.find("the cell volumes are left free"), std::string::npos)
+      << "variant " << variant << ": " << m.Warnings;
+    EXPECT_EQ(Field(o->GetOutput(), "VolumeTargets")->GetTuple1(0), 0);
+    EXPECT_EQ(Field(o->GetOutput(), "VolumeError")->GetTuple1(20), 0);
+  }
+  // VolumeConstraint 0: the arrays are not needed and nothing is said.
+  vtkNew<vtkImageData> bare;
+  bare->ShallowCopy(s.Gradient);
+  vtkNew<vtkFieldData> none;
+  bare->SetFieldData(none);
+  vtkNew<EnergyMeshOptimizer> o;
+  o->SetInputData(0, s.Mesh);
+  o->SetInputData(1, bare);
+  o->SetVolumeConstraint(0);
+  Messages m(o);
+  o->Update();
+  EXPECT_TRUE(m.Warnings.empty()) << m.Warnings;
 }
 
 TEST(EnergyMeshOptimizer, OneAndTwoThreadsGiveTheSameBits)
@@ -467,6 +545,10 @@ TEST(EnergyMeshOptimizer, NegativeParametersAreClampedToZero)
   o->SetSizeWeight(-1);
   o->SetMaximumStep(-2);
   o->SetIterations(-5);
+  o->SetVolumeConstraint(-1);
+  EXPECT_EQ(o->GetVolumeConstraint(), 0);
+  o->SetVolumeConstraint(3); // a fraction: at most 1
+  EXPECT_EQ(o->GetVolumeConstraint(), 1);
   EXPECT_EQ(o->GetGradientWeight(), 0);
   EXPECT_EQ(o->GetPlanarityWeight(), 0);
   EXPECT_EQ(o->GetLineWeight(), 0);

@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // EnergyMeshOptimizer on real and synthetic data: the 114-cell crop of a meristem and the
 // synthetic tissue (SyntheticTissueSource, exact corners), meshed by CellComplexMesher, with
-// LabelGradientFilter's pseudo-gradient and corners. Asserted for the paper's default weights:
-// topology unchanged, no inverted or degenerate triangle, lower total energy, better corner
-// distance, convexity and planarity residual, triangle quality within 0.02 of the initial mesh's
-// (0.03 on the small synthetic cells),
-// region consistency at most 0.04 below it (the defaults lower it on these data, see
-// Filters/Optimization/README.md), and higher region consistency with KeepImageBorder on than
-// off (both images reach their border). The measures come
+// LabelGradientFilter's pseudo-gradient and corners. Asserted at the defaults (the paper's
+// weights, the cells held at their image volumes): topology unchanged, no inverted or degenerate
+// triangle, lower total energy, better region consistency, corner distance, convexity and
+// planarity residual, triangle quality within 0.02 of the initial mesh's (0.03 on the small
+// synthetic cells). With the volumes left free (VolumeConstraint 0, the paper's descent), region
+// consistency falls on these meshes (see Filters/Optimization/README.md): bounded and reported,
+// and the constraint must also give the better Dice overlap, so that it fits the walls better
+// and not only the volumes. KeepImageBorder must raise region consistency (both images reach
+// their border). The measures come
 // from TissueQualityMetrics, except two computed here without clamping: the mean distance from
 // each image corner to the nearest mesh corner, and the planarity residual (RMS distance of each
 // interface's vertices to their least-squares plane, averaged over interfaces).
@@ -46,7 +48,7 @@ namespace
 {
 struct Measures
 {
-  double Region = 0, Convexity = 0, Triangle = 0, CornerDistance = 0, Planarity = 0;
+  double Region = 0, Dice = 0, Convexity = 0, Triangle = 0, CornerDistance = 0, Planarity = 0;
   double PointCriterion = 0;
   double SignedVolume = 0; // mean (V_mesh - V_image) / V_image
 };
@@ -189,6 +191,7 @@ Measures Measure(vtkPolyData* mesh, vtkImageData* image, vtkPolyData* corners)
   }
   Measures m;
   m.Region = Criterion(table, "Region consistency");
+  m.Dice = Criterion(table, "Region consistency (Dice)");
   m.Convexity = Criterion(table, "Cell convexity");
   m.Triangle = Criterion(table, "Triangle quality");
   m.PointCriterion = Criterion(table, "Interest point preservation");
@@ -200,9 +203,9 @@ Measures Measure(vtkPolyData* mesh, vtkImageData* image, vtkPolyData* corners)
 
 void Print(const char* what, const Measures& m)
 {
-  std::printf("%-34s region %.4f (volume %+.3f)  convexity %.4f  triangle %.4f  corner distance "
+  std::printf("%-34s region %.4f (volume %+.3f, Dice %.4f)  convexity %.4f  triangle %.4f  corner distance "
               "%.3f (criterion %.3f)  planarity residual %.3f\n",
-    what, m.Region, m.SignedVolume, m.Convexity, m.Triangle, m.CornerDistance, m.PointCriterion,
+    what, m.Region, m.SignedVolume, m.Dice, m.Convexity, m.Triangle, m.CornerDistance, m.PointCriterion,
     m.Planarity);
 }
 
@@ -265,7 +268,7 @@ void CheckOptimisation(vtkImageData* image, vtkPolyData* truth, double triangleT
   std::printf("matched corners %g; energy total %.2f -> %.2f\n", fd->GetArray("MatchedCorners")->GetTuple1(0),
     fd->GetArray("EnergyTotal")->GetTuple1(0), fd->GetArray("EnergyTotal")->GetTuple1(20));
   for (const char* name : { "EnergyGradient", "EnergyPlanarity", "EnergyLine", "EnergyQuality",
-         "EnergySize", "EnergyTotal", "RejectedMoves" })
+         "EnergySize", "EnergyTotal", "VolumeError", "RejectedMoves" })
   {
     vtkDataArray* a = fd->GetArray(name);
     std::printf("%-16s", name);
@@ -280,35 +283,48 @@ void CheckOptimisation(vtkImageData* image, vtkPolyData* truth, double triangleT
   const Measures after = Measure(out, image, corners);
   Print("initial mesh", before);
   Print("optimised (defaults)", after);
-  // The paper's defaults: corners, convexity and planarity improve and the triangles keep their
-  // quality (within 0.02). Region consistency does not improve on these meshes, whose cell
-  // volumes already match the image within 1-3 %: it is bounded (it fell by 0.02-0.03 when this
-  // was written, by 0.035-0.04 before the mesh-edge length unit) and reported.
+  // The defaults: region consistency, corners, convexity and planarity improve, and the
+  // triangles keep their quality.
+  EXPECT_GT(fd->GetArray("VolumeTargets")->GetTuple1(0), 50);
+  // (The fragments that the crop's border cuts, a few tens of voxels, come in over several
+  // steps: the mean ends at 0.004-0.011.)
+  EXPECT_LT(fd->GetArray("VolumeError")->GetTuple1(20), 0.02);
+  EXPECT_LT(fd->GetArray("VolumeError")->GetTuple1(20), 0.5 * fd->GetArray("VolumeError")->GetTuple1(0));
+  EXPECT_GT(after.Region, before.Region);
   EXPECT_LT(after.CornerDistance, before.CornerDistance);
   EXPECT_GT(after.Convexity, before.Convexity);
   EXPECT_LT(after.Planarity, before.Planarity);
   EXPECT_LT(std::fabs(after.Triangle - before.Triangle), triangleTolerance);
-  EXPECT_GT(after.Region, before.Region - 0.04);
-  if (!(after.Region > before.Region))
-  {
-    std::printf("NOTE: with the paper's default weights, region consistency goes %.4f -> %.4f "
-                "(triangle quality %.4f -> %.4f) on this tissue: the prior terms move the walls "
-                "of an initial mesh that already fits the cell volumes, and the image term, flat "
-                "within a voxel of a wall, does not bring them back.\n",
-      before.Region, after.Region, before.Triangle, after.Triangle);
-  }
 
-  // The same defaults with KeepImageBorder off: the vertices on the image box move freely and
-  // the box walls count in the planes of the cells' outer surfaces.
-  vtkNew<EnergyMeshOptimizer> free;
-  free->SetInputData(0, mesh);
-  free->SetInputConnection(1, gradient->GetOutputPort(0));
-  free->SetInputConnection(2, gradient->GetOutputPort(1));
-  free->KeepImageBorderOff();
-  free->Update();
-  const Measures freeBorder = Measure(free->GetOutput(), image, corners);
-  Print("defaults, KeepImageBorder off", freeBorder);
-  EXPECT_GT(after.Region, freeBorder.Region);
+  // The paper's descent, volumes free: the prior terms move the walls of an initial mesh that
+  // already fits the cell volumes within 1-3 %, and the image term, flat within a voxel of a
+  // wall, does not bring them back. Bounded and reported; the constraint must fit the image
+  // better by Dice overlap too, which it does not optimise.
+  auto paperDescent = [&](bool keepBorder) {
+    vtkNew<EnergyMeshOptimizer> o;
+    o->SetInputData(0, mesh);
+    o->SetInputConnection(1, gradient->GetOutputPort(0));
+    o->SetInputConnection(2, gradient->GetOutputPort(1));
+    o->SetVolumeConstraint(0);
+    o->SetKeepImageBorder(keepBorder);
+    o->Update();
+    EXPECT_EQ(o->GetOutput()->GetFieldData()->GetArray("InvertedTriangles")->GetTuple1(0), 0);
+    EXPECT_EQ(o->GetOutput()->GetFieldData()->GetArray("DegenerateTriangles")->GetTuple1(0), 0);
+    return Measure(o->GetOutput(), image, corners);
+  };
+  const Measures free = paperDescent(true);
+  Print("volumes free (the paper's descent)", free);
+  EXPECT_GT(free.Region, before.Region - 0.04);
+  EXPECT_GT(after.Region, free.Region);
+  EXPECT_GT(after.Dice, free.Dice);
+  EXPECT_LT(free.CornerDistance, before.CornerDistance);
+  EXPECT_GT(free.Convexity, before.Convexity);
+
+  // The same with KeepImageBorder off: the vertices on the image box move freely and the box
+  // walls count in the planes of the cells' outer surfaces.
+  const Measures freeBorder = paperDescent(false);
+  Print("volumes free, KeepImageBorder off", freeBorder);
+  EXPECT_GT(free.Region, freeBorder.Region);
 
   // Image attachment + triangle quality + corner travel only (PlanarityWeight = LineWeight =
   // SizeWeight = 0), the paper's weights otherwise: it keeps or improves the triangles and brings

@@ -94,6 +94,7 @@ check(abs(o.QualityWeight - 2.0) < 1e-12, "QualityWeight default")
 check(abs(o.SizeWeight - 0.005) < 1e-12, "SizeWeight default")
 check(o.BackgroundLabel == 1, "BackgroundLabel default")
 check(o.PreventFoldOvers == 1, "PreventFoldOvers default")
+check(abs(o.VolumeConstraint - 1.0) < 1e-12, "VolumeConstraint default (beyond the paper)")
 o.UpdatePipeline()
 out = servermanager.Fetch(o)
 check(out.GetNumberOfPolys() == len(tris), "same triangles")
@@ -131,7 +132,12 @@ if "LabelGradientFilter" in globals() and "CellComplexMesher" in globals():
     check(rf.GetArray("InvertedTriangles").GetValue(0) == 0, "crop: no inverted triangle")
     check(rf.GetArray("EnergyTotal").GetValue(20) < rf.GetArray("EnergyTotal").GetValue(0),
           "crop: energy decreases")
-    print("crop pipeline: matched corners", rf.GetArray("MatchedCorners").GetValue(0))
+    # The cells' image volumes travel with the Gradient image and hold the volumes.
+    ve = vtk_to_numpy(rf.GetArray("VolumeError"))
+    check(rf.GetArray("VolumeTargets").GetValue(0) > 100, "crop: cells held at their image volume")
+    check(ve[-1] < 0.5 * ve[0], "crop: the volume error falls: %s" % ve)
+    print("crop pipeline: matched corners", rf.GetArray("MatchedCorners").GetValue(0),
+          "volume error %.4f -> %.4f" % (ve[0], ve[-1]))
 else:
     print("LabelGradientFilter / CellComplexMesher proxies absent: real pipeline not run")
 print("ok")

@@ -53,6 +53,9 @@ def parse_args(argv):
     g.add_argument("--length-unit", type=float, default=d["length_unit"],
                    help="length the energies are measured in, physical units; 0 uses the mean "
                    "edge length of the initial mesh; default %(default)s")
+    g.add_argument("--volume-constraint", type=float, default=d["volume_constraint"],
+                   help="fraction of each cell's volume error against the image removed after "
+                   "every step, 0 to 1 (0: volumes free, as in the paper); default %(default)s")
     for name, key, what in (("gradient", "gradient_weight", "attraction to the image's cell "
                              "interfaces"),
                             ("planarity", "planarity_weight", "flatness of cell interfaces"),
@@ -110,7 +113,7 @@ def main(argv=None):
             "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
             "random_seed": args.seed, "iterations": args.iterations,
             "maximum_step": args.max_step, "length_unit": args.length_unit,
-            "gradient_weight": args.gradient_weight,
+            "gradient_weight": args.gradient_weight, "volume_constraint": args.volume_constraint,
             "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
             "quality_weight": args.quality_weight, "size_weight": args.size_weight,
         }

@@ -30,6 +30,7 @@ DEFAULTS = {
     "maximum_step": 1.0,
     "length_unit": 0.0,
     "gradient_weight": 0.17,
+    "volume_constraint": 1.0,
     "planarity_weight": 0.47,
     "line_weight": 1.3,
     "quality_weight": 2.0,
@@ -288,7 +289,8 @@ def _run(path, params, log, optimise, messages):
         optimiser = new_filter(
             "EnergyMeshOptimizer", [(mesher, 0), (gradient, 0), (gradient, 1)],
             Iterations=p["iterations"], MaximumStep=p["maximum_step"],
-            LengthUnit=p["length_unit"], GradientWeight=p["gradient_weight"], PlanarityWeight=p["planarity_weight"],
+            LengthUnit=p["length_unit"], GradientWeight=p["gradient_weight"],
+            VolumeConstraint=p["volume_constraint"], PlanarityWeight=p["planarity_weight"],
             LineWeight=p["line_weight"], QualityWeight=p["quality_weight"],
             SizeWeight=p["size_weight"], BackgroundLabel=p["background_label"])
         t = _update(optimiser, "EnergyMeshOptimizer", log)

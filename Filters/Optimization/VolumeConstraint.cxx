@@ -1,0 +1,250 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "VolumeConstraint.h"
+
+#include "Vec3.h"
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include <algorithm>
+#include <cmath>
+
+namespace tissuemesh
+{
+struct CellVolumeConstraint::Solver
+{
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> Factor;
+  Eigen::VectorXd Diagonal; // diagonal of J J^T when it was factorised
+  bool Factored = false;
+};
+
+CellVolumeConstraint::CellVolumeConstraint() = default;
+CellVolumeConstraint::~CellVolumeConstraint() = default;
+
+int64_t CellVolumeConstraint::SetTargets(
+  const TissueTopology& topology, const std::vector<double>& targets)
+{
+  this->Topology = &topology;
+  const int32_t ncells = static_cast<int32_t>(topology.Labels.size());
+  this->Cells.clear();
+  this->Targets.clear();
+  this->Constraint.assign(ncells, -1);
+  this->System.reset();
+  this->CellGradient.clear();
+  if (targets.empty())
+  {
+    return 0;
+  }
+  // The volume of an open surface depends on the origin: such a cell stays free.
+  const std::vector<uint8_t> closed = topology.ClosedCells();
+  for (int32_t c = 0; c < ncells && c < static_cast<int32_t>(targets.size()); ++c)
+  {
+    if (c != topology.Exterior && targets[c] > 0.0 && std::isfinite(targets[c]) && closed[c])
+    {
+      this->Constraint[c] = static_cast<int32_t>(this->Cells.size());
+      this->Cells.push_back(c);
+      this->Targets.push_back(targets[c]);
+    }
+  }
+  if (this->Cells.empty())
+  {
+    return 0;
+  }
+  const CSR& vc = topology.VertexCells;
+  const CSR& vt = topology.VertexTriangles;
+  this->TriangleCellSlots.assign(vt.Items.size(), { 255, 255 });
+  for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
+  {
+    const int32_t* c0 = vc.Begin(v);
+    const int32_t nc = std::min(255, vc.Size(v));
+    for (int32_t e = vt.Offsets[v]; e < vt.Offsets[v + 1]; ++e)
+    {
+      for (int k = 0; k < 2; ++k)
+      {
+        const int32_t cell = topology.TriangleCells[vt.Items[e]][k];
+        const int32_t i = static_cast<int32_t>(std::lower_bound(c0, c0 + nc, cell) - c0);
+        if (i < nc && c0[i] == cell && this->Constraint[cell] >= 0)
+        {
+          this->TriangleCellSlots[e][k] = static_cast<uint8_t>(i);
+        }
+      }
+    }
+  }
+  this->CellGradient.assign(3 * vc.Items.size(), 0.0);
+  this->System.reset(new Solver);
+  return static_cast<int64_t>(this->Cells.size());
+}
+
+bool CellVolumeConstraint::Project(const double* current, double* next, const double* triNormal,
+  const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
+  double fraction, double maximumStep, const ParallelFor& parallelFor)
+{
+  if (!this->System || this->Topology == nullptr)
+  {
+    return true;
+  }
+  const TissueTopology& topo = *this->Topology;
+  const CSR& vc = topo.VertexCells;
+
+  // d V(c) / d P(v) for every cell at every vertex, zero along the held axes.
+  parallelFor(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+    for (int64_t vi = begin; vi < end; ++vi)
+    {
+      const int32_t v = static_cast<int32_t>(vi);
+      const int32_t nc = vc.Size(v);
+      double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
+      std::fill(g, g + 3 * nc, 0.0);
+      for (int32_t e = topo.VertexTriangles.Offsets[v]; e < topo.VertexTriangles.Offsets[v + 1]; ++e)
+      {
+        const int32_t t = topo.VertexTriangles.Items[e];
+        const double s = triArea[t] / 3.0;
+        const double* n = triNormal + 3 * static_cast<int64_t>(t);
+        const std::array<uint8_t, 2> slot = this->TriangleCellSlots[e];
+        if (slot[0] != 255) // the normal points out of the triangle's cell 0
+        {
+          g[3 * slot[0]] += s * n[0];
+          g[3 * slot[0] + 1] += s * n[1];
+          g[3 * slot[0] + 2] += s * n[2];
+        }
+        if (slot[1] != 255)
+        {
+          g[3 * slot[1]] -= s * n[0];
+          g[3 * slot[1] + 1] -= s * n[1];
+          g[3 * slot[1] + 2] -= s * n[2];
+        }
+      }
+      for (int a = 0; a < 3; ++a)
+      {
+        if (heldAxes[v] & (1u << a))
+        {
+          for (int32_t i = 0; i < nc; ++i)
+          {
+            g[3 * i + a] = 0.0;
+          }
+        }
+      }
+    }
+  });
+
+  Solver& s = *this->System;
+  const int32_t n = static_cast<int32_t>(this->Cells.size());
+  if (!s.Factored)
+  {
+    // J J^T, summed in vertex order.
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(4 * vc.Items.size());
+    for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+    {
+      for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
+      {
+        const int32_t a = this->Constraint[vc.Items[i]];
+        for (int32_t j = vc.Offsets[v]; j < vc.Offsets[v + 1] && a >= 0; ++j)
+        {
+          const int32_t b = this->Constraint[vc.Items[j]];
+          if (b >= 0)
+          {
+            const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
+            const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
+            entries.emplace_back(a, b, gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]);
+          }
+        }
+      }
+    }
+    // A cell all of whose vertices are held has an empty row: a unit diagonal (its mu moves
+    // nothing). A tiny relative ridge keeps the factorisation safe on near-dependent rows.
+    Eigen::SparseMatrix<double> m(n, n);
+    m.setFromTriplets(entries.begin(), entries.end());
+    for (int32_t c = 0; c < n; ++c)
+    {
+      double& diagonal = m.coeffRef(c, c);
+      diagonal = diagonal > 0.0 ? diagonal * (1.0 + 1e-10) : 1.0;
+    }
+    s.Factor.compute(m);
+    if (s.Factor.info() != Eigen::Success)
+    {
+      return false;
+    }
+    s.Factored = true;
+  }
+  // Right side: -f (V - V_image) - J (Q - P), and the diagonal of J J^T, summed in vertex order.
+  Eigen::VectorXd rhs(n);
+  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
+  for (int32_t r = 0; r < n; ++r)
+  {
+    rhs[r] = -fraction * (volumes[this->Cells[r]] - this->Targets[r]);
+  }
+  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  {
+    const double* q = next + 3 * static_cast<int64_t>(v);
+    const double* o = current + 3 * static_cast<int64_t>(v);
+    const double d[3] = { q[0] - o[0], q[1] - o[1], q[2] - o[2] };
+    for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
+    {
+      const int32_t r = this->Constraint[vc.Items[i]];
+      if (r >= 0)
+      {
+        const double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
+        rhs[r] -= g[0] * d[0] + g[1] * d[1] + g[2] * d[2];
+        diagonal[r] += g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+      }
+    }
+  }
+  if (s.Diagonal.size() != n)
+  {
+    s.Diagonal = diagonal; // the diagonal the factor was made with
+  }
+  // (J J^T)^-1 ~ S F^-1 S, F the first step's matrix, S = sqrt(diag F / diag J J^T): a cell that
+  // grew (its J larger) gets a proportionally smaller mu instead of overshooting.
+  Eigen::VectorXd scale(n);
+  for (int32_t r = 0; r < n; ++r)
+  {
+    scale[r] = diagonal[r] > 0.0 && s.Diagonal[r] > 0.0 ? std::sqrt(s.Diagonal[r] / diagonal[r]) : 1.0;
+  }
+  const Eigen::VectorXd mu = scale.cwiseProduct(s.Factor.solve(scale.cwiseProduct(rhs)));
+  if (s.Factor.info() != Eigen::Success || !mu.allFinite())
+  {
+    return false;
+  }
+
+  // D = J^T mu.
+  parallelFor(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+    for (int64_t vi = begin; vi < end; ++vi)
+    {
+      const int32_t v = static_cast<int32_t>(vi);
+      double d[3] = { 0, 0, 0 };
+      for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
+      {
+        const int32_t r = this->Constraint[vc.Items[i]];
+        if (r >= 0)
+        {
+          const double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
+          d[0] += mu[r] * g[0];
+          d[1] += mu[r] * g[1];
+          d[2] += mu[r] * g[2];
+        }
+      }
+      const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      const double scale = length > maximumStep ? maximumStep / length : 1.0;
+      double* q = next + 3 * vi;
+      q[0] += scale * d[0];
+      q[1] += scale * d[1];
+      q[2] += scale * d[2];
+    }
+  });
+  return true;
+}
+
+double CellVolumeConstraint::MeanRelativeError(const std::vector<double>& volumes) const
+{
+  if (this->Cells.empty())
+  {
+    return 0.0;
+  }
+  double sum = 0.0;
+  for (size_t r = 0; r < this->Cells.size(); ++r)
+  {
+    sum += std::fabs(volumes[this->Cells[r]] - this->Targets[r]) / this->Targets[r];
+  }
+  return sum / static_cast<double>(this->Cells.size());
+}
+} // namespace tissuemesh

@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Holding each cell at its image volume while the energy is descended (beyond the paper).
+//
+// The paper's image term, -|grad S| at the vertices, attaches the mesh to the image only where
+// a vertex is more than about a voxel off a wall: its field is the smoothed count of labels in a
+// ball of radius sigma, nearly flat within a voxel of a two-cell wall. The initial mesh is already
+// that close, so the shape and regularity terms move the walls freely and the cells' volumes
+// drift from the image's (region consistency falls). The constraint V(c) = V_image(c) restores
+// what the image term is meant to keep, without stiffening the energy: after the energy step
+// moves the vertices from P to Q, a correction D = J^T mu, J the Jacobian of the constrained
+// cells' volumes at P (d V(c) / d P(v) = 1/3 sum of A n over the triangles of c around v, n
+// pointing out of c), is added so that to first order the volumes move the fraction `f` of the
+// way to their targets:
+//
+//   J (Q + D - P) = -f (V(P) - V_image)   i.e.   (J J^T) mu = -f (V - V_image) - J (Q - P).
+//
+// D is the smallest move (in the least-squares sense) that does so; with f = 1 the volumes reach
+// their targets up to second-order terms, which the next iteration corrects. J J^T is a sparse
+// cells x cells matrix (cells sharing a vertex), factorised at the first step by Eigen's sparse
+// LDLT; later steps solve with that factor but the current J and volumes. While the cells are
+// near their targets the matrix changes by a few per cent over the iterations (areas and normals
+// move little), so the correction is a quasi-Newton step whose small error the next step
+// removes, as each right side is built from the actual volumes; refactorising every step costs
+// about as much as the rest of the step (2-3 ms for 1000 cells). A cell far from its target
+// (a fragment that the image border cuts, or that the mesher made far too small) changes its J
+// a lot as it grows, and would overshoot with the stale factor: no cell is asked to change by
+// more than MaximumChange of its target in one step, so such a cell gets there over several. Vertices may be held on some axes (box faces, matched corners): their columns of
+// J are zero on those axes, so D never moves them there.
+#ifndef TissueMeshVolumeConstraint_h
+#define TissueMeshVolumeConstraint_h
+
+#include "ParallelRange.h"
+#include "TissueTopology.h"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace tissuemesh
+{
+class CellVolumeConstraint
+{
+public:
+  CellVolumeConstraint();
+  ~CellVolumeConstraint();
+  CellVolumeConstraint(const CellVolumeConstraint&) = delete;
+  CellVolumeConstraint& operator=(const CellVolumeConstraint&) = delete;
+
+  /// Targets by compact cell index (TissueTopology::Labels); entries that are not positive and
+  /// finite, the exterior and cells whose surface is not closed are left free. Returns the
+  /// number of constrained cells. `topology` must outlive this object.
+  int64_t SetTargets(const TissueTopology& topology, const std::vector<double>& targets);
+  int64_t NumberOfConstrainedCells() const { return static_cast<int64_t>(this->Cells.size()); }
+
+  /// Corrects the planned positions `next` (x, y, z per vertex) from `current` as described
+  /// above. `triNormal` (unit, 3 per triangle) and `triArea` are those of `current`, `volumes`
+  /// the cells' volumes there (compact index). `heldAxes` has per vertex the axes (bit a for
+  /// axis a) along which it must not move. No vertex is moved by more than `maximumStep`:
+  /// small cells far from their target (fragments cut by the image border) then reach it over
+  /// several steps instead of overshooting it. Returns false if the system could not be solved
+  /// (then `next` is unchanged).
+  bool Project(const double* current, double* next, const double* triNormal,
+    const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
+    double fraction, double maximumStep, const ParallelFor& parallelFor);
+
+  /// Largest volume change asked of a cell in one step, relative to its target (see above).
+  static constexpr double MaximumChange = 0.05;
+
+  /// Mean of |V(c) - V_image(c)| / V_image(c) over the constrained cells (0 without any).
+  double MeanRelativeError(const std::vector<double>& volumes) const;
+
+private:
+  struct Solver;
+  const TissueTopology* Topology = nullptr;
+  std::vector<int32_t> Cells;        // constrained cells (compact index), ascending
+  std::vector<int32_t> Constraint;   // per compact cell: its row among Cells, or -1
+  std::vector<double> Targets;       // per row
+  // Per vertex entry of topology.VertexCells: d V(cell) / d P(v) (3 doubles).
+  std::vector<double> CellGradient;
+  // Per entry of topology.VertexTriangles: the places of the triangle's two cells among the
+  // vertex's cells (VertexCells), 255 for a cell left free.
+  std::vector<std::array<uint8_t, 2>> TriangleCellSlots;
+  std::unique_ptr<Solver> System;
+};
+} // namespace tissuemesh
+
+#endif

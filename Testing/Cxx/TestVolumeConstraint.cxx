@@ -1,0 +1,261 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The optimiser's volume constraint (VolumeConstraint.h) on hand-built conformal tissues: the
+// batch closedness test agrees with the per-cell one, the correction brings every cell to its
+// target, it holds the volumes against the full energy, it never moves a vertex along a held
+// axis, and open cells stay free.
+#include "MeshOptimization.h"
+#include "TestMeshOptimizationGrid.h"
+#include "TissueTopology.h"
+#include "VolumeConstraint.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+using namespace tissuemesh;
+using tissuemesh::testing::GridTissue;
+using tissuemesh::testing::MakeGridTissue;
+using tissuemesh::testing::Perturb;
+
+namespace
+{
+struct Tissue
+{
+  GridTissue Grid;
+  TissueTopology Topology;
+};
+
+Tissue Make(int n, double noise, uint32_t seed)
+{
+  Tissue s;
+  s.Grid = MakeGridTissue(n, n, n - 1, 3, 2.0); // cells of 6 units
+  Perturb(s.Grid.Points, noise, seed);
+  std::string error;
+  EXPECT_TRUE(s.Topology.Build(s.Grid.NumberOfPoints(), s.Grid.Triangles, s.Grid.Labels, 1, error))
+    << error;
+  return s;
+}
+
+// Mean |V - target| / target over the cells with a positive target.
+double MeanError(const TissueTopology& topology, const std::vector<double>& points,
+  const std::vector<double>& targets)
+{
+  const std::vector<double> v = CellVolumes(topology, points.data());
+  double sum = 0;
+  int n = 0;
+  for (size_t c = 0; c < v.size(); ++c)
+  {
+    if (targets[c] > 0)
+    {
+      sum += std::fabs(v[c] - targets[c]) / targets[c];
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+OptimizerSettings NoEnergy()
+{
+  OptimizerSettings s;
+  s.GradientWeight = s.PlanarityWeight = s.LineWeight = s.QualityWeight = s.SizeWeight = 0;
+  return s;
+}
+} // namespace
+
+TEST(VolumeConstraint, ClosedCellsAgreesWithIsCellClosed)
+{
+  Tissue s = Make(3, 0.3, 3);
+  std::vector<uint8_t> closed = s.Topology.ClosedCells();
+  ASSERT_EQ(closed.size(), s.Topology.Labels.size());
+  for (int32_t c = 0; c < static_cast<int32_t>(closed.size()); ++c)
+  {
+    EXPECT_EQ(closed[c] != 0, s.Topology.IsCellClosed(c)) << "cell " << c;
+    EXPECT_TRUE(closed[c]) << "every cell of the grid tissue is closed, the exterior too";
+  }
+  // Without one wall triangle, the two cells it separates are open, the others stay closed.
+  GridTissue g = s.Grid;
+  const std::array<int64_t, 2> removed = g.Labels[40];
+  g.Triangles.erase(g.Triangles.begin() + 40);
+  g.Labels.erase(g.Labels.begin() + 40);
+  TissueTopology open;
+  std::string error;
+  ASSERT_TRUE(open.Build(g.NumberOfPoints(), g.Triangles, g.Labels, 1, error)) << error;
+  closed = open.ClosedCells();
+  int64_t openCells = 0;
+  for (int32_t c = 0; c < static_cast<int32_t>(closed.size()); ++c)
+  {
+    EXPECT_EQ(closed[c] != 0, open.IsCellClosed(c)) << "cell " << c;
+    const bool cut = open.Labels[c] == removed[0] || open.Labels[c] == removed[1];
+    EXPECT_EQ(closed[c] == 0, cut) << "label " << open.Labels[c];
+    openCells += closed[c] == 0;
+  }
+  EXPECT_EQ(openCells, 2);
+}
+
+TEST(VolumeConstraint, BringsEveryCellToItsTarget)
+{
+  Tissue s = Make(3, 0.4, 5);
+  // Targets 6 % above or below the perturbed volumes, alternately.
+  std::vector<double> targets = CellVolumes(s.Topology, s.Grid.Points.data());
+  for (size_t c = 0; c < targets.size(); ++c)
+  {
+    targets[c] *= c % 2 ? 1.06 : 0.94;
+  }
+  targets[s.Topology.Exterior] = 0;
+  const double before = MeanError(s.Topology, s.Grid.Points, targets);
+  MeshOptimizer opt;
+  std::string error;
+  ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, nullptr, NoEnergy(), error)) << error;
+  EXPECT_EQ(opt.SetCellVolumeTargets(targets), static_cast<int64_t>(targets.size()) - 1);
+  std::vector<EnergyValues> history;
+  std::vector<int64_t> rejected;
+  ASSERT_TRUE(opt.Run(history, rejected));
+  const double after = MeanError(s.Topology, opt.GetPoints(), targets);
+  std::printf("mean volume error %.4f -> %.2e; reported %.4f -> %.2e\n", before, after,
+    history.front().VolumeError, history.back().VolumeError);
+  EXPECT_NEAR(before, 0.5 * (0.06 / 1.06 + 0.06 / 0.94), 0.01); // 9 cells of each parity but one
+  EXPECT_NEAR(history.front().VolumeError, before, 1e-12);
+  EXPECT_NEAR(history.back().VolumeError, after, 1e-12);
+  EXPECT_LT(after, 1e-4);
+  EXPECT_EQ(opt.NumberOfFailedVolumeCorrections(), 0);
+  const TriangleDefects d = opt.CountDefects();
+  EXPECT_EQ(d.Inverted, 0);
+  EXPECT_EQ(d.Degenerate, 0);
+}
+
+TEST(VolumeConstraint, HoldsTheVolumesAgainstTheFullEnergy)
+{
+  // The paper's terms on a perturbed tissue change its cells' volumes; with the constraint they
+  // stay at their input volumes.
+  // As the filter does: lengths in mean edges, a step of a tenth of an edge (1 voxel of a mesh
+  // whose edges are 10 voxels long).
+  Tissue s = Make(3, 0.6, 9);
+  const double edge = MeanEdgeLength(s.Topology, s.Grid.Points);
+  for (double& x : s.Grid.Points)
+  {
+    x /= edge;
+  }
+  std::vector<double> targets = CellVolumes(s.Topology, s.Grid.Points.data());
+  targets[s.Topology.Exterior] = 0;
+  double errors[2];
+  for (int held = 0; held < 2; ++held)
+  {
+    OptimizerSettings settings; // the paper's weights
+    settings.VolumeConstraint = held;
+    settings.MaximumStep = 0.1;
+    MeshOptimizer opt;
+    std::string error;
+    ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, nullptr, settings, error)) << error;
+    opt.SetCellVolumeTargets(targets);
+    std::vector<EnergyValues> history;
+    std::vector<int64_t> rejected;
+    ASSERT_TRUE(opt.Run(history, rejected));
+    errors[held] = MeanError(s.Topology, opt.GetPoints(), targets);
+    // The energy still goes down under the constraint.
+    EXPECT_LT(history.back().Total, history.front().Total) << "constraint " << held;
+    const TriangleDefects d = opt.CountDefects();
+    EXPECT_EQ(d.Inverted, 0);
+    EXPECT_EQ(d.Degenerate, 0);
+  }
+  std::printf("mean volume error after the full energy: free %.4f, held %.2e\n", errors[0], errors[1]);
+  // These cells are only 3 edges wide and noisy, so the energy moves their walls by a large
+  // part of their size (35 % volume change when free); the last step's second-order residue
+  // stays (on the real meshes, 0.1-0.3 %).
+  EXPECT_GT(errors[0], 0.05);
+  EXPECT_LT(errors[1], 0.02);
+  EXPECT_LT(errors[1], errors[0] / 10);
+}
+
+TEST(VolumeConstraint, NeverMovesAVertexAlongAHeldAxis)
+{
+  // Direct call: every vertex with x below 3 is held along x, matched-corner-like vertex 0 on
+  // every axis; the correction may move the others only.
+  Tissue s = Make(2, 0.3, 11);
+  const TissueTopology& topo = s.Topology;
+  std::vector<double> targets = CellVolumes(topo, s.Grid.Points.data());
+  for (double& t : targets)
+  {
+    t *= 1.05;
+  }
+  CellVolumeConstraint constraint;
+  ASSERT_EQ(constraint.SetTargets(topo, targets), static_cast<int64_t>(targets.size()) - 1);
+  // Unit normals and areas of the triangles, as the optimiser hands them over.
+  std::vector<double> normals(3 * topo.NumberOfTriangles), areas(topo.NumberOfTriangles);
+  const std::vector<double>& p = s.Grid.Points;
+  for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
+  {
+    const auto& tri = topo.Triangles[t];
+    double e1[3], e2[3], n[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      e1[a] = p[3 * tri[1] + a] - p[3 * tri[0] + a];
+      e2[a] = p[3 * tri[2] + a] - p[3 * tri[0] + a];
+    }
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    areas[t] = 0.5 * len;
+    for (int a = 0; a < 3; ++a)
+    {
+      normals[3 * t + a] = n[a] / len;
+    }
+  }
+  std::vector<uint8_t> held(topo.NumberOfPoints, 0);
+  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  {
+    held[v] = p[3 * v] < 3.0 ? 1u : 0u;
+  }
+  held[0] = 7u;
+  std::vector<double> next = p;
+  const std::vector<double> volumes = CellVolumes(topo, p.data());
+  ASSERT_TRUE(constraint.Project(p.data(), next.data(), normals.data(), areas.data(), volumes,
+    held.data(), 1.0, 1e300, SequentialFor));
+  int64_t moved = 0;
+  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      if (held[v] & (1u << a))
+      {
+        EXPECT_EQ(next[3 * v + a], p[3 * v + a]) << "vertex " << v << " axis " << a;
+      }
+      else
+      {
+        moved += next[3 * v + a] != p[3 * v + a];
+      }
+    }
+  }
+  EXPECT_GT(moved, topo.NumberOfPoints);
+  // One linearised step: the volumes are now within second-order terms of the targets.
+  EXPECT_NEAR(constraint.MeanRelativeError(volumes), 0.05 / 1.05, 1e-12);
+  EXPECT_LT(constraint.MeanRelativeError(CellVolumes(topo, next.data())), 2e-3);
+}
+
+TEST(VolumeConstraint, OpenCellsAndBadTargetsStayFree)
+{
+  Tissue s = Make(2, 0.2, 13);
+  std::vector<double> targets = CellVolumes(s.Topology, s.Grid.Points.data());
+  targets[1] = std::nan("");
+  targets[2] = -1.0;
+  CellVolumeConstraint constraint;
+  // The exterior, a NaN and a negative target are left out.
+  const int64_t expected = static_cast<int64_t>(targets.size()) - 1 -
+    (s.Topology.Exterior == 1 || s.Topology.Exterior == 2 ? 1 : 2);
+  EXPECT_EQ(constraint.SetTargets(s.Topology, targets), expected);
+  EXPECT_EQ(constraint.SetTargets(s.Topology, {}), 0);
+  // Without one wall triangle the two cells it separated are open: free too.
+  GridTissue g = s.Grid;
+  g.Triangles.erase(g.Triangles.begin() + 10);
+  g.Labels.erase(g.Labels.begin() + 10);
+  TissueTopology open;
+  std::string error;
+  ASSERT_TRUE(open.Build(g.NumberOfPoints(), g.Triangles, g.Labels, 1, error)) << error;
+  const std::vector<double> all = CellVolumes(s.Topology, s.Grid.Points.data());
+  const int64_t cutExterior = g.Labels.size() > 0 && (s.Grid.Labels[10][0] == 1 || s.Grid.Labels[10][1] == 1);
+  EXPECT_EQ(constraint.SetTargets(open, all),
+    static_cast<int64_t>(all.size()) - 1 - (cutExterior ? 1 : 2));
+}
