@@ -377,6 +377,7 @@ int EnergyMeshOptimizer::Execute(
   settings.MaximumStep = this->MaximumStep * voxel / unit; // MaximumStep is in voxels
   settings.Iterations = this->Iterations;
   settings.VolumeConstraint = this->VolumeConstraint;
+  settings.AdaptiveStep = this->AdaptiveStep;
   settings.PreventFoldOvers = this->PreventFoldOvers;
   settings.KeepImageBorder = this->KeepImageBorder;
 
@@ -516,6 +517,7 @@ void EnergyMeshOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Iterations: " << this->Iterations << "\n";
   os << indent << "MaximumStep: " << this->MaximumStep << "\n";
+  os << indent << "AdaptiveStep: " << (this->AdaptiveStep ? "on" : "off") << "\n";
   os << indent << "LengthUnit: " << this->LengthUnit << "\n";
   os << indent << "GradientWeight: " << this->GradientWeight << "\n";
   os << indent << "VolumeConstraint: " << this->VolumeConstraint << "\n";

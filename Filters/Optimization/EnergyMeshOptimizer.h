@@ -76,6 +76,15 @@ public:
   vtkSetClampMacro(MaximumStep, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(MaximumStep, double);
 
+  /// Give each vertex its own step bound, at most MaximumStep (default on; beyond the paper):
+  /// halved when the vertex's gradient turns back (it stepped over its minimum), grown by 1.2
+  /// otherwise. With the paper's fixed bound nearly every vertex moves the full MaximumStep at
+  /// every iteration (its gradient is larger than the bound) and ends up to a voxel from where
+  /// the energy is lowest, swinging around it. Off gives the paper's step.
+  vtkSetMacro(AdaptiveStep, bool);
+  vtkGetMacro(AdaptiveStep, bool);
+  vtkBooleanMacro(AdaptiveStep, bool);
+
   /// Physical length in which the energies are measured (default 0: the mean edge length of the
   /// input mesh). The paper gives its weights without a unit, and its terms scale differently
   /// with length (triangle quality and image pull grow as the unit shrinks, the size term shrinks,
@@ -129,6 +138,7 @@ protected:
   int Iterations = 20;
   double VolumeConstraint = 1.0;
   double MaximumStep = 1.0;
+  bool AdaptiveStep = true;
   double LengthUnit = 0.0;
   double GradientWeight = 0.17;
   double PlanarityWeight = 0.47;

@@ -24,6 +24,16 @@
 
 namespace tissuemesh
 {
+/// The eight values of the voxel cell a vertex sampled last (Base: index of its first grid
+/// point, -1 before the first sample). Vertices move less than a voxel per iteration, so most
+/// samples fall in the same cell as the iteration before, and the field, far larger than the
+/// caches, is then not read again: the values are the same floats, so the result is too.
+struct FieldCell
+{
+  int64_t Base = -1;
+  float Values[8];
+};
+
 class TISSUEMESHFILTERS_EXPORT LabelGradientField
 {
 public:
@@ -52,14 +62,32 @@ public:
 
   /// Interpolated value at q and its exact gradient with respect to q (same units).
   inline double Sample(const Vec3& q, Vec3& grad) const;
+  /// The same, reading the cell's values from `cell` when q lies in the cell it holds, and
+  /// storing them there otherwise.
+  inline double Sample(const Vec3& q, Vec3& grad, FieldCell& cell) const;
 
   /// Asks the processor to load the values Sample(q) will read. The field is far larger than
   /// the caches and the mesh's vertices sample it at scattered places, so a loop over vertices
   /// that prefetches a few vertices ahead hides most of the memory latency (measured: the image
-  /// term took 60 % of an iteration's gather without it).
+  /// term took 60 % of an iteration's gather without it). With `cell`, nothing is loaded when
+  /// q lies in the cell it holds.
   inline void Prefetch(const Vec3& q) const;
+  inline void Prefetch(const Vec3& q, const FieldCell& cell) const;
 
 private:
+  /// Where q falls: the index of the cell's first grid point, the fractions inside it and the
+  /// derivative of the index coordinates (0 along a clamped axis); the offsets of the 8 values.
+  struct Location
+  {
+    int64_t Base;
+    double F[3], D[3];
+    int64_t Step[3];
+  };
+  inline Location Locate(const Vec3& q) const;
+  static inline double Interpolate(const float c[8], const Location& l, Vec3& grad);
+  inline void Load(const Location& l, float c[8]) const;
+  inline int64_t BaseOf(const Vec3& q) const;
+
   /// Index along axis a of the first grid point of the cell that Sample interpolates in at index
   /// coordinate u (clamped to the grid; NaN gives 0).
   int LowerIndex(double u, int a) const
@@ -97,7 +125,7 @@ inline void PrefetchLine(const float* p)
 #endif
 }
 
-inline void LabelGradientField::Prefetch(const Vec3& q) const
+inline int64_t LabelGradientField::BaseOf(const Vec3& q) const
 {
   const double p[3] = { q.X, q.Y, q.Z };
   int64_t base = 0;
@@ -105,7 +133,12 @@ inline void LabelGradientField::Prefetch(const Vec3& q) const
   {
     base += this->LowerIndex(this->Scale[a] * p[a] + this->Offset[a], a) * this->Strides[a];
   }
-  const float* v = this->Values + base;
+  return base;
+}
+
+inline void LabelGradientField::Prefetch(const Vec3& q) const
+{
+  const float* v = this->Values + this->BaseOf(q);
   const int64_t sy = this->Dims[1] > 1 ? this->Strides[1] : 0;
   const int64_t sz = this->Dims[2] > 1 ? this->Strides[2] : 0;
   PrefetchLine(v);
@@ -114,38 +147,69 @@ inline void LabelGradientField::Prefetch(const Vec3& q) const
   PrefetchLine(v + sy + sz);
 }
 
-inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad) const
+inline void LabelGradientField::Prefetch(const Vec3& q, const FieldCell& cell) const
+{
+  const int64_t base = this->BaseOf(q);
+  if (base != cell.Base)
+  {
+    const float* v = this->Values + base;
+    const int64_t sy = this->Dims[1] > 1 ? this->Strides[1] : 0;
+    const int64_t sz = this->Dims[2] > 1 ? this->Strides[2] : 0;
+    PrefetchLine(v);
+    PrefetchLine(v + sy);
+    PrefetchLine(v + sz);
+    PrefetchLine(v + sy + sz);
+  }
+}
+
+inline LabelGradientField::Location LabelGradientField::Locate(const Vec3& q) const
 {
   const double p[3] = { q.X, q.Y, q.Z };
-  int64_t base = 0;
-  double f[3], d[3];
-  int64_t step[3];
+  Location l;
+  l.Base = 0;
   for (int a = 0; a < 3; ++a)
   {
     double u = this->Scale[a] * p[a] + this->Offset[a];
     const double hi = this->Dims[a] - 1;
-    d[a] = this->Scale[a]; // derivative of the index coordinate
+    l.D[a] = this->Scale[a]; // derivative of the index coordinate
     if (!(u > 0.0)) // also catches NaN
     {
       u = 0.0;
-      d[a] = 0.0;
+      l.D[a] = 0.0;
     }
     else if (u >= hi)
     {
       u = hi;
-      d[a] = 0.0;
+      l.D[a] = 0.0;
     }
     const int i = this->LowerIndex(u, a);
-    f[a] = u - i;
-    step[a] = this->Dims[a] > 1 ? this->Strides[a] : 0;
-    base += i * this->Strides[a];
+    l.F[a] = u - i;
+    l.Step[a] = this->Dims[a] > 1 ? this->Strides[a] : 0;
+    l.Base += i * this->Strides[a];
   }
-  const float* v = this->Values + base;
-  const double c000 = v[0], c100 = v[step[0]];
-  const double c010 = v[step[1]], c110 = v[step[0] + step[1]];
-  const double c001 = v[step[2]], c101 = v[step[0] + step[2]];
-  const double c011 = v[step[1] + step[2]], c111 = v[step[0] + step[1] + step[2]];
-  const double fx = f[0], fy = f[1], fz = f[2];
+  return l;
+}
+
+inline void LabelGradientField::Load(const Location& l, float c[8]) const
+{
+  const float* v = this->Values + l.Base;
+  const int64_t* st = l.Step;
+  c[0] = v[0];
+  c[1] = v[st[0]];
+  c[2] = v[st[1]];
+  c[3] = v[st[0] + st[1]];
+  c[4] = v[st[2]];
+  c[5] = v[st[0] + st[2]];
+  c[6] = v[st[1] + st[2]];
+  c[7] = v[st[0] + st[1] + st[2]];
+}
+
+// c = c000, c100, c010, c110, c001, c101, c011, c111 (x fastest).
+inline double LabelGradientField::Interpolate(const float c[8], const Location& l, Vec3& grad)
+{
+  const double c000 = c[0], c100 = c[1], c010 = c[2], c110 = c[3];
+  const double c001 = c[4], c101 = c[5], c011 = c[6], c111 = c[7];
+  const double fx = l.F[0], fy = l.F[1], fz = l.F[2];
   // Interpolate along x, then y, then z, keeping the partial derivatives.
   const double c00 = c000 + fx * (c100 - c000), c10 = c010 + fx * (c110 - c010);
   const double c01 = c001 + fx * (c101 - c001), c11 = c011 + fx * (c111 - c011);
@@ -156,8 +220,35 @@ inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad) const
   const double dvdx = dx0 + fz * (dx1 - dx0);
   const double dvdy = (c10 - c00) + fz * ((c11 - c01) - (c10 - c00));
   const double dvdz = c1 - c0;
-  grad = Vec3(dvdx * d[0], dvdy * d[1], dvdz * d[2]);
+  grad = Vec3(dvdx * l.D[0], dvdy * l.D[1], dvdz * l.D[2]);
   return value;
+}
+
+inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad) const
+{
+  const Location l = this->Locate(q);
+  float c[8];
+  this->Load(l, c);
+  return Interpolate(c, l, grad);
+}
+
+inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad, FieldCell& cell) const
+{
+  const Location l = this->Locate(q);
+  if (l.Base != cell.Base)
+  {
+    this->Load(l, cell.Values);
+    cell.Base = l.Base;
+  }
+  return Interpolate(cell.Values, l, grad);
+}
+
+/// Image attachment energy of one vertex through its cell cache (see FieldCell).
+inline double GradientEnergy(const LabelGradientField& field, const Vec3& q, Vec3& grad, FieldCell& cell)
+{
+  const double value = field.Sample(q, grad, cell);
+  grad *= -1.0;
+  return -value;
 }
 } // namespace tissuemesh
 

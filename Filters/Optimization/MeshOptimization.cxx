@@ -106,6 +106,9 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->VertexEnergyP.assign(nv, 0.0);
   this->VertexEnergyL.assign(nv, 0.0);
   this->Rejected.assign(nv, 0);
+  this->FieldCells.assign(this->Field != nullptr ? nv : 0, FieldCell());
+  this->StepLength.assign(nv, this->Settings.MaximumStep);
+  this->PreviousGradient.assign(3 * nv, 0.0);
   this->CornerIndex.assign(nv, -1);
   this->CornerTargets.clear();
   this->NumberOfMatched = 0;
@@ -343,9 +346,9 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
         // Prefetch the field where a vertex a few places ahead samples it (see Prefetch).
         if (vi + PrefetchDistance < end)
         {
-          this->Field->Prefetch(Point(points, v + PrefetchDistance));
+          this->Field->Prefetch(Point(points, v + PrefetchDistance), this->FieldCells[v + PrefetchDistance]);
         }
-        eg = GradientEnergy(*this->Field, p, gt);
+        eg = GradientEnergy(*this->Field, p, gt, this->FieldCells[v]);
         g += gt * s.GradientWeight;
       }
       double ep = 0.0;
@@ -553,10 +556,22 @@ int64_t MeshOptimizer::Step(int iteration)
       {
         const Vec3 g = Vec3::From(this->Grad.data() + 3 * v);
         const double len = Norm(g);
+        double step = s.MaximumStep;
+        if (s.AdaptiveStep)
+        {
+          // The gradient turned back: the vertex stepped over its minimum, halve its step;
+          // otherwise let it grow again, up to MaximumStep.
+          const double turn = Dot(g, Vec3::From(this->PreviousGradient.data() + 3 * v));
+          double& own = this->StepLength[v];
+          own = turn < 0.0 ? 0.5 * own : (turn > 0.0 ? std::min(s.MaximumStep, 1.2 * own) : own);
+          step = own;
+          g.To(this->PreviousGradient.data() + 3 * v);
+        }
         if (len > 0.0 && std::isfinite(len))
         {
-          q = p - g * std::min(1.0, s.MaximumStep / len);
+          q = p - g * std::min(1.0, step / len);
         }
+
         // Border vertices slide within their box face(s): no move along those axes.
         const uint8_t axes = this->BorderAxes[v];
         if (axes & 1u)

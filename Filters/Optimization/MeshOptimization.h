@@ -20,7 +20,13 @@
 //
 // Step (equation 5): P <- P - min(1, s / |dE/dP|) dE/dP, s = MaximumStep, for every vertex at
 // once (a Jacobi update: all gradients at the current positions, then all moves), so the result
-// does not depend on the order of the vertices nor on the number of threads. Matched corners
+// does not depend on the order of the vertices nor on the number of threads. With AdaptiveStep
+// (on by default; beyond the paper) s is each vertex's own bound, at most MaximumStep: halved
+// when the vertex's gradient points against its previous one (it stepped over its minimum),
+// grown by 1.2 when it points the same way (the sign rule of Rprop). In the optimiser's unit the
+// gradients of almost all vertices exceed MaximumStep (96 % of the moves on sam-977cells), so the
+// paper's step moves every vertex by the full bound at every iteration, back and forth across
+// its minimum. Matched corners
 // (CornerMatching.h) instead travel linearly from their start to their image corner over the
 // iterations and feel no force.
 //
@@ -80,6 +86,9 @@ struct OptimizerSettings
   /// Largest move of a vertex per iteration (sigma_v), in the optimiser's length unit.
   double MaximumStep = 1.0;
   int Iterations = 20;
+  /// Each vertex has its own step bound, at most MaximumStep: halved when its gradient turns
+  /// back (it stepped over its minimum), grown by 1.2 otherwise (beyond the paper; see Step).
+  bool AdaptiveStep = true;
   /// Fraction of the cells' volume error (against SetCellVolumeTargets) removed after each step,
   /// in [0, 1]; 0 leaves the volumes free, as the paper does.
   double VolumeConstraint = 1.0;
@@ -211,6 +220,9 @@ private:
   // Per-vertex work arrays.
   std::vector<double> Grad, VertexEnergyG, VertexEnergyP, VertexEnergyL;
   std::vector<uint8_t> Rejected;
+  std::vector<FieldCell> FieldCells; // per vertex, the field cell it sampled last
+  std::vector<double> StepLength;       // per vertex, its own step bound (AdaptiveStep)
+  std::vector<double> PreviousGradient; // per vertex, the gradient of the last step
   std::vector<int32_t> Wave, Candidates; // work lists of the fold-over guard (capacity reused)
   std::vector<InterfacePlane> Planes;
   EnergyValues LastEnergy;

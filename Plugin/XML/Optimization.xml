@@ -93,6 +93,16 @@
           in a unit tied to the mesh. The value used is in the field array OptimizerLengthUnit.
         </Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="AdaptiveStep" command="SetAdaptiveStep" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Give each mesh point its own step, at most MaximumStep (beyond the paper): halved when
+          the point's descent direction turns back (it stepped over its best position), grown
+          again otherwise. With the paper's fixed step nearly every point moves the full
+          MaximumStep at every iteration and ends up to a voxel from its best position. Off gives
+          the paper's step.
+        </Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="VolumeConstraint" command="SetVolumeConstraint" number_of_elements="1" default_values="1.0">
         <DoubleRangeDomain name="range" min="0" max="1" />
         <Documentation>

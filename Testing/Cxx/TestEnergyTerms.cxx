@@ -406,6 +406,44 @@ TEST_P(TermAlone, LowersItsOwnEnergy)
 
 INSTANTIATE_TEST_SUITE_P(EachTerm, TermAlone, ::testing::Values(0, 1, 2, 3, 4));
 
+// AdaptiveStep: no vertex ever moves by more than MaximumStep, and the full energy ends lower
+// than with the paper's fixed bound, under which the vertices swing across their minimum.
+TEST(EnergyTerms, AdaptiveStepEndsLowerWithinTheSameBound)
+{
+  SmallTissue s = MakeSmall(3, 3, 2, 3, 0.6, 9);
+  SampledField field;
+  Sample(field, -3.0, 21.0, 6.0, 1.0);
+  double finals[2];
+  for (int adaptive = 0; adaptive < 2; ++adaptive)
+  {
+    OptimizerSettings settings; // the paper's weights
+    settings.AdaptiveStep = adaptive != 0;
+    settings.MaximumStep = 0.25;
+    MeshOptimizer opt;
+    std::string error;
+    ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, &field.Field, settings, error)) << error;
+    double longest = 0;
+    for (int i = 0; i < settings.Iterations; ++i)
+    {
+      const std::vector<double> before = opt.GetPoints();
+      opt.Step(i);
+      const std::vector<double>& after = opt.GetPoints();
+      for (size_t v = 0; v < before.size(); v += 3)
+      {
+        longest = std::max(longest, std::hypot(after[v] - before[v], after[v + 1] - before[v + 1],
+                                      after[v + 2] - before[v + 2]));
+      }
+    }
+    finals[adaptive] = opt.Evaluate(nullptr).Total;
+    EXPECT_LE(longest, settings.MaximumStep * (1 + 1e-12)) << "adaptive " << adaptive;
+    const TriangleDefects d = opt.CountDefects();
+    EXPECT_EQ(d.Inverted, 0);
+    EXPECT_EQ(d.Degenerate, 0);
+  }
+  std::printf("total energy after 20 steps: fixed bound %.6g, adaptive %.6g\n", finals[0], finals[1]);
+  EXPECT_LT(finals[1], finals[0]);
+}
+
 TEST(EnergyTerms, CornerMatchingTakesTheNearestVertexOfATuple)
 {
   // In a grid of cubes 4 cells meet along whole lines: all the vertices of such a line share one

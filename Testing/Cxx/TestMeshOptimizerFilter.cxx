@@ -221,6 +221,7 @@ TEST(EnergyMeshOptimizer, DefaultsAreThePapers)
   EXPECT_EQ(o->GetNumberOfInputPorts(), 3);
   // Beyond the paper: the image volumes are held (0 gives the paper's free descent).
   EXPECT_EQ(o->GetVolumeConstraint(), 1.0);
+  EXPECT_TRUE(o->GetAdaptiveStep());
 }
 
 TEST(EnergyMeshOptimizer, FullEnergyOnAPerturbedTissue)

@@ -50,6 +50,9 @@ def parse_args(argv):
                    help="number of iterations; default %(default)s")
     g.add_argument("--max-step", type=float, default=d["maximum_step"],
                    help="largest move of a vertex per iteration, in voxels; default %(default)s")
+    g.add_argument("--fixed-step", action="store_true",
+                   help="move every vertex by the paper's fixed step bound instead of one that "
+                   "halves where the vertex oscillates")
     g.add_argument("--length-unit", type=float, default=d["length_unit"],
                    help="length the energies are measured in, physical units; 0 uses the mean "
                    "edge length of the initial mesh; default %(default)s")
@@ -113,6 +116,7 @@ def main(argv=None):
             "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
             "random_seed": args.seed, "iterations": args.iterations,
             "maximum_step": args.max_step, "length_unit": args.length_unit,
+            "adaptive_step": 0 if args.fixed_step else 1,
             "gradient_weight": args.gradient_weight, "volume_constraint": args.volume_constraint,
             "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
             "quality_weight": args.quality_weight, "size_weight": args.size_weight,

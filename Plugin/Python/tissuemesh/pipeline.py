@@ -28,6 +28,7 @@ DEFAULTS = {
     "random_seed": 1,
     "iterations": 20,
     "maximum_step": 1.0,
+    "adaptive_step": 1,
     "length_unit": 0.0,
     "gradient_weight": 0.17,
     "volume_constraint": 1.0,
@@ -289,7 +290,7 @@ def _run(path, params, log, optimise, messages):
         optimiser = new_filter(
             "EnergyMeshOptimizer", [(mesher, 0), (gradient, 0), (gradient, 1)],
             Iterations=p["iterations"], MaximumStep=p["maximum_step"],
-            LengthUnit=p["length_unit"], GradientWeight=p["gradient_weight"],
+            AdaptiveStep=p["adaptive_step"], LengthUnit=p["length_unit"], GradientWeight=p["gradient_weight"],
             VolumeConstraint=p["volume_constraint"], PlanarityWeight=p["planarity_weight"],
             LineWeight=p["line_weight"], QualityWeight=p["quality_weight"],
             SizeWeight=p["size_weight"], BackgroundLabel=p["background_label"])
