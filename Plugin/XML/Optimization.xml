@@ -5,7 +5,8 @@
         long_help="Moves the vertices of a tissue mesh (topology unchanged) to fit the segmented image and make cells look like cells: planar walls, straight junction lines, regular triangles (Cerutti and Godin 2015, section 4)."
         short_help="Energy optimisation of a tissue mesh.">
         Optimises the geometry of a tissue mesh made by CellComplexMesher: every vertex takes small
-        steps (at most MaximumStep voxels per iteration) down the sum of five weighted energies:
+        steps (at most MaximumStep voxels per iteration, and as much again for the volume
+        correction) down the sum of five weighted energies:
         image attachment (vertices move to where the pseudo-gradient of the label image is high),
         planarity (vertices move towards the mean plane of each wall they lie on, the outer
         surface included), line (vertices of junction lines are pulled to the mean of their line
