@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "VolumeConstraint.h"
 
-#include "Vec3.h"
-
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
@@ -156,8 +154,8 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
     m.setFromTriplets(entries.begin(), entries.end());
     for (int32_t c = 0; c < n; ++c)
     {
-      double& diagonal = m.coeffRef(c, c);
-      diagonal = diagonal > 0.0 ? diagonal * (1.0 + 1e-10) : 1.0;
+      double& d = m.coeffRef(c, c);
+      d = d > 0.0 ? d * (1.0 + 1e-10) : 1.0;
     }
     s.Factor.compute(m);
     if (s.Factor.info() != Eigen::Success)
@@ -224,11 +222,11 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
         }
       }
       const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-      const double scale = length > maximumStep ? maximumStep / length : 1.0;
+      const double shrink = length > maximumStep ? maximumStep / length : 1.0;
       double* q = next + 3 * vi;
-      q[0] += scale * d[0];
-      q[1] += scale * d[1];
-      q[2] += scale * d[2];
+      q[0] += shrink * d[0];
+      q[1] += shrink * d[1];
+      q[2] += shrink * d[2];
     }
   });
   return true;

@@ -17,15 +17,16 @@
 // D is the smallest move (in the least-squares sense) that does so; with f = 1 the volumes reach
 // their targets up to second-order terms, which the next iteration corrects. J J^T is a sparse
 // cells x cells matrix (cells sharing a vertex), factorised at the first step by Eigen's sparse
-// LDLT; later steps solve with that factor but the current J and volumes. While the cells are
-// near their targets the matrix changes by a few per cent over the iterations (areas and normals
-// move little), so the correction is a quasi-Newton step whose small error the next step
-// removes, as each right side is built from the actual volumes; refactorising every step costs
-// about as much as the rest of the step (2-3 ms for 1000 cells). A cell far from its target
-// (a fragment that the image border cuts, or that the mesher made far too small) changes its J
-// a lot as it grows, and would overshoot with the stale factor: no cell is asked to change by
-// more than MaximumChange of its target in one step, so such a cell gets there over several. Vertices may be held on some axes (box faces, matched corners): their columns of
-// J are zero on those axes, so D never moves them there.
+// LDLT (refactorising every step would cost about as much as the rest of the step: 2-3 ms for
+// 1000 cells). Later steps solve with that factor F, rescaled by how each cell's diagonal has
+// changed: (J J^T)^-1 ~ S F^-1 S, S = sqrt(diag F / diag J J^T). Each right side is built from
+// the actual volumes, so the small error of this quasi-Newton step is removed by the next one.
+// The rescaling matters for a cell far from its target (a fragment that the image border cuts, or
+// that the mesher made far too small): its J grows a lot as it grows, and with F alone it
+// overshot (cells of a few hundred voxels ended up to 43 % too large on the crop). No vertex is
+// moved by more than `maximumStep`. Vertices may be held on some axes (box faces, matched
+// corners, moves the fold-over guard cancelled): their columns of J are zero on those axes, so D
+// never moves them there.
 #ifndef TissueMeshVolumeConstraint_h
 #define TissueMeshVolumeConstraint_h
 
@@ -63,9 +64,6 @@ public:
   bool Project(const double* current, double* next, const double* triNormal,
     const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
     double fraction, double maximumStep, const ParallelFor& parallelFor);
-
-  /// Largest volume change asked of a cell in one step, relative to its target (see above).
-  static constexpr double MaximumChange = 0.05;
 
   /// Mean of |V(c) - V_image(c)| / V_image(c) over the constrained cells (0 without any).
   double MeanRelativeError(const std::vector<double>& volumes) const;
