@@ -197,15 +197,24 @@ void MeshOptimizer::BuildAdjacency()
   }
   FillCSR(this->InterfaceTriangles, ni, pairs);
 
-  // Interfaces of each vertex: those of its triangles, sorted and unique.
+  // Interfaces of each vertex: those of its triangles, sorted and unique. A vertex held on a box
+  // face (KeepImageBorder) lies on the box's closure, not on the cell's outer surface: the plane
+  // of that surface would pull it along the face towards where the plane cuts it, tens of voxels
+  // away, so it feels the planes of its walls only.
   this->VertexInterfaces.Offsets.assign(1, 0);
   this->VertexInterfaces.Items.clear();
   std::vector<int32_t> row;
   for (int32_t v = 0; v < nv; ++v)
   {
     row.clear();
+    const bool onBoxFace = (this->BorderAxes[v] & 7u) != 0;
     for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
     {
+      const auto& cells = topo.Interfaces[topo.TriangleInterface[*t]];
+      if (onBoxFace && (cells[0] == topo.Exterior || cells[1] == topo.Exterior))
+      {
+        continue;
+      }
       row.push_back(topo.TriangleInterface[*t]);
     }
     std::sort(row.begin(), row.end());

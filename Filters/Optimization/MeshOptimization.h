@@ -50,7 +50,9 @@
 // that face; the component of its move normal to that face is zeroed (on an edge or a corner of
 // the box, along both or all three axes), so no force pulls it off the box. Triangles whose three
 // vertices are border vertices of a common face are left out of the mean plane of their exterior
-// interface: the plane of a cell's outer surface is fitted to its real tissue surface only.
+// interface: the plane of a cell's outer surface is fitted to its real tissue surface only, and a
+// border vertex does not feel that plane (it is on the box's closure, and the plane would drag it
+// along the face).
 // Likewise, edges whose two ends are border vertices of a common face are not junction lines
 // (they trace walls cut by the image border, bordered by the box's artificial exterior): the
 // line term ignores them, and a border vertex feels no line force (it ends lines that the

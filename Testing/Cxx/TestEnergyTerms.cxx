@@ -559,6 +559,23 @@ TEST(EnergyTerms, VerticesOnTheImageBoxStayOnIt)
         keep && s.Topology.TouchesExterior(v)) << "vertex " << v;
     }
     ASSERT_GT(onFace, 20);
+    // A vertex on a box face lies on the box's closure: it feels no plane of a cell's outer
+    // surface (that plane would drag it along the face), only the planes of its walls.
+    int64_t facePlanes = 0, otherExteriorPlanes = 0;
+    const CSR& vi = opt.GetVertexInterfaces();
+    for (int32_t v = 0; v < s.Topology.NumberOfPoints; ++v)
+    {
+      for (const int32_t* i = vi.Begin(v); i != vi.End(v); ++i)
+      {
+        const auto& cells = s.Topology.Interfaces[*i];
+        const bool exterior = cells[0] == s.Topology.Exterior || cells[1] == s.Topology.Exterior;
+        const bool face = s.Topology.TouchesExterior(v) &&
+          (s.Grid.Points[3 * v] < 1.0 || s.Grid.Points[3 * v + 1] < 1.0 || s.Grid.Points[3 * v + 2] < 1.0);
+        (face ? facePlanes : otherExteriorPlanes) += exterior;
+      }
+    }
+    EXPECT_EQ(facePlanes == 0, keep);
+    EXPECT_GT(otherExteriorPlanes, 0);
     // Edges within a box face trace cut walls: not junction lines when the border is kept.
     int64_t boxJunctions = 0;
     const CSR& jn = opt.GetJunctionNeighbors();
