@@ -155,6 +155,85 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   return true;
 }
 
+// Plane groups: each wall between two cells is one group; the outer surface of a cell (its
+// interface with the exterior) is split where it folds, into the patches of triangles joined
+// across edges whose normals differ by less than CreaseAngle. A cell cut flat by the end of the
+// segmentation has a dome face and a base face at about 90 degrees: one plane through both lay
+// between them and pulled the vertices of both off the tissue (fins along the rim, 5-8 voxels
+// out on the bundled sample). A single rough edge does not split a patch that is joined around
+// it. Patches are numbered in the order of their interface, then of their first triangle, so
+// the grouping does not depend on threads.
+void MeshOptimizer::BuildPlaneGroups()
+{
+  const TissueTopology& topo = *this->Topology;
+  const int32_t nt = topo.NumberOfTriangles;
+  const double* points = this->Points.data();
+  std::vector<Vec3> normal(nt);
+  for (int32_t t = 0; t < nt; ++t)
+  {
+    const auto& tri = topo.Triangles[t];
+    const Vec3 a = Point(points, tri[0]);
+    const Vec3 n = Cross(Point(points, tri[1]) - a, Point(points, tri[2]) - a);
+    const double l = Norm(n);
+    normal[t] = l > 0.0 ? n * (1.0 / l) : Vec3();
+  }
+  auto exterior = [&](int32_t t) {
+    const auto& cells = topo.TriangleCells[t];
+    return cells[0] == topo.Exterior || cells[1] == topo.Exterior;
+  };
+  // Union-find over the outer-surface triangles; the root of a set is its smallest triangle.
+  std::vector<int32_t> parent(nt);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&parent](int32_t t) {
+    while (parent[t] != t)
+    {
+      parent[t] = parent[parent[t]];
+      t = parent[t];
+    }
+    return t;
+  };
+  const double cosine = std::cos(CreaseAngle * 3.14159265358979323846 / 180.0);
+  for (size_t e = 0; e < topo.Edges.size(); ++e)
+  {
+    const int32_t* b = topo.EdgeTriangles.Begin(static_cast<int32_t>(e));
+    const int32_t* end = topo.EdgeTriangles.End(static_cast<int32_t>(e));
+    for (const int32_t* t1 = b; t1 != end; ++t1)
+    {
+      for (const int32_t* t2 = t1 + 1; t2 != end; ++t2)
+      {
+        if (topo.TriangleInterface[*t1] == topo.TriangleInterface[*t2] && exterior(*t1) &&
+          Dot(normal[*t1], normal[*t2]) >= cosine)
+        {
+          const int32_t r1 = find(*t1), r2 = find(*t2);
+          parent[std::max(r1, r2)] = std::min(r1, r2);
+        }
+      }
+    }
+  }
+  const int32_t ni = static_cast<int32_t>(topo.Interfaces.size());
+  std::vector<std::vector<int32_t>> byInterface(ni);
+  for (int32_t t = 0; t < nt; ++t)
+  {
+    byInterface[topo.TriangleInterface[t]].push_back(t);
+  }
+  this->TrianglePlane.assign(nt, -1);
+  this->PlaneInterface.clear();
+  std::vector<int32_t> planeOfRoot(nt, -1);
+  for (int32_t i = 0; i < ni; ++i)
+  {
+    for (int32_t t : byInterface[i])
+    {
+      const int32_t root = exterior(t) ? find(t) : byInterface[i].front();
+      if (planeOfRoot[root] < 0)
+      {
+        planeOfRoot[root] = static_cast<int32_t>(this->PlaneInterface.size());
+        this->PlaneInterface.push_back(i);
+      }
+      this->TrianglePlane[t] = planeOfRoot[root];
+    }
+  }
+}
+
 void MeshOptimizer::BuildAdjacency()
 {
   const TissueTopology& topo = *this->Topology;
@@ -167,7 +246,8 @@ void MeshOptimizer::BuildAdjacency()
   // the planes of the flat walls of a Voronoi tissue lay 0.36 voxel from the true walls on average
   // after planarity alone, against 0.16 fitted off the contour. An interface without such
   // triangles (narrow, or all contour) keeps all of them.
-  const int32_t ni = static_cast<int32_t>(topo.Interfaces.size());
+  this->BuildPlaneGroups();
+  const int32_t ni = static_cast<int32_t>(this->PlaneInterface.size());
   std::vector<uint8_t> hasInner(ni, 0);
   std::vector<uint8_t> inner(topo.NumberOfTriangles, 0);
   std::vector<uint8_t> onBox(topo.NumberOfTriangles, 0);
@@ -183,13 +263,13 @@ void MeshOptimizer::BuildAdjacency()
       topo.CellCount(tri[2]) <= 2;
     if (inner[t] && !onBox[t])
     {
-      hasInner[topo.TriangleInterface[t]] = 1;
+      hasInner[this->TrianglePlane[t]] = 1;
     }
   }
   pairs.reserve(topo.NumberOfTriangles);
   for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
   {
-    const int32_t i = topo.TriangleInterface[t];
+    const int32_t i = this->TrianglePlane[t];
     if (!onBox[t] && (inner[t] || !hasInner[i]))
     {
       pairs.emplace_back(i, t);
@@ -215,7 +295,7 @@ void MeshOptimizer::BuildAdjacency()
       {
         continue;
       }
-      row.push_back(topo.TriangleInterface[*t]);
+      row.push_back(this->TrianglePlane[*t]);
     }
     std::sort(row.begin(), row.end());
     row.erase(std::unique(row.begin(), row.end()), row.end());

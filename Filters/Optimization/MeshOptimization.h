@@ -7,8 +7,9 @@
 //   E = wG E_gradient + wP E_planarity + wL E_line + wQ E_quality + wS E_size
 //
 //   E_gradient  = sum over vertices of -|grad S|(P(v))                     (GradientEnergy.h)
-//   E_planarity = sum over vertices, over the interfaces they lie on, of the
-//                 Huber distance to the interface's mean plane            (PlanarityEnergy.h)
+//   E_planarity = sum over vertices, over the planes they lie on (each wall between two
+//                 cells; each patch of a cell's outer surface, split at creases), of the
+//                 Huber distance to the plane                              (PlanarityEnergy.h)
 //   E_line      = 1/4 sum over junction edges of their squared length     (LineEnergy.h)
 //   E_quality   = 1/3 sum over triangles of E_qual(t)                     (TriangleQualityEnergy.h)
 //   E_size      = 1/3 sum over triangles of (A(t) - mean A)^2             (TriangleSizeEnergy.h)
@@ -178,16 +179,22 @@ public:
   static constexpr uint8_t ClampToBox = 8; // BorderAxes flag: an exterior vertex, kept in the box
   int64_t NumberOfMatchedCorners() const { return this->NumberOfMatched; }
 
-  /// Derived adjacency (exposed for tests): triangles of each interface, interfaces of each
-  /// vertex, junction neighbours of each vertex.
+  /// Derived adjacency (exposed for tests): the triangles each plane is fitted to, the planes of
+  /// each vertex, junction neighbours of each vertex. A plane is that of a wall between two
+  /// cells, or of one patch of a cell's outer surface (split at creases; see BuildPlaneGroups).
   const CSR& GetInterfaceTriangles() const { return this->InterfaceTriangles; }
   const CSR& GetVertexInterfaces() const { return this->VertexInterfaces; }
   const CSR& GetJunctionNeighbors() const { return this->JunctionNeighbors; }
-  /// Planes of the last evaluation, indexed like TissueTopology::Interfaces.
+  /// Planes of the last evaluation, and the interface (TissueTopology::Interfaces) of each.
   const std::vector<InterfacePlane>& GetPlanes() const { return this->Planes; }
+  const std::vector<int32_t>& GetPlaneInterface() const { return this->PlaneInterface; }
+  /// Outer-surface triangles whose normals differ by more than this (degrees) across an edge
+  /// belong to different patches, each with its own plane.
+  static constexpr double CreaseAngle = 60.0;
 
 private:
   void BuildAdjacency();
+  void BuildPlaneGroups();
   void TriangleTerms(const double* points);
   void CellVolumes();
   bool IsBad(int32_t t, const double* points) const;
@@ -201,6 +208,7 @@ private:
 
   std::vector<double> Points, NewPoints;
   CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
+  std::vector<int32_t> TrianglePlane, PlaneInterface; // plane of each triangle; interface of each plane
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
   std::vector<uint8_t> VertexTriangleSlot; // aligned with VertexTriangles.Items

@@ -444,6 +444,31 @@ TEST(EnergyTerms, AdaptiveStepEndsLowerWithinTheSameBound)
   EXPECT_LT(finals[1], finals[0]);
 }
 
+// The outer surface of a cell is split where it folds: on a grid of cubes each outer face of a
+// cell is a patch with its own plane, so the unperturbed grid has no planarity energy (one plane
+// through a corner cell's three outer faces would cut them all).
+TEST(EnergyTerms, OuterSurfacesAreSplitAtCreases)
+{
+  SmallTissue s = MakeSmall(2, 2, 1, 3, 0.0, 1);
+  MeshOptimizer opt;
+  std::string error;
+  ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, nullptr, Only(0, 0.47, 0, 0, 0), error)) << error;
+  const EnergyValues e = opt.Evaluate(nullptr);
+  EXPECT_NEAR(e.Planarity, 0.0, 1e-12);
+  int outer = 0, walls = 0;
+  for (size_t i = 0; i < opt.GetPlanes().size(); ++i)
+  {
+    const auto& cells = s.Topology.Interfaces[opt.GetPlaneInterface()[i]];
+    const bool exterior = cells[0] == s.Topology.Exterior || cells[1] == s.Topology.Exterior;
+    (exterior ? outer : walls) += 1;
+    const Vec3 n = opt.GetPlanes()[i].Normal;
+    EXPECT_NEAR(std::max({ std::fabs(n.X), std::fabs(n.Y), std::fabs(n.Z) }), 1.0, 1e-12) << "plane " << i;
+  }
+  // 4 cells, each with a top, a bottom and two side faces outside; 4 walls between them.
+  EXPECT_EQ(outer, 16);
+  EXPECT_EQ(walls, 4);
+}
+
 TEST(EnergyTerms, CornerMatchingTakesTheNearestVertexOfATuple)
 {
   // In a grid of cubes 4 cells meet along whole lines: all the vertices of such a line share one
@@ -567,7 +592,7 @@ TEST(EnergyTerms, VerticesOnTheImageBoxStayOnIt)
     {
       for (const int32_t* i = vi.Begin(v); i != vi.End(v); ++i)
       {
-        const auto& cells = s.Topology.Interfaces[*i];
+        const auto& cells = s.Topology.Interfaces[opt.GetPlaneInterface()[*i]];
         const bool exterior = cells[0] == s.Topology.Exterior || cells[1] == s.Topology.Exterior;
         const bool face = s.Topology.TouchesExterior(v) &&
           (s.Grid.Points[3 * v] < 1.0 || s.Grid.Points[3 * v + 1] < 1.0 || s.Grid.Points[3 * v + 2] < 1.0);

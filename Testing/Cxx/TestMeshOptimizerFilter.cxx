@@ -312,9 +312,11 @@ TEST(EnergyMeshOptimizer, FullEnergyOnAPerturbedTissue)
   std::printf("\n");
   const double e0 = Field(out, "EnergyTotal")->GetTuple1(0), e20 = Field(out, "EnergyTotal")->GetTuple1(20);
   EXPECT_LT(e20, e0);
-  // Planarity improves. (The image term need not: on this box-shaped tissue the mean plane of
-  // a corner cell's outer surface cuts the box corner, against the image.)
+  // Planarity and the image attachment improve. (Before the outer surfaces were split at their
+  // creases, one plane through a corner cell's three outer faces cut the box corner, against
+  // the image.)
   EXPECT_LT(Field(out, "EnergyPlanarity")->GetTuple1(20), Field(out, "EnergyPlanarity")->GetTuple1(0));
+  EXPECT_LT(Field(out, "EnergyGradient")->GetTuple1(20), Field(out, "EnergyGradient")->GetTuple1(0));
 
   // The cells keep their image volumes (the perturbed input is off by a few per cent).
   ASSERT_NE(Field(out, "VolumeError"), nullptr);
@@ -322,8 +324,8 @@ TEST(EnergyMeshOptimizer, FullEnergyOnAPerturbedTissue)
   EXPECT_EQ(Field(out, "VolumeTargets")->GetTuple1(0), 3 * 3 * 2);
   std::printf("VolumeError %.4f -> %.2e\n", Field(out, "VolumeError")->GetTuple1(0),
     Field(out, "VolumeError")->GetTuple1(20));
-  // (Here the fold-over guard holds back hundreds of vertices per iteration, whose moves the
-  // correction then cannot use; on the real meshes the error ends at 0.1-0.3 %.)
+  // (The fold-over guard holds back some vertices each iteration, whose moves the correction
+  // then cannot use; the error ends at 0.1-0.3 % here and on the real meshes.)
   EXPECT_GT(Field(out, "VolumeError")->GetTuple1(0), 0.02);
   EXPECT_LT(Field(out, "VolumeError")->GetTuple1(20), 0.01);
   EXPECT_LT(Field(out, "VolumeError")->GetTuple1(20), Field(out, "VolumeError")->GetTuple1(0) / 3);
