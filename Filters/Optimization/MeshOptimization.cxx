@@ -156,13 +156,15 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
 }
 
 // Plane groups: each wall between two cells is one group; the outer surface of a cell (its
-// interface with the exterior) is split where it folds, into the patches of triangles joined
-// across edges whose normals differ by less than CreaseAngle. A cell cut flat by the end of the
-// segmentation has a dome face and a base face at about 90 degrees: one plane through both lay
-// between them and pulled the vertices of both off the tissue (fins along the rim, 5-8 voxels
-// out on the bundled sample). A single rough edge does not split a patch that is joined around
-// it. Patches are numbered in the order of their interface, then of their first triangle, so
-// the grouping does not depend on threads.
+// interface with the exterior) is split where it folds, into patches grown across edges from a
+// seed triangle, each taking the neighbours whose normal lies within CreaseAngle of the patch's
+// mean normal so far. Against the mean, not the neighbour: the mesher rounds a fold with
+// triangles that turn a little at each edge, and a test between neighbours joined the two sides
+// through them. A cell cut flat by the end of the segmentation has a dome face and a base face at
+// about 90 degrees: one plane through both lay between them and pulled the vertices of both off
+// the tissue (fins along the rim, 5-9 voxels out on the bundled sample). Patches are numbered in
+// the order of their interface, then of their seed triangle, so the grouping does not depend on
+// threads.
 void MeshOptimizer::BuildPlaneGroups()
 {
   const TissueTopology& topo = *this->Topology;
@@ -181,35 +183,6 @@ void MeshOptimizer::BuildPlaneGroups()
     const auto& cells = topo.TriangleCells[t];
     return cells[0] == topo.Exterior || cells[1] == topo.Exterior;
   };
-  // Union-find over the outer-surface triangles; the root of a set is its smallest triangle.
-  std::vector<int32_t> parent(nt);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&parent](int32_t t) {
-    while (parent[t] != t)
-    {
-      parent[t] = parent[parent[t]];
-      t = parent[t];
-    }
-    return t;
-  };
-  const double cosine = std::cos(CreaseAngle * 3.14159265358979323846 / 180.0);
-  for (size_t e = 0; e < topo.Edges.size(); ++e)
-  {
-    const int32_t* b = topo.EdgeTriangles.Begin(static_cast<int32_t>(e));
-    const int32_t* end = topo.EdgeTriangles.End(static_cast<int32_t>(e));
-    for (const int32_t* t1 = b; t1 != end; ++t1)
-    {
-      for (const int32_t* t2 = t1 + 1; t2 != end; ++t2)
-      {
-        if (topo.TriangleInterface[*t1] == topo.TriangleInterface[*t2] && exterior(*t1) &&
-          Dot(normal[*t1], normal[*t2]) >= cosine)
-        {
-          const int32_t r1 = find(*t1), r2 = find(*t2);
-          parent[std::max(r1, r2)] = std::min(r1, r2);
-        }
-      }
-    }
-  }
   const int32_t ni = static_cast<int32_t>(topo.Interfaces.size());
   std::vector<std::vector<int32_t>> byInterface(ni);
   for (int32_t t = 0; t < nt; ++t)
@@ -218,18 +191,54 @@ void MeshOptimizer::BuildPlaneGroups()
   }
   this->TrianglePlane.assign(nt, -1);
   this->PlaneInterface.clear();
-  std::vector<int32_t> planeOfRoot(nt, -1);
+  const double cosine = std::cos(CreaseAngle * 3.14159265358979323846 / 180.0);
+  std::vector<int32_t> queue;
   for (int32_t i = 0; i < ni; ++i)
   {
-    for (int32_t t : byInterface[i])
+    if (byInterface[i].empty())
     {
-      const int32_t root = exterior(t) ? find(t) : byInterface[i].front();
-      if (planeOfRoot[root] < 0)
+      continue;
+    }
+    if (!exterior(byInterface[i].front()))
+    {
+      // A wall between two cells: one plane.
+      for (int32_t t : byInterface[i])
       {
-        planeOfRoot[root] = static_cast<int32_t>(this->PlaneInterface.size());
-        this->PlaneInterface.push_back(i);
+        this->TrianglePlane[t] = static_cast<int32_t>(this->PlaneInterface.size());
       }
-      this->TrianglePlane[t] = planeOfRoot[root];
+      this->PlaneInterface.push_back(i);
+      continue;
+    }
+    // An outer surface: patches grown from their first triangle across edges, taking a
+    // neighbour whose normal is within CreaseAngle of the patch's mean normal so far.
+    for (int32_t seed : byInterface[i])
+    {
+      if (this->TrianglePlane[seed] >= 0)
+      {
+        continue;
+      }
+      const int32_t plane = static_cast<int32_t>(this->PlaneInterface.size());
+      this->PlaneInterface.push_back(i);
+      this->TrianglePlane[seed] = plane;
+      Vec3 sum = normal[seed];
+      queue.assign(1, seed);
+      for (size_t q = 0; q < queue.size(); ++q)
+      {
+        for (int32_t e : topo.TriangleEdges[queue[q]])
+        {
+          for (const int32_t* t = topo.EdgeTriangles.Begin(e); t != topo.EdgeTriangles.End(e); ++t)
+          {
+            const double length = Norm(sum);
+            if (this->TrianglePlane[*t] < 0 && topo.TriangleInterface[*t] == i && length > 0.0 &&
+              Dot(normal[*t], sum) >= cosine * length)
+            {
+              this->TrianglePlane[*t] = plane;
+              sum += normal[*t];
+              queue.push_back(*t);
+            }
+          }
+        }
+      }
     }
   }
 }

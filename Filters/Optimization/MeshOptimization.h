@@ -188,9 +188,9 @@ public:
   /// Planes of the last evaluation, and the interface (TissueTopology::Interfaces) of each.
   const std::vector<InterfacePlane>& GetPlanes() const { return this->Planes; }
   const std::vector<int32_t>& GetPlaneInterface() const { return this->PlaneInterface; }
-  /// Outer-surface triangles whose normals differ by more than this (degrees) across an edge
-  /// belong to different patches, each with its own plane.
-  static constexpr double CreaseAngle = 60.0;
+  /// A patch of a cell's outer surface takes the neighbouring triangles whose normal lies within
+  /// this angle (degrees) of its mean normal; each patch has its own plane.
+  static constexpr double CreaseAngle = 40.0;
 
 private:
   void BuildAdjacency();

@@ -69,6 +69,7 @@ int64_t CellVolumeConstraint::SetTargets(
     }
   }
   this->CellGradient.assign(3 * vc.Items.size(), 0.0);
+  this->InverseArea.assign(topology.NumberOfPoints, 0.0);
   this->System.reset(new Solver);
   return static_cast<int64_t>(this->Cells.size());
 }
@@ -92,10 +93,12 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
       const int32_t nc = vc.Size(v);
       double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
       std::fill(g, g + 3 * nc, 0.0);
+      double area = 0.0;
       for (int32_t e = topo.VertexTriangles.Offsets[v]; e < topo.VertexTriangles.Offsets[v + 1]; ++e)
       {
         const int32_t t = topo.VertexTriangles.Items[e];
         const double s = triArea[t] / 3.0;
+        area += s;
         const double* n = triNormal + 3 * static_cast<int64_t>(t);
         const std::array<uint8_t, 2> slot = this->TriangleCellSlots[e];
         if (slot[0] != 255) // the normal points out of the triangle's cell 0
@@ -121,6 +124,7 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
           }
         }
       }
+      this->InverseArea[v] = area > 0.0 ? 1.0 / area : 0.0;
     }
   });
 
@@ -143,7 +147,8 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
           {
             const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
             const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
-            entries.emplace_back(a, b, gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]);
+            entries.emplace_back(
+              a, b, (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v]);
           }
         }
       }
@@ -183,7 +188,7 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
       {
         const double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
         rhs[r] -= g[0] * d[0] + g[1] * d[1] + g[2] * d[2];
-        diagonal[r] += g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+        diagonal[r] += (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) * this->InverseArea[v];
       }
     }
   }
@@ -220,6 +225,10 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
           d[1] += mu[r] * g[1];
           d[2] += mu[r] * g[2];
         }
+      }
+      for (double& x : d)
+      {
+        x *= this->InverseArea[v];
       }
       const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       const double shrink = length > maximumStep ? maximumStep / length : 1.0;

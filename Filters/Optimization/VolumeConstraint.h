@@ -1,32 +1,40 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Holding each cell at its image volume while the energy is descended (beyond the paper).
 //
-// The paper's image term, -|grad S| at the vertices, attaches the mesh to the image only where
-// a vertex is more than about a voxel off a wall: its field is the smoothed count of labels in a
-// ball of radius sigma, nearly flat within a voxel of a two-cell wall. The initial mesh is already
-// that close, so the shape and regularity terms move the walls freely and the cells' volumes
-// drift from the image's (region consistency falls). The constraint V(c) = V_image(c) restores
-// what the image term is meant to keep, without stiffening the energy: after the energy step
-// moves the vertices from P to Q, a correction D = J^T mu, J the Jacobian of the constrained
+// The paper's image term, -|grad S| at the vertices, attaches the mesh to the image only where a
+// vertex is more than about a voxel off a wall: its field is the smoothed count of labels in a
+// ball of radius sigma, nearly flat within a voxel of a two-cell wall. The initial mesh is
+// already that close, so the shape and regularity terms move the walls freely and the cells'
+// volumes drift from the image's (region consistency falls). The constraint V(c) = V_image(c)
+// restores what the image term is meant to keep, without stiffening the energy. After the energy
+// step moves the vertices from P to Q, a correction D is added so that, to first order, the
+// volumes move the fraction f of the way to their targets. J is the Jacobian of the constrained
 // cells' volumes at P (d V(c) / d P(v) = 1/3 sum of A n over the triangles of c around v, n
-// pointing out of c), is added so that to first order the volumes move the fraction `f` of the
-// way to their targets:
+// pointing out of c), M the vertex areas (a third of the area of each vertex's triangles):
 //
-//   J (Q + D - P) = -f (V(P) - V_image)   i.e.   (J J^T) mu = -f (V - V_image) - J (Q - P).
+//   J (Q + D - P) = -f (V(P) - V_image),  D = M^-1 J^T mu,
+//   (J M^-1 J^T) mu = -f (V - V_image) - J (Q - P).
 //
-// D is the smallest move (in the least-squares sense) that does so; with f = 1 the volumes reach
-// their targets up to second-order terms, which the next iteration corrects. J J^T is a sparse
-// cells x cells matrix (cells sharing a vertex), factorised at the first step by Eigen's sparse
-// LDLT (refactorising every step would cost about as much as the rest of the step: 2-3 ms for
-// 1000 cells). Later steps solve with that factor F, rescaled by how each cell's diagonal has
-// changed: (J J^T)^-1 ~ S F^-1 S, S = sqrt(diag F / diag J J^T). Each right side is built from
-// the actual volumes, so the small error of this quasi-Newton step is removed by the next one.
-// The rescaling matters for a cell far from its target (a fragment that the image border cuts, or
-// that the mesher made far too small): its J grows a lot as it grows, and with F alone it
-// overshot (cells of a few hundred voxels ended up to 43 % too large on the crop). No vertex is
-// moved by more than `maximumStep`. Vertices may be held on some axes (box faces, matched
-// corners, moves the fold-over guard cancelled): their columns of J are zero on those axes, so D
-// never moves them there.
+// D is the smallest such move in the surface's own measure (sum over vertices of area times
+// |D|^2), so a wall moves by the same distance all over, as a pressure would move it; the plain
+// least-squares move J^T mu is proportional to each vertex's area, so a wall of uneven triangles
+// would not move as a whole.
+// With f = 1 the volumes reach their targets up to second-order terms, which the next iteration
+// corrects.
+//
+// J M^-1 J^T is a sparse cells x cells matrix (cells sharing a vertex), factorised at the first
+// step by Eigen's sparse LDLT; refactorising every step would cost about as much as the rest of
+// the step (2-3 ms for 1000 cells). Later steps solve with that factor F, rescaled by how each
+// cell's diagonal has changed: (J M^-1 J^T)^-1 ~ S F^-1 S, S = sqrt(diag F / diag J M^-1 J^T).
+// Each right side is built from the actual volumes, so the small error of this quasi-Newton step
+// is removed by the next one. The rescaling matters for a cell far from its target (a fragment
+// that the image border cuts, or that the mesher made far too small): its J grows a lot as it
+// grows, and with F alone it overshot (cells of a few hundred voxels ended up to 43 % too large
+// on the crop).
+//
+// No vertex is moved by more than `maximumStep`. Vertices may be held on some axes (box faces,
+// matched corners, moves the fold-over guard cancelled): their columns of J are zero on those
+// axes, so D never moves them there.
 #ifndef TissueMeshVolumeConstraint_h
 #define TissueMeshVolumeConstraint_h
 
@@ -76,6 +84,7 @@ private:
   std::vector<double> Targets;       // per row
   // Per vertex entry of topology.VertexCells: d V(cell) / d P(v) (3 doubles).
   std::vector<double> CellGradient;
+  std::vector<double> InverseArea; // per vertex, 1 / (1/3 of the area of its triangles)
   // Per entry of topology.VertexTriangles: the places of the triangle's two cells among the
   // vertex's cells (VertexCells), 255 for a cell left free.
   std::vector<std::array<uint8_t, 2>> TriangleCellSlots;

@@ -125,7 +125,7 @@
       </DoubleVectorProperty>
       <DoubleVectorProperty name="PlanarityWeight" command="SetPlanarityWeight" number_of_elements="1" default_values="0.47">
         <DoubleRangeDomain name="range" min="0" max="10" />
-        <Documentation>Weight of the planarity energy: makes each wall between two cells flat, and each face of a cell's outer surface (the outer surface is split where it folds by more than 60 degrees). 0 switches it off.</Documentation>
+        <Documentation>Weight of the planarity energy: makes each wall between two cells flat, and each face of a cell's outer surface (the outer surface is split where it folds, into faces whose triangles lie within 40 degrees of the face's mean direction). 0 switches it off.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="LineWeight" command="SetLineWeight" number_of_elements="1" default_values="1.3">
         <DoubleRangeDomain name="range" min="0" max="10" />

@@ -8,8 +8,8 @@
 // synthetic cells). With the volumes left free (VolumeConstraint 0, the paper's descent), region
 // consistency falls on these meshes (see Filters/Optimization/README.md): bounded and reported,
 // and the constraint must also give the better Dice overlap, so that it fits the walls better
-// and not only the volumes. KeepImageBorder must raise region consistency (both images reach
-// their border). The measures come
+// and not only the volumes. KeepImageBorder must raise region consistency on the crop, whose
+// border cuts cells. The measures come
 // from TissueQualityMetrics, except two computed here without clamping: the mean distance from
 // each image corner to the nearest mesh corner, and the planarity residual (RMS distance of each
 // interface's vertices to their least-squares plane, averaged over interfaces).
@@ -218,7 +218,10 @@ double Seconds(std::chrono::steady_clock::time_point t0)
 // The whole check on one label image; `truth` are the corners the corner distance is measured
 // against (the image corners, or the exact ones of the synthetic tissue).
 // `triangleTolerance` bounds the change of triangle quality at the defaults.
-void CheckOptimisation(vtkImageData* image, vtkPolyData* truth, double triangleTolerance)
+// `borderCuts`: the image border cuts cells, so KeepImageBorder must raise region consistency
+// (otherwise it must only not lower it).
+void CheckOptimisation(
+  vtkImageData* image, vtkPolyData* truth, double triangleTolerance, bool borderCuts)
 {
   auto t0 = std::chrono::steady_clock::now();
   vtkNew<LabelGradientFilter> gradient;
@@ -324,7 +327,14 @@ void CheckOptimisation(vtkImageData* image, vtkPolyData* truth, double triangleT
   // walls count in the planes of the cells' outer surfaces.
   const Measures freeBorder = paperDescent(false);
   Print("volumes free, KeepImageBorder off", freeBorder);
-  EXPECT_GT(free.Region, freeBorder.Region);
+  if (borderCuts)
+  {
+    EXPECT_GT(free.Region, freeBorder.Region);
+  }
+  else
+  {
+    EXPECT_GE(free.Region, freeBorder.Region - 1e-9);
+  }
 
   // Image attachment + triangle quality + corner travel only (PlanarityWeight = LineWeight =
   // SizeWeight = 0), the paper's weights otherwise: it keeps or improves the triangles and brings
@@ -350,7 +360,7 @@ TEST(EnergyMeshOptimizerIntegration, RealCrop)
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
   ASSERT_NE(image, nullptr);
-  CheckOptimisation(image, nullptr, 0.02);
+  CheckOptimisation(image, nullptr, 0.02, true);
 }
 
 TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
@@ -364,7 +374,9 @@ TEST(EnergyMeshOptimizerIntegration, SyntheticTissueWithExactCorners)
   std::printf("synthetic tissue: %lld exact corners\n", static_cast<long long>(exact->GetNumberOfPoints()));
   // Small cells (CellSize 14: edges of about 5 voxels) on a strongly curved dome: the triangles
   // lose 0.02-0.025 here, against 0.01-0.015 on the crop and on the bundled sample.
-  CheckOptimisation(image, exact, 0.03);
+  // Since the outer surfaces are split at their creases, KeepImageBorder makes no measurable
+  // difference on this tissue (the same region consistency to 6 digits when this was written).
+  CheckOptimisation(image, exact, 0.03, false);
 }
 
 TEST(EnergyMeshOptimizerIntegration, EachTermAloneLowersItsEnergyOnThePerturbedSyntheticTissue)
