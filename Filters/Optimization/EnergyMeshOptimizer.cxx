@@ -497,6 +497,16 @@ int EnergyMeshOptimizer::Execute(
   fd->AddArray(Series("OptimizerVoxelSize", { voxel }));
   fd->AddArray(Series("VolumeError", ve));
   fd->AddArray(Counts("VolumeTargets", { volumeTargets }));
+  // A mesh of the same segmentation starts within a few per cent of its image volumes (1.5-9 %
+  // on the data measured); far more means the Gradient input comes from another image.
+  if (volumeTargets > 0 && !history.empty() && history.front().VolumeError > 0.25)
+  {
+    vtkWarningMacro(<< "the mesh's cells differ from the Gradient input's CellVolumes by "
+                    << static_cast<int>(std::lround(100.0 * history.front().VolumeError))
+                    << " % on average before optimisation: was the Gradient computed from the "
+                       "label image the mesh was made from? The volumes were pulled to it all "
+                       "the same (VolumeConstraint 0 leaves them free)");
+  }
   if (optimizer.NumberOfFailedVolumeCorrections() > 0)
   {
     vtkWarningMacro(<< "the volume correction could not be computed in "

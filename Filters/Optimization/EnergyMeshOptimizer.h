@@ -12,7 +12,8 @@
  *   voxel of MaximumStep; without it the voxel is 1 physical unit. Its field arrays
  *   `CellVolumeLabels` and `CellVolumes` (which LabelGradientFilter writes) are the image volumes
  *   of the cells for VolumeConstraint; without them the volumes are left free (a warning says
- *   so when VolumeConstraint is not 0).
+ *   so when VolumeConstraint is not 0). A mesh whose cells differ from them by more than 25 % on
+ *   average gets a warning too: its Gradient was likely computed from another image.
  * - port 2 `Corners` (optional): image cell corners (LabelGradientFilter port 1), point array
  *   `CornerLabels` (integer x4). Without it no corner is matched and all corners follow forces.
  *

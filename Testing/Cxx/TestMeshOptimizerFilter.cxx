@@ -436,6 +436,30 @@ TEST(EnergyMeshOptimizer, WithoutCellVolumesTheVolumesAreFree)
     EXPECT_EQ(Field(o->GetOutput(), "VolumeTargets")->GetTuple1(0), 0);
     EXPECT_EQ(Field(o->GetOutput(), "VolumeError")->GetTuple1(20), 0);
   }
+  // Image volumes twice the mesh's: the Gradient input is not of this mesh's image, and the
+  // user is told.
+  {
+    vtkNew<vtkImageData> other;
+    other->ShallowCopy(s.Gradient);
+    vtkNew<vtkFieldData> fields;
+    fields->AddArray(s.Gradient->GetFieldData()->GetArray("CellVolumeLabels"));
+    vtkNew<vtkDoubleArray> doubled;
+    doubled->DeepCopy(s.Gradient->GetFieldData()->GetArray("CellVolumes"));
+    for (vtkIdType i = 0; i < doubled->GetNumberOfTuples(); ++i)
+    {
+      doubled->SetValue(i, 2 * doubled->GetValue(i));
+    }
+    fields->AddArray(doubled);
+    other->SetFieldData(fields);
+    vtkNew<EnergyMeshOptimizer> o;
+    o->SetInputData(0, s.Mesh);
+    o->SetInputData(1, other);
+    Messages m(o);
+    o->Update();
+    EXPECT_TRUE(m.Errors.empty()) << m.Errors;
+    EXPECT_NE(m.Warnings.find("was the Gradient computed from the label image"), std::string::npos)
+      << m.Warnings;
+  }
   // VolumeConstraint 0: the arrays are not needed and nothing is said.
   vtkNew<vtkImageData> bare;
   bare->ShallowCopy(s.Gradient);
