@@ -249,7 +249,7 @@ void MeshOptimizer::BuildAdjacency()
   const int32_t nv = topo.NumberOfPoints;
   std::vector<std::pair<int32_t, int32_t>> pairs;
 
-  // Triangles of each interface's mean plane: those off its contour (no vertex on a junction
+  // Triangles of each plane's fit: those off its contour (no vertex on a junction
   // line). Near a junction the mesh rounds the corner between walls, and the barycentres and
   // normals of the many small triangles there tilt and shift the plane: fitted to all triangles,
   // the planes of the flat walls of a Voronoi tissue lay 0.36 voxel from the true walls on average
@@ -286,7 +286,7 @@ void MeshOptimizer::BuildAdjacency()
   }
   FillCSR(this->InterfaceTriangles, ni, pairs);
 
-  // Interfaces of each vertex: those of its triangles, sorted and unique. A vertex held on a box
+  // Planes of each vertex: those of its triangles, sorted and unique. A vertex held on a box
   // face (KeepImageBorder) lies on the box's closure, not on the cell's outer surface: the plane
   // of that surface would pull it along the face towards where the plane cuts it, tens of voxels
   // away, so it feels the planes of its walls only.
@@ -444,7 +444,8 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
         // Prefetch the field where a vertex a few places ahead samples it (see Prefetch).
         if (vi + PrefetchDistance < end)
         {
-          this->Field->Prefetch(Point(points, v + PrefetchDistance), this->FieldCells[v + PrefetchDistance]);
+          const int32_t ahead = v + PrefetchDistance;
+          this->Field->Prefetch(Point(points, ahead), this->FieldCells[ahead]);
         }
         eg = GradientEnergy(*this->Field, p, gt, this->FieldCells[v]);
         g += gt * s.GradientWeight;
@@ -544,15 +545,14 @@ void MeshOptimizer::ClampIntoBox(const double* cur, double* next)
 }
 
 // Cancels the moves (back to `cur`) around bad triangles of `next` until none is left (see the
-// header); returns the number of vertices cancelled, and flags them in Rejected.
+// header); returns the number of vertices cancelled, and flags them in Rejected. First a parallel
+// pass over every triangle and vertex; then only the triangles around the vertices just cancelled
+// can change, and they are few: a sequential work list, processed wave by wave in sorted order,
+// so the outcome is the same for any number of threads.
 int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
 {
   const TissueTopology& topo = *this->Topology;
   int64_t rejectedCount = 0;
-  // Cancel the moves around bad triangles until none is left (see the header). First a
-  // parallel pass over every triangle and vertex; then only the triangles around the vertices
-  // just cancelled can change, and they are few: a sequential work list, processed wave by
-  // wave in sorted order, so the outcome is the same for any number of threads.
   std::vector<uint8_t>& rejected = this->Rejected;
   this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
     for (int64_t t = begin; t < end; ++t)
