@@ -862,10 +862,11 @@ std::vector<int32_t> FailingCells(int32_t K, const std::vector<double>& points,
   }
   built = topology.Build(static_cast<int64_t>(points.size() / 3), triangles, labels, 0, error);
   std::vector<int32_t> failing;
+  const std::vector<uint8_t> closed = built ? topology.ClosedCells() : std::vector<uint8_t>();
   for (int32_t c = 1; c <= K; ++c)
   {
     const int32_t index = built ? topology.CellIndex(c) : -1;
-    if (index < 0 || !topology.IsCellClosed(index))
+    if (index < 0 || !closed[index])
     {
       failing.push_back(c);
     }

@@ -87,6 +87,8 @@ private:
   static inline double Interpolate(const float c[8], const Location& l, Vec3& grad);
   inline void Load(const Location& l, float c[8]) const;
   inline int64_t BaseOf(const Vec3& q) const;
+  /// Prefetches the cache lines of the cell whose first grid point is `base`.
+  inline void PrefetchCell(int64_t base) const;
 
   /// Index along axis a of the first grid point of the cell that Sample interpolates in at index
   /// coordinate u (clamped to the grid; NaN gives 0).
@@ -136,9 +138,9 @@ inline int64_t LabelGradientField::BaseOf(const Vec3& q) const
   return base;
 }
 
-inline void LabelGradientField::Prefetch(const Vec3& q) const
+inline void LabelGradientField::PrefetchCell(int64_t base) const
 {
-  const float* v = this->Values + this->BaseOf(q);
+  const float* v = this->Values + base;
   const int64_t sy = this->Dims[1] > 1 ? this->Strides[1] : 0;
   const int64_t sz = this->Dims[2] > 1 ? this->Strides[2] : 0;
   PrefetchLine(v);
@@ -147,18 +149,17 @@ inline void LabelGradientField::Prefetch(const Vec3& q) const
   PrefetchLine(v + sy + sz);
 }
 
+inline void LabelGradientField::Prefetch(const Vec3& q) const
+{
+  this->PrefetchCell(this->BaseOf(q));
+}
+
 inline void LabelGradientField::Prefetch(const Vec3& q, const FieldCell& cell) const
 {
   const int64_t base = this->BaseOf(q);
   if (base != cell.Base)
   {
-    const float* v = this->Values + base;
-    const int64_t sy = this->Dims[1] > 1 ? this->Strides[1] : 0;
-    const int64_t sz = this->Dims[2] > 1 ? this->Strides[2] : 0;
-    PrefetchLine(v);
-    PrefetchLine(v + sy);
-    PrefetchLine(v + sz);
-    PrefetchLine(v + sy + sz);
+    this->PrefetchCell(base);
   }
 }
 

@@ -145,13 +145,13 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
       this->BorderAxes[v] = axes;
     }
   }
-  this->BuildAdjacency();
-
-  // The input triangles are the reference of the safeguard and of the defect counts.
+  // The input triangles are the reference of the safeguard, of the defect counts and of the
+  // outer-surface patches (BuildAdjacency).
   this->TriangleTerms(this->Points.data());
   this->InitialNormal = this->TriNormal;
   this->InitialArea = this->TriArea;
   this->InitialMeanArea = nt > 0 ? OrderedSum(this->TriArea) / static_cast<double>(nt) : 0.0;
+  this->BuildAdjacency();
   return true;
 }
 
@@ -169,16 +169,9 @@ void MeshOptimizer::BuildPlaneGroups()
 {
   const TissueTopology& topo = *this->Topology;
   const int32_t nt = topo.NumberOfTriangles;
-  const double* points = this->Points.data();
-  std::vector<Vec3> normal(nt);
-  for (int32_t t = 0; t < nt; ++t)
-  {
-    const auto& tri = topo.Triangles[t];
-    const Vec3 a = Point(points, tri[0]);
-    const Vec3 n = Cross(Point(points, tri[1]) - a, Point(points, tri[2]) - a);
-    const double l = Norm(n);
-    normal[t] = l > 0.0 ? n * (1.0 / l) : Vec3();
-  }
+  auto normal = [this](int32_t t) {
+    return Vec3::From(this->InitialNormal.data() + 3 * static_cast<int64_t>(t));
+  };
   auto exterior = [&](int32_t t) {
     const auto& cells = topo.TriangleCells[t];
     return cells[0] == topo.Exterior || cells[1] == topo.Exterior;
@@ -220,7 +213,7 @@ void MeshOptimizer::BuildPlaneGroups()
       const int32_t plane = static_cast<int32_t>(this->PlaneInterface.size());
       this->PlaneInterface.push_back(i);
       this->TrianglePlane[seed] = plane;
-      Vec3 sum = normal[seed];
+      Vec3 sum = normal(seed);
       queue.assign(1, seed);
       for (size_t q = 0; q < queue.size(); ++q)
       {
@@ -230,10 +223,10 @@ void MeshOptimizer::BuildPlaneGroups()
           {
             const double length = Norm(sum);
             if (this->TrianglePlane[*t] < 0 && topo.TriangleInterface[*t] == i && length > 0.0 &&
-              Dot(normal[*t], sum) >= cosine * length)
+              Dot(normal(*t), sum) >= cosine * length)
             {
               this->TrianglePlane[*t] = plane;
-              sum += normal[*t];
+              sum += normal(*t);
               queue.push_back(*t);
             }
           }
@@ -401,7 +394,7 @@ void MeshOptimizer::TriangleTerms(const double* points)
 }
 
 // The cells' volumes at the positions of the last TriangleTerms, summed in triangle order.
-void MeshOptimizer::CellVolumes()
+void MeshOptimizer::SumCellVolumes()
 {
   const TissueTopology& topo = *this->Topology;
   std::fill(this->CellVolume.begin(), this->CellVolume.end(), 0.0);
@@ -423,7 +416,7 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
   double volumeError = 0.0;
   if (this->Volumes.NumberOfConstrainedCells() > 0)
   {
-    this->CellVolumes();
+    this->SumCellVolumes();
     volumeError = this->Volumes.MeanRelativeError(this->CellVolume);
   }
   const double meanArea = nt > 0 ? OrderedSum(this->TriArea) / nt : 0.0;

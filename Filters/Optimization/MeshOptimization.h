@@ -196,7 +196,7 @@ private:
   void BuildAdjacency();
   void BuildPlaneGroups();
   void TriangleTerms(const double* points);
-  void CellVolumes();
+  void SumCellVolumes();
   bool IsBad(int32_t t, const double* points) const;
   void ClampIntoBox(const double* cur, double* next);
   int64_t CancelFoldOvers(const double* cur, double* next);
