@@ -250,6 +250,21 @@ int DomeCrossings(const double* C, double R, const double a[3], const double dir
   return count;
 }
 
+// The seeds of the Delaunay facet of cell c opposite its vertex i, sorted; the fourth entry -1.
+std::array<int, 4> FacetSeeds(const Delaunay::Cell_handle& c, int i)
+{
+  std::array<int, 4> s{ { -1, -1, -1, -1 } };
+  for (int k = 0, m = 0; k < 4; ++k)
+  {
+    if (k != i)
+    {
+      s[m++] = c->vertex(k)->info();
+    }
+  }
+  std::sort(s.begin(), s.begin() + 3);
+  return s;
+}
+
 struct RawCorner
 {
   SyntheticTissueCorner Corner;
@@ -1271,15 +1286,7 @@ bool SyntheticTissue::ComputeCorners(
     {
       const Delaunay::Cell_handle c = f->first;
       const int i = f->second;
-      std::array<int, 4> s{ { -1, -1, -1, -1 } };
-      for (int k = 0, m = 0; k < 4; ++k)
-      {
-        if (k != i)
-        {
-          s[m++] = c->vertex(k)->info();
-        }
-      }
-      std::sort(s.begin(), s.begin() + 3);
+      const std::array<int, 4> s = FacetSeeds(c, i);
       Point fp[3];
       for (int k = 0; k < 3; ++k)
       {
@@ -1503,15 +1510,7 @@ double SyntheticTissue::LocalScore(int moved, const double p[3], const std::vect
   {
     const Delaunay::Cell_handle c = f->first;
     const int i = f->second;
-    std::array<int, 4> s{ { -1, -1, -1, -1 } };
-    for (int k = 0, m = 0; k < 4; ++k)
-    {
-      if (k != i)
-      {
-        s[m++] = c->vertex(k)->info();
-      }
-    }
-    std::sort(s.begin(), s.begin() + 3);
+    const std::array<int, 4> s = FacetSeeds(c, i);
     const Delaunay::Cell_handle o = c->neighbor(i);
     const bool cInf = dt.is_infinite(c), oInf = dt.is_infinite(o);
     Crossing cr[2];
