@@ -420,21 +420,8 @@ TEST(CellComplexMesher, VoronoiTissueEveryCellClosedVolumesAndCorners)
   }
   // Mesh corners (4 cells, exterior included) near the image corners with the same cells.
   const auto corners = ImageCorners(image, 1);
-  std::map<std::array<int64_t, 4>, std::vector<int32_t>> meshCorners;
   const auto& topo = check.Topology;
-  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
-  {
-    if (topo.CellCount(v) == 4)
-    {
-      std::array<int64_t, 4> key;
-      for (int k = 0; k < 4; ++k)
-      {
-        key[k] = topo.Labels[topo.VertexCells.Begin(v)[k]];
-      }
-      std::sort(key.begin(), key.end());
-      meshCorners[key].push_back(v);
-    }
-  }
+  const auto meshCorners = tissuemesh::testing::MeshCornersByLabels(topo);
   double sum = 0;
   int matched = 0;
   for (const auto& corner : corners)

@@ -4,6 +4,7 @@
 // volumes, mesh corners against the exact corners of port 1; and anisotropic voxels.
 #include "CellComplexMesher.h"
 #include "SyntheticTissueSource.h"
+#include "TissueMeshTesting.h"
 #include "TissueTopology.h"
 
 #include "vtkCellArray.h"
@@ -112,21 +113,8 @@ void CheckSynthetic(const std::array<double, 3>& spacing, double meanLimit, doub
   auto* cornerLabels =
     vtkTypeInt64Array::SafeDownCast(corners->GetPointData()->GetArray("CornerLabels"));
   ASSERT_NE(cornerLabels, nullptr);
-  std::map<std::array<int64_t, 4>, std::vector<int32_t>> meshCorners;
   const auto& t = r.Topology;
-  for (int32_t v = 0; v < t.NumberOfPoints; ++v)
-  {
-    if (t.CellCount(v) == 4)
-    {
-      std::array<int64_t, 4> key;
-      for (int k = 0; k < 4; ++k)
-      {
-        key[k] = t.Labels[t.VertexCells.Begin(v)[k]];
-      }
-      std::sort(key.begin(), key.end());
-      meshCorners[key].push_back(v);
-    }
-  }
+  const auto meshCorners = tissuemesh::testing::MeshCornersByLabels(t);
   const double h = std::min({ spacing[0], spacing[1], spacing[2] });
   int matched = 0;
   double sum = 0;

@@ -404,74 +404,78 @@ TEST(EnergyMeshOptimizer, WithoutImageInputsTheImageTermIsOff)
   EXPECT_EQ(Field(out, "DegenerateTriangles")->GetTuple1(0), 0);
 }
 
+namespace
+{
+// The optimiser on the scene's mesh, its gradient image carrying `fields` instead of its own
+// field data: the output's field data and the messages.
+struct FieldRun
+{
+  vtkSmartPointer<vtkFieldData> Output;
+  std::string Errors, Warnings;
+};
+
+FieldRun RunWithGradientFields(const Scene& s, vtkFieldData* fields, double volumeConstraint = 1)
+{
+  vtkNew<vtkImageData> gradient;
+  gradient->ShallowCopy(s.Gradient);
+  gradient->SetFieldData(fields);
+  vtkNew<EnergyMeshOptimizer> o;
+  o->SetInputData(0, s.Mesh);
+  o->SetInputData(1, gradient);
+  o->SetVolumeConstraint(volumeConstraint);
+  Messages m(o);
+  o->Update();
+  return { o->GetOutput()->GetFieldData(), m.Errors, m.Warnings };
+}
+} // namespace
+
 TEST(EnergyMeshOptimizer, WithoutCellVolumesTheVolumesAreFree)
 {
   Scene s = MakeScene();
+  vtkFieldData* own = s.Gradient->GetFieldData();
   for (int variant = 0; variant < 3; ++variant)
   {
-    vtkNew<vtkImageData> gradient;
-    gradient->ShallowCopy(s.Gradient);
     vtkNew<vtkFieldData> fields;
     if (variant == 1) // one array only
     {
-      fields->AddArray(s.Gradient->GetFieldData()->GetArray("CellVolumes"));
+      fields->AddArray(own->GetArray("CellVolumes"));
     }
     else if (variant == 2) // lengths that do not match
     {
-      fields->AddArray(s.Gradient->GetFieldData()->GetArray("CellVolumes"));
+      fields->AddArray(own->GetArray("CellVolumes"));
       vtkNew<vtkTypeInt64Array> ids;
       ids->SetName("CellVolumeLabels");
       ids->InsertNextValue(2);
       fields->AddArray(ids);
     }
-    gradient->SetFieldData(fields);
-    vtkNew<EnergyMeshOptimizer> o;
-    o->SetInputData(0, s.Mesh);
-    o->SetInputData(1, gradient);
-    Messages m(o);
-    o->Update();
-    EXPECT_TRUE(m.Errors.empty()) << m.Errors;
-    EXPECT_NE(m.Warnings.find("the cell volumes are left free"), std::string::npos)
-      << "variant " << variant << ": " << m.Warnings;
-    EXPECT_EQ(Field(o->GetOutput(), "VolumeTargets")->GetTuple1(0), 0);
-    EXPECT_EQ(Field(o->GetOutput(), "VolumeError")->GetTuple1(20), 0);
+    const FieldRun r = RunWithGradientFields(s, fields);
+    EXPECT_TRUE(r.Errors.empty()) << r.Errors;
+    EXPECT_NE(r.Warnings.find("the cell volumes are left free"), std::string::npos)
+      << "variant " << variant << ": " << r.Warnings;
+    EXPECT_EQ(r.Output->GetArray("VolumeTargets")->GetTuple1(0), 0);
+    EXPECT_EQ(r.Output->GetArray("VolumeError")->GetTuple1(20), 0);
   }
   // Image volumes twice the mesh's: the Gradient input is not of this mesh's image, and the
   // user is told.
   {
-    vtkNew<vtkImageData> other;
-    other->ShallowCopy(s.Gradient);
     vtkNew<vtkFieldData> fields;
-    fields->AddArray(s.Gradient->GetFieldData()->GetArray("CellVolumeLabels"));
+    fields->AddArray(own->GetArray("CellVolumeLabels"));
     vtkNew<vtkDoubleArray> doubled;
-    doubled->DeepCopy(s.Gradient->GetFieldData()->GetArray("CellVolumes"));
+    doubled->DeepCopy(own->GetArray("CellVolumes"));
     for (vtkIdType i = 0; i < doubled->GetNumberOfTuples(); ++i)
     {
       doubled->SetValue(i, 2 * doubled->GetValue(i));
     }
     fields->AddArray(doubled);
-    other->SetFieldData(fields);
-    vtkNew<EnergyMeshOptimizer> o;
-    o->SetInputData(0, s.Mesh);
-    o->SetInputData(1, other);
-    Messages m(o);
-    o->Update();
-    EXPECT_TRUE(m.Errors.empty()) << m.Errors;
-    EXPECT_NE(m.Warnings.find("was the Gradient computed from the label image"), std::string::npos)
-      << m.Warnings;
+    const FieldRun r = RunWithGradientFields(s, fields);
+    EXPECT_TRUE(r.Errors.empty()) << r.Errors;
+    EXPECT_NE(r.Warnings.find("was the Gradient computed from the label image"), std::string::npos)
+      << r.Warnings;
   }
   // VolumeConstraint 0: the arrays are not needed and nothing is said.
-  vtkNew<vtkImageData> bare;
-  bare->ShallowCopy(s.Gradient);
   vtkNew<vtkFieldData> none;
-  bare->SetFieldData(none);
-  vtkNew<EnergyMeshOptimizer> o;
-  o->SetInputData(0, s.Mesh);
-  o->SetInputData(1, bare);
-  o->SetVolumeConstraint(0);
-  Messages m(o);
-  o->Update();
-  EXPECT_TRUE(m.Warnings.empty()) << m.Warnings;
+  const FieldRun bare = RunWithGradientFields(s, none, 0);
+  EXPECT_TRUE(bare.Warnings.empty()) << bare.Warnings;
 }
 
 TEST(EnergyMeshOptimizer, OneAndTwoThreadsGiveTheSameBits)

@@ -6,6 +6,7 @@
 #include "MeshOptimization.h"
 #include "TestMeshOptimizationGrid.h"
 #include "TissueTopology.h"
+#include "TriangleQualityEnergy.h"
 #include "VolumeConstraint.h"
 
 #include <gtest/gtest.h>
@@ -182,27 +183,16 @@ TEST(VolumeConstraint, NeverMovesAVertexAlongAHeldAxis)
   }
   CellVolumeConstraint constraint;
   ASSERT_EQ(constraint.SetTargets(topo, targets), static_cast<int64_t>(targets.size()) - 1);
-  // Unit normals and areas of the triangles, as the optimiser hands them over.
+  // Unit normals and areas of the triangles, from the function the optimiser takes them from.
   std::vector<double> normals(3 * topo.NumberOfTriangles), areas(topo.NumberOfTriangles);
   const std::vector<double>& p = s.Grid.Points;
   for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
   {
     const auto& tri = topo.Triangles[t];
-    double e1[3], e2[3], n[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      e1[a] = p[3 * tri[1] + a] - p[3 * tri[0] + a];
-      e2[a] = p[3 * tri[2] + a] - p[3 * tri[0] + a];
-    }
-    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    areas[t] = 0.5 * len;
-    for (int a = 0; a < 3; ++a)
-    {
-      normals[3 * t + a] = n[a] / len;
-    }
+    Vec3 ga, gb, gc, n, da, db, dc;
+    TriangleQualityEnergy(Vec3::From(&p[3 * tri[0]]), Vec3::From(&p[3 * tri[1]]),
+      Vec3::From(&p[3 * tri[2]]), ga, gb, gc, areas[t], n, da, db, dc);
+    n.To(&normals[3 * t]);
   }
   std::vector<uint8_t> held(topo.NumberOfPoints, 0);
   for (int32_t v = 0; v < topo.NumberOfPoints; ++v)

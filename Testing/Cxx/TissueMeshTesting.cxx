@@ -5,6 +5,7 @@
 #include "vtkMetaImageReader.h"
 #include "vtkNew.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 
@@ -46,6 +47,26 @@ std::string SampleDataFile(const std::string& name)
 {
   const char* env = std::getenv("TISSUEMESH_SAMPLE_DATA");
   return Existing(env && *env ? env : TISSUEMESH_SAMPLE_DATA, name);
+}
+
+std::map<std::array<int64_t, 4>, std::vector<int32_t>> MeshCornersByLabels(
+  const TissueTopology& topology)
+{
+  std::map<std::array<int64_t, 4>, std::vector<int32_t>> corners;
+  for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
+  {
+    if (topology.CellCount(v) == 4)
+    {
+      std::array<int64_t, 4> key;
+      for (int k = 0; k < 4; ++k)
+      {
+        key[k] = topology.Labels[topology.VertexCells.Begin(v)[k]];
+      }
+      std::sort(key.begin(), key.end());
+      corners[key].push_back(v);
+    }
+  }
+  return corners;
 }
 } // namespace testing
 } // namespace tissuemesh

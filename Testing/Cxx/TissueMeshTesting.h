@@ -1,13 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// What several C++ tests share: where the data is, and a clear skip when it is absent.
+// What several C++ tests share: where the data is, a clear skip when it is absent, and the mesh
+// corners of a tissue topology by label tuple.
 #ifndef TissueMeshTesting_h
 #define TissueMeshTesting_h
 
 #include <gtest/gtest.h>
 
+#include "TissueTopology.h"
 #include "vtkSmartPointer.h"
 
+#include <array>
+#include <cstdint>
+#include <map>
 #include <string>
+#include <vector>
 
 class vtkImageData;
 
@@ -22,6 +28,9 @@ std::string SharedDataFile(const std::string& name);
 vtkSmartPointer<vtkImageData> ReadSharedImage(const std::string& name);
 /// Path of a file in the project's own Data/ folder, or "" when absent.
 std::string SampleDataFile(const std::string& name);
+/// The vertices touched by exactly 4 cells (exterior included), by sorted label tuple.
+std::map<std::array<int64_t, 4>, std::vector<int32_t>> MeshCornersByLabels(
+  const TissueTopology& topology);
 } // namespace testing
 } // namespace tissuemesh
 
