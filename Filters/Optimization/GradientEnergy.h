@@ -66,12 +66,11 @@ public:
   /// storing them there otherwise.
   inline double Sample(const Vec3& q, Vec3& grad, FieldCell& cell) const;
 
-  /// Asks the processor to load the values Sample(q) will read. The field is far larger than
-  /// the caches and the mesh's vertices sample it at scattered places, so a loop over vertices
-  /// that prefetches a few vertices ahead hides most of the memory latency (measured: the image
-  /// term took 60 % of an iteration's gather without it). With `cell`, nothing is loaded when
-  /// q lies in the cell it holds.
-  inline void Prefetch(const Vec3& q) const;
+  /// Asks the processor to load the values Sample(q, grad, cell) will read, unless q lies in the
+  /// cell `cell` holds. The field is far larger than the caches and the mesh's vertices sample it
+  /// at scattered places, so a loop over vertices that prefetches a few vertices ahead hides most
+  /// of the memory latency (measured: the image term took 60 % of an iteration's gather without
+  /// it).
   inline void Prefetch(const Vec3& q, const FieldCell& cell) const;
 
 private:
@@ -87,8 +86,6 @@ private:
   static inline double Interpolate(const float c[8], const Location& l, Vec3& grad);
   inline void Load(const Location& l, float c[8]) const;
   inline int64_t BaseOf(const Vec3& q) const;
-  /// Prefetches the cache lines of the cell whose first grid point is `base`.
-  inline void PrefetchCell(int64_t base) const;
 
   /// Index along axis a of the first grid point of the cell that Sample interpolates in at index
   /// coordinate u (clamped to the grid; NaN gives 0).
@@ -138,8 +135,13 @@ inline int64_t LabelGradientField::BaseOf(const Vec3& q) const
   return base;
 }
 
-inline void LabelGradientField::PrefetchCell(int64_t base) const
+inline void LabelGradientField::Prefetch(const Vec3& q, const FieldCell& cell) const
 {
+  const int64_t base = this->BaseOf(q);
+  if (base == cell.Base)
+  {
+    return;
+  }
   const float* v = this->Values + base;
   const int64_t sy = this->Dims[1] > 1 ? this->Strides[1] : 0;
   const int64_t sz = this->Dims[2] > 1 ? this->Strides[2] : 0;
@@ -147,20 +149,6 @@ inline void LabelGradientField::PrefetchCell(int64_t base) const
   PrefetchLine(v + sy);
   PrefetchLine(v + sz);
   PrefetchLine(v + sy + sz);
-}
-
-inline void LabelGradientField::Prefetch(const Vec3& q) const
-{
-  this->PrefetchCell(this->BaseOf(q));
-}
-
-inline void LabelGradientField::Prefetch(const Vec3& q, const FieldCell& cell) const
-{
-  const int64_t base = this->BaseOf(q);
-  if (base != cell.Base)
-  {
-    this->PrefetchCell(base);
-  }
 }
 
 inline LabelGradientField::Location LabelGradientField::Locate(const Vec3& q) const
