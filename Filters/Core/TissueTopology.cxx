@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <unordered_map>
 #include <utility>
 
 namespace tissuemesh
@@ -93,15 +94,40 @@ bool TissueTopology::Build(int64_t numberOfPoints,
   this->NumberOfPoints = static_cast<int32_t>(numberOfPoints);
   this->NumberOfTriangles = static_cast<int32_t>(triangles.size());
 
-  // Compact labels.
-  this->Labels.reserve(2 * labels.size());
-  for (const auto& l : labels)
+  // Compact labels: the distinct labels in order of first use (consecutive triangles mostly
+  // share theirs, so a hash lookup is rare), then sorted; cheaper than sorting all 2 per triangle.
+  std::unordered_map<int64_t, int32_t> firstUse;
+  std::vector<int64_t> distinct;
+  std::vector<std::array<int32_t, 2>> provisional(labels.size());
   {
-    this->Labels.push_back(l[0]);
-    this->Labels.push_back(l[1]);
+    int64_t last[2] = { 0, 0 };
+    int32_t lastIndex[2] = { -1, -1 };
+    for (size_t t = 0; t < labels.size(); ++t)
+    {
+      for (int k = 0; k < 2; ++k)
+      {
+        const int64_t l = labels[t][k];
+        if (lastIndex[k] < 0 || l != last[k])
+        {
+          const auto it = firstUse.emplace(l, static_cast<int32_t>(distinct.size())).first;
+          if (it->second == static_cast<int32_t>(distinct.size()))
+          {
+            distinct.push_back(l);
+          }
+          last[k] = l;
+          lastIndex[k] = it->second;
+        }
+        provisional[t][k] = lastIndex[k];
+      }
+    }
   }
+  this->Labels = distinct;
   std::sort(this->Labels.begin(), this->Labels.end());
-  this->Labels.erase(std::unique(this->Labels.begin(), this->Labels.end()), this->Labels.end());
+  std::vector<int32_t> compact(distinct.size());
+  for (size_t i = 0; i < distinct.size(); ++i)
+  {
+    compact[i] = this->CellIndex(distinct[i]);
+  }
   this->Exterior = this->CellIndex(exteriorLabel);
 
   this->Triangles.resize(triangles.size());
@@ -131,7 +157,7 @@ bool TissueTopology::Build(int64_t numberOfPoints,
         " on both sides";
       return false;
     }
-    this->TriangleCells[t] = { this->CellIndex(labels[t][0]), this->CellIndex(labels[t][1]) };
+    this->TriangleCells[t] = { compact[provisional[t][0]], compact[provisional[t][1]] };
   }
 
   const int32_t nc = static_cast<int32_t>(this->Labels.size());
@@ -169,30 +195,47 @@ bool TissueTopology::Build(int64_t numberOfPoints,
   }
   FillCSR(this->CellTriangles, nc, pairs);
 
-  // Interfaces.
-  std::vector<int64_t> keys(this->NumberOfTriangles);
+  // Interfaces: the distinct cell pairs in order of first use, then sorted.
+  std::unordered_map<int64_t, int32_t> firstPair;
+  std::vector<int64_t> distinctPairs;
+  int64_t lastKey = -1;
+  int32_t lastPair = -1;
+  this->TriangleInterface.reserve(this->NumberOfTriangles);
   for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
   {
     const int32_t a = std::min(this->TriangleCells[t][0], this->TriangleCells[t][1]);
     const int32_t b = std::max(this->TriangleCells[t][0], this->TriangleCells[t][1]);
-    keys[t] = static_cast<int64_t>(a) * nc + b;
+    const int64_t key = static_cast<int64_t>(a) * nc + b;
+    if (key != lastKey)
+    {
+      const auto it = firstPair.emplace(key, static_cast<int32_t>(distinctPairs.size())).first;
+      if (it->second == static_cast<int32_t>(distinctPairs.size()))
+      {
+        distinctPairs.push_back(key);
+      }
+      lastKey = key;
+      lastPair = it->second;
+    }
+    this->TriangleInterface.push_back(lastPair); // provisional, renumbered below
   }
-  std::vector<int64_t> uniqueKeys(keys);
+  std::vector<int64_t> uniqueKeys(distinctPairs);
   std::sort(uniqueKeys.begin(), uniqueKeys.end());
-  uniqueKeys.erase(std::unique(uniqueKeys.begin(), uniqueKeys.end()), uniqueKeys.end());
   this->Interfaces.resize(uniqueKeys.size());
   for (size_t i = 0; i < uniqueKeys.size(); ++i)
   {
     this->Interfaces[i] = { static_cast<int32_t>(uniqueKeys[i] / nc),
       static_cast<int32_t>(uniqueKeys[i] % nc) };
   }
-  this->TriangleInterface.resize(this->NumberOfTriangles);
-  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
+  std::vector<int32_t> sortedPair(distinctPairs.size());
+  for (size_t i = 0; i < distinctPairs.size(); ++i)
   {
-    this->TriangleInterface[t] = static_cast<int32_t>(
-      std::lower_bound(uniqueKeys.begin(), uniqueKeys.end(), keys[t]) - uniqueKeys.begin());
+    sortedPair[i] = static_cast<int32_t>(
+      std::lower_bound(uniqueKeys.begin(), uniqueKeys.end(), distinctPairs[i]) - uniqueKeys.begin());
   }
-
+  for (int32_t& i : this->TriangleInterface)
+  {
+    i = sortedPair[i];
+  }
   return this->BuildEdges(error);
 }
 

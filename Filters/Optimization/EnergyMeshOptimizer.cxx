@@ -382,6 +382,20 @@ int EnergyMeshOptimizer::Execute(
   settings.KeepImageBorder = this->KeepImageBorder;
 
   tissuemesh::MeshOptimizer optimizer;
+  tissuemesh::UseThreadedSMPBackend();
+  optimizer.SetParallelFor([](int64_t n, const tissuemesh::RangeBody& body) {
+    // A single thread, or a loop of a few items, runs in place: no task overhead. The loops over
+    // cells have few items (about 1000) but much work in each, hence the low threshold.
+    const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
+    if (threads <= 1 || n < 64)
+    {
+      tissuemesh::SequentialFor(n, body);
+      return;
+    }
+    const vtkIdType grain = std::max<vtkIdType>(16, static_cast<vtkIdType>(n) / (8 * threads));
+    vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
+      [&body](vtkIdType begin, vtkIdType end) { body(begin, end); });
+  });
   if (!optimizer.Setup(topology, points, field.IsSet() ? &field : nullptr, settings, error))
   {
     vtkErrorMacro(<< error);
@@ -416,20 +430,6 @@ int EnergyMeshOptimizer::Execute(
       volumeTargets = optimizer.SetCellVolumeTargets(targets);
     }
   }
-  tissuemesh::UseThreadedSMPBackend();
-  optimizer.SetParallelFor([](int64_t n, const tissuemesh::RangeBody& body) {
-    // Small loops, or a single thread, run in place: no task overhead.
-    const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
-    if (threads <= 1 || n < 4096)
-    {
-      tissuemesh::SequentialFor(n, body);
-      return;
-    }
-    const vtkIdType grain = std::max<vtkIdType>(1024, static_cast<vtkIdType>(n) / (8 * threads));
-    vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
-      [&body](vtkIdType begin, vtkIdType end) { body(begin, end); });
-  });
-
   this->SetProgressText("Optimising the tissue mesh");
   this->UpdateProgress(0.0);
   std::vector<tissuemesh::EnergyValues> history;

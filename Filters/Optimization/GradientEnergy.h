@@ -66,14 +66,6 @@ public:
   /// storing them there otherwise.
   inline double Sample(const Vec3& q, Vec3& grad, FieldCell& cell) const;
 
-  /// Asks the processor to load the values Sample(q, grad, cell) will read, unless q lies in the
-  /// cell `cell` holds. The field is far larger than the caches and the mesh's vertices sample it
-  /// at scattered places, so a loop over vertices that prefetches a few vertices ahead hides most
-  /// of the memory latency (measured: the image term took 60 % of an iteration's gather without
-  /// it).
-  inline void Prefetch(const Vec3& q, const FieldCell& cell) const;
-
-private:
   /// Where q falls: the index of the cell's first grid point, the fractions inside it and the
   /// derivative of the index coordinates (0 along a clamped axis); the offsets of the 8 values.
   struct Location
@@ -83,9 +75,18 @@ private:
     int64_t Step[3];
   };
   inline Location Locate(const Vec3& q) const;
+
+  /// Asks the processor to load the values Sample(l, grad, cell) will read, unless they are
+  /// those `cell` holds. The field is far larger than the caches and the mesh's vertices sample
+  /// it at scattered places: locating a block of vertices and prefetching all their cells before
+  /// sampling any keeps many reads in flight.
+  inline void Prefetch(const Location& l, const FieldCell& cell) const;
+  /// Sample(q, grad, cell) at l = Locate(q).
+  inline double Sample(const Location& l, Vec3& grad, FieldCell& cell) const;
+
+private:
   static inline double Interpolate(const float c[8], const Location& l, Vec3& grad);
   inline void Load(const Location& l, float c[8]) const;
-  inline int64_t BaseOf(const Vec3& q) const;
 
   /// Index along axis a of the first grid point of the cell that Sample interpolates in at index
   /// coordinate u (clamped to the grid; NaN gives 0).
@@ -124,31 +125,17 @@ inline void PrefetchLine(const float* p)
 #endif
 }
 
-inline int64_t LabelGradientField::BaseOf(const Vec3& q) const
+inline void LabelGradientField::Prefetch(const Location& l, const FieldCell& cell) const
 {
-  const double p[3] = { q.X, q.Y, q.Z };
-  int64_t base = 0;
-  for (int a = 0; a < 3; ++a)
-  {
-    base += this->LowerIndex(this->Scale[a] * p[a] + this->Offset[a], a) * this->Strides[a];
-  }
-  return base;
-}
-
-inline void LabelGradientField::Prefetch(const Vec3& q, const FieldCell& cell) const
-{
-  const int64_t base = this->BaseOf(q);
-  if (base == cell.Base)
+  if (l.Base == cell.Base)
   {
     return;
   }
-  const float* v = this->Values + base;
-  const int64_t sy = this->Dims[1] > 1 ? this->Strides[1] : 0;
-  const int64_t sz = this->Dims[2] > 1 ? this->Strides[2] : 0;
+  const float* v = this->Values + l.Base;
   PrefetchLine(v);
-  PrefetchLine(v + sy);
-  PrefetchLine(v + sz);
-  PrefetchLine(v + sy + sz);
+  PrefetchLine(v + l.Step[1]);
+  PrefetchLine(v + l.Step[2]);
+  PrefetchLine(v + l.Step[1] + l.Step[2]);
 }
 
 inline LabelGradientField::Location LabelGradientField::Locate(const Vec3& q) const
@@ -223,7 +210,11 @@ inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad) const
 
 inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad, FieldCell& cell) const
 {
-  const Location l = this->Locate(q);
+  return this->Sample(this->Locate(q), grad, cell);
+}
+
+inline double LabelGradientField::Sample(const Location& l, Vec3& grad, FieldCell& cell) const
+{
   if (l.Base != cell.Base)
   {
     this->Load(l, cell.Values);

@@ -14,20 +14,37 @@ namespace tissuemesh
 {
 namespace
 {
-// Sum in index order: the same value whatever the number of threads.
-double OrderedSum(const std::vector<double>& values)
+// Sums of per-vertex or per-triangle values: partial sums over fixed blocks, in parallel, then
+// the blocks in order; the blocks do not depend on the threads, so neither does the result.
+constexpr int64_t SumBlock = 8192;
+
+template <typename Term>
+double BlockedSum(int64_t n, const ParallelFor& parallelFor, std::vector<double>& partial,
+  const Term& term)
 {
+  const int64_t blocks = (n + SumBlock - 1) / SumBlock;
+  partial.assign(blocks, 0.0);
+  parallelFor(blocks, [&](int64_t begin, int64_t end) {
+    for (int64_t b = begin; b < end; ++b)
+    {
+      double s = 0.0;
+      for (int64_t i = b * SumBlock; i < std::min(n, (b + 1) * SumBlock); ++i)
+      {
+        s += term(i);
+      }
+      partial[b] = s;
+    }
+  });
   double s = 0.0;
-  for (double v : values)
+  for (double p : partial)
   {
-    s += v;
+    s += p;
   }
   return s;
 }
 
-// How many vertices ahead the image field is prefetched: enough to cover a memory access with
-// the work of the vertices in between (8 to 32 measured alike).
-constexpr int32_t PrefetchDistance = 16;
+// Vertices whose field cells are prefetched together before any is sampled (SampleField).
+constexpr int FieldBlock = 32;
 
 inline Vec3 Point(const double* points, int32_t v)
 {
@@ -90,7 +107,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->TriBarycentre.assign(3 * nt, 0.0);
   this->TriArea.assign(nt, 0.0);
   this->TriEnergyQ.assign(nt, 0.0);
-  this->TriGrad.assign(9 * nt, 0.0);
+  this->TriGrad.assign(18 * nt, 0.0);
   this->TriBad.assign(nt, 0);
   this->TriVolume.assign(nt, 0.0);
   this->CellVolume.assign(topology.Labels.size(), 0.0);
@@ -150,7 +167,9 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->TriangleTerms(this->Points.data());
   this->InitialNormal = this->TriNormal;
   this->InitialArea = this->TriArea;
-  this->InitialMeanArea = nt > 0 ? OrderedSum(this->TriArea) / static_cast<double>(nt) : 0.0;
+  this->InitialMeanArea = nt > 0
+    ? BlockedSum(nt, this->For, this->Partial, [this](int64_t t) { return this->TriArea[t]; }) / nt
+    : 0.0;
   this->BuildAdjacency();
   return true;
 }
@@ -358,10 +377,10 @@ void MeshOptimizer::SetCornerTargets(const std::vector<CornerMatch>& matches)
   }
 }
 
-// Per triangle: unit normal, barycentre, area, quality energy, and the part of the regularity
-// gradient that does not depend on the mean area: 1/3 (wQ dE_qual + wS 2 A dA) per vertex. The
-// remaining -1/3 wS 2 meanA dA is added in the vertex gather (dA from the stored unit normal),
-// which keeps the gradient exact without a second pass over the triangles.
+// Per triangle: unit normal, barycentre, area, quality energy; per corner, the part of the
+// regularity gradient that does not depend on the mean area, 1/3 (wQ dE_qual + wS 2 A dA), and
+// dA itself: the vertex gather adds the remaining -1/3 wS 2 meanA dA, which keeps the gradient
+// exact without a second pass over the triangles.
 void MeshOptimizer::TriangleTerms(const double* points)
 {
   const TissueTopology& topo = *this->Topology;
@@ -381,10 +400,13 @@ void MeshOptimizer::TriangleTerms(const double* points)
       nh.To(this->TriNormal.data() + 3 * t);
       ((a + b + c) * (1.0 / 3.0)).To(this->TriBarycentre.data() + 3 * t);
       const double s2 = ws3 * 2.0 * area;
-      double* g = this->TriGrad.data() + 9 * t;
+      double* g = this->TriGrad.data() + 18 * t;
       (ga * wq3 + da * s2).To(g);
-      (gb * wq3 + db * s2).To(g + 3);
-      (gc * wq3 + dc * s2).To(g + 6);
+      da.To(g + 3);
+      (gb * wq3 + db * s2).To(g + 6);
+      db.To(g + 9);
+      (gc * wq3 + dc * s2).To(g + 12);
+      dc.To(g + 15);
       if (volumes)
       {
         this->TriVolume[t] = Dot(a - origin, Cross(b - origin, c - origin)) / 6.0;
@@ -393,7 +415,47 @@ void MeshOptimizer::TriangleTerms(const double* points)
   });
 }
 
+// The image term of every vertex: its energy in VertexEnergyG, its weighted gradient in Grad.
+// A loop of its own: the field is far larger than the caches, and a short loop body lets the
+// processor keep many of its scattered reads in flight (with the sampling inside the vertex
+// gather, the image term took two thirds of the gather).
+void MeshOptimizer::SampleField(const double* points)
+{
+  const TissueTopology& topo = *this->Topology;
+  const double w = this->Settings.GradientWeight;
+  this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+    LabelGradientField::Location where[FieldBlock];
+    for (int64_t b0 = begin; b0 < end; b0 += FieldBlock)
+    {
+      const int n = static_cast<int>(std::min<int64_t>(FieldBlock, end - b0));
+      if (this->Field != nullptr)
+      {
+        for (int j = 0; j < n; ++j)
+        {
+          where[j] = this->Field->Locate(Point(points, static_cast<int32_t>(b0 + j)));
+          this->Field->Prefetch(where[j], this->FieldCells[b0 + j]);
+        }
+      }
+      for (int j = 0; j < n; ++j)
+      {
+        const int64_t vi = b0 + j;
+        Vec3 g;
+        double e = 0.0;
+        if (this->Field != nullptr && topo.VertexTriangles.Size(static_cast<int32_t>(vi)) > 0)
+        {
+          e = -this->Field->Sample(where[j], g, this->FieldCells[vi]);
+          g *= -w;
+        }
+        g.To(this->Grad.data() + 3 * vi);
+        this->VertexEnergyG[vi] = e;
+      }
+    }
+  });
+}
+
 // The cells' volumes at the positions of the last TriangleTerms, summed in triangle order.
+// Sequential: a sum per cell over its triangles (in parallel) reads the triangles' volumes out of
+// order, which on large meshes costs more than this pass.
 void MeshOptimizer::SumCellVolumes()
 {
   const TissueTopology& topo = *this->Topology;
@@ -419,10 +481,13 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
     this->SumCellVolumes();
     volumeError = this->Volumes.MeanRelativeError(this->CellVolume);
   }
-  const double meanArea = nt > 0 ? OrderedSum(this->TriArea) / nt : 0.0;
+  const double meanArea = nt > 0
+    ? BlockedSum(nt, this->For, this->Partial, [this](int64_t t) { return this->TriArea[t]; }) / nt
+    : 0.0;
   FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(),
     this->TriBarycentre.data(), this->Planes, this->For);
 
+  this->SampleField(points);
   const double meanTerm = s.SizeWeight / 3.0 * 2.0 * meanArea;
   // Per vertex: gather every term from its own adjacency (no scatter, no atomics).
   this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
@@ -430,19 +495,8 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
     {
       const int32_t v = static_cast<int32_t>(vi);
       const Vec3 p = Point(points, v);
-      Vec3 g, gt;
-      double eg = 0.0;
-      if (this->Field != nullptr && topo.VertexTriangles.Size(v) > 0)
-      {
-        // Prefetch the field where a vertex a few places ahead samples it (see Prefetch).
-        if (vi + PrefetchDistance < end)
-        {
-          const int32_t ahead = v + PrefetchDistance;
-          this->Field->Prefetch(Point(points, ahead), this->FieldCells[ahead]);
-        }
-        eg = GradientEnergy(*this->Field, p, gt, this->FieldCells[v]);
-        g += gt * s.GradientWeight;
-      }
+      // The image term is in Grad already (SampleField).
+      Vec3 g = Vec3::From(this->Grad.data() + 3 * vi), gt;
       double ep = 0.0;
       for (const int32_t* i = this->VertexInterfaces.Begin(v); i != this->VertexInterfaces.End(v);
            ++i)
@@ -458,43 +512,34 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
       {
         g += gt * s.LineWeight;
       }
+      // The triangles' parts (see TriangleTerms).
       const int32_t o0 = topo.VertexTriangles.Offsets[v], o1 = topo.VertexTriangles.Offsets[v + 1];
       Vec3 areaGradient;
       for (int32_t i = o0; i < o1; ++i)
       {
-        const int32_t t = topo.VertexTriangles.Items[i];
-        const int k = this->VertexTriangleSlot[i];
-        const double* gt3 = this->TriGrad.data() + 9 * static_cast<int64_t>(t) + 3 * k;
-        g.X += gt3[0];
-        g.Y += gt3[1];
-        g.Z += gt3[2];
-        // dA/dP(v) = 1/2 (P(next) - P(previous)) x n, in the triangle's winding order.
-        const auto& tri = topo.Triangles[t];
-        const Vec3 d = Point(points, tri[k == 2 ? 0 : k + 1]) - Point(points, tri[k == 0 ? 2 : k - 1]);
-        areaGradient += Cross(d, Vec3::From(this->TriNormal.data() + 3 * static_cast<int64_t>(t)));
+        const double* c = this->TriGrad.data() +
+          (18 * static_cast<int64_t>(topo.VertexTriangles.Items[i]) + 6 * this->VertexTriangleSlot[i]);
+        g += Vec3::From(c);
+        areaGradient += Vec3::From(c + 3);
       }
-      g -= areaGradient * (0.5 * meanTerm);
+      g -= areaGradient * meanTerm;
       g.To(this->Grad.data() + 3 * vi);
-      this->VertexEnergyG[v] = eg;
       this->VertexEnergyP[v] = ep;
       this->VertexEnergyL[v] = el;
     }
   });
 
-  // Sums in index order, one pass per array family: the same bits whatever the threads.
+  // Sums over fixed blocks (BlockedSum): the same bits whatever the threads.
   EnergyValues e;
-  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
-  {
-    e.Gradient += this->VertexEnergyG[v];
-    e.Planarity += this->VertexEnergyP[v];
-    e.Line += this->VertexEnergyL[v];
-  }
-  for (int32_t t = 0; t < nt; ++t)
-  {
+  const int64_t nv = topo.NumberOfPoints;
+  e.Gradient = BlockedSum(nv, this->For, this->Partial, [this](int64_t v) { return this->VertexEnergyG[v]; });
+  e.Planarity = BlockedSum(nv, this->For, this->Partial, [this](int64_t v) { return this->VertexEnergyP[v]; });
+  e.Line = BlockedSum(nv, this->For, this->Partial, [this](int64_t v) { return this->VertexEnergyL[v]; });
+  e.Quality = BlockedSum(nt, this->For, this->Partial, [this](int64_t t) { return this->TriEnergyQ[t]; });
+  e.Size = BlockedSum(nt, this->For, this->Partial, [this, meanArea](int64_t t) {
     double unused;
-    e.Quality += this->TriEnergyQ[t];
-    e.Size += TriangleSizeEnergy(this->TriArea[t], meanArea, unused);
-  }
+    return TriangleSizeEnergy(this->TriArea[t], meanArea, unused);
+  });
   e.Quality /= 3.0;
   e.Size /= 3.0;
   e.VolumeError = volumeError;
@@ -695,12 +740,14 @@ int64_t MeshOptimizer::Step(int iteration)
     // on their own, border vertices keep to their box faces, and vertices whose move the guard
     // cancelled stay where they are.
     this->HeldAxes.resize(topo.NumberOfPoints);
-    for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
-    {
-      this->HeldAxes[v] = this->CornerIndex[v] >= 0 || this->Rejected[v]
-        ? 7u
-        : static_cast<uint8_t>(this->BorderAxes[v] & 7u);
-    }
+    this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+      for (int64_t v = begin; v < end; ++v)
+      {
+        this->HeldAxes[v] = this->CornerIndex[v] >= 0 || this->Rejected[v]
+          ? 7u
+          : static_cast<uint8_t>(this->BorderAxes[v] & 7u);
+      }
+    });
     // Evaluate left the triangles and the cells' volumes of the current positions.
     if (!this->Volumes.Project(cur, next, this->TriNormal.data(), this->TriArea.data(),
           this->CellVolume, this->HeldAxes.data(), s.VolumeConstraint, s.MaximumStep, this->For))

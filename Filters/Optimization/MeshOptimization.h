@@ -196,6 +196,7 @@ private:
   void BuildAdjacency();
   void BuildPlaneGroups();
   void TriangleTerms(const double* points);
+  void SampleField(const double* points);
   void SumCellVolumes();
   bool IsBad(int32_t t, const double* points) const;
   void ClampIntoBox(const double* cur, double* next);
@@ -217,7 +218,10 @@ private:
   int64_t NumberOfMatched = 0;
 
   // Per-triangle work arrays (allocated once).
-  std::vector<double> TriNormal, TriBarycentre, TriArea, TriEnergyQ, TriGrad;
+  std::vector<double> TriNormal, TriBarycentre, TriArea, TriEnergyQ;
+  // Per triangle, per corner k: at 6k the regularity gradient at that vertex without the
+  // mean-area part, at 6k + 3 the area gradient (18 doubles per triangle).
+  std::vector<double> TriGrad;
   std::vector<double> TriVolume;  // signed volume of the tetrahedron (VolumeOrigin, triangle)
   double VolumeOrigin[3] = { 0, 0, 0 };
   std::vector<double> CellVolume; // per compact cell, at the current positions
@@ -235,6 +239,7 @@ private:
   std::vector<double> PreviousGradient; // per vertex, the gradient of the last step
   std::vector<int32_t> Wave, Candidates; // work lists of the fold-over guard (capacity reused)
   std::vector<InterfacePlane> Planes;
+  std::vector<double> Partial; // block sums (BlockedSum)
   EnergyValues LastEnergy;
 };
 } // namespace tissuemesh

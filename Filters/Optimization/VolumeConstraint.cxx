@@ -14,6 +14,11 @@ struct CellVolumeConstraint::Solver
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> Factor;
   Eigen::VectorXd Diagonal; // diagonal of J J^T when it was factorised
   bool Factored = false;
+  // The lower triangle of J M^-1 J^T, column by column (the pattern is that of cells sharing a
+  // vertex, known from the topology); per vertex, for each pair of its constrained cells, the
+  // place of that pair's entry, so the matrix is summed in place in vertex order.
+  Eigen::SparseMatrix<double> Matrix;
+  std::vector<int32_t> PairEntry;
 };
 
 CellVolumeConstraint::CellVolumeConstraint() = default;
@@ -71,6 +76,74 @@ int64_t CellVolumeConstraint::SetTargets(
   this->CellGradient.assign(3 * vc.Items.size(), 0.0);
   this->InverseArea.assign(topology.NumberOfPoints, 0.0);
   this->System.reset(new Solver);
+
+  const int32_t n = static_cast<int32_t>(this->Cells.size());
+  // The vertices of each constrained cell.
+  std::vector<std::pair<int32_t, int32_t>> rowVertex;
+  rowVertex.reserve(vc.Items.size());
+  for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
+  {
+    for (const int32_t* c = vc.Begin(v); c != vc.End(v); ++c)
+    {
+      if (this->Constraint[*c] >= 0)
+      {
+        rowVertex.emplace_back(this->Constraint[*c], v);
+      }
+    }
+  }
+  CSR cellVertices;
+  FillCSR(cellVertices, n, rowVertex);
+  // Pattern of the lower triangle of J M^-1 J^T, column by column: column b holds b and the
+  // constrained cells a > b that share a vertex with b, ascending.
+  Eigen::SparseMatrix<double>& m = this->System->Matrix;
+  m.resize(n, n);
+  std::vector<int> outer(1, 0), inner;
+  inner.reserve(8 * static_cast<size_t>(n));
+  std::vector<int32_t> seen(n, -1);
+  for (int32_t b = 0; b < n; ++b)
+  {
+    const size_t first = inner.size();
+    inner.push_back(b);
+    for (const int32_t* v = cellVertices.Begin(b); v != cellVertices.End(b); ++v)
+    {
+      for (const int32_t* c = vc.Begin(*v); c != vc.End(*v); ++c)
+      {
+        const int32_t a = this->Constraint[*c];
+        if (a > b && seen[a] != b)
+        {
+          seen[a] = b;
+          inner.push_back(a);
+        }
+      }
+    }
+    std::sort(inner.begin() + first + 1, inner.end());
+    outer.push_back(static_cast<int>(inner.size()));
+  }
+  m.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+  std::copy(outer.begin(), outer.end(), m.outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), m.innerIndexPtr());
+  std::fill(m.valuePtr(), m.valuePtr() + inner.size(), 0.0);
+  // The entry of each pair (a >= b) of constrained cells of each vertex, in the order the
+  // assembly visits them.
+  std::vector<int32_t>& pairEntry = this->System->PairEntry;
+  pairEntry.clear();
+  for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
+  {
+    for (const int32_t* i = vc.Begin(v); i != vc.End(v); ++i)
+    {
+      const int32_t a = this->Constraint[*i];
+      for (const int32_t* j = vc.Begin(v); j != vc.End(v) && a >= 0; ++j)
+      {
+        const int32_t b = this->Constraint[*j];
+        if (b >= 0 && b <= a)
+        {
+          pairEntry.push_back(static_cast<int32_t>(
+            std::lower_bound(inner.begin() + outer[b], inner.begin() + outer[b + 1], a) -
+            inner.begin()));
+        }
+      }
+    }
+  }
   return static_cast<int64_t>(this->Cells.size());
 }
 
@@ -132,9 +205,10 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   const int32_t n = static_cast<int32_t>(this->Cells.size());
   if (!s.Factored)
   {
-    // J J^T, summed in vertex order.
-    std::vector<Eigen::Triplet<double>> entries;
-    entries.reserve(4 * vc.Items.size());
+    // J M^-1 J^T (lower triangle), summed in place in vertex order.
+    Eigen::SparseMatrix<double>& m = s.Matrix;
+    std::fill(m.valuePtr(), m.valuePtr() + m.nonZeros(), 0.0);
+    const int32_t* entry = s.PairEntry.data();
     for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
     {
       for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
@@ -143,33 +217,34 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
         for (int32_t j = vc.Offsets[v]; j < vc.Offsets[v + 1] && a >= 0; ++j)
         {
           const int32_t b = this->Constraint[vc.Items[j]];
-          if (b >= 0)
+          if (b >= 0 && b <= a)
           {
             const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
             const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
-            entries.emplace_back(
-              a, b, (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v]);
+            m.valuePtr()[*entry++] +=
+              (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v];
           }
         }
       }
     }
     // A cell all of whose vertices are held has an empty row: a unit diagonal (its mu moves
     // nothing). A tiny relative ridge keeps the factorisation safe on near-dependent rows.
-    Eigen::SparseMatrix<double> m(n, n);
-    m.setFromTriplets(entries.begin(), entries.end());
     for (int32_t c = 0; c < n; ++c)
     {
-      double& d = m.coeffRef(c, c);
+      double& d = m.valuePtr()[m.outerIndexPtr()[c]]; // the diagonal leads each lower column
       d = d > 0.0 ? d * (1.0 + 1e-10) : 1.0;
     }
-    s.Factor.compute(m);
+    s.Factor.compute(m); // reads the lower triangle
     if (s.Factor.info() != Eigen::Success)
     {
       return false;
     }
     s.Factored = true;
   }
-  // Right side: -f (V - V_image) - J (Q - P), and the diagonal of J J^T, summed in vertex order.
+  // Right side: -f (V - V_image) - J (Q - P), and the diagonal of J M^-1 J^T, summed in vertex
+  // order. Sequential: summed cell by cell instead (in parallel, over each cell's entries), the
+  // reads jump across the per-entry gradients, and on the FacetDistance 1 mesh (700 k entries)
+  // that was 25 times slower.
   Eigen::VectorXd rhs(n);
   Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
   for (int32_t r = 0; r < n; ++r)
