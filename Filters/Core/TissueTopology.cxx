@@ -35,6 +35,48 @@ void SortUniqueRows(CSR& csr)
   csr.Offsets = std::move(offsets);
 }
 
+// Distinct keys in the order of their first use. Consecutive keys of a triangle list mostly
+// repeat, so each caller keeps the last key it gave (Last) and skips the hash lookup for it;
+// only the distinct keys are sorted then (Ranks), instead of one key per triangle.
+struct FirstUse
+{
+  struct Last
+  {
+    int64_t Key = 0;
+    int32_t Index = -1;
+  };
+  std::unordered_map<int64_t, int32_t> Indices;
+  std::vector<int64_t> Keys;
+
+  int32_t Index(int64_t key, Last& last)
+  {
+    if (last.Index < 0 || key != last.Key)
+    {
+      const auto it = this->Indices.emplace(key, static_cast<int32_t>(this->Keys.size())).first;
+      if (it->second == static_cast<int32_t>(this->Keys.size()))
+      {
+        this->Keys.push_back(key);
+      }
+      last = { key, it->second };
+    }
+    return last.Index;
+  }
+
+  /// The keys sorted into `sorted`; the place in it of each key, by first-use index.
+  std::vector<int32_t> Ranks(std::vector<int64_t>& sorted) const
+  {
+    sorted = this->Keys;
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<int32_t> rank(this->Keys.size());
+    for (size_t i = 0; i < this->Keys.size(); ++i)
+    {
+      rank[i] = static_cast<int32_t>(
+        std::lower_bound(sorted.begin(), sorted.end(), this->Keys[i]) - sorted.begin());
+    }
+    return rank;
+  }
+};
+
 void Cross(const double a[3], const double b[3], double c[3])
 {
   c[0] = a[1] * b[2] - a[2] * b[1];
@@ -94,40 +136,20 @@ bool TissueTopology::Build(int64_t numberOfPoints,
   this->NumberOfPoints = static_cast<int32_t>(numberOfPoints);
   this->NumberOfTriangles = static_cast<int32_t>(triangles.size());
 
-  // Compact labels: the distinct labels in order of first use (consecutive triangles mostly
-  // share theirs, so a hash lookup is rare), then sorted; cheaper than sorting all 2 per triangle.
-  std::unordered_map<int64_t, int32_t> firstUse;
-  std::vector<int64_t> distinct;
+  // Compact labels: the distinct labels, sorted (FirstUse).
+  FirstUse labelUse;
   std::vector<std::array<int32_t, 2>> provisional(labels.size());
   {
-    int64_t last[2] = { 0, 0 };
-    int32_t lastIndex[2] = { -1, -1 };
+    FirstUse::Last last[2];
     for (size_t t = 0; t < labels.size(); ++t)
     {
       for (int k = 0; k < 2; ++k)
       {
-        const int64_t l = labels[t][k];
-        if (lastIndex[k] < 0 || l != last[k])
-        {
-          const auto it = firstUse.emplace(l, static_cast<int32_t>(distinct.size())).first;
-          if (it->second == static_cast<int32_t>(distinct.size()))
-          {
-            distinct.push_back(l);
-          }
-          last[k] = l;
-          lastIndex[k] = it->second;
-        }
-        provisional[t][k] = lastIndex[k];
+        provisional[t][k] = labelUse.Index(labels[t][k], last[k]);
       }
     }
   }
-  this->Labels = distinct;
-  std::sort(this->Labels.begin(), this->Labels.end());
-  std::vector<int32_t> compact(distinct.size());
-  for (size_t i = 0; i < distinct.size(); ++i)
-  {
-    compact[i] = this->CellIndex(distinct[i]);
-  }
+  const std::vector<int32_t> compact = labelUse.Ranks(this->Labels);
   this->Exterior = this->CellIndex(exteriorLabel);
 
   this->Triangles.resize(triangles.size());
@@ -195,46 +217,27 @@ bool TissueTopology::Build(int64_t numberOfPoints,
   }
   FillCSR(this->CellTriangles, nc, pairs);
 
-  // Interfaces: the distinct cell pairs in order of first use, then sorted.
-  std::unordered_map<int64_t, int32_t> firstPair;
-  std::vector<int64_t> distinctPairs;
-  int64_t lastKey = -1;
-  int32_t lastPair = -1;
-  this->TriangleInterface.reserve(this->NumberOfTriangles);
+  // Interfaces: the distinct cell pairs, sorted (FirstUse).
+  FirstUse pairUse;
+  FirstUse::Last last;
+  this->TriangleInterface.resize(this->NumberOfTriangles);
   for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
   {
     const int32_t a = std::min(this->TriangleCells[t][0], this->TriangleCells[t][1]);
     const int32_t b = std::max(this->TriangleCells[t][0], this->TriangleCells[t][1]);
-    const int64_t key = static_cast<int64_t>(a) * nc + b;
-    if (key != lastKey)
-    {
-      const auto it = firstPair.emplace(key, static_cast<int32_t>(distinctPairs.size())).first;
-      if (it->second == static_cast<int32_t>(distinctPairs.size()))
-      {
-        distinctPairs.push_back(key);
-      }
-      lastKey = key;
-      lastPair = it->second;
-    }
-    this->TriangleInterface.push_back(lastPair); // provisional, renumbered below
+    this->TriangleInterface[t] = pairUse.Index(static_cast<int64_t>(a) * nc + b, last);
   }
-  std::vector<int64_t> uniqueKeys(distinctPairs);
-  std::sort(uniqueKeys.begin(), uniqueKeys.end());
-  this->Interfaces.resize(uniqueKeys.size());
-  for (size_t i = 0; i < uniqueKeys.size(); ++i)
+  std::vector<int64_t> sortedPairs;
+  const std::vector<int32_t> rank = pairUse.Ranks(sortedPairs);
+  this->Interfaces.resize(sortedPairs.size());
+  for (size_t i = 0; i < sortedPairs.size(); ++i)
   {
-    this->Interfaces[i] = { static_cast<int32_t>(uniqueKeys[i] / nc),
-      static_cast<int32_t>(uniqueKeys[i] % nc) };
-  }
-  std::vector<int32_t> sortedPair(distinctPairs.size());
-  for (size_t i = 0; i < distinctPairs.size(); ++i)
-  {
-    sortedPair[i] = static_cast<int32_t>(
-      std::lower_bound(uniqueKeys.begin(), uniqueKeys.end(), distinctPairs[i]) - uniqueKeys.begin());
+    this->Interfaces[i] = { static_cast<int32_t>(sortedPairs[i] / nc),
+      static_cast<int32_t>(sortedPairs[i] % nc) };
   }
   for (int32_t& i : this->TriangleInterface)
   {
-    i = sortedPair[i];
+    i = rank[i]; // from first-use to sorted order
   }
   return this->BuildEdges(error);
 }

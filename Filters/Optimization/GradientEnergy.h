@@ -62,9 +62,6 @@ public:
 
   /// Interpolated value at q and its exact gradient with respect to q (same units).
   inline double Sample(const Vec3& q, Vec3& grad) const;
-  /// The same, reading the cell's values from `cell` when q lies in the cell it holds, and
-  /// storing them there otherwise.
-  inline double Sample(const Vec3& q, Vec3& grad, FieldCell& cell) const;
 
   /// Where q falls: the index of the cell's first grid point, the fractions inside it and the
   /// derivative of the index coordinates (0 along a clamped axis); the offsets of the 8 values.
@@ -81,7 +78,8 @@ public:
   /// it at scattered places: locating a block of vertices and prefetching all their cells before
   /// sampling any keeps many reads in flight.
   inline void Prefetch(const Location& l, const FieldCell& cell) const;
-  /// Sample(q, grad, cell) at l = Locate(q).
+  /// Sample(q, grad) at l = Locate(q), reading the cell's values from `cell` when l lies in the
+  /// cell it holds, and storing them there otherwise.
   inline double Sample(const Location& l, Vec3& grad, FieldCell& cell) const;
 
 private:
@@ -208,11 +206,6 @@ inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad) const
   return Interpolate(c, l, grad);
 }
 
-inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad, FieldCell& cell) const
-{
-  return this->Sample(this->Locate(q), grad, cell);
-}
-
 inline double LabelGradientField::Sample(const Location& l, Vec3& grad, FieldCell& cell) const
 {
   if (l.Base != cell.Base)
@@ -223,10 +216,12 @@ inline double LabelGradientField::Sample(const Location& l, Vec3& grad, FieldCel
   return Interpolate(cell.Values, l, grad);
 }
 
-/// Image attachment energy of one vertex through its cell cache (see FieldCell).
-inline double GradientEnergy(const LabelGradientField& field, const Vec3& q, Vec3& grad, FieldCell& cell)
+/// Image attachment energy of one vertex at l = field.Locate(q), through its cell cache (see
+/// FieldCell).
+inline double GradientEnergy(const LabelGradientField& field,
+  const LabelGradientField::Location& l, Vec3& grad, FieldCell& cell)
 {
-  const double value = field.Sample(q, grad, cell);
+  const double value = field.Sample(l, grad, cell);
   grad *= -1.0;
   return -value;
 }

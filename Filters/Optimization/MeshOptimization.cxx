@@ -19,11 +19,10 @@ namespace
 constexpr int64_t SumBlock = 8192;
 
 template <typename Term>
-double BlockedSum(int64_t n, const ParallelFor& parallelFor, std::vector<double>& partial,
-  const Term& term)
+double BlockedSum(int64_t n, const ParallelFor& parallelFor, const Term& term)
 {
   const int64_t blocks = (n + SumBlock - 1) / SumBlock;
-  partial.assign(blocks, 0.0);
+  std::vector<double> partial(blocks, 0.0);
   parallelFor(blocks, [&](int64_t begin, int64_t end) {
     for (int64_t b = begin; b < end; ++b)
     {
@@ -168,7 +167,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->InitialNormal = this->TriNormal;
   this->InitialArea = this->TriArea;
   this->InitialMeanArea = nt > 0
-    ? BlockedSum(nt, this->For, this->Partial, [this](int64_t t) { return this->TriArea[t]; }) / nt
+    ? BlockedSum(nt, this->For, [this](int64_t t) { return this->TriArea[t]; }) / nt
     : 0.0;
   this->BuildAdjacency();
   return true;
@@ -422,29 +421,33 @@ void MeshOptimizer::TriangleTerms(const double* points)
 void MeshOptimizer::SampleField(const double* points)
 {
   const TissueTopology& topo = *this->Topology;
+  if (this->Field == nullptr)
+  {
+    std::fill(this->Grad.begin(), this->Grad.end(), 0.0);
+    std::fill(this->VertexEnergyG.begin(), this->VertexEnergyG.end(), 0.0);
+    return;
+  }
+  const LabelGradientField& field = *this->Field;
   const double w = this->Settings.GradientWeight;
   this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
     LabelGradientField::Location where[FieldBlock];
     for (int64_t b0 = begin; b0 < end; b0 += FieldBlock)
     {
       const int n = static_cast<int>(std::min<int64_t>(FieldBlock, end - b0));
-      if (this->Field != nullptr)
+      for (int j = 0; j < n; ++j)
       {
-        for (int j = 0; j < n; ++j)
-        {
-          where[j] = this->Field->Locate(Point(points, static_cast<int32_t>(b0 + j)));
-          this->Field->Prefetch(where[j], this->FieldCells[b0 + j]);
-        }
+        where[j] = field.Locate(Point(points, static_cast<int32_t>(b0 + j)));
+        field.Prefetch(where[j], this->FieldCells[b0 + j]);
       }
       for (int j = 0; j < n; ++j)
       {
         const int64_t vi = b0 + j;
         Vec3 g;
         double e = 0.0;
-        if (this->Field != nullptr && topo.VertexTriangles.Size(static_cast<int32_t>(vi)) > 0)
+        if (topo.VertexTriangles.Size(static_cast<int32_t>(vi)) > 0)
         {
-          e = -this->Field->Sample(where[j], g, this->FieldCells[vi]);
-          g *= -w;
+          e = GradientEnergy(field, where[j], g, this->FieldCells[vi]);
+          g *= w;
         }
         g.To(this->Grad.data() + 3 * vi);
         this->VertexEnergyG[vi] = e;
@@ -482,7 +485,7 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
     volumeError = this->Volumes.MeanRelativeError(this->CellVolume);
   }
   const double meanArea = nt > 0
-    ? BlockedSum(nt, this->For, this->Partial, [this](int64_t t) { return this->TriArea[t]; }) / nt
+    ? BlockedSum(nt, this->For, [this](int64_t t) { return this->TriArea[t]; }) / nt
     : 0.0;
   FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(),
     this->TriBarycentre.data(), this->Planes, this->For);
@@ -532,11 +535,11 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
   // Sums over fixed blocks (BlockedSum): the same bits whatever the threads.
   EnergyValues e;
   const int64_t nv = topo.NumberOfPoints;
-  e.Gradient = BlockedSum(nv, this->For, this->Partial, [this](int64_t v) { return this->VertexEnergyG[v]; });
-  e.Planarity = BlockedSum(nv, this->For, this->Partial, [this](int64_t v) { return this->VertexEnergyP[v]; });
-  e.Line = BlockedSum(nv, this->For, this->Partial, [this](int64_t v) { return this->VertexEnergyL[v]; });
-  e.Quality = BlockedSum(nt, this->For, this->Partial, [this](int64_t t) { return this->TriEnergyQ[t]; });
-  e.Size = BlockedSum(nt, this->For, this->Partial, [this, meanArea](int64_t t) {
+  e.Gradient = BlockedSum(nv, this->For, [this](int64_t v) { return this->VertexEnergyG[v]; });
+  e.Planarity = BlockedSum(nv, this->For, [this](int64_t v) { return this->VertexEnergyP[v]; });
+  e.Line = BlockedSum(nv, this->For, [this](int64_t v) { return this->VertexEnergyL[v]; });
+  e.Quality = BlockedSum(nt, this->For, [this](int64_t t) { return this->TriEnergyQ[t]; });
+  e.Size = BlockedSum(nt, this->For, [this, meanArea](int64_t t) {
     double unused;
     return TriangleSizeEnergy(this->TriArea[t], meanArea, unused);
   });

@@ -239,7 +239,6 @@ private:
   std::vector<double> PreviousGradient; // per vertex, the gradient of the last step
   std::vector<int32_t> Wave, Candidates; // work lists of the fold-over guard (capacity reused)
   std::vector<InterfacePlane> Planes;
-  std::vector<double> Partial; // block sums (BlockedSum)
   EnergyValues LastEnergy;
 };
 } // namespace tissuemesh

@@ -9,6 +9,30 @@
 
 namespace tissuemesh
 {
+namespace
+{
+// Calls visit(a, b, i, j) for every pair of constrained cells a >= b of vertex v (rows of the
+// lower triangle of J M^-1 J^T), i and j their entries in VertexCells. The pattern is built and
+// the matrix summed in this one order.
+template <typename Visit>
+void ForEachCellPair(const CSR& vertexCells, const std::vector<int32_t>& constraint, int32_t v,
+  const Visit& visit)
+{
+  for (int32_t i = vertexCells.Offsets[v]; i < vertexCells.Offsets[v + 1]; ++i)
+  {
+    const int32_t a = constraint[vertexCells.Items[i]];
+    for (int32_t j = vertexCells.Offsets[v]; j < vertexCells.Offsets[v + 1] && a >= 0; ++j)
+    {
+      const int32_t b = constraint[vertexCells.Items[j]];
+      if (b >= 0 && b <= a)
+      {
+        visit(a, b, i, j);
+      }
+    }
+  }
+}
+} // namespace
+
 struct CellVolumeConstraint::Solver
 {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> Factor;
@@ -129,20 +153,11 @@ int64_t CellVolumeConstraint::SetTargets(
   pairEntry.clear();
   for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
   {
-    for (const int32_t* i = vc.Begin(v); i != vc.End(v); ++i)
-    {
-      const int32_t a = this->Constraint[*i];
-      for (const int32_t* j = vc.Begin(v); j != vc.End(v) && a >= 0; ++j)
-      {
-        const int32_t b = this->Constraint[*j];
-        if (b >= 0 && b <= a)
-        {
-          pairEntry.push_back(static_cast<int32_t>(
-            std::lower_bound(inner.begin() + outer[b], inner.begin() + outer[b + 1], a) -
-            inner.begin()));
-        }
-      }
-    }
+    ForEachCellPair(vc, this->Constraint, v, [&](int32_t a, int32_t b, int32_t, int32_t) {
+      pairEntry.push_back(static_cast<int32_t>(
+        std::lower_bound(inner.begin() + outer[b], inner.begin() + outer[b + 1], a) -
+        inner.begin()));
+    });
   }
   return static_cast<int64_t>(this->Cells.size());
 }
@@ -211,21 +226,12 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
     const int32_t* entry = s.PairEntry.data();
     for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
     {
-      for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
-      {
-        const int32_t a = this->Constraint[vc.Items[i]];
-        for (int32_t j = vc.Offsets[v]; j < vc.Offsets[v + 1] && a >= 0; ++j)
-        {
-          const int32_t b = this->Constraint[vc.Items[j]];
-          if (b >= 0 && b <= a)
-          {
-            const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
-            const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
-            m.valuePtr()[*entry++] +=
-              (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v];
-          }
-        }
-      }
+      ForEachCellPair(vc, this->Constraint, v, [&](int32_t, int32_t, int32_t i, int32_t j) {
+        const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
+        const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
+        m.valuePtr()[*entry++] +=
+          (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v];
+      });
     }
     // A cell all of whose vertices are held has an empty row: a unit diagonal (its mu moves
     // nothing). A tiny relative ridge keeps the factorisation safe on near-dependent rows.

@@ -23,9 +23,9 @@
 // corrects.
 //
 // J M^-1 J^T is a sparse cells x cells matrix (cells sharing a vertex), factorised at the first
-// step by Eigen's sparse LDLT; refactorising every step would cost about as much as the rest of
-// the step (2-3 ms for 1000 cells). Later steps solve with that factor F, rescaled by how each
-// cell's diagonal has changed: (J M^-1 J^T)^-1 ~ S F^-1 S, S = sqrt(diag F / diag J M^-1 J^T).
+// step by Eigen's sparse LDLT; refactorising at every step would add 4-5 ms to each (measured,
+// 1000 cells), about a quarter of a step. Later steps solve with that factor F, rescaled by how
+// each cell's diagonal has changed: (J M^-1 J^T)^-1 ~ S F^-1 S, S = sqrt(diag F / diag J M^-1 J^T).
 // Each right side is built from the actual volumes, so the small error of this quasi-Newton step
 // is removed by the next one. The rescaling matters for a cell far from its target (a fragment
 // that the image border cuts, or that the mesher made far too small): its J grows a lot as it
