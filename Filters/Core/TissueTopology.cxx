@@ -16,7 +16,7 @@ namespace
 // Sorts each row and removes repeated items in place.
 void SortUniqueRows(CSR& csr)
 {
-  std::vector<int32_t> offsets(1, 0);
+  LargeVector<int32_t> offsets(1, 0);
   offsets.reserve(csr.Offsets.size());
   int32_t out = 0;
   for (int32_t r = 0; r < csr.Rows(); ++r)
@@ -85,7 +85,7 @@ void Cross(const double a[3], const double b[3], double c[3])
 }
 } // namespace
 
-void FillCSR(CSR& csr, int32_t rows, const std::vector<std::pair<int32_t, int32_t>>& pairs)
+void FillCSR(CSR& csr, int32_t rows, const IndexPairs& pairs)
 {
   csr.Offsets.assign(static_cast<size_t>(rows) + 1, 0);
   for (const auto& p : pairs)
@@ -94,7 +94,7 @@ void FillCSR(CSR& csr, int32_t rows, const std::vector<std::pair<int32_t, int32_
   }
   std::partial_sum(csr.Offsets.begin(), csr.Offsets.end(), csr.Offsets.begin());
   csr.Items.resize(pairs.size());
-  std::vector<int32_t> cursor(csr.Offsets.begin(), csr.Offsets.end() - 1);
+  LargeVector<int32_t> cursor(csr.Offsets.begin(), csr.Offsets.end() - 1);
   for (const auto& p : pairs)
   {
     csr.Items[cursor[p.first]++] = p.second;
@@ -117,31 +117,25 @@ bool TissueTopology::TouchesExterior(int32_t v) const
     std::binary_search(this->VertexCells.Begin(v), this->VertexCells.End(v), this->Exterior);
 }
 
-bool TissueTopology::Build(int64_t numberOfPoints,
-  const std::vector<std::array<int64_t, 3>>& triangles,
-  const std::vector<std::array<int64_t, 2>>& labels, int64_t exteriorLabel, std::string& error)
+bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>* triangles,
+  const std::array<int64_t, 2>* labels, size_t count, int64_t exteriorLabel, std::string& error)
 {
   *this = TissueTopology();
   if (numberOfPoints < 0 || numberOfPoints > std::numeric_limits<int32_t>::max() ||
-    triangles.size() > static_cast<size_t>(std::numeric_limits<int32_t>::max() / 3))
+    count > static_cast<size_t>(std::numeric_limits<int32_t>::max() / 3))
   {
     error = "the mesh is too large (more than 2^31 points or triangles)";
     return false;
   }
-  if (labels.size() != triangles.size())
-  {
-    error = "there must be two labels for each triangle";
-    return false;
-  }
   this->NumberOfPoints = static_cast<int32_t>(numberOfPoints);
-  this->NumberOfTriangles = static_cast<int32_t>(triangles.size());
+  this->NumberOfTriangles = static_cast<int32_t>(count);
 
   // Compact labels: the distinct labels, sorted (FirstUse).
   FirstUse labelUse;
-  std::vector<std::array<int32_t, 2>> provisional(labels.size());
+  LargeVector<std::array<int32_t, 2>> provisional(count);
   {
     FirstUse::Last last[2];
-    for (size_t t = 0; t < labels.size(); ++t)
+    for (size_t t = 0; t < count; ++t)
     {
       for (int k = 0; k < 2; ++k)
       {
@@ -152,9 +146,9 @@ bool TissueTopology::Build(int64_t numberOfPoints,
   const std::vector<int32_t> compact = labelUse.Ranks(this->Labels);
   this->Exterior = this->CellIndex(exteriorLabel);
 
-  this->Triangles.resize(triangles.size());
-  this->TriangleCells.resize(triangles.size());
-  for (size_t t = 0; t < triangles.size(); ++t)
+  this->Triangles.resize(count);
+  this->TriangleCells.resize(count);
+  for (size_t t = 0; t < count; ++t)
   {
     for (int k = 0; k < 3; ++k)
     {
@@ -183,8 +177,8 @@ bool TissueTopology::Build(int64_t numberOfPoints,
   }
 
   const int32_t nc = static_cast<int32_t>(this->Labels.size());
-  std::vector<std::pair<int32_t, int32_t>> pairs;
-  pairs.reserve(6 * triangles.size());
+  IndexPairs pairs;
+  pairs.reserve(6 * count);
 
   // Cells and triangles around each vertex.
   for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
@@ -310,7 +304,7 @@ bool TissueTopology::BuildEdges(std::string& /*error*/)
   }
 
   // 1-ring of each vertex.
-  std::vector<std::pair<int32_t, int32_t>> pairs;
+  IndexPairs pairs;
   pairs.reserve(2 * this->Edges.size());
   for (const auto& edge : this->Edges)
   {

@@ -10,6 +10,8 @@
 #ifndef TissueTopology_h
 #define TissueTopology_h
 
+#include "LargeVector.h"
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -22,8 +24,8 @@ namespace tissuemesh
 /// Compressed sparse rows: the items of row r are Items[Offsets[r] .. Offsets[r+1]).
 struct CSR
 {
-  std::vector<int32_t> Offsets{ 0 };
-  std::vector<int32_t> Items;
+  LargeVector<int32_t> Offsets{ 0 };
+  LargeVector<int32_t> Items;
 
   int32_t Rows() const { return static_cast<int32_t>(this->Offsets.size()) - 1; }
   int32_t Size(int32_t r) const { return this->Offsets[r + 1] - this->Offsets[r]; }
@@ -31,8 +33,10 @@ struct CSR
   const int32_t* End(int32_t r) const { return this->Items.data() + this->Offsets[r + 1]; }
 };
 
+/// (row, item) pairs, from which FillCSR builds a CSR.
+using IndexPairs = LargeVector<std::pair<int32_t, int32_t>>;
 /// Fills `csr` from (row, item) pairs, rows in [0, rows); items keep their order of arrival.
-void FillCSR(CSR& csr, int32_t rows, const std::vector<std::pair<int32_t, int32_t>>& pairs);
+void FillCSR(CSR& csr, int32_t rows, const IndexPairs& pairs);
 
 class TissueTopology
 {
@@ -42,14 +46,27 @@ public:
   /// Returns false and fills `error` when a vertex id is out of range, a triangle repeats a
   /// vertex, or a triangle has the same label on both sides.
   bool Build(int64_t numberOfPoints, const std::vector<std::array<int64_t, 3>>& triangles,
-    const std::vector<std::array<int64_t, 2>>& labels, int64_t exteriorLabel, std::string& error);
+    const std::vector<std::array<int64_t, 2>>& labels, int64_t exteriorLabel, std::string& error)
+  {
+    if (labels.size() != triangles.size())
+    {
+      *this = TissueTopology();
+      error = "there must be two labels for each triangle";
+      return false;
+    }
+    return this->Build(numberOfPoints, triangles.data(), labels.data(), triangles.size(),
+      exteriorLabel, error);
+  }
+  /// The same from arrays of `count` triangles and label pairs.
+  bool Build(int64_t numberOfPoints, const std::array<int64_t, 3>* triangles,
+    const std::array<int64_t, 2>* labels, size_t count, int64_t exteriorLabel, std::string& error);
 
   int32_t NumberOfPoints = 0;
   int32_t NumberOfTriangles = 0;
 
   /// Triangle vertex ids and the two compact cell indices (into Labels) of each triangle.
-  std::vector<std::array<int32_t, 3>> Triangles;
-  std::vector<std::array<int32_t, 2>> TriangleCells;
+  LargeVector<std::array<int32_t, 3>> Triangles;
+  LargeVector<std::array<int32_t, 2>> TriangleCells;
 
   /// Sorted distinct labels found in the mesh (the exterior included when present), and the
   /// compact index of the exterior in it (-1 when no triangle touches the exterior).
@@ -67,15 +84,15 @@ public:
 
   /// Unique edges (Edges[e][0] < Edges[e][1]); per edge the triangles that use it, and the number
   /// of distinct cells around it (2 inside an interface, 3 or more on a junction line).
-  std::vector<std::array<int32_t, 2>> Edges;
+  LargeVector<std::array<int32_t, 2>> Edges;
   CSR EdgeTriangles;
-  std::vector<uint8_t> EdgeCellCount;
+  LargeVector<uint8_t> EdgeCellCount;
   /// Per triangle, its three edge ids (edge k joins vertices k and k+1 mod 3).
-  std::vector<std::array<int32_t, 3>> TriangleEdges;
+  LargeVector<std::array<int32_t, 3>> TriangleEdges;
 
   /// Interfaces: distinct cell pairs (lower compact index first) and each triangle's interface.
   std::vector<std::array<int32_t, 2>> Interfaces;
-  std::vector<int32_t> TriangleInterface;
+  LargeVector<int32_t> TriangleInterface;
 
   /// Per cell (compact index, exterior included): signed triangle references. Entry t+1 means
   /// triangle t faces outward from the cell as wound, -(t+1) means it must be flipped.

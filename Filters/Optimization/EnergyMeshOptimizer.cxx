@@ -9,9 +9,11 @@
 #include "TissueMeshSMP.h"
 #include "TissueTopology.h"
 
+#include "vtkArrayDispatch.h"
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
+#include "vtkDataArrayRange.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -38,6 +40,74 @@ vtkStandardNewMacro(EnergyMeshOptimizer);
 
 namespace
 {
+// The triangles of a vtkCellArray (vtkCellArray::Visit), checked: Cell is the first cell that
+// is not a triangle (Size: its size) or uses a point id outside [0, nPoints) (Id), -1 if none.
+struct ReadTriangles
+{
+  vtkIdType Cell = -1, Size = 3, Id = 0;
+  template <typename CellState>
+  void operator()(CellState& state, vtkIdType nPoints,
+    tissuemesh::LargeVector<std::array<int64_t, 3>>& triangles)
+  {
+    const auto* offsets = state.GetOffsets()->GetPointer(0);
+    const auto* ids = state.GetConnectivity()->GetPointer(0);
+    const vtkIdType n = state.GetNumberOfCells();
+    for (vtkIdType t = 0; t < n; ++t)
+    {
+      const vtkIdType size = static_cast<vtkIdType>(offsets[t + 1] - offsets[t]);
+      if (size != 3)
+      {
+        this->Cell = t;
+        this->Size = size;
+        return;
+      }
+      for (int k = 0; k < 3; ++k)
+      {
+        const vtkIdType id = static_cast<vtkIdType>(ids[offsets[t] + k]);
+        if (id < 0 || id >= nPoints)
+        {
+          this->Cell = t;
+          this->Id = id;
+          return;
+        }
+        triangles[t][k] = id;
+      }
+    }
+  }
+};
+
+// The two labels of each triangle, label 0 read as the background.
+struct ReadLabels
+{
+  int64_t Background;
+  tissuemesh::LargeVector<std::array<int64_t, 2>>* Labels;
+  template <typename Array>
+  void operator()(Array* array)
+  {
+    const auto values = vtk::DataArrayValueRange<2>(array);
+    auto& labels = *this->Labels;
+    for (size_t i = 0; i < labels.size(); ++i)
+    {
+      for (int k = 0; k < 2; ++k)
+      {
+        const auto l = values[2 * i + k];
+        labels[i][k] = l == 0 ? this->Background : static_cast<int64_t>(l);
+      }
+    }
+  }
+};
+
+struct ReadPoints
+{
+  tissuemesh::LargeVector<double>* Points;
+  template <typename Array>
+  void operator()(Array* array)
+  {
+    const auto values = vtk::DataArrayValueRange<3>(array);
+    std::copy(values.begin(), values.end(), this->Points->begin());
+  }
+};
+
 vtkSmartPointer<vtkDoubleArray> Series(const char* name, const std::vector<double>& values)
 {
   auto a = vtkSmartPointer<vtkDoubleArray>::New();
@@ -149,82 +219,97 @@ int EnergyMeshOptimizer::Execute(
                   << " tuples for " << nTriangles << " triangles)");
     return 0;
   }
-  std::vector<std::array<int64_t, 3>> triangles(nTriangles);
-  std::vector<std::array<int64_t, 2>> labels(nTriangles);
+  tissuemesh::LargeVector<std::array<int64_t, 3>> triangles(nTriangles);
+  tissuemesh::LargeVector<std::array<int64_t, 2>> labels(nTriangles);
   {
-    vtkIdType npts = 0;
-    const vtkIdType* ids = nullptr;
-    vtkIdType t = 0;
-    for (polys->InitTraversal(); polys->GetNextCell(npts, ids); ++t)
+    // The cell array's own offsets and connectivity, and the labels and points in their own
+    // types (vtkArrayDispatch): no virtual call per value.
+    ReadTriangles read;
+    if (polys != nullptr)
     {
-      if (npts != 3)
+      polys->Visit(read, nPoints, triangles);
+    }
+    if (read.Cell >= 0)
+    {
+      if (read.Size != 3)
       {
-        vtkErrorMacro(<< "the mesh must hold triangles only; polygon " << t << " has " << npts
-                      << " points");
-        return 0;
+        vtkErrorMacro(<< "the mesh must hold triangles only; polygon " << read.Cell << " has "
+                      << read.Size << " points");
       }
-      for (int k = 0; k < 3; ++k)
+      else
       {
-        if (ids[k] < 0 || ids[k] >= nPoints)
-        {
-          vtkErrorMacro(<< "triangle " << t << " uses point id " << ids[k] << ", outside [0, "
-                        << nPoints << ")");
-          return 0;
-        }
+        vtkErrorMacro(<< "triangle " << read.Cell << " uses point id " << read.Id
+                      << ", outside [0, " << nPoints << ")");
       }
-      triangles[t] = { ids[0], ids[1], ids[2] };
-      for (int k = 0; k < 2; ++k)
-      {
-        const double l = cellLabels->GetComponent(t, k);
-        labels[t][k] = l == 0.0 ? this->BackgroundLabel : static_cast<int64_t>(l);
-      }
+      return 0;
+    }
+    ReadLabels readLabels{ this->BackgroundLabel, &labels };
+    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
+          cellLabels, readLabels))
+    {
+      readLabels(cellLabels);
     }
   }
-  std::vector<double> physical(3 * static_cast<size_t>(nPoints));
-  for (vtkIdType i = 0; i < nPoints; ++i)
+  tissuemesh::LargeVector<double> physical(3 * static_cast<size_t>(nPoints));
+  if (nPoints > 0)
   {
-    input->GetPoint(i, physical.data() + 3 * i);
-    for (int k = 0; k < 3; ++k)
+    ReadPoints readPoints{ &physical };
+    vtkDataArray* pointData = input->GetPoints()->GetData();
+    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
+          pointData, readPoints))
     {
-      if (!std::isfinite(physical[3 * i + k]))
-      {
-        vtkErrorMacro(<< "point " << i << " has a non-finite coordinate");
-        return 0;
-      }
+      readPoints(pointData);
+    }
+  }
+  for (size_t i = 0; i < physical.size(); ++i)
+  {
+    if (!std::isfinite(physical[i]))
+    {
+      vtkErrorMacro(<< "point " << i / 3 << " has a non-finite coordinate");
+      return 0;
     }
   }
   // Renumber vertices along a Morton curve and sort the triangles by their first new vertex, for
   // cache locality in the loops; the output keeps the input's numbering.
   const std::vector<int64_t> newToOld = tissuemesh::MortonOrder(physical.data(), nPoints);
-  std::vector<int64_t> oldToNew(nPoints);
+  tissuemesh::LargeVector<int64_t> oldToNew(nPoints);
   for (vtkIdType i = 0; i < nPoints; ++i)
   {
     oldToNew[newToOld[i]] = i;
   }
   {
-    std::vector<std::pair<int64_t, int64_t>> triangleOrder(nTriangles);
+    // A counting sort by the smallest new vertex of each triangle; equal keys keep the input
+    // order.
+    tissuemesh::LargeVector<int64_t> start(static_cast<size_t>(nPoints) + 1, 0);
+    tissuemesh::LargeVector<int64_t> first(nTriangles);
     for (vtkIdType t = 0; t < nTriangles; ++t)
     {
       for (auto& v : triangles[t])
       {
         v = oldToNew[v];
       }
-      triangleOrder[t] = { std::min({ triangles[t][0], triangles[t][1], triangles[t][2] }), t };
+      first[t] = std::min({ triangles[t][0], triangles[t][1], triangles[t][2] });
+      ++start[first[t] + 1];
     }
-    std::sort(triangleOrder.begin(), triangleOrder.end());
-    std::vector<std::array<int64_t, 3>> sortedTriangles(nTriangles);
-    std::vector<std::array<int64_t, 2>> sortedLabels(nTriangles);
+    for (vtkIdType i = 0; i < nPoints; ++i)
+    {
+      start[i + 1] += start[i];
+    }
+    tissuemesh::LargeVector<std::array<int64_t, 3>> sortedTriangles(nTriangles);
+    tissuemesh::LargeVector<std::array<int64_t, 2>> sortedLabels(nTriangles);
     for (vtkIdType t = 0; t < nTriangles; ++t)
     {
-      sortedTriangles[t] = triangles[triangleOrder[t].second];
-      sortedLabels[t] = labels[triangleOrder[t].second];
+      const int64_t to = start[first[t]]++;
+      sortedTriangles[to] = triangles[t];
+      sortedLabels[to] = labels[t];
     }
     triangles.swap(sortedTriangles);
     labels.swap(sortedLabels);
   }
   tissuemesh::TissueTopology topology;
   std::string error;
-  if (!topology.Build(nPoints, triangles, labels, this->BackgroundLabel, error))
+  if (!topology.Build(nPoints, triangles.data(), labels.data(), triangles.size(),
+        this->BackgroundLabel, error))
   {
     vtkErrorMacro(<< "invalid tissue mesh: " << error);
     return 0;
@@ -454,18 +539,18 @@ int EnergyMeshOptimizer::Execute(
   displacement->SetName("Displacement");
   displacement->SetNumberOfComponents(3);
   displacement->SetNumberOfTuples(nPoints);
+  double* outP = vtkArrayDownCast<vtkDoubleArray>(outPoints->GetData())->GetPointer(0);
+  double* outD = displacement->GetPointer(0);
   for (vtkIdType i = 0; i < nPoints; ++i)
   {
-    double p[3];
     const int64_t j = oldToNew[i];
     for (int k = 0; k < 3; ++k)
     {
       // From the move in the optimiser's unit: an unmoved vertex keeps its exact input position.
       const double d = (result[3 * j + k] - points[3 * j + k]) * unit;
-      p[k] = physical[3 * i + k] + d;
-      displacement->SetTypedComponent(i, k, d);
+      outP[3 * i + k] = physical[3 * i + k] + d;
+      outD[3 * i + k] = d;
     }
-    outPoints->SetPoint(i, p);
   }
   output->SetPoints(outPoints);
   output->GetPointData()->AddArray(displacement);

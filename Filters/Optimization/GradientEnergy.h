@@ -15,23 +15,46 @@
 #ifndef TissueMeshGradientEnergy_h
 #define TissueMeshGradientEnergy_h
 
+#include "LargeVector.h"
 #include "TissueMeshFiltersModule.h"
 #include "Vec3.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
 namespace tissuemesh
 {
-/// The eight values of the voxel cell a vertex sampled last (Base: index of its first grid
-/// point, -1 before the first sample). Vertices move less than a voxel per iteration, so most
-/// samples fall in the same cell as the iteration before, and the field, far larger than the
-/// caches, is then not read again: the values are the same floats, so the result is too.
-struct FieldCell
+/// Per vertex, the 4 x 4 x 4 field values around the voxel cell it sampled last. A vertex moves
+/// by less than a voxel per iteration, so most samples fall within a voxel of the cell before
+/// (94 % of them on sam-977cells, against 53 % in the very same cell), and the field, far larger
+/// than the caches, is then not read: the samples read the 8 values from the window, in 2 cache
+/// lines. The values are the same floats, so the result is the same as without the windows.
+/// 256 bytes per vertex.
+class FieldWindows
 {
-  int64_t Base = -1;
-  float Values[8];
+public:
+  struct Window
+  {
+    Window() {} // not zeroed: a window is loaded before it is read (its origin says when)
+    alignas(64) float Values[64]; // x fastest, then y, then z
+  };
+  static constexpr int32_t Empty = -16; // origin of a window not loaded yet
+
+  /// n empty windows.
+  void Reset(int64_t n)
+  {
+    this->Origins.assign(static_cast<size_t>(n), { Empty, Empty, Empty });
+    this->Windows.resize(static_cast<size_t>(n));
+  }
+  /// Index of the window's first grid point along each axis.
+  std::array<int32_t, 3>& Origin(int64_t i) { return this->Origins[i]; }
+  float* Values(int64_t i) { return this->Windows[i].Values; }
+
+private:
+  LargeVector<std::array<int32_t, 3>> Origins;
+  LargeVector<Window> Windows;
 };
 
 class TISSUEMESHFILTERS_EXPORT LabelGradientField
@@ -63,28 +86,34 @@ public:
   /// Interpolated value at q and its exact gradient with respect to q (same units).
   inline double Sample(const Vec3& q, Vec3& grad) const;
 
-  /// Where q falls: the index of the cell's first grid point, the fractions inside it and the
-  /// derivative of the index coordinates (0 along a clamped axis); the offsets of the 8 values.
+  /// Where q falls: the index of the cell's first grid point (linear, and along each axis), the
+  /// fractions inside it and the derivative of the index coordinates (0 along a clamped axis);
+  /// the offsets of the 8 values.
   struct Location
   {
     int64_t Base;
     double F[3], D[3];
     int64_t Step[3];
+    int32_t Index[3];
   };
   inline Location Locate(const Vec3& q) const;
 
-  /// Asks the processor to load the values Sample(l, grad, cell) will read, unless they are
-  /// those `cell` holds. The field is far larger than the caches and the mesh's vertices sample
-  /// it at scattered places: locating a block of vertices and prefetching all their cells before
-  /// sampling any keeps many reads in flight.
-  inline void Prefetch(const Location& l, const FieldCell& cell) const;
-  /// Sample(q, grad) at l = Locate(q), reading the cell's values from `cell` when l lies in the
-  /// cell it holds, and storing them there otherwise.
-  inline double Sample(const Location& l, Vec3& grad, FieldCell& cell) const;
+  /// Asks the processor to load the values Sample(l, grad, windows, i) will read from the field
+  /// when window i does not hold l's cell. The field is far larger than the caches and the
+  /// mesh's vertices sample it at scattered places: locating a block of vertices and prefetching
+  /// all their windows before sampling any keeps many reads in flight.
+  inline void Prefetch(const Location& l, FieldWindows& windows, int64_t i) const;
+  /// Sample(q, grad) at l = Locate(q), from window i, which is first reloaded around l's cell
+  /// when it does not hold it.
+  inline double Sample(const Location& l, Vec3& grad, FieldWindows& windows, int64_t i) const;
 
 private:
   static inline double Interpolate(const float c[8], const Location& l, Vec3& grad);
   inline void Load(const Location& l, float c[8]) const;
+  /// Whether a window at `origin` holds the cell of l, and where a window around it starts.
+  static inline bool Holds(const std::array<int32_t, 3>& origin, const Location& l);
+  inline std::array<int32_t, 3> WindowOrigin(const Location& l) const;
+  inline void LoadWindow(const std::array<int32_t, 3>& origin, float* values) const;
 
   /// Index along axis a of the first grid point of the cell that Sample interpolates in at index
   /// coordinate u (clamped to the grid; NaN gives 0).
@@ -123,17 +152,82 @@ inline void PrefetchLine(const float* p)
 #endif
 }
 
-inline void LabelGradientField::Prefetch(const Location& l, const FieldCell& cell) const
+inline bool LabelGradientField::Holds(const std::array<int32_t, 3>& origin, const Location& l)
 {
-  if (l.Base == cell.Base)
+  // The cell [i, i + 1] lies in the window [o, o + 3] when o <= i <= o + 2.
+  return static_cast<uint32_t>(l.Index[0] - origin[0]) <= 2u &&
+    static_cast<uint32_t>(l.Index[1] - origin[1]) <= 2u &&
+    static_cast<uint32_t>(l.Index[2] - origin[2]) <= 2u;
+}
+
+inline std::array<int32_t, 3> LabelGradientField::WindowOrigin(const Location& l) const
+{
+  // One voxel of margin on each side of the cell, inside the grid when it is 4 points or more.
+  std::array<int32_t, 3> o;
+  for (int a = 0; a < 3; ++a)
   {
+    o[a] = std::max(0, std::min(l.Index[a] - 1, this->Dims[a] - 4));
+  }
+  return o;
+}
+
+inline void LabelGradientField::Prefetch(const Location& l, FieldWindows& windows, int64_t i) const
+{
+  const std::array<int32_t, 3>& origin = windows.Origin(i);
+  if (Holds(origin, l))
+  {
+    // The two z layers of the window that the sample reads, one cache line each.
+    const float* w = windows.Values(i) + 16 * (l.Index[2] - origin[2]);
+    PrefetchLine(w);
+    PrefetchLine(w + 16);
     return;
   }
-  const float* v = this->Values + l.Base;
-  PrefetchLine(v);
-  PrefetchLine(v + l.Step[1]);
-  PrefetchLine(v + l.Step[2]);
-  PrefetchLine(v + l.Step[1] + l.Step[2]);
+  const std::array<int32_t, 3> o = this->WindowOrigin(l);
+  const float* v = this->Values + o[0] + o[1] * this->Strides[1] + o[2] * this->Strides[2];
+  for (int z = 0; z < 4; ++z)
+  {
+    for (int y = 0; y < 4; ++y)
+    {
+      // A row of 4 values may straddle two cache lines.
+      const float* row = v + y * this->Strides[1] + z * this->Strides[2];
+      PrefetchLine(row);
+      PrefetchLine(row + 3);
+    }
+  }
+}
+
+inline void LabelGradientField::LoadWindow(const std::array<int32_t, 3>& o, float* values) const
+{
+  if (this->Dims[0] >= 4 && this->Dims[1] >= 4 && this->Dims[2] >= 4)
+  {
+    // WindowOrigin keeps the window inside the grid.
+    const float* v = this->Values + o[0] + o[1] * this->Strides[1] + o[2] * this->Strides[2];
+    for (int z = 0; z < 4; ++z)
+    {
+      for (int y = 0; y < 4; ++y)
+      {
+        const float* row = v + y * this->Strides[1] + z * this->Strides[2];
+        std::copy(row, row + 4, values + 16 * z + 4 * y);
+      }
+    }
+    return;
+  }
+  // A grid thinner than 4 points along some axis: the window repeats its last points there;
+  // the repeats are read only where the direct sampling also reads that point (a step of 0
+  // along an axis of one point).
+  for (int z = 0; z < 4; ++z)
+  {
+    for (int y = 0; y < 4; ++y)
+    {
+      for (int x = 0; x < 4; ++x)
+      {
+        const int64_t i = std::min(o[0] + x, this->Dims[0] - 1) +
+          std::min(o[1] + y, this->Dims[1] - 1) * this->Strides[1] +
+          std::min(o[2] + z, this->Dims[2] - 1) * this->Strides[2];
+        values[16 * z + 4 * y + x] = this->Values[i];
+      }
+    }
+  }
 }
 
 inline LabelGradientField::Location LabelGradientField::Locate(const Vec3& q) const
@@ -157,6 +251,7 @@ inline LabelGradientField::Location LabelGradientField::Locate(const Vec3& q) co
       l.D[a] = 0.0;
     }
     const int i = this->LowerIndex(u, a);
+    l.Index[a] = i;
     l.F[a] = u - i;
     l.Step[a] = this->Dims[a] > 1 ? this->Strides[a] : 0;
     l.Base += i * this->Strides[a];
@@ -206,22 +301,30 @@ inline double LabelGradientField::Sample(const Vec3& q, Vec3& grad) const
   return Interpolate(c, l, grad);
 }
 
-inline double LabelGradientField::Sample(const Location& l, Vec3& grad, FieldCell& cell) const
+inline double LabelGradientField::Sample(
+  const Location& l, Vec3& grad, FieldWindows& windows, int64_t i) const
 {
-  if (l.Base != cell.Base)
+  std::array<int32_t, 3>& origin = windows.Origin(i);
+  float* w = windows.Values(i);
+  if (!Holds(origin, l))
   {
-    this->Load(l, cell.Values);
-    cell.Base = l.Base;
+    origin = this->WindowOrigin(l);
+    this->LoadWindow(origin, w);
   }
-  return Interpolate(cell.Values, l, grad);
+  // The 8 values of the cell, in Load's order; along an axis of one grid point the window's
+  // repeat of that point stands for Load's step of 0.
+  const float* v = w + (l.Index[0] - origin[0]) + 4 * (l.Index[1] - origin[1]) +
+    16 * (l.Index[2] - origin[2]);
+  const float c[8] = { v[0], v[1], v[4], v[5], v[16], v[17], v[20], v[21] };
+  return Interpolate(c, l, grad);
 }
 
-/// Image attachment energy of one vertex at l = field.Locate(q), through its cell cache (see
-/// FieldCell).
+/// Image attachment energy of one vertex at l = field.Locate(q), through its window i (see
+/// FieldWindows).
 inline double GradientEnergy(const LabelGradientField& field,
-  const LabelGradientField::Location& l, Vec3& grad, FieldCell& cell)
+  const LabelGradientField::Location& l, Vec3& grad, FieldWindows& windows, int64_t i)
 {
-  const double value = field.Sample(l, grad, cell);
+  const double value = field.Sample(l, grad, windows, i);
   grad *= -1.0;
   return -value;
 }

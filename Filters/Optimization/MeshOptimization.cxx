@@ -2,7 +2,7 @@
 #include "MeshOptimization.h"
 
 #include "LineEnergy.h"
-#include "TriangleQualityEnergy.h"
+#include "TriangleBlock.h"
 #include "TriangleSizeEnergy.h"
 
 #include <algorithm>
@@ -106,9 +106,10 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->TriBarycentre.assign(3 * nt, 0.0);
   this->TriArea.assign(nt, 0.0);
   this->TriEnergyQ.assign(nt, 0.0);
-  this->TriGrad.assign(18 * nt, 0.0);
+  this->TriGrad.assign(9 * nt, 0.0);
   this->TriBad.assign(nt, 0);
   this->TriVolume.assign(nt, 0.0);
+  this->TriMoment.assign(4 * nt, 0.0);
   this->CellVolume.assign(topology.Labels.size(), 0.0);
   this->Volumes.SetTargets(topology, {});
   this->FailedVolumeCorrections = 0;
@@ -122,7 +123,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->VertexEnergyP.assign(nv, 0.0);
   this->VertexEnergyL.assign(nv, 0.0);
   this->Rejected.assign(nv, 0);
-  this->FieldCells.assign(this->Field != nullptr ? nv : 0, FieldCell());
+  this->Windows.Reset(this->Field != nullptr ? nv : 0);
   this->StepLength.assign(nv, this->Settings.MaximumStep);
   this->PreviousGradient.assign(3 * nv, 0.0);
   this->CornerIndex.assign(nv, -1);
@@ -163,12 +164,9 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   }
   // The input triangles are the reference of the safeguard, of the defect counts and of the
   // outer-surface patches (BuildAdjacency).
-  this->TriangleTerms(this->Points.data());
+  this->InitialMeanArea = this->TriangleTerms(this->Points.data());
   this->InitialNormal = this->TriNormal;
   this->InitialArea = this->TriArea;
-  this->InitialMeanArea = nt > 0
-    ? BlockedSum(nt, this->For, [this](int64_t t) { return this->TriArea[t]; }) / nt
-    : 0.0;
   this->BuildAdjacency();
   return true;
 }
@@ -258,7 +256,7 @@ void MeshOptimizer::BuildAdjacency()
 {
   const TissueTopology& topo = *this->Topology;
   const int32_t nv = topo.NumberOfPoints;
-  std::vector<std::pair<int32_t, int32_t>> pairs;
+  IndexPairs pairs;
 
   // Triangles of each plane's fit: those off its contour (no vertex on a junction
   // line). Near a junction the mesh rounds the corner between walls, and the barycentres and
@@ -376,42 +374,88 @@ void MeshOptimizer::SetCornerTargets(const std::vector<CornerMatch>& matches)
   }
 }
 
-// Per triangle: unit normal, barycentre, area, quality energy; per corner, the part of the
-// regularity gradient that does not depend on the mean area, 1/3 (wQ dE_qual + wS 2 A dA), and
-// dA itself: the vertex gather adds the remaining -1/3 wS 2 meanA dA, which keeps the gradient
-// exact without a second pass over the triangles.
-void MeshOptimizer::TriangleTerms(const double* points)
+namespace
+{
+// The corners of triangles [t0, t0 + count) into `block`; lanes past the end repeat the first
+// triangle (finite, their output unused).
+void LoadTriangleBlock(const TissueTopology& topo, int64_t t0, int count, const double* points,
+  TriangleBlock& block)
+{
+  for (int l = 0; l < TriangleBlock::Size; ++l)
+  {
+    const auto& tri = topo.Triangles[t0 + (l < count ? l : 0)];
+    for (int k = 0; k < 3; ++k)
+    {
+      const double* p = points + 3 * static_cast<int64_t>(tri[k]);
+      block.Corner[3 * k][l] = p[0];
+      block.Corner[3 * k + 1][l] = p[1];
+      block.Corner[3 * k + 2][l] = p[2];
+    }
+  }
+}
+
+// body(t0, count, block) for the triangles in blocks of TriangleBlock::Size, in parallel, each
+// block's corners loaded from `points` (LoadTriangleBlock).
+template <typename Body>
+void ForEachTriangleBlock(const TissueTopology& topo, const double* points,
+  const ParallelFor& parallelFor, const Body& body)
+{
+  constexpr int64_t n = TriangleBlock::Size;
+  const int64_t nt = topo.NumberOfTriangles;
+  parallelFor((nt + n - 1) / n, [&](int64_t begin, int64_t end) {
+    TriangleBlock block;
+    for (int64_t bi = begin; bi < end; ++bi)
+    {
+      const int64_t t0 = bi * n;
+      const int count = static_cast<int>(std::min<int64_t>(n, nt - t0));
+      LoadTriangleBlock(topo, t0, count, points, block);
+      body(t0, count, block);
+    }
+  });
+}
+} // namespace
+
+// Per triangle: unit normal, barycentre, area, quality energy, volume, and per corner its
+// regularity gradient, 1/3 (wQ dE_qual + wS 2 (A - mean A) dA), in blocks for the vectorised
+// kernel (TriangleBlock.h). The mean area comes first, from a pass of its own over the areas
+// alone: with it the triangles store their whole gradient (9 doubles, not 18 with the area
+// gradients for a later correction), and the mesh's data stay within the caches.
+double MeshOptimizer::TriangleTerms(const double* points)
 {
   const TissueTopology& topo = *this->Topology;
   const double wq3 = this->Settings.QualityWeight / 3.0;
   const double ws3 = this->Settings.SizeWeight / 3.0;
-  const bool volumes = this->Volumes.NumberOfConstrainedCells() > 0;
-  const Vec3 origin = Vec3::From(this->VolumeOrigin);
-  this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
-    for (int64_t t = begin; t < end; ++t)
+  const int64_t nt = topo.NumberOfTriangles;
+  ForEachTriangleBlock(topo, points, this->For, [&](int64_t t0, int count, TriangleBlock& block) {
+    ComputeTriangleBlockAreas(block);
+    std::copy(block.Area, block.Area + count, this->TriArea.data() + t0);
+  });
+  const double meanArea =
+    nt > 0 ? BlockedSum(nt, this->For, [this](int64_t t) { return this->TriArea[t]; }) / nt : 0.0;
+  ForEachTriangleBlock(topo, points, this->For, [&](int64_t t0, int count, TriangleBlock& block) {
+    ComputeTriangleBlock(block, wq3, ws3, meanArea, this->VolumeOrigin);
+    for (int l = 0; l < count; ++l)
     {
-      const auto& tri = topo.Triangles[t];
-      const Vec3 a = Point(points, tri[0]), b = Point(points, tri[1]), c = Point(points, tri[2]);
-      Vec3 ga, gb, gc, nh, da, db, dc;
-      double area;
-      this->TriEnergyQ[t] = TriangleQualityEnergy(a, b, c, ga, gb, gc, area, nh, da, db, dc);
-      this->TriArea[t] = area;
-      nh.To(this->TriNormal.data() + 3 * t);
-      ((a + b + c) * (1.0 / 3.0)).To(this->TriBarycentre.data() + 3 * t);
-      const double s2 = ws3 * 2.0 * area;
-      double* g = this->TriGrad.data() + 18 * t;
-      (ga * wq3 + da * s2).To(g);
-      da.To(g + 3);
-      (gb * wq3 + db * s2).To(g + 6);
-      db.To(g + 9);
-      (gc * wq3 + dc * s2).To(g + 12);
-      dc.To(g + 15);
-      if (volumes)
+      const int64_t t = t0 + l;
+      this->TriEnergyQ[t] = block.EnergyQ[l];
+      this->TriVolume[t] = block.Volume[l];
+      for (int j = 0; j < 4; ++j)
       {
-        this->TriVolume[t] = Dot(a - origin, Cross(b - origin, c - origin)) / 6.0;
+        this->TriMoment[4 * t + j] = block.VolumeMoment[j][l];
+      }
+      for (int j = 0; j < 3; ++j)
+      {
+        this->TriNormal[3 * t + j] = block.Normal[j][l];
+        this->TriBarycentre[3 * t + j] = block.Barycentre[j][l];
+      }
+      double* g = this->TriGrad.data() + 9 * t;
+      for (int j = 0; j < 9; ++j)
+      {
+        g[j] = block.Regularity[j][l];
       }
     }
   });
+  return meanArea;
 }
 
 // The image term of every vertex: its energy in VertexEnergyG, its weighted gradient in Grad.
@@ -437,7 +481,7 @@ void MeshOptimizer::SampleField(const double* points)
       for (int j = 0; j < n; ++j)
       {
         where[j] = field.Locate(Point(points, static_cast<int32_t>(b0 + j)));
-        field.Prefetch(where[j], this->FieldCells[b0 + j]);
+        field.Prefetch(where[j], this->Windows, b0 + j);
       }
       for (int j = 0; j < n; ++j)
       {
@@ -446,7 +490,7 @@ void MeshOptimizer::SampleField(const double* points)
         double e = 0.0;
         if (topo.VertexTriangles.Size(static_cast<int32_t>(vi)) > 0)
         {
-          e = GradientEnergy(field, where[j], g, this->FieldCells[vi]);
+          e = GradientEnergy(field, where[j], g, this->Windows, vi);
           g *= w;
         }
         g.To(this->Grad.data() + 3 * vi);
@@ -477,21 +521,17 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
   const double* points = this->Points.data();
   const int32_t nt = topo.NumberOfTriangles;
 
-  this->TriangleTerms(points);
+  // The image first: its reads evict the triangles' results from the caches.
+  this->SampleField(points);
+  const double meanArea = this->TriangleTerms(points);
   double volumeError = 0.0;
   if (this->Volumes.NumberOfConstrainedCells() > 0)
   {
     this->SumCellVolumes();
     volumeError = this->Volumes.MeanRelativeError(this->CellVolume);
   }
-  const double meanArea = nt > 0
-    ? BlockedSum(nt, this->For, [this](int64_t t) { return this->TriArea[t]; }) / nt
-    : 0.0;
   FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(),
     this->TriBarycentre.data(), this->Planes, this->For);
-
-  this->SampleField(points);
-  const double meanTerm = s.SizeWeight / 3.0 * 2.0 * meanArea;
   // Per vertex: gather every term from its own adjacency (no scatter, no atomics).
   this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
     for (int64_t vi = begin; vi < end; ++vi)
@@ -517,15 +557,11 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
       }
       // The triangles' parts (see TriangleTerms).
       const int32_t o0 = topo.VertexTriangles.Offsets[v], o1 = topo.VertexTriangles.Offsets[v + 1];
-      Vec3 areaGradient;
       for (int32_t i = o0; i < o1; ++i)
       {
-        const double* c = this->TriGrad.data() +
-          (18 * static_cast<int64_t>(topo.VertexTriangles.Items[i]) + 6 * this->VertexTriangleSlot[i]);
-        g += Vec3::From(c);
-        areaGradient += Vec3::From(c + 3);
+        g += Vec3::From(this->TriGrad.data() +
+          (9 * static_cast<int64_t>(topo.VertexTriangles.Items[i]) + 3 * this->VertexTriangleSlot[i]));
       }
-      g -= areaGradient * meanTerm;
       g.To(this->Grad.data() + 3 * vi);
       this->VertexEnergyP[v] = ep;
       this->VertexEnergyL[v] = el;
@@ -550,7 +586,7 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
     s.LineWeight * e.Line + s.QualityWeight * e.Quality + s.SizeWeight * e.Size;
   if (gradient != nullptr)
   {
-    *gradient = this->Grad;
+    gradient->assign(this->Grad.begin(), this->Grad.end());
   }
   return e;
 }
@@ -587,51 +623,44 @@ void MeshOptimizer::ClampIntoBox(const double* cur, double* next)
 
 // Cancels the moves (back to `cur`) around bad triangles of `next` until none is left (see the
 // header); returns the number of vertices cancelled, and flags them in Rejected. First a parallel
-// pass over every triangle and vertex; then only the triangles around the vertices just cancelled
-// can change, and they are few: a sequential work list, processed wave by wave in sorted order,
-// so the outcome is the same for any number of threads.
+// pass over every triangle, then the vertices of the bad ones; then only the triangles around the
+// vertices just cancelled can change, and they are few: a sequential work list, processed wave by
+// wave in sorted order, so the outcome is the same for any number of threads.
 int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
 {
   const TissueTopology& topo = *this->Topology;
   int64_t rejectedCount = 0;
-  std::vector<uint8_t>& rejected = this->Rejected;
+  LargeVector<uint8_t>& rejected = this->Rejected;
   this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
     for (int64_t t = begin; t < end; ++t)
     {
       this->TriBad[t] = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
     }
   });
-  // Per vertex, gather the flags of its triangles; each vertex writes only itself.
-  this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
-    for (int64_t v = begin; v < end; ++v)
+  // The vertices of the bad triangles, in triangle order: bad triangles are few, so this scan
+  // costs far less than a pass over every vertex's triangles. Which vertices are cancelled, and
+  // hence the outcome, does not depend on the order.
+  std::vector<int32_t>& wave = this->Wave;
+  std::vector<int32_t>& candidates = this->Candidates;
+  wave.clear();
+  for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
+  {
+    if (!this->TriBad[t])
     {
-      const int32_t vv = static_cast<int32_t>(v);
-      bool bad = false;
-      for (const int32_t* t = topo.VertexTriangles.Begin(vv); t != topo.VertexTriangles.End(vv);
-           ++t)
-      {
-        bad = bad || this->TriBad[*t];
-      }
-      double* q = next + 3 * v;
-      const double* p = cur + 3 * v;
-      if (bad && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
+      continue;
+    }
+    for (const int32_t v : topo.Triangles[t])
+    {
+      double* q = next + 3 * static_cast<int64_t>(v);
+      const double* p = cur + 3 * static_cast<int64_t>(v);
+      if (!rejected[v] && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
       {
         q[0] = p[0];
         q[1] = p[1];
         q[2] = p[2];
-        rejected[v] = 2; // cancelled in this call
+        rejected[v] = 1;
+        wave.push_back(v);
       }
-    }
-  });
-  std::vector<int32_t>& wave = this->Wave;
-  std::vector<int32_t>& candidates = this->Candidates;
-  wave.clear();
-  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
-  {
-    if (rejected[v] == 2)
-    {
-      rejected[v] = 1;
-      wave.push_back(v);
     }
   }
   while (!wave.empty())
@@ -752,7 +781,7 @@ int64_t MeshOptimizer::Step(int iteration)
       }
     });
     // Evaluate left the triangles and the cells' volumes of the current positions.
-    if (!this->Volumes.Project(cur, next, this->TriNormal.data(), this->TriArea.data(),
+    if (!this->Volumes.Project(cur, next, this->TriMoment.data(),
           this->CellVolume, this->HeldAxes.data(), s.VolumeConstraint, s.MaximumStep, this->For))
     {
       ++this->FailedVolumeCorrections;

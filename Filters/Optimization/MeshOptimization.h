@@ -66,6 +66,7 @@
 
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
+#include "LargeVector.h"
 #include "ParallelRange.h"
 #include "PlanarityEnergy.h"
 #include "TissueMeshFiltersModule.h"
@@ -195,7 +196,7 @@ public:
 private:
   void BuildAdjacency();
   void BuildPlaneGroups();
-  void TriangleTerms(const double* points);
+  double TriangleTerms(const double* points); // returns the mean triangle area
   void SampleField(const double* points);
   void SumCellVolumes();
   bool IsBad(int32_t t, const double* points) const;
@@ -209,34 +210,36 @@ private:
 
   std::vector<double> Points, NewPoints;
   CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
-  std::vector<int32_t> TrianglePlane, PlaneInterface; // plane of each triangle; interface of each plane
+  LargeVector<int32_t> TrianglePlane;
+  std::vector<int32_t> PlaneInterface; // plane of each triangle; interface of each plane
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
-  std::vector<uint8_t> VertexTriangleSlot; // aligned with VertexTriangles.Items
+  LargeVector<uint8_t> VertexTriangleSlot; // aligned with VertexTriangles.Items
   std::vector<int32_t> CornerIndex;        // per vertex: index into CornerTargets, or -1
   std::vector<double> CornerTargets;
   int64_t NumberOfMatched = 0;
 
   // Per-triangle work arrays (allocated once).
-  std::vector<double> TriNormal, TriBarycentre, TriArea, TriEnergyQ;
-  // Per triangle, per corner k: at 6k the regularity gradient at that vertex without the
-  // mean-area part, at 6k + 3 the area gradient (18 doubles per triangle).
-  std::vector<double> TriGrad;
-  std::vector<double> TriVolume;  // signed volume of the tetrahedron (VolumeOrigin, triangle)
+  LargeVector<double> TriNormal, TriBarycentre, TriArea, TriEnergyQ;
+  // Per triangle, per corner k: at 3k the regularity gradient at that vertex (9 doubles per
+  // triangle).
+  LargeVector<double> TriGrad;
+  LargeVector<double> TriVolume;
+  LargeVector<double> TriMoment; // per triangle A / 3 and A / 3 n (VolumeConstraint::Project)  // signed volume of the tetrahedron (VolumeOrigin, triangle)
   double VolumeOrigin[3] = { 0, 0, 0 };
   std::vector<double> CellVolume; // per compact cell, at the current positions
   CellVolumeConstraint Volumes;
-  std::vector<uint8_t> HeldAxes; // per vertex: axes the volume correction must not move
+  LargeVector<uint8_t> HeldAxes; // per vertex: axes the volume correction must not move
   int64_t FailedVolumeCorrections = 0;
-  std::vector<double> InitialNormal, InitialArea; // unit normal and area of the input
+  LargeVector<double> InitialNormal, InitialArea; // unit normal and area of the input
   double InitialMeanArea = 0;
-  std::vector<uint8_t> TriBad;
+  LargeVector<uint8_t> TriBad;
   // Per-vertex work arrays.
-  std::vector<double> Grad, VertexEnergyG, VertexEnergyP, VertexEnergyL;
-  std::vector<uint8_t> Rejected;
-  std::vector<FieldCell> FieldCells; // per vertex, the field cell it sampled last
-  std::vector<double> StepLength;       // per vertex, its own step bound (AdaptiveStep)
-  std::vector<double> PreviousGradient; // per vertex, the gradient of the last step
+  LargeVector<double> Grad, VertexEnergyG, VertexEnergyP, VertexEnergyL;
+  LargeVector<uint8_t> Rejected;
+  FieldWindows Windows; // per vertex, the field around the cell it sampled last
+  LargeVector<double> StepLength;       // per vertex, its own step bound (AdaptiveStep)
+  LargeVector<double> PreviousGradient; // per vertex, the gradient of the last step
   std::vector<int32_t> Wave, Candidates; // work lists of the fold-over guard (capacity reused)
   std::vector<InterfacePlane> Planes;
   EnergyValues LastEnergy;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 namespace tissuemesh
 {
@@ -41,7 +42,9 @@ std::vector<int64_t> MortonOrder(const double* points, int64_t n)
   }
   const double extent = std::max({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-300 });
   const double scale = 2097151.0 / extent;
-  std::vector<uint64_t> keys(order.size());
+  // (key, index) pairs sorted together: ties keep the index order, as a stable sort would, and
+  // the sort reads contiguous memory instead of looking the keys up.
+  std::vector<std::pair<uint64_t, int64_t>> keys(order.size());
   for (int64_t i = 0; i < n; ++i)
   {
     uint64_t key = 0;
@@ -51,10 +54,13 @@ std::vector<int64_t> MortonOrder(const double* points, int64_t n)
       const uint64_t c = static_cast<uint64_t>(std::min(2097151.0, std::max(0.0, q)));
       key |= Spread(c) << a;
     }
-    keys[i] = key;
+    keys[i] = { key, i };
   }
-  std::stable_sort(order.begin(), order.end(),
-    [&keys](int64_t a, int64_t b) { return keys[a] < keys[b]; });
+  std::sort(keys.begin(), keys.end());
+  for (int64_t i = 0; i < n; ++i)
+  {
+    order[i] = keys[i].second;
+  }
   return order;
 }
 }

@@ -8,6 +8,7 @@ list(APPEND sources
   Optimization/MeshOptimization.cxx
   Optimization/PlanarityEnergy.cxx
   Optimization/SpatialOrder.cxx
+  Optimization/TriangleBlock.cxx
   Optimization/VolumeConstraint.cxx)
 list(APPEND private_headers
   Optimization/CornerMatching.h
@@ -17,7 +18,14 @@ list(APPEND private_headers
   Optimization/ParallelRange.h
   Optimization/PlanarityEnergy.h
   Optimization/SpatialOrder.h
+  Optimization/TriangleBlock.h
   Optimization/TriangleQualityEnergy.h
   Optimization/TriangleSizeEnergy.h
   Optimization/Vec3.h
   Optimization/VolumeConstraint.h)
+# The triangle kernel vectorises across triangles: square roots as instructions (no errno), and
+# no fused multiply-add, so its results are the scalar code's bits on every processor.
+if (CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(Optimization/TriangleBlock.cxx
+    PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-fno-rounding-math;-ffp-contract=off")
+endif ()

@@ -9,6 +9,7 @@
 #include "PlanarityEnergy.h"
 #include "TestMeshOptimizationGrid.h"
 #include "TissueTopology.h"
+#include "TriangleBlock.h"
 #include "TriangleQualityEnergy.h"
 #include "TriangleSizeEnergy.h"
 
@@ -207,6 +208,133 @@ TEST(EnergyTerms, TriangleQualityValues)
   EXPECT_EQ(TriangleQualityEnergy(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0), ga, gb, gc), 1.0);
   EXPECT_EQ(Norm(ga), 0.0);
   EXPECT_EQ(TriangleQualityEnergy(Vec3(1, 1, 1), Vec3(1, 1, 1), Vec3(2, 0, 0), ga, gb, gc), 1.0);
+}
+
+// The vectorised block kernel computes the scalar functions' operations in their order: the
+// same bits, for random, tiny, huge and degenerate triangles, in every lane.
+TEST(EnergyTerms, TriangleBlockGivesTheScalarBits)
+{
+  std::mt19937 rng(21);
+  const double wq3 = 2.0 / 3.0, ws3 = 0.005 / 3.0, meanArea = 0.7;
+  const double origin[3] = { 0.3, -1.2, 2.5 };
+  const Vec3 o = Vec3::From(origin);
+  auto at = [](const Vec3& v, int j) { return j == 0 ? v.X : (j == 1 ? v.Y : v.Z); };
+  for (int round = 0; round < 40; ++round)
+  {
+    TriangleBlock block;
+    std::array<std::array<Vec3, 3>, TriangleBlock::Size> tris;
+    for (int l = 0; l < TriangleBlock::Size; ++l)
+    {
+      const double scale = std::pow(10.0, Uniform(rng, -4, 4));
+      auto& t = tris[l];
+      t = { RandomPoint(rng, scale), RandomPoint(rng, scale), RandomPoint(rng, scale) };
+      if (l % 7 == 3)
+      {
+        t[2] = t[0] + (t[1] - t[0]) * 2.0; // collinear
+      }
+      if (l % 11 == 5)
+      {
+        t[1] = t[0]; // two equal corners
+      }
+      for (int k = 0; k < 3; ++k)
+      {
+        block.Corner[3 * k][l] = t[k].X;
+        block.Corner[3 * k + 1][l] = t[k].Y;
+        block.Corner[3 * k + 2][l] = t[k].Z;
+      }
+    }
+    TriangleBlock areas = block;
+    ComputeTriangleBlock(block, wq3, ws3, meanArea, origin);
+    ComputeTriangleBlockAreas(areas);
+    for (int l = 0; l < TriangleBlock::Size; ++l)
+    {
+      const Vec3 &a = tris[l][0], &b = tris[l][1], &c = tris[l][2];
+      Vec3 g[3], d[3], n;
+      double area;
+      const double e = TriangleQualityEnergy(a, b, c, g[0], g[1], g[2], area, n, d[0], d[1], d[2]);
+      EXPECT_EQ(block.EnergyQ[l], e);
+      EXPECT_EQ(block.Area[l], area);
+      EXPECT_EQ(areas.Area[l], area);
+      EXPECT_EQ(block.Volume[l], Dot(a - o, Cross(b - o, c - o)) / 6.0);
+      EXPECT_EQ(block.VolumeMoment[0][l], area / 3.0);
+      const Vec3 centre = (a + b + c) * (1.0 / 3.0);
+      const double s2 = ws3 * 2.0 * (area - meanArea);
+      for (int j = 0; j < 3; ++j)
+      {
+        EXPECT_EQ(block.Normal[j][l], at(n, j));
+        EXPECT_EQ(block.Barycentre[j][l], at(centre, j));
+        EXPECT_EQ(block.VolumeMoment[1 + j][l], area / 3.0 * at(n, j));
+        for (int k = 0; k < 3; ++k)
+        {
+          const Vec3 r = g[k] * wq3 + d[k] * s2;
+          EXPECT_EQ(block.Regularity[3 * k + j][l], at(r, j)) << "lane " << l << " corner " << k;
+        }
+      }
+    }
+  }
+}
+
+// The optimiser samples the field through per-vertex windows of 4 x 4 x 4 values: the same
+// bits as sampling the field itself, wherever the walk goes (inside, across window borders, out
+// of the image), and on grids thinner than a window (1, 2, 3 points along an axis).
+TEST(EnergyTerms, FieldWindowsGiveTheDirectSamples)
+{
+  const int shapes[][3] = { { 17, 13, 11 }, { 1, 9, 7 }, { 2, 3, 8 }, { 3, 1, 2 }, { 4, 4, 4 } };
+  std::mt19937 rng(5);
+  for (const auto& dims : shapes)
+  {
+    std::vector<float> values(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+    for (float& v : values)
+    {
+      v = static_cast<float>(Uniform(rng, 0.0, 4.0));
+    }
+    const double origin[3] = { -1.0, 0.5, 2.0 }, spacing[3] = { 0.5, 0.7, 0.4 };
+    LabelGradientField field;
+    ASSERT_TRUE(field.Set(values.data(), dims, origin, spacing, 1.0));
+    FieldWindows windows;
+    const int walkers = 6;
+    windows.Reset(walkers);
+    std::vector<Vec3> at(walkers);
+    for (int w = 0; w < walkers; ++w)
+    {
+      at[w] = Vec3(Uniform(rng, -1.5, 8.0), Uniform(rng, 0.0, 8.0), Uniform(rng, 1.5, 6.0));
+    }
+    int64_t reloads = 0;
+    for (int step = 0; step < 300; ++step)
+    {
+      for (int w = 0; w < walkers; ++w)
+      {
+        // Steps of up to a voxel, some of them far out of the image and back.
+        at[w] += Vec3(Uniform(rng, -0.4, 0.4), Uniform(rng, -0.5, 0.5), Uniform(rng, -0.3, 0.3));
+        if (step % 97 == 50)
+        {
+          at[w] = Vec3(30.0, -20.0, 4.0);
+        }
+        const LabelGradientField::Location l = field.Locate(at[w]);
+        const std::array<int32_t, 3> before = windows.Origin(w);
+        field.Prefetch(l, windows, w);
+        Vec3 gw, gd;
+        const double viaWindow = field.Sample(l, gw, windows, w);
+        const double direct = field.Sample(at[w], gd);
+        reloads += windows.Origin(w) != before ? 1 : 0;
+        ASSERT_EQ(viaWindow, direct) << dims[0] << "x" << dims[1] << "x" << dims[2] << " step " << step;
+        ASSERT_EQ(gw.X, gd.X);
+        ASSERT_EQ(gw.Y, gd.Y);
+        ASSERT_EQ(gw.Z, gd.Z);
+      }
+    }
+    // The walks leave their windows now and then, and stay in them most of the time; a window
+    // holding the whole grid is loaded once.
+    if (dims[0] > 4 && dims[1] > 4 && dims[2] > 4)
+    {
+      EXPECT_GT(reloads, walkers);
+      EXPECT_LT(reloads, 300 * walkers / 2);
+    }
+    else if (dims[0] <= 4 && dims[1] <= 4 && dims[2] <= 4)
+    {
+      EXPECT_EQ(reloads, walkers);
+    }
+  }
 }
 
 TEST(EnergyTerms, TriangleAreaGradientMatchesFiniteDifferences)

@@ -1,0 +1,152 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "LargeVector.h"
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+#include <cstdint>
+#include <list>
+#include <mutex>
+#include <utility>
+
+namespace tissuemesh
+{
+namespace
+{
+constexpr std::size_t HugePage = std::size_t(2) << 20;
+// From this size on a block gets huge pages of its own: one 2 MiB page is zeroed faster than
+// 64 small pages are faulted in, and the C library would map blocks this large afresh anyway.
+constexpr std::size_t Threshold = std::size_t(256) << 10;
+
+std::size_t RoundUp(std::size_t bytes)
+{
+  return (bytes + HugePage - 1) / HugePage * HugePage;
+}
+
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+// Freed blocks kept for reuse, newest first, at most KeptBytes in all (the oldest are unmapped
+// beyond that). Never destroyed: a block may be freed during the static destruction at exit.
+class BlockPool
+{
+public:
+  static BlockPool& Get()
+  {
+    static BlockPool* pool = new BlockPool;
+    return *pool;
+  }
+  void* Take(std::size_t size)
+  {
+    std::lock_guard<std::mutex> lock(this->Mutex);
+    for (auto it = this->Blocks.begin(); it != this->Blocks.end(); ++it)
+    {
+      if (it->first == size)
+      {
+        void* p = it->second;
+        this->Kept -= size;
+        this->Blocks.erase(it);
+        return p;
+      }
+    }
+    return nullptr;
+  }
+  void Keep(void* p, std::size_t size)
+  {
+    std::lock_guard<std::mutex> lock(this->Mutex);
+    this->Blocks.emplace_front(size, p);
+    this->Kept += size;
+    while (this->Kept > KeptBytes && !this->Blocks.empty())
+    {
+      munmap(this->Blocks.back().second, this->Blocks.back().first);
+      this->Kept -= this->Blocks.back().first;
+      this->Blocks.pop_back();
+    }
+  }
+  void Release()
+  {
+    std::lock_guard<std::mutex> lock(this->Mutex);
+    for (const auto& b : this->Blocks)
+    {
+      munmap(b.second, b.first);
+    }
+    this->Blocks.clear();
+    this->Kept = 0;
+  }
+
+private:
+  static constexpr std::size_t KeptBytes = std::size_t(1) << 30;
+  std::mutex Mutex;
+  std::list<std::pair<std::size_t, void*>> Blocks;
+  std::size_t Kept = 0;
+};
+#endif
+} // namespace
+
+void* AllocateLarge(std::size_t bytes, std::size_t alignment)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (bytes >= Threshold && alignment <= HugePage)
+  {
+    // Map one huge page more than needed, then unmap the ends so the block starts on a huge
+    // page boundary (the kernel only backs aligned 2 MiB ranges with huge pages).
+    const std::size_t size = RoundUp(bytes);
+    if (void* kept = BlockPool::Get().Take(size))
+    {
+      return kept;
+    }
+
+    void* raw = mmap(nullptr, size + HugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw == MAP_FAILED)
+    {
+      throw std::bad_alloc();
+    }
+    const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
+    const std::uintptr_t aligned = (start + HugePage - 1) / HugePage * HugePage;
+    if (aligned > start)
+    {
+      munmap(raw, aligned - start);
+    }
+    const std::uintptr_t end = start + size + HugePage;
+    if (end > aligned + size)
+    {
+      munmap(reinterpret_cast<void*>(aligned + size), end - (aligned + size));
+    }
+    void* p = reinterpret_cast<void*>(aligned);
+    madvise(p, size, MADV_HUGEPAGE); // a hint: without it the block works, in small pages
+    return p;
+  }
+#endif
+  if (alignment > __STDCPP_DEFAULT_NEW_ALIGNMENT__)
+  {
+    return ::operator new(bytes, std::align_val_t(alignment));
+  }
+  return ::operator new(bytes);
+}
+
+void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept
+{
+  if (p == nullptr)
+  {
+    return;
+  }
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (bytes >= Threshold && alignment <= HugePage)
+  {
+    BlockPool::Get().Keep(p, RoundUp(bytes));
+    return;
+  }
+#endif
+  if (alignment > __STDCPP_DEFAULT_NEW_ALIGNMENT__)
+  {
+    ::operator delete(p, std::align_val_t(alignment));
+    return;
+  }
+  ::operator delete(p);
+}
+void ReleaseLargeBlocks()
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  BlockPool::Get().Release();
+#endif
+}
+} // namespace tissuemesh

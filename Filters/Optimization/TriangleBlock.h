@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The per-triangle terms of the optimiser (TriangleQualityEnergy, the size term's parts, the
+// normal, barycentre and volume) for a block of triangles at once, laid out one array per
+// quantity so that the compiler runs the lanes of a vector register on different triangles.
+// The scalar TriangleQualityEnergy spends most of its time on 4 square roots and 2 divisions in
+// a chain and spills registers; across triangles they fill the vector units.
+//
+// The block kernel computes exactly the same operations in the same order as the scalar
+// functions (no fused multiply-add): its results are bit for bit those of TriangleQualityEnergy,
+// on any processor (TestEnergyTerms checks it).
+#ifndef TissueMeshTriangleBlock_h
+#define TissueMeshTriangleBlock_h
+
+#include "TissueMeshFiltersModule.h"
+
+namespace tissuemesh
+{
+struct TriangleBlock
+{
+  static constexpr int Size = 16;
+  // Input: corner k (0 = a, 1 = b, 2 = c), axis j at Corner[3 k + j]; lanes past the block's
+  // count may hold anything finite (their output is not used).
+  double Corner[9][Size];
+  // Output.
+  double EnergyQ[Size];   // E_qual
+  double Area[Size];
+  double Normal[3][Size]; // unit normal (0 for a degenerate triangle)
+  double Barycentre[3][Size];
+  double Volume[Size];    // signed volume of the tetrahedron (origin, a, b, c)
+  double VolumeMoment[4][Size]; // A / 3, then A / 3 times the unit normal (VolumeConstraint)
+  // Per corner k, axis j: at [3 k + j] the regularity gradient at that corner,
+  // wQ/3 dE_qual + wS/3 2 (A - mean A) dA.
+  double Regularity[9][Size];
+};
+
+/// Fills the outputs of `block` from its corners, with wq3 = wQ / 3, ws3 = wS / 3, the mean
+/// triangle area of the mesh, and the volumes taken against `origin`.
+TISSUEMESHFILTERS_EXPORT void ComputeTriangleBlock(
+  TriangleBlock& block, double wq3, double ws3, double meanArea, const double origin[3]);
+/// Fills only the areas of `block` (the same bits as ComputeTriangleBlock's).
+TISSUEMESHFILTERS_EXPORT void ComputeTriangleBlockAreas(TriangleBlock& block);
+} // namespace tissuemesh
+
+#endif

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The work arrays' allocator (LargeVector.h): huge-page blocks on Linux, aligned, reused after
+// they are freed, and plain blocks for small sizes and over-aligned types.
+#include "LargeVector.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <numeric>
+
+using tissuemesh::LargeVector;
+
+namespace
+{
+struct alignas(64) Line
+{
+  float Values[16];
+};
+
+bool Aligned(const void* p, std::uintptr_t alignment)
+{
+  return reinterpret_cast<std::uintptr_t>(p) % alignment == 0;
+}
+} // namespace
+
+TEST(LargeVector, HoldsWhatIsWrittenAtEverySize)
+{
+  for (size_t n : { size_t(0), size_t(1), size_t(1000), size_t(40000), size_t(300000), size_t(1) << 21 })
+  {
+    LargeVector<int64_t> v(n);
+    std::iota(v.begin(), v.end(), int64_t(7));
+    v.push_back(-1); // a reallocation to the next size
+    ASSERT_EQ(v.size(), n + 1);
+    for (size_t i = 0; i < n; ++i)
+    {
+      ASSERT_EQ(v[i], static_cast<int64_t>(i) + 7);
+    }
+    EXPECT_EQ(v.back(), -1);
+  }
+}
+
+TEST(LargeVector, OverAlignedTypesKeepTheirAlignment)
+{
+  for (size_t n : { size_t(3), size_t(100000) })
+  {
+    LargeVector<Line> lines(n);
+    EXPECT_TRUE(Aligned(lines.data(), alignof(Line)));
+  }
+}
+
+#if defined(__linux__)
+TEST(LargeVector, LargeBlocksStartOnHugePagesAndAreReused)
+{
+  const size_t n = size_t(3) << 17; // 3 MiB of doubles
+  const double* first = nullptr;
+  {
+    LargeVector<double> a(n, 1.0);
+    first = a.data();
+    EXPECT_TRUE(Aligned(first, std::uintptr_t(2) << 20));
+  }
+  {
+    // The block just freed comes back for the same size, and is fully usable.
+    LargeVector<double> b(n, 2.0);
+    EXPECT_EQ(b.data(), first);
+    EXPECT_EQ(b[n - 1], 2.0);
+  }
+  tissuemesh::ReleaseLargeBlocks();
+  LargeVector<double> c(n, 3.0);
+  EXPECT_TRUE(Aligned(c.data(), std::uintptr_t(2) << 20));
+  EXPECT_EQ(c[n / 2], 3.0);
+}
+#endif
