@@ -316,7 +316,7 @@ int EnergyMeshOptimizer::Execute(
   }
 
   // --- The energies' length unit (see LengthUnit), the voxel and the gradient field.
-  std::vector<double> points(physical.size()); // in the new numbering
+  tissuemesh::LargeVector<double> points(physical.size()); // in the new numbering
   for (vtkIdType i = 0; i < nPoints; ++i)
   {
     for (int k = 0; k < 3; ++k)
@@ -327,7 +327,7 @@ int EnergyMeshOptimizer::Execute(
   double unit = this->LengthUnit;
   if (!(unit > 0.0))
   {
-    unit = tissuemesh::MeanEdgeLength(topology, points);
+    unit = tissuemesh::MeanEdgeLength(topology, points.data(), points.size());
   }
   if (!(unit > 0.0) || !std::isfinite(unit))
   {
@@ -481,7 +481,8 @@ int EnergyMeshOptimizer::Execute(
     vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
       [&body](vtkIdType begin, vtkIdType end) { body(begin, end); });
   });
-  if (!optimizer.Setup(topology, points, field.IsSet() ? &field : nullptr, settings, error))
+  if (!optimizer.Setup(topology, points.data(), points.size(), field.IsSet() ? &field : nullptr,
+        settings, error))
   {
     vtkErrorMacro(<< error);
     return 0;
@@ -531,7 +532,7 @@ int EnergyMeshOptimizer::Execute(
 
   // --- Output: the input's arrays, new points, displacement and the energy history.
   output->ShallowCopy(input);
-  const std::vector<double>& result = optimizer.GetPoints();
+  const tissuemesh::LargeVector<double>& result = optimizer.GetPoints();
   vtkNew<vtkPoints> outPoints;
   outPoints->SetDataTypeToDouble();
   outPoints->SetNumberOfPoints(nPoints);

@@ -51,29 +51,29 @@ inline Vec3 Point(const double* points, int32_t v)
 }
 } // namespace
 
-double MeanEdgeLength(const TissueTopology& topology, const std::vector<double>& points)
+double MeanEdgeLength(const TissueTopology& topology, const double* points, size_t count)
 {
-  if (topology.Edges.empty() || points.size() != 3 * static_cast<size_t>(topology.NumberOfPoints))
+  if (topology.Edges.empty() || count != 3 * static_cast<size_t>(topology.NumberOfPoints))
   {
     return 0.0;
   }
   double sum = 0.0;
   for (const auto& e : topology.Edges)
   {
-    sum += Norm(Point(points.data(), e[0]) - Point(points.data(), e[1]));
+    sum += Norm(Point(points, e[0]) - Point(points, e[1]));
   }
   return sum / static_cast<double>(topology.Edges.size());
 }
 
-bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<double>& points,
+bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, size_t count,
   const LabelGradientField* field, const OptimizerSettings& settings, std::string& error)
 {
-  if (points.size() != 3 * static_cast<size_t>(topology.NumberOfPoints))
+  if (count != 3 * static_cast<size_t>(topology.NumberOfPoints))
   {
     error = "the point array does not match the topology";
     return false;
   }
-  for (size_t i = 0; i < points.size(); ++i)
+  for (size_t i = 0; i < count; ++i)
   {
     if (!std::isfinite(points[i]))
     {
@@ -97,8 +97,8 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
   this->Settings.Iterations = std::max(0, this->Settings.Iterations);
   const double fraction = this->Settings.VolumeConstraint;
   this->Settings.VolumeConstraint = fraction > 0.0 ? std::min(1.0, fraction) : 0.0; // NaN: 0
-  this->Points = points;
-  this->NewPoints = points;
+  this->Points.assign(points, points + count);
+  this->NewPoints.assign(points, points + count);
 
   const size_t nt = topology.NumberOfTriangles;
   const size_t nv = topology.NumberOfPoints;
@@ -148,7 +148,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const std::vector<doub
       {
         continue;
       }
-      const Vec3 p = Point(points.data(), v);
+      const Vec3 p = Point(points, v);
       uint8_t axes = ClampToBox;
       for (int a = 0; a < 3; ++a)
       {

@@ -122,7 +122,11 @@ struct TriangleDefects
 /// Mean length of the edges of `topology` at `points` (x, y, z per vertex); 0 without edges.
 /// The optimiser's default length unit (EnergyMeshOptimizer::LengthUnit).
 TISSUEMESHFILTERS_EXPORT double MeanEdgeLength(
-  const TissueTopology& topology, const std::vector<double>& points);
+  const TissueTopology& topology, const double* points, size_t count);
+inline double MeanEdgeLength(const TissueTopology& topology, const std::vector<double>& points)
+{
+  return MeanEdgeLength(topology, points.data(), points.size());
+}
 
 class TISSUEMESHFILTERS_EXPORT MeshOptimizer
 {
@@ -130,8 +134,13 @@ public:
   /// Prepares the optimisation of `points` (x, y, z per vertex of `topology`, in the optimiser's
   /// unit; copied). `field` (may be null: no image term) must outlive the optimiser, as must the
   /// topology. Returns false with a message on inconsistent sizes or non-finite coordinates.
-  bool Setup(const TissueTopology& topology, const std::vector<double>& points,
+  bool Setup(const TissueTopology& topology, const double* points, size_t count,
     const LabelGradientField* field, const OptimizerSettings& settings, std::string& error);
+  bool Setup(const TissueTopology& topology, const std::vector<double>& points,
+    const LabelGradientField* field, const OptimizerSettings& settings, std::string& error)
+  {
+    return this->Setup(topology, points.data(), points.size(), field, settings, error);
+  }
 
   /// Vertices that travel to a fixed target (matched corners), in the optimiser's unit.
   void SetCornerTargets(const std::vector<CornerMatch>& matches);
@@ -163,14 +172,14 @@ public:
   /// Bad triangles of the current positions against the input mesh.
   TriangleDefects CountDefects() const;
 
-  const std::vector<double>& GetPoints() const { return this->Points; }
+  const LargeVector<double>& GetPoints() const { return this->Points; }
   /// Replaces the current positions (same size; for tests and restarts). The input mesh stays
   /// the reference of the safeguard.
   void SetPoints(const std::vector<double>& points)
   {
     if (points.size() == this->Points.size())
     {
-      this->Points = points;
+      this->Points.assign(points.begin(), points.end());
     }
   }
   const OptimizerSettings& GetSettings() const { return this->Settings; }
@@ -208,7 +217,7 @@ private:
   OptimizerSettings Settings;
   ParallelFor For = SequentialFor;
 
-  std::vector<double> Points, NewPoints;
+  LargeVector<double> Points, NewPoints;
   CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
   LargeVector<int32_t> TrianglePlane;
   std::vector<int32_t> PlaneInterface; // plane of each triangle; interface of each plane

@@ -42,7 +42,7 @@ struct CellVolumeConstraint::Solver
   // vertex, known from the topology); per vertex, for each pair of its constrained cells, the
   // place of that pair's entry, so the matrix is summed in place in vertex order.
   Eigen::SparseMatrix<double> Matrix;
-  std::vector<int32_t> PairEntry;
+  LargeVector<int32_t> PairEntry;
 };
 
 CellVolumeConstraint::CellVolumeConstraint() = default;
@@ -158,7 +158,7 @@ int64_t CellVolumeConstraint::SetTargets(
   std::fill(m.valuePtr(), m.valuePtr() + inner.size(), 0.0);
   // The entry of each pair (a >= b) of constrained cells of each vertex, in the order the
   // assembly visits them.
-  std::vector<int32_t>& pairEntry = this->System->PairEntry;
+  LargeVector<int32_t>& pairEntry = this->System->PairEntry;
   pairEntry.clear();
   for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
   {

@@ -553,9 +553,9 @@ TEST(EnergyTerms, AdaptiveStepEndsLowerWithinTheSameBound)
     double longest = 0;
     for (int i = 0; i < settings.Iterations; ++i)
     {
-      const std::vector<double> before = opt.GetPoints();
+      const LargeVector<double> before = opt.GetPoints();
       opt.Step(i);
-      const std::vector<double>& after = opt.GetPoints();
+      const LargeVector<double>& after = opt.GetPoints();
       for (size_t v = 0; v < before.size(); v += 3)
       {
         longest = std::max(longest, std::hypot(after[v] - before[v], after[v + 1] - before[v + 1],
@@ -753,7 +753,7 @@ TEST(EnergyTerms, VerticesOnTheImageBoxStayOnIt)
     std::vector<EnergyValues> history;
     std::vector<int64_t> rejected;
     ASSERT_TRUE(opt.Run(history, rejected));
-    const std::vector<double>& out = opt.GetPoints();
+    const LargeVector<double>& out = opt.GetPoints();
     for (int32_t v = 0; v < s.Topology.NumberOfPoints; ++v)
     {
       for (int a = 0; a < 3; ++a)

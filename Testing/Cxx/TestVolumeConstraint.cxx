@@ -41,10 +41,10 @@ Tissue Make(int n, double noise, uint32_t seed)
 }
 
 // Mean |V - target| / target over the cells with a positive target.
-double MeanError(const TissueTopology& topology, const std::vector<double>& points,
+double MeanError(const TissueTopology& topology, const double* points,
   const std::vector<double>& targets)
 {
-  const std::vector<double> v = CellVolumes(topology, points.data());
+  const std::vector<double> v = CellVolumes(topology, points);
   double sum = 0;
   int n = 0;
   for (size_t c = 0; c < v.size(); ++c)
@@ -106,7 +106,7 @@ TEST(VolumeConstraint, BringsEveryCellToItsTarget)
     targets[c] *= c % 2 ? 1.06 : 0.94;
   }
   targets[s.Topology.Exterior] = 0;
-  const double before = MeanError(s.Topology, s.Grid.Points, targets);
+  const double before = MeanError(s.Topology, s.Grid.Points.data(), targets);
   MeshOptimizer opt;
   std::string error;
   ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, nullptr, NoEnergy(), error)) << error;
@@ -114,7 +114,7 @@ TEST(VolumeConstraint, BringsEveryCellToItsTarget)
   std::vector<EnergyValues> history;
   std::vector<int64_t> rejected;
   ASSERT_TRUE(opt.Run(history, rejected));
-  const double after = MeanError(s.Topology, opt.GetPoints(), targets);
+  const double after = MeanError(s.Topology, opt.GetPoints().data(), targets);
   std::printf("mean volume error %.4f -> %.2e; reported %.4f -> %.2e\n", before, after,
     history.front().VolumeError, history.back().VolumeError);
   EXPECT_NEAR(before, 0.5 * (0.06 / 1.06 + 0.06 / 0.94), 0.01); // 9 cells of each parity but one
@@ -154,7 +154,7 @@ TEST(VolumeConstraint, HoldsTheVolumesAgainstTheFullEnergy)
     std::vector<EnergyValues> history;
     std::vector<int64_t> rejected;
     ASSERT_TRUE(opt.Run(history, rejected));
-    errors[held] = MeanError(s.Topology, opt.GetPoints(), targets);
+    errors[held] = MeanError(s.Topology, opt.GetPoints().data(), targets);
     // The energy still goes down under the constraint.
     EXPECT_LT(history.back().Total, history.front().Total) << "constraint " << held;
     const TriangleDefects d = opt.CountDefects();
