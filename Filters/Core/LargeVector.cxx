@@ -4,6 +4,9 @@
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+#define TISSUEMESH_HUGE_PAGES 1
+#endif
 
 #include <cstdint>
 #include <list>
@@ -14,6 +17,7 @@ namespace tissuemesh
 {
 namespace
 {
+#if defined(TISSUEMESH_HUGE_PAGES)
 constexpr std::size_t HugePage = std::size_t(2) << 20;
 // From this size on a block gets huge pages of its own: one 2 MiB page is zeroed faster than
 // 64 small pages are faulted in, and the C library would map blocks this large afresh anyway.
@@ -24,7 +28,6 @@ std::size_t RoundUp(std::size_t bytes)
   return (bytes + HugePage - 1) / HugePage * HugePage;
 }
 
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
 // Freed blocks kept for reuse, newest first, at most KeptBytes in all (the oldest are unmapped
 // beyond that). Never destroyed: a block may be freed during the static destruction at exit.
 class BlockPool
@@ -84,7 +87,7 @@ private:
 
 void* AllocateLarge(std::size_t bytes, std::size_t alignment)
 {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
+#if defined(TISSUEMESH_HUGE_PAGES)
   if (bytes >= Threshold && alignment <= HugePage)
   {
     // Map one huge page more than needed, then unmap the ends so the block starts on a huge
@@ -129,10 +132,17 @@ void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept
   {
     return;
   }
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
+#if defined(TISSUEMESH_HUGE_PAGES)
   if (bytes >= Threshold && alignment <= HugePage)
   {
-    BlockPool::Get().Keep(p, RoundUp(bytes));
+    try
+    {
+      BlockPool::Get().Keep(p, RoundUp(bytes));
+    }
+    catch (...)
+    {
+      munmap(p, RoundUp(bytes)); // no memory for the pool's list: give the block back instead
+    }
     return;
   }
 #endif
@@ -145,7 +155,7 @@ void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept
 }
 void ReleaseLargeBlocks()
 {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
+#if defined(TISSUEMESH_HUGE_PAGES)
   BlockPool::Get().Release();
 #endif
 }

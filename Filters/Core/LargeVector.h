@@ -10,10 +10,14 @@
 // blocks of 256 KiB and more on Linux (one 2 MiB page is zeroed faster than 64 small pages are
 // faulted in); smaller blocks, and other systems, use operator new.
 //
-// Freed blocks are kept for reuse, up to 1 GiB in all: a filter that executes again (a new
-// parameter, a new time step) allocates the same arrays, and a kept block needs neither mapping
-// nor zeroing by the kernel (on the FacetDistance 1 mesh: 1.44 s -> 1.32 s per execution).
-// ReleaseLargeBlocks() gives them back to the system.
+// The price is memory: a block is rounded up to whole 2 MiB pages, so an array of 256 KiB to
+// 1 MiB holds 2 MiB (on the default sam-977cells mesh many arrays are of 0.3-1 MB).
+//
+// Freed blocks are kept for reuse, up to 1 GiB in all (the oldest are unmapped beyond that): a
+// filter that executes again (a new parameter, a new time step) allocates the same arrays, and a
+// kept block needs neither mapping nor zeroing by the kernel (on the FacetDistance 1 mesh:
+// 1.44 s -> 1.32 s per execution). Only blocks of the very same rounded size are reused. They
+// stay mapped until ReleaseLargeBlocks(), which the filters do not call themselves.
 #ifndef TissueMeshLargeVector_h
 #define TissueMeshLargeVector_h
 

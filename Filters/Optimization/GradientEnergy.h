@@ -182,6 +182,10 @@ inline void LabelGradientField::Prefetch(const Location& l, FieldWindows& window
     PrefetchLine(w + 16);
     return;
   }
+  if (this->Dims[0] < 4 || this->Dims[1] < 4 || this->Dims[2] < 4)
+  {
+    return; // a grid this thin is small: nothing worth prefetching, and rows would run past it
+  }
   const std::array<int32_t, 3> o = this->WindowOrigin(l);
   const float* v = this->Values + o[0] + o[1] * this->Strides[1] + o[2] * this->Strides[2];
   for (int z = 0; z < 4; ++z)

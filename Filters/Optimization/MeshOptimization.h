@@ -219,8 +219,8 @@ private:
 
   LargeVector<double> Points, NewPoints;
   CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
-  LargeVector<int32_t> TrianglePlane;
-  std::vector<int32_t> PlaneInterface; // plane of each triangle; interface of each plane
+  LargeVector<int32_t> TrianglePlane;  // plane of each triangle
+  std::vector<int32_t> PlaneInterface; // interface of each plane
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
   LargeVector<uint8_t> VertexTriangleSlot; // aligned with VertexTriangles.Items
@@ -233,8 +233,8 @@ private:
   // Per triangle, per corner k: at 3k the regularity gradient at that vertex (9 doubles per
   // triangle).
   LargeVector<double> TriGrad;
-  LargeVector<double> TriVolume;
-  LargeVector<double> TriMoment; // per triangle A / 3 and A / 3 n (VolumeConstraint::Project)  // signed volume of the tetrahedron (VolumeOrigin, triangle)
+  LargeVector<double> TriVolume; // signed volume of the tetrahedron (VolumeOrigin, triangle)
+  LargeVector<double> TriMoment; // per triangle A / 3 and A / 3 n (VolumeConstraint::Project)
   double VolumeOrigin[3] = { 0, 0, 0 };
   std::vector<double> CellVolume; // per compact cell, at the current positions
   CellVolumeConstraint Volumes;

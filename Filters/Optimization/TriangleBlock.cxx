@@ -1,16 +1,22 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Compiled with -fno-math-errno (square roots as instructions, so the loop vectorises) and
-// -ffp-contract=off (no fused multiply-add: the same bits as the scalar code on every processor);
-// see sources.cmake. Built for AVX-512, AVX2 and the baseline, chosen when the library loads.
+// Compiled with -fno-math-errno and -fno-trapping-math (square roots as instructions and masked
+// selects, so the loops vectorise), -fno-rounding-math (which CGAL's flags would set) and
+// -ffp-contract=off (no fused multiply-add); see sources.cmake. With GCC on x86-64 Linux (glibc's
+// ifunc) each kernel is built for AVX-512, AVX2 and the baseline, chosen when the library loads.
 #include "TriangleBlock.h"
 
 #include <cmath>
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) &&   \
+  defined(__GLIBC__)
+#define TISSUEMESH_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define TISSUEMESH_VECTOR_CLONES
+#endif
+
 namespace tissuemesh
 {
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-__attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
+TISSUEMESH_VECTOR_CLONES
 void ComputeTriangleBlock(
   TriangleBlock& b, double wq3, double ws3, double meanArea, const double origin[3])
 {
@@ -88,9 +94,7 @@ void ComputeTriangleBlock(
   }
 }
 
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-__attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
+TISSUEMESH_VECTOR_CLONES
 void ComputeTriangleBlockAreas(TriangleBlock& b)
 {
   for (int l = 0; l < TriangleBlock::Size; ++l)

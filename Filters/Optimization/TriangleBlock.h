@@ -6,8 +6,9 @@
 // a chain and spills registers; across triangles they fill the vector units.
 //
 // The block kernel computes exactly the same operations in the same order as the scalar
-// functions (no fused multiply-add): its results are bit for bit those of TriangleQualityEnergy,
-// on any processor (TestEnergyTerms checks it).
+// functions, without fused multiply-add: its results are bit for bit those of
+// TriangleQualityEnergy compiled without contraction, as on the x86-64 baseline (no FMA), and
+// the same in each of its vector builds (TestEnergyTerms checks it).
 #ifndef TissueMeshTriangleBlock_h
 #define TissueMeshTriangleBlock_h
 

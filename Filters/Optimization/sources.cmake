@@ -23,8 +23,9 @@ list(APPEND private_headers
   Optimization/TriangleSizeEnergy.h
   Optimization/Vec3.h
   Optimization/VolumeConstraint.h)
-# The triangle kernel vectorises across triangles: square roots as instructions (no errno), and
-# no fused multiply-add, so its results are the scalar code's bits on every processor.
+# The triangle kernel vectorises across triangles: square roots as instructions (no errno),
+# selects that may be computed on every lane (no trapping math; CGAL's rounding-math flag
+# undone), and no fused multiply-add, so each vector build gives the baseline's bits.
 if (CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(Optimization/TriangleBlock.cxx
     PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-fno-rounding-math;-ffp-contract=off")

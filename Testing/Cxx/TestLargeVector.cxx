@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include <cstdint>
 #include <numeric>
 
@@ -48,7 +52,7 @@ TEST(LargeVector, OverAlignedTypesKeepTheirAlignment)
   }
 }
 
-#if defined(__linux__)
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
 TEST(LargeVector, LargeBlocksStartOnHugePagesAndAreReused)
 {
   const size_t n = size_t(3) << 17; // 3 MiB of doubles
