@@ -11,6 +11,23 @@ namespace tissuemesh
 {
 namespace
 {
+// std::lower_bound for the short sorted rows here (a vertex's 2-4 cells, a cell's 10-20
+// neighbours): a forward scan, whose branches the processor predicts, where the halving
+// mispredicts at every step.
+template <typename T>
+const T* FindSorted(const T* begin, const T* end, T value)
+{
+  if (end - begin > 32)
+  {
+    return std::lower_bound(begin, end, value);
+  }
+  while (begin != end && *begin < value)
+  {
+    ++begin;
+  }
+  return begin;
+}
+
 // Calls visit(a, b, i, j) for every pair of constrained cells a >= b of vertex v (rows of the
 // lower triangle of J M^-1 J^T), i and j their entries in VertexCells. The pattern is built and
 // the matrix summed in this one order.
@@ -89,7 +106,7 @@ int64_t CellVolumeConstraint::SetTargets(
       for (int k = 0; k < 2; ++k)
       {
         const int32_t cell = topology.TriangleCells[vt.Items[e]][k];
-        const int32_t i = static_cast<int32_t>(std::lower_bound(c0, c0 + nc, cell) - c0);
+        const int32_t i = static_cast<int32_t>(FindSorted(c0, c0 + nc, cell) - c0);
         if (i < nc && c0[i] == cell && this->Constraint[cell] >= 0)
         {
           this->TriangleCellSlots[e][k] = static_cast<uint8_t>(i);
@@ -164,8 +181,7 @@ int64_t CellVolumeConstraint::SetTargets(
   {
     ForEachCellPair(vc, this->Constraint, v, [&](int32_t a, int32_t b, int32_t, int32_t) {
       pairEntry.push_back(static_cast<int32_t>(
-        std::lower_bound(inner.begin() + outer[b], inner.begin() + outer[b + 1], a) -
-        inner.begin()));
+        FindSorted(inner.data() + outer[b], inner.data() + outer[b + 1], a) - inner.data()));
     });
   }
   return static_cast<int64_t>(this->Cells.size());
