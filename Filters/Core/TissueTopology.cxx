@@ -13,28 +13,6 @@ namespace tissuemesh
 
 namespace
 {
-// Sorts each row and removes repeated items in place.
-void SortUniqueRows(CSR& csr)
-{
-  LargeVector<int32_t> offsets(1, 0);
-  offsets.reserve(csr.Offsets.size());
-  int32_t out = 0;
-  for (int32_t r = 0; r < csr.Rows(); ++r)
-  {
-    int32_t* b = csr.Items.data() + csr.Offsets[r];
-    int32_t* e = csr.Items.data() + csr.Offsets[r + 1];
-    std::sort(b, e);
-    int32_t* last = std::unique(b, e);
-    for (int32_t* it = b; it != last; ++it)
-    {
-      csr.Items[out++] = *it;
-    }
-    offsets.push_back(out);
-  }
-  csr.Items.resize(out);
-  csr.Offsets = std::move(offsets);
-}
-
 // Distinct keys in the order of their first use. Consecutive keys of a triangle list mostly
 // repeat, so each caller keeps the last key it gave (Last) and skips the hash lookup for it;
 // only the distinct keys are sorted then (Ranks), instead of one key per triangle.
@@ -180,19 +158,7 @@ bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>*
   IndexPairs pairs;
   pairs.reserve(6 * count);
 
-  // Cells and triangles around each vertex.
-  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
-  {
-    for (int k = 0; k < 3; ++k)
-    {
-      pairs.emplace_back(this->Triangles[t][k], this->TriangleCells[t][0]);
-      pairs.emplace_back(this->Triangles[t][k], this->TriangleCells[t][1]);
-    }
-  }
-  FillCSR(this->VertexCells, this->NumberOfPoints, pairs);
-  SortUniqueRows(this->VertexCells);
-
-  pairs.clear();
+  // Triangles around each vertex.
   for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
   {
     for (int k = 0; k < 3; ++k)
@@ -201,6 +167,29 @@ bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>*
     }
   }
   FillCSR(this->VertexTriangles, this->NumberOfPoints, pairs);
+
+  // Cells around each vertex: the distinct cells of its triangles, ascending. A vertex has a
+  // few (2-4 mostly): a scan of the row so far finds the repeats.
+  CSR& vc = this->VertexCells;
+  vc.Offsets.assign(static_cast<size_t>(this->NumberOfPoints) + 1, 0);
+  vc.Items.clear();
+  vc.Items.reserve(3 * static_cast<size_t>(this->NumberOfPoints));
+  for (int32_t v = 0; v < this->NumberOfPoints; ++v)
+  {
+    const size_t first = vc.Items.size();
+    for (const int32_t* t = this->VertexTriangles.Begin(v); t != this->VertexTriangles.End(v); ++t)
+    {
+      for (const int32_t c : this->TriangleCells[*t])
+      {
+        if (std::find(vc.Items.begin() + first, vc.Items.end(), c) == vc.Items.end())
+        {
+          vc.Items.push_back(c);
+        }
+      }
+    }
+    std::sort(vc.Items.begin() + first, vc.Items.end());
+    vc.Offsets[v + 1] = static_cast<int32_t>(vc.Items.size());
+  }
 
   // Triangles bounding each cell, signed by the side they face.
   pairs.clear();

@@ -193,35 +193,40 @@ void MeshOptimizer::BuildPlaneGroups()
     return cells[0] == topo.Exterior || cells[1] == topo.Exterior;
   };
   const int32_t ni = static_cast<int32_t>(topo.Interfaces.size());
-  std::vector<std::vector<int32_t>> byInterface(ni);
+  // The triangles of each interface, in triangle order.
+  IndexPairs pairs;
+  pairs.reserve(nt);
   for (int32_t t = 0; t < nt; ++t)
   {
-    byInterface[topo.TriangleInterface[t]].push_back(t);
+    pairs.emplace_back(topo.TriangleInterface[t], t);
   }
+  CSR byInterface;
+  FillCSR(byInterface, ni, pairs);
   this->TrianglePlane.assign(nt, -1);
   this->PlaneInterface.clear();
   const double cosine = std::cos(CreaseAngle * 3.14159265358979323846 / 180.0);
   std::vector<int32_t> queue;
   for (int32_t i = 0; i < ni; ++i)
   {
-    if (byInterface[i].empty())
+    if (byInterface.Size(i) == 0)
     {
       continue;
     }
-    if (!exterior(byInterface[i].front()))
+    if (!exterior(*byInterface.Begin(i)))
     {
       // A wall between two cells: one plane.
-      for (int32_t t : byInterface[i])
+      for (const int32_t* t = byInterface.Begin(i); t != byInterface.End(i); ++t)
       {
-        this->TrianglePlane[t] = static_cast<int32_t>(this->PlaneInterface.size());
+        this->TrianglePlane[*t] = static_cast<int32_t>(this->PlaneInterface.size());
       }
       this->PlaneInterface.push_back(i);
       continue;
     }
     // An outer surface: patches grown from their first triangle across edges, taking a
     // neighbour whose normal is within CreaseAngle of the patch's mean normal so far.
-    for (int32_t seed : byInterface[i])
+    for (const int32_t* it = byInterface.Begin(i); it != byInterface.End(i); ++it)
     {
+      const int32_t seed = *it;
       if (this->TrianglePlane[seed] >= 0)
       {
         continue;
