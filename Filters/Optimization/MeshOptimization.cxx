@@ -109,7 +109,6 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
   this->TriGrad.assign(9 * nt, 0.0);
   this->TriBad.assign(nt, 0);
   this->TriVolume.assign(nt, 0.0);
-  this->TriMoment.assign(4 * nt, 0.0);
   this->CellVolume.assign(topology.Labels.size(), 0.0);
   this->Volumes.SetTargets(topology, {});
   this->FailedVolumeCorrections = 0;
@@ -444,10 +443,6 @@ double MeshOptimizer::TriangleTerms(const double* points)
       const int64_t t = t0 + l;
       this->TriEnergyQ[t] = block.EnergyQ[l];
       this->TriVolume[t] = block.Volume[l];
-      for (int j = 0; j < 4; ++j)
-      {
-        this->TriMoment[4 * t + j] = block.VolumeMoment[j][l];
-      }
       for (int j = 0; j < 3; ++j)
       {
         this->TriNormal[3 * t + j] = block.Normal[j][l];
@@ -647,24 +642,27 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
   // hence the outcome, does not depend on the order.
   std::vector<int32_t>& wave = this->Wave;
   std::vector<int32_t>& candidates = this->Candidates;
+  // Puts a vertex that moved and was not cancelled yet back to `cur`, into the next wave.
+  auto cancel = [&](int32_t v) {
+    double* q = next + 3 * static_cast<int64_t>(v);
+    const double* p = cur + 3 * static_cast<int64_t>(v);
+    if (!rejected[v] && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
+    {
+      q[0] = p[0];
+      q[1] = p[1];
+      q[2] = p[2];
+      rejected[v] = 1;
+      wave.push_back(v);
+    }
+  };
   wave.clear();
   for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
   {
-    if (!this->TriBad[t])
+    if (this->TriBad[t])
     {
-      continue;
-    }
-    for (const int32_t v : topo.Triangles[t])
-    {
-      double* q = next + 3 * static_cast<int64_t>(v);
-      const double* p = cur + 3 * static_cast<int64_t>(v);
-      if (!rejected[v] && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
+      for (const int32_t v : topo.Triangles[t])
       {
-        q[0] = p[0];
-        q[1] = p[1];
-        q[2] = p[2];
-        rejected[v] = 1;
-        wave.push_back(v);
+        cancel(v);
       }
     }
   }
@@ -689,16 +687,7 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
     wave.clear();
     for (int32_t v : candidates)
     {
-      double* q = next + 3 * static_cast<int64_t>(v);
-      const double* p = cur + 3 * static_cast<int64_t>(v);
-      if (!rejected[v] && (q[0] != p[0] || q[1] != p[1] || q[2] != p[2]))
-      {
-        q[0] = p[0];
-        q[1] = p[1];
-        q[2] = p[2];
-        rejected[v] = 1;
-        wave.push_back(v);
-      }
+      cancel(v);
     }
   }
   return rejectedCount;
@@ -786,7 +775,7 @@ int64_t MeshOptimizer::Step(int iteration)
       }
     });
     // Evaluate left the triangles and the cells' volumes of the current positions.
-    if (!this->Volumes.Project(cur, next, this->TriMoment.data(),
+    if (!this->Volumes.Project(cur, next, this->TriNormal.data(), this->TriArea.data(),
           this->CellVolume, this->HeldAxes.data(), s.VolumeConstraint, s.MaximumStep, this->For))
     {
       ++this->FailedVolumeCorrections;

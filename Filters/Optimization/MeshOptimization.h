@@ -234,7 +234,6 @@ private:
   // triangle).
   LargeVector<double> TriGrad;
   LargeVector<double> TriVolume; // signed volume of the tetrahedron (VolumeOrigin, triangle)
-  LargeVector<double> TriMoment; // per triangle A / 3 and A / 3 n (VolumeConstraint::Project)
   double VolumeOrigin[3] = { 0, 0, 0 };
   std::vector<double> CellVolume; // per compact cell, at the current positions
   CellVolumeConstraint Volumes;

@@ -77,11 +77,6 @@ void ComputeTriangleBlock(
     b.Normal[0][l] = ok ? ux : 0.0;
     b.Normal[1][l] = ok ? uy : 0.0;
     b.Normal[2][l] = ok ? uz : 0.0;
-    const double areaThird = area / 3.0;
-    b.VolumeMoment[0][l] = areaThird;
-    b.VolumeMoment[1][l] = areaThird * b.Normal[0][l];
-    b.VolumeMoment[2][l] = areaThird * b.Normal[1][l];
-    b.VolumeMoment[3][l] = areaThird * b.Normal[2][l];
     b.Barycentre[0][l] = (ax + bx + cx) * third;
     b.Barycentre[1][l] = (ay + by + cy) * third;
     b.Barycentre[2][l] = (az + bz + cz) * third;

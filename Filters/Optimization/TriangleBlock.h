@@ -28,7 +28,6 @@ struct TriangleBlock
   double Normal[3][Size]; // unit normal (0 for a degenerate triangle)
   double Barycentre[3][Size];
   double Volume[Size];    // signed volume of the tetrahedron (origin, a, b, c)
-  double VolumeMoment[4][Size]; // A / 3, then A / 3 times the unit normal (VolumeConstraint)
   // Per corner k, axis j: at [3 k + j] the regularity gradient at that corner,
   // wQ/3 dE_qual + wS/3 2 (A - mean A) dA.
   double Regularity[9][Size];

@@ -114,15 +114,6 @@ int64_t CellVolumeConstraint::SetTargets(
       }
     }
   }
-  this->TriangleCellSigns.resize(vt.Items.size());
-  for (size_t e = 0; e < vt.Items.size(); ++e)
-  {
-    for (int k = 0; k < SlotSigns; ++k)
-    {
-      const auto& slot = this->TriangleCellSlots[e];
-      this->TriangleCellSigns[e][k] = static_cast<int8_t>((slot[0] == k) - (slot[1] == k));
-    }
-  }
   this->CellGradient.assign(3 * vc.Items.size(), 0.0);
   this->InverseArea.assign(topology.NumberOfPoints, 0.0);
   this->System.reset(new Solver);
@@ -187,8 +178,8 @@ int64_t CellVolumeConstraint::SetTargets(
   return static_cast<int64_t>(this->Cells.size());
 }
 
-bool CellVolumeConstraint::Project(const double* current, double* next, const double* moments,
-  const std::vector<double>& volumes, const uint8_t* heldAxes,
+bool CellVolumeConstraint::Project(const double* current, double* next, const double* triNormal,
+  const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
   double fraction, double maximumStep, const ParallelFor& parallelFor)
 {
   if (!this->System || this->Topology == nullptr)
@@ -207,53 +198,25 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
       double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
       double area = 0.0;
       const int32_t e0 = topo.VertexTriangles.Offsets[v], e1 = topo.VertexTriangles.Offsets[v + 1];
-      if (nc <= SlotSigns)
+      std::fill(g, g + 3 * nc, 0.0);
+      for (int32_t e = e0; e < e1; ++e)
       {
-        // Sums in registers, one per cell and axis, through the signs of each triangle at each
-        // cell (+1 or -1 for a triangle of the cell: its normal points out of or into it; 0
-        // otherwise): the same sums, in the same order, as adding to each cell's entry.
-        double gx[SlotSigns] = {}, gy[SlotSigns] = {}, gz[SlotSigns] = {};
-        for (int32_t e = e0; e < e1; ++e)
+        const int32_t t = topo.VertexTriangles.Items[e];
+        const double s = triArea[t] / 3.0;
+        area += s;
+        const double* n = triNormal + 3 * static_cast<int64_t>(t);
+        const std::array<uint8_t, 2> slot = this->TriangleCellSlots[e];
+        if (slot[0] != 255) // the normal points out of the triangle's cell 0
         {
-          const double* m = moments + 4 * static_cast<int64_t>(topo.VertexTriangles.Items[e]);
-          area += m[0];
-          const double sx = m[1], sy = m[2], sz = m[3];
-          const std::array<int8_t, SlotSigns>& sign = this->TriangleCellSigns[e];
-          for (int k = 0; k < SlotSigns; ++k)
-          {
-            const double w = sign[k];
-            gx[k] += w * sx;
-            gy[k] += w * sy;
-            gz[k] += w * sz;
-          }
+          g[3 * slot[0]] += s * n[0];
+          g[3 * slot[0] + 1] += s * n[1];
+          g[3 * slot[0] + 2] += s * n[2];
         }
-        for (int32_t k = 0; k < nc; ++k)
+        if (slot[1] != 255)
         {
-          g[3 * k] = gx[k];
-          g[3 * k + 1] = gy[k];
-          g[3 * k + 2] = gz[k];
-        }
-      }
-      else
-      {
-        std::fill(g, g + 3 * nc, 0.0);
-        for (int32_t e = e0; e < e1; ++e)
-        {
-          const double* m = moments + 4 * static_cast<int64_t>(topo.VertexTriangles.Items[e]);
-          area += m[0];
-          const std::array<uint8_t, 2> slot = this->TriangleCellSlots[e];
-          if (slot[0] != 255) // the normal points out of the triangle's cell 0
-          {
-            g[3 * slot[0]] += m[1];
-            g[3 * slot[0] + 1] += m[2];
-            g[3 * slot[0] + 2] += m[3];
-          }
-          if (slot[1] != 255)
-          {
-            g[3 * slot[1]] -= m[1];
-            g[3 * slot[1] + 1] -= m[2];
-            g[3 * slot[1] + 2] -= m[3];
-          }
+          g[3 * slot[1]] -= s * n[0];
+          g[3 * slot[1] + 1] -= s * n[1];
+          g[3 * slot[1] + 2] -= s * n[2];
         }
       }
       for (int a = 0; a < 3; ++a)

@@ -64,14 +64,14 @@ public:
   int64_t NumberOfConstrainedCells() const { return static_cast<int64_t>(this->Cells.size()); }
 
   /// Corrects the planned positions `next` (x, y, z per vertex) from `current` as described
-  /// above. `moments` holds per triangle at `current` a third of its area A and A / 3 times its
-  /// unit normal (4 doubles), `volumes` the cells' volumes there (compact index). `heldAxes` has per vertex the axes (bit a for
+  /// above. `triNormal` (unit, 3 per triangle) and `triArea` are those of `current`, `volumes`
+  /// the cells' volumes there (compact index). `heldAxes` has per vertex the axes (bit a for
   /// axis a) along which it must not move. No vertex is moved by more than `maximumStep`:
   /// small cells far from their target (fragments cut by the image border) then reach it over
   /// several steps instead of overshooting it. Returns false if the system could not be solved
   /// (then `next` is unchanged).
-  bool Project(const double* current, double* next, const double* moments,
-    const std::vector<double>& volumes, const uint8_t* heldAxes,
+  bool Project(const double* current, double* next, const double* triNormal,
+    const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
     double fraction, double maximumStep, const ParallelFor& parallelFor);
 
   /// Mean of |V(c) - V_image(c)| / V_image(c) over the constrained cells (0 without any).
@@ -89,10 +89,6 @@ private:
   // Per entry of topology.VertexTriangles: the places of the triangle's two cells among the
   // vertex's cells (VertexCells), 255 for a cell left free.
   LargeVector<std::array<uint8_t, 2>> TriangleCellSlots;
-  // The same as signs for the first SlotSigns cells of the vertex: +1 at the triangle's cell 0,
-  // -1 at its cell 1, 0 elsewhere (a vertex with more cells uses the slots).
-  static constexpr int SlotSigns = 4;
-  LargeVector<std::array<int8_t, SlotSigns>> TriangleCellSigns;
   std::unique_ptr<Solver> System;
 };
 } // namespace tissuemesh

@@ -183,20 +183,16 @@ TEST(VolumeConstraint, NeverMovesAVertexAlongAHeldAxis)
   }
   CellVolumeConstraint constraint;
   ASSERT_EQ(constraint.SetTargets(topo, targets), static_cast<int64_t>(targets.size()) - 1);
-  // A third of each triangle's area, and that times its unit normal, from the function the
-  // optimiser's triangle kernel reproduces.
-  std::vector<double> moments(4 * topo.NumberOfTriangles);
+  // Unit normals and areas of the triangles, from the function the optimiser takes them from.
+  std::vector<double> normals(3 * topo.NumberOfTriangles), areas(topo.NumberOfTriangles);
   const std::vector<double>& p = s.Grid.Points;
   for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
   {
     const auto& tri = topo.Triangles[t];
     Vec3 ga, gb, gc, n, da, db, dc;
-    double area;
     TriangleQualityEnergy(Vec3::From(&p[3 * tri[0]]), Vec3::From(&p[3 * tri[1]]),
-      Vec3::From(&p[3 * tri[2]]), ga, gb, gc, area, n, da, db, dc);
-    const double third = area / 3.0;
-    const double m[4] = { third, third * n.X, third * n.Y, third * n.Z };
-    std::copy(m, m + 4, &moments[4 * static_cast<size_t>(t)]);
+      Vec3::From(&p[3 * tri[2]]), ga, gb, gc, areas[t], n, da, db, dc);
+    n.To(&normals[3 * t]);
   }
   std::vector<uint8_t> held(topo.NumberOfPoints, 0);
   for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
@@ -206,7 +202,7 @@ TEST(VolumeConstraint, NeverMovesAVertexAlongAHeldAxis)
   held[0] = 7u;
   std::vector<double> next = p;
   const std::vector<double> volumes = CellVolumes(topo, p.data());
-  ASSERT_TRUE(constraint.Project(p.data(), next.data(), moments.data(), volumes,
+  ASSERT_TRUE(constraint.Project(p.data(), next.data(), normals.data(), areas.data(), volumes,
     held.data(), 1.0, 1e300, SequentialFor));
   int64_t moved = 0;
   for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
