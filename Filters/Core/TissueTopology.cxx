@@ -96,7 +96,8 @@ bool TissueTopology::TouchesExterior(int32_t v) const
 }
 
 bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>* triangles,
-  const std::array<int64_t, 2>* labels, size_t count, int64_t exteriorLabel, std::string& error)
+  const std::array<int64_t, 2>* labels, size_t count, int64_t exteriorLabel, std::string& error,
+  const ParallelTasks& tasks)
 {
   *this = TissueTopology();
   if (numberOfPoints < 0 || numberOfPoints > std::numeric_limits<int32_t>::max() ||
@@ -154,20 +155,27 @@ bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>*
     this->TriangleCells[t] = { compact[provisional[t][0]], compact[provisional[t][1]] };
   }
 
-  const int32_t nc = static_cast<int32_t>(this->Labels.size());
-  IndexPairs pairs;
-  pairs.reserve(6 * count);
-
   // Triangles around each vertex.
-  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
   {
-    for (int k = 0; k < 3; ++k)
+    IndexPairs pairs;
+    pairs.reserve(3 * count);
+    for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
     {
-      pairs.emplace_back(this->Triangles[t][k], t);
+      for (int k = 0; k < 3; ++k)
+      {
+        pairs.emplace_back(this->Triangles[t][k], t);
+      }
     }
+    FillCSR(this->VertexTriangles, this->NumberOfPoints, pairs);
   }
-  FillCSR(this->VertexTriangles, this->NumberOfPoints, pairs);
+  // The rest from the triangles and their vertices' triangles, in independent parts.
+  tasks({ [this] { this->BuildVertexCells(); }, [this] { this->BuildCellTriangles(); },
+    [this] { this->BuildInterfaces(); }, [this] { this->BuildEdges(); } });
+  return true;
+}
 
+void TissueTopology::BuildVertexCells()
+{
   // Cells around each vertex: the distinct cells of its triangles, ascending. A vertex has a
   // few (2-4 mostly): a scan of the row so far finds the repeats.
   CSR& vc = this->VertexCells;
@@ -190,17 +198,25 @@ bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>*
     std::sort(vc.Items.begin() + first, vc.Items.end());
     vc.Offsets[v + 1] = static_cast<int32_t>(vc.Items.size());
   }
+}
 
+void TissueTopology::BuildCellTriangles()
+{
   // Triangles bounding each cell, signed by the side they face.
-  pairs.clear();
+  IndexPairs pairs;
+  pairs.reserve(2 * static_cast<size_t>(this->NumberOfTriangles));
   for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
   {
     pairs.emplace_back(this->TriangleCells[t][0], t + 1);
     pairs.emplace_back(this->TriangleCells[t][1], -(t + 1));
   }
-  FillCSR(this->CellTriangles, nc, pairs);
+  FillCSR(this->CellTriangles, static_cast<int32_t>(this->Labels.size()), pairs);
+}
 
+void TissueTopology::BuildInterfaces()
+{
   // Interfaces: the distinct cell pairs, sorted (FirstUse).
+  const int32_t nc = static_cast<int32_t>(this->Labels.size());
   FirstUse pairUse;
   FirstUse::Last last;
   this->TriangleInterface.resize(this->NumberOfTriangles);
@@ -222,10 +238,9 @@ bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>*
   {
     i = rank[i]; // from first-use to sorted order
   }
-  return this->BuildEdges(error);
 }
 
-bool TissueTopology::BuildEdges(std::string& /*error*/)
+void TissueTopology::BuildEdges()
 {
   // Edges from each vertex's triangles: for vertex v, the edges (v, u) with u > v of its
   // triangles, sorted by (u, triangle). Taken in vertex order this is the order of the sorted
@@ -246,6 +261,10 @@ bool TissueTopology::BuildEdges(std::string& /*error*/)
   this->EdgeTriangles.Items.reserve(3 * static_cast<size_t>(this->NumberOfTriangles));
   this->EdgeCellCount.clear();
   this->EdgeCellCount.reserve(this->Edges.capacity());
+  // Closed cells (ClosedCells): on each edge, the cells of its triangles with how often each
+  // runs the edge forward and backward as it faces outward. 2 = no edge of the cell seen yet.
+  this->Closed.assign(this->Labels.size(), 2);
+  std::vector<std::array<int32_t, 3>> uses; // cell, forward, backward
   std::vector<HalfEdge> around;
   for (int32_t v = 0; v < this->NumberOfPoints; ++v)
   {
@@ -268,26 +287,39 @@ bool TissueTopology::BuildEdges(std::string& /*error*/)
     for (size_t i = 0; i < around.size();)
     {
       const int32_t e = static_cast<int32_t>(this->Edges.size());
-      // Distinct cells around the edge: its few triangles' labels, counted without sorting.
-      int32_t cells[16];
-      int n = 0;
+      // Distinct cells around the edge: its few triangles' labels, found without sorting.
+      uses.clear();
       size_t j = i;
       for (; j < around.size() && around[j].Other == around[i].Other; ++j)
       {
-        this->TriangleEdges[around[j].Triangle][around[j].Slot] = e;
-        this->EdgeTriangles.Items.push_back(around[j].Triangle);
-        for (const int32_t c : this->TriangleCells[around[j].Triangle])
+        const int32_t t = around[j].Triangle;
+        this->TriangleEdges[t][around[j].Slot] = e;
+        this->EdgeTriangles.Items.push_back(t);
+        // The triangle runs the edge forward (v first) or backward; cell 0 faces outward as
+        // wound, cell 1 reversed.
+        const bool forward = this->Triangles[t][around[j].Slot] == v;
+        for (int k = 0; k < 2; ++k)
         {
-          if (n < 16 && std::find(cells, cells + n, c) == cells + n)
+          const int32_t c = this->TriangleCells[t][k];
+          auto u = std::find_if(uses.begin(), uses.end(),
+            [c](const std::array<int32_t, 3>& x) { return x[0] == c; });
+          if (u == uses.end())
           {
-            cells[n++] = c;
+            uses.push_back({ c, 0, 0 });
+            u = uses.end() - 1;
           }
+          ++(*u)[(k == 0) == forward ? 1 : 2];
         }
+      }
+      for (const auto& u : uses)
+      {
+        uint8_t& closed = this->Closed[u[0]];
+        closed = (u[1] != 1 || u[2] != 1) ? 0 : (closed == 2 ? 1 : closed);
       }
       this->Edges.push_back({ v, around[i].Other });
       this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));
       // More than 16 cells around one edge does not occur in a tissue; the count saturates there.
-      this->EdgeCellCount.push_back(static_cast<uint8_t>(n));
+      this->EdgeCellCount.push_back(static_cast<uint8_t>(std::min<size_t>(16, uses.size())));
       i = j;
     }
   }
@@ -303,53 +335,10 @@ bool TissueTopology::BuildEdges(std::string& /*error*/)
   // Edges are unique and sorted by (min, max) end point, and FillCSR keeps the order of the
   // pairs: each row is already sorted (smaller neighbours first, from earlier edges).
   FillCSR(this->VertexNeighbors, this->NumberOfPoints, pairs);
-  return true;
-}
-
-std::vector<uint8_t> TissueTopology::ClosedCells() const
-{
-  const int32_t nc = this->CellTriangles.Rows();
-  std::vector<uint8_t> closed(nc, 0);
-  for (int32_t c = 0; c < nc; ++c)
+  for (uint8_t& closed : this->Closed)
   {
-    closed[c] = this->CellTriangles.Size(c) > 0 ? 1 : 0;
+    closed = closed == 1 ? 1 : 0; // a cell without triangles is not closed
   }
-  // Per edge: the cells on it, with how often each runs it forward and backward.
-  std::vector<std::array<int32_t, 3>> uses; // cell, forward, backward
-  for (size_t e = 0; e < this->Edges.size(); ++e)
-  {
-    const int32_t a = this->Edges[e][0], b = this->Edges[e][1];
-    uses.clear();
-    for (const int32_t* t = this->EdgeTriangles.Begin(static_cast<int32_t>(e));
-         t != this->EdgeTriangles.End(static_cast<int32_t>(e)); ++t)
-    {
-      const auto& tri = this->Triangles[*t];
-      const bool forward = (tri[0] == a && tri[1] == b) || (tri[1] == a && tri[2] == b) ||
-        (tri[2] == a && tri[0] == b);
-      for (int k = 0; k < 2; ++k)
-      {
-        // Cell 0 faces outward as wound, cell 1 reversed.
-        const bool f = (k == 0) == forward;
-        const int32_t cell = this->TriangleCells[*t][k];
-        auto it = std::find_if(uses.begin(), uses.end(),
-          [cell](const std::array<int32_t, 3>& u) { return u[0] == cell; });
-        if (it == uses.end())
-        {
-          uses.push_back({ cell, 0, 0 });
-          it = uses.end() - 1;
-        }
-        ++(*it)[f ? 1 : 2];
-      }
-    }
-    for (const auto& u : uses)
-    {
-      if (u[1] != 1 || u[2] != 1)
-      {
-        closed[u[0]] = 0;
-      }
-    }
-  }
-  return closed;
 }
 
 bool TissueTopology::IsCellClosed(int32_t cell) const

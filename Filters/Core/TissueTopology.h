@@ -11,6 +11,7 @@
 #define TissueTopology_h
 
 #include "LargeVector.h"
+#include "ParallelRange.h"
 
 #include <array>
 #include <cstdint>
@@ -57,9 +58,11 @@ public:
     return this->Build(numberOfPoints, triangles.data(), labels.data(), triangles.size(),
       exteriorLabel, error);
   }
-  /// The same from arrays of `count` triangles and label pairs.
+  /// The same from arrays of `count` triangles and label pairs; its independent parts run
+  /// through `tasks`.
   bool Build(int64_t numberOfPoints, const std::array<int64_t, 3>* triangles,
-    const std::array<int64_t, 2>* labels, size_t count, int64_t exteriorLabel, std::string& error);
+    const std::array<int64_t, 2>* labels, size_t count, int64_t exteriorLabel, std::string& error,
+    const ParallelTasks& tasks = SequentialTasks);
 
   int32_t NumberOfPoints = 0;
   int32_t NumberOfTriangles = 0;
@@ -107,13 +110,17 @@ public:
   /// A cell is closed when each of its edges is used by exactly two of its triangles, once in
   /// each direction (so the surface is closed and consistently oriented).
   bool IsCellClosed(int32_t cell) const;
-  /// IsCellClosed for every cell at once (1 = closed), from the edges in one pass: a cell is
-  /// closed when it has triangles and, on each edge it uses, one of its triangles runs the edge
-  /// forward and one backward (as the cell faces outward), and no other does.
-  std::vector<uint8_t> ClosedCells() const;
+  /// IsCellClosed for every cell at once (1 = closed), found with the edges: a cell is closed
+  /// when it has triangles and, on each edge it uses, one of its triangles runs the edge forward
+  /// and one backward (as the cell faces outward), and no other does.
+  const std::vector<uint8_t>& ClosedCells() const { return this->Closed; }
 
 private:
-  bool BuildEdges(std::string& error);
+  void BuildVertexCells();
+  void BuildCellTriangles();
+  void BuildInterfaces();
+  void BuildEdges();
+  std::vector<uint8_t> Closed; // per cell, see ClosedCells
 };
 
 /// Volume enclosed by each cell's surface (divergence theorem, orientation taken from

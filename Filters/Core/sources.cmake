@@ -1,6 +1,8 @@
 # Shared code: the topology of a tissue mesh (cells, interfaces, junctions, corners), without
-# VTK, the choice of a threaded vtkSMPTools backend, and huge-page work arrays.
-list(APPEND sources Core/TissueTopology.cxx Core/TissueMeshSMP.cxx Core/LargeVector.cxx)
+# VTK, the choice of a threaded vtkSMPTools backend, the parallel loops of the VTK-free code
+# (ParallelRange.h; ThreadedFor runs them on threads), and huge-page work arrays.
+list(APPEND sources Core/TissueTopology.cxx Core/TissueMeshSMP.cxx Core/ThreadedFor.cxx
+  Core/LargeVector.cxx)
 list(APPEND private_headers Core/TissueTopology.h Core/ScalarTypes.h Core/LabelVoxelCounts.h
-  Core/LargeVector.h)
+  Core/LargeVector.h Core/ParallelRange.h Core/ThreadedFor.h)
 list(APPEND headers Core/TissueMeshSMP.h)

@@ -6,7 +6,7 @@
 #include "GradientEnergy.h"
 #include "MeshOptimization.h"
 #include "SpatialOrder.h"
-#include "TissueMeshSMP.h"
+#include "ThreadedFor.h"
 #include "TissueTopology.h"
 
 #include "vtkArrayDispatch.h"
@@ -25,7 +25,6 @@
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
-#include "vtkSMPTools.h"
 #include "vtkTypeInt64Array.h"
 
 #include <algorithm>
@@ -308,8 +307,9 @@ int EnergyMeshOptimizer::Execute(
   }
   tissuemesh::TissueTopology topology;
   std::string error;
+  const tissuemesh::ParallelTasks tasks = tissuemesh::ThreadedTasks();
   if (!topology.Build(nPoints, triangles.data(), labels.data(), triangles.size(),
-        this->BackgroundLabel, error))
+        this->BackgroundLabel, error, tasks))
   {
     vtkErrorMacro(<< "invalid tissue mesh: " << error);
     return 0;
@@ -466,29 +466,8 @@ int EnergyMeshOptimizer::Execute(
   settings.PreventFoldOvers = this->PreventFoldOvers;
   settings.KeepImageBorder = this->KeepImageBorder;
 
-  tissuemesh::MeshOptimizer optimizer;
-  tissuemesh::UseThreadedSMPBackend();
-  optimizer.SetParallelFor([](int64_t n, const tissuemesh::RangeBody& body) {
-    // A single thread, or a loop of a few items, runs in place: no task overhead. The loops over
-    // cells have few items (about 1000) but much work in each, hence the low threshold.
-    const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
-    if (threads <= 1 || n < 64)
-    {
-      tissuemesh::SequentialFor(n, body);
-      return;
-    }
-    const vtkIdType grain = std::max<vtkIdType>(16, static_cast<vtkIdType>(n) / (8 * threads));
-    vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
-      [&body](vtkIdType begin, vtkIdType end) { body(begin, end); });
-  });
-  if (!optimizer.Setup(topology, points.data(), points.size(), field.IsSet() ? &field : nullptr,
-        settings, error))
-  {
-    vtkErrorMacro(<< error);
-    return 0;
-  }
-  optimizer.SetCornerTargets(matches);
-  int64_t volumeTargets = 0;
+  // Image volumes by compact cell index, in the optimiser's unit cubed.
+  std::vector<double> targets;
   if (gradientImage != nullptr && settings.VolumeConstraint > 0.0)
   {
     vtkDataArray* ids = gradientImage->GetFieldData()->GetArray("CellVolumeLabels");
@@ -502,8 +481,7 @@ int EnergyMeshOptimizer::Execute(
     }
     else
     {
-      // Image volumes by compact cell index, in the optimiser's unit cubed.
-      std::vector<double> targets(topology.Labels.size(), 0.0);
+      targets.assign(topology.Labels.size(), 0.0);
       const double unit3 = unit * unit * unit;
       for (vtkIdType i = 0; i < ids->GetNumberOfTuples(); ++i)
       {
@@ -513,9 +491,19 @@ int EnergyMeshOptimizer::Execute(
           targets[cell] = volumes->GetComponent(i, 0) / unit3;
         }
       }
-      volumeTargets = optimizer.SetCellVolumeTargets(targets);
     }
   }
+  tissuemesh::MeshOptimizer optimizer;
+  optimizer.SetParallelFor(tissuemesh::ThreadedFor());
+  optimizer.SetParallelTasks(tasks);
+  if (!optimizer.Setup(topology, points.data(), points.size(), field.IsSet() ? &field : nullptr,
+        settings, targets, error))
+  {
+    vtkErrorMacro(<< error);
+    return 0;
+  }
+  optimizer.SetCornerTargets(matches);
+  const int64_t volumeTargets = optimizer.NumberOfConstrainedCells();
   this->SetProgressText("Optimising the tissue mesh");
   this->UpdateProgress(0.0);
   std::vector<tissuemesh::EnergyValues> history;

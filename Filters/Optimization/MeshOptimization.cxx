@@ -45,6 +45,10 @@ double BlockedSum(int64_t n, const ParallelFor& parallelFor, const Term& term)
 // Vertices whose field cells are prefetched together before any is sampled (SampleField).
 constexpr int FieldBlock = 32;
 
+// Triangles are taken in fixed chunks of this many (a multiple of TriangleBlock::Size), each
+// with its own partial sums, added in chunk order: the sums do not depend on the threads.
+constexpr int64_t TriangleChunk = 2048;
+
 inline Vec3 Point(const double* points, int32_t v)
 {
   return Vec3::From(points + 3 * static_cast<int64_t>(v));
@@ -66,7 +70,8 @@ double MeanEdgeLength(const TissueTopology& topology, const double* points, size
 }
 
 bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, size_t count,
-  const LabelGradientField* field, const OptimizerSettings& settings, std::string& error)
+  const LabelGradientField* field, const OptimizerSettings& settings,
+  const std::vector<double>& cellVolumeTargets, std::string& error)
 {
   if (count != 3 * static_cast<size_t>(topology.NumberOfPoints))
   {
@@ -103,14 +108,11 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
   const size_t nt = topology.NumberOfTriangles;
   const size_t nv = topology.NumberOfPoints;
   this->TriNormal.assign(3 * nt, 0.0);
-  this->TriBarycentre.assign(3 * nt, 0.0);
   this->TriArea.assign(nt, 0.0);
-  this->TriEnergyQ.assign(nt, 0.0);
   this->TriGrad.assign(9 * nt, 0.0);
   this->TriBad.assign(nt, 0);
   this->TriVolume.assign(nt, 0.0);
   this->CellVolume.assign(topology.Labels.size(), 0.0);
-  this->Volumes.SetTargets(topology, {});
   this->FailedVolumeCorrections = 0;
   for (int a = 0; a < 3; ++a)
   {
@@ -161,12 +163,20 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
       this->BorderAxes[v] = axes;
     }
   }
-  // The input triangles are the reference of the safeguard, of the defect counts and of the
-  // outer-surface patches (BuildAdjacency).
-  this->InitialMeanArea = this->TriangleTerms(this->Points.data());
-  this->InitialNormal = this->TriNormal;
-  this->InitialArea = this->TriArea;
-  this->BuildAdjacency();
+  // Three independent parts: the input triangles and the planes, each vertex's other
+  // adjacency, and the volume constraint.
+  this->Tasks({ [this] {
+                 // The input triangles are the reference of the safeguard, of the defect
+                 // counts and of the outer-surface patches (BuildPlaneGroups).
+                 this->InitialMeanArea = this->TriangleTerms(this->Points.data());
+                 this->InitialNormal = this->TriNormal;
+                 this->InitialArea = this->TriArea;
+                 this->BuildPlaneAdjacency();
+               },
+    [this] { this->BuildVertexAdjacency(); },
+    [this, &topology, &cellVolumeTargets] {
+      this->Volumes.SetTargets(topology, cellVolumeTargets);
+    } });
   return true;
 }
 
@@ -256,7 +266,8 @@ void MeshOptimizer::BuildPlaneGroups()
   }
 }
 
-void MeshOptimizer::BuildAdjacency()
+// The planes' triangles and each vertex's planes.
+void MeshOptimizer::BuildPlaneAdjacency()
 {
   const TissueTopology& topo = *this->Topology;
   const int32_t nv = topo.NumberOfPoints;
@@ -324,9 +335,15 @@ void MeshOptimizer::BuildAdjacency()
     this->VertexInterfaces.Items.insert(this->VertexInterfaces.Items.end(), row.begin(), row.end());
     this->VertexInterfaces.Offsets.push_back(static_cast<int32_t>(this->VertexInterfaces.Items.size()));
   }
+}
 
+// Each vertex's junction neighbours and its place in each of its triangles.
+void MeshOptimizer::BuildVertexAdjacency()
+{
+  const TissueTopology& topo = *this->Topology;
+  const int32_t nv = topo.NumberOfPoints;
   // Junction neighbours: the other end of each junction edge, sorted by vertex id.
-  pairs.clear();
+  IndexPairs pairs;
   for (size_t e = 0; e < topo.Edges.size(); ++e)
   {
     // An edge on the image box (both ends held on a common box face) borders the box's
@@ -398,63 +415,96 @@ void LoadTriangleBlock(const TissueTopology& topo, int64_t t0, int count, const 
   }
 }
 
-// body(t0, count, block) for the triangles in blocks of TriangleBlock::Size, in parallel, each
-// block's corners loaded from `points` (LoadTriangleBlock).
+// body(chunk, t0, count, block) for the triangles in blocks of TriangleBlock::Size, each
+// block's corners loaded from `points` (LoadTriangleBlock); the chunks of TriangleChunk
+// triangles in parallel, the blocks of a chunk in order.
 template <typename Body>
 void ForEachTriangleBlock(const TissueTopology& topo, const double* points,
   const ParallelFor& parallelFor, const Body& body)
 {
   constexpr int64_t n = TriangleBlock::Size;
   const int64_t nt = topo.NumberOfTriangles;
-  parallelFor((nt + n - 1) / n, [&](int64_t begin, int64_t end) {
+  parallelFor((nt + TriangleChunk - 1) / TriangleChunk, [&](int64_t begin, int64_t end) {
     TriangleBlock block;
-    for (int64_t bi = begin; bi < end; ++bi)
+    for (int64_t c = begin; c < end; ++c)
     {
-      const int64_t t0 = bi * n;
-      const int count = static_cast<int>(std::min<int64_t>(n, nt - t0));
-      LoadTriangleBlock(topo, t0, count, points, block);
-      body(t0, count, block);
+      for (int64_t t0 = c * TriangleChunk; t0 < std::min(nt, (c + 1) * TriangleChunk); t0 += n)
+      {
+        const int count = static_cast<int>(std::min<int64_t>(n, nt - t0));
+        LoadTriangleBlock(topo, t0, count, points, block);
+        body(c, t0, count, block);
+      }
     }
   });
 }
 } // namespace
 
-// Per triangle: unit normal, barycentre, area, quality energy, volume, and per corner its
-// regularity gradient, 1/3 (wQ dE_qual + wS 2 (A - mean A) dA), in blocks for the vectorised
-// kernel (TriangleBlock.h). The mean area comes first, from a pass of its own over the areas
-// alone: with it the triangles store their whole gradient (9 doubles, not 18 with the area
-// gradients for a later correction), and the mesh's data stay within the caches.
+// Per triangle: unit normal, area, volume, and per corner its regularity gradient,
+// 1/3 (wQ dE_qual + wS 2 (A - mean A) dA), in blocks for the vectorised kernel (TriangleBlock.h);
+// and the sums of the quality and size energies. The mean area comes first, from a pass of its
+// own over the areas alone: with it the triangles store their whole gradient (9 doubles, not 18
+// with the area gradients for a later correction), and the mesh's data stay within the caches.
+// The energies are summed per chunk (TriangleChunk) rather than stored per triangle: the pass
+// is limited by what it writes.
 double MeshOptimizer::TriangleTerms(const double* points)
 {
   const TissueTopology& topo = *this->Topology;
   const double wq3 = this->Settings.QualityWeight / 3.0;
   const double ws3 = this->Settings.SizeWeight / 3.0;
   const int64_t nt = topo.NumberOfTriangles;
-  ForEachTriangleBlock(topo, points, this->For, [&](int64_t t0, int count, TriangleBlock& block) {
-    ComputeTriangleBlockAreas(block);
-    std::copy(block.Area, block.Area + count, this->TriArea.data() + t0);
-  });
-  const double meanArea =
-    nt > 0 ? BlockedSum(nt, this->For, [this](int64_t t) { return this->TriArea[t]; }) / nt : 0.0;
-  ForEachTriangleBlock(topo, points, this->For, [&](int64_t t0, int count, TriangleBlock& block) {
-    ComputeTriangleBlock(block, wq3, ws3, meanArea, this->VolumeOrigin);
-    for (int l = 0; l < count; ++l)
-    {
-      const int64_t t = t0 + l;
-      this->TriEnergyQ[t] = block.EnergyQ[l];
-      this->TriVolume[t] = block.Volume[l];
-      for (int j = 0; j < 3; ++j)
+  const int64_t chunks = (nt + TriangleChunk - 1) / TriangleChunk;
+  this->ChunkSums.assign(3 * chunks, 0.0);
+  double* areaSums = this->ChunkSums.data();
+  double* qualitySums = areaSums + chunks;
+  double* sizeSums = qualitySums + chunks;
+  ForEachTriangleBlock(topo, points, this->For,
+    [&](int64_t c, int64_t t0, int count, TriangleBlock& block) {
+      ComputeTriangleBlockAreas(block);
+      std::copy(block.Area, block.Area + count, this->TriArea.data() + t0);
+      double sum = areaSums[c];
+      for (int l = 0; l < count; ++l)
       {
-        this->TriNormal[3 * t + j] = block.Normal[j][l];
-        this->TriBarycentre[3 * t + j] = block.Barycentre[j][l];
+        sum += block.Area[l];
       }
-      double* g = this->TriGrad.data() + 9 * t;
-      for (int j = 0; j < 9; ++j)
+      areaSums[c] = sum;
+    });
+  double totalArea = 0.0;
+  for (int64_t c = 0; c < chunks; ++c)
+  {
+    totalArea += areaSums[c];
+  }
+  const double meanArea = nt > 0 ? totalArea / nt : 0.0;
+  ForEachTriangleBlock(topo, points, this->For,
+    [&](int64_t c, int64_t t0, int count, TriangleBlock& block) {
+      ComputeTriangleBlock(block, wq3, ws3, meanArea, this->VolumeOrigin);
+      double quality = qualitySums[c], size = sizeSums[c];
+      for (int l = 0; l < count; ++l)
       {
-        g[j] = block.Regularity[j][l];
+        const int64_t t = t0 + l;
+        double unused;
+        quality += block.EnergyQ[l];
+        size += TriangleSizeEnergy(block.Area[l], meanArea, unused);
+        this->TriVolume[t] = block.Volume[l];
+        for (int j = 0; j < 3; ++j)
+        {
+          this->TriNormal[3 * t + j] = block.Normal[j][l];
+        }
+        double* g = this->TriGrad.data() + 9 * t;
+        for (int j = 0; j < 9; ++j)
+        {
+          g[j] = block.Regularity[j][l];
+        }
       }
-    }
-  });
+      qualitySums[c] = quality;
+      sizeSums[c] = size;
+    });
+  this->QualitySum = 0.0;
+  this->SizeSum = 0.0;
+  for (int64_t c = 0; c < chunks; ++c)
+  {
+    this->QualitySum += qualitySums[c];
+    this->SizeSum += sizeSums[c];
+  }
   return meanArea;
 }
 
@@ -530,8 +580,8 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
     this->SumCellVolumes();
     volumeError = this->Volumes.MeanRelativeError(this->CellVolume);
   }
-  FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(),
-    this->TriBarycentre.data(), this->Planes, this->For);
+  FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(), topo.Triangles.data(),
+    points, this->Planes, this->For);
   // Per vertex: gather every term from its own adjacency (no scatter, no atomics).
   this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
     for (int64_t vi = begin; vi < end; ++vi)
@@ -574,13 +624,8 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
   e.Gradient = BlockedSum(nv, this->For, [this](int64_t v) { return this->VertexEnergyG[v]; });
   e.Planarity = BlockedSum(nv, this->For, [this](int64_t v) { return this->VertexEnergyP[v]; });
   e.Line = BlockedSum(nv, this->For, [this](int64_t v) { return this->VertexEnergyL[v]; });
-  e.Quality = BlockedSum(nt, this->For, [this](int64_t t) { return this->TriEnergyQ[t]; });
-  e.Size = BlockedSum(nt, this->For, [this, meanArea](int64_t t) {
-    double unused;
-    return TriangleSizeEnergy(this->TriArea[t], meanArea, unused);
-  });
-  e.Quality /= 3.0;
-  e.Size /= 3.0;
+  e.Quality = this->QualitySum / 3.0;
+  e.Size = this->SizeSum / 3.0;
   e.VolumeError = volumeError;
   e.Total = s.GradientWeight * e.Gradient + s.PlanarityWeight * e.Planarity +
     s.LineWeight * e.Line + s.QualityWeight * e.Quality + s.SizeWeight * e.Size;
@@ -631,15 +676,25 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
   const TissueTopology& topo = *this->Topology;
   int64_t rejectedCount = 0;
   LargeVector<uint8_t>& rejected = this->Rejected;
-  this->For(topo.NumberOfTriangles, [&](int64_t begin, int64_t end) {
-    for (int64_t t = begin; t < end; ++t)
+  const int64_t nt = topo.NumberOfTriangles;
+  const int64_t chunks = (nt + TriangleChunk - 1) / TriangleChunk;
+  this->ChunkBad.assign(chunks, 0);
+  this->For(chunks, [&](int64_t begin, int64_t end) {
+    for (int64_t c = begin; c < end; ++c)
     {
-      this->TriBad[t] = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
+      uint8_t any = 0;
+      for (int64_t t = c * TriangleChunk; t < std::min(nt, (c + 1) * TriangleChunk); ++t)
+      {
+        const uint8_t bad = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
+        this->TriBad[t] = bad;
+        any |= bad;
+      }
+      this->ChunkBad[c] = any;
     }
   });
-  // The vertices of the bad triangles, in triangle order: bad triangles are few, so this scan
-  // costs far less than a pass over every vertex's triangles. Which vertices are cancelled, and
-  // hence the outcome, does not depend on the order.
+  // The vertices of the bad triangles, in triangle order, from the chunks that have any: bad
+  // triangles are few, so this scan costs far less than a pass over every vertex's triangles.
+  // Which vertices are cancelled, and hence the outcome, does not depend on the order.
   std::vector<int32_t>& wave = this->Wave;
   std::vector<int32_t>& candidates = this->Candidates;
   // Puts a vertex that moved and was not cancelled yet back to `cur`, into the next wave.
@@ -656,13 +711,17 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
     }
   };
   wave.clear();
-  for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
+  for (int64_t c = 0; c < chunks; ++c)
   {
-    if (this->TriBad[t])
+    const int64_t end = this->ChunkBad[c] ? std::min(nt, (c + 1) * TriangleChunk) : 0;
+    for (int64_t t = c * TriangleChunk; t < end; ++t)
     {
-      for (const int32_t v : topo.Triangles[t])
+      if (this->TriBad[t])
       {
-        cancel(v);
+        for (const int32_t v : topo.Triangles[t])
+        {
+          cancel(v);
+        }
       }
     }
   }

@@ -133,13 +133,21 @@ class TISSUEMESHFILTERS_EXPORT MeshOptimizer
 public:
   /// Prepares the optimisation of `points` (x, y, z per vertex of `topology`, in the optimiser's
   /// unit; copied). `field` (may be null: no image term) must outlive the optimiser, as must the
-  /// topology. Returns false with a message on inconsistent sizes or non-finite coordinates.
+  /// topology. `cellVolumeTargets` as for SetCellVolumeTargets (empty: none); prepared here at
+  /// the same time as the rest when SetParallelTasks was given threads. Returns false with a
+  /// message on inconsistent sizes or non-finite coordinates.
   bool Setup(const TissueTopology& topology, const double* points, size_t count,
-    const LabelGradientField* field, const OptimizerSettings& settings, std::string& error);
+    const LabelGradientField* field, const OptimizerSettings& settings,
+    const std::vector<double>& cellVolumeTargets, std::string& error);
+  bool Setup(const TissueTopology& topology, const double* points, size_t count,
+    const LabelGradientField* field, const OptimizerSettings& settings, std::string& error)
+  {
+    return this->Setup(topology, points, count, field, settings, {}, error);
+  }
   bool Setup(const TissueTopology& topology, const std::vector<double>& points,
     const LabelGradientField* field, const OptimizerSettings& settings, std::string& error)
   {
-    return this->Setup(topology, points.data(), points.size(), field, settings, error);
+    return this->Setup(topology, points.data(), points.size(), field, settings, {}, error);
   }
 
   /// Vertices that travel to a fixed target (matched corners), in the optimiser's unit.
@@ -149,10 +157,13 @@ public:
   /// finite, and cells whose surface is not closed are left free). Call after Setup. Returns the
   /// number of constrained cells.
   int64_t SetCellVolumeTargets(const std::vector<double>& volumes);
+  int64_t NumberOfConstrainedCells() const { return this->Volumes.NumberOfConstrainedCells(); }
   /// Steps whose volume correction could not be computed (its system singular); 0 normally.
   int64_t NumberOfFailedVolumeCorrections() const { return this->FailedVolumeCorrections; }
   /// Loops run through this function (default: sequential).
   void SetParallelFor(ParallelFor parallelFor) { this->For = std::move(parallelFor); }
+  /// Independent parts of Setup run through this function (default: in order).
+  void SetParallelTasks(ParallelTasks parallelTasks) { this->Tasks = std::move(parallelTasks); }
 
   /// Energy at the current positions and, if `gradient` is not null, the exact gradient of the
   /// weighted total (3 doubles per vertex; planes fitted at the current positions and frozen).
@@ -203,7 +214,8 @@ public:
   static constexpr double CreaseAngle = 40.0;
 
 private:
-  void BuildAdjacency();
+  void BuildPlaneAdjacency();
+  void BuildVertexAdjacency();
   void BuildPlaneGroups();
   double TriangleTerms(const double* points); // returns the mean triangle area
   void SampleField(const double* points);
@@ -216,6 +228,7 @@ private:
   const LabelGradientField* Field = nullptr;
   OptimizerSettings Settings;
   ParallelFor For = SequentialFor;
+  ParallelTasks Tasks = SequentialTasks;
 
   LargeVector<double> Points, NewPoints;
   CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
@@ -229,7 +242,9 @@ private:
   int64_t NumberOfMatched = 0;
 
   // Per-triangle work arrays (allocated once).
-  LargeVector<double> TriNormal, TriBarycentre, TriArea, TriEnergyQ;
+  LargeVector<double> TriNormal, TriArea;
+  std::vector<double> ChunkSums;  // per chunk of triangles: area, quality and size energy sums
+  double QualitySum = 0, SizeSum = 0; // of the last TriangleTerms
   // Per triangle, per corner k: at 3k the regularity gradient at that vertex (9 doubles per
   // triangle).
   LargeVector<double> TriGrad;
@@ -242,6 +257,7 @@ private:
   LargeVector<double> InitialNormal, InitialArea; // unit normal and area of the input
   double InitialMeanArea = 0;
   LargeVector<uint8_t> TriBad;
+  std::vector<uint8_t> ChunkBad; // per chunk of triangles: has a bad one
   // Per-vertex work arrays.
   LargeVector<double> Grad, VertexEnergyG, VertexEnergyP, VertexEnergyL;
   LargeVector<uint8_t> Rejected;

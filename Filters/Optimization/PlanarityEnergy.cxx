@@ -6,8 +6,12 @@
 namespace tissuemesh
 {
 void FitInterfacePlanes(const CSR& interfaceTriangles, const double* unitNormals,
-  const double* barycentres, std::vector<InterfacePlane>& planes, const ParallelFor& parallelFor)
+  const std::array<int32_t, 3>* triangles, const double* points,
+  std::vector<InterfacePlane>& planes, const ParallelFor& parallelFor)
 {
+  // From the points rather than from a per-triangle array: the triangle pass writes less, and
+  // the points are within the caches.
+  constexpr double third = 1.0 / 3.0;
   const int32_t ni = interfaceTriangles.Rows();
   planes.resize(ni);
   parallelFor(ni, [&](int64_t begin, int64_t end) {
@@ -19,7 +23,11 @@ void FitInterfacePlanes(const CSR& interfaceTriangles, const double* unitNormals
       for (const int32_t* t = interfaceTriangles.Begin(r); t != interfaceTriangles.End(r); ++t)
       {
         n += Vec3::From(unitNormals + 3 * static_cast<int64_t>(*t));
-        c += Vec3::From(barycentres + 3 * static_cast<int64_t>(*t));
+        const double* a = points + 3 * static_cast<int64_t>(triangles[*t][0]);
+        const double* b = points + 3 * static_cast<int64_t>(triangles[*t][1]);
+        const double* d = points + 3 * static_cast<int64_t>(triangles[*t][2]);
+        c += Vec3((a[0] + b[0] + d[0]) * third, (a[1] + b[1] + d[1]) * third,
+          (a[2] + b[2] + d[2]) * third);
       }
       InterfacePlane& plane = planes[i];
       const double len = Norm(n);

@@ -18,6 +18,7 @@
 #include "ParallelRange.h"
 #include "Vec3.h"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -55,11 +56,14 @@ inline double PlaneEnergy(const Vec3& p, const InterfacePlane& plane, Vec3& grad
   return ad - 0.5;
 }
 
-/// Fits the plane of every interface from per-triangle unit normals and barycentres (3 doubles
-/// each). `interfaceTriangles` lists the triangles of each interface; `planes` is resized.
-/// Each plane is summed by one task in a fixed order: the result does not depend on the split.
+/// Fits the plane of every interface through the mean of its triangles' barycentres, normal to
+/// the mean of their unit normals (3 doubles per triangle); the barycentres are taken from
+/// `triangles` (3 vertex ids each) and `points` (x, y, z per vertex). `interfaceTriangles`
+/// lists the triangles of each interface; `planes` is resized. Each plane is summed by one task
+/// in a fixed order: the result does not depend on the split.
 void FitInterfacePlanes(const CSR& interfaceTriangles, const double* unitNormals,
-  const double* barycentres, std::vector<InterfacePlane>& planes, const ParallelFor& parallelFor);
+  const std::array<int32_t, 3>* triangles, const double* points,
+  std::vector<InterfacePlane>& planes, const ParallelFor& parallelFor);
 } // namespace tissuemesh
 
 #endif

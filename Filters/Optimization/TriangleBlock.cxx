@@ -21,7 +21,6 @@ void ComputeTriangleBlock(
   TriangleBlock& b, double wq3, double ws3, double meanArea, const double origin[3])
 {
   constexpr double k = 0.769800358919501; // 4 / (3 sqrt 3), as TriangleQualityEnergy
-  constexpr double third = 1.0 / 3.0;
   const double ox = origin[0], oy = origin[1], oz = origin[2];
   const double s2k = ws3 * 2.0;
   // One lane per triangle. The arrays are distinct members of the block, so the compiler knows
@@ -77,9 +76,6 @@ void ComputeTriangleBlock(
     b.Normal[0][l] = ok ? ux : 0.0;
     b.Normal[1][l] = ok ? uy : 0.0;
     b.Normal[2][l] = ok ? uz : 0.0;
-    b.Barycentre[0][l] = (ax + bx + cx) * third;
-    b.Barycentre[1][l] = (ay + by + cy) * third;
-    b.Barycentre[2][l] = (az + bz + cz) * third;
     // Dot(a - o, Cross(b - o, c - o)) / 6.
     const double pax = ax - ox, pay = ay - oy, paz = az - oz;
     const double pbx = bx - ox, pby = by - oy, pbz = bz - oz;

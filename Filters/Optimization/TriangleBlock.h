@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The per-triangle terms of the optimiser (TriangleQualityEnergy, the size term's parts, the
-// normal, barycentre and volume) for a block of triangles at once, laid out one array per
+// normal and volume) for a block of triangles at once, laid out one array per
 // quantity so that the compiler runs the lanes of a vector register on different triangles.
 // The scalar TriangleQualityEnergy spends most of its time on 4 square roots and 2 divisions in
 // a chain and spills registers; across triangles they fill the vector units.
@@ -26,7 +26,6 @@ struct TriangleBlock
   double EnergyQ[Size];   // E_qual
   double Area[Size];
   double Normal[3][Size]; // unit normal (0 for a degenerate triangle)
-  double Barycentre[3][Size];
   double Volume[Size];    // signed volume of the tetrahedron (origin, a, b, c)
   // Per corner k, axis j: at [3 k + j] the regularity gradient at that corner,
   // wQ/3 dE_qual + wS/3 2 (A - mean A) dA.

@@ -189,52 +189,80 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   const TissueTopology& topo = *this->Topology;
   const CSR& vc = topo.VertexCells;
 
-  // d V(c) / d P(v) for every cell at every vertex, zero along the held axes.
-  parallelFor(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
-    for (int64_t vi = begin; vi < end; ++vi)
+  const int32_t n = static_cast<int32_t>(this->Cells.size());
+  // Fixed blocks of vertices, each with its own partial sums of the right side and of the
+  // diagonal (below), summed in block order: the bits do not depend on the threads. At most 64
+  // blocks, and about 2^20 partial values.
+  const int64_t nv = topo.NumberOfPoints;
+  const int64_t blocks = std::max<int64_t>(1,
+    std::min<int64_t>({ 64, (nv + 1023) / 1024, (int64_t(1) << 20) / std::max(1, n) }));
+  const int64_t perBlock = (nv + blocks - 1) / blocks;
+  this->PartialSums.resize(2 * static_cast<size_t>(blocks) * n);
+
+  // Per block of vertices: d V(c) / d P(v) for every cell at every vertex, zero along the held
+  // axes; and the block's part of J (Q - P) and of the diagonal of J M^-1 J^T.
+  parallelFor(blocks, [&](int64_t firstBlock, int64_t lastBlock) {
+    for (int64_t b = firstBlock; b < lastBlock; ++b)
     {
-      const int32_t v = static_cast<int32_t>(vi);
-      const int32_t nc = vc.Size(v);
-      double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
-      double area = 0.0;
-      const int32_t e0 = topo.VertexTriangles.Offsets[v], e1 = topo.VertexTriangles.Offsets[v + 1];
-      std::fill(g, g + 3 * nc, 0.0);
-      for (int32_t e = e0; e < e1; ++e)
+      double* partialRhs = this->PartialSums.data() + 2 * b * n;
+      double* partialDiagonal = partialRhs + n;
+      std::fill(partialRhs, partialRhs + 2 * n, 0.0);
+      for (int64_t vi = b * perBlock; vi < std::min(nv, (b + 1) * perBlock); ++vi)
       {
-        const int32_t t = topo.VertexTriangles.Items[e];
-        const double s = triArea[t] / 3.0;
-        area += s;
-        const double* n = triNormal + 3 * static_cast<int64_t>(t);
-        const std::array<uint8_t, 2> slot = this->TriangleCellSlots[e];
-        if (slot[0] != 255) // the normal points out of the triangle's cell 0
+        const int32_t v = static_cast<int32_t>(vi);
+        const int32_t nc = vc.Size(v);
+        double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
+        double area = 0.0;
+        std::fill(g, g + 3 * nc, 0.0);
+        for (int32_t e = topo.VertexTriangles.Offsets[v]; e < topo.VertexTriangles.Offsets[v + 1]; ++e)
         {
-          g[3 * slot[0]] += s * n[0];
-          g[3 * slot[0] + 1] += s * n[1];
-          g[3 * slot[0] + 2] += s * n[2];
-        }
-        if (slot[1] != 255)
-        {
-          g[3 * slot[1]] -= s * n[0];
-          g[3 * slot[1] + 1] -= s * n[1];
-          g[3 * slot[1] + 2] -= s * n[2];
-        }
-      }
-      for (int a = 0; a < 3; ++a)
-      {
-        if (heldAxes[v] & (1u << a))
-        {
-          for (int32_t i = 0; i < nc; ++i)
+          const int32_t t = topo.VertexTriangles.Items[e];
+          const double s = triArea[t] / 3.0;
+          area += s;
+          const double* tn = triNormal + 3 * static_cast<int64_t>(t);
+          const std::array<uint8_t, 2> slot = this->TriangleCellSlots[e];
+          if (slot[0] != 255) // the normal points out of the triangle's cell 0
           {
-            g[3 * i + a] = 0.0;
+            g[3 * slot[0]] += s * tn[0];
+            g[3 * slot[0] + 1] += s * tn[1];
+            g[3 * slot[0] + 2] += s * tn[2];
+          }
+          if (slot[1] != 255)
+          {
+            g[3 * slot[1]] -= s * tn[0];
+            g[3 * slot[1] + 1] -= s * tn[1];
+            g[3 * slot[1] + 2] -= s * tn[2];
+          }
+        }
+        for (int a = 0; a < 3; ++a)
+        {
+          if (heldAxes[v] & (1u << a))
+          {
+            for (int32_t i = 0; i < nc; ++i)
+            {
+              g[3 * i + a] = 0.0;
+            }
+          }
+        }
+        const double inverseArea = area > 0.0 ? 1.0 / area : 0.0;
+        this->InverseArea[v] = inverseArea;
+        const double* q = next + 3 * vi;
+        const double* o = current + 3 * vi;
+        const double d[3] = { q[0] - o[0], q[1] - o[1], q[2] - o[2] };
+        for (int32_t i = 0; i < nc; ++i)
+        {
+          const int32_t r = this->Constraint[vc.Items[vc.Offsets[v] + i]];
+          if (r >= 0)
+          {
+            const double* gi = g + 3 * i;
+            partialRhs[r] -= gi[0] * d[0] + gi[1] * d[1] + gi[2] * d[2];
+            partialDiagonal[r] += (gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) * inverseArea;
           }
         }
       }
-      this->InverseArea[v] = area > 0.0 ? 1.0 / area : 0.0;
     }
   });
-
   Solver& s = *this->System;
-  const int32_t n = static_cast<int32_t>(this->Cells.size());
   if (!s.Factored)
   {
     // J M^-1 J^T (lower triangle), summed in place in vertex order.
@@ -264,30 +292,22 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
     }
     s.Factored = true;
   }
-  // Right side: -f (V - V_image) - J (Q - P), and the diagonal of J M^-1 J^T, summed in vertex
-  // order. Sequential: summed cell by cell instead (in parallel, over each cell's entries), the
-  // reads jump across the per-entry gradients, and on the FacetDistance 1 mesh (700 k entries)
-  // that was 25 times slower.
+  // Right side: -f (V - V_image) - J (Q - P), and the diagonal of J M^-1 J^T, from the blocks'
+  // partial sums.
   Eigen::VectorXd rhs(n);
   Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
   for (int32_t r = 0; r < n; ++r)
   {
     rhs[r] = -fraction * (volumes[this->Cells[r]] - this->Targets[r]);
   }
-  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  for (int64_t b = 0; b < blocks; ++b)
   {
-    const double* q = next + 3 * static_cast<int64_t>(v);
-    const double* o = current + 3 * static_cast<int64_t>(v);
-    const double d[3] = { q[0] - o[0], q[1] - o[1], q[2] - o[2] };
-    for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
+    const double* partialRhs = this->PartialSums.data() + 2 * b * n;
+    const double* partialDiagonal = partialRhs + n;
+    for (int32_t r = 0; r < n; ++r)
     {
-      const int32_t r = this->Constraint[vc.Items[i]];
-      if (r >= 0)
-      {
-        const double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
-        rhs[r] -= g[0] * d[0] + g[1] * d[1] + g[2] * d[2];
-        diagonal[r] += (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) * this->InverseArea[v];
-      }
+      rhs[r] += partialRhs[r];
+      diagonal[r] += partialDiagonal[r];
     }
   }
   if (s.Diagonal.size() != n)

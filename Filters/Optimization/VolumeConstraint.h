@@ -86,6 +86,8 @@ private:
   // Per vertex entry of topology.VertexCells: d V(cell) / d P(v) (3 doubles).
   LargeVector<double> CellGradient;
   LargeVector<double> InverseArea; // per vertex, 1 / (1/3 of the area of its triangles)
+  // Per block of vertices (Project), its partial sums of the right side and of the diagonal.
+  LargeVector<double> PartialSums;
   // Per entry of topology.VertexTriangles: the places of the triangle's two cells among the
   // vertex's cells (VertexCells), 255 for a cell left free.
   LargeVector<std::array<uint8_t, 2>> TriangleCellSlots;

@@ -15,7 +15,6 @@ list(APPEND private_headers
   Optimization/GradientEnergy.h
   Optimization/LineEnergy.h
   Optimization/MeshOptimization.h
-  Optimization/ParallelRange.h
   Optimization/PlanarityEnergy.h
   Optimization/SpatialOrder.h
   Optimization/TriangleBlock.h

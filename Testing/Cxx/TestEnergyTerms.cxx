@@ -256,12 +256,10 @@ TEST(EnergyTerms, TriangleBlockGivesTheScalarBits)
       EXPECT_EQ(block.Area[l], area);
       EXPECT_EQ(areas.Area[l], area);
       EXPECT_EQ(block.Volume[l], Dot(a - o, Cross(b - o, c - o)) / 6.0);
-      const Vec3 centre = (a + b + c) * (1.0 / 3.0);
       const double s2 = ws3 * 2.0 * (area - meanArea);
       for (int j = 0; j < 3; ++j)
       {
         EXPECT_EQ(block.Normal[j][l], at(n, j));
-        EXPECT_EQ(block.Barycentre[j][l], at(centre, j));
         for (int k = 0; k < 3; ++k)
         {
           const Vec3 r = g[k] * wq3 + d[k] * s2;
