@@ -246,12 +246,10 @@ void TissueTopology::BuildEdges()
   // triangles, sorted by (u, triangle). Taken in vertex order this is the order of the sorted
   // (min, max) end points, with each edge's triangles ascending, as a global sort of all
   // half-edges would give, in a few small sorts over neighbouring memory instead of one large one.
-  struct HalfEdge
-  {
-    int32_t Other;
-    int32_t Triangle;
-    int32_t Slot;
-  };
+  // Each half-edge is one key, u above the triangle and the slot, so that the sort compares
+  // single integers.
+  constexpr int TriangleShift = 2, OtherShift = 33;
+  static_assert(OtherShift - TriangleShift >= 31, "a triangle id needs 31 bits");
   this->TriangleEdges.resize(this->NumberOfTriangles);
   this->Edges.clear();
   this->Edges.reserve(3 * static_cast<size_t>(this->NumberOfTriangles) / 2 + 1);
@@ -264,62 +262,87 @@ void TissueTopology::BuildEdges()
   // Closed cells (ClosedCells): on each edge, the cells of its triangles with how often each
   // runs the edge forward and backward as it faces outward. 2 = no edge of the cell seen yet.
   this->Closed.assign(this->Labels.size(), 2);
-  std::vector<std::array<int32_t, 3>> uses; // cell, forward, backward
-  std::vector<HalfEdge> around;
+  std::vector<uint64_t> around;
   for (int32_t v = 0; v < this->NumberOfPoints; ++v)
   {
-    around.clear();
+    // The two half-edges of each triangle at v: from v to the next corner (slot p of v), and
+    // from the previous corner to v (slot p + 2); kept when the other end is above v. Written
+    // without branches: which are kept is unpredictable.
+    around.resize(2 * static_cast<size_t>(this->VertexTriangles.Size(v)));
+    size_t count = 0;
     for (const int32_t* t = this->VertexTriangles.Begin(v); t != this->VertexTriangles.End(v); ++t)
     {
       const auto& tri = this->Triangles[*t];
-      for (int k = 0; k < 3; ++k)
-      {
-        const int32_t a = tri[k], b = tri[(k + 1) % 3];
-        if (std::min(a, b) == v)
-        {
-          around.push_back({ std::max(a, b), *t, k });
-        }
-      }
+      const int p = (tri[1] == v ? 1 : 0) + (tri[2] == v ? 2 : 0);
+      const int next = p == 2 ? 0 : p + 1, previous = p == 0 ? 2 : p - 1;
+      const uint64_t triangle = static_cast<uint64_t>(*t) << TriangleShift;
+      around[count] = (static_cast<uint64_t>(tri[next]) << OtherShift) | triangle | p;
+      count += tri[next] > v ? 1 : 0;
+      around[count] = (static_cast<uint64_t>(tri[previous]) << OtherShift) | triangle | previous;
+      count += tri[previous] > v ? 1 : 0;
     }
-    std::sort(around.begin(), around.end(), [](const HalfEdge& x, const HalfEdge& y) {
-      return x.Other < y.Other || (x.Other == y.Other && x.Triangle < y.Triangle);
-    });
+    around.resize(count);
+    // Insertion sort: a vertex has about 8 such half-edges.
+    for (size_t i = 1; i < count; ++i)
+    {
+      const uint64_t key = around[i];
+      size_t j = i;
+      for (; j > 0 && around[j - 1] > key; --j)
+      {
+        around[j] = around[j - 1];
+      }
+      around[j] = key;
+    }
+    const auto other = [](uint64_t key) { return static_cast<int32_t>(key >> OtherShift); };
+    const auto triangleOf = [](uint64_t key) {
+      return static_cast<int32_t>((key >> TriangleShift) & 0x7fffffffu);
+    };
     for (size_t i = 0; i < around.size();)
     {
       const int32_t e = static_cast<int32_t>(this->Edges.size());
-      // Distinct cells around the edge: its few triangles' labels, found without sorting.
-      uses.clear();
+      // Distinct cells around the edge: its few triangles' labels, found without sorting, with
+      // how often each runs the edge forward and backward. More than 16 cells around one edge
+      // does not occur in a tissue; the count saturates there, and a cell beyond is not closed.
+      int32_t cells[16];
+      int32_t forwardUses[16], backwardUses[16];
+      int n = 0;
       size_t j = i;
-      for (; j < around.size() && around[j].Other == around[i].Other; ++j)
+      for (; j < around.size() && other(around[j]) == other(around[i]); ++j)
       {
-        const int32_t t = around[j].Triangle;
-        this->TriangleEdges[t][around[j].Slot] = e;
+        const int32_t t = triangleOf(around[j]);
+        const int slot = static_cast<int>(around[j] & 3u);
+        this->TriangleEdges[t][slot] = e;
         this->EdgeTriangles.Items.push_back(t);
         // The triangle runs the edge forward (v first) or backward; cell 0 faces outward as
         // wound, cell 1 reversed.
-        const bool forward = this->Triangles[t][around[j].Slot] == v;
+        const bool forward = this->Triangles[t][slot] == v;
         for (int k = 0; k < 2; ++k)
         {
           const int32_t c = this->TriangleCells[t][k];
-          auto u = std::find_if(uses.begin(), uses.end(),
-            [c](const std::array<int32_t, 3>& x) { return x[0] == c; });
-          if (u == uses.end())
+          const int u = static_cast<int>(std::find(cells, cells + n, c) - cells);
+          if (u == n)
           {
-            uses.push_back({ c, 0, 0 });
-            u = uses.end() - 1;
+            if (n == 16)
+            {
+              this->Closed[c] = 0;
+              continue;
+            }
+            cells[n] = c;
+            forwardUses[n] = 0;
+            backwardUses[n] = 0;
+            ++n;
           }
-          ++(*u)[(k == 0) == forward ? 1 : 2];
+          ++((k == 0) == forward ? forwardUses : backwardUses)[u];
         }
       }
-      for (const auto& u : uses)
+      for (int u = 0; u < n; ++u)
       {
-        uint8_t& closed = this->Closed[u[0]];
-        closed = (u[1] != 1 || u[2] != 1) ? 0 : (closed == 2 ? 1 : closed);
+        uint8_t& closed = this->Closed[cells[u]];
+        closed = (forwardUses[u] != 1 || backwardUses[u] != 1) ? 0 : (closed == 2 ? 1 : closed);
       }
-      this->Edges.push_back({ v, around[i].Other });
+      this->Edges.push_back({ v, other(around[i]) });
       this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));
-      // More than 16 cells around one edge does not occur in a tissue; the count saturates there.
-      this->EdgeCellCount.push_back(static_cast<uint8_t>(std::min<size_t>(16, uses.size())));
+      this->EdgeCellCount.push_back(static_cast<uint8_t>(n));
       i = j;
     }
   }

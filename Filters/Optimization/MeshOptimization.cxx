@@ -110,7 +110,6 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
   this->TriNormal.assign(3 * nt, 0.0);
   this->TriArea.assign(nt, 0.0);
   this->TriGrad.assign(9 * nt, 0.0);
-  this->TriBad.assign(nt, 0);
   this->TriVolume.assign(nt, 0.0);
   this->CellVolume.assign(topology.Labels.size(), 0.0);
   this->FailedVolumeCorrections = 0;
@@ -119,14 +118,6 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
     // Tetrahedra against a point of the mesh keep the round-off of the volumes small.
     this->VolumeOrigin[a] = nv > 0 ? points[a] : 0.0;
   }
-  this->Grad.assign(3 * nv, 0.0);
-  this->VertexEnergyG.assign(nv, 0.0);
-  this->VertexEnergyP.assign(nv, 0.0);
-  this->VertexEnergyL.assign(nv, 0.0);
-  this->Rejected.assign(nv, 0);
-  this->Windows.Reset(this->Field != nullptr ? nv : 0);
-  this->StepLength.assign(nv, this->Settings.MaximumStep);
-  this->PreviousGradient.assign(3 * nv, 0.0);
   this->CornerIndex.assign(nv, -1);
   this->CornerTargets.clear();
   this->NumberOfMatched = 0;
@@ -163,8 +154,8 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
       this->BorderAxes[v] = axes;
     }
   }
-  // Three independent parts: the input triangles and the planes, each vertex's other
-  // adjacency, and the volume constraint.
+  // Three independent parts: the input triangles and the planes; the work arrays and each
+  // vertex's other adjacency; the volume constraint.
   this->Tasks({ [this] {
                  // The input triangles are the reference of the safeguard, of the defect
                  // counts and of the outer-surface patches (BuildPlaneGroups).
@@ -173,7 +164,18 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
                  this->InitialArea = this->TriArea;
                  this->BuildPlaneAdjacency();
                },
-    [this] { this->BuildVertexAdjacency(); },
+    [this, nt, nv] {
+      this->TriBad.assign(nt, 0);
+      this->Grad.assign(3 * nv, 0.0);
+      this->VertexEnergyG.assign(nv, 0.0);
+      this->VertexEnergyP.assign(nv, 0.0);
+      this->VertexEnergyL.assign(nv, 0.0);
+      this->Rejected.assign(nv, 0);
+      this->Windows.Reset(this->Field != nullptr ? static_cast<int64_t>(nv) : 0);
+      this->StepLength.assign(nv, this->Settings.MaximumStep);
+      this->PreviousGradient.assign(3 * nv, 0.0);
+      this->BuildVertexAdjacency();
+    },
     [this, &topology, &cellVolumeTargets] {
       this->Volumes.SetTargets(topology, cellVolumeTargets);
     } });
@@ -314,12 +316,14 @@ void MeshOptimizer::BuildPlaneAdjacency()
   // face (KeepImageBorder) lies on the box's closure, not on the cell's outer surface: the plane
   // of that surface would pull it along the face towards where the plane cuts it, tens of voxels
   // away, so it feels the planes of its walls only.
-  this->VertexInterfaces.Offsets.assign(1, 0);
-  this->VertexInterfaces.Items.clear();
-  std::vector<int32_t> row;
+  // A vertex has a few planes (2-4 mostly): each is inserted in place into its short row.
+  CSR& vi = this->VertexInterfaces;
+  vi.Offsets.assign(static_cast<size_t>(nv) + 1, 0);
+  vi.Items.clear();
+  vi.Items.reserve(4 * static_cast<size_t>(nv));
   for (int32_t v = 0; v < nv; ++v)
   {
-    row.clear();
+    const size_t first = vi.Items.size();
     const bool onBoxFace = (this->BorderAxes[v] & 7u) != 0;
     for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
     {
@@ -328,12 +332,14 @@ void MeshOptimizer::BuildPlaneAdjacency()
       {
         continue;
       }
-      row.push_back(this->TrianglePlane[*t]);
+      const int32_t plane = this->TrianglePlane[*t];
+      const auto at = std::lower_bound(vi.Items.begin() + first, vi.Items.end(), plane);
+      if (at == vi.Items.end() || *at != plane)
+      {
+        vi.Items.insert(at, plane);
+      }
     }
-    std::sort(row.begin(), row.end());
-    row.erase(std::unique(row.begin(), row.end()), row.end());
-    this->VertexInterfaces.Items.insert(this->VertexInterfaces.Items.end(), row.begin(), row.end());
-    this->VertexInterfaces.Offsets.push_back(static_cast<int32_t>(this->VertexInterfaces.Items.size()));
+    vi.Offsets[v + 1] = static_cast<int32_t>(vi.Items.size());
   }
 }
 
