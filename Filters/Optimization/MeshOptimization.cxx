@@ -73,6 +73,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
   const LabelGradientField* field, const OptimizerSettings& settings,
   const std::vector<double>& cellVolumeTargets, std::string& error)
 {
+  this->TrianglesAtPoints = false;
   if (count != 3 * static_cast<size_t>(topology.NumberOfPoints))
   {
     error = "the point array does not match the topology";
@@ -160,6 +161,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
                  // The input triangles are the reference of the safeguard, of the defect
                  // counts and of the outer-surface patches (BuildPlaneGroups).
                  this->InitialMeanArea = this->TriangleTerms(this->Points.data());
+                 this->TrianglesAtPoints = true; // the first evaluation uses them
                  this->InitialNormal = this->TriNormal;
                  this->InitialArea = this->TriArea;
                  this->BuildPlaneAdjacency();
@@ -177,7 +179,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
       this->BuildVertexAdjacency();
     },
     [this, &topology, &cellVolumeTargets] {
-      this->Volumes.SetTargets(topology, cellVolumeTargets);
+      this->Volumes.SetTargets(topology, cellVolumeTargets, this->For);
     } });
   return true;
 }
@@ -366,15 +368,18 @@ void MeshOptimizer::BuildVertexAdjacency()
   FillCSR(this->JunctionNeighbors, nv, pairs);
 
   // Position of each vertex inside each of its triangles.
-  this->VertexTriangleSlot.assign(topo.VertexTriangles.Items.size(), 0);
-  for (int32_t v = 0; v < nv; ++v)
-  {
-    for (int32_t i = topo.VertexTriangles.Offsets[v]; i < topo.VertexTriangles.Offsets[v + 1]; ++i)
+  this->VertexTriangleSlot.resize(topo.VertexTriangles.Items.size());
+  this->For(nv, [&](int64_t begin, int64_t end) {
+    for (int64_t v = begin; v < end; ++v)
     {
-      const auto& tri = topo.Triangles[topo.VertexTriangles.Items[i]];
-      this->VertexTriangleSlot[i] = static_cast<uint8_t>(tri[0] == v ? 0 : (tri[1] == v ? 1 : 2));
+      const int32_t last = topo.VertexTriangles.Offsets[v + 1];
+      for (int32_t i = topo.VertexTriangles.Offsets[v]; i < last; ++i)
+      {
+        const auto& tri = topo.Triangles[topo.VertexTriangles.Items[i]];
+        this->VertexTriangleSlot[i] = static_cast<uint8_t>(tri[0] == v ? 0 : (tri[1] == v ? 1 : 2));
+      }
     }
-  }
+  });
 }
 
 int64_t MeshOptimizer::SetCellVolumeTargets(const std::vector<double>& volumes)
@@ -579,7 +584,10 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
 
   // The image first: its reads evict the triangles' results from the caches.
   this->SampleField(points);
-  const double meanArea = this->TriangleTerms(points);
+  // The triangles' terms of the current positions, unless the set-up just computed them.
+  const double meanArea =
+    this->TrianglesAtPoints ? this->InitialMeanArea : this->TriangleTerms(points);
+  this->TrianglesAtPoints = false;
   double volumeError = 0.0;
   if (this->Volumes.NumberOfConstrainedCells() > 0)
   {
@@ -854,6 +862,7 @@ int64_t MeshOptimizer::Step(int iteration)
     }
   }
   std::swap(this->Points, this->NewPoints);
+  this->TrianglesAtPoints = false;
   return rejectedCount;
 }
 

@@ -191,6 +191,7 @@ public:
     if (points.size() == this->Points.size())
     {
       this->Points.assign(points.begin(), points.end());
+      this->TrianglesAtPoints = false;
     }
   }
   const OptimizerSettings& GetSettings() const { return this->Settings; }
@@ -255,6 +256,7 @@ private:
   LargeVector<uint8_t> HeldAxes; // per vertex: axes the volume correction must not move
   int64_t FailedVolumeCorrections = 0;
   LargeVector<double> InitialNormal, InitialArea; // unit normal and area of the input
+  bool TrianglesAtPoints = false; // the per-triangle arrays are those of Points (set-up)
   double InitialMeanArea = 0;
   LargeVector<uint8_t> TriBad;
   std::vector<uint8_t> ChunkBad; // per chunk of triangles: has a bad one

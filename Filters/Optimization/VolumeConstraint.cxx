@@ -65,8 +65,8 @@ struct CellVolumeConstraint::Solver
 CellVolumeConstraint::CellVolumeConstraint() = default;
 CellVolumeConstraint::~CellVolumeConstraint() = default;
 
-int64_t CellVolumeConstraint::SetTargets(
-  const TissueTopology& topology, const std::vector<double>& targets)
+int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
+  const std::vector<double>& targets, const ParallelFor& parallelFor)
 {
   this->Topology = &topology;
   const int32_t ncells = static_cast<int32_t>(topology.Labels.size());
@@ -96,24 +96,25 @@ int64_t CellVolumeConstraint::SetTargets(
   }
   const CSR& vc = topology.VertexCells;
   const CSR& vt = topology.VertexTriangles;
-  this->TriangleCellSlots.assign(vt.Items.size(), { 255, 255 });
-  for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
-  {
-    const int32_t* c0 = vc.Begin(v);
-    const int32_t nc = std::min(255, vc.Size(v));
-    for (int32_t e = vt.Offsets[v]; e < vt.Offsets[v + 1]; ++e)
+  this->TriangleCellSlots.resize(vt.Items.size());
+  parallelFor(topology.NumberOfPoints, [&](int64_t begin, int64_t end) {
+    for (int64_t vi = begin; vi < end; ++vi)
     {
-      for (int k = 0; k < 2; ++k)
+      const int32_t v = static_cast<int32_t>(vi);
+      const int32_t* c0 = vc.Begin(v);
+      const int32_t nc = std::min(255, vc.Size(v));
+      for (int32_t e = vt.Offsets[v]; e < vt.Offsets[v + 1]; ++e)
       {
-        const int32_t cell = topology.TriangleCells[vt.Items[e]][k];
-        const int32_t i = static_cast<int32_t>(FindSorted(c0, c0 + nc, cell) - c0);
-        if (i < nc && c0[i] == cell && this->Constraint[cell] >= 0)
+        for (int k = 0; k < 2; ++k)
         {
-          this->TriangleCellSlots[e][k] = static_cast<uint8_t>(i);
+          const int32_t cell = topology.TriangleCells[vt.Items[e]][k];
+          const int32_t i = static_cast<int32_t>(FindSorted(c0, c0 + nc, cell) - c0);
+          const bool constrained = i < nc && c0[i] == cell && this->Constraint[cell] >= 0;
+          this->TriangleCellSlots[e][k] = constrained ? static_cast<uint8_t>(i) : uint8_t(255);
         }
       }
     }
-  }
+  });
   this->CellGradient.assign(3 * vc.Items.size(), 0.0);
   this->InverseArea.assign(topology.NumberOfPoints, 0.0);
   this->System.reset(new Solver);
@@ -175,6 +176,9 @@ int64_t CellVolumeConstraint::SetTargets(
         FindSorted(inner.data() + outer[b], inner.data() + outer[b + 1], a) - inner.data()));
     });
   }
+  // The fill-reducing ordering and the factor's pattern depend on the pattern alone: found here,
+  // in the set-up, so that the first step only computes the factor's values.
+  this->System->Factor.analyzePattern(m);
   return static_cast<int64_t>(this->Cells.size());
 }
 
@@ -285,7 +289,7 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
       double& d = m.valuePtr()[m.outerIndexPtr()[c]]; // the diagonal leads each lower column
       d = d > 0.0 ? d * (1.0 + 1e-10) : 1.0;
     }
-    s.Factor.compute(m); // reads the lower triangle
+    s.Factor.factorize(m); // reads the lower triangle; the pattern was analysed in SetTargets
     if (s.Factor.info() != Eigen::Success)
     {
       return false;

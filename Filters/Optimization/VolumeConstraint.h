@@ -60,7 +60,8 @@ public:
   /// Targets by compact cell index (TissueTopology::Labels); entries that are not positive and
   /// finite, the exterior and cells whose surface is not closed are left free. Returns the
   /// number of constrained cells. `topology` must outlive this object.
-  int64_t SetTargets(const TissueTopology& topology, const std::vector<double>& targets);
+  int64_t SetTargets(const TissueTopology& topology, const std::vector<double>& targets,
+    const ParallelFor& parallelFor = SequentialFor);
   int64_t NumberOfConstrainedCells() const { return static_cast<int64_t>(this->Cells.size()); }
 
   /// Corrects the planned positions `next` (x, y, z per vertex) from `current` as described
