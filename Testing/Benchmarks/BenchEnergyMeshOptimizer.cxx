@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Speed of EnergyMeshOptimizer: 20 iterations on a tissue mesh, printed as vertex-iterations per
-// second with 1 and 2 threads, against vtkWindowedSincPolyDataFilter (20 iterations) on the same
-// mesh in the same run.
+// second with 1 and 2 threads, against vtkWindowedSincPolyDataFilter (20 iterations, on as many
+// threads) on the same mesh in the same run.
 //
 // Meshes: the real meristem sam-977cells meshed by CellComplexMesher at its default settings and
 // at FacetDistance 1 voxel, when the mesher is built in; otherwise hand-built conformal grid
@@ -203,8 +203,11 @@ Timing TimeCoreLoop(const Case& c)
   return Timing{ Now() - t0, CpuNow() - c0 };
 }
 
-Timing TimeWindowedSinc(const Case& c)
+// vtkWindowedSincPolyDataFilter runs its loops with vtkSMPTools: timed on the same number of
+// threads as the optimiser it is compared with.
+Timing TimeWindowedSinc(const Case& c, int threads)
 {
+  vtkSMPTools::Initialize(threads);
   vtkNew<vtkWindowedSincPolyDataFilter> s;
   s->SetInputData(c.Mesh);
   s->SetNumberOfIterations(20);
@@ -225,7 +228,8 @@ void Run(const Case& c)
   const Timing t2 = TimeOptimizer(c, 2);
   const Timing free1 = TimeOptimizer(c, 1, nullptr, 0.0);
   const Timing core = TimeCoreLoop(c);
-  const Timing sinc = TimeWindowedSinc(c);
+  const Timing sinc1 = TimeWindowedSinc(c, 1);
+  const Timing sinc2 = TimeWindowedSinc(c, 2);
   const double vi = 20.0 * nv;
   std::printf("                                               wall s    cpu s   M vertex-iterations/s (per cpu s)\n");
   std::printf("EnergyMeshOptimizer, 1 thread, whole filter : %8.3f %8.3f   %6.2f (%6.2f)\n", t1.Wall,
@@ -236,9 +240,11 @@ void Run(const Case& c)
     free1.Cpu, vi / free1.Wall / 1e6, vi / free1.Cpu / 1e6);
   std::printf("descent loop alone, 1 thread, no image      : %8.3f %8.3f   %6.2f (%6.2f)\n", core.Wall,
     core.Cpu, vi / core.Wall / 1e6, vi / core.Cpu / 1e6);
-  std::printf("vtkWindowedSincPolyDataFilter, 20 iterations: %8.3f %8.3f\n", sinc.Wall, sinc.Cpu);
-  std::printf("ratio windowed sinc / optimiser (1 thread): %.2f wall, %.2f cpu; (2 threads): %.2f wall\n",
-    sinc.Wall / t1.Wall, sinc.Cpu / t1.Cpu, sinc.Wall / t2.Wall);
+  std::printf("vtkWindowedSincPolyDataFilter, 1 thread     : %8.3f %8.3f\n", sinc1.Wall, sinc1.Cpu);
+  std::printf("vtkWindowedSincPolyDataFilter, 2 threads    : %8.3f %8.3f\n", sinc2.Wall, sinc2.Cpu);
+  std::printf("ratio windowed sinc / optimiser, same threads: 1 thread %.2f wall (%.2f cpu); "
+              "2 threads %.2f wall\n",
+    sinc1.Wall / t1.Wall, sinc1.Cpu / t1.Cpu, sinc2.Wall / t2.Wall);
   vtkDataArray* inv = out->GetFieldData()->GetArray("InvertedTriangles");
   vtkDataArray* deg = out->GetFieldData()->GetArray("DegenerateTriangles");
   if (inv && deg)
