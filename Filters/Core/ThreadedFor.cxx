@@ -13,7 +13,10 @@
 #endif
 
 #include <algorithm>
+#include <exception>
+#include <map>
 #include <memory>
+#include <mutex>
 
 namespace tissuemesh
 {
@@ -26,11 +29,55 @@ int NumberOfThreads()
 }
 
 #ifdef TISSUEMESH_HAVE_TBB
-// An arena of the chosen size: TBB alone would use every core.
+// An arena of the chosen size (TBB alone would use every core), one per size at a time, shared by
+// the loops and the tasks: a task's loops then use the task's threads, not an arena of their own.
 std::shared_ptr<tbb::task_arena> Arena(int threads)
 {
-  return std::make_shared<tbb::task_arena>(threads);
+  static std::mutex lock;
+  static std::map<int, std::weak_ptr<tbb::task_arena>> arenas;
+  std::lock_guard<std::mutex> guard(lock);
+  std::shared_ptr<tbb::task_arena> arena = arenas[threads].lock();
+  if (!arena)
+  {
+    arena = std::make_shared<tbb::task_arena>(threads);
+    arenas[threads] = arena;
+  }
+  return arena;
 }
+#else
+// vtkSMPTools' worker threads end the process on an exception: each piece of work is run under
+// a catch, and the first exception is thrown again on the calling thread, as TBB does.
+class FirstException
+{
+public:
+  template <typename Work>
+  void Run(const Work& work) noexcept
+  {
+    try
+    {
+      work();
+    }
+    catch (...)
+    {
+      std::lock_guard<std::mutex> guard(this->Lock);
+      if (!this->Exception)
+      {
+        this->Exception = std::current_exception();
+      }
+    }
+  }
+  void Rethrow() const
+  {
+    if (this->Exception)
+    {
+      std::rethrow_exception(this->Exception);
+    }
+  }
+
+private:
+  std::mutex Lock;
+  std::exception_ptr Exception;
+};
 #endif
 }
 
@@ -63,8 +110,10 @@ ParallelFor ThreadedFor()
       SequentialFor(n, body);
       return;
     }
+    FirstException first;
     vtkSMPTools::For(0, static_cast<vtkIdType>(n), static_cast<vtkIdType>(grain(n)),
-      [&body](vtkIdType begin, vtkIdType end) { body(begin, end); });
+      [&](vtkIdType begin, vtkIdType end) { first.Run([&] { body(begin, end); }); });
+    first.Rethrow();
   };
 #endif
 }
@@ -89,12 +138,14 @@ ParallelTasks ThreadedTasks()
   };
 #else
   return [](const std::vector<Task>& tasks) {
-    vtkSMPTools::For(0, static_cast<vtkIdType>(tasks.size()), 1, [&tasks](vtkIdType begin, vtkIdType end) {
+    FirstException first;
+    vtkSMPTools::For(0, static_cast<vtkIdType>(tasks.size()), 1, [&](vtkIdType begin, vtkIdType end) {
       for (vtkIdType i = begin; i < end; ++i)
       {
-        tasks[i]();
+        first.Run(tasks[i]);
       }
     });
+    first.Rethrow();
   };
 #endif
 }

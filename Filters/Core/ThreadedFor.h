@@ -9,7 +9,9 @@
 // optimisation) costs 120-150 microseconds per call on 2 threads, even for an empty body: as
 // much as the loop itself, so 2 threads ran no faster than 1. With TBB (when the module is built
 // with it) a call costs about 10 microseconds: its worker threads wait busily for a moment
-// between loops instead of being woken from sleep. Without TBB, vtkSMPTools is used.
+// between loops instead of being woken from sleep. Without TBB, vtkSMPTools is used. The loops
+// and tasks of one thread count share one TBB arena, so a task's loops run on the same threads.
+// An exception in a loop body or a task reaches the caller (the first one, when several throw).
 #ifndef TissueMeshThreadedFor_h
 #define TissueMeshThreadedFor_h
 

@@ -302,10 +302,12 @@ void TissueTopology::BuildEdges()
       const int32_t e = static_cast<int32_t>(this->Edges.size());
       // Distinct cells around the edge: its few triangles' labels, found without sorting, with
       // how often each runs the edge forward and backward. More than 16 cells around one edge
-      // does not occur in a tissue; the count saturates there, and a cell beyond is not closed.
+      // does not occur in a tissue: the count saturates there, and the uses are counted again
+      // without a bound.
       int32_t cells[16];
       int32_t forwardUses[16], backwardUses[16];
       int n = 0;
+      bool overflow = false;
       size_t j = i;
       for (; j < around.size() && other(around[j]) == other(around[i]); ++j)
       {
@@ -324,7 +326,7 @@ void TissueTopology::BuildEdges()
           {
             if (n == 16)
             {
-              this->Closed[c] = 0;
+              overflow = true;
               continue;
             }
             cells[n] = c;
@@ -335,10 +337,41 @@ void TissueTopology::BuildEdges()
           ++((k == 0) == forward ? forwardUses : backwardUses)[u];
         }
       }
-      for (int u = 0; u < n; ++u)
+      const auto mark = [this](int32_t cell, int32_t forwardCount, int32_t backwardCount) {
+        uint8_t& closed = this->Closed[cell];
+        closed = (forwardCount != 1 || backwardCount != 1) ? 0 : (closed == 2 ? 1 : closed);
+      };
+      if (!overflow)
       {
-        uint8_t& closed = this->Closed[cells[u]];
-        closed = (forwardUses[u] != 1 || backwardUses[u] != 1) ? 0 : (closed == 2 ? 1 : closed);
+        for (int u = 0; u < n; ++u)
+        {
+          mark(cells[u], forwardUses[u], backwardUses[u]);
+        }
+      }
+      else
+      {
+        std::vector<std::array<int32_t, 3>> uses; // cell, forward, backward
+        for (size_t k = i; k < j; ++k)
+        {
+          const int32_t t = triangleOf(around[k]);
+          const bool forward = this->Triangles[t][around[k] & 3u] == v;
+          for (int side = 0; side < 2; ++side)
+          {
+            const int32_t c = this->TriangleCells[t][side];
+            auto u = std::find_if(uses.begin(), uses.end(),
+              [c](const std::array<int32_t, 3>& x) { return x[0] == c; });
+            if (u == uses.end())
+            {
+              uses.push_back({ c, 0, 0 });
+              u = uses.end() - 1;
+            }
+            ++(*u)[(side == 0) == forward ? 1 : 2];
+          }
+        }
+        for (const auto& u : uses)
+        {
+          mark(u[0], u[1], u[2]);
+        }
       }
       this->Edges.push_back({ v, other(around[i]) });
       this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));

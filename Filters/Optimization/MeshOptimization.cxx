@@ -580,13 +580,14 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
   const TissueTopology& topo = *this->Topology;
   const OptimizerSettings& s = this->Settings;
   const double* points = this->Points.data();
-  const int32_t nt = topo.NumberOfTriangles;
 
   // The image first: its reads evict the triangles' results from the caches.
   this->SampleField(points);
   // The triangles' terms of the current positions, unless the set-up just computed them.
-  const double meanArea =
-    this->TrianglesAtPoints ? this->InitialMeanArea : this->TriangleTerms(points);
+  if (!this->TrianglesAtPoints)
+  {
+    this->TriangleTerms(points);
+  }
   this->TrianglesAtPoints = false;
   double volumeError = 0.0;
   if (this->Volumes.NumberOfConstrainedCells() > 0)

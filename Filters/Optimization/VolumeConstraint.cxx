@@ -196,7 +196,7 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   const int32_t n = static_cast<int32_t>(this->Cells.size());
   // Fixed blocks of vertices, each with its own partial sums of the right side and of the
   // diagonal (below), summed in block order: the bits do not depend on the threads. At most 64
-  // blocks, and about 2^20 partial values.
+  // blocks, and about 2^20 partial values of each.
   const int64_t nv = topo.NumberOfPoints;
   const int64_t blocks = std::max<int64_t>(1,
     std::min<int64_t>({ 64, (nv + 1023) / 1024, (int64_t(1) << 20) / std::max(1, n) }));

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ThreadedFor and ThreadedTasks: every index of a loop visited once, in chunks that do not
-// overlap, every task run once, loops inside tasks, on 1, 2 and 3 threads.
+// overlap, every task run once, loops inside tasks, exceptions passed on, on 1, 2 and 3 threads.
 #include "ThreadedFor.h"
 
 #include "vtkSMPTools.h"
@@ -11,6 +11,8 @@
 #include <atomic>
 #include <cstdint>
 #include <mutex>
+#include <new>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -98,6 +100,26 @@ TEST_P(Threads, TasksRunOnceAndMayRunLoops)
     EXPECT_EQ(sums[k], n * (n - 1) / 2) << "task " << k;
   }
   tasks({}); // no task: returns
+}
+
+// An exception in a loop body or a task reaches the caller (the filters catch it there), and the
+// threads stay usable.
+TEST_P(Threads, ExceptionsReachTheCaller)
+{
+  const ParallelFor parallelFor = ThreadedFor();
+  const ParallelTasks tasks = ThreadedTasks();
+  EXPECT_THROW(parallelFor(10000,
+                 [](int64_t begin, int64_t end) {
+                   if (begin <= 5000 && 5000 < end)
+                   {
+                     throw std::runtime_error("loop");
+                   }
+                 }),
+    std::runtime_error);
+  EXPECT_THROW(tasks({ [] {}, [] { throw std::bad_alloc(); }, [] {} }), std::bad_alloc);
+  std::atomic<int64_t> count(0);
+  parallelFor(10000, [&](int64_t begin, int64_t end) { count += end - begin; });
+  EXPECT_EQ(count.load(), 10000);
 }
 
 INSTANTIATE_TEST_SUITE_P(OneTwoThree, Threads, ::testing::Values(1, 2, 3));

@@ -96,6 +96,71 @@ TEST(VolumeConstraint, ClosedCellsAgreesWithIsCellClosed)
   EXPECT_EQ(openCells, 2);
 }
 
+// More cells around one edge than the edge pass counts at once (16): 18 tetrahedra around the axis
+// from point 0 to point 1, each face oriented outward of its first cell. Every cell is closed.
+TEST(VolumeConstraint, ClosedCellsAroundAnEdgeOfManyCells)
+{
+  const int k = 18;
+  const double pi = 3.14159265358979323846;
+  std::vector<std::array<double, 3>> p = { { 0, 0, 0 }, { 0, 0, 1 } };
+  for (int i = 0; i < k; ++i)
+  {
+    p.push_back({ std::cos(2 * pi * i / k), std::sin(2 * pi * i / k), 0.5 });
+  }
+  // Cell 2 + i is the tetrahedron (0, 1, 2 + i, 2 + (i + 1) % k); label 1 is the exterior.
+  const auto centre = [&](int cell) {
+    const int i = cell - 2;
+    std::array<double, 3> c{ 0, 0, 0 };
+    for (const int v : { 0, 1, 2 + i, 2 + (i + 1) % k })
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        c[a] += p[v][a] / 4;
+      }
+    }
+    return c;
+  };
+  std::vector<std::array<int64_t, 3>> triangles;
+  std::vector<std::array<int64_t, 2>> labels;
+  const auto add = [&](int a, int b, int c, int first, int second) {
+    const std::array<double, 3> m = centre(first);
+    double u[3], w[3], d[3];
+    for (int j = 0; j < 3; ++j)
+    {
+      u[j] = p[b][j] - p[a][j];
+      w[j] = p[c][j] - p[a][j];
+      d[j] = p[a][j] - m[j];
+    }
+    const double n[3] = { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+      u[0] * w[1] - u[1] * w[0] };
+    if (n[0] * d[0] + n[1] * d[1] + n[2] * d[2] < 0)
+    {
+      std::swap(b, c);
+    }
+    triangles.push_back({ a, b, c });
+    labels.push_back({ first, second });
+  };
+  for (int i = 0; i < k; ++i)
+  {
+    add(0, 1, 2 + i, 2 + (i + k - 1) % k, 2 + i); // the wall between two neighbours
+  }
+  for (int i = 0; i < k; ++i)
+  {
+    add(0, 2 + i, 2 + (i + 1) % k, 2 + i, 1);
+    add(1, 2 + i, 2 + (i + 1) % k, 2 + i, 1);
+  }
+  TissueTopology t;
+  std::string error;
+  ASSERT_TRUE(t.Build(static_cast<int64_t>(p.size()), triangles, labels, 1, error)) << error;
+  const std::vector<uint8_t>& closed = t.ClosedCells();
+  ASSERT_EQ(closed.size(), static_cast<size_t>(k + 1));
+  for (int32_t c = 0; c < static_cast<int32_t>(closed.size()); ++c)
+  {
+    EXPECT_EQ(closed[c] != 0, t.IsCellClosed(c)) << "label " << t.Labels[c];
+    EXPECT_TRUE(closed[c]) << "label " << t.Labels[c];
+  }
+}
+
 TEST(VolumeConstraint, BringsEveryCellToItsTarget)
 {
   Tissue s = Make(3, 0.4, 5);
