@@ -139,7 +139,8 @@ ParallelTasks ThreadedTasks()
 #else
   return [](const std::vector<Task>& tasks) {
     FirstException first;
-    vtkSMPTools::For(0, static_cast<vtkIdType>(tasks.size()), 1, [&](vtkIdType begin, vtkIdType end) {
+    const vtkIdType n = static_cast<vtkIdType>(tasks.size());
+    vtkSMPTools::For(0, n, 1, [&](vtkIdType begin, vtkIdType end) {
       for (vtkIdType i = begin; i < end; ++i)
       {
         first.Run(tasks[i]);
