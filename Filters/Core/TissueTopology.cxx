@@ -263,6 +263,7 @@ void TissueTopology::BuildEdges()
   // runs the edge forward and backward as it faces outward. 2 = no edge of the cell seen yet.
   this->Closed.assign(this->Labels.size(), 2);
   std::vector<uint64_t> around;
+  std::vector<int32_t> cells, forwardUses, backwardUses;
   for (int32_t v = 0; v < this->NumberOfPoints; ++v)
   {
     // The two half-edges of each triangle at v: from v to the next corner (slot p of v), and
@@ -301,13 +302,11 @@ void TissueTopology::BuildEdges()
     {
       const int32_t e = static_cast<int32_t>(this->Edges.size());
       // Distinct cells around the edge: its few triangles' labels, found without sorting, with
-      // how often each runs the edge forward and backward. More than 16 cells around one edge
-      // does not occur in a tissue: the count saturates there, and the uses are counted again
-      // without a bound.
-      int32_t cells[16];
-      int32_t forwardUses[16], backwardUses[16];
-      int n = 0;
-      bool overflow = false;
+      // how often each runs the edge forward and backward (one array each, reused: no
+      // allocation once they have grown to the largest edge).
+      cells.clear();
+      forwardUses.clear();
+      backwardUses.clear();
       size_t j = i;
       for (; j < around.size() && other(around[j]) == other(around[i]); ++j)
       {
@@ -321,61 +320,26 @@ void TissueTopology::BuildEdges()
         for (int k = 0; k < 2; ++k)
         {
           const int32_t c = this->TriangleCells[t][k];
-          const int u = static_cast<int>(std::find(cells, cells + n, c) - cells);
-          if (u == n)
+          const auto found = std::find(cells.begin(), cells.end(), c);
+          const size_t u = static_cast<size_t>(found - cells.begin());
+          if (u == cells.size())
           {
-            if (n == 16)
-            {
-              overflow = true;
-              continue;
-            }
-            cells[n] = c;
-            forwardUses[n] = 0;
-            backwardUses[n] = 0;
-            ++n;
+            cells.push_back(c);
+            forwardUses.push_back(0);
+            backwardUses.push_back(0);
           }
           ++((k == 0) == forward ? forwardUses : backwardUses)[u];
         }
       }
-      const auto mark = [this](int32_t cell, int32_t forwardCount, int32_t backwardCount) {
-        uint8_t& closed = this->Closed[cell];
-        closed = (forwardCount != 1 || backwardCount != 1) ? 0 : (closed == 2 ? 1 : closed);
-      };
-      if (!overflow)
+      for (size_t u = 0; u < cells.size(); ++u)
       {
-        for (int u = 0; u < n; ++u)
-        {
-          mark(cells[u], forwardUses[u], backwardUses[u]);
-        }
-      }
-      else
-      {
-        std::vector<std::array<int32_t, 3>> uses; // cell, forward, backward
-        for (size_t k = i; k < j; ++k)
-        {
-          const int32_t t = triangleOf(around[k]);
-          const bool forward = this->Triangles[t][around[k] & 3u] == v;
-          for (int side = 0; side < 2; ++side)
-          {
-            const int32_t c = this->TriangleCells[t][side];
-            auto u = std::find_if(uses.begin(), uses.end(),
-              [c](const std::array<int32_t, 3>& x) { return x[0] == c; });
-            if (u == uses.end())
-            {
-              uses.push_back({ c, 0, 0 });
-              u = uses.end() - 1;
-            }
-            ++(*u)[(side == 0) == forward ? 1 : 2];
-          }
-        }
-        for (const auto& u : uses)
-        {
-          mark(u[0], u[1], u[2]);
-        }
+        uint8_t& closed = this->Closed[cells[u]];
+        closed = (forwardUses[u] != 1 || backwardUses[u] != 1) ? 0 : (closed == 2 ? 1 : closed);
       }
       this->Edges.push_back({ v, other(around[i]) });
       this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));
-      this->EdgeCellCount.push_back(static_cast<uint8_t>(n));
+      // More than 16 cells around one edge does not occur in a tissue; the count saturates there.
+      this->EdgeCellCount.push_back(static_cast<uint8_t>(std::min<size_t>(16, cells.size())));
       i = j;
     }
   }
