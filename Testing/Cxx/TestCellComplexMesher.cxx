@@ -545,8 +545,13 @@ TEST(CellComplexMesher, SequentialIsReproducibleParallelIsValid)
   CheckMesh(p, 1, parallel);
   EXPECT_EQ(parallel.Closed, static_cast<int64_t>(parallel.Labels.size()));
   EXPECT_TRUE(parallel.Missing.empty());
-  // Same topology statistics, roughly.
-  EXPECT_NEAR(parallel.MeanTriangles, sequential.MeanTriangles, 0.25 * sequential.MeanTriangles);
+  // Comparable resolution. CGAL's parallel refinement takes the elements in a looser order and
+  // at times inserts many more points than the sequential one (CGAL issue 1507; its own test
+  // suite bounds the parallel counts separately): 116-177 triangles per cell against 137 here,
+  // the most on a loaded machine. Settings that the parallel mode ignored would give several
+  // times as many or as few.
+  EXPECT_GT(parallel.MeanTriangles, 0.75 * sequential.MeanTriangles);
+  EXPECT_LT(parallel.MeanTriangles, 1.6 * sequential.MeanTriangles);
   std::cout << "triangles per cell: sequential " << sequential.MeanTriangles << ", parallel "
             << parallel.MeanTriangles << std::endl;
 }
