@@ -19,13 +19,25 @@ namespace
 {
 #if defined(TISSUEMESH_HUGE_PAGES)
 constexpr std::size_t HugePage = std::size_t(2) << 20;
-// From this size on a block gets huge pages of its own: one 2 MiB page is zeroed faster than
-// 64 small pages are faulted in, and the C library would map blocks this large afresh anyway.
+constexpr std::size_t SmallPage = std::size_t(4) << 10;
+// From this size on a block is mapped on its own and kept for reuse (BlockPool): the C library
+// would map blocks this large afresh at every execution.
 constexpr std::size_t Threshold = std::size_t(256) << 10;
+// From this size on such a block gets huge pages. The kernel zeroes a whole 2 MiB page at its
+// first touch, which costs about as much as faulting in 1 MiB of small pages: a smaller block
+// is cheaper in small pages.
+constexpr std::size_t HugeThreshold = std::size_t(1) << 20;
 
-std::size_t RoundUp(std::size_t bytes)
+bool InSmallPages(std::size_t bytes, std::size_t alignment)
 {
-  return (bytes + HugePage - 1) / HugePage * HugePage;
+  return bytes < HugeThreshold && alignment <= SmallPage;
+}
+
+// The mapped size of a block: whole pages of its kind.
+std::size_t BlockSize(std::size_t bytes, std::size_t alignment)
+{
+  const std::size_t page = InSmallPages(bytes, alignment) ? SmallPage : HugePage;
+  return (bytes + page - 1) / page * page;
 }
 
 // Freed blocks kept for reuse, newest first, at most KeptBytes in all (the oldest are unmapped
@@ -90,14 +102,22 @@ void* AllocateLarge(std::size_t bytes, std::size_t alignment)
 #if defined(TISSUEMESH_HUGE_PAGES)
   if (bytes >= Threshold && alignment <= HugePage)
   {
-    // Map one huge page more than needed, then unmap the ends so the block starts on a huge
-    // page boundary (the kernel only backs aligned 2 MiB ranges with huge pages).
-    const std::size_t size = RoundUp(bytes);
+    const std::size_t size = BlockSize(bytes, alignment);
     if (void* kept = BlockPool::Get().Take(size))
     {
-      return kept;
+      return kept; // the sizes of small-page and huge-page blocks never coincide
     }
-
+    if (InSmallPages(bytes, alignment))
+    {
+      void* p = mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (p == MAP_FAILED)
+      {
+        throw std::bad_alloc();
+      }
+      return p;
+    }
+    // Map one huge page more than needed, then unmap the ends so the block starts on a huge
+    // page boundary (the kernel only backs aligned 2 MiB ranges with huge pages).
     void* raw = mmap(nullptr, size + HugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (raw == MAP_FAILED)
     {
@@ -137,11 +157,11 @@ void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept
   {
     try
     {
-      BlockPool::Get().Keep(p, RoundUp(bytes));
+      BlockPool::Get().Keep(p, BlockSize(bytes, alignment));
     }
     catch (...)
     {
-      munmap(p, RoundUp(bytes)); // no memory for the pool's list: give the block back instead
+      munmap(p, BlockSize(bytes, alignment)); // no memory for the pool's list: give the block back instead
     }
     return;
   }

@@ -6,12 +6,14 @@
 // at a time at first touch. On the virtual machines measured, each such page costs about 16 us:
 // 64 MiB took 180 ms to touch, against 4 ms in 2 MiB huge pages; on the FacetDistance 1 mesh of
 // sam-977cells the optimiser took 30 000 page faults in every execution (about half a second),
-// more than its own work on those arrays. HugePageAllocator asks for huge pages (madvise) for
-// blocks of 256 KiB and more on Linux (one 2 MiB page is zeroed faster than 64 small pages are
-// faulted in); smaller blocks, and other systems, use operator new.
+// more than its own work on those arrays. On Linux HugePageAllocator maps blocks of 256 KiB and
+// more on their own, in huge pages (madvise) from 1 MiB on, whole small pages below: the kernel
+// zeroes a 2 MiB page in one go at its first touch, which costs about what faulting in 1 MiB of
+// small pages does (on the default sam-977cells mesh, whose arrays are mostly of 0.3-1 MB, the
+// first execution in a process took 0.38-0.46 s with huge pages from 256 KiB on, 0.33-0.38 s
+// now). Smaller blocks, and other systems, use operator new.
 //
-// The price is memory: a block is rounded up to whole 2 MiB pages, so an array of 256 KiB to
-// 1 MiB holds 2 MiB (on the default sam-977cells mesh many arrays are of 0.3-1 MB).
+// The price is memory: a huge-page block is rounded up to whole 2 MiB pages.
 //
 // Freed blocks are kept for reuse, up to 1 GiB in all (the oldest are unmapped beyond that): a
 // filter that executes again (a new parameter, a new time step) allocates the same arrays, and a
@@ -29,7 +31,8 @@
 
 namespace tissuemesh
 {
-/// `bytes` aligned to `alignment`, from huge pages when bytes >= 256 KiB (Linux). Throws
+/// `bytes` aligned to `alignment`, mapped on its own when bytes >= 256 KiB, in huge pages from
+/// 1 MiB on (Linux). Throws
 /// std::bad_alloc when the memory is not there.
 TISSUEMESHFILTERS_EXPORT void* AllocateLarge(std::size_t bytes, std::size_t alignment);
 /// Frees what AllocateLarge(bytes, alignment) returned (a huge-page block is kept for reuse).

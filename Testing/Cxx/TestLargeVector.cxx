@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The work arrays' allocator (LargeVector.h): huge-page blocks on Linux, aligned, reused after
-// they are freed, and plain blocks for small sizes and over-aligned types.
+// The work arrays' allocator (LargeVector.h): blocks mapped on their own on Linux (huge pages
+// from 1 MiB on), aligned, reused after they are freed, and plain blocks for small sizes and
+// over-aligned types.
 #include "LargeVector.h"
 
 #include <gtest/gtest.h>
@@ -10,7 +11,10 @@
 #endif
 
 #include <cstdint>
+#include <fstream>
 #include <numeric>
+#include <sstream>
+#include <string>
 
 using tissuemesh::LargeVector;
 
@@ -25,6 +29,33 @@ bool Aligned(const void* p, std::uintptr_t alignment)
 {
   return reinterpret_cast<std::uintptr_t>(p) % alignment == 0;
 }
+
+#if defined(__linux__)
+// Whether the mapping that holds `p` was advised for huge pages (its VmFlags in
+// /proc/self/smaps have "hg"); false if it is not found.
+bool AdvisedHugePages(const void* p)
+{
+  std::ifstream smaps("/proc/self/smaps");
+  const std::uintptr_t address = reinterpret_cast<std::uintptr_t>(p);
+  std::string line;
+  bool inside = false;
+  while (std::getline(smaps, line))
+  {
+    std::uintptr_t start = 0, end = 0;
+    char dash = 0;
+    std::istringstream header(line);
+    if (header >> std::hex >> start >> dash >> end && dash == '-')
+    {
+      inside = start <= address && address < end;
+    }
+    else if (inside && line.rfind("VmFlags:", 0) == 0)
+    {
+      return (line + " ").find(" hg ") != std::string::npos;
+    }
+  }
+  return false;
+}
+#endif
 } // namespace
 
 TEST(LargeVector, HoldsWhatIsWrittenAtEverySize)
@@ -72,5 +103,34 @@ TEST(LargeVector, LargeBlocksStartOnHugePagesAndAreReused)
   LargeVector<double> c(n, 3.0);
   EXPECT_TRUE(Aligned(c.data(), std::uintptr_t(2) << 20));
   EXPECT_EQ(c[n / 2], 3.0);
+}
+
+TEST(LargeVector, MidSizeBlocksAreReusedInSmallPages)
+{
+  // 512 KiB: mapped on its own in small pages (not rounded up to a huge page), kept when freed.
+  const size_t n = size_t(1) << 16;
+  const double* first = nullptr;
+  {
+    LargeVector<double> a(n, 1.0);
+    first = a.data();
+    EXPECT_TRUE(Aligned(first, 4096));
+    EXPECT_FALSE(AdvisedHugePages(first));
+  }
+  {
+    LargeVector<double> b(n, 2.0);
+    EXPECT_EQ(b.data(), first);
+    EXPECT_EQ(b[n - 1], 2.0);
+  }
+  {
+    // A huge-page block of another size does not take it, nor is it taken for one.
+    LargeVector<double> huge(size_t(3) << 17, 4.0);
+    EXPECT_NE(huge.data(), first);
+    EXPECT_TRUE(Aligned(huge.data(), std::uintptr_t(2) << 20));
+    EXPECT_TRUE(AdvisedHugePages(huge.data()));
+    LargeVector<double> again(n, 5.0);
+    EXPECT_EQ(again.data(), first);
+    EXPECT_EQ(again[n / 2], 5.0);
+  }
+  tissuemesh::ReleaseLargeBlocks();
 }
 #endif
