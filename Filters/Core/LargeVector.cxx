@@ -173,6 +173,34 @@ void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept
   }
   ::operator delete(p);
 }
+namespace
+{
+// AllocateSized's header in front of the caller's bytes: the block's size, padded to the alignment.
+constexpr std::size_t SizedHeader = 64;
+}
+
+void* AllocateSized(std::size_t bytes)
+{
+  if (bytes > static_cast<std::size_t>(-1) - SizedHeader)
+  {
+    throw std::bad_alloc();
+  }
+  const std::size_t total = bytes + SizedHeader;
+  char* block = static_cast<char*>(AllocateLarge(total, SizedHeader));
+  *reinterpret_cast<std::size_t*>(block) = total;
+  return block + SizedHeader;
+}
+
+void FreeSized(void* p) noexcept
+{
+  if (p == nullptr)
+  {
+    return;
+  }
+  char* block = static_cast<char*>(p) - SizedHeader;
+  FreeLarge(block, *reinterpret_cast<const std::size_t*>(block), SizedHeader);
+}
+
 void ReleaseLargeBlocks()
 {
 #if defined(TISSUEMESH_HUGE_PAGES)

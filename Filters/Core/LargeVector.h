@@ -39,6 +39,14 @@ TISSUEMESHFILTERS_EXPORT void* AllocateLarge(std::size_t bytes, std::size_t alig
 TISSUEMESHFILTERS_EXPORT void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept;
 /// Unmaps the blocks kept for reuse.
 TISSUEMESHFILTERS_EXPORT void ReleaseLargeBlocks();
+/// `bytes` (64-byte aligned) for an owner that frees memory with a plain `void (*)(void*)`, such
+/// as a filter's output array in VTK (`VTK_DATA_ARRAY_USER_DEFINED` with
+/// `SetArrayFreeFunction(FreeSized)`): an AllocateLarge block with its size in front, so that an
+/// output array replaced at the filter's next execution comes back from the kept blocks instead
+/// of fresh pages. Throws std::bad_alloc.
+TISSUEMESHFILTERS_EXPORT void* AllocateSized(std::size_t bytes);
+/// Frees what AllocateSized returned (null is ignored).
+TISSUEMESHFILTERS_EXPORT void FreeSized(void* p) noexcept;
 
 template <typename T>
 struct HugePageAllocator

@@ -4,6 +4,7 @@
 
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
+#include "LargeVector.h"
 #include "MeshOptimization.h"
 #include "SpatialOrder.h"
 #include "ThreadedFor.h"
@@ -25,6 +26,7 @@
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
 #include "vtkTypeInt64Array.h"
 
 #include <algorithm>
@@ -106,6 +108,21 @@ struct ReadPoints
     std::copy(values.begin(), values.end(), this->Points->begin());
   }
 };
+
+// An uninitialised array of `tuples` x 3 doubles in memory kept for reuse (AllocateSized): the
+// output arrays, replaced at the next execution, come back without page faults (two arrays of
+// 0.7 MB on the default sam-977cells mesh faulted in about 350 fresh pages at every execution).
+vtkSmartPointer<vtkDoubleArray> NewVectorArray(vtkIdType tuples)
+{
+  auto a = vtkSmartPointer<vtkDoubleArray>::New();
+  a->SetNumberOfComponents(3);
+  const vtkIdType values = 3 * tuples;
+  double* memory =
+    static_cast<double*>(tissuemesh::AllocateSized(static_cast<size_t>(values) * sizeof(double)));
+  a->SetArray(memory, values, 0, vtkDoubleArray::VTK_DATA_ARRAY_USER_DEFINED);
+  a->SetArrayFreeFunction(tissuemesh::FreeSized);
+  return a;
+}
 
 vtkSmartPointer<vtkDoubleArray> Series(const char* name, const std::vector<double>& values)
 {
@@ -521,14 +538,12 @@ int EnergyMeshOptimizer::Execute(
   // --- Output: the input's arrays, new points, displacement and the energy history.
   output->ShallowCopy(input);
   const tissuemesh::LargeVector<double>& result = optimizer.GetPoints();
+  vtkSmartPointer<vtkDoubleArray> pointArray = NewVectorArray(nPoints);
   vtkNew<vtkPoints> outPoints;
-  outPoints->SetDataTypeToDouble();
-  outPoints->SetNumberOfPoints(nPoints);
-  vtkNew<vtkDoubleArray> displacement;
+  outPoints->SetData(pointArray);
+  vtkSmartPointer<vtkDoubleArray> displacement = NewVectorArray(nPoints);
   displacement->SetName("Displacement");
-  displacement->SetNumberOfComponents(3);
-  displacement->SetNumberOfTuples(nPoints);
-  double* outP = vtkArrayDownCast<vtkDoubleArray>(outPoints->GetData())->GetPointer(0);
+  double* outP = pointArray->GetPointer(0);
   double* outD = displacement->GetPointer(0);
   for (vtkIdType i = 0; i < nPoints; ++i)
   {

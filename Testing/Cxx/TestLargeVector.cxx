@@ -74,6 +74,30 @@ TEST(LargeVector, HoldsWhatIsWrittenAtEverySize)
   }
 }
 
+TEST(LargeVector, SizedBlocksAreFreedWithoutTheirSize)
+{
+  for (size_t bytes : { size_t(0), size_t(24), size_t(100000), size_t(720000), size_t(3) << 20 })
+  {
+    auto* p = static_cast<unsigned char*>(tissuemesh::AllocateSized(bytes));
+    ASSERT_NE(p, nullptr);
+    EXPECT_TRUE(Aligned(p, 64));
+    for (size_t i = 0; i < bytes; ++i)
+    {
+      p[i] = static_cast<unsigned char>(i);
+    }
+    EXPECT_TRUE(bytes == 0 || p[bytes - 1] == static_cast<unsigned char>(bytes - 1));
+    tissuemesh::FreeSized(p);
+    if (bytes >= (size_t(256) << 10))
+    {
+      // A block large enough to be kept comes back for the same size.
+      void* q = tissuemesh::AllocateSized(bytes);
+      EXPECT_EQ(q, p);
+      tissuemesh::FreeSized(q);
+    }
+  }
+  tissuemesh::FreeSized(nullptr);
+}
+
 TEST(LargeVector, OverAlignedTypesKeepTheirAlignment)
 {
   for (size_t n : { size_t(3), size_t(100000) })
