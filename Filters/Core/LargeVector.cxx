@@ -161,7 +161,8 @@ void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept
     }
     catch (...)
     {
-      munmap(p, BlockSize(bytes, alignment)); // no memory for the pool's list: give the block back instead
+      // No memory for the pool's list: give the block back instead.
+      munmap(p, BlockSize(bytes, alignment));
     }
     return;
   }
@@ -173,9 +174,11 @@ void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept
   }
   ::operator delete(p);
 }
+
 namespace
 {
-// AllocateSized's header in front of the caller's bytes: the block's size, padded to the alignment.
+// AllocateSized's header in front of the caller's bytes: the block's size, padded to the
+// alignment it returns.
 constexpr std::size_t SizedHeader = 64;
 }
 

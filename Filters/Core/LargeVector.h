@@ -32,8 +32,7 @@
 namespace tissuemesh
 {
 /// `bytes` aligned to `alignment`, mapped on its own when bytes >= 256 KiB, in huge pages from
-/// 1 MiB on (Linux). Throws
-/// std::bad_alloc when the memory is not there.
+/// 1 MiB on (Linux). Throws std::bad_alloc when the memory is not there.
 TISSUEMESHFILTERS_EXPORT void* AllocateLarge(std::size_t bytes, std::size_t alignment);
 /// Frees what AllocateLarge(bytes, alignment) returned (a huge-page block is kept for reuse).
 TISSUEMESHFILTERS_EXPORT void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept;

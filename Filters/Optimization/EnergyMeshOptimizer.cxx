@@ -110,8 +110,9 @@ struct ReadPoints
 };
 
 // An uninitialised array of `tuples` x 3 doubles in memory kept for reuse (AllocateSized): the
-// output arrays, replaced at the next execution, come back without page faults (two arrays of
-// 0.7 MB on the default sam-977cells mesh faulted in about 350 fresh pages at every execution).
+// output arrays, replaced at the next execution, come back without page faults. From glibc's
+// heap (0.7 MB each on the default sam-977cells mesh), whose top glibc gave back to the kernel,
+// an execution on 1 thread took about 1 100 page faults; now almost none after the first.
 vtkSmartPointer<vtkDoubleArray> NewVectorArray(vtkIdType tuples)
 {
   auto a = vtkSmartPointer<vtkDoubleArray>::New();
