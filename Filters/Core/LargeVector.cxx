@@ -9,8 +9,10 @@
 #endif
 
 #include <cstdint>
+#include <cstdlib>
 #include <list>
 #include <mutex>
+#include <unordered_map>
 #include <utility>
 
 namespace tissuemesh
@@ -102,6 +104,10 @@ void* AllocateLarge(std::size_t bytes, std::size_t alignment)
 #if defined(TISSUEMESH_HUGE_PAGES)
   if (bytes >= Threshold && alignment <= HugePage)
   {
+    if (bytes > static_cast<std::size_t>(-1) / 2)
+    {
+      throw std::bad_alloc(); // its rounding to whole pages would wrap around
+    }
     const std::size_t size = BlockSize(bytes, alignment);
     if (void* kept = BlockPool::Get().Take(size))
     {
@@ -177,21 +183,55 @@ void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept
 
 namespace
 {
-// AllocateSized's header in front of the caller's bytes: the block's size, padded to the
-// alignment it returns.
-constexpr std::size_t SizedHeader = 64;
+// The blocks AllocateSized handed out and their sizes. Never destroyed: an owner may free its
+// block during the static destruction at exit.
+class SizedBlocks
+{
+public:
+  static SizedBlocks& Get()
+  {
+    static SizedBlocks* blocks = new SizedBlocks;
+    return *blocks;
+  }
+  void Add(void* p, std::size_t bytes)
+  {
+    std::lock_guard<std::mutex> lock(this->Mutex);
+    this->Live.emplace(p, bytes);
+  }
+  // The size of p, removed from the blocks; false if AllocateSized did not hand it out.
+  bool Remove(void* p, std::size_t& bytes)
+  {
+    std::lock_guard<std::mutex> lock(this->Mutex);
+    const auto it = this->Live.find(p);
+    if (it == this->Live.end())
+    {
+      return false;
+    }
+    bytes = it->second;
+    this->Live.erase(it);
+    return true;
+  }
+
+private:
+  std::mutex Mutex;
+  std::unordered_map<void*, std::size_t> Live;
+};
+constexpr std::size_t SizedAlignment = 64;
 }
 
 void* AllocateSized(std::size_t bytes)
 {
-  if (bytes > static_cast<std::size_t>(-1) - SizedHeader)
+  void* p = AllocateLarge(bytes, SizedAlignment);
+  try
   {
-    throw std::bad_alloc();
+    SizedBlocks::Get().Add(p, bytes);
   }
-  const std::size_t total = bytes + SizedHeader;
-  char* block = static_cast<char*>(AllocateLarge(total, SizedHeader));
-  *reinterpret_cast<std::size_t*>(block) = total;
-  return block + SizedHeader;
+  catch (...)
+  {
+    FreeLarge(p, bytes, SizedAlignment);
+    throw;
+  }
+  return p;
 }
 
 void FreeSized(void* p) noexcept
@@ -200,8 +240,17 @@ void FreeSized(void* p) noexcept
   {
     return;
   }
-  char* block = static_cast<char*>(p) - SizedHeader;
-  FreeLarge(block, *reinterpret_cast<const std::size_t*>(block), SizedHeader);
+  std::size_t bytes = 0;
+  if (SizedBlocks::Get().Remove(p, bytes))
+  {
+    FreeLarge(p, bytes, SizedAlignment);
+  }
+  else
+  {
+    // Not one of ours: VTK's buffer keeps an array's free function when it replaces the memory
+    // with its own malloc (vtkBuffer::Allocate, and Reallocate of an empty buffer).
+    std::free(p);
+  }
 }
 
 void ReleaseLargeBlocks()

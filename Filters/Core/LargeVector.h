@@ -34,17 +34,19 @@ namespace tissuemesh
 /// `bytes` aligned to `alignment`, mapped on its own when bytes >= 256 KiB, in huge pages from
 /// 1 MiB on (Linux). Throws std::bad_alloc when the memory is not there.
 TISSUEMESHFILTERS_EXPORT void* AllocateLarge(std::size_t bytes, std::size_t alignment);
-/// Frees what AllocateLarge(bytes, alignment) returned (a huge-page block is kept for reuse).
+/// Frees what AllocateLarge(bytes, alignment) returned (a block mapped on its own is kept for
+/// reuse).
 TISSUEMESHFILTERS_EXPORT void FreeLarge(void* p, std::size_t bytes, std::size_t alignment) noexcept;
 /// Unmaps the blocks kept for reuse.
 TISSUEMESHFILTERS_EXPORT void ReleaseLargeBlocks();
 /// `bytes` (64-byte aligned) for an owner that frees memory with a plain `void (*)(void*)`, such
 /// as a filter's output array in VTK (`VTK_DATA_ARRAY_USER_DEFINED` with
-/// `SetArrayFreeFunction(FreeSized)`): an AllocateLarge block with its size in front, so that an
+/// `SetArrayFreeFunction(FreeSized)`): an AllocateLarge block whose size is recorded, so that an
 /// output array replaced at the filter's next execution comes back from the kept blocks instead
 /// of fresh pages. Throws std::bad_alloc.
 TISSUEMESHFILTERS_EXPORT void* AllocateSized(std::size_t bytes);
-/// Frees what AllocateSized returned (null is ignored).
+/// Frees what AllocateSized returned; any other pointer goes to std::free (VTK may have replaced
+/// an array's memory by its own malloc and kept the array's free function). Null is ignored.
 TISSUEMESHFILTERS_EXPORT void FreeSized(void* p) noexcept;
 
 template <typename T>

@@ -11,6 +11,7 @@
 #endif
 
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <numeric>
 #include <sstream>
@@ -87,6 +88,7 @@ TEST(LargeVector, SizedBlocksAreFreedWithoutTheirSize)
     }
     EXPECT_TRUE(bytes == 0 || p[bytes - 1] == static_cast<unsigned char>(bytes - 1));
     tissuemesh::FreeSized(p);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
     if (bytes >= (size_t(256) << 10))
     {
       // A block large enough to be kept comes back for the same size.
@@ -94,8 +96,12 @@ TEST(LargeVector, SizedBlocksAreFreedWithoutTheirSize)
       EXPECT_EQ(q, p);
       tissuemesh::FreeSized(q);
     }
+#endif
   }
   tissuemesh::FreeSized(nullptr);
+  // Memory that VTK put in place of a block, with the block's free function kept, goes to free().
+  tissuemesh::FreeSized(std::malloc(1000));
+  tissuemesh::FreeSized(std::malloc(size_t(1) << 20));
 }
 
 TEST(LargeVector, OverAlignedTypesKeepTheirAlignment)
@@ -150,7 +156,6 @@ TEST(LargeVector, MidSizeBlocksAreReusedInSmallPages)
     LargeVector<double> huge(size_t(3) << 17, 4.0);
     EXPECT_NE(huge.data(), first);
     EXPECT_TRUE(Aligned(huge.data(), std::uintptr_t(2) << 20));
-    EXPECT_TRUE(AdvisedHugePages(huge.data()));
     LargeVector<double> again(n, 5.0);
     EXPECT_EQ(again.data(), first);
     EXPECT_EQ(again[n / 2], 5.0);

@@ -429,6 +429,45 @@ FieldRun RunWithGradientFields(const Scene& s, vtkFieldData* fields, double volu
 }
 } // namespace
 
+TEST(EnergyMeshOptimizer, OutputArraysCanBeReallocatedAndFreedByVTK)
+{
+  // The output points and Displacement live in memory the filter keeps for reuse, freed by VTK
+  // through a free function of the filter's; VTK keeps that function when it replaces the memory
+  // with its own (Allocate, Initialize and Insert...), which must then go to free().
+  Scene s = MakeScene();
+  vtkNew<EnergyMeshOptimizer> o;
+  o->SetInputData(0, s.Mesh);
+  o->SetIterations(2);
+  for (int run = 0; run < 2; ++run) // the second run takes the first run's blocks
+  {
+    o->Modified();
+    o->Update();
+  }
+  vtkNew<vtkPolyData> kept;
+  kept->ShallowCopy(o->GetOutput());
+  const vtkIdType n = kept->GetNumberOfPoints();
+  ASSERT_GT(n, 0);
+  vtkDataArray* points = kept->GetPoints()->GetData();
+  const double last = points->GetComponent(n - 1, 2);
+  points->Allocate(6 * n); // new memory from VTK's malloc, the free function kept
+  points->SetNumberOfTuples(2 * n);
+  points->SetComponent(2 * n - 1, 2, last);
+  vtkDataArray* displacement = kept->GetPointData()->GetArray("Displacement");
+  ASSERT_NE(displacement, nullptr);
+  displacement->Initialize();
+  const double d[3] = { 1, 2, 3 };
+  for (vtkIdType i = 0; i < n + 5; ++i)
+  {
+    displacement->InsertNextTuple(d);
+  }
+  o->SetInputData(0, nullptr); // the filter's output no longer shares the arrays
+  o->GetOutput()->Initialize();
+  EXPECT_EQ(points->GetComponent(2 * n - 1, 2), last);
+  EXPECT_EQ(displacement->GetNumberOfTuples(), n + 5);
+  EXPECT_EQ(displacement->GetComponent(n + 4, 2), 3.0);
+  kept->Initialize(); // frees both arrays
+}
+
 TEST(EnergyMeshOptimizer, WithoutCellVolumesTheVolumesAreFree)
 {
   Scene s = MakeScene();
