@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <new>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -99,6 +100,9 @@ TEST(LargeVector, SizedBlocksAreFreedWithoutTheirSize)
 #endif
   }
   tissuemesh::FreeSized(nullptr);
+  // Sizes whose rounding to whole pages would wrap around are refused.
+  EXPECT_THROW(tissuemesh::AllocateSized(static_cast<size_t>(-1) - 10), std::bad_alloc);
+  EXPECT_THROW(tissuemesh::AllocateLarge(static_cast<size_t>(-1) / 2 + 1, 8), std::bad_alloc);
   // Memory that VTK put in place of a block, with the block's free function kept, goes to free().
   tissuemesh::FreeSized(std::malloc(1000));
   tissuemesh::FreeSized(std::malloc(size_t(1) << 20));
