@@ -49,6 +49,16 @@ constexpr int FieldBlock = 32;
 // with its own partial sums, added in chunk order: the sums do not depend on the threads.
 constexpr int64_t TriangleChunk = 2048;
 
+// The number of chunks of `nt` triangles, and the end of chunk c.
+inline int64_t TriangleChunks(int64_t nt)
+{
+  return (nt + TriangleChunk - 1) / TriangleChunk;
+}
+inline int64_t ChunkEnd(int64_t c, int64_t nt)
+{
+  return std::min(nt, (c + 1) * TriangleChunk);
+}
+
 inline Vec3 Point(const double* points, int32_t v)
 {
   return Vec3::From(points + 3 * static_cast<int64_t>(v));
@@ -435,11 +445,11 @@ void ForEachTriangleBlock(const TissueTopology& topo, const double* points,
 {
   constexpr int64_t n = TriangleBlock::Size;
   const int64_t nt = topo.NumberOfTriangles;
-  parallelFor((nt + TriangleChunk - 1) / TriangleChunk, [&](int64_t begin, int64_t end) {
+  parallelFor(TriangleChunks(nt), [&](int64_t begin, int64_t end) {
     TriangleBlock block;
     for (int64_t c = begin; c < end; ++c)
     {
-      for (int64_t t0 = c * TriangleChunk; t0 < std::min(nt, (c + 1) * TriangleChunk); t0 += n)
+      for (int64_t t0 = c * TriangleChunk; t0 < ChunkEnd(c, nt); t0 += n)
       {
         const int count = static_cast<int>(std::min<int64_t>(n, nt - t0));
         LoadTriangleBlock(topo, t0, count, points, block);
@@ -463,7 +473,7 @@ double MeshOptimizer::TriangleTerms(const double* points)
   const double wq3 = this->Settings.QualityWeight / 3.0;
   const double ws3 = this->Settings.SizeWeight / 3.0;
   const int64_t nt = topo.NumberOfTriangles;
-  const int64_t chunks = (nt + TriangleChunk - 1) / TriangleChunk;
+  const int64_t chunks = TriangleChunks(nt);
   this->ChunkSums.assign(3 * chunks, 0.0);
   double* areaSums = this->ChunkSums.data();
   double* qualitySums = areaSums + chunks;
@@ -692,13 +702,13 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
   int64_t rejectedCount = 0;
   LargeVector<uint8_t>& rejected = this->Rejected;
   const int64_t nt = topo.NumberOfTriangles;
-  const int64_t chunks = (nt + TriangleChunk - 1) / TriangleChunk;
+  const int64_t chunks = TriangleChunks(nt);
   this->ChunkBad.assign(chunks, 0);
   this->For(chunks, [&](int64_t begin, int64_t end) {
     for (int64_t c = begin; c < end; ++c)
     {
       uint8_t any = 0;
-      for (int64_t t = c * TriangleChunk; t < std::min(nt, (c + 1) * TriangleChunk); ++t)
+      for (int64_t t = c * TriangleChunk; t < ChunkEnd(c, nt); ++t)
       {
         const uint8_t bad = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
         this->TriBad[t] = bad;
@@ -728,7 +738,7 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
   wave.clear();
   for (int64_t c = 0; c < chunks; ++c)
   {
-    const int64_t end = this->ChunkBad[c] ? std::min(nt, (c + 1) * TriangleChunk) : 0;
+    const int64_t end = this->ChunkBad[c] ? ChunkEnd(c, nt) : 0;
     for (int64_t t = c * TriangleChunk; t < end; ++t)
     {
       if (this->TriBad[t])

@@ -80,7 +80,7 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
     return 0;
   }
   // The volume of an open surface depends on the origin: such a cell stays free.
-  const std::vector<uint8_t> closed = topology.ClosedCells();
+  const std::vector<uint8_t>& closed = topology.ClosedCells();
   for (int32_t c = 0; c < ncells && c < static_cast<int32_t>(targets.size()); ++c)
   {
     if (c != topology.Exterior && targets[c] > 0.0 && std::isfinite(targets[c]) && closed[c])
