@@ -1,6 +1,6 @@
 # Shared code: the topology of a tissue mesh (cells, interfaces, junctions, corners), without
 # VTK, the choice of a threaded vtkSMPTools backend, the parallel loops of the VTK-free code
-# (ParallelRange.h; ThreadedFor runs them on threads), and huge-page work arrays.
+# (ParallelRange.h; ThreadedFor runs them on threads), and large work arrays kept for reuse.
 list(APPEND sources Core/TissueTopology.cxx Core/TissueMeshSMP.cxx Core/ThreadedFor.cxx
   Core/LargeVector.cxx)
 list(APPEND private_headers Core/TissueTopology.h Core/ScalarTypes.h Core/LabelVoxelCounts.h
