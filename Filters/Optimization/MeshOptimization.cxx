@@ -124,6 +124,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
   this->TriVolume.assign(nt, 0.0);
   this->CellVolume.assign(topology.Labels.size(), 0.0);
   this->FailedVolumeCorrections = 0;
+  this->VolumeSteps = 0;
   for (int a = 0; a < 3; ++a)
   {
     // Tetrahedra against a point of the mesh keep the round-off of the volumes small.
@@ -400,6 +401,7 @@ int64_t MeshOptimizer::SetCellVolumeTargets(const std::vector<double>& volumes)
 void MeshOptimizer::SetCornerTargets(const std::vector<CornerMatch>& matches)
 {
   std::fill(this->CornerIndex.begin(), this->CornerIndex.end(), -1);
+  this->VolumeSteps = 0; // the volume correction's holds change: a fresh J at the next step
   this->CornerTargets.clear();
   this->NumberOfMatched = 0;
   for (const CornerMatch& m : matches)
@@ -839,39 +841,36 @@ int64_t MeshOptimizer::Step(int iteration)
   });
 
   this->ClampIntoBox(cur, next);
-  int64_t rejectedCount = 0;
-  if (s.PreventFoldOvers)
-  {
-    rejectedCount += this->CancelFoldOvers(cur, next);
-  }
   if (s.VolumeConstraint > 0.0 && this->Volumes.NumberOfConstrainedCells() > 0)
   {
     // The smallest move that puts the volumes back (VolumeConstraint.h). Matched corners travel
-    // on their own, border vertices keep to their box faces, and vertices whose move the guard
-    // cancelled stay where they are.
-    this->HeldAxes.resize(topo.NumberOfPoints);
-    this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
-      for (int64_t v = begin; v < end; ++v)
-      {
-        this->HeldAxes[v] = this->CornerIndex[v] >= 0 || this->Rejected[v]
-          ? 7u
-          : static_cast<uint8_t>(this->BorderAxes[v] & 7u);
-      }
-    });
+    // on their own and border vertices keep to their box faces: the same holds at every step.
+    if (this->VolumeSteps == 0)
+    {
+      this->HeldAxes.resize(topo.NumberOfPoints);
+      this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+        for (int64_t v = begin; v < end; ++v)
+        {
+          this->HeldAxes[v] =
+            this->CornerIndex[v] >= 0 ? 7u : static_cast<uint8_t>(this->BorderAxes[v] & 7u);
+        }
+      });
+    }
     // Evaluate left the triangles and the cells' volumes of the current positions.
+    const bool refresh = this->VolumeSteps % VolumeJacobianInterval == 0;
+    ++this->VolumeSteps;
     if (!this->Volumes.Project(cur, next, this->TriNormal.data(), this->TriArea.data(),
-          this->CellVolume, this->HeldAxes.data(), s.VolumeConstraint, s.MaximumStep, this->For))
+          this->CellVolume, this->HeldAxes.data(), s.VolumeConstraint, s.MaximumStep, refresh,
+          this->For))
     {
       ++this->FailedVolumeCorrections;
     }
-    // The correction may push an exterior vertex out of the box or fold a triangle: the same
-    // rules again.
+    // The correction may push an exterior vertex out of the box.
     this->ClampIntoBox(cur, next);
-    if (s.PreventFoldOvers)
-    {
-      rejectedCount += this->CancelFoldOvers(cur, next);
-    }
   }
+  // One guard for the whole move, energy step and volume correction: a vertex of a bad triangle
+  // goes back to where it was.
+  const int64_t rejectedCount = s.PreventFoldOvers ? this->CancelFoldOvers(cur, next) : 0;
   std::swap(this->Points, this->NewPoints);
   this->TrianglesAtPoints = false;
   return rejectedCount;

@@ -34,13 +34,14 @@
 // Volume constraint (VolumeConstraint, 1 by default; beyond the paper): when the cells' image
 // volumes are given (SetCellVolumeTargets), each step is followed by the smallest correction
 // that brings the constrained cells' volumes, to first order, that fraction of the way to their
-// image volumes (VolumeConstraint.h). Held axes (box faces, matched corners) stay held.
+// image volumes (VolumeConstraint.h). Held axes (box faces, matched corners) stay held. Its
+// Jacobian is computed at the first step and then every VolumeJacobianInterval steps.
 //
 // Fold-over safeguard (PreventFoldOvers, on by default; beyond the paper, which only relies on
-// the small step): after the moves of one iteration, a triangle whose normal has turned by 90
-// degrees or more from the input mesh's normal, or whose area projected on that normal fell
-// below 1 % of its input area, is bad; the moves of its vertices are cancelled for this
-// iteration (repeated until no triangle is bad). Because the positions before the step were
+// the small step): after the moves of one iteration (the energy step and the volume correction
+// together), a triangle whose normal has turned by 90 degrees or more from the input mesh's
+// normal, or whose area projected on that normal fell below 1 % of its input area, is bad; the
+// moves of its vertices are cancelled for this iteration (repeated until no triangle is bad). Because the positions before the step were
 // good, this always ends, and no triangle of the output is inverted or degenerate.
 //
 // Image border (KeepImageBorder, on by default; beyond the paper, whose data had the whole
@@ -213,6 +214,9 @@ public:
   /// A patch of a cell's outer surface takes the neighbouring triangles whose normal lies within
   /// this angle (degrees) of its mean normal; each patch has its own plane.
   static constexpr double CreaseAngle = 40.0;
+  /// The volume constraint's Jacobian is computed at the first step and then at every this many
+  /// steps (CellVolumeConstraint::Project).
+  static constexpr int VolumeJacobianInterval = 5;
 
 private:
   void BuildPlaneAdjacency();
@@ -254,6 +258,7 @@ private:
   std::vector<double> CellVolume; // per compact cell, at the current positions
   CellVolumeConstraint Volumes;
   LargeVector<uint8_t> HeldAxes; // per vertex: axes the volume correction must not move
+  int64_t VolumeSteps = 0;       // volume corrections since the set-up
   int64_t FailedVolumeCorrections = 0;
   LargeVector<double> InitialNormal, InitialArea; // unit normal and area of the input
   bool TrianglesAtPoints = false; // the per-triangle arrays are those of Points (set-up)

@@ -55,6 +55,8 @@ struct CellVolumeConstraint::Solver
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> Factor;
   Eigen::VectorXd Diagonal; // diagonal of J J^T when it was factorised
   bool Factored = false;
+  Eigen::VectorXd JacobianDiagonal; // diagonal of J J^T for the J in CellGradient
+  bool HaveJacobian = false;        // CellGradient holds a J (Project refreshed it once)
   // The lower triangle of J M^-1 J^T, column by column (the pattern is that of cells sharing a
   // vertex, known from the topology); per vertex, for each pair of its constrained cells, the
   // place of that pair's entry, so the matrix is summed in place in vertex order.
@@ -182,9 +184,51 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   return static_cast<int64_t>(this->Cells.size());
 }
 
+// d V(c) / d P(v) for the cells of vertex v into g (3 per entry of VertexCells), zero along the
+// held axes; returns 1 / (its vertex area, a third of the area of its triangles), 0 without any.
+double CellVolumeConstraint::VertexJacobian(int32_t v, const double* triNormal,
+  const double* triArea, uint8_t heldAxes, double* g) const
+{
+  const TissueTopology& topo = *this->Topology;
+  const int32_t nc = topo.VertexCells.Size(v);
+  double area = 0.0;
+  std::fill(g, g + 3 * nc, 0.0);
+  for (int32_t e = topo.VertexTriangles.Offsets[v]; e < topo.VertexTriangles.Offsets[v + 1]; ++e)
+  {
+    const int32_t t = topo.VertexTriangles.Items[e];
+    const double s = triArea[t] / 3.0;
+    area += s;
+    const double* tn = triNormal + 3 * static_cast<int64_t>(t);
+    const std::array<uint8_t, 2> slot = this->TriangleCellSlots[e];
+    if (slot[0] != 255) // the normal points out of the triangle's cell 0
+    {
+      g[3 * slot[0]] += s * tn[0];
+      g[3 * slot[0] + 1] += s * tn[1];
+      g[3 * slot[0] + 2] += s * tn[2];
+    }
+    if (slot[1] != 255)
+    {
+      g[3 * slot[1]] -= s * tn[0];
+      g[3 * slot[1] + 1] -= s * tn[1];
+      g[3 * slot[1] + 2] -= s * tn[2];
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (heldAxes & (1u << a))
+    {
+      for (int32_t i = 0; i < nc; ++i)
+      {
+        g[3 * i + a] = 0.0;
+      }
+    }
+  }
+  return area > 0.0 ? 1.0 / area : 0.0;
+}
+
 bool CellVolumeConstraint::Project(const double* current, double* next, const double* triNormal,
   const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
-  double fraction, double maximumStep, const ParallelFor& parallelFor)
+  double fraction, double maximumStep, bool refreshJacobian, const ParallelFor& parallelFor)
 {
   if (!this->System || this->Topology == nullptr)
   {
@@ -203,53 +247,25 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   const int64_t perBlock = (nv + blocks - 1) / blocks;
   this->PartialSums.resize(2 * static_cast<size_t>(blocks) * n);
 
-  // Per block of vertices: d V(c) / d P(v) for every cell at every vertex, zero along the held
-  // axes; and the block's part of J (Q - P) and of the diagonal of J M^-1 J^T.
+  // Per block of vertices: on a refresh, d V(c) / d P(v) for every cell at every vertex, zero
+  // along the held axes, and the block's part of the diagonal of J M^-1 J^T; always the block's
+  // part of J (Q - P).
+  const bool refresh = refreshJacobian || !this->System->HaveJacobian;
   parallelFor(blocks, [&](int64_t firstBlock, int64_t lastBlock) {
     for (int64_t b = firstBlock; b < lastBlock; ++b)
     {
       double* partialRhs = this->PartialSums.data() + 2 * b * n;
       double* partialDiagonal = partialRhs + n;
-      std::fill(partialRhs, partialRhs + 2 * n, 0.0);
+      std::fill(partialRhs, partialRhs + (refresh ? 2 * n : n), 0.0);
       for (int64_t vi = b * perBlock; vi < std::min(nv, (b + 1) * perBlock); ++vi)
       {
         const int32_t v = static_cast<int32_t>(vi);
         const int32_t nc = vc.Size(v);
         double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
-        double area = 0.0;
-        std::fill(g, g + 3 * nc, 0.0);
-        for (int32_t e = topo.VertexTriangles.Offsets[v]; e < topo.VertexTriangles.Offsets[v + 1]; ++e)
+        if (refresh)
         {
-          const int32_t t = topo.VertexTriangles.Items[e];
-          const double s = triArea[t] / 3.0;
-          area += s;
-          const double* tn = triNormal + 3 * static_cast<int64_t>(t);
-          const std::array<uint8_t, 2> slot = this->TriangleCellSlots[e];
-          if (slot[0] != 255) // the normal points out of the triangle's cell 0
-          {
-            g[3 * slot[0]] += s * tn[0];
-            g[3 * slot[0] + 1] += s * tn[1];
-            g[3 * slot[0] + 2] += s * tn[2];
-          }
-          if (slot[1] != 255)
-          {
-            g[3 * slot[1]] -= s * tn[0];
-            g[3 * slot[1] + 1] -= s * tn[1];
-            g[3 * slot[1] + 2] -= s * tn[2];
-          }
+          this->InverseArea[v] = this->VertexJacobian(v, triNormal, triArea, heldAxes[v], g);
         }
-        for (int a = 0; a < 3; ++a)
-        {
-          if (heldAxes[v] & (1u << a))
-          {
-            for (int32_t i = 0; i < nc; ++i)
-            {
-              g[3 * i + a] = 0.0;
-            }
-          }
-        }
-        const double inverseArea = area > 0.0 ? 1.0 / area : 0.0;
-        this->InverseArea[v] = inverseArea;
         const double* q = next + 3 * vi;
         const double* o = current + 3 * vi;
         const double d[3] = { q[0] - o[0], q[1] - o[1], q[2] - o[2] };
@@ -260,7 +276,11 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
           {
             const double* gi = g + 3 * i;
             partialRhs[r] -= gi[0] * d[0] + gi[1] * d[1] + gi[2] * d[2];
-            partialDiagonal[r] += (gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) * inverseArea;
+            if (refresh)
+            {
+              partialDiagonal[r] +=
+                (gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) * this->InverseArea[v];
+            }
           }
         }
       }
@@ -299,11 +319,15 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   // Right side: -f (V - V_image) - J (Q - P), and the diagonal of J M^-1 J^T, from the blocks'
   // partial sums.
   Eigen::VectorXd rhs(n);
-  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
   for (int32_t r = 0; r < n; ++r)
   {
     rhs[r] = -fraction * (volumes[this->Cells[r]] - this->Targets[r]);
   }
+  if (refresh)
+  {
+    s.JacobianDiagonal.setZero(n);
+  }
+  Eigen::VectorXd& diagonal = s.JacobianDiagonal;
   for (int64_t b = 0; b < blocks; ++b)
   {
     const double* partialRhs = this->PartialSums.data() + 2 * b * n;
@@ -311,9 +335,13 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
     for (int32_t r = 0; r < n; ++r)
     {
       rhs[r] += partialRhs[r];
-      diagonal[r] += partialDiagonal[r];
+      if (refresh)
+      {
+        diagonal[r] += partialDiagonal[r];
+      }
     }
   }
+  s.HaveJacobian = true;
   if (s.Diagonal.size() != n)
   {
     s.Diagonal = diagonal; // the diagonal the factor was made with
@@ -348,9 +376,10 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
           d[2] += mu[r] * g[2];
         }
       }
-      for (double& x : d)
+      for (int a = 0; a < 3; ++a)
       {
-        x *= this->InverseArea[v];
+        // A J kept from an earlier step may lack a hold that this step adds.
+        d[a] = (heldAxes[v] & (1u << a)) ? 0.0 : d[a] * this->InverseArea[v];
       }
       const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       const double shrink = length > maximumStep ? maximumStep / length : 1.0;

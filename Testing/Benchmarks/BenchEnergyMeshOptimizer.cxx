@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Speed of EnergyMeshOptimizer: 20 iterations on a tissue mesh, printed as vertex-iterations per
 // second with 1 and 2 threads, against vtkWindowedSincPolyDataFilter (20 iterations, on as many
-// threads) on the same mesh in the same run.
+// threads) on the same mesh in the same run. Each filter runs several times, in alternation with
+// the others, and its best run counts: timings on a shared virtual machine vary by up to half.
 //
 // Meshes: the real meristem sam-977cells meshed by CellComplexMesher at its default settings and
 // at FacetDistance 1 voxel, when the mesher is built in; otherwise hand-built conformal grid
@@ -216,7 +217,15 @@ Timing TimeWindowedSinc(const Case& c, int threads)
   return Timing{ Now() - t0, CpuNow() - c0 };
 }
 
-void Run(const Case& c)
+// The run of the smaller wall time.
+Timing Best(const Timing& a, const Timing& b)
+{
+  return b.Wall < a.Wall ? b : a;
+}
+
+// `rounds` rounds, each timing every configuration once, in the same order: a slow minute of the
+// machine slows the optimiser and the smoother alike, and the best of each is compared.
+void Run(const Case& c, int rounds)
 {
   const double nv = static_cast<double>(c.Mesh->GetNumberOfPoints());
   std::printf("\n== %s: %lld vertices, %lld triangles%s\n", c.Name.c_str(),
@@ -224,13 +233,19 @@ void Run(const Case& c)
     c.Gradient ? ", with gradient image" : "");
   vtkNew<vtkPolyData> out;
   TimeOptimizer(c, 2); // warm-up: first-touch page faults and thread start are not timed
-  const Timing t1 = TimeOptimizer(c, 1, out);
-  const Timing t2 = TimeOptimizer(c, 2);
-  const Timing free1 = TimeOptimizer(c, 1, nullptr, 0.0);
-  const Timing core = TimeCoreLoop(c);
-  const Timing sinc1 = TimeWindowedSinc(c, 1);
-  const Timing sinc2 = TimeWindowedSinc(c, 2);
+  const Timing none{ 1e300, 1e300 };
+  Timing t1 = none, t2 = none, free1 = none, core = none, sinc1 = none, sinc2 = none;
+  for (int r = 0; r < rounds; ++r)
+  {
+    t1 = Best(t1, TimeOptimizer(c, 1, r == 0 ? out.Get() : nullptr));
+    sinc1 = Best(sinc1, TimeWindowedSinc(c, 1));
+    t2 = Best(t2, TimeOptimizer(c, 2));
+    sinc2 = Best(sinc2, TimeWindowedSinc(c, 2));
+    free1 = Best(free1, TimeOptimizer(c, 1, nullptr, 0.0));
+    core = Best(core, TimeCoreLoop(c));
+  }
   const double vi = 20.0 * nv;
+  std::printf("best of %d rounds, each running every line once\n", rounds);
   std::printf("                                               wall s    cpu s   M vertex-iterations/s (per cpu s)\n");
   std::printf("EnergyMeshOptimizer, 1 thread, whole filter : %8.3f %8.3f   %6.2f (%6.2f)\n", t1.Wall,
     t1.Cpu, vi / t1.Wall / 1e6, vi / t1.Cpu / 1e6);
@@ -281,7 +296,7 @@ int main()
       c.Gradient->ShallowCopy(gradient->GetOutputDataObject(0));
       c.Corners = vtkSmartPointer<vtkPolyData>::New();
       c.Corners->ShallowCopy(gradient->GetOutputDataObject(1));
-      Run(c);
+      Run(c, facetDistance == 0.0 ? 7 : 3);
     }
     return 0;
   }
@@ -290,7 +305,7 @@ int main()
   std::printf("CellComplexMesher / LabelGradientFilter are not in this build: the meshes are "
               "hand-built conformal grid tissues of the real meshes' sizes\n");
 #endif
-  Run(GridCase(11, 3, "size of the default sam-977cells mesh"));
-  Run(GridCase(16, 4, "size of the FacetDistance 1 mesh"));
+  Run(GridCase(11, 3, "size of the default sam-977cells mesh"), 7);
+  Run(GridCase(16, 4, "size of the FacetDistance 1 mesh"), 3);
   return 0;
 }

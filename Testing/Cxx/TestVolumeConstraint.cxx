@@ -2,7 +2,8 @@
 // The optimiser's volume constraint (VolumeConstraint.h) on hand-built conformal tissues: the
 // batch closedness test agrees with the per-cell one, the correction brings every cell to its
 // target, it holds the volumes against the full energy, it never moves a vertex along a held
-// axis, and open cells stay free.
+// axis, a Jacobian kept from an earlier step still brings the volumes to their targets, and open
+// cells stay free.
 #include "MeshOptimization.h"
 #include "TestMeshOptimizationGrid.h"
 #include "TissueTopology.h"
@@ -235,40 +236,57 @@ TEST(VolumeConstraint, HoldsTheVolumesAgainstTheFullEnergy)
   EXPECT_LT(errors[1], errors[0] / 10);
 }
 
+// A direct call's inputs: targets 5 % above the volumes of a noisy tissue; the triangles' unit
+// normals and areas, from the function the optimiser takes them from; every vertex with x below
+// 3 held along x.
+struct DirectCall
+{
+  Tissue S = Make(2, 0.3, 11);
+  std::vector<double> Targets, Normals, Areas;
+  std::vector<uint8_t> Held;
+  DirectCall()
+  {
+    const TissueTopology& topo = this->S.Topology;
+    const std::vector<double>& p = this->S.Grid.Points;
+    this->Targets = CellVolumes(topo, p.data());
+    for (double& t : this->Targets)
+    {
+      t *= 1.05;
+    }
+    this->Normals.resize(3 * topo.NumberOfTriangles);
+    this->Areas.resize(topo.NumberOfTriangles);
+    for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
+    {
+      const auto& tri = topo.Triangles[t];
+      Vec3 ga, gb, gc, n, da, db, dc;
+      TriangleQualityEnergy(Vec3::From(&p[3 * tri[0]]), Vec3::From(&p[3 * tri[1]]),
+        Vec3::From(&p[3 * tri[2]]), ga, gb, gc, this->Areas[t], n, da, db, dc);
+      n.To(&this->Normals[3 * t]);
+    }
+    this->Held.assign(topo.NumberOfPoints, 0);
+    for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+    {
+      this->Held[v] = p[3 * v] < 3.0 ? 1u : 0u;
+    }
+  }
+};
+
 TEST(VolumeConstraint, NeverMovesAVertexAlongAHeldAxis)
 {
   // Direct call: every vertex with x below 3 is held along x, matched-corner-like vertex 0 on
   // every axis; the correction may move the others only.
-  Tissue s = Make(2, 0.3, 11);
-  const TissueTopology& topo = s.Topology;
-  std::vector<double> targets = CellVolumes(topo, s.Grid.Points.data());
-  for (double& t : targets)
-  {
-    t *= 1.05;
-  }
+  DirectCall call;
+  const TissueTopology& topo = call.S.Topology;
+  const std::vector<double>& targets = call.Targets;
   CellVolumeConstraint constraint;
   ASSERT_EQ(constraint.SetTargets(topo, targets), static_cast<int64_t>(targets.size()) - 1);
-  // Unit normals and areas of the triangles, from the function the optimiser takes them from.
-  std::vector<double> normals(3 * topo.NumberOfTriangles), areas(topo.NumberOfTriangles);
-  const std::vector<double>& p = s.Grid.Points;
-  for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
-  {
-    const auto& tri = topo.Triangles[t];
-    Vec3 ga, gb, gc, n, da, db, dc;
-    TriangleQualityEnergy(Vec3::From(&p[3 * tri[0]]), Vec3::From(&p[3 * tri[1]]),
-      Vec3::From(&p[3 * tri[2]]), ga, gb, gc, areas[t], n, da, db, dc);
-    n.To(&normals[3 * t]);
-  }
-  std::vector<uint8_t> held(topo.NumberOfPoints, 0);
-  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
-  {
-    held[v] = p[3 * v] < 3.0 ? 1u : 0u;
-  }
+  const std::vector<double>& p = call.S.Grid.Points;
+  std::vector<uint8_t>& held = call.Held;
   held[0] = 7u;
   std::vector<double> next = p;
   const std::vector<double> volumes = CellVolumes(topo, p.data());
-  ASSERT_TRUE(constraint.Project(p.data(), next.data(), normals.data(), areas.data(), volumes,
-    held.data(), 1.0, 1e300, SequentialFor));
+  ASSERT_TRUE(constraint.Project(p.data(), next.data(), call.Normals.data(), call.Areas.data(),
+    volumes, held.data(), 1.0, 1e300, true, SequentialFor));
   int64_t moved = 0;
   for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
   {
@@ -288,6 +306,50 @@ TEST(VolumeConstraint, NeverMovesAVertexAlongAHeldAxis)
   // One linearised step: the volumes are now within second-order terms of the targets.
   EXPECT_NEAR(constraint.MeanRelativeError(volumes), 0.05 / 1.05, 1e-12);
   EXPECT_LT(constraint.MeanRelativeError(CellVolumes(topo, next.data())), 2e-3);
+}
+
+TEST(VolumeConstraint, AJacobianKeptFromAnEarlierStepStillReachesTheTargets)
+{
+  // The optimiser refreshes J every few steps only: corrections with the J of the first call
+  // (no normals or areas given) still converge, since each right side comes from the actual
+  // volumes, and still keep the held axes.
+  DirectCall call;
+  const TissueTopology& topo = call.S.Topology;
+  const std::vector<double>& targets = call.Targets;
+  const std::vector<uint8_t>& held = call.Held;
+  CellVolumeConstraint constraint;
+  ASSERT_EQ(constraint.SetTargets(topo, targets), static_cast<int64_t>(targets.size()) - 1);
+  std::vector<double> p = call.S.Grid.Points;
+  const std::vector<double> start = p;
+  std::vector<double> errors{ MeanError(topo, p.data(), targets) };
+  for (int step = 0; step < 4; ++step)
+  {
+    std::vector<double> next = p;
+    const bool refresh = step == 0;
+    ASSERT_TRUE(constraint.Project(p.data(), next.data(), refresh ? call.Normals.data() : nullptr,
+      refresh ? call.Areas.data() : nullptr, CellVolumes(topo, p.data()), held.data(), 1.0, 1e300,
+      refresh, SequentialFor));
+    p = next;
+    errors.push_back(MeanError(topo, p.data(), targets));
+  }
+  for (const double e : errors)
+  {
+    std::printf("mean relative volume error %.3g\n", e);
+  }
+  EXPECT_NEAR(errors[0], 0.05 / 1.05, 1e-12);
+  EXPECT_LT(errors[1], 2e-3);
+  // Each kept-J step removes most of what the step before left.
+  for (size_t k = 2; k < errors.size(); ++k)
+  {
+    EXPECT_LT(errors[k], errors[k - 1] / 4) << "step " << k;
+  }
+  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  {
+    if (held[v])
+    {
+      EXPECT_EQ(p[3 * v], start[3 * v]) << "vertex " << v;
+    }
+  }
 }
 
 TEST(VolumeConstraint, OpenCellsAndBadTargetsStayFree)
