@@ -11,21 +11,17 @@ namespace tissuemesh
 {
 namespace
 {
-// std::lower_bound for the short sorted rows here (a vertex's 2-4 cells, a cell's 10-20
-// neighbours): a forward scan, whose branches the processor predicts, where the halving
-// mispredicts at every step.
-template <typename T>
-const T* FindSorted(const T* begin, const T* end, T value)
+// The place of `value` in the sorted row [row, row + n) that holds it: the number of entries
+// below it, counted without branches (a vertex's 2-4 cells, a column's 10-20 cells), where a
+// scan or a halving mispredicts where it stops.
+inline int32_t CountBelow(const int32_t* row, int32_t n, int32_t value)
 {
-  if (end - begin > 32)
+  int32_t count = 0;
+  for (int32_t i = 0; i < n; ++i)
   {
-    return std::lower_bound(begin, end, value);
+    count += row[i] < value ? 1 : 0;
   }
-  while (begin != end && *begin < value)
-  {
-    ++begin;
-  }
-  return begin;
+  return count;
 }
 
 // Calls visit(a, b, i, j) for every pair of constrained cells a >= b of vertex v (rows of the
@@ -110,7 +106,7 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
         for (int k = 0; k < 2; ++k)
         {
           const int32_t cell = topology.TriangleCells[vt.Items[e]][k];
-          const int32_t i = static_cast<int32_t>(FindSorted(c0, c0 + nc, cell) - c0);
+          const int32_t i = CountBelow(c0, nc, cell);
           const bool constrained = i < nc && c0[i] == cell && this->Constraint[cell] >= 0;
           this->TriangleCellSlots[e][k] = constrained ? static_cast<uint8_t>(i) : uint8_t(255);
         }
@@ -174,8 +170,7 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
   {
     ForEachCellPair(vc, this->Constraint, v, [&](int32_t a, int32_t b, int32_t, int32_t) {
-      pairEntry.push_back(static_cast<int32_t>(
-        FindSorted(inner.data() + outer[b], inner.data() + outer[b + 1], a) - inner.data()));
+      pairEntry.push_back(outer[b] + CountBelow(inner.data() + outer[b], outer[b + 1] - outer[b], a));
     });
   }
   // The fill-reducing ordering and the factor's pattern depend on the pattern alone: found here,
