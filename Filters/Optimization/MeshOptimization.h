@@ -37,12 +37,13 @@
 // image volumes (VolumeConstraint.h). Held axes (box faces, matched corners) stay held. Its
 // Jacobian is computed at the first step and then every VolumeJacobianInterval steps.
 //
-// Fold-over safeguard (PreventFoldOvers, on by default; beyond the paper, which only relies on
-// the small step): after the moves of one iteration (the energy step and the volume correction
-// together), a triangle whose normal has turned by 90 degrees or more from the input mesh's
-// normal, or whose area projected on that normal fell below 1 % of its input area, is bad; the
-// moves of its vertices are cancelled for this iteration (repeated until no triangle is bad). Because the positions before the step were
-// good, this always ends, and no triangle of the output is inverted or degenerate.
+// Fold-over safeguard (PreventFoldOvers, on by default; beyond the paper, which only relies on the
+// small step): after the moves of one iteration (the energy step and the volume correction
+// together), a triangle whose normal has turned by 90 degrees or more from the input mesh's normal,
+// or whose area projected on that normal fell below 1 % of its input area, is bad; the moves of its
+// vertices are cancelled for this iteration (repeated until no triangle is bad). Because the
+// positions before the step were good, this always ends, and no triangle of the output is inverted
+// or degenerate.
 //
 // Image border (KeepImageBorder, on by default; beyond the paper, whose data had the whole
 // meristem inside the image): cells cut by the image border are closed by the mesher with

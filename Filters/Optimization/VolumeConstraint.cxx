@@ -170,7 +170,8 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
   {
     ForEachCellPair(vc, this->Constraint, v, [&](int32_t a, int32_t b, int32_t, int32_t) {
-      pairEntry.push_back(outer[b] + CountBelow(inner.data() + outer[b], outer[b + 1] - outer[b], a));
+      pairEntry.push_back(
+        outer[b] + CountBelow(inner.data() + outer[b], outer[b + 1] - outer[b], a));
     });
   }
   // The fill-reducing ordering and the factor's pattern depend on the pattern alone: found here,

@@ -26,13 +26,13 @@
 // step by Eigen's sparse LDLT; refactorising at every step would add 4-5 ms to each (measured,
 // 1000 cells), about a quarter of a step. Later steps solve with that factor F, rescaled by how
 // each cell's diagonal has changed: (J M^-1 J^T)^-1 ~ S F^-1 S, S = sqrt(diag F / diag J M^-1 J^T).
-// Each right side is built from the actual volumes, so the small error of this quasi-Newton step
-// is removed by the next one. For the same reason J itself may be kept for a few steps (the
-// caller says when to refresh it): its pass over every vertex's triangles is the constraint's
-// largest cost, and a J a few steps old changes neither the volumes reached nor the criteria
-// (Filters/Optimization/README.md). The rescaling matters for a cell far from its target (a fragment
-// that the image border cuts, or that the mesher made far too small): its J grows a lot as it
-// grows, and with F alone it overshot (cells of a few hundred voxels ended up to 43 % too large
+// Each right side is built from the actual volumes, so the small error of this quasi-Newton step is
+// removed by the next one. For the same reason J itself may be kept for a few steps (the caller
+// says when to refresh it): its pass over every vertex's triangles is the constraint's largest
+// cost, and a J a few steps old changes neither the volumes reached nor the criteria
+// (Filters/Optimization/README.md). The rescaling matters for a cell far from its target (a
+// fragment that the image border cuts, or that the mesher made far too small): its J grows a lot as
+// it grows, and with F alone it overshot (cells of a few hundred voxels ended up to 43 % too large
 // on the crop).
 //
 // No vertex is moved by more than `maximumStep`. Vertices may be held on some axes (box faces,
@@ -67,14 +67,15 @@ public:
     const ParallelFor& parallelFor = SequentialFor);
   int64_t NumberOfConstrainedCells() const { return static_cast<int64_t>(this->Cells.size()); }
 
-  /// Corrects the planned positions `next` (x, y, z per vertex) from `current` as described
-  /// above. `triNormal` (unit, 3 per triangle) and `triArea` are those of `current`, `volumes`
-  /// the cells' volumes there (compact index). `heldAxes` has per vertex the axes (bit a for
-  /// axis a) along which it must not move. No vertex is moved by more than `maximumStep`:
-  /// small cells far from their target (fragments cut by the image border) then reach it over
-  /// several steps instead of overshooting it. With `refreshJacobian` false, J is the one of the
-  /// last refresh, with that refresh's holds (this call's holds still stop the correction), and
-  /// `triNormal` and `triArea` are not read; the first call always computes J. Returns false if the system could not be solved (then `next` is unchanged).
+  /// Corrects the planned positions `next` (x, y, z per vertex) from `current` as described above.
+  /// `triNormal` (unit, 3 per triangle) and `triArea` are those of `current`, `volumes` the cells'
+  /// volumes there (compact index). `heldAxes` has per vertex the axes (bit a for axis a) along
+  /// which it must not move. No vertex is moved by more than `maximumStep`: small cells far from
+  /// their target (fragments cut by the image border) then reach it over several steps instead of
+  /// overshooting it. With `refreshJacobian` false, J is the one of the last refresh, with that
+  /// refresh's holds (this call's holds still stop the correction), and `triNormal` and `triArea`
+  /// are not read; the first call always computes J. Returns false if the system could not be
+  /// solved (then `next` is unchanged).
   bool Project(const double* current, double* next, const double* triNormal,
     const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
     double fraction, double maximumStep, bool refreshJacobian, const ParallelFor& parallelFor);
