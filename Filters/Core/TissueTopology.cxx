@@ -262,7 +262,7 @@ void TissueTopology::BuildEdges()
   // Closed cells (ClosedCells): on each edge, the cells of its triangles with how often each
   // runs the edge forward and backward as it faces outward. 2 = no edge of the cell seen yet.
   this->Closed.assign(this->Labels.size(), 2);
-  std::vector<uint64_t> around;
+  std::vector<uint64_t> around, sorted;
   std::vector<int32_t> cells, forwardUses, backwardUses;
   for (int32_t v = 0; v < this->NumberOfPoints; ++v)
   {
@@ -282,18 +282,20 @@ void TissueTopology::BuildEdges()
       around[count] = (static_cast<uint64_t>(tri[previous]) << OtherShift) | triangle | previous;
       count += tri[previous] > v ? 1 : 0;
     }
-    around.resize(count);
-    // Insertion sort: a vertex has about 8 such half-edges.
-    for (size_t i = 1; i < count; ++i)
+    // Sorted by rank: a vertex has about 8 such half-edges, whose keys are distinct, and
+    // counting the smaller keys of each runs without a comparison sort's mispredicted branches.
+    sorted.resize(count);
+    for (size_t i = 0; i < count; ++i)
     {
       const uint64_t key = around[i];
-      size_t j = i;
-      for (; j > 0 && around[j - 1] > key; --j)
+      size_t rank = 0;
+      for (size_t j = 0; j < count; ++j)
       {
-        around[j] = around[j - 1];
+        rank += around[j] < key ? 1 : 0;
       }
-      around[j] = key;
+      sorted[rank] = key;
     }
+    around.swap(sorted);
     const auto other = [](uint64_t key) { return static_cast<int32_t>(key >> OtherShift); };
     const auto triangleOf = [](uint64_t key) {
       return static_cast<int32_t>((key >> TriangleShift) & 0x7fffffffu);
