@@ -259,6 +259,7 @@ void MeshOptimizer::BuildPlaneGroups()
       this->PlaneInterface.push_back(i);
       this->TrianglePlane[seed] = plane;
       Vec3 sum = normal(seed);
+      double length = Norm(sum); // of sum, updated with it
       queue.assign(1, seed);
       for (size_t q = 0; q < queue.size(); ++q)
       {
@@ -266,12 +267,12 @@ void MeshOptimizer::BuildPlaneGroups()
         {
           for (const int32_t* t = topo.EdgeTriangles.Begin(e); t != topo.EdgeTriangles.End(e); ++t)
           {
-            const double length = Norm(sum);
             if (this->TrianglePlane[*t] < 0 && topo.TriangleInterface[*t] == i && length > 0.0 &&
               Dot(normal(*t), sum) >= cosine * length)
             {
               this->TrianglePlane[*t] = plane;
               sum += normal(*t);
+              length = Norm(sum);
               queue.push_back(*t);
             }
           }
