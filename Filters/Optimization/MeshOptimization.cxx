@@ -602,14 +602,20 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
     this->TriangleTerms(points);
   }
   this->TrianglesAtPoints = false;
+  // The cells' volumes (a sequential pass) beside the planes: independent, both from the
+  // triangles just computed.
   double volumeError = 0.0;
-  if (this->Volumes.NumberOfConstrainedCells() > 0)
-  {
-    this->SumCellVolumes();
-    volumeError = this->Volumes.MeanRelativeError(this->CellVolume);
-  }
-  FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(), topo.Triangles.data(),
-    points, this->Planes, this->For);
+  this->Tasks({ [&] {
+                 if (this->Volumes.NumberOfConstrainedCells() > 0)
+                 {
+                   this->SumCellVolumes();
+                   volumeError = this->Volumes.MeanRelativeError(this->CellVolume);
+                 }
+               },
+    [&] {
+      FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(), topo.Triangles.data(),
+        points, this->Planes, this->For);
+    } });
   // Per vertex: gather every term from its own adjacency (no scatter, no atomics).
   this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
     for (int64_t vi = begin; vi < end; ++vi)

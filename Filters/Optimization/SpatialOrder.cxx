@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "SpatialOrder.h"
 
+#include "LargeVector.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -42,9 +44,11 @@ std::vector<int64_t> MortonOrder(const double* points, int64_t n)
   }
   const double extent = std::max({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-300 });
   const double scale = 2097151.0 / extent;
-  // (key, index) pairs sorted together: ties keep the index order, as a stable sort would, and
-  // the sort reads contiguous memory instead of looking the keys up.
-  std::vector<std::pair<uint64_t, int64_t>> keys(order.size());
+  // (key, index) pairs sorted together, the sort reading contiguous memory instead of looking
+  // the keys up: a least-significant-digit radix sort, 8 bits at a time (stable, so ties keep
+  // the index order, as sorting the pairs would), in 8 linear passes instead of n log n
+  // comparisons; a digit that all keys share costs only its count.
+  LargeVector<std::pair<uint64_t, int64_t>> keys(order.size()), buffer(order.size());
   for (int64_t i = 0; i < n; ++i)
   {
     uint64_t key = 0;
@@ -56,7 +60,30 @@ std::vector<int64_t> MortonOrder(const double* points, int64_t n)
     }
     keys[i] = { key, i };
   }
-  std::sort(keys.begin(), keys.end());
+  for (int shift = 0; shift < 64; shift += 8)
+  {
+    int64_t start[256] = {};
+    for (const auto& k : keys)
+    {
+      ++start[(k.first >> shift) & 255u];
+    }
+    if (*std::max_element(start, start + 256) == n)
+    {
+      continue; // every key has this digit
+    }
+    int64_t sum = 0;
+    for (int64_t& c : start)
+    {
+      const int64_t count = c;
+      c = sum;
+      sum += count;
+    }
+    for (const auto& k : keys)
+    {
+      buffer[start[(k.first >> shift) & 255u]++] = k;
+    }
+    keys.swap(buffer);
+  }
   for (int64_t i = 0; i < n; ++i)
   {
     order[i] = keys[i].second;

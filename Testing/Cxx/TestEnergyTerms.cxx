@@ -7,6 +7,7 @@
 #include "LineEnergy.h"
 #include "MeshOptimization.h"
 #include "PlanarityEnergy.h"
+#include "SpatialOrder.h"
 #include "TestMeshOptimizationGrid.h"
 #include "TissueTopology.h"
 #include "TriangleBlock.h"
@@ -15,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -171,6 +173,59 @@ void Sample(SampledField& s, double lo, double hi, double period, double unit)
   ASSERT_TRUE(s.Field.Set(s.Values.data(), s.Dims, s.Origin, s.Spacing, unit));
 }
 } // namespace
+
+TEST(SpatialOrder, MortonOrderSortsByInterleavedBitsAndKeepsTiesInInputOrder)
+{
+  // Oracle: each coordinate quantised to 21 bits over the bounding box's largest extent, the
+  // bits interleaved one at a time (x lowest), indices stably sorted by that key.
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> u(-40.0, 60.0);
+  std::vector<double> points;
+  for (int i = 0; i < 5000; ++i)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      points.push_back(a == 2 ? 0.25 * u(random) : u(random));
+    }
+  }
+  for (int i = 0; i < 500; ++i) // exact repeats of earlier points: ties
+  {
+    const size_t j = 3 * static_cast<size_t>(random() % 5000);
+    points.insert(points.end(), { points[j], points[j + 1], points[j + 2] });
+  }
+  const int64_t n = static_cast<int64_t>(points.size() / 3);
+  double lo[3], hi[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    lo[a] = hi[a] = points[a];
+    for (int64_t i = 0; i < n; ++i)
+    {
+      lo[a] = std::min(lo[a], points[3 * i + a]);
+      hi[a] = std::max(hi[a], points[3 * i + a]);
+    }
+  }
+  const double scale = 2097151.0 / std::max({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] });
+  std::vector<uint64_t> key(n, 0);
+  for (int64_t i = 0; i < n; ++i)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      const double q = std::floor((points[3 * i + a] - lo[a]) * scale);
+      const uint64_t c = static_cast<uint64_t>(std::min(2097151.0, std::max(0.0, q)));
+      for (int bit = 0; bit < 21; ++bit)
+      {
+        key[i] |= ((c >> bit) & 1u) << (3 * bit + a);
+      }
+    }
+  }
+  std::vector<int64_t> expected(n);
+  std::iota(expected.begin(), expected.end(), int64_t(0));
+  std::stable_sort(expected.begin(), expected.end(),
+    [&](int64_t a, int64_t b) { return key[a] < key[b]; });
+  EXPECT_EQ(MortonOrder(points.data(), n), expected);
+  EXPECT_TRUE(MortonOrder(points.data(), 0).empty());
+  EXPECT_EQ(MortonOrder(points.data(), 1), std::vector<int64_t>{ 0 });
+}
 
 TEST(EnergyTerms, TriangleQualityGradientMatchesFiniteDifferences)
 {
