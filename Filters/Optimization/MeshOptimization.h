@@ -187,13 +187,14 @@ public:
 
   const LargeVector<double>& GetPoints() const { return this->Points; }
   /// Replaces the current positions (same size; for tests and restarts). The input mesh stays
-  /// the reference of the safeguard.
+  /// the reference of the safeguard; the volume constraint's Jacobian is computed afresh.
   void SetPoints(const std::vector<double>& points)
   {
     if (points.size() == this->Points.size())
     {
       this->Points.assign(points.begin(), points.end());
       this->TrianglesAtPoints = false;
+      this->VolumeSteps = 0;
     }
   }
   const OptimizerSettings& GetSettings() const { return this->Settings; }
