@@ -346,17 +346,6 @@ void TissueTopology::BuildEdges()
     }
   }
 
-  // 1-ring of each vertex.
-  IndexPairs pairs;
-  pairs.reserve(2 * this->Edges.size());
-  for (const auto& edge : this->Edges)
-  {
-    pairs.emplace_back(edge[0], edge[1]);
-    pairs.emplace_back(edge[1], edge[0]);
-  }
-  // Edges are unique and sorted by (min, max) end point, and FillCSR keeps the order of the
-  // pairs: each row is already sorted (smaller neighbours first, from earlier edges).
-  FillCSR(this->VertexNeighbors, this->NumberOfPoints, pairs);
   for (uint8_t& closed : this->Closed)
   {
     closed = closed == 1 ? 1 : 0; // a cell without triangles is not closed

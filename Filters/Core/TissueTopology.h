@@ -5,7 +5,7 @@
 // more "cell" (its label is given). From the triangles and their two labels this class derives
 // what every stage needs: the cells touching each vertex, the unique edges and the cells around
 // them, the interfaces (cell pairs), junction edges (3 or more cells) and corners (4 or more
-// cells), the triangles bounding each cell with the side they face, and the 1-ring of vertices.
+// cells), and the triangles bounding each cell with the side they face.
 // Everything is stored in flat CSR arrays of 32-bit indices so that loops stay cache-friendly.
 #ifndef TissueTopology_h
 #define TissueTopology_h
@@ -82,8 +82,6 @@ public:
   CSR VertexCells;
   /// Per vertex: the triangles that use it.
   CSR VertexTriangles;
-  /// Per vertex: neighbouring vertices along edges, sorted.
-  CSR VertexNeighbors;
 
   /// Unique edges (Edges[e][0] < Edges[e][1]); per edge the triangles that use it, and the number
   /// of distinct cells around it (2 inside an interface, 3 or more on a junction line).

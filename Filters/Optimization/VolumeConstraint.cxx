@@ -164,14 +164,14 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   std::copy(inner.begin(), inner.end(), m.innerIndexPtr());
   std::fill(m.valuePtr(), m.valuePtr() + inner.size(), 0.0);
   // The entry of each pair (a >= b) of constrained cells of each vertex, in the order the
-  // assembly visits them.
+  // assembly visits them; the diagonal (a = b, a third of the pairs) leads its column.
   LargeVector<int32_t>& pairEntry = this->System->PairEntry;
   pairEntry.clear();
   for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
   {
     ForEachCellPair(vc, this->Constraint, v, [&](int32_t a, int32_t b, int32_t, int32_t) {
-      pairEntry.push_back(
-        outer[b] + CountBelow(inner.data() + outer[b], outer[b + 1] - outer[b], a));
+      pairEntry.push_back(outer[b] +
+        (a == b ? 0 : CountBelow(inner.data() + outer[b], outer[b + 1] - outer[b], a)));
     });
   }
   // The fill-reducing ordering and the factor's pattern depend on the pattern alone: found here,
