@@ -218,7 +218,7 @@ public:
   static constexpr double CreaseAngle = 40.0;
   /// The volume constraint's Jacobian is computed at the first step and then at every this many
   /// steps (CellVolumeConstraint::Project).
-  static constexpr int VolumeJacobianInterval = 5;
+  static constexpr int VolumeJacobianInterval = 10;
 
 private:
   void BuildPlaneAdjacency();
