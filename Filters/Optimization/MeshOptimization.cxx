@@ -120,7 +120,6 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
   const size_t nv = topology.NumberOfPoints;
   this->TriNormal.assign(3 * nt, 0.0);
   this->TriArea.assign(nt, 0.0);
-  this->TriGrad.assign(9 * nt, 0.0);
   this->TriVolume.assign(nt, 0.0);
   this->CellVolume.assign(topology.Labels.size(), 0.0);
   this->FailedVolumeCorrections = 0;
@@ -169,6 +168,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
   // Three independent parts: the input triangles and the planes; the work arrays and each
   // vertex's other adjacency; the volume constraint.
   this->Tasks({ [this] {
+                 this->BuildCornerRows();
                  // The input triangles are the reference of the safeguard, of the defect
                  // counts and of the outer-surface patches (BuildPlaneGroups).
                  this->InitialMeanArea = this->TriangleTerms(this->Points.data());
@@ -379,19 +379,48 @@ void MeshOptimizer::BuildVertexAdjacency()
   // Rows come out sorted: edges are sorted by (min, max) end point and FillCSR keeps the order.
   FillCSR(this->JunctionNeighbors, nv, pairs);
 
-  // Position of each vertex inside each of its triangles.
-  this->VertexTriangleSlot.resize(topo.VertexTriangles.Items.size());
-  this->For(nv, [&](int64_t begin, int64_t end) {
-    for (int64_t v = begin; v < end; ++v)
+}
+
+// The row of TriangleForce that each triangle corner adds its regularity gradient to: its
+// vertex's own row when all the vertex's triangles lie in one chunk (TriangleChunk), else a row
+// per chunk of its triangles, summed into the vertex's row in chunk order after the pass. Each row
+// is then written by the one chunk, on one thread, and every vertex sums its triangles in the
+// same order whatever the threads.
+void MeshOptimizer::BuildCornerRows()
+{
+  const TissueTopology& topo = *this->Topology;
+  const int32_t nv = topo.NumberOfPoints;
+  const CSR& vt = topo.VertexTriangles;
+  this->CornerRow.resize(3 * static_cast<size_t>(topo.NumberOfTriangles));
+  this->SplitVertex.clear();
+  this->SplitRows.assign(1, nv);
+  int32_t rows = nv;
+  for (int32_t v = 0; v < nv; ++v)
+  {
+    const int32_t first = vt.Offsets[v], last = vt.Offsets[v + 1];
+    // A vertex's triangles are ascending: one chunk when the first and the last share it.
+    const bool split = last > first &&
+      vt.Items[first] / TriangleChunk != vt.Items[last - 1] / TriangleChunk;
+    int64_t chunk = -1;
+    for (int32_t i = first; i < last; ++i)
     {
-      const int32_t last = topo.VertexTriangles.Offsets[v + 1];
-      for (int32_t i = topo.VertexTriangles.Offsets[v]; i < last; ++i)
+      const int32_t t = vt.Items[i];
+      const auto& tri = topo.Triangles[t];
+      const int k = tri[0] == v ? 0 : (tri[1] == v ? 1 : 2);
+      if (split && t / TriangleChunk != chunk)
       {
-        const auto& tri = topo.Triangles[topo.VertexTriangles.Items[i]];
-        this->VertexTriangleSlot[i] = static_cast<uint8_t>(tri[0] == v ? 0 : (tri[1] == v ? 1 : 2));
+        chunk = t / TriangleChunk;
+        ++rows;
       }
+      this->CornerRow[3 * static_cast<int64_t>(t) + k] = split ? rows - 1 : v;
     }
-  });
+    if (split)
+    {
+      this->SplitVertex.push_back(v);
+      this->SplitRows.push_back(rows);
+    }
+  }
+  this->TriangleForce.assign(3 * static_cast<size_t>(rows), 0.0);
 }
 
 int64_t MeshOptimizer::SetCellVolumeTargets(const std::vector<double>& volumes)
@@ -463,13 +492,14 @@ void ForEachTriangleBlock(const TissueTopology& topo, const double* points,
 }
 } // namespace
 
-// Per triangle: unit normal, area, volume, and per corner its regularity gradient,
-// 1/3 (wQ dE_qual + wS 2 (A - mean A) dA), in blocks for the vectorised kernel (TriangleBlock.h);
-// and the sums of the quality and size energies. The mean area comes first, from a pass of its
-// own over the areas alone: with it the triangles store their whole gradient (9 doubles, not 18
-// with the area gradients for a later correction), and the mesh's data stay within the caches.
-// The energies are summed per chunk (TriangleChunk) rather than stored per triangle: the pass
-// is limited by what it writes.
+// Per triangle: unit normal, area, volume, in blocks for the vectorised kernel (TriangleBlock.h);
+// per vertex, the sum of its triangles' regularity gradients, 1/3 (wQ dE_qual + wS 2 (A - mean A)
+// dA), added into TriangleForce as each block is computed (BuildCornerRows); and the sums of the
+// quality and size energies. The mean area comes first, from a pass of its own over the areas
+// alone, so that each triangle's gradient is whole when it is added. Adding it at once, instead of
+// storing 9 doubles per triangle for the vertices to gather, saves both the stores and the
+// gather's scattered reads. The energies are summed per chunk (TriangleChunk) rather than stored
+// per triangle: the pass is limited by what it writes.
 double MeshOptimizer::TriangleTerms(const double* points)
 {
   const TissueTopology& topo = *this->Topology;
@@ -498,6 +528,7 @@ double MeshOptimizer::TriangleTerms(const double* points)
     totalArea += areaSums[c];
   }
   const double meanArea = nt > 0 ? totalArea / nt : 0.0;
+  std::fill(this->TriangleForce.begin(), this->TriangleForce.end(), 0.0);
   ForEachTriangleBlock(topo, points, this->For,
     [&](int64_t c, int64_t t0, int count, TriangleBlock& block) {
       ComputeTriangleBlock(block, wq3, ws3, meanArea, this->VolumeOrigin);
@@ -513,15 +544,33 @@ double MeshOptimizer::TriangleTerms(const double* points)
         {
           this->TriNormal[3 * t + j] = block.Normal[j][l];
         }
-        double* g = this->TriGrad.data() + 9 * t;
-        for (int j = 0; j < 9; ++j)
+        for (int k = 0; k < 3; ++k)
         {
-          g[j] = block.Regularity[j][l];
+          double* f =
+            this->TriangleForce.data() + 3 * static_cast<int64_t>(this->CornerRow[3 * t + k]);
+          f[0] += block.Regularity[3 * k][l];
+          f[1] += block.Regularity[3 * k + 1][l];
+          f[2] += block.Regularity[3 * k + 2][l];
         }
       }
       qualitySums[c] = quality;
       sizeSums[c] = size;
     });
+  // The vertices whose triangles lie in several chunks: their rows, in chunk order.
+  const int32_t split = static_cast<int32_t>(this->SplitVertex.size());
+  this->For(split, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i)
+    {
+      double* f = this->TriangleForce.data() + 3 * static_cast<int64_t>(this->SplitVertex[i]);
+      for (int32_t r = this->SplitRows[i]; r < this->SplitRows[i + 1]; ++r)
+      {
+        const double* g = this->TriangleForce.data() + 3 * static_cast<int64_t>(r);
+        f[0] += g[0];
+        f[1] += g[1];
+        f[2] += g[2];
+      }
+    }
+  });
   this->QualitySum = 0.0;
   this->SizeSum = 0.0;
   for (int64_t c = 0; c < chunks; ++c)
@@ -616,7 +665,7 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
       FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(), topo.Triangles.data(),
         points, this->Planes, this->For);
     } });
-  // Per vertex: gather every term from its own adjacency (no scatter, no atomics).
+  // Per vertex: every other term from its own adjacency, and its triangles' sum.
   this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
     for (int64_t vi = begin; vi < end; ++vi)
     {
@@ -639,13 +688,8 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
       {
         g += gt * s.LineWeight;
       }
-      // The triangles' parts (see TriangleTerms).
-      const int32_t o0 = topo.VertexTriangles.Offsets[v], o1 = topo.VertexTriangles.Offsets[v + 1];
-      for (int32_t i = o0; i < o1; ++i)
-      {
-        g += Vec3::From(this->TriGrad.data() +
-          (9 * static_cast<int64_t>(topo.VertexTriangles.Items[i]) + 3 * this->VertexTriangleSlot[i]));
-      }
+      // The triangles' parts, summed by TriangleTerms.
+      g += Vec3::From(this->TriangleForce.data() + 3 * vi);
       g.To(this->Grad.data() + 3 * vi);
       this->VertexEnergyP[v] = ep;
       this->VertexEnergyL[v] = el;

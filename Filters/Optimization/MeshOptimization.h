@@ -224,6 +224,7 @@ private:
   void BuildPlaneAdjacency();
   void BuildVertexAdjacency();
   void BuildPlaneGroups();
+  void BuildCornerRows();
   double TriangleTerms(const double* points); // returns the mean triangle area
   void SampleField(const double* points);
   void SumCellVolumes();
@@ -243,7 +244,6 @@ private:
   std::vector<int32_t> PlaneInterface; // interface of each plane
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
-  LargeVector<uint8_t> VertexTriangleSlot; // aligned with VertexTriangles.Items
   std::vector<int32_t> CornerIndex;        // per vertex: index into CornerTargets, or -1
   std::vector<double> CornerTargets;
   int64_t NumberOfMatched = 0;
@@ -252,9 +252,12 @@ private:
   LargeVector<double> TriNormal, TriArea;
   std::vector<double> ChunkSums;  // per chunk of triangles: area, quality and size energy sums
   double QualitySum = 0, SizeSum = 0; // of the last TriangleTerms
-  // Per triangle, per corner k: at 3k the regularity gradient at that vertex (9 doubles per
-  // triangle).
-  LargeVector<double> TriGrad;
+  // The triangles' regularity gradients summed per vertex (rows 0 .. nv - 1), and per chunk of
+  // triangles for the vertices whose triangles lie in several (see BuildCornerRows).
+  LargeVector<double> TriangleForce;
+  LargeVector<int32_t> CornerRow;   // per triangle corner: its row of TriangleForce
+  LargeVector<int32_t> SplitVertex; // vertices with a row per chunk, ascending
+  LargeVector<int32_t> SplitRows;   // their rows: SplitRows[i] .. SplitRows[i + 1]
   LargeVector<double> TriVolume; // signed volume of the tetrahedron (VolumeOrigin, triangle)
   double VolumeOrigin[3] = { 0, 0, 0 };
   std::vector<double> CellVolume; // per compact cell, at the current positions

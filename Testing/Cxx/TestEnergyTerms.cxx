@@ -534,6 +534,56 @@ TEST_P(MeshGradient, MatchesFiniteDifferencesOfTheEnergy)
 
 INSTANTIATE_TEST_SUITE_P(EachTerm, MeshGradient, ::testing::Values(0, 1, 2, 3, 4, 5));
 
+// The triangles' terms are summed per vertex in chunks of triangles, each chunk on one thread, and
+// a vertex whose triangles lie in several chunks gets one partial sum per chunk. On a tissue of
+// several such chunks (2 048 triangles each), the gradient at those vertices against finite
+// differences of the reported energy.
+TEST(EnergyTerms, GradientAtVerticesWhoseTrianglesSpanSeveralChunks)
+{
+  constexpr int32_t chunk = 2048;
+  SmallTissue s = MakeSmall(4, 4, 2, 4, 0.3, 11);
+  const TissueTopology& topo = s.Topology;
+  ASSERT_GE(topo.NumberOfTriangles, 2 * chunk);
+  std::vector<int32_t> spanning;
+  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  {
+    const int32_t* t = topo.VertexTriangles.Begin(v);
+    const int32_t n = topo.VertexTriangles.Size(v);
+    if (n > 0 && t[0] / chunk != t[n - 1] / chunk)
+    {
+      spanning.push_back(v);
+    }
+  }
+  ASSERT_GE(spanning.size(), 50u) << "the test must exercise vertices across chunks";
+  const OptimizerSettings settings = Only(0, 0, 1.3, 2.0, 0.005);
+  MeshOptimizer opt;
+  std::string error;
+  ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, nullptr, settings, error)) << error;
+  std::vector<double> grad;
+  opt.Evaluate(&grad);
+  std::vector<double> analytic, fd;
+  std::vector<double> p = s.Grid.Points;
+  const double h = 1e-7;
+  for (int32_t v : spanning)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      double& x = p[3 * static_cast<size_t>(v) + a];
+      const double x0 = x;
+      x = x0 + h;
+      opt.SetPoints(p);
+      const double ep = opt.Evaluate(nullptr).Total;
+      x = x0 - h;
+      opt.SetPoints(p);
+      const double em = opt.Evaluate(nullptr).Total;
+      x = x0;
+      fd.push_back((ep - em) / (2 * h));
+      analytic.push_back(grad[3 * static_cast<size_t>(v) + a]);
+    }
+  }
+  EXPECT_LT(RelativeError(analytic, fd, 1e-9), 1e-5);
+}
+
 TEST(EnergyTerms, LineEnergyOnAJunctionLineIsTheLaplacianPull)
 {
   // A straight path 0-1-2 with the middle vertex off the line: gradient = P1 - mean(P0, P2).
