@@ -378,7 +378,6 @@ void MeshOptimizer::BuildVertexAdjacency()
   }
   // Rows come out sorted: edges are sorted by (min, max) end point and FillCSR keeps the order.
   FillCSR(this->JunctionNeighbors, nv, pairs);
-
 }
 
 // The row of TriangleForce that each triangle corner adds its regularity gradient to: its
