@@ -561,26 +561,26 @@ TEST(EnergyTerms, GradientAtVerticesWhoseTrianglesSpanSeveralChunks)
   ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, nullptr, settings, error)) << error;
   std::vector<double> grad;
   opt.Evaluate(&grad);
-  std::vector<double> analytic, fd;
-  std::vector<double> p = s.Grid.Points;
-  const double h = 1e-7;
+  // Central differences over the coordinates of those vertices alone.
+  std::vector<double> x, analytic;
   for (int32_t v : spanning)
   {
     for (int a = 0; a < 3; ++a)
     {
-      double& x = p[3 * static_cast<size_t>(v) + a];
-      const double x0 = x;
-      x = x0 + h;
-      opt.SetPoints(p);
-      const double ep = opt.Evaluate(nullptr).Total;
-      x = x0 - h;
-      opt.SetPoints(p);
-      const double em = opt.Evaluate(nullptr).Total;
-      x = x0;
-      fd.push_back((ep - em) / (2 * h));
+      x.push_back(s.Grid.Points[3 * static_cast<size_t>(v) + a]);
       analytic.push_back(grad[3 * static_cast<size_t>(v) + a]);
     }
   }
+  const auto energy = [&](const std::vector<double>& y) {
+    std::vector<double> p = s.Grid.Points;
+    for (size_t i = 0; i < y.size(); ++i)
+    {
+      p[3 * static_cast<size_t>(spanning[i / 3]) + i % 3] = y[i];
+    }
+    opt.SetPoints(p);
+    return opt.Evaluate(nullptr).Total;
+  };
+  const std::vector<double> fd = CentralDifferences(x, energy, 1e-7);
   EXPECT_LT(RelativeError(analytic, fd, 1e-9), 1e-5);
 }
 
