@@ -229,6 +229,10 @@ void CheckOptimisation(
   gradient->Update();
   vtkNew<CellComplexMesher> mesher;
   mesher->SetInputData(image);
+  // Sequential meshing is reproducible (Filters/Meshing/README.md): every run checks the same
+  // mesh. Parallel meshes of the crop differ from run to run, and the margins compared below
+  // (the Dice overlap against the free descent's, 0.002-0.013 on most of them) with them.
+  mesher->SetUseParallel(false);
   mesher->Update();
   vtkPolyData* mesh = mesher->GetOutput(0);
   ASSERT_GT(mesh->GetNumberOfPolys(), 1000);
