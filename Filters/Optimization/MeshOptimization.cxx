@@ -84,6 +84,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
   const std::vector<double>& cellVolumeTargets, std::string& error)
 {
   this->TrianglesAtPoints = false;
+  this->AreasAtPoints = false;
   if (count != 3 * static_cast<size_t>(topology.NumberOfPoints))
   {
     error = "the point array does not match the topology";
@@ -491,14 +492,56 @@ void ForEachTriangleBlock(const TissueTopology& topo, const double* points,
 }
 } // namespace
 
+// The area of every triangle at `points` into TriArea, and their sums per chunk into ChunkAreas;
+// with `testFoldOvers`, also the fold-over guard's test of each triangle (IsBad, the same
+// operations) into TriBad and ChunkBad. The guard runs on the positions that the next evaluation
+// starts from, so this is also that evaluation's area pass: its corner loads, which bound both
+// passes, are shared (CancelFoldOvers).
+void MeshOptimizer::TriangleAreas(const double* points, bool testFoldOvers)
+{
+  const TissueTopology& topo = *this->Topology;
+  const int64_t chunks = TriangleChunks(topo.NumberOfTriangles);
+  this->ChunkAreas.assign(chunks, 0.0);
+  if (testFoldOvers)
+  {
+    this->ChunkBad.assign(chunks, 0);
+  }
+  ForEachTriangleBlock(topo, points, this->For,
+    [&](int64_t c, int64_t t0, int count, TriangleBlock& block) {
+      ComputeTriangleBlockAreas(block);
+      std::copy(block.Area, block.Area + count, this->TriArea.data() + t0);
+      double sum = this->ChunkAreas[c];
+      for (int l = 0; l < count; ++l)
+      {
+        sum += block.Area[l];
+      }
+      this->ChunkAreas[c] = sum;
+      if (testFoldOvers)
+      {
+        uint8_t any = 0;
+        for (int l = 0; l < count; ++l)
+        {
+          const double* n0 = this->InitialNormal.data() + 3 * (t0 + l);
+          const double dot =
+            block.Normal[0][l] * n0[0] + block.Normal[1][l] * n0[1] + block.Normal[2][l] * n0[2];
+          const uint8_t bad = !(0.5 * dot >= 0.01 * this->InitialArea[t0 + l]) ? 1 : 0;
+          this->TriBad[t0 + l] = bad;
+          any |= bad;
+        }
+        this->ChunkBad[c] |= any;
+      }
+    });
+}
+
 // Per triangle: unit normal, area, volume, in blocks for the vectorised kernel (TriangleBlock.h);
 // per vertex, the sum of its triangles' regularity gradients, 1/3 (wQ dE_qual + wS 2 (A - mean A)
 // dA), added into TriangleForce as each block is computed (BuildCornerRows); and the sums of the
-// quality and size energies. The mean area comes first, from a pass of its own over the areas
-// alone, so that each triangle's gradient is whole when it is added. Adding it at once, instead of
-// storing 9 doubles per triangle for the vertices to gather, saves both the stores and the
-// gather's scattered reads. The energies are summed per chunk (TriangleChunk) rather than stored
-// per triangle: the pass is limited by what it writes.
+// quality and size energies. The mean area comes first, from the areas alone (TriangleAreas,
+// which the fold-over guard of the step before ran already), so that each triangle's gradient is
+// whole when it is added. Adding it at once, instead of storing 9 doubles per triangle for the
+// vertices to gather, saves both the stores and the gather's scattered reads. The energies are
+// summed per chunk (TriangleChunk) rather than stored per triangle: the pass is limited by what
+// it writes.
 double MeshOptimizer::TriangleTerms(const double* points)
 {
   const TissueTopology& topo = *this->Topology;
@@ -506,27 +549,19 @@ double MeshOptimizer::TriangleTerms(const double* points)
   const double ws3 = this->Settings.SizeWeight / 3.0;
   const int64_t nt = topo.NumberOfTriangles;
   const int64_t chunks = TriangleChunks(nt);
-  this->ChunkSums.assign(3 * chunks, 0.0);
-  double* areaSums = this->ChunkSums.data();
-  double* qualitySums = areaSums + chunks;
-  double* sizeSums = qualitySums + chunks;
-  ForEachTriangleBlock(topo, points, this->For,
-    [&](int64_t c, int64_t t0, int count, TriangleBlock& block) {
-      ComputeTriangleBlockAreas(block);
-      std::copy(block.Area, block.Area + count, this->TriArea.data() + t0);
-      double sum = areaSums[c];
-      for (int l = 0; l < count; ++l)
-      {
-        sum += block.Area[l];
-      }
-      areaSums[c] = sum;
-    });
+  if (!this->AreasAtPoints)
+  {
+    this->TriangleAreas(points, false);
+  }
   double totalArea = 0.0;
   for (int64_t c = 0; c < chunks; ++c)
   {
-    totalArea += areaSums[c];
+    totalArea += this->ChunkAreas[c];
   }
   const double meanArea = nt > 0 ? totalArea / nt : 0.0;
+  this->ChunkSums.assign(2 * chunks, 0.0);
+  double* qualitySums = this->ChunkSums.data();
+  double* sizeSums = qualitySums + chunks;
   std::fill(this->TriangleForce.begin(), this->TriangleForce.end(), 0.0);
   ForEachTriangleBlock(topo, points, this->For,
     [&](int64_t c, int64_t t0, int count, TriangleBlock& block) {
@@ -755,25 +790,14 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
   LargeVector<uint8_t>& rejected = this->Rejected;
   const int64_t nt = topo.NumberOfTriangles;
   const int64_t chunks = TriangleChunks(nt);
-  this->ChunkBad.assign(chunks, 0);
-  this->For(chunks, [&](int64_t begin, int64_t end) {
-    for (int64_t c = begin; c < end; ++c)
-    {
-      uint8_t any = 0;
-      for (int64_t t = c * TriangleChunk; t < ChunkEnd(c, nt); ++t)
-      {
-        const uint8_t bad = this->IsBad(static_cast<int32_t>(t), next) ? 1 : 0;
-        this->TriBad[t] = bad;
-        any |= bad;
-      }
-      this->ChunkBad[c] = any;
-    }
-  });
+  this->TriangleAreas(next, true);
   // The vertices of the bad triangles, in triangle order, from the chunks that have any: bad
   // triangles are few, so this scan costs far less than a pass over every vertex's triangles.
   // Which vertices are cancelled, and hence the outcome, does not depend on the order.
   std::vector<int32_t>& wave = this->Wave;
   std::vector<int32_t>& candidates = this->Candidates;
+  std::vector<int32_t>& touched = this->Touched;
+  touched.clear();
   // Puts a vertex that moved and was not cancelled yet back to `cur`, into the next wave.
   auto cancel = [&](int32_t v) {
     double* q = next + 3 * static_cast<int64_t>(v);
@@ -810,6 +834,7 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
     {
       for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
       {
+        touched.push_back(*t);
         this->TriBad[*t] = this->IsBad(*t, next) ? 1 : 0;
         if (this->TriBad[*t])
         {
@@ -824,6 +849,30 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
     for (int32_t v : candidates)
     {
       cancel(v);
+    }
+  }
+  // The areas of the triangles whose corners went back, and the sums of their chunks, as
+  // TriangleAreas gives them at the final positions (the same operations, in the same order).
+  if (!touched.empty())
+  {
+    for (const int32_t t : touched)
+    {
+      const auto& tri = topo.Triangles[t];
+      const Vec3 a = Point(next, tri[0]), b = Point(next, tri[1]), c = Point(next, tri[2]);
+      this->TriArea[t] = 0.5 * Norm(Cross(b - a, c - a));
+      this->ChunkBad[t / TriangleChunk] = 2; // its sum to redo
+    }
+    for (int64_t c = 0; c < chunks; ++c)
+    {
+      if (this->ChunkBad[c] == 2)
+      {
+        double sum = 0.0;
+        for (int64_t t = c * TriangleChunk; t < ChunkEnd(c, nt); ++t)
+        {
+          sum += this->TriArea[t];
+        }
+        this->ChunkAreas[c] = sum;
+      }
     }
   }
   return rejectedCount;
@@ -923,6 +972,7 @@ int64_t MeshOptimizer::Step(int iteration)
   const int64_t rejectedCount = s.PreventFoldOvers ? this->CancelFoldOvers(cur, next) : 0;
   std::swap(this->Points, this->NewPoints);
   this->TrianglesAtPoints = false;
+  this->AreasAtPoints = s.PreventFoldOvers; // the guard's areas are those of the new positions
   return rejectedCount;
 }
 

@@ -194,6 +194,7 @@ public:
     {
       this->Points.assign(points.begin(), points.end());
       this->TrianglesAtPoints = false;
+      this->AreasAtPoints = false;
       this->VolumeSteps = 0;
     }
   }
@@ -226,6 +227,7 @@ private:
   void BuildPlaneGroups();
   void BuildCornerRows();
   double TriangleTerms(const double* points); // returns the mean triangle area
+  void TriangleAreas(const double* points, bool testFoldOvers);
   void SampleField(const double* points);
   void SumCellVolumes();
   bool IsBad(int32_t t, const double* points) const;
@@ -250,7 +252,9 @@ private:
 
   // Per-triangle work arrays (allocated once).
   LargeVector<double> TriNormal, TriArea;
-  std::vector<double> ChunkSums;  // per chunk of triangles: area, quality and size energy sums
+  std::vector<double> ChunkSums;  // per chunk of triangles: quality and size energy sums
+  std::vector<double> ChunkAreas; // per chunk of triangles: the sum of TriArea
+  bool AreasAtPoints = false;     // TriArea and ChunkAreas are those of Points (the guard's)
   double QualitySum = 0, SizeSum = 0; // of the last TriangleTerms
   // The triangles' regularity gradients summed per vertex (rows 0 .. nv - 1), and per chunk of
   // triangles for the vertices whose triangles lie in several (see BuildCornerRows).
@@ -276,7 +280,9 @@ private:
   FieldWindows Windows; // per vertex, the field around the cell it sampled last
   LargeVector<double> StepLength;       // per vertex, its own step bound (AdaptiveStep)
   LargeVector<double> PreviousGradient; // per vertex, the gradient of the last step
-  std::vector<int32_t> Wave, Candidates; // work lists of the fold-over guard (capacity reused)
+  // Work lists of the fold-over guard (capacity reused): vertices to cancel, and the triangles
+  // whose corners it moved back.
+  std::vector<int32_t> Wave, Candidates, Touched;
   std::vector<InterfacePlane> Planes;
   EnergyValues LastEnergy;
 };

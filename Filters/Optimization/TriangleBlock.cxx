@@ -96,6 +96,9 @@ void ComputeTriangleBlockAreas(TriangleBlock& b)
                  acz = b.Corner[8][l] - b.Corner[2][l];
     const double nx = aby * acz - abz * acy, ny = abz * acx - abx * acz, nz = abx * acy - aby * acx;
     b.Area[l] = 0.5 * std::sqrt(nx * nx + ny * ny + nz * nz);
+    b.Normal[0][l] = nx;
+    b.Normal[1][l] = ny;
+    b.Normal[2][l] = nz;
   }
 }
 } // namespace tissuemesh

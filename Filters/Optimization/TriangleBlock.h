@@ -36,7 +36,8 @@ struct TriangleBlock
 /// triangle area of the mesh, and the volumes taken against `origin`.
 TISSUEMESHFILTERS_EXPORT void ComputeTriangleBlock(
   TriangleBlock& block, double wq3, double ws3, double meanArea, const double origin[3]);
-/// Fills only the areas of `block` (the same bits as ComputeTriangleBlock's).
+/// Fills only the areas of `block` (the same bits as ComputeTriangleBlock's), and in Normal the
+/// cross product (b - a) x (c - a), twice the area along the normal (not a unit vector).
 TISSUEMESHFILTERS_EXPORT void ComputeTriangleBlockAreas(TriangleBlock& block);
 } // namespace tissuemesh
 
