@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <unordered_map>
 #include <utility>
 
 namespace tissuemesh
@@ -14,8 +13,10 @@ namespace tissuemesh
 namespace
 {
 // Distinct keys in the order of their first use. Consecutive keys of a triangle list mostly
-// repeat, so each caller keeps the last key it gave (Last) and skips the hash lookup for it;
-// only the distinct keys are sorted then (Ranks), instead of one key per triangle.
+// repeat, so each caller keeps the last key it gave (Last) and skips the look-up for it; only the
+// distinct keys are sorted then (Ranks), instead of one key per triangle. The look-up is an open
+// addressing table (linear probing, at most half full): a few thousand keys, looked up tens of
+// thousands of times, where a node-based map spends most of its time on its nodes.
 struct FirstUse
 {
   struct Last
@@ -23,20 +24,31 @@ struct FirstUse
     int64_t Key = 0;
     int32_t Index = -1;
   };
-  std::unordered_map<int64_t, int32_t> Indices;
   std::vector<int64_t> Keys;
 
   int32_t Index(int64_t key, Last& last)
   {
-    if (last.Index < 0 || key != last.Key)
+    if (last.Index >= 0 && key == last.Key)
     {
-      const auto it = this->Indices.emplace(key, static_cast<int32_t>(this->Keys.size())).first;
-      if (it->second == static_cast<int32_t>(this->Keys.size()))
-      {
-        this->Keys.push_back(key);
-      }
-      last = { key, it->second };
+      return last.Index;
     }
+    size_t h = this->Slot(key);
+    while (this->SlotIndex[h] >= 0 && this->SlotKey[h] != key)
+    {
+      h = (h + 1) & this->Mask;
+    }
+    if (this->SlotIndex[h] < 0)
+    {
+      this->SlotKey[h] = key;
+      this->SlotIndex[h] = static_cast<int32_t>(this->Keys.size());
+      this->Keys.push_back(key);
+      if (2 * this->Keys.size() > this->Mask)
+      {
+        this->Grow();
+        h = this->Find(key);
+      }
+    }
+    last = { key, this->SlotIndex[h] };
     return last.Index;
   }
 
@@ -53,6 +65,43 @@ struct FirstUse
     }
     return rank;
   }
+
+private:
+  size_t Slot(int64_t key) const
+  {
+    // Fibonacci hashing: the high bits of the product, which depend on all bits of the key.
+    return static_cast<size_t>((static_cast<uint64_t>(key) * 0x9E3779B97F4A7C15ull) >> this->Shift);
+  }
+  size_t Find(int64_t key) const
+  {
+    size_t h = this->Slot(key);
+    while (this->SlotKey[h] != key || this->SlotIndex[h] < 0)
+    {
+      h = (h + 1) & this->Mask;
+    }
+    return h;
+  }
+  void Grow()
+  {
+    --this->Shift;
+    this->Mask = 2 * this->Mask + 1;
+    this->SlotKey.assign(this->Mask + 1, 0);
+    this->SlotIndex.assign(this->Mask + 1, -1);
+    for (size_t i = 0; i < this->Keys.size(); ++i)
+    {
+      size_t h = this->Slot(this->Keys[i]);
+      while (this->SlotIndex[h] >= 0)
+      {
+        h = (h + 1) & this->Mask;
+      }
+      this->SlotKey[h] = this->Keys[i];
+      this->SlotIndex[h] = static_cast<int32_t>(i);
+    }
+  }
+  int Shift = 64 - 10; // 2^10 slots to start with
+  size_t Mask = (size_t(1) << 10) - 1;
+  std::vector<int64_t> SlotKey = std::vector<int64_t>(size_t(1) << 10, 0);
+  std::vector<int32_t> SlotIndex = std::vector<int32_t>(size_t(1) << 10, -1);
 };
 
 void Cross(const double a[3], const double b[3], double c[3])
