@@ -565,6 +565,10 @@ double MeshOptimizer::TriangleTerms(const double* points)
   std::fill(this->TriangleForce.begin(), this->TriangleForce.end(), 0.0);
   ForEachTriangleBlock(topo, points, this->For,
     [&](int64_t c, int64_t t0, int count, TriangleBlock& block) {
+      for (int l = 0; l < TriangleBlock::Size; ++l)
+      {
+        block.Area[l] = this->TriArea[t0 + (l < count ? l : 0)]; // as the corners' lanes
+      }
       ComputeTriangleBlock(block, wq3, ws3, meanArea, this->VolumeOrigin);
       double quality = qualitySums[c], size = sizeSums[c];
       for (int l = 0; l < count; ++l)

@@ -39,10 +39,12 @@ void ComputeTriangleBlock(
     const double lca = std::sqrt(cax * cax + cay * cay + caz * caz);
     const double acx = cx - ax, acy = cy - ay, acz = cz - az;
     const double nx = aby * acz - abz * acy, ny = abz * acx - abx * acz, nz = abx * acy - aby * acx;
-    const double twiceArea = std::sqrt(nx * nx + ny * ny + nz * nz);
+    // The area is an input (ComputeTriangleBlockAreas's): twice it is the square root of the
+    // normal's squared length exactly, one square root fewer.
+    const double twiceArea = 2.0 * b.Area[l];
     const double prod = lab * lbc * lca;
     const bool ok = twiceArea > 0.0 && prod > 0.0;
-    const double area = 0.5 * twiceArea;
+    const double area = b.Area[l];
     const double perimeter = lab + lbc + lca;
     const double invProd = 1.0 / prod;
     const double f = area * perimeter * invProd;
@@ -72,7 +74,6 @@ void ComputeTriangleBlock(
       b.Regularity[6 + j][l] = (ok ? qc : 0.0) * wq3 + dc * s2;
     }
     b.EnergyQ[l] = ok ? 1.0 - k * f : 1.0;
-    b.Area[l] = area;
     b.Normal[0][l] = ok ? ux : 0.0;
     b.Normal[1][l] = ok ? uy : 0.0;
     b.Normal[2][l] = ok ? uz : 0.0;

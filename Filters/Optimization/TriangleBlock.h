@@ -22,9 +22,10 @@ struct TriangleBlock
   // Input: corner k (0 = a, 1 = b, 2 = c), axis j at Corner[3 k + j]; lanes past the block's
   // count may hold anything finite (their output is not used).
   double Corner[9][Size];
+  // The area: output of ComputeTriangleBlockAreas, input of ComputeTriangleBlock.
+  double Area[Size];
   // Output.
   double EnergyQ[Size];   // E_qual
-  double Area[Size];
   double Normal[3][Size]; // unit normal (0 for a degenerate triangle)
   double Volume[Size];    // signed volume of the tetrahedron (origin, a, b, c)
   // Per corner k, axis j: at [3 k + j] the regularity gradient at that corner,
@@ -32,8 +33,9 @@ struct TriangleBlock
   double Regularity[9][Size];
 };
 
-/// Fills the outputs of `block` from its corners, with wq3 = wQ / 3, ws3 = wS / 3, the mean
-/// triangle area of the mesh, and the volumes taken against `origin`.
+/// Fills the outputs of `block` from its corners and areas (those of ComputeTriangleBlockAreas),
+/// with wq3 = wQ / 3, ws3 = wS / 3, the mean triangle area of the mesh, and the volumes taken
+/// against `origin`.
 TISSUEMESHFILTERS_EXPORT void ComputeTriangleBlock(
   TriangleBlock& block, double wq3, double ws3, double meanArea, const double origin[3]);
 /// Fills only the areas of `block` (the same bits as ComputeTriangleBlock's), and in Normal the

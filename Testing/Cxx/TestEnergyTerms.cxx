@@ -298,9 +298,8 @@ TEST(EnergyTerms, TriangleBlockGivesTheScalarBits)
         block.Corner[3 * k + 2][l] = t[k].Z;
       }
     }
-    TriangleBlock areas = block;
+    ComputeTriangleBlockAreas(block); // the areas are the kernel's input
     ComputeTriangleBlock(block, wq3, ws3, meanArea, origin);
-    ComputeTriangleBlockAreas(areas);
     for (int l = 0; l < TriangleBlock::Size; ++l)
     {
       const Vec3 &a = tris[l][0], &b = tris[l][1], &c = tris[l][2];
@@ -309,7 +308,6 @@ TEST(EnergyTerms, TriangleBlockGivesTheScalarBits)
       const double e = TriangleQualityEnergy(a, b, c, g[0], g[1], g[2], area, n, d[0], d[1], d[2]);
       EXPECT_EQ(block.EnergyQ[l], e);
       EXPECT_EQ(block.Area[l], area);
-      EXPECT_EQ(areas.Area[l], area);
       EXPECT_EQ(block.Volume[l], Dot(a - o, Cross(b - o, c - o)) / 6.0);
       const double s2 = ws3 * 2.0 * (area - meanArea);
       for (int j = 0; j < 3; ++j)
