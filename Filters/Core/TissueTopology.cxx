@@ -104,6 +104,25 @@ private:
   std::vector<int32_t> SlotIndex = std::vector<int32_t>(size_t(1) << 10, -1);
 };
 
+} // namespace
+
+// Sorts a short range in place (a vertex's few cells or planes).
+void InsertionSort(int32_t* first, int32_t* last)
+{
+  for (int32_t* i = first + (first != last ? 1 : 0); i < last; ++i)
+  {
+    const int32_t x = *i;
+    int32_t* j = i;
+    for (; j > first && *(j - 1) > x; --j)
+    {
+      *j = *(j - 1);
+    }
+    *j = x;
+  }
+}
+
+namespace
+{
 void Cross(const double a[3], const double b[3], double c[3])
 {
   c[0] = a[1] * b[2] - a[2] * b[1];
@@ -225,28 +244,33 @@ bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>*
 
 void TissueTopology::BuildVertexCells()
 {
-  // Cells around each vertex: the distinct cells of its triangles, ascending. A vertex has a
-  // few (2-4 mostly): a scan of the row so far finds the repeats.
+  // Cells around each vertex: the distinct cells of its triangles, ascending. Each cell keeps the
+  // last vertex it was listed for, so a repeat is told without a search, and each candidate is
+  // written without a branch (a repeat is overwritten by the next); a vertex's few cells (2-4
+  // mostly) are then sorted by insertion.
   CSR& vc = this->VertexCells;
-  vc.Offsets.assign(static_cast<size_t>(this->NumberOfPoints) + 1, 0);
-  vc.Items.clear();
-  vc.Items.reserve(3 * static_cast<size_t>(this->NumberOfPoints));
-  for (int32_t v = 0; v < this->NumberOfPoints; ++v)
+  const int32_t nv = this->NumberOfPoints;
+  vc.Offsets.assign(static_cast<size_t>(nv) + 1, 0);
+  vc.Items.resize(2 * this->VertexTriangles.Items.size()); // every candidate, at most
+  std::vector<int32_t> listedFor(this->Labels.size(), -1);
+  int32_t* items = vc.Items.data();
+  int32_t n = 0;
+  for (int32_t v = 0; v < nv; ++v)
   {
-    const size_t first = vc.Items.size();
+    const int32_t first = n;
     for (const int32_t* t = this->VertexTriangles.Begin(v); t != this->VertexTriangles.End(v); ++t)
     {
       for (const int32_t c : this->TriangleCells[*t])
       {
-        if (std::find(vc.Items.begin() + first, vc.Items.end(), c) == vc.Items.end())
-        {
-          vc.Items.push_back(c);
-        }
+        items[n] = c;
+        n += listedFor[c] != v ? 1 : 0;
+        listedFor[c] = v;
       }
     }
-    std::sort(vc.Items.begin() + first, vc.Items.end());
-    vc.Offsets[v + 1] = static_cast<int32_t>(vc.Items.size());
+    InsertionSort(items + first, items + n);
+    vc.Offsets[v + 1] = n;
   }
+  vc.Items.resize(n);
 }
 
 void TissueTopology::BuildCellTriangles()

@@ -38,6 +38,9 @@ struct CSR
 using IndexPairs = LargeVector<std::pair<int32_t, int32_t>>;
 /// Fills `csr` from (row, item) pairs, rows in [0, rows); items keep their order of arrival.
 void FillCSR(CSR& csr, int32_t rows, const IndexPairs& pairs);
+/// Sorts [first, last) ascending by insertion: for the short rows of a vertex (its cells, its
+/// planes).
+void InsertionSort(int32_t* first, int32_t* last);
 
 class TissueTopology
 {

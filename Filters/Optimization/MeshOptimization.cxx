@@ -331,31 +331,33 @@ void MeshOptimizer::BuildPlaneAdjacency()
   // face (KeepImageBorder) lies on the box's closure, not on the cell's outer surface: the plane
   // of that surface would pull it along the face towards where the plane cuts it, tens of voxels
   // away, so it feels the planes of its walls only.
-  // A vertex has a few planes (2-4 mostly): each is inserted in place into its short row.
+  // A vertex has a few planes (2-4 mostly): listed as BuildVertexCells lists its cells.
   CSR& vi = this->VertexInterfaces;
   vi.Offsets.assign(static_cast<size_t>(nv) + 1, 0);
-  vi.Items.clear();
-  vi.Items.reserve(4 * static_cast<size_t>(nv));
+  vi.Items.resize(topo.VertexTriangles.Items.size()); // every candidate, at most
+  std::vector<int32_t> listedFor(ni, -1);
+  int32_t* items = vi.Items.data();
+  int32_t n = 0;
   for (int32_t v = 0; v < nv; ++v)
   {
-    const size_t first = vi.Items.size();
+    const int32_t first = n;
     const bool onBoxFace = (this->BorderAxes[v] & 7u) != 0;
     for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
     {
-      const auto& cells = topo.Interfaces[topo.TriangleInterface[*t]];
+      const auto& cells = topo.TriangleCells[*t];
       if (onBoxFace && (cells[0] == topo.Exterior || cells[1] == topo.Exterior))
       {
         continue;
       }
       const int32_t plane = this->TrianglePlane[*t];
-      const auto at = std::lower_bound(vi.Items.begin() + first, vi.Items.end(), plane);
-      if (at == vi.Items.end() || *at != plane)
-      {
-        vi.Items.insert(at, plane);
-      }
+      items[n] = plane;
+      n += listedFor[plane] != v ? 1 : 0;
+      listedFor[plane] = v;
     }
-    vi.Offsets[v + 1] = static_cast<int32_t>(vi.Items.size());
+    InsertionSort(items + first, items + n);
+    vi.Offsets[v + 1] = n;
   }
+  vi.Items.resize(n);
 }
 
 // Each vertex's junction neighbours and its place in each of its triangles.
