@@ -315,12 +315,11 @@ void TissueTopology::BuildInterfaces()
 
 void TissueTopology::BuildEdges()
 {
-  // Edges from each vertex's triangles: for vertex v, the edges (v, u) with u > v of its
-  // triangles, sorted by (u, triangle). Taken in vertex order this is the order of the sorted
-  // (min, max) end points, with each edge's triangles ascending, as a global sort of all
-  // half-edges would give, in a few small sorts over neighbouring memory instead of one large one.
-  // Each half-edge is one key, u above the triangle and the slot, so that the sort compares
-  // single integers.
+  // Edges by their lower end: for vertex v, the triangles' edges (v, u) with u > v, sorted by
+  // (u, triangle). Taken in vertex order this is the order of the sorted (min, max) end points,
+  // with each edge's triangles ascending, as a global sort of all triangle edges would give, in a
+  // few small sorts over neighbouring memory instead of one large one. Each triangle edge is one
+  // key, u above the triangle and the slot, so that the sort compares single integers.
   constexpr int TriangleShift = 2, OtherShift = 33;
   static_assert(OtherShift - TriangleShift >= 31, "a triangle id needs 31 bits");
   this->TriangleEdges.resize(this->NumberOfTriangles);
@@ -335,40 +334,57 @@ void TissueTopology::BuildEdges()
   // Closed cells (ClosedCells): on each edge, the cells of its triangles with how often each
   // runs the edge forward and backward as it faces outward. 2 = no edge of the cell seen yet.
   this->Closed.assign(this->Labels.size(), 2);
-  std::vector<uint64_t> around, sorted;
-  std::vector<int32_t> cells, forwardUses, backwardUses;
-  for (int32_t v = 0; v < this->NumberOfPoints; ++v)
+  std::vector<uint64_t> around;
+  std::vector<int32_t> cells;
+  std::vector<int32_t> countedFor(this->Labels.size(), -1);
+  constexpr uint64_t Forward = 1, Backward = uint64_t(1) << 32;
+  std::vector<uint64_t> uses(this->Labels.size(), 0);
+  // Each triangle's three edges, as keys in the bucket of their lower end: a counting sort by
+  // that end, in two passes over the triangles in order. Gathered from each vertex's triangles
+  // instead, every triangle was read three times, at scattered places, and half of what it gave
+  // was dropped.
+  const int32_t nv = this->NumberOfPoints;
+  LargeVector<int32_t> bucket(static_cast<size_t>(nv) + 1, 0);
+  for (const auto& tri : this->Triangles)
   {
-    // The two half-edges of each triangle at v: from v to the next corner (slot p of v), and
-    // from the previous corner to v (slot p + 2); kept when the other end is above v. Written
-    // without branches: which are kept is unpredictable.
-    around.resize(2 * static_cast<size_t>(this->VertexTriangles.Size(v)));
-    size_t count = 0;
-    for (const int32_t* t = this->VertexTriangles.Begin(v); t != this->VertexTriangles.End(v); ++t)
+    for (int k = 0; k < 3; ++k)
     {
-      const auto& tri = this->Triangles[*t];
-      const int p = (tri[1] == v ? 1 : 0) + (tri[2] == v ? 2 : 0);
-      const int next = p == 2 ? 0 : p + 1, previous = p == 0 ? 2 : p - 1;
-      const uint64_t triangle = static_cast<uint64_t>(*t) << TriangleShift;
-      around[count] = (static_cast<uint64_t>(tri[next]) << OtherShift) | triangle | p;
-      count += tri[next] > v ? 1 : 0;
-      around[count] = (static_cast<uint64_t>(tri[previous]) << OtherShift) | triangle | previous;
-      count += tri[previous] > v ? 1 : 0;
+      ++bucket[std::min(tri[k], tri[k == 2 ? 0 : k + 1]) + 1];
     }
+  }
+  std::partial_sum(bucket.begin(), bucket.end(), bucket.begin());
+  LargeVector<uint64_t> keys(3 * static_cast<size_t>(this->NumberOfTriangles));
+  {
+    LargeVector<int32_t> cursor(bucket.begin(), bucket.end() - 1);
+    for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
+    {
+      const auto& tri = this->Triangles[t];
+      for (int k = 0; k < 3; ++k)
+      {
+        // The edge from corner k to the next one: slot k of the triangle.
+        const int32_t a = tri[k], b = tri[k == 2 ? 0 : k + 1];
+        keys[cursor[std::min(a, b)]++] = (static_cast<uint64_t>(std::max(a, b)) << OtherShift) |
+          (static_cast<uint64_t>(t) << TriangleShift) | static_cast<uint64_t>(k);
+      }
+    }
+  }
+  for (int32_t v = 0; v < nv; ++v)
+  {
+    const uint64_t* around0 = keys.data() + bucket[v];
+    const size_t count = static_cast<size_t>(bucket[v + 1] - bucket[v]);
     // Sorted by rank: a vertex has about 8 such half-edges, whose keys are distinct, and
     // counting the smaller keys of each runs without a comparison sort's mispredicted branches.
-    sorted.resize(count);
+    around.resize(count);
     for (size_t i = 0; i < count; ++i)
     {
-      const uint64_t key = around[i];
+      const uint64_t key = around0[i];
       size_t rank = 0;
       for (size_t j = 0; j < count; ++j)
       {
-        rank += around[j] < key ? 1 : 0;
+        rank += around0[j] < key ? 1 : 0;
       }
-      sorted[rank] = key;
+      around[rank] = key;
     }
-    around.swap(sorted);
     const auto other = [](uint64_t key) { return static_cast<int32_t>(key >> OtherShift); };
     const auto triangleOf = [](uint64_t key) {
       return static_cast<int32_t>((key >> TriangleShift) & 0x7fffffffu);
@@ -376,17 +392,23 @@ void TissueTopology::BuildEdges()
     for (size_t i = 0; i < around.size();)
     {
       const int32_t e = static_cast<int32_t>(this->Edges.size());
-      // Distinct cells around the edge: its few triangles' labels, found without sorting, with
-      // how often each runs the edge forward and backward (one array each, reused: no
-      // allocation once they have grown to the largest edge).
-      cells.clear();
-      forwardUses.clear();
-      backwardUses.clear();
-      size_t j = i;
-      for (; j < around.size() && other(around[j]) == other(around[i]); ++j)
+      size_t j = i + 1;
+      while (j < around.size() && other(around[j]) == other(around[i]))
       {
-        const int32_t t = triangleOf(around[j]);
-        const int slot = static_cast<int>(around[j] & 3u);
+        ++j;
+      }
+      // Distinct cells around the edge, with how often each runs the edge forward (the low 32
+      // bits of its count) and backward (the high ones): each cell keeps the last edge it was
+      // counted for, so no search; written without branches.
+      if (cells.size() < 2 * (j - i))
+      {
+        cells.resize(2 * (j - i));
+      }
+      size_t distinct = 0;
+      for (size_t h = i; h < j; ++h)
+      {
+        const int32_t t = triangleOf(around[h]);
+        const int slot = static_cast<int>(around[h] & 3u);
         this->TriangleEdges[t][slot] = e;
         this->EdgeTriangles.Items.push_back(t);
         // The triangle runs the edge forward (v first) or backward; cell 0 faces outward as
@@ -395,26 +417,22 @@ void TissueTopology::BuildEdges()
         for (int k = 0; k < 2; ++k)
         {
           const int32_t c = this->TriangleCells[t][k];
-          const auto found = std::find(cells.begin(), cells.end(), c);
-          const size_t u = static_cast<size_t>(found - cells.begin());
-          if (u == cells.size())
-          {
-            cells.push_back(c);
-            forwardUses.push_back(0);
-            backwardUses.push_back(0);
-          }
-          ++((k == 0) == forward ? forwardUses : backwardUses)[u];
+          const bool fresh = countedFor[c] != e;
+          cells[distinct] = c;
+          distinct += fresh ? 1 : 0;
+          uses[c] = (fresh ? 0 : uses[c]) + ((k == 0) == forward ? Forward : Backward);
+          countedFor[c] = e;
         }
       }
-      for (size_t u = 0; u < cells.size(); ++u)
+      for (size_t u = 0; u < distinct; ++u)
       {
         uint8_t& closed = this->Closed[cells[u]];
-        closed = (forwardUses[u] != 1 || backwardUses[u] != 1) ? 0 : (closed == 2 ? 1 : closed);
+        closed = uses[cells[u]] != Forward + Backward ? 0 : (closed == 2 ? 1 : closed);
       }
       this->Edges.push_back({ v, other(around[i]) });
       this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));
       // More than 16 cells around one edge does not occur in a tissue; the count saturates there.
-      this->EdgeCellCount.push_back(static_cast<uint8_t>(std::min<size_t>(16, cells.size())));
+      this->EdgeCellCount.push_back(static_cast<uint8_t>(std::min<size_t>(16, distinct)));
       i = j;
     }
   }
