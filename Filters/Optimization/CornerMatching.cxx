@@ -5,7 +5,7 @@
 
 #include <algorithm>
 #include <limits>
-#include <map>
+#include <utility>
 
 namespace tissuemesh
 {
@@ -39,30 +39,43 @@ std::vector<CornerMatch> MatchCorners(const TissueTopology& topology, const doub
     int32_t Vertex = -1;
     double Distance2 = std::numeric_limits<double>::infinity();
   };
-  std::map<Tuple, Target> targets;
+  // The image corners' tuples, sorted (ties in input order), and one target per distinct tuple:
+  // a sorted array and a binary search rather than a tree of thousands of nodes.
   const size_t n = std::min(imageLabels.size(), imagePositions.size() / 3);
+  std::vector<std::pair<Tuple, size_t>> keyed;
+  keyed.reserve(n);
   for (size_t i = 0; i < n; ++i)
   {
     Tuple t = imageLabels[i];
-    if (!Normalise(t, exteriorLabel))
+    if (Normalise(t, exteriorLabel))
     {
-      continue;
+      keyed.emplace_back(t, i);
     }
-    Target& target = targets[t];
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<Tuple> tuples;
+  std::vector<Target> targets;
+  for (size_t i = 0; i < keyed.size(); ++i)
+  {
+    if (tuples.empty() || tuples.back() != keyed[i].first)
+    {
+      tuples.push_back(keyed[i].first);
+      targets.emplace_back();
+    }
+    Target& target = targets.back();
     for (int k = 0; k < 3; ++k)
     {
-      target.Sum[k] += imagePositions[3 * i + k];
+      target.Sum[k] += imagePositions[3 * keyed[i].second + k];
     }
     ++target.Count;
   }
-  for (auto& kv : targets)
+  for (Target& target : targets)
   {
     for (int k = 0; k < 3; ++k)
     {
-      kv.second.Sum[k] /= kv.second.Count;
+      target.Sum[k] /= target.Count;
     }
   }
-
   for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
   {
     if (topology.VertexCells.Size(v) != 4)
@@ -79,12 +92,12 @@ std::vector<CornerMatch> MatchCorners(const TissueTopology& topology, const doub
     {
       continue;
     }
-    auto it = targets.find(t);
-    if (it == targets.end())
+    const auto it = std::lower_bound(tuples.begin(), tuples.end(), t);
+    if (it == tuples.end() || *it != t)
     {
       continue;
     }
-    Target& target = it->second;
+    Target& target = targets[it - tuples.begin()];
     double d2 = 0;
     for (int a = 0; a < 3; ++a)
     {
@@ -99,15 +112,15 @@ std::vector<CornerMatch> MatchCorners(const TissueTopology& topology, const doub
   }
 
   std::vector<CornerMatch> matches;
-  for (const auto& kv : targets)
+  for (const Target& target : targets)
   {
-    if (kv.second.Vertex >= 0)
+    if (target.Vertex >= 0)
     {
       CornerMatch m;
-      m.Vertex = kv.second.Vertex;
+      m.Vertex = target.Vertex;
       for (int a = 0; a < 3; ++a)
       {
-        m.Target[a] = kv.second.Sum[a];
+        m.Target[a] = target.Sum[a];
       }
       matches.push_back(m);
     }

@@ -98,16 +98,38 @@ struct ReadLabels
   }
 };
 
+// The 4 labels of each image corner.
+struct ReadCornerLabels
+{
+  std::vector<std::array<int64_t, 4>>* Labels;
+  template <typename Array>
+  void operator()(Array* array)
+  {
+    const auto values = vtk::DataArrayValueRange<4>(array);
+    auto& labels = *this->Labels;
+    for (size_t i = 0; i < labels.size(); ++i)
+    {
+      for (int k = 0; k < 4; ++k)
+      {
+        labels[i][k] = static_cast<int64_t>(values[4 * i + k]);
+      }
+    }
+  }
+};
+
+// The x, y, z of each point, into a vector of doubles of the right size.
+template <typename Points>
 struct ReadPoints
 {
-  tissuemesh::LargeVector<double>* Points;
+  Points* Values;
   template <typename Array>
   void operator()(Array* array)
   {
     const auto values = vtk::DataArrayValueRange<3>(array);
-    std::copy(values.begin(), values.end(), this->Points->begin());
+    std::copy(values.begin(), values.end(), this->Values->begin());
   }
 };
+
 
 // An uninitialised array of `tuples` x 3 doubles in memory kept for reuse (AllocateSized): the
 // output arrays, replaced at the next execution, come back without page faults. From glibc's
@@ -270,7 +292,7 @@ int EnergyMeshOptimizer::Execute(
   tissuemesh::LargeVector<double> physical(3 * static_cast<size_t>(nPoints));
   if (nPoints > 0)
   {
-    ReadPoints readPoints{ &physical };
+    ReadPoints<tissuemesh::LargeVector<double>> readPoints{ &physical };
     vtkDataArray* pointData = input->GetPoints()->GetData();
     if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
           pointData, readPoints))
@@ -451,20 +473,26 @@ int EnergyMeshOptimizer::Execute(
                        "components (LabelGradientFilter port 1)");
       return 0;
     }
+    // In their own types (vtkArrayDispatch), as the mesh's labels and points.
     const vtkIdType nc = corners->GetNumberOfPoints();
     std::vector<std::array<int64_t, 4>> cornerLabels(nc);
     std::vector<double> cornerPositions(3 * nc);
-    for (vtkIdType i = 0; i < nc; ++i)
+    ReadCornerLabels readLabels{ &cornerLabels };
+    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
+          cl, readLabels))
     {
-      for (int k = 0; k < 4; ++k)
-      {
-        cornerLabels[i][k] = static_cast<int64_t>(cl->GetComponent(i, k));
-      }
-      corners->GetPoint(i, cornerPositions.data() + 3 * i);
-      for (int k = 0; k < 3; ++k)
-      {
-        cornerPositions[3 * i + k] /= unit;
-      }
+      readLabels(cl);
+    }
+    ReadPoints<std::vector<double>> readPositions{ &cornerPositions };
+    vtkDataArray* positions = corners->GetPoints()->GetData();
+    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
+          positions, readPositions))
+    {
+      readPositions(positions);
+    }
+    for (double& x : cornerPositions)
+    {
+      x /= unit;
     }
     matches = tissuemesh::MatchCorners(
       topology, points.data(), cornerLabels, cornerPositions, this->BackgroundLabel);
