@@ -9,43 +9,6 @@
 
 namespace tissuemesh
 {
-namespace
-{
-// The place of `value` in the sorted row [row, row + n) that holds it: the number of entries
-// below it, counted without branches (a vertex's 2-4 cells, a column's 10-20 cells), where a
-// scan or a halving mispredicts where it stops.
-inline int32_t CountBelow(const int32_t* row, int32_t n, int32_t value)
-{
-  int32_t count = 0;
-  for (int32_t i = 0; i < n; ++i)
-  {
-    count += row[i] < value ? 1 : 0;
-  }
-  return count;
-}
-
-// Calls visit(a, b, i, j) for every pair of constrained cells a >= b of vertex v (rows of the
-// lower triangle of J M^-1 J^T), i and j their entries in VertexCells. The pattern is built and
-// the matrix summed in this one order.
-template <typename Visit>
-void ForEachCellPair(const CSR& vertexCells, const std::vector<int32_t>& constraint, int32_t v,
-  const Visit& visit)
-{
-  for (int32_t i = vertexCells.Offsets[v]; i < vertexCells.Offsets[v + 1]; ++i)
-  {
-    const int32_t a = constraint[vertexCells.Items[i]];
-    for (int32_t j = vertexCells.Offsets[v]; j < vertexCells.Offsets[v + 1] && a >= 0; ++j)
-    {
-      const int32_t b = constraint[vertexCells.Items[j]];
-      if (b >= 0 && b <= a)
-      {
-        visit(a, b, i, j);
-      }
-    }
-  }
-}
-} // namespace
-
 struct CellVolumeConstraint::Solver
 {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> Factor;
@@ -54,10 +17,12 @@ struct CellVolumeConstraint::Solver
   Eigen::VectorXd JacobianDiagonal; // diagonal of J J^T for the J in CellGradient
   bool HaveJacobian = false;        // CellGradient holds a J (Project refreshed it once)
   // The lower triangle of J M^-1 J^T, column by column (the pattern is that of cells sharing a
-  // vertex, known from the topology); per vertex, for each pair of its constrained cells, the
-  // place of that pair's entry, so the matrix is summed in place in vertex order.
+  // vertex, known from the topology), and the entries of VertexCells of each constrained cell
+  // (CellEntries, in vertex order) with the vertex of each entry of VertexCells (EntryVertex):
+  // each column is summed over its cell's vertices, in vertex order.
   Eigen::SparseMatrix<double> Matrix;
-  LargeVector<int32_t> PairEntry;
+  CSR CellEntries;
+  LargeVector<int32_t> EntryVertex;
 };
 
 CellVolumeConstraint::CellVolumeConstraint() = default;
@@ -94,22 +59,28 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   }
   const CSR& vc = topology.VertexCells;
   const CSR& vt = topology.VertexTriangles;
+  // The slots: each of the vertex's cells marks its place (255 when free) in a per-cell array,
+  // which its triangles' cells then read, without a search.
   this->TriangleCellSlots.resize(vt.Items.size());
   parallelFor(topology.NumberOfPoints, [&](int64_t begin, int64_t end) {
+    std::vector<uint8_t> slotOf(ncells, 255);
     for (int64_t vi = begin; vi < end; ++vi)
     {
       const int32_t v = static_cast<int32_t>(vi);
-      const int32_t* c0 = vc.Begin(v);
-      const int32_t nc = std::min(255, vc.Size(v));
+      const int32_t nc = std::min(255, vc.Size(v)); // more than 254 cells: the rest stay free
+      for (int32_t i = 0; i < nc; ++i)
+      {
+        const int32_t cell = vc.Begin(v)[i];
+        slotOf[cell] = this->Constraint[cell] >= 0 ? static_cast<uint8_t>(i) : uint8_t(255);
+      }
       for (int32_t e = vt.Offsets[v]; e < vt.Offsets[v + 1]; ++e)
       {
-        for (int k = 0; k < 2; ++k)
-        {
-          const int32_t cell = topology.TriangleCells[vt.Items[e]][k];
-          const int32_t i = CountBelow(c0, nc, cell);
-          const bool constrained = i < nc && c0[i] == cell && this->Constraint[cell] >= 0;
-          this->TriangleCellSlots[e][k] = constrained ? static_cast<uint8_t>(i) : uint8_t(255);
-        }
+        const auto& cells = topology.TriangleCells[vt.Items[e]];
+        this->TriangleCellSlots[e] = { slotOf[cells[0]], slotOf[cells[1]] };
+      }
+      for (int32_t i = 0; i < nc; ++i)
+      {
+        slotOf[vc.Begin(v)[i]] = 255;
       }
     }
   });
@@ -118,21 +89,24 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   this->System.reset(new Solver);
 
   const int32_t n = static_cast<int32_t>(this->Cells.size());
-  // The vertices of each constrained cell.
-  IndexPairs rowVertex;
-  rowVertex.reserve(vc.Items.size());
+  // The entries of VertexCells of each constrained cell, in vertex order, and their vertices.
+  IndexPairs rowEntry;
+  rowEntry.reserve(vc.Items.size());
+  LargeVector<int32_t>& entryVertex = this->System->EntryVertex;
+  entryVertex.resize(vc.Items.size());
   for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
   {
-    for (const int32_t* c = vc.Begin(v); c != vc.End(v); ++c)
+    for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
     {
-      if (this->Constraint[*c] >= 0)
+      entryVertex[i] = v;
+      if (this->Constraint[vc.Items[i]] >= 0)
       {
-        rowVertex.emplace_back(this->Constraint[*c], v);
+        rowEntry.emplace_back(this->Constraint[vc.Items[i]], i);
       }
     }
   }
-  CSR cellVertices;
-  FillCSR(cellVertices, n, rowVertex);
+  CSR& cellEntries = this->System->CellEntries;
+  FillCSR(cellEntries, n, rowEntry);
   // Pattern of the lower triangle of J M^-1 J^T, column by column: column b holds b and the
   // constrained cells a > b that share a vertex with b, ascending.
   Eigen::SparseMatrix<double>& m = this->System->Matrix;
@@ -144,9 +118,10 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   {
     const size_t first = inner.size();
     inner.push_back(b);
-    for (const int32_t* v = cellVertices.Begin(b); v != cellVertices.End(b); ++v)
+    for (const int32_t* i = cellEntries.Begin(b); i != cellEntries.End(b); ++i)
     {
-      for (const int32_t* c = vc.Begin(*v); c != vc.End(*v); ++c)
+      const int32_t v = entryVertex[*i];
+      for (const int32_t* c = vc.Begin(v); c != vc.End(v); ++c)
       {
         const int32_t a = this->Constraint[*c];
         if (a > b && seen[a] != b)
@@ -163,17 +138,6 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   std::copy(outer.begin(), outer.end(), m.outerIndexPtr());
   std::copy(inner.begin(), inner.end(), m.innerIndexPtr());
   std::fill(m.valuePtr(), m.valuePtr() + inner.size(), 0.0);
-  // The entry of each pair (a >= b) of constrained cells of each vertex, in the order the
-  // assembly visits them; the diagonal (a = b, a third of the pairs) leads its column.
-  LargeVector<int32_t>& pairEntry = this->System->PairEntry;
-  pairEntry.clear();
-  for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
-  {
-    ForEachCellPair(vc, this->Constraint, v, [&](int32_t a, int32_t b, int32_t, int32_t) {
-      pairEntry.push_back(outer[b] +
-        (a == b ? 0 : CountBelow(inner.data() + outer[b], outer[b + 1] - outer[b], a)));
-    });
-  }
   // The fill-reducing ordering and the factor's pattern depend on the pattern alone: found here,
   // in the set-up, so that the first step only computes the factor's values.
   this->System->Factor.analyzePattern(m);
@@ -285,19 +249,35 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   Solver& s = *this->System;
   if (!s.Factored)
   {
-    // J M^-1 J^T (lower triangle), summed in place in vertex order.
+    // J M^-1 J^T (lower triangle), column b over the vertices of cell b: each entry (a, b)
+    // summed in vertex order into a dense column, then gathered into the pattern. The columns
+    // are independent: in parallel, with the same bits for any number of threads.
     Eigen::SparseMatrix<double>& m = s.Matrix;
-    std::fill(m.valuePtr(), m.valuePtr() + m.nonZeros(), 0.0);
-    const int32_t* entry = s.PairEntry.data();
-    for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
-    {
-      ForEachCellPair(vc, this->Constraint, v, [&](int32_t, int32_t, int32_t i, int32_t j) {
-        const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
-        const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
-        m.valuePtr()[*entry++] +=
-          (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v];
-      });
-    }
+    parallelFor(n, [&](int64_t firstColumn, int64_t lastColumn) {
+      std::vector<double> column(n, 0.0);
+      for (int32_t b = static_cast<int32_t>(firstColumn); b < lastColumn; ++b)
+      {
+        for (const int32_t* j = s.CellEntries.Begin(b); j != s.CellEntries.End(b); ++j)
+        {
+          const int32_t v = s.EntryVertex[*j];
+          const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(*j);
+          for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
+          {
+            const int32_t a = this->Constraint[vc.Items[i]];
+            if (a >= b)
+            {
+              const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
+              column[a] += (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v];
+            }
+          }
+        }
+        for (int p = m.outerIndexPtr()[b]; p < m.outerIndexPtr()[b + 1]; ++p)
+        {
+          m.valuePtr()[p] = column[m.innerIndexPtr()[p]];
+          column[m.innerIndexPtr()[p]] = 0.0;
+        }
+      }
+    });
     // A cell all of whose vertices are held has an empty row: a unit diagonal (its mu moves
     // nothing). A tiny relative ridge keeps the factorisation safe on near-dependent rows.
     for (int32_t c = 0; c < n; ++c)
