@@ -166,6 +166,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
       this->BorderAxes[v] = axes;
     }
   }
+  this->ListClampedVertices();
   // Three independent parts: the input triangles and the planes; the work arrays and each
   // vertex's other adjacency; the volume constraint.
   this->Tasks({ [this] {
@@ -447,7 +448,7 @@ void MeshOptimizer::SetCornerTargets(const std::vector<CornerMatch>& matches)
     this->CornerIndex[m.Vertex] = static_cast<int32_t>(this->CornerTargets.size() / 3);
     this->CornerTargets.insert(this->CornerTargets.end(), m.Target, m.Target + 3);
     ++this->NumberOfMatched;
-  }
+  }  this->ListClampedVertices();
 }
 
 namespace
@@ -765,23 +766,37 @@ bool MeshOptimizer::IsBad(int32_t t, const double* points) const
 }
 
 // Never beyond the voxel box (nor back if the input already was, the mesher's few hundredths of
-// a voxel): an exterior vertex reaching a face stops on it. Matched corners are not clamped.
+// a voxel): an exterior vertex reaching a face stops on it. Matched corners are not clamped. Only
+// the vertices listed in ClampedVertices are visited.
 void MeshOptimizer::ClampIntoBox(const double* cur, double* next)
 {
-  this->For(this->Topology->NumberOfPoints, [&](int64_t begin, int64_t end) {
-    for (int64_t v = begin; v < end; ++v)
+  const int64_t n = static_cast<int64_t>(this->ClampedVertices.size());
+  this->For(n, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i)
     {
-      if ((this->BorderAxes[v] & ClampToBox) && this->CornerIndex[v] < 0)
+      const int64_t v = this->ClampedVertices[i];
+      for (int a = 0; a < 3; ++a)
       {
-        for (int a = 0; a < 3; ++a)
-        {
-          const double o = cur[3 * v + a];
-          const double lo = std::min(this->BoxLow[a], o), hi = std::max(this->BoxHigh[a], o);
-          next[3 * v + a] = std::min(hi, std::max(lo, next[3 * v + a]));
-        }
+        const double o = cur[3 * v + a];
+        const double lo = std::min(this->BoxLow[a], o), hi = std::max(this->BoxHigh[a], o);
+        next[3 * v + a] = std::min(hi, std::max(lo, next[3 * v + a]));
       }
     }
   });
+}
+
+// The vertices that ClampIntoBox keeps in the box: exterior ones (ClampToBox), except matched
+// corners. About a quarter of the vertices on sam-977cells: a pass over them alone.
+void MeshOptimizer::ListClampedVertices()
+{
+  this->ClampedVertices.clear();
+  for (int32_t v = 0; v < this->Topology->NumberOfPoints; ++v)
+  {
+    if ((this->BorderAxes[v] & ClampToBox) && this->CornerIndex[v] < 0)
+    {
+      this->ClampedVertices.push_back(v);
+    }
+  }
 }
 
 // Cancels the moves (back to `cur`) around bad triangles of `next` until none is left (see the

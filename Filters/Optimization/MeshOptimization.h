@@ -232,6 +232,7 @@ private:
   void SumCellVolumes();
   bool IsBad(int32_t t, const double* points) const;
   void ClampIntoBox(const double* cur, double* next);
+  void ListClampedVertices();
   int64_t CancelFoldOvers(const double* cur, double* next);
 
   const TissueTopology* Topology = nullptr;
@@ -247,6 +248,7 @@ private:
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
   std::vector<int32_t> CornerIndex;        // per vertex: index into CornerTargets, or -1
+  std::vector<int32_t> ClampedVertices;    // see ListClampedVertices
   std::vector<double> CornerTargets;
   int64_t NumberOfMatched = 0;
 
