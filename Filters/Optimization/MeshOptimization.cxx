@@ -388,39 +388,47 @@ void MeshOptimizer::BuildVertexAdjacency()
 // vertex's own row when all the vertex's triangles lie in one chunk (TriangleChunk), else a row
 // per chunk of its triangles, summed into the vertex's row in chunk order after the pass. Each row
 // is then written by the one chunk, on one thread, and every vertex sums its triangles in the
-// same order whatever the threads.
+// same order whatever the threads. Filled in triangle order: from each vertex's triangles, every
+// triangle was read three times at scattered places to find the vertex's corner.
 void MeshOptimizer::BuildCornerRows()
 {
   const TissueTopology& topo = *this->Topology;
   const int32_t nv = topo.NumberOfPoints;
+  const int32_t nt = topo.NumberOfTriangles;
   const CSR& vt = topo.VertexTriangles;
-  this->CornerRow.resize(3 * static_cast<size_t>(topo.NumberOfTriangles));
+  // Per vertex, from its first and last triangle (ascending): whether they lie in one chunk, and
+  // if not, where its rows start, one per chunk from its first triangle's to its last's (a chunk
+  // between them without its triangles leaves a row of zeros).
   this->SplitVertex.clear();
   this->SplitRows.assign(1, nv);
+  LargeVector<int32_t> rowBase(nv, -1); // row of chunk c: rowBase + c; -1: the vertex's own row
   int32_t rows = nv;
   for (int32_t v = 0; v < nv; ++v)
   {
     const int32_t first = vt.Offsets[v], last = vt.Offsets[v + 1];
-    // A vertex's triangles are ascending: one chunk when the first and the last share it.
-    const bool split = last > first &&
-      vt.Items[first] / TriangleChunk != vt.Items[last - 1] / TriangleChunk;
-    int64_t chunk = -1;
-    for (int32_t i = first; i < last; ++i)
+    if (last == first)
     {
-      const int32_t t = vt.Items[i];
-      const auto& tri = topo.Triangles[t];
-      const int k = tri[0] == v ? 0 : (tri[1] == v ? 1 : 2);
-      if (split && t / TriangleChunk != chunk)
-      {
-        chunk = t / TriangleChunk;
-        ++rows;
-      }
-      this->CornerRow[3 * static_cast<int64_t>(t) + k] = split ? rows - 1 : v;
+      continue;
     }
-    if (split)
+    const int32_t c0 = static_cast<int32_t>(vt.Items[first] / TriangleChunk);
+    const int32_t c1 = static_cast<int32_t>(vt.Items[last - 1] / TriangleChunk);
+    if (c0 != c1)
     {
+      rowBase[v] = rows - c0;
+      rows += c1 - c0 + 1;
       this->SplitVertex.push_back(v);
       this->SplitRows.push_back(rows);
+    }
+  }
+  // Each corner's row, in triangle order.
+  this->CornerRow.resize(3 * static_cast<size_t>(nt));
+  for (int32_t t = 0; t < nt; ++t)
+  {
+    const int32_t c = static_cast<int32_t>(t / TriangleChunk);
+    for (int k = 0; k < 3; ++k)
+    {
+      const int32_t v = topo.Triangles[t][k];
+      this->CornerRow[3 * static_cast<int64_t>(t) + k] = rowBase[v] < 0 ? v : rowBase[v] + c;
     }
   }
   this->TriangleForce.assign(3 * static_cast<size_t>(rows), 0.0);
