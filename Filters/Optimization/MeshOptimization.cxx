@@ -389,46 +389,58 @@ void MeshOptimizer::BuildVertexAdjacency()
 // per chunk of its triangles, summed into the vertex's row in chunk order after the pass. Each row
 // is then written by the one chunk, on one thread, and every vertex sums its triangles in the
 // same order whatever the threads. Filled in triangle order: from each vertex's triangles, every
-// triangle was read three times at scattered places to find the vertex's corner.
+// triangle was read three times at scattered places to find the vertex's corner. A vertex has
+// rows only for the chunks that hold its triangles: when the triangles are not sorted by vertex
+// (the filter sorts them, a caller of MeshOptimizer may not), they can span many chunks.
 void MeshOptimizer::BuildCornerRows()
 {
   const TissueTopology& topo = *this->Topology;
   const int32_t nv = topo.NumberOfPoints;
   const int32_t nt = topo.NumberOfTriangles;
   const CSR& vt = topo.VertexTriangles;
-  // Per vertex, from its first and last triangle (ascending): whether they lie in one chunk, and
-  // if not, where its rows start, one per chunk from its first triangle's to its last's (a chunk
-  // between them without its triangles leaves a row of zeros).
+  // Per vertex, the chunks of its triangles (ascending): one, or the first of its rows, one per
+  // chunk that holds its triangles.
   this->SplitVertex.clear();
   this->SplitRows.assign(1, nv);
-  LargeVector<int32_t> rowBase(nv, -1); // row of chunk c: rowBase + c; -1: the vertex's own row
+  LargeVector<int32_t> nextRow(nv, -1); // -1: the vertex's own row
   int32_t rows = nv;
   for (int32_t v = 0; v < nv; ++v)
   {
-    const int32_t first = vt.Offsets[v], last = vt.Offsets[v + 1];
-    if (last == first)
+    int32_t chunks = 0;
+    int64_t chunk = -1;
+    for (const int32_t* t = vt.Begin(v); t != vt.End(v); ++t)
     {
-      continue;
+      chunks += *t / TriangleChunk != chunk ? 1 : 0;
+      chunk = *t / TriangleChunk;
     }
-    const int32_t c0 = static_cast<int32_t>(vt.Items[first] / TriangleChunk);
-    const int32_t c1 = static_cast<int32_t>(vt.Items[last - 1] / TriangleChunk);
-    if (c0 != c1)
+    if (chunks > 1)
     {
-      rowBase[v] = rows - c0;
-      rows += c1 - c0 + 1;
+      nextRow[v] = rows;
+      rows += chunks;
       this->SplitVertex.push_back(v);
       this->SplitRows.push_back(rows);
     }
   }
-  // Each corner's row, in triangle order.
+  // Each corner's row, in triangle order: a split vertex takes its next row at each new chunk.
   this->CornerRow.resize(3 * static_cast<size_t>(nt));
+  LargeVector<int32_t> lastChunk(nv, -1);
   for (int32_t t = 0; t < nt; ++t)
   {
     const int32_t c = static_cast<int32_t>(t / TriangleChunk);
     for (int k = 0; k < 3; ++k)
     {
       const int32_t v = topo.Triangles[t][k];
-      this->CornerRow[3 * static_cast<int64_t>(t) + k] = rowBase[v] < 0 ? v : rowBase[v] + c;
+      int32_t row = v;
+      if (nextRow[v] >= 0)
+      {
+        if (lastChunk[v] != c)
+        {
+          lastChunk[v] = c;
+          ++nextRow[v];
+        }
+        row = nextRow[v] - 1;
+      }
+      this->CornerRow[3 * static_cast<int64_t>(t) + k] = row;
     }
   }
   this->TriangleForce.assign(3 * static_cast<size_t>(rows), 0.0);
