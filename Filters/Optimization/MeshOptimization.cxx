@@ -402,7 +402,9 @@ void MeshOptimizer::BuildCornerRows()
   // chunk that holds its triangles.
   this->SplitVertex.clear();
   this->SplitRows.assign(1, nv);
-  LargeVector<int32_t> nextRow(nv, -1); // -1: the vertex's own row
+  // Per vertex, its row to come: its own row v, or the first of its rows; it moves on by one at
+  // each chunk of its triangles (below), so the current row is one before it.
+  LargeVector<int32_t> nextRow(nv);
   int32_t rows = nv;
   for (int32_t v = 0; v < nv; ++v)
   {
@@ -413,6 +415,7 @@ void MeshOptimizer::BuildCornerRows()
       chunks += *t / TriangleChunk != chunk ? 1 : 0;
       chunk = *t / TriangleChunk;
     }
+    nextRow[v] = v;
     if (chunks > 1)
     {
       nextRow[v] = rows;
@@ -421,7 +424,8 @@ void MeshOptimizer::BuildCornerRows()
       this->SplitRows.push_back(rows);
     }
   }
-  // Each corner's row, in triangle order: a split vertex takes its next row at each new chunk.
+  // Each corner's row, in triangle order, without branches: a vertex with its own row moves on
+  // once, at its only chunk.
   this->CornerRow.resize(3 * static_cast<size_t>(nt));
   LargeVector<int32_t> lastChunk(nv, -1);
   for (int32_t t = 0; t < nt; ++t)
@@ -430,17 +434,9 @@ void MeshOptimizer::BuildCornerRows()
     for (int k = 0; k < 3; ++k)
     {
       const int32_t v = topo.Triangles[t][k];
-      int32_t row = v;
-      if (nextRow[v] >= 0)
-      {
-        if (lastChunk[v] != c)
-        {
-          lastChunk[v] = c;
-          ++nextRow[v];
-        }
-        row = nextRow[v] - 1;
-      }
-      this->CornerRow[3 * static_cast<int64_t>(t) + k] = row;
+      nextRow[v] += lastChunk[v] != c ? 1 : 0;
+      lastChunk[v] = c;
+      this->CornerRow[3 * static_cast<int64_t>(t) + k] = nextRow[v] - 1;
     }
   }
   this->TriangleForce.assign(3 * static_cast<size_t>(rows), 0.0);
