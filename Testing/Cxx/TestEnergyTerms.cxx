@@ -594,6 +594,40 @@ TEST(EnergyTerms, LineEnergyOnAJunctionLineIsTheLaplacianPull)
   EXPECT_NEAR(e, 0.125 * (1.25 + 1.25), 1e-15);
 }
 
+// The fold-over guard computes the areas the next evaluation starts from, and redoes those of the
+// triangles whose corners it moved back. On a tissue of several chunks, with steps large enough
+// to fold triangles, every evaluation after a step must give the bits of an optimiser that
+// computes everything afresh at the same positions.
+TEST(EnergyTerms, AnEvaluationAfterTheGuardGivesTheBitsOfAFreshOne)
+{
+  SmallTissue s = MakeSmall(4, 4, 2, 4, 0.3, 11);
+  ASSERT_GE(s.Topology.NumberOfTriangles, 2 * 2048);
+  SampledField field;
+  Sample(field, -3.0, 27.0, 8.0, 1.0);
+  OptimizerSettings settings; // the paper's weights
+  settings.MaximumStep = 3.0; // beyond the cells' lattice step of 2: folds
+  settings.AdaptiveStep = false;
+  MeshOptimizer opt, fresh;
+  std::string error;
+  ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, &field.Field, settings, error)) << error;
+  ASSERT_TRUE(fresh.Setup(s.Topology, s.Grid.Points, &field.Field, settings, error)) << error;
+  int64_t cancelled = 0;
+  for (int i = 0; i < 6; ++i)
+  {
+    cancelled += opt.Step(i);
+    const LargeVector<double>& p = opt.GetPoints();
+    fresh.SetPoints(std::vector<double>(p.begin(), p.end())); // areas computed afresh
+    std::vector<double> g, gFresh;
+    const EnergyValues e = opt.Evaluate(&g), eFresh = fresh.Evaluate(&gFresh);
+    EXPECT_EQ(e.Quality, eFresh.Quality) << "step " << i;
+    EXPECT_EQ(e.Size, eFresh.Size) << "step " << i;
+    EXPECT_EQ(e.Total, eFresh.Total) << "step " << i;
+    EXPECT_TRUE(g == gFresh) << "step " << i;
+  }
+  EXPECT_GT(cancelled, 0) << "the guard must have moved vertices back";
+  std::printf("%lld moves cancelled in 6 steps\n", static_cast<long long>(cancelled));
+}
+
 // Each term alone, at its paper weight, lowers its own energy on a perturbed tissue.
 class TermAlone : public ::testing::TestWithParam<int>
 {
