@@ -244,33 +244,17 @@ bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>*
 
 void TissueTopology::BuildVertexCells()
 {
-  // Cells around each vertex: the distinct cells of its triangles, ascending. Each cell keeps the
-  // last vertex it was listed for, so a repeat is told without a search, and each candidate is
-  // written without a branch (a repeat is overwritten by the next); a vertex's few cells (2-4
-  // mostly) are then sorted by insertion.
-  CSR& vc = this->VertexCells;
-  const int32_t nv = this->NumberOfPoints;
-  vc.Offsets.assign(static_cast<size_t>(nv) + 1, 0);
-  vc.Items.resize(2 * this->VertexTriangles.Items.size()); // every candidate, at most
-  std::vector<int32_t> listedFor(this->Labels.size(), -1);
-  int32_t* items = vc.Items.data();
-  int32_t n = 0;
-  for (int32_t v = 0; v < nv; ++v)
-  {
-    const int32_t first = n;
-    for (const int32_t* t = this->VertexTriangles.Begin(v); t != this->VertexTriangles.End(v); ++t)
-    {
-      for (const int32_t c : this->TriangleCells[*t])
+  // Cells around each vertex: the distinct cells of its triangles, ascending (2-4 mostly).
+  FillDistinctRows(this->VertexCells, this->NumberOfPoints,
+    static_cast<int32_t>(this->Labels.size()), 2 * this->VertexTriangles.Items.size(),
+    [this](int32_t v, const auto& add) {
+      for (const int32_t* t = this->VertexTriangles.Begin(v); t != this->VertexTriangles.End(v);
+           ++t)
       {
-        items[n] = c;
-        n += listedFor[c] != v ? 1 : 0;
-        listedFor[c] = v;
+        add(this->TriangleCells[*t][0]);
+        add(this->TriangleCells[*t][1]);
       }
-    }
-    InsertionSort(items + first, items + n);
-    vc.Offsets[v + 1] = n;
-  }
-  vc.Items.resize(n);
+    });
 }
 
 void TissueTopology::BuildCellTriangles()

@@ -42,6 +42,34 @@ void FillCSR(CSR& csr, int32_t rows, const IndexPairs& pairs);
 /// planes).
 void InsertionSort(int32_t* first, int32_t* last);
 
+/// Fills `csr` with, for each row r in [0, rows), the distinct values in [0, range) that
+/// candidates(r, add) gives to add(value), ascending; `maxItems` bounds the number of candidates
+/// of all rows. Each value keeps the last row that listed it, so a repeat is told without a
+/// search, and each candidate is written without a branch (a repeat is overwritten by the next);
+/// a row's few values are then sorted by insertion.
+template <typename Candidates>
+void FillDistinctRows(
+  CSR& csr, int32_t rows, int32_t range, size_t maxItems, const Candidates& candidates)
+{
+  csr.Offsets.assign(static_cast<size_t>(rows) + 1, 0);
+  csr.Items.resize(maxItems);
+  std::vector<int32_t> listedFor(static_cast<size_t>(range), -1);
+  int32_t* items = csr.Items.data();
+  int32_t n = 0;
+  for (int32_t r = 0; r < rows; ++r)
+  {
+    const int32_t first = n;
+    candidates(r, [&](int32_t value) {
+      items[n] = value;
+      n += listedFor[value] != r ? 1 : 0;
+      listedFor[value] = r;
+    });
+    InsertionSort(items + first, items + n);
+    csr.Offsets[r + 1] = n;
+  }
+  csr.Items.resize(n);
+}
+
 class TissueTopology
 {
 public:

@@ -332,33 +332,20 @@ void MeshOptimizer::BuildPlaneAdjacency()
   // face (KeepImageBorder) lies on the box's closure, not on the cell's outer surface: the plane
   // of that surface would pull it along the face towards where the plane cuts it, tens of voxels
   // away, so it feels the planes of its walls only.
-  // A vertex has a few planes (2-4 mostly): listed as BuildVertexCells lists its cells.
-  CSR& vi = this->VertexInterfaces;
-  vi.Offsets.assign(static_cast<size_t>(nv) + 1, 0);
-  vi.Items.resize(topo.VertexTriangles.Items.size()); // every candidate, at most
-  std::vector<int32_t> listedFor(ni, -1);
-  int32_t* items = vi.Items.data();
-  int32_t n = 0;
-  for (int32_t v = 0; v < nv; ++v)
-  {
-    const int32_t first = n;
-    const bool onBoxFace = (this->BorderAxes[v] & 7u) != 0;
-    for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
-    {
-      const auto& cells = topo.TriangleCells[*t];
-      if (onBoxFace && (cells[0] == topo.Exterior || cells[1] == topo.Exterior))
+  // A vertex has a few planes (2-4 mostly).
+  FillDistinctRows(this->VertexInterfaces, nv, ni, topo.VertexTriangles.Items.size(),
+    [&](int32_t v, const auto& add) {
+      const bool onBoxFace = (this->BorderAxes[v] & 7u) != 0;
+      for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v);
+           ++t)
       {
-        continue;
+        const auto& cells = topo.TriangleCells[*t];
+        if (!onBoxFace || (cells[0] != topo.Exterior && cells[1] != topo.Exterior))
+        {
+          add(this->TrianglePlane[*t]);
+        }
       }
-      const int32_t plane = this->TrianglePlane[*t];
-      items[n] = plane;
-      n += listedFor[plane] != v ? 1 : 0;
-      listedFor[plane] = v;
-    }
-    InsertionSort(items + first, items + n);
-    vi.Offsets[v + 1] = n;
-  }
-  vi.Items.resize(n);
+    });
 }
 
 // Each vertex's junction neighbours and its place in each of its triangles.
