@@ -385,8 +385,8 @@ void MeshOptimizer::BuildCornerRows()
   const int32_t nv = topo.NumberOfPoints;
   const int32_t nt = topo.NumberOfTriangles;
   const CSR& vt = topo.VertexTriangles;
-  // Per vertex, the chunks of its triangles (ascending): one, or the first of its rows, one per
-  // chunk that holds its triangles.
+  // Per vertex, the number of chunks its triangles (ascending) lie in: a vertex in several gets
+  // a row for each, after the vertices' own rows.
   this->SplitVertex.clear();
   this->SplitRows.assign(1, nv);
   // Per vertex, its row to come: its own row v, or the first of its rows; it moves on by one at
@@ -451,7 +451,8 @@ void MeshOptimizer::SetCornerTargets(const std::vector<CornerMatch>& matches)
     this->CornerIndex[m.Vertex] = static_cast<int32_t>(this->CornerTargets.size() / 3);
     this->CornerTargets.insert(this->CornerTargets.end(), m.Target, m.Target + 3);
     ++this->NumberOfMatched;
-  }  this->ListClampedVertices();
+  }
+  this->ListClampedVertices();
 }
 
 namespace

@@ -275,7 +275,7 @@ private:
   bool TrianglesAtPoints = false; // the per-triangle arrays are those of Points (set-up)
   double InitialMeanArea = 0;
   LargeVector<uint8_t> TriBad;
-  std::vector<uint8_t> ChunkBad; // per chunk of triangles: has a bad one
+  std::vector<uint8_t> ChunkBad; // per chunk of triangles: has a bad one (2: its area sum to redo)
   // Per-vertex work arrays.
   LargeVector<double> Grad, VertexEnergyG, VertexEnergyP, VertexEnergyL;
   LargeVector<uint8_t> Rejected;
