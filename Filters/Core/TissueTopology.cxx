@@ -104,6 +104,12 @@ private:
   std::vector<int32_t> SlotIndex = std::vector<int32_t>(size_t(1) << 10, -1);
 };
 
+void Cross(const double a[3], const double b[3], double c[3])
+{
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
 } // namespace
 
 // Sorts a short range in place (a vertex's few cells or planes).
@@ -120,16 +126,6 @@ void InsertionSort(int32_t* first, int32_t* last)
     *j = x;
   }
 }
-
-namespace
-{
-void Cross(const double a[3], const double b[3], double c[3])
-{
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
-}
-} // namespace
 
 void FillCSR(CSR& csr, int32_t rows, const IndexPairs& pairs)
 {

@@ -77,41 +77,24 @@ struct ReadTriangles
   }
 };
 
-// The two labels of each triangle, label 0 read as the background.
+// N labels per tuple (a triangle's 2 cells, an image corner's 4), label 0 read as the
+// background, into a vector of N-label arrays of the right size.
+template <int N, typename Tuples>
 struct ReadLabels
 {
   int64_t Background;
-  tissuemesh::LargeVector<std::array<int64_t, 2>>* Labels;
+  Tuples* Labels;
   template <typename Array>
   void operator()(Array* array)
   {
-    const auto values = vtk::DataArrayValueRange<2>(array);
+    const auto values = vtk::DataArrayValueRange<N>(array);
     auto& labels = *this->Labels;
     for (size_t i = 0; i < labels.size(); ++i)
     {
-      for (int k = 0; k < 2; ++k)
+      for (int k = 0; k < N; ++k)
       {
-        const auto l = values[2 * i + k];
+        const auto l = values[N * i + k];
         labels[i][k] = l == 0 ? this->Background : static_cast<int64_t>(l);
-      }
-    }
-  }
-};
-
-// The 4 labels of each image corner.
-struct ReadCornerLabels
-{
-  std::vector<std::array<int64_t, 4>>* Labels;
-  template <typename Array>
-  void operator()(Array* array)
-  {
-    const auto values = vtk::DataArrayValueRange<4>(array);
-    auto& labels = *this->Labels;
-    for (size_t i = 0; i < labels.size(); ++i)
-    {
-      for (int k = 0; k < 4; ++k)
-      {
-        labels[i][k] = static_cast<int64_t>(values[4 * i + k]);
       }
     }
   }
@@ -129,7 +112,6 @@ struct ReadPoints
     std::copy(values.begin(), values.end(), this->Values->begin());
   }
 };
-
 
 // An uninitialised array of `tuples` x 3 doubles in memory kept for reuse (AllocateSized): the
 // output arrays, replaced at the next execution, come back without page faults. From glibc's
@@ -282,7 +264,7 @@ int EnergyMeshOptimizer::Execute(
       }
       return 0;
     }
-    ReadLabels readLabels{ this->BackgroundLabel, &labels };
+    ReadLabels<2, decltype(labels)> readLabels{ this->BackgroundLabel, &labels };
     if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
           cellLabels, readLabels))
     {
@@ -473,11 +455,12 @@ int EnergyMeshOptimizer::Execute(
                        "components (LabelGradientFilter port 1)");
       return 0;
     }
-    // In their own types (vtkArrayDispatch), as the mesh's labels and points.
+    // In their own types (vtkArrayDispatch), as the mesh's labels and points; label 0 read as the
+    // background, as MatchCorners reads it too.
     const vtkIdType nc = corners->GetNumberOfPoints();
     std::vector<std::array<int64_t, 4>> cornerLabels(nc);
     std::vector<double> cornerPositions(3 * nc);
-    ReadCornerLabels readLabels{ &cornerLabels };
+    ReadLabels<4, decltype(cornerLabels)> readLabels{ this->BackgroundLabel, &cornerLabels };
     if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
           cl, readLabels))
     {
