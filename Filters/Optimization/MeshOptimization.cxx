@@ -289,7 +289,6 @@ void MeshOptimizer::BuildPlaneAdjacency()
 {
   const TissueTopology& topo = *this->Topology;
   const int32_t nv = topo.NumberOfPoints;
-  IndexPairs pairs;
 
   // Triangles of each plane's fit: those off its contour (no vertex on a junction
   // line). Near a junction the mesh rounds the corner between walls, and the barycentres and
@@ -317,16 +316,12 @@ void MeshOptimizer::BuildPlaneAdjacency()
       hasInner[this->TrianglePlane[t]] = 1;
     }
   }
-  pairs.reserve(topo.NumberOfTriangles);
+  this->FitPlane.resize(topo.NumberOfTriangles);
   for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
   {
     const int32_t i = this->TrianglePlane[t];
-    if (!onBox[t] && (inner[t] || !hasInner[i]))
-    {
-      pairs.emplace_back(i, t);
-    }
+    this->FitPlane[t] = !onBox[t] && (inner[t] || !hasInner[i]) ? i : -1;
   }
-  FillCSR(this->InterfaceTriangles, ni, pairs);
 
   // Planes of each vertex: those of its triangles, sorted and unique. A vertex held on a box
   // face (KeepImageBorder) lies on the box's closure, not on the cell's outer surface: the plane
@@ -696,8 +691,8 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
     this->TriangleTerms(points);
   }
   this->TrianglesAtPoints = false;
-  // The cells' volumes (a sequential pass) beside the planes: independent, both from the
-  // triangles just computed.
+  // The cells' volumes and the planes, two sequential passes over the triangles just computed,
+  // side by side.
   double volumeError = 0.0;
   this->Tasks({ [&] {
                  if (this->Volumes.NumberOfConstrainedCells() > 0)
@@ -707,8 +702,9 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
                  }
                },
     [&] {
-      FitInterfacePlanes(this->InterfaceTriangles, this->TriNormal.data(), topo.Triangles.data(),
-        points, this->Planes, this->For);
+      FitInterfacePlanes(this->FitPlane.data(), topo.NumberOfTriangles,
+        static_cast<int32_t>(this->PlaneInterface.size()), this->TriNormal.data(),
+        topo.Triangles.data(), points, this->Planes);
     } });
   // Per vertex: every other term from its own adjacency, and its triangles' sum.
   this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {

@@ -205,10 +205,11 @@ public:
   static constexpr uint8_t ClampToBox = 8; // BorderAxes flag: an exterior vertex, kept in the box
   int64_t NumberOfMatchedCorners() const { return this->NumberOfMatched; }
 
-  /// Derived adjacency (exposed for tests): the triangles each plane is fitted to, the planes of
-  /// each vertex, junction neighbours of each vertex. A plane is that of a wall between two
-  /// cells, or of one patch of a cell's outer surface (split at creases; see BuildPlaneGroups).
-  const CSR& GetInterfaceTriangles() const { return this->InterfaceTriangles; }
+  /// Derived adjacency (exposed for tests): the plane each triangle is fitted to (-1 for none),
+  /// the planes of each vertex, junction neighbours of each vertex. A plane is that of a wall
+  /// between two cells, or of one patch of a cell's outer surface (split at creases; see
+  /// BuildPlaneGroups).
+  const LargeVector<int32_t>& GetFitPlanes() const { return this->FitPlane; }
   const CSR& GetVertexInterfaces() const { return this->VertexInterfaces; }
   const CSR& GetJunctionNeighbors() const { return this->JunctionNeighbors; }
   /// Planes of the last evaluation, and the interface (TissueTopology::Interfaces) of each.
@@ -242,8 +243,9 @@ private:
   ParallelTasks Tasks = SequentialTasks;
 
   LargeVector<double> Points, NewPoints;
-  CSR InterfaceTriangles, VertexInterfaces, JunctionNeighbors;
+  CSR VertexInterfaces, JunctionNeighbors;
   LargeVector<int32_t> TrianglePlane;  // plane of each triangle
+  LargeVector<int32_t> FitPlane;       // per triangle: the plane it is fitted to, or -1
   std::vector<int32_t> PlaneInterface; // interface of each plane
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit

@@ -15,7 +15,6 @@
 #ifndef TissueMeshPlanarityEnergy_h
 #define TissueMeshPlanarityEnergy_h
 
-#include "ParallelRange.h"
 #include "Vec3.h"
 
 #include <array>
@@ -25,8 +24,6 @@
 
 namespace tissuemesh
 {
-struct CSR;
-
 /// Mean plane of one interface. `Valid` is false when the interface's normals cancel out (for
 /// instance a closed surface such as the whole outer surface of a lone cell): such an interface
 /// has no mean plane and contributes nothing.
@@ -58,12 +55,12 @@ inline double PlaneEnergy(const Vec3& p, const InterfacePlane& plane, Vec3& grad
 
 /// Fits the plane of every interface through the mean of its triangles' barycentres, normal to
 /// the mean of their unit normals (3 doubles per triangle); the barycentres are taken from
-/// `triangles` (3 vertex ids each) and `points` (x, y, z per vertex). `interfaceTriangles`
-/// lists the triangles of each interface; `planes` is resized. Each plane is summed by one task
-/// in a fixed order: the result does not depend on the split.
-void FitInterfacePlanes(const CSR& interfaceTriangles, const double* unitNormals,
-  const std::array<int32_t, 3>* triangles, const double* points,
-  std::vector<InterfacePlane>& planes, const ParallelFor& parallelFor);
+/// `triangles` (3 vertex ids each) and `points` (x, y, z per vertex). `fitPlane` gives, for each
+/// of the `triangleCount` triangles, the plane it is fitted to, or -1; `planes` is resized to
+/// `planeCount`. One pass in triangle order, each plane summing its triangles in ascending order.
+void FitInterfacePlanes(const int32_t* fitPlane, int64_t triangleCount, int32_t planeCount,
+  const double* unitNormals, const std::array<int32_t, 3>* triangles, const double* points,
+  std::vector<InterfacePlane>& planes);
 } // namespace tissuemesh
 
 #endif
