@@ -16,13 +16,9 @@ struct CellVolumeConstraint::Solver
   bool Factored = false;
   Eigen::VectorXd JacobianDiagonal; // diagonal of J J^T for the J in CellGradient
   bool HaveJacobian = false;        // CellGradient holds a J (Project refreshed it once)
-  // The lower triangle of J M^-1 J^T, column by column (the pattern is that of cells sharing a
-  // vertex, known from the topology), and the entries of VertexCells of each constrained cell
-  // (CellEntries, in vertex order) with the vertex of each entry of VertexCells (EntryVertex):
-  // each column is summed over its cell's vertices, in vertex order.
+  // The lower triangle of J M^-1 J^T, column by column; the pattern is that of cells sharing a
+  // vertex, known from the topology.
   Eigen::SparseMatrix<double> Matrix;
-  CSR CellEntries;
-  LargeVector<int32_t> EntryVertex;
 };
 
 CellVolumeConstraint::CellVolumeConstraint() = default;
@@ -89,49 +85,55 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   this->System.reset(new Solver);
 
   const int32_t n = static_cast<int32_t>(this->Cells.size());
-  // The entries of VertexCells of each constrained cell, in vertex order, and their vertices.
-  IndexPairs rowEntry;
-  rowEntry.reserve(vc.Items.size());
-  LargeVector<int32_t>& entryVertex = this->System->EntryVertex;
-  entryVertex.resize(vc.Items.size());
-  for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
+  // Pattern of the lower triangle of J M^-1 J^T, column by column: column b holds b and the
+  // constrained cells a > b that share a vertex with b, ascending. Two cells share a vertex
+  // where they share a triangle (an interface), or where a third cell meets them: so the pairs
+  // of the interfaces and those of the vertices of 3 or more cells, instead of every vertex of
+  // every cell. A vertex's cells are ascending, and so are their rows: each pair is (b, a > b).
+  IndexPairs candidates;
+  candidates.reserve(2 * topology.Interfaces.size());
+  for (const auto& cells : topology.Interfaces)
   {
-    for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
+    const int32_t b = this->Constraint[cells[0]], a = this->Constraint[cells[1]];
+    if (a >= 0 && b >= 0)
     {
-      entryVertex[i] = v;
-      if (this->Constraint[vc.Items[i]] >= 0)
-      {
-        rowEntry.emplace_back(this->Constraint[vc.Items[i]], i);
-      }
+      candidates.emplace_back(b, a);
     }
   }
-  CSR& cellEntries = this->System->CellEntries;
-  FillCSR(cellEntries, n, rowEntry);
-  // Pattern of the lower triangle of J M^-1 J^T, column by column: column b holds b and the
-  // constrained cells a > b that share a vertex with b, ascending.
-  Eigen::SparseMatrix<double>& m = this->System->Matrix;
-  m.resize(n, n);
-  std::vector<int> outer(1, 0), inner;
-  inner.reserve(8 * static_cast<size_t>(n));
-  std::vector<int32_t> seen(n, -1);
-  for (int32_t b = 0; b < n; ++b)
+  for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
   {
-    const size_t first = inner.size();
-    inner.push_back(b);
-    for (const int32_t* i = cellEntries.Begin(b); i != cellEntries.End(b); ++i)
+    if (vc.Size(v) < 3)
     {
-      const int32_t v = entryVertex[*i];
-      for (const int32_t* c = vc.Begin(v); c != vc.End(v); ++c)
+      continue;
+    }
+    for (const int32_t* j = vc.Begin(v); j != vc.End(v); ++j)
+    {
+      const int32_t b = this->Constraint[*j];
+      for (const int32_t* i = j + 1; b >= 0 && i != vc.End(v); ++i)
       {
-        const int32_t a = this->Constraint[*c];
-        if (a > b && seen[a] != b)
+        if (this->Constraint[*i] >= 0)
         {
-          seen[a] = b;
-          inner.push_back(a);
+          candidates.emplace_back(b, this->Constraint[*i]);
         }
       }
     }
-    std::sort(inner.begin() + first + 1, inner.end());
+  }
+  CSR byColumn, below;
+  FillCSR(byColumn, n, candidates);
+  FillDistinctRows(below, n, n, candidates.size(), [&](int32_t b, const auto& add) {
+    for (const int32_t* a = byColumn.Begin(b); a != byColumn.End(b); ++a)
+    {
+      add(*a);
+    }
+  });
+  Eigen::SparseMatrix<double>& m = this->System->Matrix;
+  m.resize(n, n);
+  std::vector<int> outer(1, 0), inner;
+  inner.reserve(static_cast<size_t>(n) + below.Items.size());
+  for (int32_t b = 0; b < n; ++b)
+  {
+    inner.push_back(b);
+    inner.insert(inner.end(), below.Begin(b), below.End(b));
     outer.push_back(static_cast<int>(inner.size()));
   }
   m.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
@@ -249,35 +251,41 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   Solver& s = *this->System;
   if (!s.Factored)
   {
-    // J M^-1 J^T (lower triangle), column b over the vertices of cell b: each entry (a, b)
-    // summed in vertex order into a dense column, then gathered into the pattern. The columns
-    // are independent: in parallel, with the same bits for any number of threads.
+    // J M^-1 J^T (lower triangle), each entry (a, b) summed over the vertices of a and b in
+    // vertex order: one pass over the vertices, which reads J in its own order. In a vertex's
+    // row of cells, a >= b follows b and ascends, as column b's pattern does.
     Eigen::SparseMatrix<double>& m = s.Matrix;
-    parallelFor(n, [&](int64_t firstColumn, int64_t lastColumn) {
-      std::vector<double> column(n, 0.0);
-      for (int32_t b = static_cast<int32_t>(firstColumn); b < lastColumn; ++b)
+    const int* outer = m.outerIndexPtr();
+    const int* inner = m.innerIndexPtr();
+    double* values = m.valuePtr();
+    std::fill(values, values + m.nonZeros(), 0.0);
+    for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+    {
+      for (int32_t j = vc.Offsets[v]; j < vc.Offsets[v + 1]; ++j)
       {
-        for (const int32_t* j = s.CellEntries.Begin(b); j != s.CellEntries.End(b); ++j)
+        const int32_t b = this->Constraint[vc.Items[j]];
+        if (b < 0)
         {
-          const int32_t v = s.EntryVertex[*j];
-          const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(*j);
-          for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
-          {
-            const int32_t a = this->Constraint[vc.Items[i]];
-            if (a >= b)
-            {
-              const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
-              column[a] += (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v];
-            }
-          }
+          continue;
         }
-        for (int p = m.outerIndexPtr()[b]; p < m.outerIndexPtr()[b + 1]; ++p)
+        const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
+        int p = outer[b];
+        for (int32_t i = j; i < vc.Offsets[v + 1]; ++i)
         {
-          m.valuePtr()[p] = column[m.innerIndexPtr()[p]];
-          column[m.innerIndexPtr()[p]] = 0.0;
+          const int32_t a = this->Constraint[vc.Items[i]];
+          if (a < 0)
+          {
+            continue;
+          }
+          while (inner[p] != a)
+          {
+            ++p;
+          }
+          const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
+          values[p] += (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v];
         }
       }
-    });
+    }
     // A cell all of whose vertices are held has an empty row: a unit diagonal (its mu moves
     // nothing). A tiny relative ridge keeps the factorisation safe on near-dependent rows.
     for (int32_t c = 0; c < n; ++c)
