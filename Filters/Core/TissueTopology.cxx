@@ -377,6 +377,38 @@ void TissueTopology::BuildEdges()
       {
         ++j;
       }
+      if (j - i == 2)
+      {
+        // Two triangles, as on most edges (inside a wall or an outer surface): their cells are
+        // closed there when the second has the first's two cells, in the same roles and running
+        // the edge the other way, or in swapped roles and running it the same way.
+        const int32_t t0 = triangleOf(around[i]), t1 = triangleOf(around[i + 1]);
+        const int slot0 = static_cast<int>(around[i] & 3u);
+        const int slot1 = static_cast<int>(around[i + 1] & 3u);
+        const std::array<int32_t, 2> c0 = this->TriangleCells[t0], c1 = this->TriangleCells[t1];
+        const bool same = c0 == c1, swapped = c0[0] == c1[1] && c0[1] == c1[0];
+        if (same || swapped)
+        {
+          this->TriangleEdges[t0][slot0] = e;
+          this->TriangleEdges[t1][slot1] = e;
+          this->EdgeTriangles.Items.push_back(t0);
+          this->EdgeTriangles.Items.push_back(t1);
+          const bool forward0 = this->Triangles[t0][slot0] == v;
+          const bool forward1 = this->Triangles[t1][slot1] == v;
+          const bool closedHere = same ? forward0 != forward1 : forward0 == forward1;
+          for (const int32_t c : c0)
+          {
+            uint8_t& closed = this->Closed[c];
+            closed = !closedHere ? 0 : (closed == 2 ? 1 : closed);
+          }
+          this->Edges.push_back({ v, other(around[i]) });
+          this->EdgeTriangles.Offsets.push_back(
+            static_cast<int32_t>(this->EdgeTriangles.Items.size()));
+          this->EdgeCellCount.push_back(2);
+          i = j;
+          continue;
+        }
+      }
       // Distinct cells around the edge, with how often each runs the edge forward (the low 32
       // bits of its count) and backward (the high ones): each cell keeps the last edge it was
       // counted for, so no search; written without branches.

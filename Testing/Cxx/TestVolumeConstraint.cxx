@@ -97,6 +97,52 @@ TEST(VolumeConstraint, ClosedCellsAgreesWithIsCellClosed)
   EXPECT_EQ(openCells, 2);
 }
 
+// On an edge of two triangles (most edges), the pair of cells is closed there when the second
+// triangle has the first's cells in the same roles and runs the edge the other way, or in swapped
+// roles and runs it the same way: one wall triangle turned over, or with its labels swapped,
+// opens its two cells; turned over with its labels swapped it faces the same way, and every cell
+// stays closed.
+TEST(VolumeConstraint, ClosedCellsAtAWallTriangleTurnedOverOrRelabelled)
+{
+  const Tissue s = Make(3, 0.3, 3);
+  size_t wall = 0; // a triangle between two cells, not on the exterior
+  while (s.Grid.Labels[wall][0] == 1 || s.Grid.Labels[wall][1] == 1)
+  {
+    ++wall;
+  }
+  const std::array<int64_t, 2> cells = s.Grid.Labels[wall];
+  for (const bool turn : { false, true })
+  {
+    for (const bool relabel : { false, true })
+    {
+      if (!turn && !relabel)
+      {
+        continue;
+      }
+      GridTissue g = s.Grid;
+      if (turn)
+      {
+        std::swap(g.Triangles[wall][1], g.Triangles[wall][2]);
+      }
+      if (relabel)
+      {
+        std::swap(g.Labels[wall][0], g.Labels[wall][1]);
+      }
+      TissueTopology t;
+      std::string error;
+      ASSERT_TRUE(t.Build(g.NumberOfPoints(), g.Triangles, g.Labels, 1, error)) << error;
+      const std::vector<uint8_t>& closed = t.ClosedCells();
+      for (int32_t c = 0; c < static_cast<int32_t>(closed.size()); ++c)
+      {
+        EXPECT_EQ(closed[c] != 0, t.IsCellClosed(c)) << "label " << t.Labels[c];
+        const bool opened = turn != relabel && (t.Labels[c] == cells[0] || t.Labels[c] == cells[1]);
+        EXPECT_EQ(closed[c] == 0, opened)
+          << "label " << t.Labels[c] << ", turned " << turn << ", relabelled " << relabel;
+      }
+    }
+  }
+}
+
 // More cells around one edge than the edge pass counts at once (16): 18 tetrahedra around the axis
 // from point 0 to point 1, each face oriented outward of its first cell. Every cell is closed.
 TEST(VolumeConstraint, ClosedCellsAroundAnEdgeOfManyCells)
