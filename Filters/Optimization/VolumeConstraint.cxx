@@ -85,6 +85,12 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   this->System.reset(new Solver);
 
   const int32_t n = static_cast<int32_t>(this->Cells.size());
+  this->EntryRow.resize(vc.Items.size());
+  for (size_t e = 0; e < vc.Items.size(); ++e)
+  {
+    const int32_t r = this->Constraint[vc.Items[e]];
+    this->EntryRow[e] = r >= 0 ? r : n;
+  }
   // Pattern of the lower triangle of J M^-1 J^T, column by column: column b holds b and the
   // constrained cells a > b that share a vertex with b, ascending. Two cells share a vertex
   // where they share a triangle (an interface), or where a third cell meets them: so the pairs
@@ -207,7 +213,8 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   const int64_t blocks = std::max<int64_t>(1,
     std::min<int64_t>({ 64, (nv + 1023) / 1024, (int64_t(1) << 20) / std::max(1, n) }));
   const int64_t perBlock = (nv + blocks - 1) / blocks;
-  this->PartialSums.resize(2 * static_cast<size_t>(blocks) * n);
+  const int64_t rows = n + 1; // the constrained cells' rows, and the free cells' (EntryRow)
+  this->PartialSums.resize(2 * static_cast<size_t>(blocks * rows));
 
   // Per block of vertices: on a refresh, d V(c) / d P(v) for every cell at every vertex, zero
   // along the held axes, and the block's part of the diagonal of J M^-1 J^T; always the block's
@@ -216,9 +223,9 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   parallelFor(blocks, [&](int64_t firstBlock, int64_t lastBlock) {
     for (int64_t b = firstBlock; b < lastBlock; ++b)
     {
-      double* partialRhs = this->PartialSums.data() + 2 * b * n;
-      double* partialDiagonal = partialRhs + n;
-      std::fill(partialRhs, partialRhs + (refresh ? 2 * n : n), 0.0);
+      double* partialRhs = this->PartialSums.data() + 2 * b * rows;
+      double* partialDiagonal = partialRhs + rows;
+      std::fill(partialRhs, partialRhs + (refresh ? 2 * rows : rows), 0.0);
       for (int64_t vi = b * perBlock; vi < std::min(nv, (b + 1) * perBlock); ++vi)
       {
         const int32_t v = static_cast<int32_t>(vi);
@@ -231,18 +238,15 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
         const double* q = next + 3 * vi;
         const double* o = current + 3 * vi;
         const double d[3] = { q[0] - o[0], q[1] - o[1], q[2] - o[2] };
+        const int32_t* row = this->EntryRow.data() + vc.Offsets[v];
         for (int32_t i = 0; i < nc; ++i)
         {
-          const int32_t r = this->Constraint[vc.Items[vc.Offsets[v] + i]];
-          if (r >= 0)
+          const double* gi = g + 3 * i;
+          partialRhs[row[i]] -= gi[0] * d[0] + gi[1] * d[1] + gi[2] * d[2];
+          if (refresh)
           {
-            const double* gi = g + 3 * i;
-            partialRhs[r] -= gi[0] * d[0] + gi[1] * d[1] + gi[2] * d[2];
-            if (refresh)
-            {
-              partialDiagonal[r] +=
-                (gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) * this->InverseArea[v];
-            }
+            partialDiagonal[row[i]] +=
+              (gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) * this->InverseArea[v];
           }
         }
       }
@@ -314,8 +318,8 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   Eigen::VectorXd& diagonal = s.JacobianDiagonal;
   for (int64_t b = 0; b < blocks; ++b)
   {
-    const double* partialRhs = this->PartialSums.data() + 2 * b * n;
-    const double* partialDiagonal = partialRhs + n;
+    const double* partialRhs = this->PartialSums.data() + 2 * b * rows;
+    const double* partialDiagonal = partialRhs + rows;
     for (int32_t r = 0; r < n; ++r)
     {
       rhs[r] += partialRhs[r];
@@ -337,7 +341,10 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   {
     scale[r] = diagonal[r] > 0.0 && s.Diagonal[r] > 0.0 ? std::sqrt(s.Diagonal[r] / diagonal[r]) : 1.0;
   }
-  const Eigen::VectorXd mu = scale.cwiseProduct(s.Factor.solve(scale.cwiseProduct(rhs)));
+  // mu, and 0 for the free cells' row: their J is zero, and adding 0 leaves the sums' bits.
+  Eigen::VectorXd mu(rows);
+  mu.head(n) = scale.cwiseProduct(s.Factor.solve(scale.cwiseProduct(rhs)));
+  mu[n] = 0.0;
   if (s.Factor.info() != Eigen::Success || !mu.allFinite())
   {
     return false;
@@ -351,14 +358,11 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
       double d[3] = { 0, 0, 0 };
       for (int32_t i = vc.Offsets[v]; i < vc.Offsets[v + 1]; ++i)
       {
-        const int32_t r = this->Constraint[vc.Items[i]];
-        if (r >= 0)
-        {
-          const double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
-          d[0] += mu[r] * g[0];
-          d[1] += mu[r] * g[1];
-          d[2] += mu[r] * g[2];
-        }
+        const double m = mu[this->EntryRow[i]];
+        const double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
+        d[0] += m * g[0];
+        d[1] += m * g[1];
+        d[2] += m * g[2];
       }
       for (int a = 0; a < 3; ++a)
       {

@@ -91,8 +91,11 @@ private:
   std::vector<int32_t> Cells;        // constrained cells (compact index), ascending
   std::vector<int32_t> Constraint;   // per compact cell: its row among Cells, or -1
   std::vector<double> Targets;       // per row
-  // Per vertex entry of topology.VertexCells: d V(cell) / d P(v) (3 doubles).
+  // Per vertex entry of topology.VertexCells: d V(cell) / d P(v) (3 doubles; zero for a free
+  // cell), and the cell's row among Cells, or Cells.size() for a free cell: the passes over the
+  // entries add a free cell's (zero) terms into one more row instead of testing each entry.
   LargeVector<double> CellGradient;
+  LargeVector<int32_t> EntryRow;
   LargeVector<double> InverseArea; // per vertex, 1 / (1/3 of the area of its triangles)
   // Per block of vertices (Project), its partial sums of the right side and of the diagonal.
   LargeVector<double> PartialSums;
