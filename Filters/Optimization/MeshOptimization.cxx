@@ -903,7 +903,36 @@ int64_t MeshOptimizer::Step(int iteration)
 {
   const TissueTopology& topo = *this->Topology;
   const OptimizerSettings& s = this->Settings;
-  this->LastEnergy = this->Evaluate(nullptr);
+  const bool constrained =
+    s.VolumeConstraint > 0.0 && this->Volumes.NumberOfConstrainedCells() > 0;
+  bool prepared = false; // the volume correction's J and factor, from this step's positions
+  if (constrained && this->VolumeSteps == 0)
+  {
+    // Matched corners travel on their own and border vertices keep to their box faces: the
+    // volume correction holds them (the same at every step).
+    this->HeldAxes.resize(topo.NumberOfPoints);
+    this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
+      for (int64_t v = begin; v < end; ++v)
+      {
+        this->HeldAxes[v] =
+          this->CornerIndex[v] >= 0 ? 7u : static_cast<uint8_t>(this->BorderAxes[v] & 7u);
+      }
+    });
+  }
+  if (constrained && this->VolumeSteps == 0 && this->TrianglesAtPoints)
+  {
+    // The first correction's J and its factorisation need only the triangles of the current
+    // positions, which the set-up computed and the evaluation does not change: beside it.
+    this->Tasks({ [this] { this->LastEnergy = this->Evaluate(nullptr); },
+      [this, &prepared] {
+        prepared = this->Volumes.PrepareJacobian(
+          this->TriNormal.data(), this->TriArea.data(), this->HeldAxes.data(), this->For);
+      } });
+  }
+  else
+  {
+    this->LastEnergy = this->Evaluate(nullptr);
+  }
   const double* cur = this->Points.data();
   double* next = this->NewPoints.data();
   const int remaining = std::max(1, s.Iterations - iteration);
@@ -961,23 +990,11 @@ int64_t MeshOptimizer::Step(int iteration)
   });
 
   this->ClampIntoBox(cur, next);
-  if (s.VolumeConstraint > 0.0 && this->Volumes.NumberOfConstrainedCells() > 0)
+  if (constrained)
   {
-    // The smallest move that puts the volumes back (VolumeConstraint.h). Matched corners travel
-    // on their own and border vertices keep to their box faces: the same holds at every step.
-    if (this->VolumeSteps == 0)
-    {
-      this->HeldAxes.resize(topo.NumberOfPoints);
-      this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
-        for (int64_t v = begin; v < end; ++v)
-        {
-          this->HeldAxes[v] =
-            this->CornerIndex[v] >= 0 ? 7u : static_cast<uint8_t>(this->BorderAxes[v] & 7u);
-        }
-      });
-    }
-    // Evaluate left the triangles and the cells' volumes of the current positions.
-    const bool refresh = this->VolumeSteps % VolumeJacobianInterval == 0;
+    // The smallest move that puts the volumes back (VolumeConstraint.h). Evaluate left the
+    // triangles and the cells' volumes of the current positions.
+    const bool refresh = !prepared && this->VolumeSteps % VolumeJacobianInterval == 0;
     ++this->VolumeSteps;
     if (!this->Volumes.Project(cur, next, this->TriNormal.data(), this->TriArea.data(),
           this->CellVolume, this->HeldAxes.data(), s.VolumeConstraint, s.MaximumStep, refresh,

@@ -194,6 +194,170 @@ double CellVolumeConstraint::VertexJacobian(int32_t v, const double* triNormal,
   return area > 0.0 ? 1.0 / area : 0.0;
 }
 
+CellVolumeConstraint::VertexBlocks CellVolumeConstraint::Blocks() const
+{
+  // At most 64 blocks, and about 2^20 partial values of each sum.
+  const int64_t nv = this->Topology->NumberOfPoints;
+  const int64_t n = static_cast<int64_t>(this->Cells.size());
+  VertexBlocks blocks;
+  blocks.Count = std::max<int64_t>(
+    1, std::min<int64_t>({ 64, (nv + 1023) / 1024, (int64_t(1) << 20) / std::max<int64_t>(1, n) }));
+  blocks.PerBlock = (nv + blocks.Count - 1) / blocks.Count;
+  blocks.Rows = n + 1; // the constrained cells' rows, and the free cells' (EntryRow)
+  return blocks;
+}
+
+void CellVolumeConstraint::SumBlocks(const double* current, const double* next,
+  const double* triNormal, const double* triArea, const uint8_t* heldAxes,
+  const ParallelFor& parallelFor)
+{
+  const TissueTopology& topo = *this->Topology;
+  const CSR& vc = topo.VertexCells;
+  const VertexBlocks blocks = this->Blocks();
+  const int64_t nv = topo.NumberOfPoints;
+  const int64_t rows = blocks.Rows;
+  const bool refresh = triNormal != nullptr, move = next != nullptr;
+  this->PartialSums.resize(2 * static_cast<size_t>(blocks.Count * rows));
+  parallelFor(blocks.Count, [&](int64_t firstBlock, int64_t lastBlock) {
+    for (int64_t b = firstBlock; b < lastBlock; ++b)
+    {
+      double* partialRhs = this->PartialSums.data() + 2 * b * rows;
+      double* partialDiagonal = partialRhs + rows;
+      if (move)
+      {
+        std::fill(partialRhs, partialRhs + rows, 0.0);
+      }
+      if (refresh)
+      {
+        std::fill(partialDiagonal, partialDiagonal + rows, 0.0);
+      }
+      for (int64_t vi = b * blocks.PerBlock; vi < std::min(nv, (b + 1) * blocks.PerBlock); ++vi)
+      {
+        const int32_t v = static_cast<int32_t>(vi);
+        const int32_t nc = vc.Size(v);
+        double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
+        if (refresh)
+        {
+          this->InverseArea[v] = this->VertexJacobian(v, triNormal, triArea, heldAxes[v], g);
+        }
+        double d[3] = { 0, 0, 0 };
+        if (move)
+        {
+          const double* q = next + 3 * vi;
+          const double* o = current + 3 * vi;
+          d[0] = q[0] - o[0];
+          d[1] = q[1] - o[1];
+          d[2] = q[2] - o[2];
+        }
+        const int32_t* row = this->EntryRow.data() + vc.Offsets[v];
+        for (int32_t i = 0; i < nc; ++i)
+        {
+          const double* gi = g + 3 * i;
+          if (move)
+          {
+            partialRhs[row[i]] -= gi[0] * d[0] + gi[1] * d[1] + gi[2] * d[2];
+          }
+          if (refresh)
+          {
+            partialDiagonal[row[i]] +=
+              (gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) * this->InverseArea[v];
+          }
+        }
+      }
+    }
+  });
+}
+
+void CellVolumeConstraint::SumDiagonal()
+{
+  const VertexBlocks blocks = this->Blocks();
+  const int32_t n = static_cast<int32_t>(this->Cells.size());
+  Eigen::VectorXd& diagonal = this->System->JacobianDiagonal;
+  diagonal.setZero(n);
+  for (int64_t b = 0; b < blocks.Count; ++b)
+  {
+    const double* partialDiagonal = this->PartialSums.data() + (2 * b + 1) * blocks.Rows;
+    for (int32_t r = 0; r < n; ++r)
+    {
+      diagonal[r] += partialDiagonal[r];
+    }
+  }
+}
+
+bool CellVolumeConstraint::Factorize()
+{
+  const TissueTopology& topo = *this->Topology;
+  const CSR& vc = topo.VertexCells;
+  const int32_t n = static_cast<int32_t>(this->Cells.size());
+  Solver& s = *this->System;
+  // J M^-1 J^T (lower triangle), each entry (a, b) summed over the vertices of a and b in
+  // vertex order: one pass over the vertices, which reads J in its own order. In a vertex's
+  // row of cells, a >= b follows b and ascends, as column b's pattern does.
+  Eigen::SparseMatrix<double>& m = s.Matrix;
+  const int* outer = m.outerIndexPtr();
+  const int* inner = m.innerIndexPtr();
+  double* values = m.valuePtr();
+  std::fill(values, values + m.nonZeros(), 0.0);
+  for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+  {
+    for (int32_t j = vc.Offsets[v]; j < vc.Offsets[v + 1]; ++j)
+    {
+      const int32_t b = this->Constraint[vc.Items[j]];
+      if (b < 0)
+      {
+        continue;
+      }
+      const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
+      int p = outer[b];
+      for (int32_t i = j; i < vc.Offsets[v + 1]; ++i)
+      {
+        const int32_t a = this->Constraint[vc.Items[i]];
+        if (a < 0)
+        {
+          continue;
+        }
+        while (inner[p] != a)
+        {
+          ++p;
+        }
+        const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
+        values[p] += (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v];
+      }
+    }
+  }
+  // A cell all of whose vertices are held has an empty row: a unit diagonal (its mu moves
+  // nothing). A tiny relative ridge keeps the factorisation safe on near-dependent rows.
+  for (int32_t c = 0; c < n; ++c)
+  {
+    double& d = m.valuePtr()[m.outerIndexPtr()[c]]; // the diagonal leads each lower column
+    d = d > 0.0 ? d * (1.0 + 1e-10) : 1.0;
+  }
+  s.Factor.factorize(m); // reads the lower triangle; the pattern was analysed in SetTargets
+  if (s.Factor.info() != Eigen::Success)
+  {
+    return false;
+  }
+  s.Factored = true;
+  return true;
+}
+
+bool CellVolumeConstraint::PrepareJacobian(const double* triNormal, const double* triArea,
+  const uint8_t* heldAxes, const ParallelFor& parallelFor)
+{
+  if (!this->System || this->Topology == nullptr)
+  {
+    return true;
+  }
+  this->SumBlocks(nullptr, nullptr, triNormal, triArea, heldAxes, parallelFor);
+  this->SumDiagonal();
+  if (!this->System->Factored && !this->Factorize())
+  {
+    return false;
+  }
+  this->System->HaveJacobian = true;
+  return true;
+}
+
 bool CellVolumeConstraint::Project(const double* current, double* next, const double* triNormal,
   const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
   double fraction, double maximumStep, bool refreshJacobian, const ParallelFor& parallelFor)
@@ -204,132 +368,37 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   }
   const TissueTopology& topo = *this->Topology;
   const CSR& vc = topo.VertexCells;
-
   const int32_t n = static_cast<int32_t>(this->Cells.size());
-  // Fixed blocks of vertices, each with its own partial sums of the right side and of the
-  // diagonal (below), summed in block order: the bits do not depend on the threads. At most 64
-  // blocks, and about 2^20 partial values of each.
-  const int64_t nv = topo.NumberOfPoints;
-  const int64_t blocks = std::max<int64_t>(1,
-    std::min<int64_t>({ 64, (nv + 1023) / 1024, (int64_t(1) << 20) / std::max(1, n) }));
-  const int64_t perBlock = (nv + blocks - 1) / blocks;
-  const int64_t rows = n + 1; // the constrained cells' rows, and the free cells' (EntryRow)
-  this->PartialSums.resize(2 * static_cast<size_t>(blocks * rows));
-
-  // Per block of vertices: on a refresh, d V(c) / d P(v) for every cell at every vertex, zero
-  // along the held axes, and the block's part of the diagonal of J M^-1 J^T; always the block's
-  // part of J (Q - P).
-  const bool refresh = refreshJacobian || !this->System->HaveJacobian;
-  parallelFor(blocks, [&](int64_t firstBlock, int64_t lastBlock) {
-    for (int64_t b = firstBlock; b < lastBlock; ++b)
-    {
-      double* partialRhs = this->PartialSums.data() + 2 * b * rows;
-      double* partialDiagonal = partialRhs + rows;
-      std::fill(partialRhs, partialRhs + (refresh ? 2 * rows : rows), 0.0);
-      for (int64_t vi = b * perBlock; vi < std::min(nv, (b + 1) * perBlock); ++vi)
-      {
-        const int32_t v = static_cast<int32_t>(vi);
-        const int32_t nc = vc.Size(v);
-        double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
-        if (refresh)
-        {
-          this->InverseArea[v] = this->VertexJacobian(v, triNormal, triArea, heldAxes[v], g);
-        }
-        const double* q = next + 3 * vi;
-        const double* o = current + 3 * vi;
-        const double d[3] = { q[0] - o[0], q[1] - o[1], q[2] - o[2] };
-        const int32_t* row = this->EntryRow.data() + vc.Offsets[v];
-        for (int32_t i = 0; i < nc; ++i)
-        {
-          const double* gi = g + 3 * i;
-          partialRhs[row[i]] -= gi[0] * d[0] + gi[1] * d[1] + gi[2] * d[2];
-          if (refresh)
-          {
-            partialDiagonal[row[i]] +=
-              (gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) * this->InverseArea[v];
-          }
-        }
-      }
-    }
-  });
   Solver& s = *this->System;
-  if (!s.Factored)
+  // J (Q - P) and, on a refresh, J and the diagonal of J M^-1 J^T, in one pass.
+  const bool refresh = refreshJacobian || !s.HaveJacobian;
+  this->SumBlocks(current, next, refresh ? triNormal : nullptr, triArea, heldAxes, parallelFor);
+  if (refresh)
   {
-    // J M^-1 J^T (lower triangle), each entry (a, b) summed over the vertices of a and b in
-    // vertex order: one pass over the vertices, which reads J in its own order. In a vertex's
-    // row of cells, a >= b follows b and ascends, as column b's pattern does.
-    Eigen::SparseMatrix<double>& m = s.Matrix;
-    const int* outer = m.outerIndexPtr();
-    const int* inner = m.innerIndexPtr();
-    double* values = m.valuePtr();
-    std::fill(values, values + m.nonZeros(), 0.0);
-    for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
-    {
-      for (int32_t j = vc.Offsets[v]; j < vc.Offsets[v + 1]; ++j)
-      {
-        const int32_t b = this->Constraint[vc.Items[j]];
-        if (b < 0)
-        {
-          continue;
-        }
-        const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
-        int p = outer[b];
-        for (int32_t i = j; i < vc.Offsets[v + 1]; ++i)
-        {
-          const int32_t a = this->Constraint[vc.Items[i]];
-          if (a < 0)
-          {
-            continue;
-          }
-          while (inner[p] != a)
-          {
-            ++p;
-          }
-          const double* gi = this->CellGradient.data() + 3 * static_cast<int64_t>(i);
-          values[p] += (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]) * this->InverseArea[v];
-        }
-      }
-    }
-    // A cell all of whose vertices are held has an empty row: a unit diagonal (its mu moves
-    // nothing). A tiny relative ridge keeps the factorisation safe on near-dependent rows.
-    for (int32_t c = 0; c < n; ++c)
-    {
-      double& d = m.valuePtr()[m.outerIndexPtr()[c]]; // the diagonal leads each lower column
-      d = d > 0.0 ? d * (1.0 + 1e-10) : 1.0;
-    }
-    s.Factor.factorize(m); // reads the lower triangle; the pattern was analysed in SetTargets
-    if (s.Factor.info() != Eigen::Success)
-    {
-      return false;
-    }
-    s.Factored = true;
+    this->SumDiagonal();
   }
-  // Right side: -f (V - V_image) - J (Q - P), and the diagonal of J M^-1 J^T, from the blocks'
-  // partial sums.
+  if (!s.Factored && !this->Factorize())
+  {
+    return false;
+  }
+  s.HaveJacobian = true;
+  // Right side: -f (V - V_image) - J (Q - P), from the blocks' partial sums.
+  const VertexBlocks blocks = this->Blocks();
+  const int64_t rows = blocks.Rows;
   Eigen::VectorXd rhs(n);
   for (int32_t r = 0; r < n; ++r)
   {
     rhs[r] = -fraction * (volumes[this->Cells[r]] - this->Targets[r]);
   }
-  if (refresh)
-  {
-    s.JacobianDiagonal.setZero(n);
-  }
-  Eigen::VectorXd& diagonal = s.JacobianDiagonal;
-  for (int64_t b = 0; b < blocks; ++b)
+  for (int64_t b = 0; b < blocks.Count; ++b)
   {
     const double* partialRhs = this->PartialSums.data() + 2 * b * rows;
-    const double* partialDiagonal = partialRhs + rows;
     for (int32_t r = 0; r < n; ++r)
     {
       rhs[r] += partialRhs[r];
-      if (refresh)
-      {
-        diagonal[r] += partialDiagonal[r];
-      }
     }
   }
-  s.HaveJacobian = true;
+  const Eigen::VectorXd& diagonal = s.JacobianDiagonal;
   if (s.Diagonal.size() != n)
   {
     s.Diagonal = diagonal; // the diagonal the factor was made with

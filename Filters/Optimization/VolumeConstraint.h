@@ -80,11 +80,32 @@ public:
     const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
     double fraction, double maximumStep, bool refreshJacobian, const ParallelFor& parallelFor);
 
+  /// J at the positions whose triangles have `triNormal` and `triArea`, with the holds
+  /// `heldAxes`, and the factorisation, as the first Project computes them: a caller may compute
+  /// them beside other work that does not move the vertices, and the next Project, asked for no
+  /// refresh, then starts from them with the same result. Returns false if the system could not
+  /// be factorised (Project then tries again).
+  bool PrepareJacobian(const double* triNormal, const double* triArea, const uint8_t* heldAxes,
+    const ParallelFor& parallelFor);
+
   /// Mean of |V(c) - V_image(c)| / V_image(c) over the constrained cells (0 without any).
   double MeanRelativeError(const std::vector<double>& volumes) const;
 
 private:
   struct Solver;
+  // Fixed blocks of vertices, each with its own partial sums of the right side and of the
+  // diagonal, summed in block order: the bits do not depend on the threads.
+  struct VertexBlocks
+  {
+    int64_t Count = 1, PerBlock = 0, Rows = 1; // Rows: per block and sum
+  };
+  VertexBlocks Blocks() const;
+  // Per block into PartialSums: with `next`, its part of J (Q - P); with `triNormal`, J at its
+  // vertices first (CellGradient, InverseArea) and its part of the diagonal of J M^-1 J^T.
+  void SumBlocks(const double* current, const double* next, const double* triNormal,
+    const double* triArea, const uint8_t* heldAxes, const ParallelFor& parallelFor);
+  void SumDiagonal(); // the blocks' parts of the diagonal into Solver::JacobianDiagonal
+  bool Factorize();   // J M^-1 J^T from CellGradient, and its factor
   double VertexJacobian(int32_t v, const double* triNormal, const double* triArea,
     uint8_t heldAxes, double* g) const;
   const TissueTopology* Topology = nullptr;

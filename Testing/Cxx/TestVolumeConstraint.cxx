@@ -2,8 +2,8 @@
 // The optimiser's volume constraint (VolumeConstraint.h) on hand-built conformal tissues: the
 // batch closedness test agrees with the per-cell one, the correction brings every cell to its
 // target, it holds the volumes against the full energy, it never moves a vertex along a held
-// axis, a Jacobian kept from an earlier step still brings the volumes to their targets, and open
-// cells stay free.
+// axis, a Jacobian kept from an earlier step still brings the volumes to their targets, one
+// prepared ahead gives the same correction, and open cells stay free.
 #include "MeshOptimization.h"
 #include "TestMeshOptimizationGrid.h"
 #include "TissueTopology.h"
@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -396,6 +397,47 @@ TEST(VolumeConstraint, AJacobianKeptFromAnEarlierStepStillReachesTheTargets)
       EXPECT_EQ(p[3 * v], start[3 * v]) << "vertex " << v;
     }
   }
+}
+
+TEST(VolumeConstraint, AJacobianPreparedAheadGivesTheBitsOfTheFirstCorrection)
+{
+  // The optimiser computes the first J and its factor beside the first evaluation
+  // (PrepareJacobian); the correction that follows, without a refresh, must be the one a first
+  // call with a refresh gives, bit for bit, and so must the next one with the J kept.
+  DirectCall call;
+  const TissueTopology& topo = call.S.Topology;
+  const std::vector<double>& p = call.S.Grid.Points;
+  const std::vector<double> volumes = CellVolumes(topo, p.data());
+  std::vector<double> moved = p; // a planned move, as the energy step would give
+  Perturb(moved, 0.2, 5);
+  std::vector<std::vector<double>> results;
+  for (const bool prepare : { false, true })
+  {
+    CellVolumeConstraint constraint;
+    ASSERT_GT(constraint.SetTargets(topo, call.Targets), 0);
+    if (prepare)
+    {
+      ASSERT_TRUE(constraint.PrepareJacobian(
+        call.Normals.data(), call.Areas.data(), call.Held.data(), SequentialFor));
+    }
+    std::vector<double> next = moved;
+    ASSERT_TRUE(constraint.Project(p.data(), next.data(), call.Normals.data(), call.Areas.data(),
+      volumes, call.Held.data(), 1.0, 1e300, !prepare, SequentialFor));
+    std::vector<double> again = next;
+    ASSERT_TRUE(constraint.Project(next.data(), again.data(), nullptr, nullptr,
+      CellVolumes(topo, next.data()), call.Held.data(), 1.0, 1e300, false, SequentialFor));
+    next.insert(next.end(), again.begin(), again.end());
+    results.push_back(next);
+  }
+  ASSERT_EQ(results[0].size(), results[1].size());
+  int64_t differ = 0;
+  for (size_t i = 0; i < results[0].size(); ++i)
+  {
+    differ += std::memcmp(&results[0][i], &results[1][i], sizeof(double)) != 0;
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_NE(results[0], std::vector<double>(results[0].size(), 0.0));
+  EXPECT_LT(MeanError(topo, results[1].data() + p.size(), call.Targets), 2e-3);
 }
 
 TEST(VolumeConstraint, OpenCellsAndBadTargetsStayFree)
