@@ -74,8 +74,8 @@ public:
   /// their target (fragments cut by the image border) then reach it over several steps instead of
   /// overshooting it. With `refreshJacobian` false, J is the one of the last refresh, with that
   /// refresh's holds (this call's holds still stop the correction), and `triNormal` and `triArea`
-  /// are not read; the first call always computes J. Returns false if the system could not be
-  /// solved (then `next` is unchanged).
+  /// are not read; the first call computes J unless PrepareJacobian did. Returns false if the
+  /// system could not be solved (then `next` is unchanged).
   bool Project(const double* current, double* next, const double* triNormal,
     const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
     double fraction, double maximumStep, bool refreshJacobian, const ParallelFor& parallelFor);
@@ -118,7 +118,7 @@ private:
   LargeVector<double> CellGradient;
   LargeVector<int32_t> EntryRow;
   LargeVector<double> InverseArea; // per vertex, 1 / (1/3 of the area of its triangles)
-  // Per block of vertices (Project), its partial sums of the right side and of the diagonal.
+  // Per block of vertices (SumBlocks), its partial sums of the right side and of the diagonal.
   LargeVector<double> PartialSums;
   // Per entry of topology.VertexTriangles: the places of the triangle's two cells among the
   // vertex's cells (VertexCells), 255 for a cell left free.
