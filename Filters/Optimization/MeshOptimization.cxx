@@ -214,8 +214,9 @@ void MeshOptimizer::BuildPlaneGroups()
   auto normal = [this](int32_t t) {
     return Vec3::From(this->InitialNormal.data() + 3 * static_cast<int64_t>(t));
   };
-  auto exterior = [&](int32_t t) {
-    const auto& cells = topo.TriangleCells[t];
+  // From the interface's own cells, read in order, rather than from one of its triangles.
+  auto exterior = [&](int32_t i) {
+    const auto& cells = topo.Interfaces[i];
     return cells[0] == topo.Exterior || cells[1] == topo.Exterior;
   };
   const int32_t ni = static_cast<int32_t>(topo.Interfaces.size());
@@ -238,7 +239,7 @@ void MeshOptimizer::BuildPlaneGroups()
     {
       continue;
     }
-    if (!exterior(*byInterface.Begin(i)))
+    if (!exterior(i))
     {
       // A wall between two cells: one plane.
       for (const int32_t* t = byInterface.Begin(i); t != byInterface.End(i); ++t)
