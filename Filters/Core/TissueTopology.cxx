@@ -369,6 +369,12 @@ void TissueTopology::BuildEdges()
     const auto triangleOf = [](uint64_t key) {
       return static_cast<int32_t>((key >> TriangleShift) & 0x7fffffffu);
     };
+    // The edge (v, u), after its triangles.
+    const auto endEdge = [&](int32_t u, uint8_t cellCount) {
+      this->Edges.push_back({ v, u });
+      this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));
+      this->EdgeCellCount.push_back(cellCount);
+    };
     for (size_t i = 0; i < around.size();)
     {
       const int32_t e = static_cast<int32_t>(this->Edges.size());
@@ -401,10 +407,7 @@ void TissueTopology::BuildEdges()
             uint8_t& closed = this->Closed[c];
             closed = !closedHere ? 0 : (closed == 2 ? 1 : closed);
           }
-          this->Edges.push_back({ v, other(around[i]) });
-          this->EdgeTriangles.Offsets.push_back(
-            static_cast<int32_t>(this->EdgeTriangles.Items.size()));
-          this->EdgeCellCount.push_back(2);
+          endEdge(other(around[i]), 2);
           i = j;
           continue;
         }
@@ -441,10 +444,8 @@ void TissueTopology::BuildEdges()
         uint8_t& closed = this->Closed[cells[u]];
         closed = uses[cells[u]] != Forward + Backward ? 0 : (closed == 2 ? 1 : closed);
       }
-      this->Edges.push_back({ v, other(around[i]) });
-      this->EdgeTriangles.Offsets.push_back(static_cast<int32_t>(this->EdgeTriangles.Items.size()));
       // More than 16 cells around one edge does not occur in a tissue; the count saturates there.
-      this->EdgeCellCount.push_back(static_cast<uint8_t>(std::min<size_t>(16, distinct)));
+      endEdge(other(around[i]), static_cast<uint8_t>(std::min<size_t>(16, distinct)));
       i = j;
     }
   }
