@@ -55,6 +55,13 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   }
   const CSR& vc = topology.VertexCells;
   const CSR& vt = topology.VertexTriangles;
+  const int32_t n = static_cast<int32_t>(this->Cells.size());
+  this->EntryRow.resize(vc.Items.size());
+  for (size_t e = 0; e < vc.Items.size(); ++e)
+  {
+    const int32_t r = this->Constraint[vc.Items[e]];
+    this->EntryRow[e] = r >= 0 ? r : n;
+  }
   // The slots: each of the vertex's cells marks its place (255 when free) in a per-cell array,
   // which its triangles' cells then read, without a search.
   this->TriangleCellSlots.resize(vt.Items.size());
@@ -67,7 +74,8 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
       for (int32_t i = 0; i < nc; ++i)
       {
         const int32_t cell = vc.Begin(v)[i];
-        slotOf[cell] = this->Constraint[cell] >= 0 ? static_cast<uint8_t>(i) : uint8_t(255);
+        const bool free = this->EntryRow[vc.Offsets[v] + i] == n;
+        slotOf[cell] = free ? uint8_t(255) : static_cast<uint8_t>(i);
       }
       for (int32_t e = vt.Offsets[v]; e < vt.Offsets[v + 1]; ++e)
       {
@@ -84,13 +92,6 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
   this->InverseArea.assign(topology.NumberOfPoints, 0.0);
   this->System.reset(new Solver);
 
-  const int32_t n = static_cast<int32_t>(this->Cells.size());
-  this->EntryRow.resize(vc.Items.size());
-  for (size_t e = 0; e < vc.Items.size(); ++e)
-  {
-    const int32_t r = this->Constraint[vc.Items[e]];
-    this->EntryRow[e] = r >= 0 ? r : n;
-  }
   // Pattern of the lower triangle of J M^-1 J^T, column by column: column b holds b and the
   // constrained cells a > b that share a vertex with b, ascending. Two cells share a vertex
   // where they share a triangle (an interface), or where a third cell meets them: so the pairs
@@ -112,14 +113,14 @@ int64_t CellVolumeConstraint::SetTargets(const TissueTopology& topology,
     {
       continue;
     }
-    for (const int32_t* j = vc.Begin(v); j != vc.End(v); ++j)
+    for (int32_t j = vc.Offsets[v]; j < vc.Offsets[v + 1]; ++j)
     {
-      const int32_t b = this->Constraint[*j];
-      for (const int32_t* i = j + 1; b >= 0 && i != vc.End(v); ++i)
+      const int32_t b = this->EntryRow[j];
+      for (int32_t i = j + 1; b < n && i < vc.Offsets[v + 1]; ++i)
       {
-        if (this->Constraint[*i] >= 0)
+        if (this->EntryRow[i] < n)
         {
-          candidates.emplace_back(b, this->Constraint[*i]);
+          candidates.emplace_back(b, this->EntryRow[i]);
         }
       }
     }
@@ -302,17 +303,17 @@ bool CellVolumeConstraint::Factorize()
   {
     for (int32_t j = vc.Offsets[v]; j < vc.Offsets[v + 1]; ++j)
     {
-      const int32_t b = this->Constraint[vc.Items[j]];
-      if (b < 0)
+      const int32_t b = this->EntryRow[j];
+      if (b == n)
       {
-        continue;
+        continue; // a free cell
       }
       const double* gj = this->CellGradient.data() + 3 * static_cast<int64_t>(j);
       int p = outer[b];
       for (int32_t i = j; i < vc.Offsets[v + 1]; ++i)
       {
-        const int32_t a = this->Constraint[vc.Items[i]];
-        if (a < 0)
+        const int32_t a = this->EntryRow[i];
+        if (a == n)
         {
           continue;
         }
