@@ -205,11 +205,9 @@ public:
   static constexpr uint8_t ClampToBox = 8; // BorderAxes flag: an exterior vertex, kept in the box
   int64_t NumberOfMatchedCorners() const { return this->NumberOfMatched; }
 
-  /// Derived adjacency (exposed for tests): the plane each triangle is fitted to (-1 for none),
-  /// the planes of each vertex, junction neighbours of each vertex. A plane is that of a wall
-  /// between two cells, or of one patch of a cell's outer surface (split at creases; see
-  /// BuildPlaneGroups).
-  const LargeVector<int32_t>& GetFitPlanes() const { return this->FitPlane; }
+  /// Derived adjacency (exposed for tests): the planes of each vertex, junction neighbours of
+  /// each vertex. A plane is that of a wall between two cells, or of one patch of a cell's outer
+  /// surface (split at creases; see BuildPlaneGroups).
   const CSR& GetVertexInterfaces() const { return this->VertexInterfaces; }
   const CSR& GetJunctionNeighbors() const { return this->JunctionNeighbors; }
   /// Planes of the last evaluation, and the interface (TissueTopology::Interfaces) of each.
