@@ -85,6 +85,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
 {
   this->TrianglesAtPoints = false;
   this->AreasAtPoints = false;
+  this->ChunkSumsBuilt = false;
   if (count != 3 * static_cast<size_t>(topology.NumberOfPoints))
   {
     error = "the point array does not match the topology";
@@ -173,11 +174,12 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
                  this->BuildCornerRows();
                  // The input triangles are the reference of the safeguard, of the defect
                  // counts and of the outer-surface patches (BuildPlaneGroups).
-                 this->InitialMeanArea = this->TriangleTerms(this->Points.data());
+                 this->InitialMeanArea = this->TriangleTerms(this->Points.data(), true);
                  this->TrianglesAtPoints = true; // the first evaluation uses them
                  this->InitialNormal = this->TriNormal;
                  this->InitialArea = this->TriArea;
                  this->BuildPlaneAdjacency();
+                 this->BuildPlaneSums();
                },
     [this, nt, nv] {
       this->TriBad.assign(nt, 0);
@@ -194,6 +196,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
     [this, &topology, &cellVolumeTargets] {
       this->Volumes.SetTargets(topology, cellVolumeTargets, this->For);
     } });
+  this->ChunkSumsBuilt = true;
   return true;
 }
 
@@ -204,9 +207,11 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
 // triangles that turn a little at each edge, and a test between neighbours joined the two sides
 // through them. A cell cut flat by the end of the segmentation has a dome face and a base face at
 // about 90 degrees: one plane through both lay between them and pulled the vertices of both off
-// the tissue (fins along the rim, 5-9 voxels out on the bundled sample). Patches are numbered in
-// the order of their interface, then of their seed triangle, so the grouping does not depend on
-// threads.
+// the tissue (fins along the rim, 5-9 voxels out on the bundled sample). The planes are then
+// numbered in the order of their first triangle, so the grouping does not depend on threads, and
+// the planes come in the order of the triangles and vertices, which is spatial (MortonOrder):
+// each thread of the triangle pass fits, and each of the vertex pass reads, planes of its own
+// part of the array (see ChunkGroupSums.h for why that matters).
 void MeshOptimizer::BuildPlaneGroups()
 {
   const TissueTopology& topo = *this->Topology;
@@ -283,6 +288,21 @@ void MeshOptimizer::BuildPlaneGroups()
       }
     }
   }
+  // Renumbered in the order of their first triangle.
+  const int32_t planes = static_cast<int32_t>(this->PlaneInterface.size());
+  std::vector<int32_t> renumbered(planes, -1);
+  std::vector<int32_t> planeInterface(planes);
+  int32_t next = 0;
+  for (int32_t& p : this->TrianglePlane)
+  {
+    if (renumbered[p] < 0)
+    {
+      planeInterface[next] = this->PlaneInterface[p];
+      renumbered[p] = next++;
+    }
+    p = renumbered[p];
+  }
+  this->PlaneInterface.swap(planeInterface);
 }
 
 // The planes' triangles and each vertex's planes.
@@ -342,6 +362,40 @@ void MeshOptimizer::BuildPlaneAdjacency()
         }
       }
     });
+}
+
+// The planes' sums per chunk of triangles (PlaneSums), each triangle's side of its plane, and
+// each cell's planes.
+void MeshOptimizer::BuildPlaneSums()
+{
+  const TissueTopology& topo = *this->Topology;
+  const int32_t nt = topo.NumberOfTriangles;
+  static_assert(PlaneSideFitted == 1 && PlaneSideFlipped == 2,
+    "AddToPlaneSums reads the side's bits as weights");
+  const int32_t planes = static_cast<int32_t>(this->PlaneInterface.size());
+  this->PlaneSums.Build(
+    nt, TriangleChunk, planes, [this](int64_t t) { return this->TrianglePlane[t]; });
+  this->PlaneSide.resize(nt);
+  this->PlaneFitCount.assign(planes, 0);
+  this->PlaneVolume.assign(planes, 0.0);
+  for (int32_t t = 0; t < nt; ++t)
+  {
+    const int32_t p = this->TrianglePlane[t];
+    const bool fitted = this->FitPlane[t] >= 0;
+    const bool flipped = topo.TriangleCells[t][0] != topo.Interfaces[this->PlaneInterface[p]][0];
+    this->PlaneSide[t] =
+      static_cast<uint8_t>((fitted ? PlaneSideFitted : 0) | (flipped ? PlaneSideFlipped : 0));
+    this->PlaneFitCount[p] += fitted ? 1 : 0;
+  }
+  IndexPairs pairs;
+  pairs.reserve(2 * static_cast<size_t>(planes));
+  for (int32_t p = 0; p < planes; ++p)
+  {
+    const auto& cells = topo.Interfaces[this->PlaneInterface[p]];
+    pairs.emplace_back(cells[0], p + 1);
+    pairs.emplace_back(cells[1], -(p + 1));
+  }
+  FillCSR(this->CellPlanes, static_cast<int32_t>(topo.Labels.size()), pairs);
 }
 
 // Each vertex's junction neighbours and its place in each of its triangles.
@@ -493,6 +547,29 @@ void ForEachTriangleBlock(const TissueTopology& topo, const double* points,
     }
   });
 }
+
+// Adds a triangle (lane l of `block`, whose corners it reads) into its plane's sums of its chunk
+// (`sums`, MeshOptimizer::PlaneSums): when it is fitted to the plane, its unit normal and its
+// barycentre (else zeros); and its volume, negated when its first cell is its interface's
+// second (`side`, MeshOptimizer::PlaneSide).
+inline void AddToPlaneSums(double* sums, uint8_t side, const TriangleBlock& block, int l,
+  const double normal[3], double volume)
+{
+  constexpr double third = 1.0 / 3.0;
+  // Weights instead of selects: the module is built with trapping math, under which a select
+  // of a computed value compiles to a branch, and whether a triangle is fitted is not
+  // predictable. Times 1 is exact, times 0 adds a zero.
+  const double fitted = static_cast<double>(side & 1u);
+  const double sign = 1.0 - static_cast<double>(side & 2u);
+  const double add[8] = { normal[0] * fitted, normal[1] * fitted, normal[2] * fitted,
+    volume * sign, (block.Corner[0][l] + block.Corner[3][l] + block.Corner[6][l]) * third * fitted,
+    (block.Corner[1][l] + block.Corner[4][l] + block.Corner[7][l]) * third * fitted,
+    (block.Corner[2][l] + block.Corner[5][l] + block.Corner[8][l]) * third * fitted, 0.0 };
+  for (int k = 0; k < 8; ++k)
+  {
+    sums[k] += add[k];
+  }
+}
 } // namespace
 
 // The area of every triangle at `points` into TriArea, and their sums per chunk into ChunkAreas;
@@ -531,7 +608,12 @@ void MeshOptimizer::TriangleAreas(const double* points, bool testFoldOvers)
           this->TriBad[t0 + l] = bad;
           any |= bad;
         }
-        this->ChunkBad[c] |= any;
+        // Written only when set: the chunks' flags share a cache line, and a store into it from
+        // every block made the two threads' caches pass that line to and fro.
+        if (any)
+        {
+          this->ChunkBad[c] = 1;
+        }
       }
     });
 }
@@ -545,7 +627,7 @@ void MeshOptimizer::TriangleAreas(const double* points, bool testFoldOvers)
 // vertices to gather, saves both the stores and the gather's scattered reads. The energies are
 // summed per chunk (TriangleChunk) rather than stored per triangle: the pass is limited by what
 // it writes.
-double MeshOptimizer::TriangleTerms(const double* points)
+double MeshOptimizer::TriangleTerms(const double* points, bool store)
 {
   const TissueTopology& topo = *this->Topology;
   const double wq3 = this->Settings.QualityWeight / 3.0;
@@ -566,8 +648,19 @@ double MeshOptimizer::TriangleTerms(const double* points)
   double* qualitySums = this->ChunkSums.data();
   double* sizeSums = qualitySums + chunks;
   std::fill(this->TriangleForce.begin(), this->TriangleForce.end(), 0.0);
+  // The planes' sums (normals, barycentres, volumes) are taken here, from the results in hand,
+  // once the set-up has built them; before that (the set-up's own pass) the volumes and normals
+  // are stored for SumStoredTriangles. The normals are stored otherwise only when asked for (the volume
+  // constraint's Jacobian reads them at its refreshes): fewer stores, and the pass is bound by
+  // its stores.
+  const bool sums = this->ChunkSumsBuilt;
+  const bool normals = store || !sums;
   ForEachTriangleBlock(topo, points, this->For,
     [&](int64_t c, int64_t t0, int count, TriangleBlock& block) {
+      if (sums && t0 == c * TriangleChunk)
+      {
+        this->PlaneSums.ClearChunk(c);
+      }
       for (int l = 0; l < TriangleBlock::Size; ++l)
       {
         block.Area[l] = this->TriArea[t0 + (l < count ? l : 0)]; // as the corners' lanes
@@ -580,10 +673,22 @@ double MeshOptimizer::TriangleTerms(const double* points)
         double unused;
         quality += block.EnergyQ[l];
         size += TriangleSizeEnergy(block.Area[l], meanArea, unused);
-        this->TriVolume[t] = block.Volume[l];
-        for (int j = 0; j < 3; ++j)
+        if (!sums)
         {
-          this->TriNormal[3 * t + j] = block.Normal[j][l];
+          this->TriVolume[t] = block.Volume[l];
+        }
+        if (normals)
+        {
+          for (int j = 0; j < 3; ++j)
+          {
+            this->TriNormal[3 * t + j] = block.Normal[j][l];
+          }
+        }
+        if (sums)
+        {
+          const double normal[3] = { block.Normal[0][l], block.Normal[1][l], block.Normal[2][l] };
+          AddToPlaneSums(this->PlaneSums.ItemValues(t), this->PlaneSide[t], block, l, normal,
+            block.Volume[l]);
         }
         for (int k = 0; k < 3; ++k)
         {
@@ -664,21 +769,65 @@ void MeshOptimizer::SampleField(const double* points)
   });
 }
 
-// The cells' volumes at the positions of the last TriangleTerms, summed in triangle order.
-// Sequential: a sum per cell over its triangles (in parallel) reads the triangles' volumes out of
-// order, which on large meshes costs more than this pass.
-void MeshOptimizer::SumCellVolumes()
+// The chunks' sums from the triangles the set-up computed (TriNormal, TriVolume), for the first
+// evaluation, which does not redo them: the same values added in the same order as
+// TriangleTerms adds them.
+void MeshOptimizer::SumStoredTriangles(const double* points)
 {
-  const TissueTopology& topo = *this->Topology;
-  std::fill(this->CellVolume.begin(), this->CellVolume.end(), 0.0);
-  for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
+  ForEachTriangleBlock(*this->Topology, points, this->For,
+    [&](int64_t c, int64_t t0, int count, TriangleBlock& block) {
+      if (t0 == c * TriangleChunk)
+      {
+        this->PlaneSums.ClearChunk(c);
+      }
+      for (int l = 0; l < count; ++l)
+      {
+        const int64_t t = t0 + l;
+        AddToPlaneSums(this->PlaneSums.ItemValues(t), this->PlaneSide[t], block, l,
+          this->TriNormal.data() + 3 * t, this->TriVolume[t]);
+      }
+    });
+}
+
+// The planes of this evaluation and the cells' volumes, from the chunks' sums (each plane's and
+// cell's chunks added in order: the same bits for any number of threads).
+double MeshOptimizer::FitPlanesAndSumVolumes()
+{
+  const int32_t planes = static_cast<int32_t>(this->PlaneInterface.size());
+  this->Planes.resize(planes);
+  this->For(planes, [&](int64_t begin, int64_t end) {
+    for (int64_t p = begin; p < end; ++p)
+    {
+      double sum[8];
+      this->PlaneSums.SumGroup(static_cast<int32_t>(p), sum);
+      this->Planes[p] = PlaneFromSums(
+        Vec3(sum[0], sum[1], sum[2]), Vec3(sum[4], sum[5], sum[6]), this->PlaneFitCount[p]);
+      this->PlaneVolume[p] = sum[3];
+    }
+  });
+  if (this->Volumes.NumberOfConstrainedCells() == 0)
   {
-    this->CellVolume[topo.TriangleCells[t][0]] += this->TriVolume[t];
-    this->CellVolume[topo.TriangleCells[t][1]] -= this->TriVolume[t];
+    return 0.0;
   }
+  const int32_t cells = static_cast<int32_t>(this->CellVolume.size());
+  for (int32_t c = 0; c < cells; ++c)
+  {
+    double volume = 0.0;
+    for (const int32_t* p = this->CellPlanes.Begin(c); p != this->CellPlanes.End(c); ++p)
+    {
+      volume += *p > 0 ? this->PlaneVolume[*p - 1] : -this->PlaneVolume[-*p - 1];
+    }
+    this->CellVolume[c] = volume;
+  }
+  return this->Volumes.MeanRelativeError(this->CellVolume);
 }
 
 EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
+{
+  return this->EvaluateTerms(gradient, true);
+}
+
+EnergyValues MeshOptimizer::EvaluateTerms(std::vector<double>* gradient, bool storeNormals)
 {
   const TissueTopology& topo = *this->Topology;
   const OptimizerSettings& s = this->Settings;
@@ -686,27 +835,18 @@ EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
 
   // The image first: its reads evict the triangles' results from the caches.
   this->SampleField(points);
-  // The triangles' terms of the current positions, unless the set-up just computed them.
-  if (!this->TrianglesAtPoints)
+  // The triangles' terms of the current positions, unless the set-up just computed them, and
+  // the chunks' sums of the planes and cells.
+  if (this->TrianglesAtPoints)
   {
-    this->TriangleTerms(points);
+    this->SumStoredTriangles(points);
+  }
+  else
+  {
+    this->TriangleTerms(points, storeNormals);
   }
   this->TrianglesAtPoints = false;
-  // The cells' volumes and the planes, two sequential passes over the triangles just computed,
-  // side by side.
-  double volumeError = 0.0;
-  this->Tasks({ [&] {
-                 if (this->Volumes.NumberOfConstrainedCells() > 0)
-                 {
-                   this->SumCellVolumes();
-                   volumeError = this->Volumes.MeanRelativeError(this->CellVolume);
-                 }
-               },
-    [&] {
-      FitInterfacePlanes(this->FitPlane.data(), topo.NumberOfTriangles,
-        static_cast<int32_t>(this->PlaneInterface.size()), this->TriNormal.data(),
-        topo.Triangles.data(), points, this->Planes);
-    } });
+  const double volumeError = this->FitPlanesAndSumVolumes();
   // Per vertex: every other term from its own adjacency, and its triangles' sum.
   this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
     for (int64_t vi = begin; vi < end; ++vi)
@@ -932,7 +1072,9 @@ int64_t MeshOptimizer::Step(int iteration)
   }
   else
   {
-    this->LastEnergy = this->Evaluate(nullptr);
+    // The triangles' normals are needed only where the correction refreshes its Jacobian.
+    this->LastEnergy = this->EvaluateTerms(
+      nullptr, constrained && this->VolumeSteps % VolumeJacobianInterval == 0);
   }
   const double* cur = this->Points.data();
   double* next = this->NewPoints.data();

@@ -66,6 +66,7 @@
 #ifndef TissueMeshMeshOptimization_h
 #define TissueMeshMeshOptimization_h
 
+#include "ChunkGroupSums.h"
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
 #include "LargeVector.h"
@@ -225,10 +226,15 @@ private:
   void BuildVertexAdjacency();
   void BuildPlaneGroups();
   void BuildCornerRows();
-  double TriangleTerms(const double* points); // returns the mean triangle area
+  void BuildPlaneSums();
+  // Returns the mean triangle area; stores the unit normals (and, before the chunks' sums are
+  // built, the volumes) only when `store` is set.
+  double TriangleTerms(const double* points, bool store);
+  EnergyValues EvaluateTerms(std::vector<double>* gradient, bool storeNormals);
+  void SumStoredTriangles(const double* points);
+  double FitPlanesAndSumVolumes(); // returns the mean relative volume error
   void TriangleAreas(const double* points, bool testFoldOvers);
   void SampleField(const double* points);
-  void SumCellVolumes();
   bool IsBad(int32_t t, const double* points) const;
   void ClampIntoBox(const double* cur, double* next);
   void ListClampedVertices();
@@ -264,7 +270,21 @@ private:
   LargeVector<int32_t> CornerRow;   // per triangle corner: its row of TriangleForce
   LargeVector<int32_t> SplitVertex; // vertices with a row per chunk, ascending
   LargeVector<int32_t> SplitRows;   // their rows: SplitRows[i] .. SplitRows[i + 1]
-  LargeVector<double> TriVolume; // signed volume of the tetrahedron (VolumeOrigin, triangle)
+  // Signed volume of the tetrahedron (VolumeOrigin, triangle), stored by the set-up's triangle
+  // pass for the first evaluation (SumStoredTriangles).
+  LargeVector<double> TriVolume;
+  // Per plane and chunk of triangles (ChunkGroupSums.h), the sums over the plane's triangles of
+  // the unit normals and barycentres of those fitted to it, and of their volumes as seen from the
+  // first cell of its interface; the cells' volumes are then those of their planes. Built in
+  // Setup, taken in each triangle pass after it.
+  ChunkGroupSums<8> PlaneSums; // normal, volume, barycentre, 0
+  bool ChunkSumsBuilt = false;
+  LargeVector<uint8_t> PlaneSide; // per triangle: PlaneSideFitted | PlaneSideFlipped
+  static constexpr uint8_t PlaneSideFitted = 1;  // fitted to its plane (FitPlane)
+  static constexpr uint8_t PlaneSideFlipped = 2; // its first cell is its interface's second
+  std::vector<int32_t> PlaneFitCount; // per plane, its fitted triangles
+  std::vector<double> PlaneVolume;    // per plane, the sum of its triangles' signed volumes
+  CSR CellPlanes; // per cell: p + 1 for a plane whose interface's first cell it is, else -(p + 1)
   double VolumeOrigin[3] = { 0, 0, 0 };
   std::vector<double> CellVolume; // per compact cell, at the current positions
   CellVolumeConstraint Volumes;

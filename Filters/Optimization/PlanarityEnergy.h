@@ -17,10 +17,8 @@
 
 #include "Vec3.h"
 
-#include <array>
 #include <cmath>
 #include <cstdint>
-#include <vector>
 
 namespace tissuemesh
 {
@@ -53,14 +51,18 @@ inline double PlaneEnergy(const Vec3& p, const InterfacePlane& plane, Vec3& grad
   return ad - 0.5;
 }
 
-/// Fits the plane of every interface through the mean of its triangles' barycentres, normal to
-/// the mean of their unit normals (3 doubles per triangle); the barycentres are taken from
-/// `triangles` (3 vertex ids each) and `points` (x, y, z per vertex). `fitPlane` gives, for each
-/// of the `triangleCount` triangles, the plane it is fitted to, or -1; `planes` is resized to
-/// `planeCount`. One pass in triangle order, each plane summing its triangles in ascending order.
-void FitInterfacePlanes(const int32_t* fitPlane, int64_t triangleCount, int32_t planeCount,
-  const double* unitNormals, const std::array<int32_t, 3>* triangles, const double* points,
-  std::vector<InterfacePlane>& planes);
+/// The plane of an interface from the sums, over its `count` fitted triangles, of their unit
+/// normals and of their barycentres: normal = the normalised mean normal, point = the mean
+/// barycentre (DESIGN). Normals that cancel (mean normal shorter than 1e-6) define no plane.
+inline InterfacePlane PlaneFromSums(const Vec3& normalSum, const Vec3& pointSum, int32_t count)
+{
+  InterfacePlane plane;
+  const double len = Norm(normalSum);
+  plane.Valid = count > 0 && len > 1e-6 * count;
+  plane.Normal = plane.Valid ? normalSum * (1.0 / len) : Vec3();
+  plane.Point = count > 0 ? pointSum * (1.0 / count) : Vec3();
+  return plane;
+}
 } // namespace tissuemesh
 
 #endif

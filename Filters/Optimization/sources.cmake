@@ -6,11 +6,11 @@ list(APPEND sources
   Optimization/CornerMatching.cxx
   Optimization/GradientEnergy.cxx
   Optimization/MeshOptimization.cxx
-  Optimization/PlanarityEnergy.cxx
   Optimization/SpatialOrder.cxx
   Optimization/TriangleBlock.cxx
   Optimization/VolumeConstraint.cxx)
 list(APPEND private_headers
+  Optimization/ChunkGroupSums.h
   Optimization/CornerMatching.h
   Optimization/GradientEnergy.h
   Optimization/LineEnergy.h

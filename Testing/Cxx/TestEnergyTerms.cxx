@@ -2,6 +2,7 @@
 // The optimiser's energy terms, without VTK: every analytic gradient against central finite
 // differences (random triangles, small hand-built tissues, a smooth field sampled on a grid),
 // and each term alone lowering its own energy on a perturbed tissue.
+#include "ChunkGroupSums.h"
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
 #include "LineEnergy.h"
@@ -626,6 +627,106 @@ TEST(EnergyTerms, AnEvaluationAfterTheGuardGivesTheBitsOfAFreshOne)
   }
   EXPECT_GT(cancelled, 0) << "the guard must have moved vertices back";
   std::printf("%lld moves cancelled in 6 steps\n", static_cast<long long>(cancelled));
+}
+
+// Per-chunk sums of items into groups, added per group in chunk order: the same values as sums
+// taken item by item (to round-off), the same bits whichever order the chunks are filled in (as
+// the threads of a parallel pass fill them), and each group's item count.
+TEST(ChunkGroupSums, GiveTheGroupSumsWhateverTheOrderOfTheChunks)
+{
+  constexpr int64_t items = 10000, chunk = 256;
+  constexpr int32_t groups = 300;
+  std::mt19937 rng(5);
+  std::vector<int32_t> group(items);
+  std::vector<double> value(2 * items);
+  for (int64_t i = 0; i < items; ++i)
+  {
+    // Runs of one group, as the triangles of one wall come in runs, and scattered repeats.
+    group[i] = i % 7 == 0 ? static_cast<int32_t>(rng() % groups) : static_cast<int32_t>((i / 40) % groups);
+    value[2 * i] = std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+    value[2 * i + 1] = std::uniform_real_distribution<double>(0.0, 1e6)(rng);
+  }
+  ChunkGroupSums<2> forward, backward;
+  forward.Build(items, chunk, groups, [&](int64_t i) { return group[i]; });
+  backward.Build(items, chunk, groups, [&](int64_t i) { return group[i]; });
+  const int64_t chunks = (items + chunk - 1) / chunk;
+  auto fill = [&](ChunkGroupSums<2>& sums, int64_t c) {
+    sums.ClearChunk(c);
+    for (int64_t i = c * chunk; i < std::min(items, (c + 1) * chunk); ++i)
+    {
+      double* v = sums.ItemValues(i);
+      v[0] += value[2 * i];
+      v[1] += value[2 * i + 1];
+    }
+  };
+  for (int64_t c = 0; c < chunks; ++c)
+  {
+    fill(forward, c);
+    fill(backward, chunks - 1 - c);
+  }
+  std::vector<double> direct(2 * groups, 0.0);
+  std::vector<int32_t> count(groups, 0);
+  for (int64_t i = 0; i < items; ++i)
+  {
+    direct[2 * group[i]] += value[2 * i];
+    direct[2 * group[i] + 1] += value[2 * i + 1];
+    ++count[group[i]];
+  }
+  ASSERT_EQ(forward.NumberOfGroups(), groups);
+  EXPECT_GT(forward.NumberOfSlots(), groups); // groups that span chunks have several slots
+  EXPECT_LT(forward.NumberOfSlots(), items / 5);
+  for (int32_t g = 0; g < groups; ++g)
+  {
+    double a[2], b[2];
+    forward.SumGroup(g, a);
+    backward.SumGroup(g, b);
+    EXPECT_EQ(a[0], b[0]) << "group " << g;
+    EXPECT_EQ(a[1], b[1]) << "group " << g;
+    EXPECT_NEAR(a[0], direct[2 * g], 1e-12 * count[g]) << "group " << g;
+    EXPECT_NEAR(a[1], direct[2 * g + 1], 1e-15 * std::fabs(direct[2 * g + 1]) * count[g]) << "group " << g;
+    EXPECT_EQ(forward.GroupSize(g), count[g]) << "group " << g;
+  }
+}
+
+// The planes and the cells' volumes come from per-chunk sums, taken by the triangle pass, or for
+// the first evaluation from the triangles the set-up stored: both must give the same bits, and
+// volumes that match CellVolumes.
+TEST(EnergyTerms, TheFirstEvaluationGivesTheBitsOfALaterOne)
+{
+  SmallTissue s = MakeSmall(4, 4, 2, 4, 0.3, 11);
+  ASSERT_GE(s.Topology.NumberOfTriangles, 2 * 2048);
+  SampledField field;
+  Sample(field, -3.0, 27.0, 8.0, 1.0);
+  std::vector<double> targets = CellVolumes(s.Topology, s.Grid.Points.data());
+  for (double& v : targets)
+  {
+    v *= 1.25; // every cell 20 % smaller than its target: relative error 0.2
+  }
+  MeshOptimizer opt;
+  std::string error;
+  ASSERT_TRUE(opt.Setup(s.Topology, s.Grid.Points, &field.Field, OptimizerSettings(), error))
+    << error;
+  ASSERT_GT(opt.SetCellVolumeTargets(targets), 0);
+  std::vector<double> g1, g2;
+  const EnergyValues e1 = opt.Evaluate(&g1); // from the set-up's triangles
+  const std::vector<InterfacePlane> planes1 = opt.GetPlanes();
+  opt.SetPoints(s.Grid.Points); // the same positions, computed afresh
+  const EnergyValues e2 = opt.Evaluate(&g2);
+  EXPECT_NEAR(e1.VolumeError, 0.2, 1e-12);
+  EXPECT_EQ(e1.VolumeError, e2.VolumeError);
+  EXPECT_EQ(e1.Planarity, e2.Planarity);
+  EXPECT_EQ(e1.Total, e2.Total);
+  EXPECT_TRUE(g1 == g2);
+  ASSERT_EQ(planes1.size(), opt.GetPlanes().size());
+  for (size_t i = 0; i < planes1.size(); ++i)
+  {
+    const InterfacePlane& a = planes1[i];
+    const InterfacePlane& b = opt.GetPlanes()[i];
+    EXPECT_TRUE(a.Valid == b.Valid && a.Normal.X == b.Normal.X && a.Normal.Y == b.Normal.Y &&
+      a.Normal.Z == b.Normal.Z && a.Point.X == b.Point.X && a.Point.Y == b.Point.Y &&
+      a.Point.Z == b.Point.Z)
+      << "plane " << i;
+  }
 }
 
 // Each term alone, at its paper weight, lowers its own energy on a perturbed tissue.
