@@ -647,7 +647,11 @@ double MeshOptimizer::TriangleTerms(const double* points, bool store)
   this->ChunkSums.assign(2 * chunks, 0.0);
   double* qualitySums = this->ChunkSums.data();
   double* sizeSums = qualitySums + chunks;
-  std::fill(this->TriangleForce.begin(), this->TriangleForce.end(), 0.0);
+  // Zeroed in parallel: each thread then finds the rows of its own vertices in its own cache.
+  double* force = this->TriangleForce.data();
+  this->For(static_cast<int64_t>(this->TriangleForce.size()), [force](int64_t begin, int64_t end) {
+    std::fill(force + begin, force + end, 0.0);
+  });
   // The planes' sums (normals, barycentres, volumes) are taken here, from the results in hand,
   // once the set-up has built them; before that (the set-up's own pass) the volumes and normals
   // are stored for SumStoredTriangles. The normals are stored otherwise only when asked for (the volume
