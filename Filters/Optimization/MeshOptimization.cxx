@@ -813,16 +813,18 @@ double MeshOptimizer::FitPlanesAndSumVolumes()
   {
     return 0.0;
   }
-  const int32_t cells = static_cast<int32_t>(this->CellVolume.size());
-  for (int32_t c = 0; c < cells; ++c)
-  {
-    double volume = 0.0;
-    for (const int32_t* p = this->CellPlanes.Begin(c); p != this->CellPlanes.End(c); ++p)
+  this->For(static_cast<int64_t>(this->CellVolume.size()), [&](int64_t begin, int64_t end) {
+    for (int64_t c = begin; c < end; ++c)
     {
-      volume += *p > 0 ? this->PlaneVolume[*p - 1] : -this->PlaneVolume[-*p - 1];
+      double volume = 0.0;
+      const int32_t cell = static_cast<int32_t>(c);
+      for (const int32_t* p = this->CellPlanes.Begin(cell); p != this->CellPlanes.End(cell); ++p)
+      {
+        volume += *p > 0 ? this->PlaneVolume[*p - 1] : -this->PlaneVolume[-*p - 1];
+      }
+      this->CellVolume[c] = volume;
     }
-    this->CellVolume[c] = volume;
-  }
+  });
   return this->Volumes.MeanRelativeError(this->CellVolume);
 }
 
