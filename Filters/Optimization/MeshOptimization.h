@@ -230,6 +230,8 @@ private:
   // Returns the mean triangle area; stores the unit normals (and, before the chunks' sums are
   // built, the volumes) only when `store` is set.
   double TriangleTerms(const double* points, bool store);
+  // Evaluate, storing the triangles' unit normals only with `storeNormals` (the volume
+  // constraint reads them where it refreshes its Jacobian).
   EnergyValues EvaluateTerms(std::vector<double>* gradient, bool storeNormals);
   void SumStoredTriangles(const double* points);
   double FitPlanesAndSumVolumes(); // returns the mean relative volume error
