@@ -654,9 +654,9 @@ double MeshOptimizer::TriangleTerms(const double* points, bool store)
   });
   // The planes' sums (normals, barycentres, volumes) are taken here, from the results in hand,
   // once the set-up has built them; before that (the set-up's own pass) the volumes and normals
-  // are stored for SumStoredTriangles. The normals are stored otherwise only when asked for (the volume
-  // constraint's Jacobian reads them at its refreshes): fewer stores, and the pass is bound by
-  // its stores.
+  // are stored for SumStoredTriangles. The normals are stored otherwise only when asked for (the
+  // volume constraint's Jacobian reads them at its refreshes): fewer stores, and the pass is
+  // bound by its stores.
   const bool sums = this->ChunkSumsBuilt;
   const bool normals = store || !sums;
   ForEachTriangleBlock(topo, points, this->For,
@@ -828,12 +828,47 @@ double MeshOptimizer::FitPlanesAndSumVolumes()
   return this->Volumes.MeanRelativeError(this->CellVolume);
 }
 
-EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
+// Per vertex of [begin, end): every term but the image's (already in Grad, SampleField) from its
+// own adjacency, and its triangles' sum (TriangleTerms), into Grad and the energies' arrays.
+void MeshOptimizer::VertexTerms(int64_t begin, int64_t end, const double* points)
 {
-  return this->EvaluateTerms(gradient, true);
+  const OptimizerSettings& s = this->Settings;
+  for (int64_t vi = begin; vi < end; ++vi)
+  {
+    const int32_t v = static_cast<int32_t>(vi);
+    const Vec3 p = Point(points, v);
+    // The image term is in Grad already (SampleField).
+    Vec3 g = Vec3::From(this->Grad.data() + 3 * vi), gt;
+    double ep = 0.0;
+    for (const int32_t* i = this->VertexInterfaces.Begin(v); i != this->VertexInterfaces.End(v);
+         ++i)
+    {
+      ep += PlaneEnergy(p, this->Planes[*i], gt);
+      g += gt * s.PlanarityWeight;
+    }
+    const double el = LineEnergy(
+      points, v, this->JunctionNeighbors.Begin(v), this->JunctionNeighbors.End(v), gt);
+    // A border vertex ends lines that the image border cuts: their Laplacian there is one-sided
+    // (the line goes on beyond the image), so no line force on it (KeepImageBorder).
+    if ((this->BorderAxes[v] & 7u) == 0)
+    {
+      g += gt * s.LineWeight;
+    }
+    // The triangles' parts, summed by TriangleTerms.
+    g += Vec3::From(this->TriangleForce.data() + 3 * vi);
+    g.To(this->Grad.data() + 3 * vi);
+    this->VertexEnergyP[v] = ep;
+    this->VertexEnergyL[v] = el;
+  }
 }
 
-EnergyValues MeshOptimizer::EvaluateTerms(std::vector<double>* gradient, bool storeNormals)
+EnergyValues MeshOptimizer::Evaluate(std::vector<double>* gradient)
+{
+  return this->EvaluateTerms(gradient, true, nullptr);
+}
+
+EnergyValues MeshOptimizer::EvaluateTerms(
+  std::vector<double>* gradient, bool storeNormals, const StepPlan* plan)
 {
   const TissueTopology& topo = *this->Topology;
   const OptimizerSettings& s = this->Settings;
@@ -853,36 +888,34 @@ EnergyValues MeshOptimizer::EvaluateTerms(std::vector<double>* gradient, bool st
   }
   this->TrianglesAtPoints = false;
   const double volumeError = this->FitPlanesAndSumVolumes();
-  // Per vertex: every other term from its own adjacency, and its triangles' sum.
-  this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
-    for (int64_t vi = begin; vi < end; ++vi)
-    {
-      const int32_t v = static_cast<int32_t>(vi);
-      const Vec3 p = Point(points, v);
-      // The image term is in Grad already (SampleField).
-      Vec3 g = Vec3::From(this->Grad.data() + 3 * vi), gt;
-      double ep = 0.0;
-      for (const int32_t* i = this->VertexInterfaces.Begin(v); i != this->VertexInterfaces.End(v);
-           ++i)
+  if (plan == nullptr)
+  {
+    this->For(topo.NumberOfPoints,
+      [&](int64_t begin, int64_t end) { this->VertexTerms(begin, end, points); });
+  }
+  else
+  {
+    // Block by block, each block's step (and its part of the volume correction's J (Q - P))
+    // right after its terms, while its positions and gradients are in the caches: short loops
+    // in turn, each reading few arrays (one loop doing it all vertex by vertex reads too many
+    // at once, and is slower).
+    double* next = this->NewPoints.data();
+    const int64_t nv = topo.NumberOfPoints;
+    const int64_t size = plan->SumMoves ? this->Volumes.VertexBlockSize() : 1024;
+    this->For((nv + size - 1) / size, [&](int64_t firstBlock, int64_t lastBlock) {
+      for (int64_t b = firstBlock; b < lastBlock; ++b)
       {
-        ep += PlaneEnergy(p, this->Planes[*i], gt);
-        g += gt * s.PlanarityWeight;
+        const int64_t begin = b * size, end = std::min(nv, begin + size);
+        this->VertexTerms(begin, end, points);
+        this->StepVertices(begin, end, plan->Remaining, points, next);
+        this->ClampIntoBox(begin, end, points, next);
+        if (plan->SumMoves)
+        {
+          this->Volumes.SumMoves(b, points, next);
+        }
       }
-      const double el = LineEnergy(
-        points, v, this->JunctionNeighbors.Begin(v), this->JunctionNeighbors.End(v), gt);
-      // A border vertex ends lines that the image border cuts: their Laplacian there is one-sided
-      // (the line goes on beyond the image), so no line force on it (KeepImageBorder).
-      if ((this->BorderAxes[v] & 7u) == 0)
-      {
-        g += gt * s.LineWeight;
-      }
-      // The triangles' parts, summed by TriangleTerms.
-      g += Vec3::From(this->TriangleForce.data() + 3 * vi);
-      g.To(this->Grad.data() + 3 * vi);
-      this->VertexEnergyP[v] = ep;
-      this->VertexEnergyL[v] = el;
-    }
-  });
+    });
+  }
 
   // Sums over fixed blocks (BlockedSum): the same bits whatever the threads.
   EnergyValues e;
@@ -921,15 +954,30 @@ void MeshOptimizer::ClampIntoBox(const double* cur, double* next)
   this->For(n, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i)
     {
-      const int64_t v = this->ClampedVertices[i];
-      for (int a = 0; a < 3; ++a)
-      {
-        const double o = cur[3 * v + a];
-        const double lo = std::min(this->BoxLow[a], o), hi = std::max(this->BoxHigh[a], o);
-        next[3 * v + a] = std::min(hi, std::max(lo, next[3 * v + a]));
-      }
+      this->ClampVertex(this->ClampedVertices[i], cur, next);
     }
   });
+}
+
+void MeshOptimizer::ClampIntoBox(int64_t begin, int64_t end, const double* cur, double* next)
+{
+  const auto first =
+    std::lower_bound(this->ClampedVertices.begin(), this->ClampedVertices.end(), begin);
+  const auto last = std::lower_bound(first, this->ClampedVertices.end(), end);
+  for (auto v = first; v != last; ++v)
+  {
+    this->ClampVertex(*v, cur, next);
+  }
+}
+
+void MeshOptimizer::ClampVertex(int64_t v, const double* cur, double* next) const
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    const double o = cur[3 * v + a];
+    const double lo = std::min(this->BoxLow[a], o), hi = std::max(this->BoxHigh[a], o);
+    next[3 * v + a] = std::min(hi, std::max(lo, next[3 * v + a]));
+  }
 }
 
 // The vertices that ClampIntoBox keeps in the box: exterior ones (ClampToBox), except matched
@@ -1046,6 +1094,64 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
   return rejectedCount;
 }
 
+// The step (equation 5, AdaptiveStep, corner travel, box faces) of the vertices of [begin, end)
+// from `cur` into `next`, with the gradient in Grad; `remaining` = iterations left, this one
+// included.
+void MeshOptimizer::StepVertices(
+  int64_t begin, int64_t end, int remaining, const double* cur, double* next)
+{
+  const OptimizerSettings& s = this->Settings;
+  for (int64_t v = begin; v < end; ++v)
+  {
+    const Vec3 p = Vec3::From(cur + 3 * v);
+    Vec3 q = p;
+    const int32_t corner = this->CornerIndex[v];
+    if (corner >= 0)
+    {
+      // Linear travel: the remaining distance split over the remaining iterations.
+      const Vec3 target = Vec3::From(this->CornerTargets.data() + 3 * static_cast<int64_t>(corner));
+      q = p + (target - p) * (1.0 / remaining);
+    }
+    else if (this->Topology->VertexTriangles.Size(static_cast<int32_t>(v)) > 0)
+    {
+      const Vec3 g = Vec3::From(this->Grad.data() + 3 * v);
+      const double len = Norm(g);
+      double step = s.MaximumStep;
+      if (s.AdaptiveStep)
+      {
+        // The gradient turned back: the vertex stepped over its minimum, halve its step;
+        // otherwise let it grow again, up to MaximumStep.
+        const double turn = Dot(g, Vec3::From(this->PreviousGradient.data() + 3 * v));
+        double& own = this->StepLength[v];
+        own = turn < 0.0 ? 0.5 * own : (turn > 0.0 ? std::min(s.MaximumStep, 1.2 * own) : own);
+        step = own;
+        g.To(this->PreviousGradient.data() + 3 * v);
+      }
+      if (len > 0.0 && std::isfinite(len))
+      {
+        q = p - g * std::min(1.0, step / len);
+      }
+
+      // Border vertices slide within their box face(s): no move along those axes.
+      const uint8_t axes = this->BorderAxes[v];
+      if (axes & 1u)
+      {
+        q.X = p.X;
+      }
+      if (axes & 2u)
+      {
+        q.Y = p.Y;
+      }
+      if (axes & 4u)
+      {
+        q.Z = p.Z;
+      }
+    }
+    q.To(next + 3 * v);
+    this->Rejected[v] = 0;
+  }
+}
+
 int64_t MeshOptimizer::Step(int iteration)
 {
   const TissueTopology& topo = *this->Topology;
@@ -1053,6 +1159,12 @@ int64_t MeshOptimizer::Step(int iteration)
   const bool constrained =
     s.VolumeConstraint > 0.0 && this->Volumes.NumberOfConstrainedCells() > 0;
   bool prepared = false; // the volume correction's J and factor, from this step's positions
+  // The step is taken in the evaluation's vertex pass, block by block, with each block's part of
+  // the volume correction's J (Q - P) when a J is held and is not to be refreshed.
+  const bool refreshDue = constrained && this->VolumeSteps % VolumeJacobianInterval == 0;
+  StepPlan plan;
+  plan.Remaining = std::max(1, s.Iterations - iteration);
+  plan.SumMoves = constrained && !refreshDue && this->Volumes.HasJacobian();
   if (constrained && this->VolumeSteps == 0)
   {
     // Matched corners travel on their own and border vertices keep to their box faces: the
@@ -1070,7 +1182,8 @@ int64_t MeshOptimizer::Step(int iteration)
   {
     // The first correction's J and its factorisation need only the triangles of the current
     // positions, which the set-up computed and the evaluation does not change: beside it.
-    this->Tasks({ [this] { this->LastEnergy = this->Evaluate(nullptr); },
+    // The step needs no J (a refresh is due): the evaluation's step does not sum the moves.
+    this->Tasks({ [this, &plan] { this->LastEnergy = this->EvaluateTerms(nullptr, true, &plan); },
       [this, &prepared] {
         prepared = this->Volumes.PrepareJacobian(
           this->TriNormal.data(), this->TriArea.data(), this->HeldAxes.data(), this->For);
@@ -1079,66 +1192,11 @@ int64_t MeshOptimizer::Step(int iteration)
   else
   {
     // The triangles' normals are needed only where the correction refreshes its Jacobian.
-    this->LastEnergy = this->EvaluateTerms(
-      nullptr, constrained && this->VolumeSteps % VolumeJacobianInterval == 0);
+    this->LastEnergy = this->EvaluateTerms(nullptr, refreshDue, &plan);
   }
   const double* cur = this->Points.data();
   double* next = this->NewPoints.data();
-  const int remaining = std::max(1, s.Iterations - iteration);
-
-  this->For(topo.NumberOfPoints, [&](int64_t begin, int64_t end) {
-    for (int64_t v = begin; v < end; ++v)
-    {
-      const Vec3 p = Vec3::From(cur + 3 * v);
-      Vec3 q = p;
-      const int32_t corner = this->CornerIndex[v];
-      if (corner >= 0)
-      {
-        // Linear travel: the remaining distance split over the remaining iterations.
-        const Vec3 target = Vec3::From(this->CornerTargets.data() + 3 * static_cast<int64_t>(corner));
-        q = p + (target - p) * (1.0 / remaining);
-      }
-      else if (topo.VertexTriangles.Size(static_cast<int32_t>(v)) > 0)
-      {
-        const Vec3 g = Vec3::From(this->Grad.data() + 3 * v);
-        const double len = Norm(g);
-        double step = s.MaximumStep;
-        if (s.AdaptiveStep)
-        {
-          // The gradient turned back: the vertex stepped over its minimum, halve its step;
-          // otherwise let it grow again, up to MaximumStep.
-          const double turn = Dot(g, Vec3::From(this->PreviousGradient.data() + 3 * v));
-          double& own = this->StepLength[v];
-          own = turn < 0.0 ? 0.5 * own : (turn > 0.0 ? std::min(s.MaximumStep, 1.2 * own) : own);
-          step = own;
-          g.To(this->PreviousGradient.data() + 3 * v);
-        }
-        if (len > 0.0 && std::isfinite(len))
-        {
-          q = p - g * std::min(1.0, step / len);
-        }
-
-        // Border vertices slide within their box face(s): no move along those axes.
-        const uint8_t axes = this->BorderAxes[v];
-        if (axes & 1u)
-        {
-          q.X = p.X;
-        }
-        if (axes & 2u)
-        {
-          q.Y = p.Y;
-        }
-        if (axes & 4u)
-        {
-          q.Z = p.Z;
-        }
-      }
-      q.To(next + 3 * v);
-      this->Rejected[v] = 0;
-    }
-  });
-
-  this->ClampIntoBox(cur, next);
+  // The evaluation made the step's moves, kept in the box (StepVertices, ClampIntoBox).
   if (constrained)
   {
     // The smallest move that puts the volumes back (VolumeConstraint.h). Evaluate left the
@@ -1147,7 +1205,7 @@ int64_t MeshOptimizer::Step(int iteration)
     ++this->VolumeSteps;
     if (!this->Volumes.Project(cur, next, this->TriNormal.data(), this->TriArea.data(),
           this->CellVolume, this->HeldAxes.data(), s.VolumeConstraint, s.MaximumStep, refresh,
-          this->For))
+          this->For, plan.SumMoves))
     {
       ++this->FailedVolumeCorrections;
     }

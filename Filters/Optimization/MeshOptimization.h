@@ -230,15 +230,28 @@ private:
   // Returns the mean triangle area; stores the unit normals (and, before the chunks' sums are
   // built, the volumes) only when `store` is set.
   double TriangleTerms(const double* points, bool store);
+  // The step an evaluation takes in its vertex pass (Step): the iterations left, this one
+  // included, and whether it sums the volume correction's J (Q - P) block by block.
+  struct StepPlan
+  {
+    int Remaining = 1;
+    bool SumMoves = false;
+  };
   // Evaluate, storing the triangles' unit normals only with `storeNormals` (the volume
-  // constraint reads them where it refreshes its Jacobian).
-  EnergyValues EvaluateTerms(std::vector<double>* gradient, bool storeNormals);
+  // constraint reads them where it refreshes its Jacobian); with a `plan`, also the step into
+  // NewPoints.
+  EnergyValues EvaluateTerms(
+    std::vector<double>* gradient, bool storeNormals, const StepPlan* plan);
+  void VertexTerms(int64_t begin, int64_t end, const double* points);
+  void StepVertices(int64_t begin, int64_t end, int remaining, const double* cur, double* next);
   void SumStoredTriangles(const double* points);
   double FitPlanesAndSumVolumes(); // returns the mean relative volume error
   void TriangleAreas(const double* points, bool testFoldOvers);
   void SampleField(const double* points);
   bool IsBad(int32_t t, const double* points) const;
   void ClampIntoBox(const double* cur, double* next);
+  void ClampIntoBox(int64_t begin, int64_t end, const double* cur, double* next); // [begin, end)
+  void ClampVertex(int64_t v, const double* cur, double* next) const;
   void ListClampedVertices();
   int64_t CancelFoldOvers(const double* cur, double* next);
 

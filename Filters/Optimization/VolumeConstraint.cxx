@@ -212,61 +212,86 @@ void CellVolumeConstraint::SumBlocks(const double* current, const double* next,
   const double* triNormal, const double* triArea, const uint8_t* heldAxes,
   const ParallelFor& parallelFor)
 {
+  const VertexBlocks blocks = this->Blocks();
+  this->PartialSums.resize(2 * static_cast<size_t>(blocks.Count * blocks.Rows));
+  parallelFor(blocks.Count, [&](int64_t firstBlock, int64_t lastBlock) {
+    for (int64_t b = firstBlock; b < lastBlock; ++b)
+    {
+      this->SumBlock(b, current, next, triNormal, triArea, heldAxes);
+    }
+  });
+}
+
+void CellVolumeConstraint::SumBlock(int64_t b, const double* current, const double* next,
+  const double* triNormal, const double* triArea, const uint8_t* heldAxes)
+{
   const TissueTopology& topo = *this->Topology;
   const CSR& vc = topo.VertexCells;
   const VertexBlocks blocks = this->Blocks();
   const int64_t nv = topo.NumberOfPoints;
   const int64_t rows = blocks.Rows;
   const bool refresh = triNormal != nullptr, move = next != nullptr;
-  this->PartialSums.resize(2 * static_cast<size_t>(blocks.Count * rows));
-  parallelFor(blocks.Count, [&](int64_t firstBlock, int64_t lastBlock) {
-    for (int64_t b = firstBlock; b < lastBlock; ++b)
+  double* partialRhs = this->PartialSums.data() + 2 * b * rows;
+  double* partialDiagonal = partialRhs + rows;
+  if (move)
+  {
+    std::fill(partialRhs, partialRhs + rows, 0.0);
+  }
+  if (refresh)
+  {
+    std::fill(partialDiagonal, partialDiagonal + rows, 0.0);
+  }
+  for (int64_t vi = b * blocks.PerBlock; vi < std::min(nv, (b + 1) * blocks.PerBlock); ++vi)
+  {
+    const int32_t v = static_cast<int32_t>(vi);
+    const int32_t nc = vc.Size(v);
+    double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
+    if (refresh)
     {
-      double* partialRhs = this->PartialSums.data() + 2 * b * rows;
-      double* partialDiagonal = partialRhs + rows;
+      this->InverseArea[v] = this->VertexJacobian(v, triNormal, triArea, heldAxes[v], g);
+    }
+    double d[3] = { 0, 0, 0 };
+    if (move)
+    {
+      const double* q = next + 3 * vi;
+      const double* o = current + 3 * vi;
+      d[0] = q[0] - o[0];
+      d[1] = q[1] - o[1];
+      d[2] = q[2] - o[2];
+    }
+    const int32_t* row = this->EntryRow.data() + vc.Offsets[v];
+    for (int32_t i = 0; i < nc; ++i)
+    {
+      const double* gi = g + 3 * i;
       if (move)
       {
-        std::fill(partialRhs, partialRhs + rows, 0.0);
+        partialRhs[row[i]] -= gi[0] * d[0] + gi[1] * d[1] + gi[2] * d[2];
       }
       if (refresh)
       {
-        std::fill(partialDiagonal, partialDiagonal + rows, 0.0);
-      }
-      for (int64_t vi = b * blocks.PerBlock; vi < std::min(nv, (b + 1) * blocks.PerBlock); ++vi)
-      {
-        const int32_t v = static_cast<int32_t>(vi);
-        const int32_t nc = vc.Size(v);
-        double* g = this->CellGradient.data() + 3 * static_cast<int64_t>(vc.Offsets[v]);
-        if (refresh)
-        {
-          this->InverseArea[v] = this->VertexJacobian(v, triNormal, triArea, heldAxes[v], g);
-        }
-        double d[3] = { 0, 0, 0 };
-        if (move)
-        {
-          const double* q = next + 3 * vi;
-          const double* o = current + 3 * vi;
-          d[0] = q[0] - o[0];
-          d[1] = q[1] - o[1];
-          d[2] = q[2] - o[2];
-        }
-        const int32_t* row = this->EntryRow.data() + vc.Offsets[v];
-        for (int32_t i = 0; i < nc; ++i)
-        {
-          const double* gi = g + 3 * i;
-          if (move)
-          {
-            partialRhs[row[i]] -= gi[0] * d[0] + gi[1] * d[1] + gi[2] * d[2];
-          }
-          if (refresh)
-          {
-            partialDiagonal[row[i]] +=
-              (gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) * this->InverseArea[v];
-          }
-        }
+        partialDiagonal[row[i]] +=
+          (gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]) * this->InverseArea[v];
       }
     }
-  });
+  }
+}
+
+int64_t CellVolumeConstraint::VertexBlockSize() const
+{
+  return this->Blocks().PerBlock;
+}
+
+bool CellVolumeConstraint::HasJacobian() const
+{
+  return this->System && this->System->HaveJacobian && this->System->Factored;
+}
+
+void CellVolumeConstraint::SumMoves(
+  int64_t block, const double* current, const double* next)
+{
+  // PartialSums has its size since the J held was computed (SumBlocks); blocks may be summed
+  // in parallel.
+  this->SumBlock(block, current, next, nullptr, nullptr, nullptr);
 }
 
 void CellVolumeConstraint::SumDiagonal()
@@ -361,7 +386,8 @@ bool CellVolumeConstraint::PrepareJacobian(const double* triNormal, const double
 
 bool CellVolumeConstraint::Project(const double* current, double* next, const double* triNormal,
   const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
-  double fraction, double maximumStep, bool refreshJacobian, const ParallelFor& parallelFor)
+  double fraction, double maximumStep, bool refreshJacobian, const ParallelFor& parallelFor,
+  bool movesSummed)
 {
   if (!this->System || this->Topology == nullptr)
   {
@@ -373,7 +399,10 @@ bool CellVolumeConstraint::Project(const double* current, double* next, const do
   Solver& s = *this->System;
   // J (Q - P) and, on a refresh, J and the diagonal of J M^-1 J^T, in one pass.
   const bool refresh = refreshJacobian || !s.HaveJacobian;
-  this->SumBlocks(current, next, refresh ? triNormal : nullptr, triArea, heldAxes, parallelFor);
+  if (refresh || !movesSummed)
+  {
+    this->SumBlocks(current, next, refresh ? triNormal : nullptr, triArea, heldAxes, parallelFor);
+  }
   if (refresh)
   {
     this->SumDiagonal();

@@ -76,9 +76,21 @@ public:
   /// refresh's holds (this call's holds still stop the correction), and `triNormal` and `triArea`
   /// are not read; the first call computes J unless PrepareJacobian did. Returns false if the
   /// system could not be solved (then `next` is unchanged).
+  /// With `movesSummed`, SumMoves has taken J (Q - P) of every block already (ignored when J is
+  /// refreshed).
   bool Project(const double* current, double* next, const double* triNormal,
     const double* triArea, const std::vector<double>& volumes, const uint8_t* heldAxes,
-    double fraction, double maximumStep, bool refreshJacobian, const ParallelFor& parallelFor);
+    double fraction, double maximumStep, bool refreshJacobian, const ParallelFor& parallelFor,
+    bool movesSummed = false);
+
+  /// J (Q - P) is summed over fixed blocks of this many vertices (block b: its vertices
+  /// [b size, (b + 1) size)). A caller that computes the planned positions block by block may
+  /// take each block's part with SumMoves as soon as the block is done, while its positions are
+  /// in the caches, when a J is held (HasJacobian) and no refresh is due; then Project with
+  /// `movesSummed`.
+  int64_t VertexBlockSize() const;
+  bool HasJacobian() const;
+  void SumMoves(int64_t block, const double* current, const double* next);
 
   /// J at the positions whose triangles have `triNormal` and `triArea`, with the holds
   /// `heldAxes`, and the factorisation, as the first Project computes them: a caller may compute
@@ -104,6 +116,8 @@ private:
   // vertices first (CellGradient, InverseArea) and its part of the diagonal of J M^-1 J^T.
   void SumBlocks(const double* current, const double* next, const double* triNormal,
     const double* triArea, const uint8_t* heldAxes, const ParallelFor& parallelFor);
+  void SumBlock(int64_t b, const double* current, const double* next, const double* triNormal,
+    const double* triArea, const uint8_t* heldAxes); // one block of SumBlocks
   void SumDiagonal(); // the blocks' parts of the diagonal into Solver::JacobianDiagonal
   bool Factorize();   // J M^-1 J^T from CellGradient, and its factor
   double VertexJacobian(int32_t v, const double* triNormal, const double* triArea,

@@ -642,7 +642,7 @@ TEST(ChunkGroupSums, GiveTheGroupSumsWhateverTheOrderOfTheChunks)
   for (int64_t i = 0; i < items; ++i)
   {
     // Runs of one group, as the triangles of one wall come in runs, and scattered repeats.
-    group[i] = i % 7 == 0 ? static_cast<int32_t>(rng() % groups) : static_cast<int32_t>((i / 40) % groups);
+    group[i] = static_cast<int32_t>(i % 7 == 0 ? rng() % groups : (i / 40) % groups);
     value[2 * i] = std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
     value[2 * i + 1] = std::uniform_real_distribution<double>(0.0, 1e6)(rng);
   }
@@ -683,7 +683,8 @@ TEST(ChunkGroupSums, GiveTheGroupSumsWhateverTheOrderOfTheChunks)
     EXPECT_EQ(a[0], b[0]) << "group " << g;
     EXPECT_EQ(a[1], b[1]) << "group " << g;
     EXPECT_NEAR(a[0], direct[2 * g], 1e-12 * count[g]) << "group " << g;
-    EXPECT_NEAR(a[1], direct[2 * g + 1], 1e-15 * std::fabs(direct[2 * g + 1]) * count[g]) << "group " << g;
+    EXPECT_NEAR(a[1], direct[2 * g + 1], 1e-15 * std::fabs(direct[2 * g + 1]) * count[g])
+      << "group " << g;
     EXPECT_EQ(forward.GroupSize(g), count[g]) << "group " << g;
   }
 }

@@ -288,10 +288,11 @@ TEST(VolumeConstraint, HoldsTheVolumesAgainstTheFullEnergy)
 // 3 held along x.
 struct DirectCall
 {
-  Tissue S = Make(2, 0.3, 11);
+  Tissue S;
   std::vector<double> Targets, Normals, Areas;
   std::vector<uint8_t> Held;
-  DirectCall()
+  explicit DirectCall(int n = 2)
+    : S(Make(n, 0.3, 11))
   {
     const TissueTopology& topo = this->S.Topology;
     const std::vector<double>& p = this->S.Grid.Points;
@@ -438,6 +439,54 @@ TEST(VolumeConstraint, AJacobianPreparedAheadGivesTheBitsOfTheFirstCorrection)
   EXPECT_EQ(differ, 0);
   EXPECT_NE(results[0], std::vector<double>(results[0].size(), 0.0));
   EXPECT_LT(MeanError(topo, results[1].data() + p.size(), call.Targets), 2e-3);
+}
+
+TEST(VolumeConstraint, MovesSummedBlockByBlockGiveTheBitsOfProject)
+{
+  // The optimiser sums each block's J (Q - P) as its step reaches the block (SumMoves) and then
+  // asks Project not to: the correction must be the one Project gives summing them itself.
+  DirectCall call(5); // several blocks of vertices
+  const TissueTopology& topo = call.S.Topology;
+  const std::vector<double>& p = call.S.Grid.Points;
+  std::vector<double> moved = p;
+  Perturb(moved, 0.2, 5);
+  std::vector<std::vector<double>> results;
+  for (const bool byBlocks : { false, true })
+  {
+    CellVolumeConstraint constraint;
+    ASSERT_GT(constraint.SetTargets(topo, call.Targets), 0);
+    EXPECT_FALSE(constraint.HasJacobian());
+    std::vector<double> first = moved;
+    ASSERT_TRUE(constraint.Project(p.data(), first.data(), call.Normals.data(),
+      call.Areas.data(), CellVolumes(topo, p.data()), call.Held.data(), 1.0, 1e300, true,
+      SequentialFor));
+    ASSERT_TRUE(constraint.HasJacobian());
+    std::vector<double> next = first;
+    Perturb(next, 0.1, 7); // the next step's planned move
+    const int64_t size = constraint.VertexBlockSize();
+    ASSERT_GT(size, 0);
+    const int64_t blocks = (topo.NumberOfPoints + size - 1) / size;
+    ASSERT_GE(blocks, 2) << "the test must exercise several blocks";
+    if (byBlocks)
+    {
+      for (int64_t b = blocks - 1; b >= 0; --b) // any order, as the threads take them
+      {
+        constraint.SumMoves(b, first.data(), next.data());
+      }
+    }
+    ASSERT_TRUE(constraint.Project(first.data(), next.data(), nullptr, nullptr,
+      CellVolumes(topo, first.data()), call.Held.data(), 1.0, 1e300, false, SequentialFor,
+      byBlocks));
+    results.push_back(next);
+  }
+  ASSERT_EQ(results[0].size(), results[1].size());
+  int64_t differ = 0;
+  for (size_t i = 0; i < results[0].size(); ++i)
+  {
+    differ += std::memcmp(&results[0][i], &results[1][i], sizeof(double)) != 0;
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_LT(MeanError(topo, results[1].data(), call.Targets), 2e-3);
 }
 
 TEST(VolumeConstraint, OpenCellsAndBadTargetsStayFree)
