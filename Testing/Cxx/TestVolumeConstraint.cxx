@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -40,6 +41,21 @@ Tissue Make(int n, double noise, uint32_t seed)
   EXPECT_TRUE(s.Topology.Build(s.Grid.NumberOfPoints(), s.Grid.Triangles, s.Grid.Labels, 1, error))
     << error;
   return s;
+}
+
+// Number of entries whose bits differ (all of them when the sizes differ).
+int64_t DifferentBits(const std::vector<double>& a, const std::vector<double>& b)
+{
+  if (a.size() != b.size())
+  {
+    return static_cast<int64_t>(std::max(a.size(), b.size()));
+  }
+  int64_t differ = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+  {
+    differ += std::memcmp(&a[i], &b[i], sizeof(double)) != 0;
+  }
+  return differ;
 }
 
 // Mean |V - target| / target over the cells with a positive target.
@@ -430,13 +446,7 @@ TEST(VolumeConstraint, AJacobianPreparedAheadGivesTheBitsOfTheFirstCorrection)
     next.insert(next.end(), again.begin(), again.end());
     results.push_back(next);
   }
-  ASSERT_EQ(results[0].size(), results[1].size());
-  int64_t differ = 0;
-  for (size_t i = 0; i < results[0].size(); ++i)
-  {
-    differ += std::memcmp(&results[0][i], &results[1][i], sizeof(double)) != 0;
-  }
-  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(DifferentBits(results[0], results[1]), 0);
   EXPECT_NE(results[0], std::vector<double>(results[0].size(), 0.0));
   EXPECT_LT(MeanError(topo, results[1].data() + p.size(), call.Targets), 2e-3);
 }
@@ -479,13 +489,7 @@ TEST(VolumeConstraint, MovesSummedBlockByBlockGiveTheBitsOfProject)
       byBlocks));
     results.push_back(next);
   }
-  ASSERT_EQ(results[0].size(), results[1].size());
-  int64_t differ = 0;
-  for (size_t i = 0; i < results[0].size(); ++i)
-  {
-    differ += std::memcmp(&results[0][i], &results[1][i], sizeof(double)) != 0;
-  }
-  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(DifferentBits(results[0], results[1]), 0);
   EXPECT_LT(MeanError(topo, results[1].data(), call.Targets), 2e-3);
 }
 
