@@ -902,10 +902,12 @@ EnergyValues MeshOptimizer::EvaluateTerms(
     double* next = this->NewPoints.data();
     const int64_t nv = topo.NumberOfPoints;
     const int64_t size = plan->SumMoves ? this->Volumes.VertexBlockSize() : 1024;
-    this->For((nv + size - 1) / size, [&](int64_t firstBlock, int64_t lastBlock) {
+    const int64_t blocks =
+      plan->SumMoves ? this->Volumes.NumberOfVertexBlocks() : (nv + size - 1) / size;
+    this->For(blocks, [&](int64_t firstBlock, int64_t lastBlock) {
       for (int64_t b = firstBlock; b < lastBlock; ++b)
       {
-        const int64_t begin = b * size, end = std::min(nv, begin + size);
+        const int64_t begin = std::min(nv, b * size), end = std::min(nv, begin + size);
         this->VertexTerms(begin, end, points);
         this->StepVertices(begin, end, plan->Remaining, points, next);
         this->ClampIntoBox(begin, end, points, next);

@@ -281,6 +281,11 @@ int64_t CellVolumeConstraint::VertexBlockSize() const
   return this->Blocks().PerBlock;
 }
 
+int64_t CellVolumeConstraint::NumberOfVertexBlocks() const
+{
+  return this->Blocks().Count;
+}
+
 bool CellVolumeConstraint::HasJacobian() const
 {
   return this->System && this->System->HaveJacobian && this->System->Factored;

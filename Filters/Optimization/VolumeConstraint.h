@@ -89,6 +89,7 @@ public:
   /// in the caches, when a J is held (HasJacobian) and no refresh is due; then Project with
   /// `movesSummed`.
   int64_t VertexBlockSize() const;
+  int64_t NumberOfVertexBlocks() const; // every one must be summed (an empty one too)
   bool HasJacobian() const;
   void SumMoves(int64_t block, const double* current, const double* next);
 

@@ -475,8 +475,9 @@ TEST(VolumeConstraint, MovesSummedBlockByBlockGiveTheBitsOfProject)
     Perturb(next, 0.1, 7); // the next step's planned move
     const int64_t size = constraint.VertexBlockSize();
     ASSERT_GT(size, 0);
-    const int64_t blocks = (topo.NumberOfPoints + size - 1) / size;
+    const int64_t blocks = constraint.NumberOfVertexBlocks();
     ASSERT_GE(blocks, 2) << "the test must exercise several blocks";
+    ASSERT_GE(blocks * size, topo.NumberOfPoints);
     if (byBlocks)
     {
       for (int64_t b = blocks - 1; b >= 0; --b) // any order, as the threads take them
