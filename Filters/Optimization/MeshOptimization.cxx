@@ -305,7 +305,7 @@ void MeshOptimizer::BuildPlaneGroups()
   this->PlaneInterface.swap(planeInterface);
 }
 
-// The planes' triangles and each vertex's planes.
+// The planes' fitted triangles (PlaneSide) and each vertex's planes.
 void MeshOptimizer::BuildPlaneAdjacency()
 {
   const TissueTopology& topo = *this->Topology;
@@ -337,11 +337,20 @@ void MeshOptimizer::BuildPlaneAdjacency()
       hasInner[this->TrianglePlane[t]] = 1;
     }
   }
-  this->FitPlane.resize(topo.NumberOfTriangles);
+  // Each triangle's side of its plane (PlaneSums): fitted to it or not, and which way round its
+  // cells are.
+  static_assert(PlaneSideFitted == 1 && PlaneSideFlipped == 2,
+    "AddToPlaneSums reads the side's bits as weights");
+  this->PlaneSide.resize(topo.NumberOfTriangles);
+  this->PlaneFitCount.assign(ni, 0);
   for (int32_t t = 0; t < topo.NumberOfTriangles; ++t)
   {
     const int32_t i = this->TrianglePlane[t];
-    this->FitPlane[t] = !onBox[t] && (inner[t] || !hasInner[i]) ? i : -1;
+    const bool fitted = !onBox[t] && (inner[t] || !hasInner[i]);
+    const bool flipped = topo.TriangleCells[t][0] != topo.Interfaces[this->PlaneInterface[i]][0];
+    this->PlaneSide[t] =
+      static_cast<uint8_t>((fitted ? PlaneSideFitted : 0) | (flipped ? PlaneSideFlipped : 0));
+    this->PlaneFitCount[i] += fitted ? 1 : 0;
   }
 
   // Planes of each vertex: those of its triangles, sorted and unique. A vertex held on a box
@@ -364,29 +373,14 @@ void MeshOptimizer::BuildPlaneAdjacency()
     });
 }
 
-// The planes' sums per chunk of triangles (PlaneSums), each triangle's side of its plane, and
-// each cell's planes.
+// The planes' sums per chunk of triangles (PlaneSums) and each cell's planes.
 void MeshOptimizer::BuildPlaneSums()
 {
   const TissueTopology& topo = *this->Topology;
-  const int32_t nt = topo.NumberOfTriangles;
-  static_assert(PlaneSideFitted == 1 && PlaneSideFlipped == 2,
-    "AddToPlaneSums reads the side's bits as weights");
   const int32_t planes = static_cast<int32_t>(this->PlaneInterface.size());
-  this->PlaneSums.Build(
-    nt, TriangleChunk, planes, [this](int64_t t) { return this->TrianglePlane[t]; });
-  this->PlaneSide.resize(nt);
-  this->PlaneFitCount.assign(planes, 0);
+  this->PlaneSums.Build(topo.NumberOfTriangles, TriangleChunk, planes,
+    [this](int64_t t) { return this->TrianglePlane[t]; });
   this->PlaneVolume.assign(planes, 0.0);
-  for (int32_t t = 0; t < nt; ++t)
-  {
-    const int32_t p = this->TrianglePlane[t];
-    const bool fitted = this->FitPlane[t] >= 0;
-    const bool flipped = topo.TriangleCells[t][0] != topo.Interfaces[this->PlaneInterface[p]][0];
-    this->PlaneSide[t] =
-      static_cast<uint8_t>((fitted ? PlaneSideFitted : 0) | (flipped ? PlaneSideFlipped : 0));
-    this->PlaneFitCount[p] += fitted ? 1 : 0;
-  }
   IndexPairs pairs;
   pairs.reserve(2 * static_cast<size_t>(planes));
   for (int32_t p = 0; p < planes; ++p)
@@ -1203,7 +1197,7 @@ int64_t MeshOptimizer::Step(int iteration)
   {
     // The smallest move that puts the volumes back (VolumeConstraint.h). Evaluate left the
     // triangles and the cells' volumes of the current positions.
-    const bool refresh = !prepared && this->VolumeSteps % VolumeJacobianInterval == 0;
+    const bool refresh = refreshDue && !prepared;
     ++this->VolumeSteps;
     if (!this->Volumes.Project(cur, next, this->TriNormal.data(), this->TriArea.data(),
           this->CellVolume, this->HeldAxes.data(), s.VolumeConstraint, s.MaximumStep, refresh,

@@ -264,7 +264,6 @@ private:
   LargeVector<double> Points, NewPoints;
   CSR VertexInterfaces, JunctionNeighbors;
   LargeVector<int32_t> TrianglePlane;  // plane of each triangle
-  LargeVector<int32_t> FitPlane;       // per triangle: the plane it is fitted to, or -1
   std::vector<int32_t> PlaneInterface; // interface of each plane
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
@@ -295,7 +294,7 @@ private:
   ChunkGroupSums<8> PlaneSums; // normal, volume, barycentre, 0
   bool ChunkSumsBuilt = false;
   LargeVector<uint8_t> PlaneSide; // per triangle: PlaneSideFitted | PlaneSideFlipped
-  static constexpr uint8_t PlaneSideFitted = 1;  // fitted to its plane (FitPlane)
+  static constexpr uint8_t PlaneSideFitted = 1;  // fitted to its plane (BuildPlaneAdjacency)
   static constexpr uint8_t PlaneSideFlipped = 2; // its first cell is its interface's second
   std::vector<int32_t> PlaneFitCount; // per plane, its fitted triangles
   std::vector<double> PlaneVolume;    // per plane, the sum of its triangles' signed volumes
