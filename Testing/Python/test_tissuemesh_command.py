@@ -96,15 +96,27 @@ def main():
         check_run(sample, os.path.join(work, "sample"), 100,
                   ["Interest point preservation", "Cell convexity", "Surface arrangement"])
 
-        # An existing folder is refused and left as it was; --force replaces it.
+        # An existing folder is refused and left as it was; --force replaces an earlier run's
+        # output, never a file the command did not write, nor a folder holding the input.
         marker = os.path.join(work, "sample", "marker.txt")
         open(marker, "w").write("keep")
         check_fails([sample, "-o", os.path.join(work, "sample")], "exists already", work)
         tmtest.check(os.path.exists(marker), "the existing folder was touched")
+        check_fails([sample, "-o", os.path.join(work, "sample"), "--force"], "marker.txt", work)
+        tmtest.check(os.path.exists(marker), "--force removed a file the command did not write")
+        os.remove(marker)
         code, _, stderr = run(sample, "-o", os.path.join(work, "sample"), "--force",
                               "--iterations", "2")
-        tmtest.check(code == 0 and not os.path.exists(marker), "--force did not replace: " +
-                     stderr)
+        parameters = json.load(open(os.path.join(work, "sample", "timings.json")))["parameters"]
+        tmtest.check(code == 0 and parameters["iterations"] == 2,
+                     "--force did not replace an earlier run's output: " + stderr)
+        experiment = os.path.join(work, "exp")
+        os.mkdir(experiment)
+        segmentation = os.path.join(experiment, "segmentation.inr.gz")
+        shutil.copyfile(sample, segmentation)
+        check_fails([segmentation, "-o", experiment, "--force"], "holds the input", work)
+        tmtest.check(os.listdir(experiment) == ["segmentation.inr.gz"],
+                     "--force touched the folder that holds the input")
 
         check_fails([os.path.join(work, "absent.inr.gz"), "-o", os.path.join(work, "x")],
                     "does not exist", work)

@@ -8,7 +8,8 @@ import sys
 import time
 
 HELP = __doc__ + """
-Writes into OUTPUT (a new folder; --force replaces an existing one):
+Writes into OUTPUT (a new folder; --force replaces the output of an earlier run, and refuses a
+folder that holds the input or any file tissuemesh did not write):
   mesh.vtp          the optimised tissue mesh (inline binary XML, CellLabels per triangle)
   mesh.ply          the same mesh as binary PLY, with the two cell labels of each triangle
   initial-mesh.vtp  the mesh before optimisation
@@ -17,10 +18,12 @@ Writes into OUTPUT (a new folder; --force replaces an existing one):
   cells.csv         per-cell measures of the optimised mesh (volumes, convexity, neighbours)
   quality.png       the spider chart of the criteria, initial and optimised overlaid
   timings.json      wall time of each stage
+  .tissuemesh-manifest.json  the files this run wrote (what a later --force may replace)
 """
 
 
 def parse_args(argv):
+    from tissuemesh.output_folder import MANIFEST
     from tissuemesh.pipeline import DEFAULTS as d
     parser = argparse.ArgumentParser(
         prog="tissuemesh", description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -28,7 +31,9 @@ def parse_args(argv):
                         "image ParaView reads (.mha/.mhd, .nrrd, .vti, .tif)")
     parser.add_argument("-o", "--output", required=True, help="output folder (must not exist "
                         "unless --force)")
-    parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument("--force", action="store_true", help="replace the output folder of an "
+                        "earlier run (only the files that run wrote, named in its %s)" %
+                        MANIFEST)
     g = parser.add_argument_group("image")
     g.add_argument("--background-label", type=int, default=d["background_label"],
                    help="label of the exterior (0 is exterior too); default %(default)s")
@@ -105,7 +110,7 @@ def main(argv=None):
             raise pipeline.PipelineError("input file %s does not exist" % args.input)
         if not os.access(args.input, os.R_OK):
             raise pipeline.PipelineError("input file %s is not readable" % args.input)
-        folder = outputs.OutputFolder(args.output, overwrite=args.force)
+        folder = outputs.OutputFolder(args.output, overwrite=args.force, inputs=[args.input])
         pipeline.ensure_plugin(args.plugin)
         if args.threads:
             from vtkmodules.vtkCommonCore import vtkSMPTools

@@ -1,48 +1,12 @@
 """Writing the pipeline's results: meshes, tables, the chart and the timings.
 
-Everything is written into a fresh folder beside the requested one and moved into place only
-when complete, so that an interrupted run never leaves a folder that looks finished.
+The files go into an `OutputFolder` (output_folder.py), which puts them in place only when the
+run is complete and never replaces anything an earlier run did not write.
 """
 import csv
 import json
-import os
-import shutil
-import tempfile
 
-
-class OutputFolder:
-    """A folder filled under a temporary name and renamed into place by commit()."""
-
-    def __init__(self, path, overwrite=False):
-        self.path = os.path.abspath(path)
-        parent = os.path.dirname(self.path)
-        if os.path.exists(self.path) and not overwrite:
-            raise FileExistsError("output folder %s exists already (use --force to replace it)"
-                                  % self.path)
-        if os.path.exists(self.path) and not os.path.isdir(self.path):
-            raise NotADirectoryError("%s exists and is not a folder" % self.path)
-        if not os.path.isdir(parent):
-            raise FileNotFoundError("the parent folder %s does not exist" % parent)
-        self.overwrite = overwrite
-        self.staging = tempfile.mkdtemp(prefix="." + os.path.basename(self.path) + ".partial-",
-                                        dir=parent)
-
-    def file(self, name):
-        return os.path.join(self.staging, name)
-
-    def commit(self):
-        old = None
-        if os.path.exists(self.path):
-            old = tempfile.mkdtemp(prefix="." + os.path.basename(self.path) + ".old-",
-                                   dir=os.path.dirname(self.path))
-            os.rmdir(old)
-            os.rename(self.path, old)
-        os.rename(self.staging, self.path)
-        if old:
-            shutil.rmtree(old, ignore_errors=True)
-
-    def discard(self):
-        shutil.rmtree(self.staging, ignore_errors=True)
+from tissuemesh.output_folder import OutputFolder, OutputFolderError  # noqa: F401
 
 
 def write_xml(data, path):
