@@ -48,6 +48,8 @@ vtkStandardNewMacro(LabelGradientFilter);
 namespace
 {
 using namespace tissuemesh::gradient;
+using tissuemesh::Dimensions;
+using tissuemesh::LabelImageView;
 
 using BlockRunner = std::function<bool(
   int64_t, double, double, const char*, const std::function<void(int64_t, int64_t)>&)>;

@@ -10,7 +10,6 @@ list(APPEND sources
   Gradient/CornerRefinement.cxx
   Gradient/LargeBuffer.cxx)
 list(APPEND private_headers
-  Gradient/LabelImageView.h
   Gradient/LabelBall.h
   Gradient/LabelCount.h
   Gradient/SeparableGaussian.h

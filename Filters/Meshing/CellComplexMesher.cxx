@@ -192,7 +192,7 @@ int CellComplexMesher::RequestData(
     contiguous->DeepCopy(scalars);
   }
 
-  tissuemesh::LabelImageView view;
+  tissuemesh::LabelImageBuffer view;
   view.Data = contiguous->GetVoidPointer(0);
   view.Type = type;
   double spacing[3], origin[3];

@@ -170,7 +170,7 @@ void FillCompact(const T* data, const std::array<int64_t, 3>& dims, const LabelC
 }
 
 template <typename T>
-bool BuildCompactImage(const LabelImageView& view, const CellComplexMeshingParameters& parameters,
+bool BuildCompactImage(const LabelImageBuffer& view, const CellComplexMeshingParameters& parameters,
   LabelCensus& census, std::vector<int32_t>& compact, CompactImage& image, std::string& error)
 {
   const T* data = static_cast<const T*>(view.Data);
@@ -937,7 +937,7 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
 
 namespace
 {
-bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingParameters& parameters,
+bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingParameters& parameters,
   CellComplexMeshingResult& result, std::string& error,
   const CellComplexMeshingCallbacks& callbacks)
 {
@@ -1302,7 +1302,7 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
 }
 } // namespace
 
-bool MeshCellComplex(const LabelImageView& image, const CellComplexMeshingParameters& parameters,
+bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
   CellComplexMeshingResult& result, std::string& error,
   const CellComplexMeshingCallbacks& callbacks)
 {

@@ -41,7 +41,7 @@ enum class LabelType
 };
 
 /// A label image: x fastest, then y, then z (VTK's point order).
-struct LabelImageView
+struct LabelImageBuffer
 {
   const void* Data = nullptr;
   LabelType Type = LabelType::UInt16;
@@ -148,7 +148,7 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
 
 /// Meshes the image. Returns false with `error` set on bad input, abort, or a CGAL failure; no
 /// exception escapes.
-bool MeshCellComplex(const LabelImageView& image, const CellComplexMeshingParameters& parameters,
+bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
   CellComplexMeshingResult& result, std::string& error,
   const CellComplexMeshingCallbacks& callbacks = CellComplexMeshingCallbacks());
 

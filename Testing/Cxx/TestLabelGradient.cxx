@@ -33,6 +33,8 @@
 #include <vector>
 
 using namespace tissuemesh::gradient;
+using tissuemesh::Dimensions;
+using tissuemesh::LabelImageView;
 
 namespace
 {

@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// LabelImageView: a read-only view of a 3-D label volume (x fastest), without VTK.
-#ifndef LabelImageView_h
-#define LabelImageView_h
+// LabelImageView: a read-only view of a 3-D label volume (x fastest), without VTK, shared by the
+// stages that scan label images.
+#ifndef TissueMeshLabelImageView_h
+#define TissueMeshLabelImageView_h
 
 #include <array>
 #include <cstdint>
 
 namespace tissuemesh
-{
-namespace gradient
 {
 
 /// Voxel counts along x, y, z; voxel (x, y, z) is at x + nx (y + ny z).
@@ -30,7 +29,6 @@ struct LabelImageView
   }
 };
 
-} // namespace gradient
 } // namespace tissuemesh
 
 #endif

@@ -1,0 +1,342 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ComplexLineGeometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <unordered_map>
+
+namespace tissuemesh
+{
+namespace
+{
+Point3 Sub(const Point3& a, const Point3& b)
+{
+  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+}
+double Dot(const Point3& a, const Point3& b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double Distance(const Point3& a, const Point3& b)
+{
+  const Point3 d = Sub(a, b);
+  return std::sqrt(Dot(d, d));
+}
+double PointSegmentDistance(const Point3& p, const Point3& a, const Point3& b)
+{
+  const Point3 ab = Sub(b, a);
+  const double len2 = Dot(ab, ab);
+  double t = len2 > 0.0 ? Dot(Sub(p, a), ab) / len2 : 0.0;
+  t = std::min(1.0, std::max(0.0, t));
+  const Point3 q{ a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2] };
+  return Distance(p, q);
+}
+
+void Simplify(const std::vector<Point3>& p, size_t first, size_t last, double tolerance,
+  std::vector<uint8_t>& keep)
+{
+  // Iterative, so that long staircases cannot exhaust the stack.
+  std::vector<std::pair<size_t, size_t>> stack{ { first, last } };
+  while (!stack.empty())
+  {
+    const auto range = stack.back();
+    stack.pop_back();
+    double worst = -1.0;
+    size_t at = range.first;
+    for (size_t i = range.first + 1; i < range.second; ++i)
+    {
+      const double d = PointSegmentDistance(p[i], p[range.first], p[range.second]);
+      if (d > worst)
+      {
+        worst = d;
+        at = i;
+      }
+    }
+    if (worst > tolerance)
+    {
+      keep[at] = 1;
+      stack.emplace_back(range.first, at);
+      stack.emplace_back(at, range.second);
+    }
+  }
+}
+} // namespace
+
+void SmoothChain(std::vector<Point3>& points, int halfWidth, int passes, bool closed)
+{
+  const int64_t n = static_cast<int64_t>(points.size());
+  if (halfWidth <= 0 || passes <= 0 || n < 3)
+  {
+    return;
+  }
+  // A closed chain repeats its first point: average over the n - 1 distinct ones.
+  const int64_t m = closed ? n - 1 : n;
+  std::vector<Point3> next(points);
+  for (int pass = 0; pass < passes; ++pass)
+  {
+    for (int64_t i = 1; i < m - (closed ? 0 : 1); ++i)
+    {
+      const int64_t h = closed ? std::min<int64_t>(halfWidth, (m - 1) / 2)
+                               : std::min<int64_t>({ halfWidth, i, n - 1 - i });
+      Point3 sum{ 0.0, 0.0, 0.0 };
+      for (int64_t k = i - h; k <= i + h; ++k)
+      {
+        const Point3& q = points[static_cast<size_t>(((k % m) + m) % m)];
+        for (int a = 0; a < 3; ++a)
+        {
+          sum[a] += q[a];
+        }
+      }
+      for (int a = 0; a < 3; ++a)
+      {
+        next[i][a] = sum[a] / static_cast<double>(2 * h + 1);
+      }
+    }
+    points.swap(next);
+    next = points;
+  }
+  if (closed)
+  {
+    points[n - 1] = points[0];
+  }
+}
+
+std::vector<Point3> SimplifyChain(const std::vector<Point3>& points, double tolerance, bool closed)
+{
+  const size_t n = points.size();
+  if (n <= 2)
+  {
+    return points;
+  }
+  std::vector<uint8_t> keep(n, 0);
+  keep[0] = keep[n - 1] = 1;
+  std::vector<size_t> splits{ 0 };
+  if (closed && n >= 4)
+  {
+    splits.push_back((n - 1) / 3);
+    splits.push_back(2 * (n - 1) / 3);
+  }
+  splits.push_back(n - 1);
+  for (size_t s = 0; s + 1 < splits.size(); ++s)
+  {
+    keep[splits[s]] = 1;
+    if (splits[s + 1] > splits[s])
+    {
+      Simplify(points, splits[s], splits[s + 1], tolerance, keep);
+    }
+  }
+  std::vector<Point3> result;
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (keep[i])
+    {
+      result.push_back(points[i]);
+    }
+  }
+  return result;
+}
+
+double DistanceToPolyline(const Point3& p, const std::vector<Point3>& polyline)
+{
+  if (polyline.size() == 1)
+  {
+    return Distance(p, polyline[0]);
+  }
+  double best = HUGE_VAL;
+  for (size_t i = 0; i + 1 < polyline.size(); ++i)
+  {
+    best = std::min(best, PointSegmentDistance(p, polyline[i], polyline[i + 1]));
+  }
+  return best;
+}
+
+double SegmentDistance(const Point3& p0, const Point3& p1, const Point3& q0, const Point3& q1,
+  Point3& onP, Point3& onQ)
+{
+  // Closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9).
+  const Point3 d1 = Sub(p1, p0), d2 = Sub(q1, q0), r = Sub(p0, q0);
+  const double a = Dot(d1, d1), e = Dot(d2, d2), f = Dot(d2, r);
+  double s = 0.0, t = 0.0;
+  const double tiny = 1e-300;
+  if (a <= tiny && e <= tiny)
+  {
+    s = t = 0.0;
+  }
+  else if (a <= tiny)
+  {
+    t = std::min(1.0, std::max(0.0, f / e));
+  }
+  else
+  {
+    const double c = Dot(d1, r);
+    if (e <= tiny)
+    {
+      s = std::min(1.0, std::max(0.0, -c / a));
+    }
+    else
+    {
+      const double b = Dot(d1, d2);
+      const double denom = a * e - b * b;
+      s = denom > 1e-12 * a * e ? std::min(1.0, std::max(0.0, (b * f - c * e) / denom)) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0)
+      {
+        t = 0.0;
+        s = std::min(1.0, std::max(0.0, -c / a));
+      }
+      else if (t > 1.0)
+      {
+        t = 1.0;
+        s = std::min(1.0, std::max(0.0, (b - c) / a));
+      }
+    }
+  }
+  for (int k = 0; k < 3; ++k)
+  {
+    onP[k] = p0[k] + s * d1[k];
+    onQ[k] = q0[k] + t * d2[k];
+  }
+  return Distance(onP, onQ);
+}
+
+std::vector<ComplexViolation> FindLineViolations(
+  const std::vector<ComplexLine>& lines, double distance, double unit)
+{
+  struct Segment
+  {
+    int64_t Line;
+    int64_t Index;
+  };
+  std::vector<Segment> segments;
+  Point3 low{ HUGE_VAL, HUGE_VAL, HUGE_VAL };
+  double longest = 0.0;
+  for (size_t l = 0; l < lines.size(); ++l)
+  {
+    const auto& p = lines[l].Points;
+    for (size_t i = 0; i + 1 < p.size(); ++i)
+    {
+      segments.push_back({ static_cast<int64_t>(l), static_cast<int64_t>(i) });
+      longest = std::max(longest, Distance(p[i], p[i + 1]));
+      for (int a = 0; a < 3; ++a)
+      {
+        low[a] = std::min(low[a], std::min(p[i][a], p[i + 1][a]));
+      }
+    }
+  }
+  if (segments.empty())
+  {
+    return {};
+  }
+  // Uniform grid of cells a few segments long; each segment goes into the cells its box (grown
+  // by `distance`) overlaps, and only segments sharing a cell are compared.
+  const double cell = std::max(4.0 * unit, std::min(longest, 16.0 * unit)) + distance;
+  auto cellOf = [&](double v, int a) { return static_cast<int64_t>(std::floor((v - low[a]) / cell)); };
+  std::unordered_map<uint64_t, std::vector<int64_t>> grid;
+  auto keyOf = [](int64_t i, int64_t j, int64_t k) {
+    return (static_cast<uint64_t>(i) * 73856093ull) ^ (static_cast<uint64_t>(j) * 19349663ull) ^
+      (static_cast<uint64_t>(k) * 83492791ull);
+  };
+  std::vector<std::pair<int64_t, int64_t>> pairs;
+  for (int64_t s = 0; s < static_cast<int64_t>(segments.size()); ++s)
+  {
+    const auto& p = lines[segments[s].Line].Points;
+    const Point3& a = p[segments[s].Index];
+    const Point3& b = p[segments[s].Index + 1];
+    int64_t lo[3], hi[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      lo[k] = cellOf(std::min(a[k], b[k]) - distance, k);
+      hi[k] = cellOf(std::max(a[k], b[k]) + distance, k);
+    }
+    for (int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (int64_t k = lo[2]; k <= hi[2]; ++k)
+        {
+          std::vector<int64_t>& bucket = grid[keyOf(i, j, k)];
+          for (const int64_t other : bucket)
+          {
+            pairs.emplace_back(other, s);
+          }
+          bucket.push_back(s);
+        }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+
+  std::map<std::pair<int64_t, int64_t>, ComplexViolation> found;
+  for (const auto& pair : pairs)
+  {
+    const Segment& u = segments[pair.first];
+    const Segment& v = segments[pair.second];
+    const ComplexLine& lu = lines[u.Line];
+    const ComplexLine& lv = lines[v.Line];
+    const Point3& p0 = lu.Points[u.Index];
+    const Point3& p1 = lu.Points[u.Index + 1];
+    const Point3& q0 = lv.Points[v.Index];
+    const Point3& q1 = lv.Points[v.Index + 1];
+    const int64_t lastU = static_cast<int64_t>(lu.Points.size()) - 2;
+    if (u.Line == v.Line)
+    {
+      const int64_t gap = std::abs(u.Index - v.Index);
+      if (gap <= 1 || (lu.Closed && gap == lastU))
+      {
+        continue; // neighbours along the line share a vertex
+      }
+    }
+    Point3 onP, onQ;
+    const double d = SegmentDistance(p0, p1, q0, q1, onP, onQ);
+    if (d >= distance)
+    {
+      continue;
+    }
+    // Segments that start from one shared end vertex of both lines may touch there only: they
+    // fail when one runs along the other (its far end is close to the other segment).
+    if (u.Line != v.Line)
+    {
+      const int64_t lastV = static_cast<int64_t>(lv.Points.size()) - 2;
+      const Point3* sharedP = nullptr;
+      const Point3* farP = nullptr;
+      const Point3* farQ = nullptr;
+      const Point3* endsU[2] = { u.Index == 0 ? &p0 : nullptr, u.Index == lastU ? &p1 : nullptr };
+      const Point3* endsV[2] = { v.Index == 0 ? &q0 : nullptr, v.Index == lastV ? &q1 : nullptr };
+      for (int i = 0; i < 2 && !sharedP; ++i)
+        for (int j = 0; j < 2 && !sharedP; ++j)
+        {
+          if (endsU[i] && endsV[j] && *endsU[i] == *endsV[j])
+          {
+            sharedP = endsU[i];
+            farP = i == 0 ? &p1 : &p0;
+            farQ = j == 0 ? &q1 : &q0;
+          }
+        }
+      if (sharedP &&
+        PointSegmentDistance(*farP, q0, q1) >= distance && PointSegmentDistance(*farQ, p0, p1) >= distance)
+      {
+        continue;
+      }
+    }
+    const auto key = std::make_pair(std::min(u.Line, v.Line), std::max(u.Line, v.Line));
+    auto it = found.find(key);
+    if (it == found.end() || d / unit < it->second.Distance)
+    {
+      ComplexViolation violation;
+      violation.LineA = key.first;
+      violation.LineB = key.second;
+      for (int k = 0; k < 3; ++k)
+      {
+        violation.Where[k] = 0.5 * (onP[k] + onQ[k]);
+      }
+      violation.Distance = d / unit;
+      found[key] = violation;
+    }
+  }
+  std::vector<ComplexViolation> result;
+  for (const auto& item : found)
+  {
+    result.push_back(item.second);
+  }
+  return result;
+}
+}

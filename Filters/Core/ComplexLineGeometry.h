@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ComplexLineGeometry: the shape of the image's junction lines (smoothing a staircase of window
+// centres, simplifying it to few vertices, its distance from the staircase) and the check that
+// lines meet only at their ends, without VTK. Used by ImageCellComplex.
+#ifndef TissueMeshComplexLineGeometry_h
+#define TissueMeshComplexLineGeometry_h
+
+#include "ImageCellComplex.h"
+
+#include <array>
+#include <vector>
+
+namespace tissuemesh
+{
+using Point3 = std::array<double, 3>;
+
+/// Moving average of half-width `halfWidth`, `passes` times. Open chains keep both ends fixed
+/// and narrow the average near them (point i averages i - h .. i + h with h <= min(i, n-1-i)).
+/// Closed chains (first point repeated at the end) average cyclically and keep point 0 fixed.
+void SmoothChain(std::vector<Point3>& points, int halfWidth, int passes, bool closed);
+
+/// Douglas-Peucker: the fewest kept points such that every point is within `tolerance` of the
+/// kept polyline; the ends are kept. A closed chain (first = last) keeps at least 3 distinct
+/// vertices (it is split in thirds first), so that it never folds onto itself.
+std::vector<Point3> SimplifyChain(const std::vector<Point3>& points, double tolerance, bool closed);
+
+/// Distance from p to the polyline.
+double DistanceToPolyline(const Point3& p, const std::vector<Point3>& polyline);
+
+/// Distance between segments [p0, p1] and [q0, q1], with the closest points.
+double SegmentDistance(const Point3& p0, const Point3& p1, const Point3& q0, const Point3& q1,
+  Point3& onP, Point3& onQ);
+
+/// Pairs of lines (or a line with itself, LineA == LineB) closer than `distance` (physical) away
+/// from a shared end vertex; one entry per pair, at its closest place. `unit` converts the
+/// reported distance (physical / unit).
+std::vector<ComplexViolation> FindLineViolations(
+  const std::vector<ComplexLine>& lines, double distance, double unit);
+}
+
+#endif
