@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
-#include <unordered_map>
 
 namespace tissuemesh
 {
@@ -201,8 +200,62 @@ double SegmentDistance(const Point3& p0, const Point3& p1, const Point3& q0, con
   return Distance(onP, onQ);
 }
 
-std::vector<ComplexViolation> FindLineViolations(
-  const std::vector<ComplexLine>& lines, double distance, double unit)
+void ShapeLine(ComplexLine& line, const std::vector<Point3>& centres,
+  const std::vector<ComplexCorner>& corners, const LineShape& shape, int level)
+{
+  std::vector<Point3> chain;
+  chain.reserve(centres.size() + 2);
+  if (line.First >= 0)
+  {
+    chain.push_back(corners[line.First].Position);
+  }
+  chain.insert(chain.end(), centres.begin(), centres.end());
+  if (line.Last >= 0)
+  {
+    chain.push_back(corners[line.Last].Position);
+  }
+  else if (!chain.empty())
+  {
+    chain.push_back(chain.front());
+  }
+  double tolerance = shape.Tolerance;
+  int passes = shape.Passes;
+  if (level >= 1)
+  {
+    tolerance *= 0.5;
+  }
+  if (level >= 2)
+  {
+    tolerance *= 0.5;
+    passes = std::min(passes, 1);
+  }
+  if (level >= MaximumRepairLevel)
+  {
+    tolerance = 0.0;
+    passes = 0;
+  }
+  if (line.Kind == ComplexLineKind::Junction)
+  {
+    SmoothChain(chain, shape.HalfWidth, passes, line.Closed && line.First < 0);
+  }
+  line.Points = SimplifyChain(chain, tolerance * shape.Unit, line.Closed);
+  line.MaximumDeviation = line.MeanDeviation = line.Length = 0.0;
+  double sum = 0.0;
+  for (const Point3& c : centres)
+  {
+    const double d = DistanceToPolyline(c, line.Points) / shape.Unit;
+    line.MaximumDeviation = std::max(line.MaximumDeviation, d);
+    sum += d;
+  }
+  line.MeanDeviation = centres.empty() ? 0.0 : sum / static_cast<double>(centres.size());
+  for (size_t k = 0; k + 1 < line.Points.size(); ++k)
+  {
+    line.Length += Distance(line.Points[k], line.Points[k + 1]) / shape.Unit;
+  }
+}
+
+std::vector<ComplexViolation> FindLineViolations(const std::vector<ComplexLine>& lines,
+  double distance, double unit, const std::vector<uint8_t>* involving)
 {
   struct Segment
   {
@@ -230,40 +283,75 @@ std::vector<ComplexViolation> FindLineViolations(
     return {};
   }
   // Uniform grid of cells a few segments long; each segment goes into the cells its box (grown
-  // by `distance`) overlaps, and only segments sharing a cell are compared.
+  // by `distance`) overlaps, and two segments are compared in the lowest cell they share only.
   const double cell = std::max(4.0 * unit, std::min(longest, 16.0 * unit)) + distance;
-  auto cellOf = [&](double v, int a) { return static_cast<int64_t>(std::floor((v - low[a]) / cell)); };
-  std::unordered_map<uint64_t, std::vector<int64_t>> grid;
-  auto keyOf = [](int64_t i, int64_t j, int64_t k) {
-    return (static_cast<uint64_t>(i) * 73856093ull) ^ (static_cast<uint64_t>(j) * 19349663ull) ^
-      (static_cast<uint64_t>(k) * 83492791ull);
+  auto cellOf = [&](double v, int a) {
+    return static_cast<int64_t>(std::floor((v - low[a] + distance) / cell));
   };
-  std::vector<std::pair<int64_t, int64_t>> pairs;
-  for (int64_t s = 0; s < static_cast<int64_t>(segments.size()); ++s)
+  const size_t ns = segments.size();
+  std::vector<std::array<int64_t, 6>> range(ns);
+  std::vector<std::array<double, 6>> box(ns);
+  int64_t size[3] = { 1, 1, 1 };
+  for (size_t s = 0; s < ns; ++s)
   {
     const auto& p = lines[segments[s].Line].Points;
     const Point3& a = p[segments[s].Index];
     const Point3& b = p[segments[s].Index + 1];
-    int64_t lo[3], hi[3];
     for (int k = 0; k < 3; ++k)
     {
-      lo[k] = cellOf(std::min(a[k], b[k]) - distance, k);
-      hi[k] = cellOf(std::max(a[k], b[k]) + distance, k);
+      box[s][k] = std::min(a[k], b[k]) - distance;
+      box[s][k + 3] = std::max(a[k], b[k]);
+      range[s][k] = cellOf(std::min(a[k], b[k]) - distance, k);
+      range[s][k + 3] = cellOf(std::max(a[k], b[k]) + distance, k);
+      size[k] = std::max(size[k], range[s][k + 3] + 1);
     }
-    for (int64_t i = lo[0]; i <= hi[0]; ++i)
-      for (int64_t j = lo[1]; j <= hi[1]; ++j)
-        for (int64_t k = lo[2]; k <= hi[2]; ++k)
+  }
+  std::vector<std::pair<int64_t, int64_t>> entries; // (cell, segment)
+  for (size_t s = 0; s < ns; ++s)
+  {
+    for (int64_t i = range[s][0]; i <= range[s][3]; ++i)
+      for (int64_t j = range[s][1]; j <= range[s][4]; ++j)
+        for (int64_t k = range[s][2]; k <= range[s][5]; ++k)
         {
-          std::vector<int64_t>& bucket = grid[keyOf(i, j, k)];
-          for (const int64_t other : bucket)
-          {
-            pairs.emplace_back(other, s);
-          }
-          bucket.push_back(s);
+          entries.emplace_back((k * size[1] + j) * size[0] + i, static_cast<int64_t>(s));
         }
   }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::sort(entries.begin(), entries.end());
+  std::vector<std::pair<int64_t, int64_t>> pairs;
+  for (size_t first = 0; first < entries.size();)
+  {
+    size_t last = first;
+    while (last < entries.size() && entries[last].first == entries[first].first)
+    {
+      ++last;
+    }
+    const int64_t c = entries[first].first;
+    const int64_t ci = c % size[0], cj = (c / size[0]) % size[1], ck = c / (size[0] * size[1]);
+    for (size_t u = first; u < last; ++u)
+      for (size_t v = u + 1; v < last; ++v)
+      {
+        const auto& ru = range[entries[u].second];
+        const auto& rv = range[entries[v].second];
+        if (std::max(ru[0], rv[0]) != ci || std::max(ru[1], rv[1]) != cj || std::max(ru[2], rv[2]) != ck)
+        {
+          continue;
+        }
+        const auto& bu = box[entries[u].second];
+        const auto& bv = box[entries[v].second];
+        if (bu[0] > bv[3] || bv[0] > bu[3] || bu[1] > bv[4] || bv[1] > bu[4] || bu[2] > bv[5] ||
+          bv[2] > bu[5])
+        {
+          continue; // boxes (one grown by the distance) apart
+        }
+        if (involving && !(*involving)[segments[entries[u].second].Line] &&
+          !(*involving)[segments[entries[v].second].Line])
+        {
+          continue;
+        }
+        pairs.emplace_back(entries[u].second, entries[v].second);
+      }
+    first = last;
+  }
 
   std::map<std::pair<int64_t, int64_t>, ComplexViolation> found;
   for (const auto& pair : pairs)

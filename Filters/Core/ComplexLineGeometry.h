@@ -8,6 +8,7 @@
 #include "ImageCellComplex.h"
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 namespace tissuemesh
@@ -33,9 +34,28 @@ double SegmentDistance(const Point3& p0, const Point3& p1, const Point3& q0, con
 
 /// Pairs of lines (or a line with itself, LineA == LineB) closer than `distance` (physical) away
 /// from a shared end vertex; one entry per pair, at its closest place. `unit` converts the
-/// reported distance (physical / unit).
-std::vector<ComplexViolation> FindLineViolations(
-  const std::vector<ComplexLine>& lines, double distance, double unit);
+/// reported distance (physical / unit). With `involving`, only pairs with a flagged line.
+std::vector<ComplexViolation> FindLineViolations(const std::vector<ComplexLine>& lines,
+  double distance, double unit, const std::vector<uint8_t>* involving = nullptr);
+
+/// How a staircase becomes a line (ImageCellComplexParameters, `Unit` = smallest spacing).
+struct LineShape
+{
+  int HalfWidth;
+  int Passes;
+  double Tolerance;
+  double Unit;
+};
+
+/// Repair levels of ShapeLine: 1 halves the tolerance, 2 quarters it with one smoothing pass,
+/// 3 (the last) keeps the staircase itself.
+constexpr int MaximumRepairLevel = 3;
+
+/// Sets line.Points (from the First corner through the window centres to the Last corner, or
+/// back to the first centre for a ring), its deviation from the centres and its length. Box
+/// creases are straight and never smoothed.
+void ShapeLine(ComplexLine& line, const std::vector<Point3>& centres,
+  const std::vector<ComplexCorner>& corners, const LineShape& shape, int level);
 }
 
 #endif

@@ -195,6 +195,24 @@ struct Scanner
         {
           continue;
         }
+        // Most mixed windows lie on a wall and hold 2 raw values: they cannot hold 3 labels.
+        const T raw[8] = { r00[x], r00[x + 1], r01[x], r01[x + 1], r10[x], r10[x + 1], r11[x],
+          r11[x + 1] };
+        int k = 1;
+        while (raw[k] == raw[0])
+        {
+          ++k; // a mixed window has 2 raw values at least, so k < 8
+        }
+        const T other = raw[k];
+        while (k < 8 && (raw[k] == raw[0] || raw[k] == other))
+        {
+          ++k;
+        }
+        if (k == 8)
+        {
+          mixed += !(this->Image.IsExterior(raw[0]) && this->Image.IsExterior(other));
+          continue;
+        }
         fill(x);
         this->Classify(x, y, z, v, out, mixed);
       }
@@ -235,6 +253,56 @@ struct UnionFind
   }
 };
 
+/// Compressed adjacency lists: the targets of node i are Targets[Offsets[i] .. Offsets[i + 1]).
+struct Adjacency
+{
+  std::vector<int64_t> Offsets, Targets;
+  /// From (source, target) pairs; each source keeps its targets in the order of `pairs`.
+  void Build(size_t n, const std::vector<std::pair<int64_t, int64_t>>& pairs)
+  {
+    this->Offsets.assign(n + 1, 0);
+    for (const auto& pair : pairs)
+    {
+      ++this->Offsets[pair.first + 1];
+    }
+    for (size_t i = 0; i < n; ++i)
+    {
+      this->Offsets[i + 1] += this->Offsets[i];
+    }
+    this->Targets.resize(pairs.size());
+    std::vector<int64_t> fill(this->Offsets.begin(), this->Offsets.end() - 1);
+    for (const auto& pair : pairs)
+    {
+      this->Targets[fill[pair.first]++] = pair.second;
+    }
+  }
+};
+
+/// Start of each row (y, z) of windows in a list sorted by key, for lookups in one row.
+template <typename V>
+std::vector<int64_t> RowStarts(const std::vector<V>& items, int64_t rows, int64_t rowLength)
+{
+  std::vector<int64_t> start(static_cast<size_t>(rows + 1), 0);
+  for (const V& item : items)
+  {
+    ++start[item.Key / rowLength + 1];
+  }
+  for (int64_t r = 0; r < rows; ++r)
+  {
+    start[r + 1] += start[r];
+  }
+  return start;
+}
+
+template <typename V>
+int64_t FindInRow(const std::vector<V>& items, const std::vector<int64_t>& rowStart, int64_t key, int64_t rowLength)
+{
+  const int64_t row = key / rowLength;
+  const auto first = items.begin() + rowStart[row], last = items.begin() + rowStart[row + 1];
+  const auto it = std::lower_bound(first, last, key, [](const V& w, int64_t k) { return w.Key < k; });
+  return it != last && it->Key == key ? it - items.begin() : -1;
+}
+
 /// A window of a corner node; Window = index in the window list, or -1 for a 2-label node window
 /// of the image box (not in the list).
 struct NodeWindow
@@ -270,28 +338,19 @@ struct Builder
   std::vector<double> CornerSums;      // window counts (for merging)
   std::vector<RawLine> Lines;
   ImageCellComplexStatistics& Stats;
+  std::vector<int64_t> WindowRows, NodeRows;
 
   int64_t FindWindow(int64_t x, int64_t y, int64_t z) const
   {
-    if (!this->G.Inside(x, y, z))
-    {
-      return -1;
-    }
-    const int64_t key = this->G.Key(x, y, z);
-    auto it = std::lower_bound(this->Windows.begin(), this->Windows.end(), key,
-      [](const Window& w, int64_t k) { return w.Key < k; });
-    return it != this->Windows.end() && it->Key == key ? it - this->Windows.begin() : -1;
+    return this->G.Inside(x, y, z)
+      ? FindInRow(this->Windows, this->WindowRows, this->G.Key(x, y, z), this->G.W[0])
+      : -1;
   }
   int64_t FindNode(int64_t x, int64_t y, int64_t z) const
   {
-    if (!this->G.Inside(x, y, z))
-    {
-      return -1;
-    }
-    const int64_t key = this->G.Key(x, y, z);
-    auto it = std::lower_bound(this->Nodes.begin(), this->Nodes.end(), key,
-      [](const NodeWindow& w, int64_t k) { return w.Key < k; });
-    return it != this->Nodes.end() && it->Key == key ? it - this->Nodes.begin() : -1;
+    return this->G.Inside(x, y, z)
+      ? FindInRow(this->Nodes, this->NodeRows, this->G.Key(x, y, z), this->G.W[0])
+      : -1;
   }
   static std::array<double, 3> Centre(int64_t x, int64_t y, int64_t z)
   {
@@ -420,8 +479,8 @@ void ScanBoxEdges(const Scanner<T>& scanner, const Grid& g, int64_t exterior,
 /// Breadth-first search over the 3-label windows of one component.
 struct ComponentSearch
 {
-  const std::vector<std::vector<int64_t>>& Neighbours;   // per window: window neighbours
-  const std::vector<std::vector<int64_t>>& Attachments;  // per window: corner nodes it touches
+  const Adjacency& Neighbours;   // per window: window neighbours
+  const Adjacency& Attachments;  // per window: corner nodes it touches
   std::vector<int64_t>& Distance;                        // per window, -1 = unseen
   std::vector<int64_t>& Parent;                          // window, or -(corner + 2)
   std::vector<uint8_t>& Blocked;
@@ -440,9 +499,9 @@ struct ComponentSearch
         {
           continue;
         }
-        for (const int64_t c : this->Attachments[w])
+        for (int64_t k = this->Attachments.Offsets[w]; k < this->Attachments.Offsets[w + 1]; ++k)
         {
-          if (c == fromCorner && this->Distance[w] < 0)
+          if (this->Attachments.Targets[k] == fromCorner && this->Distance[w] < 0)
           {
             this->Distance[w] = 1;
             this->Parent[w] = -(fromCorner + 2);
@@ -460,15 +519,17 @@ struct ComponentSearch
     for (size_t head = 0; head < order.size(); ++head)
     {
       const int64_t w = order[head];
-      for (const int64_t c : this->Attachments[w])
+      for (int64_t k = this->Attachments.Offsets[w]; k < this->Attachments.Offsets[w + 1]; ++k)
       {
+        const int64_t c = this->Attachments.Targets[k];
         if (c != fromCorner && !reached.count(c))
         {
           reached[c] = w;
         }
       }
-      for (const int64_t u : this->Neighbours[w])
+      for (int64_t k = this->Neighbours.Offsets[w]; k < this->Neighbours.Offsets[w + 1]; ++k)
       {
+        const int64_t u = this->Neighbours.Targets[k];
         if (this->Distance[u] < 0 && !this->Blocked[u])
         {
           this->Distance[u] = this->Distance[w] + 1;
@@ -614,27 +675,35 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   stats.TimeScan = Seconds(start);
   start = Clock::now();
 
-  Builder B{ g, p, windows, {}, {}, {}, {}, {}, {}, stats };
+  Builder B{ g, p, windows, {}, {}, {}, {}, {}, {}, stats, {}, {} };
+  B.WindowRows = RowStarts(windows, g.W[1] * g.W[2], g.W[0]);
   const int64_t nw = static_cast<int64_t>(windows.size());
   const int64_t exterior = image.Background;
   static const int64_t step[3][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
 
   // 2. Node windows: 4+ labels; on a box edge 3+ labels; 3 labels on the box with at most one
   // 3-label face (a line ending at an image border that is not padded); 2-label box windows.
+  // up[i][a]: the window across window i's high face along axis a when that face holds 3 labels
+  // (such a neighbour holds 3 labels too, so it is in the list), else -1.
+  std::vector<std::array<int64_t, 3>> up(static_cast<size_t>(nw));
   std::vector<int> degree(static_cast<size_t>(nw), 0);
   for (int64_t i = 0; i < nw; ++i)
   {
     const Window& w = windows[i];
     for (int a = 0; a < 3; ++a)
     {
+      int64_t j = -1;
       if ((w.Faces >> a) & 1)
       {
-        const int64_t j = B.FindWindow(w.X + step[a][0], w.Y + step[a][1], w.Z + step[a][2]);
-        if (j >= 0)
-        {
-          ++degree[i];
-          ++degree[j];
-        }
+        j = a == 0 && i + 1 < nw && windows[i + 1].Key == w.Key + 1
+          ? i + 1
+          : B.FindWindow(w.X + step[a][0], w.Y + step[a][1], w.Z + step[a][2]);
+      }
+      up[i][a] = j;
+      if (j >= 0)
+      {
+        ++degree[i];
+        ++degree[j];
       }
     }
   }
@@ -661,6 +730,7 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   }
   const int64_t nn = static_cast<int64_t>(B.Nodes.size());
   stats.NodeWindows = nn;
+  B.NodeRows = RowStarts(B.Nodes, g.W[1] * g.W[2], g.W[0]);
   B.NodeOfWindow.assign(static_cast<size_t>(nw), -1);
   for (int64_t k = 0; k < nn; ++k)
   {
@@ -729,50 +799,58 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   }
 
   // 4. The graph of 3-label windows: neighbours through 3-label faces and the corners they touch.
-  std::vector<std::vector<int64_t>> neighbours(static_cast<size_t>(nw)), attachments(static_cast<size_t>(nw));
-  UnionFind components(static_cast<size_t>(nw));
-  for (int64_t i = 0; i < nw; ++i)
+  Adjacency neighbours, attachments;
+  std::vector<std::vector<int64_t>> members; // windows of each component, ascending
   {
-    const Window& w = windows[i];
-    for (int a = 0; a < 3; ++a)
+    std::vector<std::pair<int64_t, int64_t>> edges, touches;
+    UnionFind components(static_cast<size_t>(nw));
+    for (int64_t i = 0; i < nw; ++i)
     {
-      if (!((w.Faces >> a) & 1))
+      const Window& w = windows[i];
+      for (int a = 0; a < 3; ++a)
       {
-        continue;
-      }
-      const int64_t j = B.FindWindow(w.X + step[a][0], w.Y + step[a][1], w.Z + step[a][2]);
-      if (j < 0)
-      {
-        continue;
-      }
-      const int64_t ni = B.NodeOfWindow[i], nj = B.NodeOfWindow[j];
-      if (ni < 0 && nj < 0)
-      {
-        neighbours[i].push_back(j);
-        neighbours[j].push_back(i);
-        components.Join(i, j);
-      }
-      else if (ni < 0)
-      {
-        attachments[i].push_back(B.ClusterOfNode[nj]);
-      }
-      else if (nj < 0)
-      {
-        attachments[j].push_back(B.ClusterOfNode[ni]);
+        const int64_t j = up[i][a];
+        if (j < 0)
+        {
+          continue;
+        }
+        const int64_t ni = B.NodeOfWindow[i], nj = B.NodeOfWindow[j];
+        if (ni < 0 && nj < 0)
+        {
+          edges.emplace_back(i, j);
+          edges.emplace_back(j, i);
+          components.Join(i, j);
+        }
+        else if (ni < 0)
+        {
+          touches.emplace_back(i, B.ClusterOfNode[nj]);
+        }
+        else if (nj < 0)
+        {
+          touches.emplace_back(j, B.ClusterOfNode[ni]);
+        }
       }
     }
-  }
-  for (auto& list : attachments)
-  {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
-  std::map<int64_t, std::vector<int64_t>> members; // root -> windows (ascending)
-  for (int64_t i = 0; i < nw; ++i)
-  {
-    if (B.NodeOfWindow[i] < 0 && windows[i].Count == 3)
+    std::sort(touches.begin(), touches.end());
+    touches.erase(std::unique(touches.begin(), touches.end()), touches.end());
+    neighbours.Build(static_cast<size_t>(nw), edges);
+    attachments.Build(static_cast<size_t>(nw), touches);
+    std::vector<std::pair<int64_t, int64_t>> byRoot;
+    for (int64_t i = 0; i < nw; ++i)
     {
-      members[components.Find(i)].push_back(i);
+      if (B.NodeOfWindow[i] < 0 && windows[i].Count == 3)
+      {
+        byRoot.emplace_back(components.Find(i), i);
+      }
+    }
+    std::sort(byRoot.begin(), byRoot.end());
+    for (size_t k = 0; k < byRoot.size(); ++k)
+    {
+      if (k == 0 || byRoot[k].first != byRoot[k - 1].first)
+      {
+        members.emplace_back();
+      }
+      members.back().push_back(byRoot[k].second);
     }
   }
 
@@ -789,13 +867,13 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
     line.Centres.push_back(centreOf(i));
     line.OnImageBox = line.OnImageBox && windows[i].Box != 0;
   };
-  for (auto& item : members)
+  for (const std::vector<int64_t>& comp : members)
   {
-    const std::vector<int64_t>& comp = item.second;
     std::vector<int64_t> terminals;
     for (const int64_t w : comp)
     {
-      terminals.insert(terminals.end(), attachments[w].begin(), attachments[w].end());
+      terminals.insert(terminals.end(), attachments.Targets.begin() + attachments.Offsets[w],
+        attachments.Targets.begin() + attachments.Offsets[w + 1]);
     }
     std::sort(terminals.begin(), terminals.end());
     terminals.erase(std::unique(terminals.begin(), terminals.end()), terminals.end());
@@ -1079,83 +1157,51 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   stats.TimeGraph = Seconds(start);
   start = Clock::now();
 
-  // 7. Geometry: smoothed and simplified chains from end node to end node.
-  std::vector<ComplexLine>& lines = out.Lines;
+  // 7. Geometry: smoothed and simplified chains from end node to end node, in a deterministic
+  // order (junctions, then creases; by labels, then by end corners).
+  std::vector<RawLine> kept;
   for (size_t l = 0; l < B.Lines.size(); ++l)
   {
     if (dropLine[l])
     {
       continue;
     }
-    RawLine& raw = B.Lines[l];
-    ComplexLine line;
-    line.Kind = raw.Kind;
-    line.Labels = raw.Labels;
-    line.First = raw.First >= 0 ? newIndex[raw.First] : -1;
-    line.Last = raw.Last >= 0 ? newIndex[raw.Last] : -1;
-    line.Closed = raw.Closed || (line.First >= 0 && line.First == line.Last);
-    line.OnImageBox = raw.OnImageBox;
-    line.Windows = static_cast<int64_t>(raw.Centres.size());
-    std::vector<Point3> chain;
-    if (line.First >= 0)
+    RawLine raw = std::move(B.Lines[l]);
+    raw.First = raw.First >= 0 ? newIndex[raw.First] : -1;
+    raw.Last = raw.Last >= 0 ? newIndex[raw.Last] : -1;
+    raw.Closed = raw.Closed || (raw.First >= 0 && raw.First == raw.Last);
+    if (raw.First > raw.Last && !raw.Closed)
     {
-      chain.push_back(B.Corners[line.First].Position);
-    }
-    chain.insert(chain.end(), raw.Centres.begin(), raw.Centres.end());
-    if (line.Last >= 0)
-    {
-      chain.push_back(B.Corners[line.Last].Position);
-    }
-    else if (!chain.empty())
-    {
-      chain.push_back(chain.front());
-    }
-    if (line.First > line.Last && !line.Closed)
-    {
-      std::swap(line.First, line.Last);
-      std::reverse(chain.begin(), chain.end());
+      std::swap(raw.First, raw.Last);
       std::reverse(raw.Centres.begin(), raw.Centres.end());
     }
-    if (line.Kind == ComplexLineKind::Junction)
-    {
-      SmoothChain(chain, p.SmoothingHalfWidth, p.SmoothingPasses, line.Closed && line.First < 0);
-    }
-    line.Points = SimplifyChain(chain, p.SimplificationTolerance * unit, line.Closed);
-    double sum = 0.0;
-    for (const auto& c : raw.Centres)
-    {
-      const double d = DistanceToPolyline(c, line.Points) / unit;
-      line.MaximumDeviation = std::max(line.MaximumDeviation, d);
-      sum += d;
-    }
-    line.MeanDeviation = raw.Centres.empty() ? 0.0 : sum / static_cast<double>(raw.Centres.size());
-    for (size_t k = 0; k + 1 < line.Points.size(); ++k)
-    {
-      const auto& a = line.Points[k];
-      const auto& b = line.Points[k + 1];
-      line.Length += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                       (a[2] - b[2]) * (a[2] - b[2])) / unit;
-    }
-    lines.push_back(std::move(line));
+    kept.push_back(std::move(raw));
   }
-  // Deterministic order: junctions, then creases; by labels, then by end corners.
-  {
-    std::vector<size_t> order(lines.size());
-    std::iota(order.begin(), order.end(), size_t(0));
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-      const ComplexLine& p1 = lines[a];
-      const ComplexLine& p2 = lines[b];
-      return std::tie(p1.Kind, p1.Labels, p1.First, p1.Last) < std::tie(p2.Kind, p2.Labels, p2.First, p2.Last);
-    });
-    std::vector<ComplexLine> sorted;
-    sorted.reserve(lines.size());
-    for (const size_t i : order)
-    {
-      sorted.push_back(std::move(lines[i]));
-    }
-    lines.swap(sorted);
-  }
+  std::stable_sort(kept.begin(), kept.end(), [](const RawLine& p1, const RawLine& p2) {
+    return std::tie(p1.Kind, p1.Labels, p1.First, p1.Last) < std::tie(p2.Kind, p2.Labels, p2.First, p2.Last);
+  });
   out.Corners = std::move(B.Corners);
+  std::vector<ComplexLine>& lines = out.Lines;
+  lines.resize(kept.size());
+  std::vector<std::vector<Point3>> chains(kept.size());
+  for (size_t l = 0; l < kept.size(); ++l)
+  {
+    const RawLine& raw = kept[l];
+    ComplexLine& line = lines[l];
+    line.Kind = raw.Kind;
+    line.Labels = raw.Labels;
+    line.First = raw.First;
+    line.Last = raw.Last;
+    line.Closed = raw.Closed;
+    line.OnImageBox = raw.OnImageBox;
+    line.Windows = static_cast<int64_t>(raw.Centres.size());
+    chains[l] = raw.Centres;
+  }
+  LineShape shape{ p.SmoothingHalfWidth, p.SmoothingPasses, p.SimplificationTolerance, unit };
+  for (size_t l = 0; l < lines.size(); ++l)
+  {
+    ShapeLine(lines[l], chains[l], out.Corners, shape, 0);
+  }
   stats.TimeGeometry = Seconds(start);
   start = Clock::now();
   progress(0.9, "Image cell complex: validity");
@@ -1164,8 +1210,32 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
     return false;
   }
 
-  // 8. Validity and statistics.
+  // 8. Validity: lines that come too close are shaped again, with less smoothing and a smaller
+  // tolerance, down to their staircase (whose segments join distinct windows of one triple and
+  // cannot meet those of another line); what still fails is reported.
   out.Violations = FindLineViolations(lines, p.ValidityDistance * unit, unit);
+  std::vector<int> level(lines.size(), 0);
+  for (int round = 1; round <= MaximumRepairLevel && !out.Violations.empty(); ++round)
+  {
+    std::vector<uint8_t> changed(lines.size(), 0);
+    for (const ComplexViolation& v : out.Violations)
+    {
+      for (const int64_t l : { v.LineA, v.LineB })
+      {
+        if (!changed[l] && level[l] < MaximumRepairLevel)
+        {
+          changed[l] = 1;
+          ShapeLine(lines[l], chains[l], out.Corners, shape, ++level[l]);
+        }
+      }
+    }
+    if (std::find(changed.begin(), changed.end(), 1) == changed.end())
+    {
+      break;
+    }
+    out.Violations = FindLineViolations(lines, p.ValidityDistance * unit, unit, &changed);
+  }
+  stats.RepairedLines = static_cast<int64_t>(lines.size() - std::count(level.begin(), level.end(), 0));
   stats.TimeValidity = Seconds(start);
   int64_t junctions = 0, vertices = 0, deviationCount = 0;
   double deviationSum = 0.0;

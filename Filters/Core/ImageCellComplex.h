@@ -141,6 +141,7 @@ struct ImageCellComplexStatistics
   int64_t BranchNodes = 0;       ///< nodes added where the chains of one triple branch
   int64_t MergedCorners = 0;     ///< corner nodes removed by MergeDistance
   int64_t DroppedLines = 0;      ///< lines removed by MergeDistance
+  int64_t RepairedLines = 0;     ///< lines shaped again with less smoothing to end a violation
   /// Over the junction lines: shortest length, shortest distance between the end nodes of a
   /// line, mean vertices per line, largest and mean deviation (voxels of smallest spacing).
   double ShortestLine = 0.0;

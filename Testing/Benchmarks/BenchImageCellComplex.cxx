@@ -73,12 +73,14 @@ void Report(const char* name, const tissuemesh::ImageCellComplex& c, double seco
     s.MaximumDeviation, c.Violations.size());
   std::printf("  %-22s corner distance along a line: min %.2f, < 1: %ld, < 1.5: %ld, < 2: %ld, "
               "< 3: %ld | line length min %.2f, median %.2f | unused windows %ld, dropped sets "
-              "%ld, branch nodes %ld, merged corners %ld | scan %.3f graph %.3f geometry %.3f "
-              "validity %.3f s\n",
+              "%ld, branch nodes %ld, merged corners %ld, repaired lines %ld | mixed windows %ld, "
+              "complex %ld | scan %.3f graph %.3f geometry %.3f validity %.3f s\n",
     "", s.ShortestCornerDistance, below(ends, 1.0), below(ends, 1.5), below(ends, 2.0),
     below(ends, 3.0), s.ShortestLine, lengths.empty() ? 0.0 : lengths[lengths.size() / 2],
     static_cast<long>(s.UnusedLineWindows), static_cast<long>(s.DroppedComponents),
-    static_cast<long>(s.BranchNodes), static_cast<long>(s.MergedCorners), s.TimeScan, s.TimeGraph,
+    static_cast<long>(s.BranchNodes), static_cast<long>(s.MergedCorners),
+    static_cast<long>(s.RepairedLines), static_cast<long>(s.MixedWindows),
+    static_cast<long>(s.ComplexWindows), s.TimeScan, s.TimeGraph,
     s.TimeGeometry, s.TimeValidity);
 }
 
