@@ -4,12 +4,15 @@
 
 #include "CornerRefinement.h"
 #include "CornerWindows.h"
+#include "ImageCellComplex.h"
+#include "JunctionLinesPolyData.h"
 #include "LabelBall.h"
 #include "LabelCount.h"
 #include "LabelVoxelCounts.h"
 #include "LargeBuffer.h"
 #include "PhysicalGradient.h"
 #include "SeparableGaussian.h"
+#include "ThreadedFor.h"
 #include "TissueMeshSMP.h"
 
 #include "vtkCellArray.h"
@@ -39,6 +42,7 @@
 #include <cmath>
 #include <exception>
 #include <map>
+#include <sstream>
 #include <new>
 #include <unordered_map>
 #include <vector>
@@ -65,6 +69,10 @@ struct Job
   float* Field;
   float* Vectors;
   CornerResult Corners;
+  tissuemesh::ImageCellComplexParameters ComplexParameters;
+  tissuemesh::ImageCellComplexCallbacks ComplexCallbacks;
+  tissuemesh::ImageCellComplex Complex;
+  std::string ComplexError; // the complex could not be extracted (the rest is valid)
 };
 
 // The whole computation for one label type; false when aborted.
@@ -99,6 +107,15 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
     }
   }
 
+  // The cell complex (corners and junction lines) on the same image.
+  if (!tissuemesh::ExtractImageCellComplex(image, job.ComplexParameters, job.Complex, job.ComplexError, job.ComplexCallbacks))
+  {
+    if (job.ComplexError == "aborted")
+    {
+      return false;
+    }
+  }
+
   const Ball ball = MakeBall(job.Radius, ratios);
   {
     LargeArray<uint8_t> flags = MakeLargeArray<uint8_t>(static_cast<size_t>(n));
@@ -106,7 +123,7 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
     {
       throw std::bad_alloc();
     }
-    if (!run(d[2], 0.12, 0.2, "Label count: uniform neighbourhoods", [&](int64_t b, int64_t e) {
+    if (!run(d[2], 0.16, 0.2, "Label count: uniform neighbourhoods", [&](int64_t b, int64_t e) {
           ComputeUniformBoxFlags(image, ball.HalfWidth, flags.get(), b, e);
         }))
     {
@@ -187,12 +204,214 @@ void AddCellVolumes(vtkDataArray* labels, const double spacing[3], int64_t backg
   output->GetFieldData()->AddArray(ids);
   output->GetFieldData()->AddArray(volumes);
 }
+
+// Why the image cannot be processed, or "" (extent, dimensions).
+std::string CheckExtent(const int ext[6], const Dimensions& dims)
+{
+  std::ostringstream msg;
+  if (dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0)
+  {
+    msg << "The label image is empty (extent " << ext[0] << " " << ext[1] << " " << ext[2] << " "
+        << ext[3] << " " << ext[4] << " " << ext[5] << ").";
+  }
+  else if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2)
+  {
+    msg << "The label image is " << dims[0] << " x " << dims[1] << " x " << dims[2]
+        << " voxels: LabelGradientFilter needs a 3-D image with at least 2 voxels along each axis "
+           "(2-D images are not supported).";
+  }
+  return msg.str();
+}
+
+// Why the label array cannot be used, or "".
+std::string CheckLabels(vtkDataArray* labels, int64_t n)
+{
+  std::ostringstream msg;
+  const char* name = labels->GetName() ? labels->GetName() : "(unnamed)";
+  if (!tissuemesh::IsIntegerScalarType(labels->GetDataType()))
+  {
+    msg << "The label array '" << name << "' holds " << labels->GetDataTypeAsString()
+        << " values: a label image needs integer labels (8, 16, 32 or 64 bits).";
+  }
+  else if (labels->GetNumberOfComponents() != 1)
+  {
+    msg << "The label array '" << name << "' has " << labels->GetNumberOfComponents()
+        << " components: a label image has one.";
+  }
+  else if (labels->GetNumberOfTuples() != n)
+  {
+    msg << "The label array '" << name << "' has " << labels->GetNumberOfTuples() << " values for "
+        << n << " voxels: it must be a point array of the image.";
+  }
+  return msg.str();
+}
+
+// Why the spacing or the radius cannot be used, or "".
+std::string CheckSpacingAndRadius(const double spacing[3], double radius, const Dimensions& dims)
+{
+  std::ostringstream msg;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (!(std::abs(spacing[a]) > 0.0) || !std::isfinite(spacing[a]))
+    {
+      msg << "The image spacing " << spacing[0] << " " << spacing[1] << " " << spacing[2]
+          << " has a zero or invalid value.";
+      return msg.str();
+    }
+  }
+  if (!(radius > 0.0) || radius > tissuemesh::gradient::MaximumRadius)
+  {
+    msg << "Radius is " << radius << " voxels: it must be > 0 and at most "
+        << tissuemesh::gradient::MaximumRadius << " voxels.";
+    return msg.str();
+  }
+  const std::array<double, 3> ratios = tissuemesh::gradient::SpacingRatios(spacing);
+  for (int a = 0; a < 3; ++a)
+  {
+    if (radius / ratios[a] > static_cast<double>(dims[a]))
+    {
+      msg << "Radius " << radius << " voxels is larger than the image, which has " << dims[a]
+          << " voxels along axis " << a << ".";
+      return msg.str();
+    }
+  }
+  return "";
+}
+
+// A float array of n x components values in memory of AllocateLarge, or null.
+vtkSmartPointer<vtkFloatArray> LargeFloatArray(const char* name, int64_t n, int components)
+{
+  auto array = vtkSmartPointer<vtkFloatArray>::New();
+  array->SetName(name);
+  array->SetNumberOfComponents(components);
+  float* memory = static_cast<float*>(AllocateLarge(static_cast<size_t>(n * components) * sizeof(float)));
+  if (!memory)
+  {
+    return nullptr;
+  }
+  array->SetArray(memory, n * components, 0, vtkFloatArray::VTK_DATA_ARRAY_FREE);
+  return array;
+}
+
+// Port 1: the image corners at their physical places, with CornerLabels and WindowCount.
+void FillCornersOutput(const CornerResult& result, vtkImageData* grid, vtkPolyData* out)
+{
+  int ext[6];
+  grid->GetExtent(ext);
+  const vtkIdType count = static_cast<vtkIdType>(result.Corners.size());
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(count);
+  vtkNew<vtkTypeInt64Array> cornerLabels;
+  cornerLabels->SetName("CornerLabels");
+  cornerLabels->SetNumberOfComponents(4);
+  cornerLabels->SetNumberOfTuples(count);
+  vtkNew<vtkIntArray> windows;
+  windows->SetName("WindowCount");
+  windows->SetNumberOfTuples(count);
+  vtkNew<vtkCellArray> vertices;
+  vertices->AllocateExact(count, count);
+  for (vtkIdType i = 0; i < count; ++i)
+  {
+    const Corner& c = result.Corners[i];
+    double xyz[3];
+    grid->TransformContinuousIndexToPhysicalPoint(
+      c.Index[0] + ext[0], c.Index[1] + ext[2], c.Index[2] + ext[4], xyz);
+    points->SetPoint(i, xyz);
+    for (int k = 0; k < 4; ++k)
+    {
+      cornerLabels->SetTypedComponent(i, k, c.Labels[k]);
+    }
+    windows->SetValue(i, static_cast<int>(std::min<int64_t>(c.Windows, VTK_INT_MAX)));
+    vertices->InsertNextCell(1, &i);
+  }
+  out->SetPoints(points);
+  out->SetVerts(vertices);
+  out->GetPointData()->AddArray(cornerLabels);
+  out->GetPointData()->AddArray(windows);
+  vtkNew<vtkTypeInt64Array> fourWindows;
+  fourWindows->SetName("FourLabelWindows");
+  fourWindows->InsertNextValue(result.FourLabelWindows);
+  vtkNew<vtkTypeInt64Array> manyWindows;
+  manyWindows->SetName("ManyLabelWindows");
+  manyWindows->InsertNextValue(result.ManyLabelWindows);
+  out->GetFieldData()->AddArray(fourWindows);
+  out->GetFieldData()->AddArray(manyWindows);
+}
+
+// The rotation from image axes to world axes (the transposed inverse of the direction matrix,
+// for gradients), in `storage`; null when the direction is the identity.
+const double* WorldFromAxes(vtkMatrix3x3* direction, double storage[9])
+{
+  if (!direction || direction->IsIdentity())
+  {
+    return nullptr;
+  }
+  double inverse[9];
+  vtkMatrix3x3::Invert(direction->GetData(), inverse);
+  vtkMatrix3x3::Transpose(inverse, storage);
+  return storage;
+}
+
+// Warnings about the cell complex: why port 2 is empty, no junction (unless the image holds a
+// single label, said already), lines too close.
+std::vector<std::string> ComplexWarnings(
+  const tissuemesh::ImageCellComplex& complex, const std::string& error, bool singleLabel)
+{
+  std::vector<std::string> warnings;
+  if (!error.empty())
+  {
+    warnings.push_back(error + " The junction lines (port 2) are empty; the other outputs are complete.");
+    return warnings;
+  }
+  if (!singleLabel)
+  {
+    warnings.insert(warnings.end(), complex.Warnings.begin(), complex.Warnings.end());
+  }
+  if (!complex.Violations.empty())
+  {
+    const tissuemesh::ComplexViolation& v = complex.Violations[0];
+    const auto& a = complex.Lines[v.LineA].Labels;
+    const auto& b = complex.Lines[v.LineB].Labels;
+    std::ostringstream msg;
+    msg << complex.Violations.size() << " pairs of junction lines come closer than "
+        << tissuemesh::ImageCellComplexParameters().ValidityDistance
+        << " voxel away from their ends (JunctionViolations); the first: line " << v.LineA << " ("
+        << a[0] << " " << a[1] << " " << a[2] << ") and line " << v.LineB << " (" << b[0] << " "
+        << b[1] << " " << b[2] << ").";
+    warnings.push_back(msg.str());
+  }
+  return warnings;
+}
+
+// Runs Execute for the label type of `labels`; false when aborted.
+bool ExecuteForType(vtkDataArray* labels, Job& job, const BlockRunner& run)
+{
+  void* values = labels->GetVoidPointer(0);
+  switch (labels->GetDataType())
+  {
+    vtkTemplateMacroCase(VTK_CHAR, char, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_SIGNED_CHAR, signed char, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_UNSIGNED_CHAR, unsigned char, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_SHORT, short, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_UNSIGNED_SHORT, unsigned short, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_INT, int, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_UNSIGNED_INT, unsigned int, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_LONG, long, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_UNSIGNED_LONG, unsigned long, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_LONG_LONG, long long, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_UNSIGNED_LONG_LONG, unsigned long long, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    vtkTemplateMacroCase(VTK_ID_TYPE, vtkIdType, return Execute(static_cast<const VTK_TT*>(values), job, run));
+    default:
+      return false;
+  }
+}
 } // namespace
 
 LabelGradientFilter::LabelGradientFilter()
 {
   this->SetNumberOfInputPorts(1);
-  this->SetNumberOfOutputPorts(2);
+  this->SetNumberOfOutputPorts(3);
   this->SetInputArrayToProcess(
     0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
 }
@@ -203,6 +422,9 @@ void LabelGradientFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Radius: " << this->Radius << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "RefineCorners: " << (this->RefineCorners ? "on" : "off") << "\n";
+  os << indent << "JunctionSmoothing: " << this->JunctionSmoothing << "\n";
+  os << indent << "JunctionTolerance: " << this->JunctionTolerance << "\n";
+  os << indent << "JunctionMergeDistance: " << this->JunctionMergeDistance << "\n";
 }
 
 vtkImageData* LabelGradientFilter::GetGradientOutput()
@@ -213,6 +435,11 @@ vtkImageData* LabelGradientFilter::GetGradientOutput()
 vtkPolyData* LabelGradientFilter::GetCornersOutput()
 {
   return vtkPolyData::SafeDownCast(this->GetOutputDataObject(1));
+}
+
+vtkPolyData* LabelGradientFilter::GetJunctionsOutput()
+{
+  return vtkPolyData::SafeDownCast(this->GetOutputDataObject(2));
 }
 
 void LabelGradientFilter::SetInputData(vtkDataObject* input)
@@ -255,8 +482,7 @@ int LabelGradientFilter::RequestInformation(
 {
   vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
   vtkInformation* imageInfo = outputVector->GetInformationObject(0);
-  vtkInformation* cornerInfo = outputVector->GetInformationObject(1);
-  // Port 0 lies on the input grid; port 1 is unstructured, so it carries no extent.
+  // Port 0 lies on the input grid; ports 1 and 2 are unstructured, so they carry no extent.
   if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
   {
     imageInfo->CopyEntry(inInfo, vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT());
@@ -273,8 +499,12 @@ int LabelGradientFilter::RequestInformation(
   {
     imageInfo->CopyEntry(inInfo, vtkDataObject::DIRECTION());
   }
-  cornerInfo->Remove(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT());
-  cornerInfo->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
+  for (int port = 1; port < 3; ++port)
+  {
+    vtkInformation* info = outputVector->GetInformationObject(port);
+    info->Remove(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT());
+    info->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
+  }
   return 1;
 }
 
@@ -326,127 +556,87 @@ bool LabelGradientFilter::RunInBlocks(
   return true;
 }
 
-int LabelGradientFilter::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+vtkDataArray* LabelGradientFilter::FindLabels(
+  vtkInformationVector** inputVector, vtkImageData* input, std::string& problem)
 {
-  vtkImageData* input = vtkImageData::GetData(inputVector[0], 0);
-  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
-  vtkPolyData* cornersOut = vtkPolyData::GetData(outputVector, 1);
-  if (!input || !output || !cornersOut)
-  {
-    vtkErrorMacro(<< "LabelGradientFilter needs a vtkImageData input.");
-    return 0;
-  }
-  output->Initialize();
-  cornersOut->Initialize();
-
-  int ext[6];
-  input->GetExtent(ext);
-  const Dimensions dims{ int64_t(ext[1]) - ext[0] + 1, int64_t(ext[3]) - ext[2] + 1,
-    int64_t(ext[5]) - ext[4] + 1 };
-  if (dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0)
-  {
-    vtkErrorMacro(<< "The label image is empty (extent " << ext[0] << " " << ext[1] << " "
-                  << ext[2] << " " << ext[3] << " " << ext[4] << " " << ext[5] << ").");
-    return 0;
-  }
-  if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2)
-  {
-    vtkErrorMacro(<< "The label image is " << dims[0] << " x " << dims[1] << " x " << dims[2]
-                  << " voxels: LabelGradientFilter needs a 3-D image with at least 2 voxels "
-                     "along each axis (2-D images are not supported).");
-    return 0;
-  }
-  const int64_t n = dims[0] * dims[1] * dims[2];
-
   vtkDataArray* labels = this->GetInputArrayToProcess(0, inputVector);
   vtkInformation* selection = this->GetInputArrayInformation(0);
   const char* requested = selection && selection->Has(vtkDataObject::FIELD_NAME())
     ? selection->Get(vtkDataObject::FIELD_NAME())
     : nullptr;
-  if (!labels && requested && *requested)
+  if (problem.empty() && !labels && requested && *requested)
   {
-    vtkErrorMacro(<< "The image has no point array named '" << requested << "' to read labels from.");
-    return 0;
+    problem = std::string("The image has no point array named '") + requested + "' to read labels from.";
   }
   if (!labels)
   {
     // No name chosen (e.g. a proxy created in pvpython before its reader ran): the point scalars.
     labels = input->GetPointData()->GetScalars();
   }
-  if (!labels)
+  if (problem.empty() && !labels)
   {
-    vtkErrorMacro(<< "The image has no label array: it needs integer point scalars (or select "
-                     "the label array with SetInputArrayToProcess).");
-    return 0;
+    problem = "The image has no label array: it needs integer point scalars (or select the label "
+              "array with SetInputArrayToProcess).";
   }
-  const char* name = labels->GetName() ? labels->GetName() : "(unnamed)";
-  if (!tissuemesh::IsIntegerScalarType(labels->GetDataType()))
-  {
-    vtkErrorMacro(<< "The label array '" << name << "' holds " << labels->GetDataTypeAsString()
-                  << " values: a label image needs integer labels (8, 16, 32 or 64 bits).");
-    return 0;
-  }
-  if (labels->GetNumberOfComponents() != 1)
-  {
-    vtkErrorMacro(<< "The label array '" << name << "' has " << labels->GetNumberOfComponents()
-                  << " components: a label image has one.");
-    return 0;
-  }
-  if (labels->GetNumberOfTuples() != n)
-  {
-    vtkErrorMacro(<< "The label array '" << name << "' has " << labels->GetNumberOfTuples()
-                  << " values for " << n << " voxels: it must be a point array of the image.");
-    return 0;
-  }
+  return labels;
+}
 
+int LabelGradientFilter::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkImageData* input = vtkImageData::GetData(inputVector[0], 0);
+  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
+  vtkPolyData* cornersOut = vtkPolyData::GetData(outputVector, 1);
+  vtkPolyData* junctionsOut = vtkPolyData::GetData(outputVector, 2);
+  if (!input || !output || !cornersOut || !junctionsOut)
+  {
+    vtkErrorMacro(<< "LabelGradientFilter needs a vtkImageData input.");
+    return 0;
+  }
+  output->Initialize();
+  cornersOut->Initialize();
+  junctionsOut->Initialize();
+
+  // Check.
+  int ext[6];
+  input->GetExtent(ext);
+  const Dimensions dims{ int64_t(ext[1]) - ext[0] + 1, int64_t(ext[3]) - ext[2] + 1,
+    int64_t(ext[5]) - ext[4] + 1 };
+  std::string problem = CheckExtent(ext, dims);
+  const int64_t n = dims[0] * dims[1] * dims[2];
+  vtkDataArray* labels = this->FindLabels(inputVector, input, problem);
   Job job;
   job.Dims = dims;
   input->GetSpacing(job.Spacing);
-  for (int a = 0; a < 3; ++a)
+  if (problem.empty())
   {
-    if (!(std::abs(job.Spacing[a]) > 0.0) || !std::isfinite(job.Spacing[a]))
-    {
-      vtkErrorMacro(<< "The image spacing " << job.Spacing[0] << " " << job.Spacing[1] << " "
-                    << job.Spacing[2] << " has a zero or invalid value.");
-      return 0;
-    }
+    problem = CheckLabels(labels, n);
   }
-  if (!(this->Radius > 0.0) || this->Radius > tissuemesh::gradient::MaximumRadius)
+  if (problem.empty())
   {
-    vtkErrorMacro(<< "Radius is " << this->Radius << " voxels: it must be > 0 and at most "
-                  << tissuemesh::gradient::MaximumRadius << " voxels.");
+    problem = CheckSpacingAndRadius(job.Spacing, this->Radius, dims);
+  }
+  if (!problem.empty())
+  {
+    vtkErrorMacro(<< problem);
     return 0;
   }
-  const std::array<double, 3> ratios = tissuemesh::gradient::SpacingRatios(job.Spacing);
-  for (int a = 0; a < 3; ++a)
-  {
-    if (this->Radius / ratios[a] > static_cast<double>(dims[a]))
-    {
-      vtkErrorMacro(<< "Radius " << this->Radius << " voxels is larger than the image, which has "
-                    << dims[a] << " voxels along axis " << a << ".");
-      return 0;
-    }
-  }
+
+  // Convert.
   job.Radius = this->Radius;
   job.RefineCorners = this->RefineCorners;
   job.Background = this->BackgroundLabel;
-
   double worldFromAxes[9];
-  job.WorldFromAxes = nullptr;
-  if (vtkMatrix3x3* direction = input->GetDirectionMatrix())
-  {
-    if (!direction->IsIdentity())
-    {
-      double inverse[9];
-      vtkMatrix3x3::Invert(direction->GetData(), inverse);
-      vtkMatrix3x3::Transpose(inverse, worldFromAxes);
-      job.WorldFromAxes = worldFromAxes;
-    }
-  }
+  job.WorldFromAxes = WorldFromAxes(input->GetDirectionMatrix(), worldFromAxes);
+  // The complex is computed in index space scaled by the spacing (origin 0), then placed with
+  // the output grid's origin and direction.
+  double absSpacing[3] = { std::abs(job.Spacing[0]), std::abs(job.Spacing[1]), std::abs(job.Spacing[2]) };
+  job.ComplexParameters.Spacing = { absSpacing[0], absSpacing[1], absSpacing[2] };
+  job.ComplexParameters.SmoothingHalfWidth = this->JunctionSmoothing;
+  job.ComplexParameters.SimplificationTolerance = this->JunctionTolerance;
+  job.ComplexParameters.MergeDistance = this->JunctionMergeDistance;
 
   this->Failure = false;
-  bool completed = false;
   try
   {
     // Labels in another memory layout than VTK's usual one are copied once.
@@ -456,23 +646,9 @@ int LabelGradientFilter::RequestData(
       contiguous = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(labels->GetDataType()));
       contiguous->DeepCopy(labels);
     }
-
-    vtkNew<vtkFloatArray> field;
-    field->SetName("LabelGradient");
-    vtkNew<vtkFloatArray> vectors;
-    vectors->SetName("LabelGradientVector");
-    vectors->SetNumberOfComponents(3);
-    float* fieldMemory = static_cast<float*>(AllocateLarge(static_cast<size_t>(n) * sizeof(float)));
-    if (fieldMemory)
-    {
-      field->SetArray(fieldMemory, n, 0, vtkFloatArray::VTK_DATA_ARRAY_FREE);
-    }
-    float* vectorMemory = static_cast<float*>(AllocateLarge(static_cast<size_t>(3 * n) * sizeof(float)));
-    if (vectorMemory)
-    {
-      vectors->SetArray(vectorMemory, 3 * n, 0, vtkFloatArray::VTK_DATA_ARRAY_FREE);
-    }
-    if (!fieldMemory || !vectorMemory)
+    vtkSmartPointer<vtkFloatArray> field = LargeFloatArray("LabelGradient", n, 1);
+    vtkSmartPointer<vtkFloatArray> vectors = LargeFloatArray("LabelGradientVector", n, 3);
+    if (!field || !vectors)
     {
       vtkErrorMacro(<< "Not enough memory for the pseudo-gradient of " << n << " voxels.");
       return 0;
@@ -480,30 +656,20 @@ int LabelGradientFilter::RequestData(
     job.Field = field->GetPointer(0);
     job.Vectors = vectors->GetPointer(0);
 
+    // Compute.
     tissuemesh::UseThreadedSMPBackend();
     const BlockRunner run = [this](int64_t count, double from, double to, const char* text,
                               const std::function<void(int64_t, int64_t)>& body) {
       this->SetProgressText(text);
       return this->RunInBlocks(count, from, to, body);
     };
-    void* values = contiguous->GetVoidPointer(0);
-    switch (contiguous->GetDataType())
-    {
-      vtkTemplateMacroCase(VTK_CHAR, char, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_SIGNED_CHAR, signed char, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_UNSIGNED_CHAR, unsigned char, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_SHORT, short, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_UNSIGNED_SHORT, unsigned short, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_INT, int, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_UNSIGNED_INT, unsigned int, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_LONG, long, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_UNSIGNED_LONG, unsigned long, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_LONG_LONG, long long, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_UNSIGNED_LONG_LONG, unsigned long long, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      vtkTemplateMacroCase(VTK_ID_TYPE, vtkIdType, completed = Execute(static_cast<const VTK_TT*>(values), job, run));
-      default:
-        break;
-    }
+    job.ComplexCallbacks.For = tissuemesh::ThreadedFor();
+    job.ComplexCallbacks.Progress = [this](double f, const char* text) {
+      this->SetProgressText(text);
+      this->UpdateProgress(0.12 + 0.04 * f);
+    };
+    job.ComplexCallbacks.Abort = [this]() { return this->CheckAbort() != 0; };
+    const bool completed = ExecuteForType(contiguous, job, run);
     if (this->Failure)
     {
       vtkErrorMacro(<< "The pseudo-gradient computation failed (out of memory?).");
@@ -511,10 +677,10 @@ int LabelGradientFilter::RequestData(
     }
     if (!completed)
     {
-      // Aborted by the user: empty outputs, no error.
-      return 1;
+      return 1; // aborted by the user: empty outputs, no error
     }
 
+    // Fill.
     output->SetExtent(ext);
     output->SetOrigin(input->GetOrigin());
     output->SetSpacing(input->GetSpacing());
@@ -522,73 +688,39 @@ int LabelGradientFilter::RequestData(
     output->GetPointData()->SetScalars(field);
     output->GetPointData()->SetVectors(vectors);
     AddCellVolumes(contiguous, input->GetSpacing(), this->BackgroundLabel, output);
-
-    const CornerResult& result = job.Corners;
-    const vtkIdType count = static_cast<vtkIdType>(result.Corners.size());
-    vtkNew<vtkPoints> points;
-    points->SetDataTypeToDouble();
-    points->SetNumberOfPoints(count);
-    vtkNew<vtkTypeInt64Array> cornerLabels;
-    cornerLabels->SetName("CornerLabels");
-    cornerLabels->SetNumberOfComponents(4);
-    cornerLabels->SetNumberOfTuples(count);
-    vtkNew<vtkIntArray> windows;
-    windows->SetName("WindowCount");
-    windows->SetNumberOfTuples(count);
-    vtkNew<vtkCellArray> vertices;
-    vertices->AllocateExact(count, count);
-    for (vtkIdType i = 0; i < count; ++i)
-    {
-      const Corner& c = result.Corners[i];
-      double xyz[3];
-      output->TransformContinuousIndexToPhysicalPoint(
-        c.Index[0] + ext[0], c.Index[1] + ext[2], c.Index[2] + ext[4], xyz);
-      points->SetPoint(i, xyz);
-      for (int k = 0; k < 4; ++k)
-      {
-        cornerLabels->SetTypedComponent(i, k, c.Labels[k]);
-      }
-      windows->SetValue(i, static_cast<int>(std::min<int64_t>(c.Windows, VTK_INT_MAX)));
-      vertices->InsertNextCell(1, &i);
-    }
-    cornersOut->SetPoints(points);
-    cornersOut->SetVerts(vertices);
-    cornersOut->GetPointData()->AddArray(cornerLabels);
-    cornersOut->GetPointData()->AddArray(windows);
-    vtkNew<vtkTypeInt64Array> fourWindows;
-    fourWindows->SetName("FourLabelWindows");
-    fourWindows->InsertNextValue(result.FourLabelWindows);
-    vtkNew<vtkTypeInt64Array> manyWindows;
-    manyWindows->SetName("ManyLabelWindows");
-    manyWindows->InsertNextValue(result.ManyLabelWindows);
-    cornersOut->GetFieldData()->AddArray(fourWindows);
-    cornersOut->GetFieldData()->AddArray(manyWindows);
-
-    if (result.MixedWindows == 0)
+    FillCornersOutput(job.Corners, output, cornersOut);
+    if (job.Corners.MixedWindows == 0)
     {
       vtkWarningMacro(<< "The label image holds a single label (the exterior counted as one): the "
                          "pseudo-gradient is constant and there are no corners.");
     }
+    for (const std::string& warning : ComplexWarnings(job.Complex, job.ComplexError, job.Corners.MixedWindows == 0))
+    {
+      vtkWarningMacro(<< warning);
+    }
+    if (job.ComplexError.empty())
+    {
+      tissuemesh::gradient::JunctionLinesToPolyData(job.Complex, absSpacing, output, junctionsOut);
+    }
   }
   catch (const std::bad_alloc&)
   {
-    output->Initialize();
-    cornersOut->Initialize();
-    vtkErrorMacro(<< "Not enough memory for the pseudo-gradient of " << n << " voxels.");
-    return 0;
+    problem = "Not enough memory for the pseudo-gradient of " + std::to_string(n) + " voxels.";
   }
   catch (const std::exception& e)
   {
-    output->Initialize();
-    cornersOut->Initialize();
-    vtkErrorMacro(<< "The pseudo-gradient computation failed: " << e.what());
-    return 0;
+    problem = std::string("The pseudo-gradient computation failed: ") + e.what();
   }
   catch (...)
   {
+    problem = "The pseudo-gradient computation failed.";
+  }
+  if (!problem.empty())
+  {
     output->Initialize();
     cornersOut->Initialize();
-    vtkErrorMacro(<< "The pseudo-gradient computation failed.");
+    junctionsOut->Initialize();
+    vtkErrorMacro(<< problem);
     return 0;
   }
   return 1;

@@ -51,7 +51,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 
+class vtkDataArray;
 class vtkImageData;
 class vtkPolyData;
 
@@ -84,9 +86,34 @@ public:
   vtkBooleanMacro(RefineCorners, bool);
   ///@}
 
-  /// The pseudo-gradient image (port 0) and the image corners (port 1).
+  ///@{
+  /// Junction lines (port 2): half-width, in voxels along the line, of the moving average that
+  /// takes the voxel staircase out of each line (0 keeps the staircase). Default 2, in [0, 20].
+  vtkSetClampMacro(JunctionSmoothing, int, 0, 20);
+  vtkGetMacro(JunctionSmoothing, int);
+  ///@}
+
+  ///@{
+  /// Junction lines: largest distance, in voxels of the smallest spacing, between a smoothed line
+  /// and its simplified polyline (straight where the line is straight within it). Default 0.5,
+  /// in [0, 10]; 0 keeps a vertex per voxel window.
+  vtkSetClampMacro(JunctionTolerance, double, 0.0, 10.0);
+  vtkGetMacro(JunctionTolerance, double);
+  ///@}
+
+  ///@{
+  /// Junction lines: corners joined by a line and closer than this (voxels of the smallest
+  /// spacing) become one corner, and the line between them is dropped. Default 0 (off), in
+  /// [0, 10].
+  vtkSetClampMacro(JunctionMergeDistance, double, 0.0, 10.0);
+  vtkGetMacro(JunctionMergeDistance, double);
+  ///@}
+
+  /// The pseudo-gradient image (port 0), the image corners (port 1) and the image's junction
+  /// lines and corner nodes (port 2).
   vtkImageData* GetGradientOutput();
   vtkPolyData* GetCornersOutput();
+  vtkPolyData* GetJunctionsOutput();
 
   /// Connects the label image.
   void SetInputData(vtkDataObject* input);
@@ -109,9 +136,16 @@ protected:
   /// threw (then `Failure` is set).
   bool RunInBlocks(int64_t n, double from, double to, const std::function<void(int64_t, int64_t)>& body);
 
+  /// The label array chosen with SetInputArrayToProcess, else the point scalars; sets `problem`
+  /// (when still empty) to why there is none.
+  vtkDataArray* FindLabels(vtkInformationVector** inputVector, vtkImageData* input, std::string& problem);
+
   double Radius = 1.5;
   int BackgroundLabel = 1;
   bool RefineCorners = true;
+  int JunctionSmoothing = 2;
+  double JunctionTolerance = 0.5;
+  double JunctionMergeDistance = 0.0;
   bool Failure = false;
 
 private:

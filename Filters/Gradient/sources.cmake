@@ -8,6 +8,7 @@ list(APPEND sources
   Gradient/PhysicalGradient.cxx
   Gradient/CornerWindows.cxx
   Gradient/CornerRefinement.cxx
+  Gradient/JunctionLinesPolyData.cxx
   Gradient/LargeBuffer.cxx)
 list(APPEND private_headers
   Gradient/LabelBall.h
@@ -16,4 +17,5 @@ list(APPEND private_headers
   Gradient/PhysicalGradient.h
   Gradient/CornerWindows.h
   Gradient/CornerRefinement.h
+  Gradient/JunctionLinesPolyData.h
   Gradient/LargeBuffer.h)

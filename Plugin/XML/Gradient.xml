@@ -21,6 +21,18 @@
         were averaged. Blocks with 5 or more labels (corners closer
         than one voxel) refine the corners of their 4-label subsets that are found elsewhere and
         create no corner of their own.
+        Output 3 (Junction lines) holds the lines where exactly 3 cells meet (the outside counted
+        as one), running from corner to corner, as the mesher can protect them: smoothed out of
+        the voxel staircase and simplified to a few straight pieces. The image is read as if
+        surrounded by one voxel of outside, so the walls that reach the image border end there in
+        lines with the outside; the image box's edges inside a cell are given too (box creases).
+        Its vertices are the corner nodes (blocks of 2x2x2 voxels with 4 or more labels, merged
+        when they touch). Cell arrays: JunctionLabels (the 3 labels of a line, ascending; for a
+        corner its 3 lowest), JunctionKind (0 junction line, 1 box crease, 2 corner), LabelCount,
+        OnImageBox, Closed (a line that closes on itself, with no corner), Deviation (the line's
+        largest distance from its voxel staircase, in voxels). Lines that come closer than 0.05
+        voxel anywhere but at their ends are listed in the field array JunctionViolations, with
+        a warning.
         A single-label image gives a constant field and no corner (with a warning). The label
         image must be 3-D (at least 2 voxels along each axis) with integer labels.
       </Documentation>
@@ -80,8 +92,42 @@
         </Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="JunctionSmoothing" command="SetJunctionSmoothing"
+        label="JunctionSmoothing" number_of_elements="1" default_values="2">
+        <IntRangeDomain name="range" min="0" max="20" />
+        <Documentation>
+          How much the junction lines (output 3) are smoothed out of the voxel staircase: each
+          point is averaged with this many neighbours on each side along the line (twice), the
+          end corners staying fixed. 0 keeps the staircase. With 2, lines lie about half a voxel
+          from their staircase on average.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="JunctionTolerance" command="SetJunctionTolerance"
+        label="JunctionTolerance" number_of_elements="1" default_values="0.5">
+        <DoubleRangeDomain name="range" min="0" max="10" />
+        <Documentation>
+          How far (in voxels of the smallest voxel size) a simplified junction line may stray
+          from the smoothed one: a line is straight where it is straight within this distance,
+          and keeps only the vertices needed elsewhere (about 3.6 per line on a meristem with
+          0.5). 0 keeps one vertex per voxel block.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="JunctionMergeDistance" command="SetJunctionMergeDistance"
+        label="JunctionMergeDistance" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="10" />
+        <Documentation>
+          Corners joined by a junction line and closer than this distance (in voxels of the
+          smallest voxel size) become one corner, and the short line between them is dropped.
+          Very short lines force a mesher to use tiny triangles there. 0 (the default) merges
+          nothing; corners whose blocks touch are always one corner.
+        </Documentation>
+      </DoubleVectorProperty>
+
       <OutputPort name="Pseudo-gradient" index="0" />
       <OutputPort name="Image corners" index="1" />
+      <OutputPort name="Junction lines" index="2" />
       <Hints>
         <ShowInMenu category="TissueMesh" />
       </Hints>
