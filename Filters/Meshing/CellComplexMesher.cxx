@@ -14,6 +14,7 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkMatrix3x3.h"
+#include "vtkIntArray.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
@@ -224,6 +225,10 @@ int CellComplexMesher::RequestData(
   parameters.UseParallel = this->UseParallel;
   parameters.MaximumNumberOfVertices = this->MaximumNumberOfVertices;
   parameters.MaximumSeedingRounds = this->MaximumSeedingRounds;
+  parameters.ProtectJunctions = this->ProtectJunctions;
+  parameters.JunctionEdgeSize = this->JunctionEdgeSize;
+  parameters.JunctionBallRadius = this->JunctionBallRadius;
+  parameters.JunctionMergeDistance = this->JunctionMergeDistance;
 
   tissuemesh::CellComplexMeshingCallbacks callbacks;
   callbacks.Progress = [this](double progress, const char* text) {
@@ -257,6 +262,10 @@ int CellComplexMesher::RequestData(
   this->LabelSeconds = stats.TimeLabels;
   this->SeedSeconds = stats.TimeSeeds;
   this->RefineSeconds = stats.TimeRefine;
+  this->NumberOfJunctionLines = stats.NumberOfJunctionLines;
+  this->NumberOfUnprotectedLines = stats.NumberOfUnprotectedLines;
+  this->NumberOfProtectingVertices = stats.NumberOfProtectingVertices;
+  this->JunctionSeconds = stats.TimeJunctions + stats.TimeProtect;
   this->ExtractSeconds = stats.TimeExtract;
   for (const std::string& warning : result.Warnings)
   {
@@ -292,6 +301,29 @@ int CellComplexMesher::RequestData(
     cellCount->SetValue(static_cast<vtkIdType>(v), result.PointCellCount[v]);
   }
   surface->GetPointData()->AddArray(cellCount);
+  if (this->ProtectJunctions && !result.PointJunction.empty())
+  {
+    vtkNew<vtkIntArray> junction;
+    junction->SetName("JunctionLine");
+    junction->SetNumberOfTuples(static_cast<vtkIdType>(result.PointJunction.size()));
+    for (size_t v = 0; v < result.PointJunction.size(); ++v)
+    {
+      junction->SetValue(static_cast<vtkIdType>(v), result.PointJunction[v]);
+    }
+    surface->GetPointData()->AddArray(junction);
+    vtkNew<vtkTypeInt64Array> junctionLabels;
+    junctionLabels->SetName("JunctionLabels");
+    junctionLabels->SetNumberOfComponents(3);
+    junctionLabels->SetNumberOfTuples(static_cast<vtkIdType>(result.JunctionLabels.size()));
+    for (size_t l = 0; l < result.JunctionLabels.size(); ++l)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        junctionLabels->SetTypedComponent(static_cast<vtkIdType>(l), k, result.JunctionLabels[l][k]);
+      }
+    }
+    surface->GetFieldData()->AddArray(junctionLabels);
+  }
   surface->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
   surface->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
 
@@ -326,4 +358,8 @@ void CellComplexMesher::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "UseParallel: " << this->UseParallel << "\n";
   os << indent << "MaximumNumberOfVertices: " << this->MaximumNumberOfVertices << "\n";
   os << indent << "MaximumSeedingRounds: " << this->MaximumSeedingRounds << "\n";
+  os << indent << "ProtectJunctions: " << (this->ProtectJunctions ? "on" : "off") << "\n";
+  os << indent << "JunctionEdgeSize: " << this->JunctionEdgeSize << "\n";
+  os << indent << "JunctionBallRadius: " << this->JunctionBallRadius << "\n";
+  os << indent << "JunctionMergeDistance: " << this->JunctionMergeDistance << "\n";
 }

@@ -112,6 +112,48 @@ public:
   vtkGetMacro(MaximumSeedingRounds, int);
   ///@}
 
+  ///@{
+  /// Protect the image's junction lines (where three cells meet, the exterior and the image box
+  /// counted) so that each becomes a chain of mesh edges and each of its corners a mesh vertex;
+  /// the mesh's point array `JunctionLine` then gives, per point, its line (0-based), -2 for a
+  /// corner, -1 elsewhere. Default off: see the Meshing README for what it costs.
+  vtkSetMacro(ProtectJunctions, bool);
+  vtkGetMacro(ProtectJunctions, bool);
+  vtkBooleanMacro(ProtectJunctions, bool);
+  ///@}
+
+  ///@{
+  /// Largest distance between consecutive mesh points on a protected line, in voxels of the
+  /// smallest spacing. Default 15, clamped to [0.5, 10000].
+  vtkSetClampMacro(JunctionEdgeSize, double, 0.5, 1e4);
+  vtkGetMacro(JunctionEdgeSize, double);
+  ///@}
+
+  ///@{
+  /// Smallest radius of the balls that protect the lines, in voxels of the smallest spacing:
+  /// where lines run close together CGAL shrinks the balls, and without this bound the mesh
+  /// around short lines becomes very fine. Default 3, clamped to [0.5, 10000] (at most
+  /// JunctionEdgeSize when meshing).
+  vtkSetClampMacro(JunctionBallRadius, double, 0.5, 1e4);
+  vtkGetMacro(JunctionBallRadius, double);
+  ///@}
+
+  ///@{
+  /// Image corners joined by a junction line shorter than this (voxels) are protected as one
+  /// corner. Default 0 (none), clamped to [0, 20].
+  vtkSetClampMacro(JunctionMergeDistance, double, 0.0, 20.0);
+  vtkGetMacro(JunctionMergeDistance, double);
+  ///@}
+
+  ///@{
+  /// What the last run protected: the junction lines, the lines left unprotected because they
+  /// come too close to another, and the triangulation's vertices after the protection.
+  vtkGetMacro(NumberOfJunctionLines, vtkIdType);
+  vtkGetMacro(NumberOfUnprotectedLines, vtkIdType);
+  vtkGetMacro(NumberOfProtectingVertices, vtkIdType);
+  vtkGetMacro(JunctionSeconds, double);
+  ///@}
+
   /// Whether this build can mesh in parallel (CGAL with TBB).
   static bool HasParallelSupport();
 
@@ -153,6 +195,14 @@ protected:
   bool UseParallel = true;
   vtkIdType MaximumNumberOfVertices = 2000000;
   int MaximumSeedingRounds = 4;
+  bool ProtectJunctions = false;
+  double JunctionEdgeSize = 15.0;
+  double JunctionBallRadius = 3.0;
+  double JunctionMergeDistance = 0.0;
+  vtkIdType NumberOfJunctionLines = 0;
+  vtkIdType NumberOfUnprotectedLines = 0;
+  vtkIdType NumberOfProtectingVertices = 0;
+  double JunctionSeconds = 0;
   double FacetDistanceUsed = 0.0;
   int NumberOfRounds = 0;
   vtkIdType NumberOfAddedSeeds = 0;

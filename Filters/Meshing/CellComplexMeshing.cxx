@@ -2,6 +2,8 @@
 #include "CellComplexMeshing.h"
 
 #include "CellComplexMeshingCGAL.h"
+#include "JunctionFeatures.h"
+#include "ThreadedFor.h"
 #include "TissueTopology.h"
 
 #include <algorithm>
@@ -920,6 +922,24 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
   {
     s << "FacetTopology must be 0, 1 or 2 (got " << p.FacetTopology << ")";
   }
+  else if (!finite(p.JunctionEdgeSize) || p.JunctionEdgeSize < 0.5 || p.JunctionEdgeSize > 1e4)
+  {
+    s << "JunctionEdgeSize must be between 0.5 and 10000 voxels (got " << p.JunctionEdgeSize << ")";
+  }
+  else if (!finite(p.JunctionBallRadius) || p.JunctionBallRadius < 0.5 ||
+    p.JunctionBallRadius > p.JunctionEdgeSize)
+  {
+    // Without a lower bound CGAL shrinks the balls without limit where lines run close (and
+    // crashes on real images); above the edge size the bound means nothing.
+    s << "JunctionBallRadius must be at least 0.5 voxel and at most JunctionEdgeSize (got "
+      << p.JunctionBallRadius << ")";
+  }
+  else if (!finite(p.JunctionMergeDistance) || p.JunctionMergeDistance < 0 ||
+    p.JunctionMergeDistance > 20)
+  {
+    s << "JunctionMergeDistance must be between 0 and 20 voxels (got " << p.JunctionMergeDistance
+      << ")";
+  }
   else if (p.MinimumCellVoxels < 1)
   {
     s << "MinimumCellVoxels must be at least 1 (got " << p.MinimumCellVoxels << ")";
@@ -1057,6 +1077,42 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   detail::Mesh3Session session(
     image, criteria, parameters.RandomSeed, parallel, parameters.MaximumNumberOfVertices);
   stats.Parallel = session.IsParallel();
+  if (parameters.ProtectJunctions)
+  {
+    // The image's junction lines become chains of mesh edges (CGAL's protecting balls), before
+    // any seed, as make_mesh_3 protects features before its initial points.
+    const double t1 = Seconds();
+    Report(callbacks, 0.06, "Finding the junction lines");
+    ImageCellComplexParameters lineParameters;
+    lineParameters.MergeDistance = parameters.JunctionMergeDistance;
+    ImageCellComplexCallbacks lineCallbacks;
+    lineCallbacks.For = ThreadedFor();
+    lineCallbacks.Abort = callbacks.Abort;
+    detail::JunctionFeatureSet features;
+    if (!detail::ExtractJunctionFeatures(image, lineParameters, lineCallbacks, features, error))
+    {
+      return false;
+    }
+    stats.NumberOfJunctionLines = static_cast<int64_t>(features.Lines.size());
+    for (const auto& l : features.Labels)
+    {
+      result.JunctionLabels.push_back({ compactToLabel[static_cast<size_t>(l[0])],
+        compactToLabel[static_cast<size_t>(l[1])], compactToLabel[static_cast<size_t>(l[2])] });
+    }
+    stats.NumberOfJunctionCorners = features.Corners;
+    stats.NumberOfUnprotectedLines = features.InvalidLines;
+    result.Warnings.insert(result.Warnings.end(), features.Warnings.begin(), features.Warnings.end());
+    stats.TimeJunctions = Seconds() - t1;
+    const double t2 = Seconds();
+    Report(callbacks, 0.08, "Protecting the junction lines");
+    if (!session.ProtectFeatures(features.Lines, parameters.JunctionEdgeSize * minSpacing,
+          parameters.JunctionBallRadius * minSpacing, callbacks, error))
+    {
+      return false;
+    }
+    stats.NumberOfProtectingVertices = session.NumberOfVertices();
+    stats.TimeProtect = Seconds() - t2;
+  }
   stats.NumberOfInitialPoints = session.InsertSurfaceSeeds(seeds);
   if (session.NumberOfVertices() < 8 || K < 4)
   {
@@ -1215,12 +1271,17 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
       compactToLabel[static_cast<size_t>(cells[t][1])] });
   }
   result.PointCellCount.assign(result.SurfacePoints.size() / 3, 0);
+  result.PointJunction.assign(result.SurfacePoints.size() / 3, -1);
   for (size_t v = 0; v < surfaceIndex.size(); ++v)
   {
     if (surfaceIndex[v] >= 0)
     {
       result.PointCellCount[static_cast<size_t>(surfaceIndex[v])] =
         static_cast<uint8_t>(std::min<int32_t>(255, topology.CellCount(static_cast<int32_t>(v))));
+      if (v < mesh.PointFeature.size())
+      {
+        result.PointJunction[static_cast<size_t>(surfaceIndex[v])] = mesh.PointFeature[v];
+      }
     }
   }
   // Tetrahedra of the meshed cells, with only the points they use.

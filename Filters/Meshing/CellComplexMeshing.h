@@ -86,6 +86,18 @@ struct CellComplexMeshingParameters
   int64_t MaximumNumberOfVertices = 2000000;
   /// Rounds of re-seeding and re-refinement for cells that are missing or not closed.
   int MaximumSeedingRounds = 4;
+  /// Protect the image's junction lines (where 3 cells meet, the exterior and the image box
+  /// included; ImageCellComplex.h) with CGAL's protecting balls, so that each line becomes a
+  /// chain of mesh edges and each of its corners a mesh vertex.
+  bool ProtectJunctions = false;
+  /// Upper bound of the distance between consecutive mesh vertices on a protected line.
+  double JunctionEdgeSize = 15.0;
+  /// Smallest radius of a protecting ball. CGAL shrinks the balls until no two of different lines
+  /// meet; where lines run close together (short lines between near corners) this bound stops
+  /// them from becoming tiny, which would make the mesh around them very fine.
+  double JunctionBallRadius = 3.0;
+  /// Corner nodes of the image joined by a line shorter than this become one (0: none).
+  double JunctionMergeDistance = 0.0;
 };
 
 /// What a run produced and how.
@@ -103,6 +115,11 @@ struct CellComplexMeshingStatistics
   int64_t NumberOfRepairedTetrahedra = 0; ///< tetrahedra relabelled to remove non-manifold edges
   double MeanTrianglesPerCell = 0;    ///< mean over present cells of their bounding triangles
   bool Parallel = false;              ///< whether CGAL::Parallel_tag was used
+  int64_t NumberOfJunctionLines = 0;      ///< junction lines protected
+  int64_t NumberOfJunctionCorners = 0;    ///< corner nodes of the image's complex
+  int64_t NumberOfUnprotectedLines = 0;   ///< lines left out because they meet another line
+  int64_t NumberOfProtectingVertices = 0; ///< vertices after the protection, before any seed
+  double TimeJunctions = 0, TimeProtect = 0; ///< seconds
   double TimeLabels = 0, TimeSeeds = 0, TimeRefine = 0, TimeExtract = 0; ///< seconds
 };
 
@@ -116,6 +133,12 @@ struct CellComplexMeshingResult
   std::vector<std::array<int64_t, 3>> Triangles;
   std::vector<std::array<int64_t, 2>> TriangleLabels;
   std::vector<uint8_t> PointCellCount;
+  /// Per point: the index of the protected junction line it lies on, -2 for a junction corner
+  /// (an end of lines), -1 elsewhere.
+  std::vector<int32_t> PointJunction;
+  /// Per protected junction line (the indices of PointJunction): its 3 sorted labels, the
+  /// exterior written as BackgroundLabel (a box crease has 2 and repeats the second).
+  std::vector<std::array<int64_t, 3>> JunctionLabels;
   /// Volume: points (x,y,z), positively oriented tetrahedra (VTK order) and their labels.
   std::vector<double> VolumePoints;
   std::vector<std::array<int64_t, 4>> Tetrahedra;

@@ -19,8 +19,11 @@
 #include <CGAL/Mesh_3/Image_to_labeled_function_wrapper.h>
 #include <CGAL/Mesh_complex_3_in_triangulation_3.h>
 #include <CGAL/Mesh_criteria_3.h>
+#include <CGAL/Mesh_domain_with_polyline_features_3.h>
+#include <CGAL/Mesh_edge_criteria_3.h>
 #include <CGAL/Mesh_triangulation_3.h>
 #include <CGAL/Random.h>
+#include <CGAL/make_mesh_3.h>
 #include <CGAL/refine_mesh_3.h>
 
 #include <algorithm>
@@ -39,7 +42,7 @@ namespace detail
 namespace
 {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Domain = CGAL::Labeled_mesh_domain_3<Kernel>;
+using Domain = CGAL::Mesh_domain_with_polyline_features_3<CGAL::Labeled_mesh_domain_3<Kernel>>;
 
 /// Shared state of the wrapped criteria: limits, stop flag, callbacks.
 struct Guard
@@ -187,6 +190,8 @@ private:
 struct EngineBase
 {
   virtual ~EngineBase() = default;
+  virtual bool Protect(const std::vector<FeaturePolyline>& lines, double edgeSize,
+    double minimalSize, std::string& error) = 0;
   virtual int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) = 0;
   virtual int64_t InsertInterior(const std::vector<InteriorSeed>& seeds) = 0;
   virtual bool Refine(const CellComplexMeshingCallbacks& callbacks, double from, double to,
@@ -200,8 +205,9 @@ struct Engine : public EngineBase
 {
   using Tr = typename CGAL::Mesh_triangulation_3<Domain, CGAL::Default, ConcurrencyTag>::type;
   using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr>;
-  using Criteria = CGAL::Mesh_criteria_3<Tr, CGAL::Mesh_edge_criteria_3<Tr>,
-    GuardedFacetCriteria<Tr>, GuardedCellCriteria<Tr>>;
+  using EdgeCriteria = CGAL::Mesh_edge_criteria_3<Tr>;
+  using Criteria =
+    CGAL::Mesh_criteria_3<Tr, EdgeCriteria, GuardedFacetCriteria<Tr>, GuardedCellCriteria<Tr>>;
   using Point = typename Tr::Bare_point;
 
   const CompactImage& Image;
@@ -211,6 +217,9 @@ struct Engine : public EngineBase
   Guard Limits;
   PhysicalCriteria Physical;
   C3t3 Complex;
+  double EdgeSize = 1;
+  /// Protected polyline of each CGAL curve index (index 0 unused).
+  std::vector<int32_t> CurveLine;
 
   Engine(const CompactImage& image, const PhysicalCriteria& criteria, uint32_t seed,
     int64_t maximumVertices)
@@ -294,6 +303,65 @@ struct Engine : public EngineBase
     return true;
   }
 
+  bool Protect(const std::vector<FeaturePolyline>& lines, double edgeSize, double minimalSize,
+    std::string& error) override
+  {
+    using Polyline = std::vector<Point>;
+    std::vector<Polyline> polylines;
+    std::vector<int32_t> lineOfPolyline;
+    for (size_t l = 0; l < lines.size(); ++l)
+    {
+      if (lines[l].size() < 2)
+      {
+        continue;
+      }
+      Polyline p;
+      p.reserve(lines[l].size());
+      for (const auto& q : lines[l])
+      {
+        p.emplace_back(q[0], q[1], q[2]);
+      }
+      polylines.push_back(std::move(p));
+      lineOfPolyline.push_back(static_cast<int32_t>(l));
+    }
+    if (polylines.empty())
+    {
+      return true;
+    }
+    std::vector<typename Domain::Curve_index> curves;
+    this->MeshDomain->add_features(polylines.begin(), polylines.end(), std::back_inserter(curves));
+    for (size_t i = 0; i < curves.size(); ++i)
+    {
+      const size_t c = static_cast<size_t>(curves[i]);
+      if (this->CurveLine.size() <= c)
+      {
+        this->CurveLine.resize(c + 1, -1);
+      }
+      this->CurveLine[c] = lineOfPolyline[i];
+    }
+    this->EdgeSize = edgeSize;
+    Guard& g = this->Limits;
+    g.Stop = false;
+    g.Reason = 0;
+    PatchDistance<Tr> distance;
+    GuardedFacetCriteria<Tr> facets(30, 0, distance, CGAL::FACET_VERTICES_ON_SURFACE, &g);
+    GuardedCellCriteria<Tr> cells(0, 0, &g);
+    Criteria criteria(EdgeCriteria(this->EdgeSize), facets, cells);
+    CGAL::Mesh_error_code code = CGAL::CGAL_MESH_3_NO_ERROR;
+    using Sizing = CGAL::Mesh_3::internal::Edge_criteria_sizing_field_wrapper<EdgeCriteria>;
+    CGAL::Mesh_3::Protect_edges_sizing_field<C3t3, Domain, Sizing> protect(this->Complex,
+      *this->MeshDomain, Sizing(criteria.edge_criteria_object()), minimalSize,
+      static_cast<std::size_t>(g.MaximumVertices), &code, &g.Stop);
+    protect.set_nonlinear_growth_of_balls(true);
+    protect(true); // with the balls refined until no two of different lines meet
+    if (code != CGAL::CGAL_MESH_3_NO_ERROR)
+    {
+      error = "the protection of the junction lines stopped: " + CGAL::mesh_error_string(code);
+      return false;
+    }
+    return true;
+  }
+
   int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) override
   {
     const auto intersect = this->MeshDomain->construct_intersection_object();
@@ -354,7 +422,7 @@ struct Engine : public EngineBase
     GuardedFacetCriteria<Tr> facets(
       this->Physical.FacetAngle, this->Physical.FacetSize, distance, topology, &g);
     GuardedCellCriteria<Tr> cells(this->Physical.CellRadiusEdgeRatio, this->Physical.CellSize, &g);
-    Criteria criteria(facets, cells);
+    Criteria criteria(EdgeCriteria(this->EdgeSize), facets, cells);
     CGAL::Mesh_error_code code = CGAL::CGAL_MESH_3_NO_ERROR;
     namespace p = CGAL::parameters;
     CGAL::refine_mesh_3(this->Complex, *this->MeshDomain, criteria, p::no_perturb(),
@@ -383,6 +451,7 @@ struct Engine : public EngineBase
     const Tr& tr = this->Complex.triangulation();
     std::unordered_map<typename Tr::Vertex_handle, int64_t> index;
     mesh.Points.clear();
+    mesh.PointFeature.clear();
     mesh.Tetrahedra.clear();
     mesh.Labels.clear();
     mesh.Neighbours.clear();
@@ -415,12 +484,32 @@ struct Engine : public EngineBase
           mesh.Points.push_back(CGAL::to_double(p.x()));
           mesh.Points.push_back(CGAL::to_double(p.y()));
           mesh.Points.push_back(CGAL::to_double(p.z()));
+          mesh.PointFeature.push_back(this->FeatureOf(v));
         }
         tet[k] = found->second;
       }
       mesh.Tetrahedra.push_back(tet);
       mesh.Labels.push_back(static_cast<int32_t>(this->Complex.subdomain_index(c)));
     }
+  }
+
+  int32_t FeatureOf(const typename Tr::Vertex_handle& v) const
+  {
+    const int dimension = this->Complex.in_dimension(v);
+    if (dimension == 0)
+    {
+      return -2;
+    }
+    if (dimension == 1)
+    {
+      const typename Tr::Vertex::Index index = v->index();
+      const auto* curve = boost::get<typename Domain::Curve_index>(&index);
+      if (curve != nullptr && static_cast<size_t>(*curve) < this->CurveLine.size())
+      {
+        return this->CurveLine[static_cast<size_t>(*curve)];
+      }
+    }
+    return -1;
   }
 
   int64_t Vertices() const override
@@ -461,6 +550,25 @@ Mesh3Session::Mesh3Session(const CompactImage& image, const PhysicalCriteria& cr
 }
 
 Mesh3Session::~Mesh3Session() = default;
+
+bool Mesh3Session::ProtectFeatures(const std::vector<FeaturePolyline>& lines, double edgeSize,
+  double minimalSize, const CellComplexMeshingCallbacks& callbacks, std::string& error)
+{
+  (void)callbacks; // CGAL's protection has no callback; it is quick beside the refinement
+  try
+  {
+    return this->Internals->Engine->Protect(lines, edgeSize, minimalSize, error);
+  }
+  catch (const CGAL::Failure_exception& e)
+  {
+    error = DescribeCgalFailure(e.what());
+  }
+  catch (const std::exception& e)
+  {
+    error = DescribeCgalFailure(e.what());
+  }
+  return false;
+}
 
 int64_t Mesh3Session::InsertSurfaceSeeds(const std::vector<SurfaceSeed>& seeds)
 {

@@ -60,10 +60,17 @@ struct PhysicalCriteria
   int FacetTopology = 0;
 };
 
+/// A 1-D feature to protect: a polyline in physical coordinates. A closed line repeats its first
+/// point at the end. Lines may share end points and must not meet elsewhere.
+using FeaturePolyline = std::vector<std::array<double, 3>>;
+
 /// Labelled tetrahedra taken from the complex (physical points, compact labels 1..K).
 struct TetrahedralMesh
 {
   std::vector<double> Points;
+  /// Per point, the feature it lies on: the index of its protected polyline (0-based) when it is
+  /// on a line, -2 when it is a corner (an end point shared by lines), -1 elsewhere.
+  std::vector<int32_t> PointFeature;
   std::vector<std::array<int64_t, 4>> Tetrahedra; ///< positively oriented
   std::vector<int32_t> Labels;
   /// Per tetrahedron, the tetrahedron across face f (opposite vertex f), or -1 outside the complex.
@@ -80,6 +87,13 @@ public:
   Mesh3Session(const Mesh3Session&) = delete;
   Mesh3Session& operator=(const Mesh3Session&) = delete;
 
+  /// Protects `lines` with CGAL's protecting balls (Protect_edges_sizing_field): each line
+  /// becomes a chain of mesh edges, its ends mesh vertices. `edgeSize` bounds the distance
+  /// between consecutive protecting vertices and `minimalSize` the smallest ball radius (physical
+  /// units; 0: no bound). Call before any seed is inserted.
+  /// Returns false with `error` when CGAL rejects the features.
+  bool ProtectFeatures(const std::vector<FeaturePolyline>& lines, double edgeSize,
+    double minimalSize, const CellComplexMeshingCallbacks& callbacks, std::string& error);
   /// Inserts boundary points; returns how many new vertices were inserted.
   int64_t InsertSurfaceSeeds(const std::vector<SurfaceSeed>& seeds);
   /// Inserts interior points; returns how many new vertices were inserted.

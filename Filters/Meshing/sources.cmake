@@ -2,5 +2,6 @@
 # CellComplexMesher (VTK class) calls the VTK-free CellComplexMeshing; the CGAL Mesh_3
 # instantiation is confined to CellComplexMeshingCGAL.cxx (slow to compile).
 list(APPEND classes Meshing/CellComplexMesher)
-list(APPEND sources Meshing/CellComplexMeshing.cxx Meshing/CellComplexMeshingCGAL.cxx)
-list(APPEND private_headers Meshing/CellComplexMeshing.h Meshing/CellComplexMeshingCGAL.h)
+list(APPEND sources Meshing/CellComplexMeshing.cxx Meshing/CellComplexMeshingCGAL.cxx Meshing/JunctionFeatures.cxx)
+list(APPEND private_headers Meshing/CellComplexMeshing.h Meshing/CellComplexMeshingCGAL.h
+  Meshing/JunctionFeatures.h)

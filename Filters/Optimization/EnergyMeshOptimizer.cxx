@@ -481,6 +481,30 @@ int EnergyMeshOptimizer::Execute(
       topology, points.data(), cornerLabels, cornerPositions, this->BackgroundLabel);
   }
 
+  // --- Protected junction vertices stay where the mesher put them (matched corners travel).
+  vtkDataArray* junction = input->GetPointData()->GetArray("JunctionLine");
+  if (this->HoldJunctions && junction != nullptr && junction->GetNumberOfComponents() == 1 &&
+    junction->GetNumberOfTuples() == nPoints)
+  {
+    std::vector<char> matched(static_cast<size_t>(nPoints), 0);
+    for (const tissuemesh::CornerMatch& m : matches)
+    {
+      matched[static_cast<size_t>(m.Vertex)] = 1;
+    }
+    for (vtkIdType old = 0; old < nPoints; ++old)
+    {
+      const int64_t v = oldToNew[old];
+      if (junction->GetComponent(old, 0) != -1.0 && !matched[static_cast<size_t>(v)] &&
+        topology.VertexTriangles.Size(static_cast<int32_t>(v)) > 0)
+      {
+        tissuemesh::CornerMatch hold;
+        hold.Vertex = static_cast<int32_t>(v);
+        std::copy(points.data() + 3 * v, points.data() + 3 * v + 3, hold.Target);
+        matches.push_back(hold);
+      }
+    }
+  }
+
   // --- Optimise.
   tissuemesh::OptimizerSettings settings;
   settings.GradientWeight = this->GradientWeight;
@@ -639,4 +663,5 @@ void EnergyMeshOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "PreventFoldOvers: " << (this->PreventFoldOvers ? "on" : "off") << "\n";
   os << indent << "KeepImageBorder: " << (this->KeepImageBorder ? "on" : "off") << "\n";
+  os << indent << "HoldJunctions: " << (this->HoldJunctions ? "on" : "off") << "\n";
 }

@@ -129,6 +129,15 @@ public:
   vtkGetMacro(KeepImageBorder, bool);
   vtkBooleanMacro(KeepImageBorder, bool);
 
+  /// Hold the mesh's protected junction structure where it is: the vertices that the mesher put
+  /// on the image's junction lines and corners (point array `JunctionLine` not -1) do not move,
+  /// unless they are matched to an image corner, towards which they travel (default on). The
+  /// mesher placed them on the image's smoothed junction curves; the other vertices follow the
+  /// energies. Without the array this has no effect.
+  vtkSetMacro(HoldJunctions, bool);
+  vtkGetMacro(HoldJunctions, bool);
+  vtkBooleanMacro(HoldJunctions, bool);
+
 protected:
   EnergyMeshOptimizer();
   ~EnergyMeshOptimizer() override = default;
@@ -149,6 +158,7 @@ protected:
   vtkTypeInt64 BackgroundLabel = 1;
   bool PreventFoldOvers = true;
   bool KeepImageBorder = true;
+  bool HoldJunctions = true;
 
 private:
   int Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector);

@@ -138,6 +138,46 @@
         </Documentation>
       </IdTypeVectorProperty>
 
+      <IntVectorProperty name="ProtectJunctions" command="SetProtectJunctions"
+        label="ProtectJunctions" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Make the image's junction lines (where three cells meet, the tissue surface and the
+          image border included) chains of mesh edges, and their corners mesh points, so that
+          walls meet along the image's own smoothed junctions instead of zigzag lines. The mesh
+          is then about twice as heavy. The mesh's point array JunctionLine marks the points on
+          the lines (their line number), on corners (-2) and elsewhere (-1).
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="JunctionEdgeSize" command="SetJunctionEdgeSize"
+        label="JunctionEdgeSize" number_of_elements="1" default_values="15.0"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.5" max="10000" />
+        <Documentation>
+          Largest distance between consecutive mesh points along a protected junction line, in
+          voxels of the smallest spacing (used with ProtectJunctions).
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="JunctionBallRadius" command="SetJunctionBallRadius"
+        label="JunctionBallRadius" number_of_elements="1" default_values="3.0"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.5" max="10000" />
+        <Documentation>
+          Smallest size of the protection around a junction line, in voxels (used with
+          ProtectJunctions, at most JunctionEdgeSize). Where lines run close together the
+          protection shrinks; this bound keeps the mesh near short lines from becoming very
+          fine. Larger values give a lighter mesh that follows short lines less closely.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="JunctionMergeDistance" command="SetJunctionMergeDistance"
+        label="JunctionMergeDistance" number_of_elements="1" default_values="0.0"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="20" />
+        <Documentation>
+          Image corners joined by a junction line shorter than this (voxels) are protected as one
+          corner (used with ProtectJunctions; 0 keeps every corner).
+        </Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="MaximumSeedingRounds" command="SetMaximumSeedingRounds"
         label="MaximumSeedingRounds" number_of_elements="1" default_values="4"
         panel_visibility="advanced">

@@ -159,6 +159,15 @@
           flatness of the cells' outer surface. Off treats them like the real tissue surface.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="HoldJunctions" command="SetHoldJunctions" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          The mesher places mesh points on the image's junction lines (where three cells meet)
+          and corners, and marks them in the point array JunctionLine. With this on they stay
+          there (a point matched to an image corner travels to it); the other points follow the
+          energies. Off lets them move like every other point.
+        </Documentation>
+      </IntVectorProperty>
       <Hints>
         <ShowInMenu category="TissueMesh" />
       </Hints>
