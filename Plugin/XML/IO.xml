@@ -19,6 +19,48 @@
           file_description="INRImage label image (MARS, timagetk)" />
       </Hints>
     </SourceProxy>
+
+    <SourceProxy name="HDF5LabelImageReader" class="HDF5LabelImageReader"
+      label="HDF5LabelImageReader">
+      <Documentation
+        short_help="Reads a label image from an HDF5 file (.h5, .hdf5), as PlantSeg writes."
+        long_help="Reads a segmented 3-D image stored in an HDF5 file, the format of PlantSeg.">
+        Reads a segmented 3-D image from an HDF5 file (.h5 or .hdf5), the format PlantSeg and
+        many other segmentation tools write. Each voxel holds the label (cell id) of the cell it
+        belongs to. The dataset is stored z, y, x; the image comes out with the axes in x, y, z
+        order, one point array named after the dataset, and the voxel size from the file's
+        element_size_um attribute (given in z, y, x order, usually micrometres) as spacing; 1
+        when the file has none.
+      </Documentation>
+      <StringVectorProperty name="FileName" label="FileName" command="SetFileName"
+        animateable="0" number_of_elements="1" panel_visibility="never">
+        <FileListDomain name="files" />
+        <Documentation>The HDF5 file to read (.h5 or .hdf5).</Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="DatasetNames" information_only="1"
+        command="GetDatasetNames">
+        <StringArrayHelper />
+        <Documentation>The 3-D integer datasets of the file.</Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="DatasetName" label="DatasetName" command="SetDatasetName"
+        number_of_elements="1" default_values="">
+        <StringListDomain name="list">
+          <RequiredProperties>
+            <Property name="DatasetNames" function="StringInfo" />
+          </RequiredProperties>
+        </StringListDomain>
+        <Documentation>
+          The dataset that holds the labels, by its path inside the file (for instance
+          segmentation, label or /volumes/labels). Empty (the default) takes the first 3-D
+          integer dataset whose name contains "label", "seg" or "cell". Raw microscope images
+          and probability maps are not label images.
+        </Documentation>
+      </StringVectorProperty>
+      <Hints>
+        <ReaderFactory extensions="h5 hdf5"
+          file_description="HDF5 label image (PlantSeg)" />
+      </Hints>
+    </SourceProxy>
   </ProxyGroup>
 
   <ProxyGroup name="writers">

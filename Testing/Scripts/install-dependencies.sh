@@ -18,6 +18,11 @@ packages=(
   libcgal-dev libeigen3-dev libtbb-dev
   # Tests: GoogleTest, libFuzzer (clang), a virtual display for the GUI test, plotting.
   libgtest-dev clang libclang-rt-14-dev xvfb xauth python3-numpy python3-matplotlib
+  # HDF5 label images written by the tests (PlantSeg's format); the mesh exports (meshio, which
+  # needs h5py for XDMF) and gmsh's Python API that reads them back in the tests.
+  python3-h5py python3-meshio python3-gmsh
+  # The MPI launcher (mpiexec) for series spread over pvbatch's ranks.
+  mpi-default-bin
 )
 
 missing=()

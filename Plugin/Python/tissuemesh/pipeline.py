@@ -38,7 +38,7 @@ DEFAULTS = {
     "size_weight": 0.005,
 }
 
-PROXIES = ("INRImageReader", "LabelGradientFilter", "CellComplexMesher",
+PROXIES = ("INRImageReader", "HDF5LabelImageReader", "LabelGradientFilter", "CellComplexMesher",
            "EnergyMeshOptimizer", "TissueQualityMetrics")
 
 
@@ -191,13 +191,16 @@ def new_filter(name, inputs=(), **properties):
 
 
 def read_image(path, messages=None):
-    """A reader proxy for a label image: INR through the plugin, other formats through ParaView.
-    `messages` (a captured_vtk_output) lets a reader's own error explain a failure."""
+    """A reader proxy for a label image: INR and HDF5 (PlantSeg) through the plugin, other
+    formats through ParaView. `messages` (a captured_vtk_output) lets a reader's own error
+    explain a failure. An HDF5 file's label dataset is the reader's automatic choice."""
     if not os.path.isfile(path):
         raise PipelineError("input file %s does not exist or is not a file" % path)
     lower = path.lower()
     if lower.endswith(".inr") or lower.endswith(".inr.gz"):
         return new_filter("INRImageReader", FileName=path)
+    if lower.endswith(".h5") or lower.endswith(".hdf5"):
+        return new_filter("HDF5LabelImageReader", FileName=path)
     reader = simple.OpenDataFile(path)
     if reader is None:
         raise PipelineError("ParaView has no reader for %s" % path)

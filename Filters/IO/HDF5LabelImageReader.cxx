@@ -1,0 +1,240 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "HDF5LabelImageReader.h"
+
+#include "HDF5LabelImage.h"
+
+#include "vtkDataArray.h"
+#include "vtkDataObject.h"
+#include "vtkDataSetAttributes.h"
+#include "vtkErrorCode.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+
+#include <cstdlib>
+#include <exception>
+#include <limits>
+
+vtkStandardNewMacro(HDF5LabelImageReader);
+
+namespace
+{
+// The VTK array type of a dataset's integer type.
+int VTKType(const tissuemesh::hdf5::Dataset& dataset)
+{
+  const bool isSigned = dataset.Kind == tissuemesh::hdf5::ValueKind::Signed;
+  switch (dataset.BytesPerValue)
+  {
+    case 1:
+      return isSigned ? VTK_SIGNED_CHAR : VTK_UNSIGNED_CHAR;
+    case 2:
+      return isSigned ? VTK_SHORT : VTK_UNSIGNED_SHORT;
+    case 4:
+      return isSigned ? VTK_INT : VTK_UNSIGNED_INT;
+    case 8:
+      return isSigned ? VTK_LONG_LONG : VTK_UNSIGNED_LONG_LONG;
+    default:
+      return VTK_VOID;
+  }
+}
+
+std::string BaseName(const std::string& path)
+{
+  return path.substr(path.find_last_of('/') + 1);
+}
+} // namespace
+
+HDF5LabelImageReader::HDF5LabelImageReader()
+{
+  this->SetNumberOfInputPorts(0);
+  this->SetNumberOfOutputPorts(1);
+}
+
+HDF5LabelImageReader::~HDF5LabelImageReader()
+{
+  this->SetFileName(nullptr);
+  this->SetDatasetName(nullptr);
+}
+
+void HDF5LabelImageReader::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
+  os << indent << "DatasetName: "
+     << (this->DatasetName && *this->DatasetName ? this->DatasetName : "(automatic)") << "\n";
+}
+
+int HDF5LabelImageReader::CanReadFile(const char* name)
+{
+  return name && *name && tissuemesh::hdf5::IsHDF5File(name) ? 1 : 0;
+}
+
+vtkStringArray* HDF5LabelImageReader::GetDatasetNames()
+{
+  return this->DatasetNames;
+}
+
+void HDF5LabelImageReader::ListDatasetNames()
+{
+  this->DatasetNames->Initialize();
+  this->DatasetNames->InsertNextValue(""); // the automatic choice
+  std::vector<tissuemesh::hdf5::Dataset> datasets;
+  std::string ignored; // RequestInformation reports a file that cannot be opened
+  if (this->FileName && *this->FileName &&
+    tissuemesh::hdf5::ListDatasets(this->FileName, datasets, ignored))
+  {
+    for (const auto& dataset : datasets)
+    {
+      if (dataset.IsLabelImage())
+      {
+        this->DatasetNames->InsertNextValue(dataset.Path);
+      }
+    }
+  }
+}
+
+void HDF5LabelImageReader::ReportError(const std::string& message)
+{
+  this->InformationError = message;
+  this->DatasetRead.clear();
+  this->SetErrorCode(vtkErrorCode::FileFormatError);
+  vtkErrorMacro(<< "Cannot read a label image from '" << (this->FileName ? this->FileName : "")
+                << "': " << message);
+}
+
+int HDF5LabelImageReader::FillOutputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkImageData");
+  return 1;
+}
+
+int HDF5LabelImageReader::RequestInformation(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  this->InformationError.clear();
+  this->DatasetRead.clear();
+  this->SetErrorCode(vtkErrorCode::NoError);
+  this->ListDatasetNames();
+
+  tissuemesh::hdf5::Image image;
+  std::string error;
+  if (!this->FileName || !*this->FileName)
+  {
+    error = "no file name given";
+  }
+  else
+  {
+    try
+    {
+      tissuemesh::hdf5::DescribeImage(
+        this->FileName, this->DatasetName ? this->DatasetName : "", image, error);
+    }
+    catch (const std::exception& e)
+    {
+      error = e.what();
+    }
+  }
+  if (!error.empty())
+  {
+    // Reported once here; RequestData leaves the output empty. An empty extent rather than a
+    // failed request makes sure no stale image survives.
+    this->ReportError(error);
+    const int empty[6] = { 0, -1, 0, -1, 0, -1 };
+    outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), empty, 6);
+    return 1;
+  }
+  for (const std::string& warning : image.Warnings)
+  {
+    vtkWarningMacro(<< "'" << this->FileName << "', " << image.Source.Path << ": " << warning);
+  }
+  if (!image.SpacingFromFile && image.Warnings.empty())
+  {
+    vtkWarningMacro(<< "'" << this->FileName << "', " << image.Source.Path
+                    << ": no element_size_um attribute; voxel size 1 x 1 x 1 used");
+  }
+  this->DatasetRead = image.Source.Path;
+  const int extent[6] = { 0, static_cast<int>(image.Dimensions[0] - 1), 0,
+    static_cast<int>(image.Dimensions[1] - 1), 0, static_cast<int>(image.Dimensions[2] - 1) };
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
+  outInfo->Set(vtkDataObject::SPACING(), image.Spacing.data(), 3);
+  const double origin[3] = { 0.0, 0.0, 0.0 };
+  outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
+  vtkDataObject::SetActiveAttributeInfo(outInfo, vtkDataObject::FIELD_ASSOCIATION_POINTS,
+    vtkDataSetAttributes::SCALARS, BaseName(image.Source.Path).c_str(), VTKType(image.Source), 1,
+    -1);
+  return 1;
+}
+
+int HDF5LabelImageReader::RequestData(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
+  if (!output)
+  {
+    vtkErrorMacro(<< "No output image.");
+    return 0;
+  }
+  output->Initialize();
+  if (!this->InformationError.empty())
+  {
+    return 1; // already reported by RequestInformation; the output stays empty
+  }
+  this->SetProgressText("Reading HDF5 label image");
+  this->UpdateProgress(0.0);
+
+  struct Buffer
+  {
+    void* Data = nullptr;
+    ~Buffer() { std::free(this->Data); }
+  } buffer;
+  tissuemesh::hdf5::Image image;
+  std::string error;
+  try
+  {
+    // Described again: the file may have changed since RequestInformation.
+    if (tissuemesh::hdf5::DescribeImage(this->FileName, this->DatasetRead, image, error))
+    {
+      const tissuemesh::hdf5::Allocator allocate = [&buffer](std::uint64_t bytes) -> void*
+      {
+        if (bytes > std::numeric_limits<std::size_t>::max())
+        {
+          return nullptr;
+        }
+        buffer.Data = std::malloc(static_cast<std::size_t>(bytes));
+        return buffer.Data;
+      };
+      tissuemesh::hdf5::ReadValues(this->FileName, image, allocate, error);
+    }
+  }
+  catch (const std::exception& e)
+  {
+    error = e.what();
+  }
+  if (!error.empty())
+  {
+    this->ReportError(error);
+    output->Initialize();
+    return 1; // the error is reported; an empty output, not a failed pipeline request
+  }
+
+  vtkSmartPointer<vtkDataArray> array;
+  array.TakeReference(vtkDataArray::CreateDataArray(VTKType(image.Source)));
+  array->SetNumberOfComponents(1);
+  const vtkIdType count =
+    static_cast<vtkIdType>(image.Dimensions[0] * image.Dimensions[1] * image.Dimensions[2]);
+  array->SetVoidArray(buffer.Data, count, 0, vtkAbstractArray::VTK_DATA_ARRAY_FREE);
+  buffer.Data = nullptr; // the array owns it now
+  array->SetName(BaseName(image.Source.Path).c_str());
+  output->SetExtent(0, static_cast<int>(image.Dimensions[0] - 1), 0,
+    static_cast<int>(image.Dimensions[1] - 1), 0, static_cast<int>(image.Dimensions[2] - 1));
+  output->SetSpacing(image.Spacing.data());
+  output->SetOrigin(0.0, 0.0, 0.0);
+  output->GetPointData()->SetScalars(array);
+  this->UpdateProgress(1.0);
+  return 1;
+}
