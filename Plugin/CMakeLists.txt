@@ -26,11 +26,12 @@ if (TISSUEMESH_PARAVIEW_BIN_DIR)
   set(plugin_subdir
     "${CMAKE_INSTALL_LIBDIR}/paraview-${ParaView_VERSION_MAJOR}.${ParaView_VERSION_MINOR}/plugins/TissueMesh")
   set(macro_file "${CMAKE_INSTALL_DATADIR}/tissuemesh/Macros/TissueMesh pipeline.py")
+  set(export_macro_file "${CMAKE_INSTALL_DATADIR}/tissuemesh/Macros/TissueMesh export.py")
   install(CODE "
     if (NOT \"\$ENV{DESTDIR}\" STREQUAL \"\" OR NOT \"\${CMAKE_INSTALL_PREFIX}\" STREQUAL \"${CMAKE_INSTALL_PREFIX}\")
       message(STATUS \"Staged or relocated install: not linking into ${TISSUEMESH_PARAVIEW_BIN_DIR}; load the plugin with PV_PLUGIN_PATH=\${CMAKE_INSTALL_PREFIX}/${plugin_subdir}\")
     else ()
-      foreach (pair \"plugins/TissueMesh|${plugin_subdir}\" \"Macros/TissueMesh pipeline.py|${macro_file}\")
+      foreach (pair \"plugins/TissueMesh|${plugin_subdir}\" \"Macros/TissueMesh pipeline.py|${macro_file}\" \"Macros/TissueMesh export.py|${export_macro_file}\")
         string(REPLACE \"|\" \";\" pair \"\${pair}\")
         list(GET pair 0 link)
         list(GET pair 1 target)
@@ -59,17 +60,29 @@ install(DIRECTORY Python/tissuemesh DESTINATION "${TISSUEMESH_PYTHON_INSTALL_DIR
 
 # The GUI's one-action pipeline: a macro (Macros menu) that knows where the package lives.
 set(TISSUEMESH_PYTHON_FULL_DIR "${CMAKE_INSTALL_PREFIX}/${TISSUEMESH_PYTHON_INSTALL_DIR}")
-configure_file("Macros/TissueMesh pipeline.py.in" "${CMAKE_CURRENT_BINARY_DIR}/Macros/TissueMesh pipeline.py" @ONLY)
-install(FILES "${CMAKE_CURRENT_BINARY_DIR}/Macros/TissueMesh pipeline.py"
-  DESTINATION "${CMAKE_INSTALL_DATADIR}/tissuemesh/Macros")
+# The exports with the cell labels kept: a macro too (Debian's ParaView 5.11 cannot load Python
+# writer plugins, see the macro).
+foreach (macro IN ITEMS "TissueMesh pipeline" "TissueMesh export")
+  configure_file("Macros/${macro}.py.in" "${CMAKE_CURRENT_BINARY_DIR}/Macros/${macro}.py" @ONLY)
+  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/Macros/${macro}.py"
+    DESTINATION "${CMAKE_INSTALL_DATADIR}/tissuemesh/Macros")
+endforeach ()
 install(PROGRAMS Python/tissuemesh-command DESTINATION "${CMAKE_INSTALL_BINDIR}" RENAME tissuemesh)
 
-# In the build tree, bin/tissuemesh runs the command from the sources with the built plugin.
+# In the build tree, bin/tissuemesh runs the command from the sources with the built plugin;
+# started by an MPI launcher with several processes, it runs under pvbatch --symmetric (pvpython
+# refuses to run on more than one process), so that `mpiexec -n N bin/tissuemesh ...` spreads a
+# series over the ranks.
+find_program(TISSUEMESH_PVBATCH NAMES pvbatch HINTS "${ParaView_PREFIX_PATH}/bin")
 file(GENERATE OUTPUT "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/tissuemesh"
   CONTENT "#!/bin/sh
 # tissuemesh from the build tree: the sources' Python package and the built plugin.
 export TISSUEMESH_PLUGIN=\"\${TISSUEMESH_PLUGIN:-$<TARGET_FILE:TissueMesh>}\"
 export PYTHONPATH=\"${CMAKE_CURRENT_SOURCE_DIR}/Python\${PYTHONPATH:+:\$PYTHONPATH}\"
+processes=\"\${OMPI_COMM_WORLD_SIZE:-\${PMI_SIZE:-\${SLURM_STEP_NUM_TASKS:-1}}}\"
+if [ \"\$processes\" -gt 1 ] 2>/dev/null; then
+  exec \"${TISSUEMESH_PVBATCH}\" --symmetric \"${CMAKE_CURRENT_SOURCE_DIR}/Python/tissuemesh-command\" \"\$@\"
+fi
 exec \"${TISSUEMESH_PVPYTHON}\" \"${CMAKE_CURRENT_SOURCE_DIR}/Python/tissuemesh-command\" \"\$@\"
 "
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

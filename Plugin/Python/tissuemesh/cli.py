@@ -19,16 +19,30 @@ folder that holds the input or any file tissuemesh did not write):
   quality.png       the spider chart of the criteria, initial and optimised overlaid
   timings.json      wall time of each stage
   .tissuemesh-manifest.json  the files this run wrote (what a later --force may replace)
+
+FORMATS (--formats, besides the tables, the chart and the timings, which are always written):
+  vtp     mesh.vtp, initial-mesh.vtp, tetrahedra.vtu (default)
+  ply     mesh.ply (default)
+  msh     gmsh 4.1: mesh.msh (the optimised walls) and tetrahedra.msh (the tetrahedra with the
+          walls between them); one physical group per cell ("cell L walls", and "cell L" for
+          its tetrahedra), each wall in the groups of both its cells, and "exterior"
+  xdmf    XDMF + HDF5 for FEniCS/dolfinx: mesh.xdmf (triangles with label0, label1,
+          interface), tetrahedra.xdmf (cell tag "cell"), tetrahedra-facets.xdmf (their walls)
+  medit   mesh.mesh, tetrahedra.mesh: tetrahedra referenced by cell, triangles by interface
+  obj     mesh.obj, MorphoNet's form: "g LABEL", then the cell's vertices and faces
+  stl     stl/cell-LABEL.stl: one closed surface per cell
+  interfaces.csv numbers the interfaces (cell pairs) that msh, xdmf and medit refer to.
 """
 
 
 def parse_args(argv):
     from tissuemesh.output_folder import MANIFEST
     from tissuemesh.pipeline import DEFAULTS as d
+    from tissuemesh.exports import DEFAULT_FORMATS, FORMATS, ExportError, parse_formats
     parser = argparse.ArgumentParser(
         prog="tissuemesh", description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("input", help="label image: .inr/.inr.gz (MARS, timagetk), or any "
-                        "image ParaView reads (.mha/.mhd, .nrrd, .vti, .tif)")
+    parser.add_argument("input", help="label image: .inr/.inr.gz (MARS, timagetk), .h5/.hdf5 "
+                        "(PlantSeg), or any image ParaView reads (.mha/.mhd, .nrrd, .vti, .tif)")
     parser.add_argument("-o", "--output", required=True, help="output folder (must not exist "
                         "unless --force)")
     parser.add_argument("--force", action="store_true", help="replace the output folder of an "
@@ -74,6 +88,10 @@ def parse_args(argv):
                        help="weight of %s; default %%(default)s" % what)
     g.add_argument("--no-optimise", action="store_true",
                    help="stop after the initial mesh (it is scored and written as mesh.vtp)")
+    g = parser.add_argument_group("output")
+    g.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
+                   help="mesh formats to write, comma-separated, or all: %s (see FORMATS "
+                   "below); default %%(default)s" % ",".join(FORMATS))
     g = parser.add_argument_group("run")
     g.add_argument("--threads", type=int, default=0,
                    help="number of threads (0: all cores); default %(default)s")
@@ -93,6 +111,10 @@ def parse_args(argv):
     for name in ("gradient", "planarity", "line", "quality", "size"):
         if getattr(args, name + "_weight") < 0:
             problems.append("--%s-weight must not be negative" % name)
+    try:
+        args.formats = parse_formats(args.formats)
+    except ExportError as error:
+        problems.append("--formats: %s" % error)
     if problems:
         parser.error("; ".join(problems))
     return args
@@ -111,39 +133,8 @@ def main(argv=None):
         if not os.access(args.input, os.R_OK):
             raise pipeline.PipelineError("input file %s is not readable" % args.input)
         folder = outputs.OutputFolder(args.output, overwrite=args.force, inputs=[args.input])
-        pipeline.ensure_plugin(args.plugin)
-        if args.threads:
-            from vtkmodules.vtkCommonCore import vtkSMPTools
-            vtkSMPTools.SetBackend("STDThread")
-            vtkSMPTools.Initialize(args.threads)
-        params = {
-            "background_label": args.background_label, "radius": args.radius,
-            "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
-            "random_seed": args.seed, "iterations": args.iterations,
-            "maximum_step": args.max_step, "length_unit": args.length_unit,
-            "adaptive_step": 0 if args.fixed_step else 1,
-            "gradient_weight": args.gradient_weight, "volume_constraint": args.volume_constraint,
-            "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
-            "quality_weight": args.quality_weight, "size_weight": args.size_weight,
-        }
-        result = pipeline.run(args.input, params, optimise=not args.no_optimise)
-
-        t0 = time.perf_counter()
-        outputs.write_xml(result["mesh"], folder.file("mesh.vtp"))
-        outputs.write_ply(result["mesh"], folder.file("mesh.ply"), args.background_label)
-        outputs.write_xml(result["initial_mesh"], folder.file("initial-mesh.vtp"))
-        outputs.write_xml(result["tetrahedra"], folder.file("tetrahedra.vtu"))
-        outputs.write_quality(result["criteria"], folder.file("quality.json"),
-                              folder.file("quality.csv"))
-        outputs.write_table_csv(result["cells"], folder.file("cells.csv"))
-        from tissuemesh import report
-        report.chart_from_criteria(result["criteria"], folder.file("quality.png"),
-                                   title=os.path.basename(args.input))
-        result["timings"]["write"] = time.perf_counter() - t0
-        result["timings"]["total"] = time.perf_counter() - start
-        outputs.write_json({"seconds": result["timings"], "input": os.path.abspath(args.input),
-                            "parameters": result["params"]}, folder.file("timings.json"))
-        folder.commit()
+        prepare(args)
+        result = process_image(args, args.input, folder, start)
         print("[6/6] %-9s %6.2f s  %s" % ("write", result["timings"]["write"], folder.path))
         print("done in %.2f s" % result["timings"]["total"])
         return 0
@@ -163,3 +154,54 @@ def main(argv=None):
         print("tissuemesh: internal error: %s: %s" % (type(error).__name__, error),
               file=sys.stderr)
         return 2
+
+
+def prepare(args):
+    """What every image of a run shares: the plugin and the thread count."""
+    from tissuemesh import pipeline
+    pipeline.ensure_plugin(args.plugin)
+    if args.threads:
+        from vtkmodules.vtkCommonCore import vtkSMPTools
+        vtkSMPTools.SetBackend("STDThread")
+        vtkSMPTools.Initialize(args.threads)
+
+
+def process_image(args, path, folder, start, log=None):
+    """Runs the pipeline on the image `path` and writes every output into `folder` (an
+    OutputFolder), which it commits; returns the pipeline's result with its timings. Raises on
+    failure and leaves discarding `folder` to the caller. `log` takes the stage lines."""
+    from tissuemesh import exports, outputs, pipeline
+    params = {
+        "background_label": args.background_label, "radius": args.radius,
+        "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
+        "random_seed": args.seed, "iterations": args.iterations,
+        "maximum_step": args.max_step, "length_unit": args.length_unit,
+        "adaptive_step": 0 if args.fixed_step else 1,
+        "gradient_weight": args.gradient_weight, "volume_constraint": args.volume_constraint,
+        "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
+        "quality_weight": args.quality_weight, "size_weight": args.size_weight,
+    }
+    result = pipeline.run(path, params, log=log or pipeline.print_progress,
+                          optimise=not args.no_optimise)
+
+    t0 = time.perf_counter()
+    if "vtp" in args.formats:
+        outputs.write_xml(result["mesh"], folder.file("mesh.vtp"))
+    if "ply" in args.formats:
+        outputs.write_ply(result["mesh"], folder.file("mesh.ply"), args.background_label)
+    if "vtp" in args.formats:
+        outputs.write_xml(result["initial_mesh"], folder.file("initial-mesh.vtp"))
+        outputs.write_xml(result["tetrahedra"], folder.file("tetrahedra.vtu"))
+    exports.write_formats(args.formats, result, folder, args.background_label)
+    outputs.write_quality(result["criteria"], folder.file("quality.json"),
+                          folder.file("quality.csv"))
+    outputs.write_table_csv(result["cells"], folder.file("cells.csv"))
+    from tissuemesh import report
+    report.chart_from_criteria(result["criteria"], folder.file("quality.png"),
+                               title=os.path.basename(path))
+    result["timings"]["write"] = time.perf_counter() - t0
+    result["timings"]["total"] = time.perf_counter() - start
+    outputs.write_json({"seconds": result["timings"], "input": os.path.abspath(path),
+                        "parameters": result["params"]}, folder.file("timings.json"))
+    folder.commit()
+    return result
