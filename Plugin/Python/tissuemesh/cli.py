@@ -32,6 +32,16 @@ FORMATS (--formats, besides the tables, the chart and the timings, which are alw
   obj     mesh.obj, MorphoNet's form: "g LABEL", then the cell's vertices and faces
   stl     stl/cell-LABEL.stl: one closed surface per cell
   interfaces.csv numbers the interfaces (cell pairs) that msh, xdmf and medit refer to.
+
+SERIES (several images, or a folder of them, in natural name order: t2 before t10):
+  OUTPUT/<image name>/  each image's files, exactly as for one image
+  OUTPUT/summary.csv    one row per image in the order given: status and message, cells, cells
+                        missing, each criterion initial and optimised, stage seconds, rank
+  OUTPUT/criteria.png   each criterion across the images, initial and optimised
+  An image that fails stops nothing (its row says why; the exit status is 1). Under MPI,
+  `mpiexec -n N pvbatch --symmetric tissuemesh ...` (the build tree's bin/tissuemesh does this
+  itself under `mpiexec -n N`) gives image i to rank i mod N, each rank its own pipeline;
+  OUTPUT must be on a file system every rank sees.
 """
 
 
@@ -41,8 +51,10 @@ def parse_args(argv):
     from tissuemesh.exports import DEFAULT_FORMATS, FORMATS, ExportError, parse_formats
     parser = argparse.ArgumentParser(
         prog="tissuemesh", description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("input", help="label image: .inr/.inr.gz (MARS, timagetk), .h5/.hdf5 "
-                        "(PlantSeg), or any image ParaView reads (.mha/.mhd, .nrrd, .vti, .tif)")
+    parser.add_argument("input", nargs="+", help="label image: .inr/.inr.gz (MARS, timagetk), "
+                        ".h5/.hdf5 (PlantSeg), or any image ParaView reads (.mha/.mhd, .nrrd, "
+                        ".vti, .tif); several images, or a folder of them, make a series (see "
+                        "SERIES below)")
     parser.add_argument("-o", "--output", required=True, help="output folder (must not exist "
                         "unless --force)")
     parser.add_argument("--force", action="store_true", help="replace the output folder of an "
@@ -94,7 +106,8 @@ def parse_args(argv):
                    "below); default %%(default)s" % ",".join(FORMATS))
     g = parser.add_argument_group("run")
     g.add_argument("--threads", type=int, default=0,
-                   help="number of threads (0: all cores); default %(default)s")
+                   help="number of threads (0: all cores); 1 also meshes sequentially, which "
+                   "makes runs bit-reproducible; default %(default)s")
     g.add_argument("--plugin", help="path of TissueMesh.so when the plugin is not installed")
     args = parser.parse_args(argv)
     problems = []
@@ -117,6 +130,9 @@ def parse_args(argv):
         problems.append("--formats: %s" % error)
     if problems:
         parser.error("; ".join(problems))
+    # One image keeps args.input a path; a series (several, or a folder) has them in args.inputs.
+    args.inputs = args.input
+    args.input = args.inputs[0]
     return args
 
 
@@ -124,6 +140,9 @@ def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
     from tissuemesh import outputs, pipeline
+    if len(args.inputs) > 1 or os.path.isdir(args.input):
+        from tissuemesh import series
+        return series.main(args)
 
     start = time.perf_counter()
     folder = None
@@ -181,6 +200,8 @@ def process_image(args, path, folder, start, log=None):
         "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
         "quality_weight": args.quality_weight, "size_weight": args.size_weight,
     }
+    if args.threads == 1:
+        params["use_parallel"] = 0
     result = pipeline.run(path, params, log=log or pipeline.print_progress,
                           optimise=not args.no_optimise)
 

@@ -276,7 +276,8 @@ def _run(path, params, log, optimise, messages):
     mesher = new_filter("CellComplexMesher", [(reader, 0)], FacetDistance=p["facet_distance"],
                         BackgroundLabel=p["background_label"],
                         MinimumCellVoxels=p["minimum_cell_voxels"],
-                        RandomSeed=p["random_seed"])
+                        RandomSeed=p["random_seed"],
+                        **({"UseParallel": p["use_parallel"]} if "use_parallel" in p else {}))
     _select_labels(mesher, labels_array)
     t = _update(mesher, "CellComplexMesher", log)
     timings["mesh"] = t
