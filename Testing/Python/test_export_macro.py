@@ -1,6 +1,7 @@
 """The GUI's exports: the "TissueMesh export" macro (build tree's Plugin/Macros) on the mesher's
 tissue mesh of the sample, read from a copy in a scratch folder: a new folder "<name> exports"
-beside the image with every format, read back by meshio with the cells' triangle counts kept;
+beside the image with every format, for the mesh and the mesher's tetrahedra, read back by
+meshio with the cells' triangle and tetrahedron counts kept;
 a second run makes a second folder and leaves the first alone."""
 import os
 import shutil
@@ -52,6 +53,21 @@ try:
     check(len(x.cells[0].data) == len(pairs), "mesh.xdmf: %d triangles" % len(x.cells[0].data))
     obj = meshio.read(os.path.join(out, "mesh.obj"))
     check(len(obj.cells) == len(cells), "mesh.obj: %d groups" % len(obj.cells))
+
+    # The tetrahedra of the mesher come along: tetrahedra and cell tags kept.
+    tets = servermanager.Fetch(mesher, idx=1)
+    labels = vtk_to_numpy(tets.GetCellData().GetArray("Label"))
+    for name in ("tetrahedra.msh", "tetrahedra.xdmf", "tetrahedra-facets.xdmf",
+                 "tetrahedra.mesh", "tetrahedra-interfaces.csv"):
+        check(name in names, "the macro did not write %s: %s" % (name, sorted(names)))
+    xt = meshio.read(os.path.join(out, "tetrahedra.xdmf"))
+    check(np.array_equal(xt.cell_data["cell"][0], labels), "tetrahedra.xdmf: other cell tags")
+    mt = meshio.read(os.path.join(out, "tetrahedra.msh"))
+    for c in cells[:10]:
+        got = sum(len(s) for s, b in zip(mt.cell_sets["cell %d" % c], mt.cells)
+                  if s is not None and b.type == "tetra")
+        check(got == int(np.sum(labels == c)), "tetrahedra.msh: cell %d has %d tetrahedra" % (
+            c, got))
 
     # Again: a new folder; the first one is untouched.
     before = {n: os.path.getmtime(os.path.join(out, n)) for n in os.listdir(out)}
