@@ -177,8 +177,13 @@ def interface_numbers(*surfaces):
 
 
 def _interface_of(surface, numbers):
+    """Each triangle's interface number (numbers: sorted label pair -> number)."""
+    if not len(surface.pairs):
+        return np.zeros(0, np.int64)
     ordered = np.sort(surface.pairs, axis=1)
-    return np.array([numbers[(int(a), int(b))] for a, b in ordered], dtype=np.int64)
+    unique, inverse = np.unique(ordered, axis=0, return_inverse=True)
+    table = np.array([numbers[(int(a), int(b))] for a, b in unique], dtype=np.int64)
+    return table[inverse.reshape(-1)]
 
 
 def _tag_type(*arrays):
@@ -242,34 +247,49 @@ def write_msh(path, surface, numbers, volume_labels=None, tetrahedra=None):
     node_dim, node_tag = (3, volumes[0]) if volumes else (2, used[0] if used else 1)
     n = len(points)
     lines += ["$Nodes", "1 %d 1 %d" % (n, n), "%d %d 0 %d" % (node_dim, node_tag, n)]
-    lines += [str(i + 1) for i in range(n)]
-    lines += ["%.17g %.17g %.17g" % tuple(p) for p in points]
-    lines.append("$EndNodes")
-    blocks = []
-    tag = 1
+    lines += [_rows(np.arange(1, n + 1)[:, None], "%d"), _rows(points, "%.17g"), "$EndNodes"]
+    # The triangles of an interface all face the same way: out of its cell on the outer
+    # surface, else from the smaller label to the larger. Elements are grouped by entity with
+    # one stable sort (not one pass per interface).
+    inner = {}
     for number in used:
-        tri = surface.triangles[interface == number] + 1
-        # The triangles of an interface all face the same way: out of its cell on the outer
-        # surface, else from the smaller label to the larger.
         a, b = pair_of[number]
-        inner = b if surface.is_exterior(np.array([a]))[0] else a
-        flip = surface.pairs[interface == number, 0] != inner
-        tri = np.where(flip[:, None], tri[:, ::-1], tri)
-        ids = np.arange(tag, tag + len(tri))
-        tag += len(tri)
-        blocks.append(("2 %d 2 %d" % (number, len(tri)), ids, tri))
-    for c in volumes:
-        tet = tetrahedra[volume_labels == c] + 1
-        ids = np.arange(tag, tag + len(tet))
-        tag += len(tet)
-        blocks.append(("3 %d 4 %d" % (c, len(tet)), ids, tet))
-    lines += ["$Elements", "%d %d 1 %d" % (len(blocks), tag - 1, tag - 1)]
-    for header, ids, nodes in blocks:
-        lines.append(header)
-        lines += [" ".join(map(str, row)) for row in np.column_stack([ids, nodes])]
+        inner[number] = b if surface.is_exterior(np.array([a]))[0] else a
+    inner_of = np.array([inner[int(i)] for i in interface], dtype=np.int64) if len(interface) \
+        else np.zeros(0, np.int64)
+    flip = surface.pairs[:, 0] != inner_of
+    oriented = np.where(flip[:, None], surface.triangles[:, ::-1], surface.triangles) + 1
+    blocks = list(_grouped(interface, oriented, 2, 2))
+    if volumes:
+        blocks += list(_grouped(np.asarray(volume_labels), np.asarray(tetrahedra) + 1, 3, 4))
+    total = sum(len(nodes) for _, _, nodes in blocks)
+    lines += ["$Elements", "%d %d 1 %d" % (len(blocks), total, total)]
+    tag = 1
+    for dim, entity, nodes in blocks:
+        lines.append("%d %d %d %d" % (dim, entity, 2 if dim == 2 else 4, len(nodes)))
+        lines.append(_rows(np.column_stack([np.arange(tag, tag + len(nodes)), nodes]), "%d"))
+        tag += len(nodes)
     lines.append("$EndElements")
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
+
+
+def _grouped(keys, rows, dim, _type):
+    """(dim, key, rows of that key) for each key in increasing order, rows in their order."""
+    order = np.argsort(keys, kind="stable")
+    keys, rows = keys[order], rows[order]
+    values, starts = np.unique(keys, return_index=True)
+    ends = np.append(starts[1:], len(keys))
+    for value, start, end in zip(values, starts, ends):
+        yield dim, int(value), rows[start:end]
+
+
+def _rows(array, fmt):
+    """The rows of a 2-D array as text lines (without the last newline)."""
+    import io
+    buffer = io.StringIO()
+    np.savetxt(buffer, array, fmt=fmt, delimiter=" ")
+    return buffer.getvalue().rstrip("\n")
 
 
 def _exterior_tag(surface):
