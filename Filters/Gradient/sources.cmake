@@ -8,13 +8,14 @@ list(APPEND sources
   Gradient/PhysicalGradient.cxx
   Gradient/CornerWindows.cxx
   Gradient/CornerRefinement.cxx
+  Gradient/JunctionLinesPolyData.cxx
   Gradient/LargeBuffer.cxx)
 list(APPEND private_headers
-  Gradient/LabelImageView.h
   Gradient/LabelBall.h
   Gradient/LabelCount.h
   Gradient/SeparableGaussian.h
   Gradient/PhysicalGradient.h
   Gradient/CornerWindows.h
   Gradient/CornerRefinement.h
+  Gradient/JunctionLinesPolyData.h
   Gradient/LargeBuffer.h)
