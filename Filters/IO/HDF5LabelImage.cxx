@@ -374,7 +374,7 @@ bool DescribeImage(const std::string& name, const std::string& path, Image& imag
     if (index < 0)
     {
       error = "no 3-D integer dataset with a name that suggests labels (label, seg, cell); "
-              "choose one with the dataset property; " +
+              "name it (DatasetName in ParaView, --dataset in the command); " +
         DatasetList(datasets);
       return false;
     }

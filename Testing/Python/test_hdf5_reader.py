@@ -211,6 +211,20 @@ try:
              for r in (from_inr, from_h5)]
     check(cells[0] == cells[1] and len(cells[0]) > 10,
           "cells meshed: INR %d, HDF5 %d" % (len(cells[0]), len(cells[1])))
+    # A dataset whose name says nothing (ilastik's "exported_data"): the pipeline names it.
+    unnamed = os.path.join(folder, "exported.h5")
+    with h5py.File(unnamed, "w") as f:
+        d = f.create_dataset("exported_data", data=volume, compression="gzip")
+        d.attrs["element_size_um"] = [sz, sy, sx]
+    try:
+        pipeline.run(unnamed, log=quiet, optimise=False)
+        check(False, "an HDF5 file without a label-named dataset was read")
+    except pipeline.PipelineError as error:
+        check("exported_data" in str(error) and "no 3-D integer dataset" in str(error),
+              "unnamed dataset: %s" % error)
+    named = pipeline.run(unnamed, {"hdf5_dataset": "exported_data"}, log=quiet, optimise=False)
+    check(sorted(vtk_to_numpy(named["mesh"].GetFieldData().GetArray("Labels")).tolist()) ==
+          cells[0], "the named dataset meshes other cells")
     print("HDF5LabelImageReader: all checks passed")
 finally:
     shutil.rmtree(folder, ignore_errors=True)

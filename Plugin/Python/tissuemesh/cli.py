@@ -63,6 +63,9 @@ def parse_args(argv):
     g = parser.add_argument_group("image")
     g.add_argument("--background-label", type=int, default=d["background_label"],
                    help="label of the exterior (0 is exterior too); default %(default)s")
+    g.add_argument("--dataset", default=d["hdf5_dataset"],
+                   help="HDF5 images: the label dataset's path inside the file; default: the "
+                   "first 3-D integer dataset whose name contains label, seg or cell")
     g.add_argument("--radius", type=float, default=d["radius"],
                    help="radius of the label-counting ball and sigma of the smoothing of the "
                    "pseudo-gradient, in voxels; default %(default)s")
@@ -191,7 +194,8 @@ def process_image(args, path, folder, start, log=None):
     failure and leaves discarding `folder` to the caller. `log` takes the stage lines."""
     from tissuemesh import exports, outputs, pipeline
     params = {
-        "background_label": args.background_label, "radius": args.radius,
+        "background_label": args.background_label, "hdf5_dataset": args.dataset,
+        "radius": args.radius,
         "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
         "random_seed": args.seed, "iterations": args.iterations,
         "maximum_step": args.max_step, "length_unit": args.length_unit,

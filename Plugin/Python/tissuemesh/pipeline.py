@@ -22,6 +22,7 @@ from paraview import simple
 # Default parameters, equal to the proxies' defaults (each documented in the plugin's XML).
 DEFAULTS = {
     "background_label": 1,
+    "hdf5_dataset": "",
     "radius": 1.5,
     "facet_distance": 0.0,
     "minimum_cell_voxels": 8,
@@ -190,17 +191,18 @@ def new_filter(name, inputs=(), **properties):
     return proxy
 
 
-def read_image(path, messages=None):
+def read_image(path, messages=None, dataset=""):
     """A reader proxy for a label image: INR and HDF5 (PlantSeg) through the plugin, other
     formats through ParaView. `messages` (a captured_vtk_output) lets a reader's own error
-    explain a failure. An HDF5 file's label dataset is the reader's automatic choice."""
+    explain a failure. `dataset` names an HDF5 file's label dataset; empty, the reader picks
+    the first 3-D integer dataset whose name suggests labels."""
     if not os.path.isfile(path):
         raise PipelineError("input file %s does not exist or is not a file" % path)
     lower = path.lower()
     if lower.endswith(".inr") or lower.endswith(".inr.gz"):
         return new_filter("INRImageReader", FileName=path)
     if lower.endswith(".h5") or lower.endswith(".hdf5"):
-        return new_filter("HDF5LabelImageReader", FileName=path)
+        return new_filter("HDF5LabelImageReader", FileName=path, DatasetName=dataset or "")
     reader = simple.OpenDataFile(path)
     if reader is None:
         raise PipelineError("ParaView has no reader for %s" % path)
@@ -253,7 +255,7 @@ def _run(path, params, log, optimise, messages):
     def stage_line(index, name, seconds, text):
         log("[%d/6] %-9s %6.2f s  %s" % (index, name, seconds, text))
 
-    reader = read_image(path, messages)
+    reader = read_image(path, messages, p["hdf5_dataset"])
     t = _update(reader, "reading", log)
     image = output(reader)
     scalars = _check_label_image(image, path, messages)
