@@ -63,7 +63,7 @@ def parse_args(argv):
     g = parser.add_argument_group("image")
     g.add_argument("--background-label", type=int, default=d["background_label"],
                    help="label of the exterior (0 is exterior too); default %(default)s")
-    g.add_argument("--dataset", default=d["hdf5_dataset"],
+    g.add_argument("--dataset", default="",
                    help="HDF5 images: the label dataset's path inside the file; default: the "
                    "first 3-D integer dataset whose name contains label, seg or cell")
     g.add_argument("--radius", type=float, default=d["radius"],

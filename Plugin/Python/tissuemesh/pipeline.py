@@ -22,7 +22,6 @@ from paraview import simple
 # Default parameters, equal to the proxies' defaults (each documented in the plugin's XML).
 DEFAULTS = {
     "background_label": 1,
-    "hdf5_dataset": "",
     "radius": 1.5,
     "facet_distance": 0.0,
     "minimum_cell_voxels": 8,
@@ -255,7 +254,8 @@ def _run(path, params, log, optimise, messages):
     def stage_line(index, name, seconds, text):
         log("[%d/6] %-9s %6.2f s  %s" % (index, name, seconds, text))
 
-    reader = read_image(path, messages, p["hdf5_dataset"])
+    # hdf5_dataset is no proxy default (DEFAULTS mirrors the stages' numeric ones): "" = automatic
+    reader = read_image(path, messages, p.get("hdf5_dataset", ""))
     t = _update(reader, "reading", log)
     image = output(reader)
     scalars = _check_label_image(image, path, messages)
