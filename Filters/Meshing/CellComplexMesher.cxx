@@ -229,6 +229,7 @@ int CellComplexMesher::RequestData(
   parameters.JunctionEdgeSize = this->JunctionEdgeSize;
   parameters.JunctionBallRadius = this->JunctionBallRadius;
   parameters.JunctionMergeDistance = this->JunctionMergeDistance;
+  parameters.SpacedJunctionBalls = this->SpacedJunctionBalls;
 
   tissuemesh::CellComplexMeshingCallbacks callbacks;
   callbacks.Progress = [this](double progress, const char* text) {
@@ -362,4 +363,5 @@ void CellComplexMesher::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "JunctionEdgeSize: " << this->JunctionEdgeSize << "\n";
   os << indent << "JunctionBallRadius: " << this->JunctionBallRadius << "\n";
   os << indent << "JunctionMergeDistance: " << this->JunctionMergeDistance << "\n";
+  os << indent << "SpacedJunctionBalls: " << (this->SpacedJunctionBalls ? "on" : "off") << "\n";
 }

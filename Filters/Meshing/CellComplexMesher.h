@@ -139,6 +139,15 @@ public:
   ///@}
 
   ///@{
+  /// Place the protecting balls evenly along each line (on, default) instead of by CGAL's ball
+  /// refinement (off), which is slow on whole meristems and makes the mesh heavier; see the
+  /// Meshing README.
+  vtkSetMacro(SpacedJunctionBalls, bool);
+  vtkGetMacro(SpacedJunctionBalls, bool);
+  vtkBooleanMacro(SpacedJunctionBalls, bool);
+  ///@}
+
+  ///@{
   /// Image corners joined by a junction line shorter than this (voxels) are protected as one
   /// corner. Default 0 (none), clamped to [0, 20].
   vtkSetClampMacro(JunctionMergeDistance, double, 0.0, 20.0);
@@ -199,6 +208,7 @@ protected:
   double JunctionEdgeSize = 15.0;
   double JunctionBallRadius = 3.0;
   double JunctionMergeDistance = 0.0;
+  bool SpacedJunctionBalls = true;
   vtkIdType NumberOfJunctionLines = 0;
   vtkIdType NumberOfUnprotectedLines = 0;
   vtkIdType NumberOfProtectingVertices = 0;

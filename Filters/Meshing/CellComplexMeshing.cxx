@@ -1106,7 +1106,8 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     const double t2 = Seconds();
     Report(callbacks, 0.08, "Protecting the junction lines");
     if (!session.ProtectFeatures(features.Lines, parameters.JunctionEdgeSize * minSpacing,
-          parameters.JunctionBallRadius * minSpacing, callbacks, error))
+          parameters.JunctionBallRadius * minSpacing, parameters.SpacedJunctionBalls, callbacks,
+          error))
     {
       return false;
     }

@@ -96,6 +96,13 @@ struct CellComplexMeshingParameters
   /// meet; where lines run close together (short lines between near corners) this bound stops
   /// them from becoming tiny, which would make the mesh around them very fine.
   double JunctionBallRadius = 3.0;
+  /// How the protecting balls are placed: false = CGAL's Protect_edges_sizing_field, which
+  /// refines the balls until no two of different lines meet (slow on whole meristems, and heavy);
+  /// true = evenly along each line, spacing d and radius d / 1.5 (consecutive balls overlap, the
+  /// next but one do not), the radius at most half JunctionEdgeSize and 0.4 times the line's
+  /// distance to lines that share no corner with it, at least JunctionBallRadius; a corner's
+  /// ball takes the smallest radius of its lines.
+  bool SpacedJunctionBalls = true;
   /// Corner nodes of the image joined by a line shorter than this become one (0: none).
   double JunctionMergeDistance = 0.0;
 };

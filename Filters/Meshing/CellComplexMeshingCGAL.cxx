@@ -30,6 +30,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <exception>
 #include <sstream>
 #include <thread>
@@ -191,7 +192,7 @@ struct EngineBase
 {
   virtual ~EngineBase() = default;
   virtual bool Protect(const std::vector<FeaturePolyline>& lines, double edgeSize,
-    double minimalSize, std::string& error) = 0;
+    double minimalSize, bool spaced, std::string& error) = 0;
   virtual int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) = 0;
   virtual int64_t InsertInterior(const std::vector<InteriorSeed>& seeds) = 0;
   virtual bool Refine(const CellComplexMeshingCallbacks& callbacks, double from, double to,
@@ -304,7 +305,7 @@ struct Engine : public EngineBase
   }
 
   bool Protect(const std::vector<FeaturePolyline>& lines, double edgeSize, double minimalSize,
-    std::string& error) override
+    bool spaced, std::string& error) override
   {
     using Polyline = std::vector<Point>;
     std::vector<Polyline> polylines;
@@ -340,6 +341,10 @@ struct Engine : public EngineBase
       this->CurveLine[c] = lineOfPolyline[i];
     }
     this->EdgeSize = edgeSize;
+    if (spaced)
+    {
+      return this->PlaceBalls(lines, curves, lineOfPolyline, edgeSize, minimalSize, error);
+    }
     Guard& g = this->Limits;
     g.Stop = false;
     g.Reason = 0;
@@ -359,6 +364,198 @@ struct Engine : public EngineBase
       error = "the protection of the junction lines stopped: " + CGAL::mesh_error_string(code);
       return false;
     }
+    return true;
+  }
+
+  /// Protecting balls placed along the lines directly: per line a uniform spacing d with balls
+  /// of radius d / 1.5 (consecutive balls overlap, the next but one do not), the radius at most
+  /// half the edge size and 0.4 times the line's distance to lines that share no corner with
+  /// it, at least minimalSize; a corner's ball takes the smallest radius of its lines.
+  bool PlaceBalls(const std::vector<FeaturePolyline>& lines,
+    const std::vector<typename Domain::Curve_index>& curves, const std::vector<int32_t>& lineOf,
+    double edgeSize, double minimalSize, std::string& error)
+  {
+    using P3 = std::array<double, 3>;
+    const double spacingFactor = 1.5;
+    const double clearFactor = 0.4;
+    auto dist = [](const P3& a, const P3& b) {
+      return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+        (a[2] - b[2]) * (a[2] - b[2]));
+    };
+    const size_t L = curves.size();
+    // Corners: the end points, shared exactly by the lines that meet there.
+    std::map<P3, int> cornerOf;
+    std::vector<std::array<int, 2>> ends(L, { -1, -1 });
+    for (size_t i = 0; i < L; ++i)
+    {
+      const FeaturePolyline& l = lines[static_cast<size_t>(lineOf[i])];
+      const bool closed = l.front() == l.back();
+      if (closed)
+      {
+        continue;
+      }
+      for (int e = 0; e < 2; ++e)
+      {
+        const P3& q = e == 0 ? l.front() : l.back();
+        auto f = cornerOf.emplace(q, static_cast<int>(cornerOf.size())).first;
+        ends[i][e] = f->second;
+      }
+    }
+    // Samples of every line (about half a voxel apart) in a hash grid, for the clearance.
+    const double cellSize = std::max(1e-9, edgeSize);
+    auto key = [&](const P3& q) {
+      return std::array<int64_t, 3>{ static_cast<int64_t>(std::floor(q[0] / cellSize)),
+        static_cast<int64_t>(std::floor(q[1] / cellSize)),
+        static_cast<int64_t>(std::floor(q[2] / cellSize)) };
+    };
+    std::map<std::array<int64_t, 3>, std::vector<std::pair<P3, int>>> grid;
+    std::vector<std::vector<P3>> samples(L);
+    std::vector<double> length(L, 0.0);
+    for (size_t i = 0; i < L; ++i)
+    {
+      const FeaturePolyline& l = lines[static_cast<size_t>(lineOf[i])];
+      for (size_t k = 0; k + 1 < l.size(); ++k)
+      {
+        const double d = dist(l[k], l[k + 1]);
+        length[i] += d;
+        const int n = std::max(1, static_cast<int>(std::ceil(d / (0.5 * minimalSize))));
+        for (int j = 0; j < n; ++j)
+        {
+          const double t = static_cast<double>(j) / n;
+          samples[i].push_back({ l[k][0] + t * (l[k + 1][0] - l[k][0]),
+            l[k][1] + t * (l[k + 1][1] - l[k][1]), l[k][2] + t * (l[k + 1][2] - l[k][2]) });
+        }
+      }
+      samples[i].push_back(l.back());
+      for (const P3& q : samples[i])
+      {
+        grid[key(q)].emplace_back(q, static_cast<int>(i));
+      }
+    }
+    auto shareCorner = [&](size_t a, size_t b) {
+      for (int x : ends[a])
+        for (int y : ends[b])
+          if (x >= 0 && x == y)
+            return true;
+      return false;
+    };
+    std::vector<double> radius(L, 0.5 * edgeSize);
+    for (size_t i = 0; i < L; ++i)
+    {
+      double clearance = edgeSize;
+      for (const P3& q : samples[i])
+      {
+        const auto c = key(q);
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+            {
+              auto f = grid.find({ c[0] + dx, c[1] + dy, c[2] + dz });
+              if (f == grid.end())
+                continue;
+              for (const auto& other : f->second)
+              {
+                if (other.second == static_cast<int>(i) || shareCorner(i, static_cast<size_t>(other.second)))
+                  continue;
+                clearance = std::min(clearance, dist(q, other.first));
+              }
+            }
+      }
+      const double target = std::max(minimalSize, std::min(0.5 * edgeSize, clearFactor * clearance));
+      // Uniform spacing: n intervals of d, radius d / spacingFactor.
+      const int n = std::max(1, static_cast<int>(std::round(length[i] / (spacingFactor * target))));
+      radius[i] = length[i] / n / spacingFactor;
+    }
+    std::vector<double> cornerRadius(cornerOf.size(), 0.5 * edgeSize);
+    for (size_t i = 0; i < L; ++i)
+      for (int e : ends[i])
+        if (e >= 0)
+          cornerRadius[static_cast<size_t>(e)] = std::min(cornerRadius[static_cast<size_t>(e)], radius[i]);
+
+    Tr& tr = this->Complex.triangulation();
+    const auto cwp = tr.geom_traits().construct_weighted_point_3_object();
+    std::vector<std::pair<typename Domain::Corner_index, Point>> domainCorners;
+    this->MeshDomain->get_corners(std::back_inserter(domainCorners));
+    std::map<P3, typename Domain::Corner_index> cornerIndex;
+    for (const auto& c : domainCorners)
+    {
+      cornerIndex[{ CGAL::to_double(c.second.x()), CGAL::to_double(c.second.y()),
+        CGAL::to_double(c.second.z()) }] = c.first;
+    }
+    std::vector<typename Tr::Vertex_handle> cornerVertex(cornerOf.size());
+    int64_t hidden = 0;
+    auto insert = [&](const P3& q, double r, int dim, const typename Domain::Index& index) {
+      const auto before = tr.number_of_vertices();
+      typename Tr::Vertex_handle v = tr.insert(cwp(Point(q[0], q[1], q[2]), r * r));
+      if (v == typename Tr::Vertex_handle() || tr.number_of_vertices() == before)
+      {
+        ++hidden;
+        return typename Tr::Vertex_handle();
+      }
+      this->Complex.set_dimension(v, dim);
+      this->Complex.set_index(v, index);
+      return v;
+    };
+    for (const auto& c : cornerOf)
+    {
+      auto f = cornerIndex.find(c.first);
+      if (f == cornerIndex.end())
+      {
+        continue;
+      }
+      typename Tr::Vertex_handle v = insert(c.first, cornerRadius[static_cast<size_t>(c.second)], 0,
+        this->MeshDomain->index_from_corner_index(f->second));
+      if (v != typename Tr::Vertex_handle())
+      {
+        this->Complex.add_to_complex(v, f->second);
+      }
+      cornerVertex[static_cast<size_t>(c.second)] = v;
+    }
+    for (size_t i = 0; i < L; ++i)
+    {
+      const FeaturePolyline& l = lines[static_cast<size_t>(lineOf[i])];
+      const int n = std::max(1, static_cast<int>(std::round(length[i] / (spacingFactor * radius[i]))));
+      const double d = length[i] / n;
+      const typename Domain::Index index = this->MeshDomain->index_from_curve_index(curves[i]);
+      typename Tr::Vertex_handle previous =
+        ends[i][0] >= 0 ? cornerVertex[static_cast<size_t>(ends[i][0])] : typename Tr::Vertex_handle();
+      typename Tr::Vertex_handle first = previous;
+      // Walk the polyline by arc length.
+      size_t seg = 0;
+      double walked = 0.0;
+      for (int k = 1; k < (ends[i][0] >= 0 ? n : n + 1); ++k)
+      {
+        const double s = (ends[i][0] >= 0 ? k : k - 1) * d;
+        while (seg + 1 < l.size() - 1 && walked + dist(l[seg], l[seg + 1]) < s)
+        {
+          walked += dist(l[seg], l[seg + 1]);
+          ++seg;
+        }
+        const double sl = dist(l[seg], l[seg + 1]);
+        const double t = sl > 0 ? std::min(1.0, (s - walked) / sl) : 0.0;
+        const P3 q{ l[seg][0] + t * (l[seg + 1][0] - l[seg][0]), l[seg][1] + t * (l[seg + 1][1] - l[seg][1]),
+          l[seg][2] + t * (l[seg + 1][2] - l[seg][2]) };
+        typename Tr::Vertex_handle v = insert(q, radius[i], 1, index);
+        if (v != typename Tr::Vertex_handle() && previous != typename Tr::Vertex_handle())
+        {
+          this->Complex.add_to_complex(previous, v, curves[i]);
+        }
+        if (first == typename Tr::Vertex_handle())
+        {
+          first = v;
+        }
+        previous = v;
+      }
+      typename Tr::Vertex_handle last =
+        ends[i][1] >= 0 ? cornerVertex[static_cast<size_t>(ends[i][1])] : first;
+      if (last != typename Tr::Vertex_handle() && previous != typename Tr::Vertex_handle() &&
+        last != previous)
+      {
+        this->Complex.add_to_complex(previous, last, curves[i]);
+      }
+    }
+    (void)error; // placing the balls cannot fail; a ball hidden by another just protects less
+    (void)hidden;
     return true;
   }
 
@@ -552,12 +749,13 @@ Mesh3Session::Mesh3Session(const CompactImage& image, const PhysicalCriteria& cr
 Mesh3Session::~Mesh3Session() = default;
 
 bool Mesh3Session::ProtectFeatures(const std::vector<FeaturePolyline>& lines, double edgeSize,
-  double minimalSize, const CellComplexMeshingCallbacks& callbacks, std::string& error)
+  double minimalSize, bool spaced, const CellComplexMeshingCallbacks& callbacks,
+  std::string& error)
 {
   (void)callbacks; // CGAL's protection has no callback; it is quick beside the refinement
   try
   {
-    return this->Internals->Engine->Protect(lines, edgeSize, minimalSize, error);
+    return this->Internals->Engine->Protect(lines, edgeSize, minimalSize, spaced, error);
   }
   catch (const CGAL::Failure_exception& e)
   {

@@ -92,8 +92,11 @@ public:
   /// between consecutive protecting vertices and `minimalSize` the smallest ball radius (physical
   /// units; 0: no bound). Call before any seed is inserted.
   /// Returns false with `error` when CGAL rejects the features.
+  /// With `spaced`, the balls are placed directly, evenly along each line (see
+  /// CellComplexMeshing.h, JunctionBallPlacement), instead of by CGAL's ball refinement.
   bool ProtectFeatures(const std::vector<FeaturePolyline>& lines, double edgeSize,
-    double minimalSize, const CellComplexMeshingCallbacks& callbacks, std::string& error);
+    double minimalSize, bool spaced, const CellComplexMeshingCallbacks& callbacks,
+    std::string& error);
   /// Inserts boundary points; returns how many new vertices were inserted.
   int64_t InsertSurfaceSeeds(const std::vector<SurfaceSeed>& seeds);
   /// Inserts interior points; returns how many new vertices were inserted.

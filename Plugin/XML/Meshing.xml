@@ -169,6 +169,17 @@
           fine. Larger values give a lighter mesh that follows short lines less closely.
         </Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="SpacedJunctionBalls" command="SetSpacedJunctionBalls"
+        label="SpacedJunctionBalls" number_of_elements="1" default_values="1"
+        panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          How the protection of the junction lines is laid out (used with ProtectJunctions): on
+          places it evenly along each line, which is fast and keeps the mesh light; off lets
+          CGAL refine it until no two lines' protections meet, which takes minutes on a whole
+          meristem and makes the mesh heavier.
+        </Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="JunctionMergeDistance" command="SetJunctionMergeDistance"
         label="JunctionMergeDistance" number_of_elements="1" default_values="0.0"
         panel_visibility="advanced">

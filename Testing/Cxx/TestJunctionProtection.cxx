@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <array>
+#include <iostream>
 #include <map>
 #include <set>
 #include <vector>
@@ -110,11 +111,13 @@ LineCheck CheckLines(vtkPolyData* mesh)
   return check;
 }
 
-vtkSmartPointer<vtkPolyData> Mesh(vtkImageData* image, bool protect, vtkIdType* missing = nullptr)
+vtkSmartPointer<vtkPolyData> Mesh(
+  vtkImageData* image, bool protect, vtkIdType* missing = nullptr, bool spaced = true)
 {
   vtkNew<CellComplexMesher> mesher;
   mesher->SetInputData(image);
   mesher->SetProtectJunctions(protect);
+  mesher->SetSpacedJunctionBalls(spaced);
   mesher->SetUseParallel(false);
   mesher->Update();
   vtkSmartPointer<vtkPolyData> out = mesher->GetOutput();
@@ -156,16 +159,30 @@ vtkSmartPointer<vtkImageData> ThreeCells()
 TEST(JunctionProtection, LinesOfBuiltCellsAreEdgeChainsOfTheirCells)
 {
   vtkSmartPointer<vtkImageData> image = ThreeCells();
-  vtkIdType missing = -1;
-  vtkSmartPointer<vtkPolyData> mesh = Mesh(image, true, &missing);
-  ASSERT_GT(mesh->GetNumberOfCells(), 0);
-  EXPECT_EQ(missing, 0);
-  const LineCheck check = CheckLines(mesh);
-  EXPECT_EQ(check.Lines, 4); // 2-3-4 inside, and 1-2-3, 1-2-4, 1-3-4 on the tissue surface
-  EXPECT_EQ(check.LinesMeshed, check.Lines);
-  EXPECT_GT(check.LineEdges, check.Lines);
-  EXPECT_EQ(check.WrongCells, 0) << check.WrongCells << " of " << check.LineEdges;
-  EXPECT_GE(check.Corners, 2); // where the line of 2, 3, 4 meets the exterior
+  for (const bool spaced : { false, true })
+  {
+    vtkIdType missing = -1;
+    vtkSmartPointer<vtkPolyData> mesh = Mesh(image, true, &missing, spaced);
+    ASSERT_GT(mesh->GetNumberOfCells(), 0);
+    EXPECT_EQ(missing, 0);
+    const LineCheck check = CheckLines(mesh);
+    EXPECT_EQ(check.Lines, 4); // 2-3-4 inside, and 1-2-3, 1-2-4, 1-3-4 on the tissue surface
+    EXPECT_EQ(check.LinesMeshed, check.Lines);
+    EXPECT_GT(check.LineEdges, check.Lines);
+    EXPECT_GE(check.Corners, 2); // where the line of 2, 3, 4 meets the exterior
+    if (!spaced)
+    {
+      // CGAL's refined balls recover every line exactly.
+      EXPECT_EQ(check.WrongCells, 0) << check.WrongCells << " of " << check.LineEdges;
+    }
+    else
+    {
+      // The spaced balls are larger; next to the box cells' unprotected right-angled creases a
+      // few line edges take a wall's cells instead.
+      EXPECT_LE(check.WrongCells, check.LineEdges / 5)
+        << check.WrongCells << " of " << check.LineEdges;
+    }
+  }
 }
 
 TEST(JunctionProtection, WithoutTheSwitchTheMeshHasNoLineArrays)
@@ -185,11 +202,15 @@ TEST(JunctionProtection, RealCropKeepsEveryCellAndItsLines)
   ASSERT_GT(mesh->GetNumberOfCells(), 0);
   EXPECT_EQ(missing, 3); // the crop's fragments of 1, 1 and 2 voxels, as without protection
   const LineCheck check = CheckLines(mesh);
+  std::cout << "crop: " << check.Lines << " lines, " << check.LinesMeshed << " with a vertex, "
+            << check.LineEdges << " line edges, " << check.WrongCells << " between other cells, "
+            << check.Corners << " corners\n";
   EXPECT_GT(check.Lines, 500);
   // Most edges along a protected line separate exactly that line's cells. The others are where
-  // CGAL's minimum-size balls of lines that run close together overlap, so that the lines there
-  // are not recovered exactly (see the Meshing README); this bounds today's share.
+  // the balls of lines that run close together overlap, so that the lines there are not
+  // recovered exactly (see the Meshing README); this bounds today's share. A line short enough
+  // for one edge has no point of its own.
   EXPECT_LE(check.WrongCells, check.LineEdges * 15 / 100)
     << check.WrongCells << " of " << check.LineEdges;
-  EXPECT_GE(check.LinesMeshed, check.Lines * 85 / 100) << check.LinesMeshed << " of " << check.Lines;
+  EXPECT_GE(check.LinesMeshed, check.Lines * 3 / 4) << check.LinesMeshed << " of " << check.Lines;
 }
