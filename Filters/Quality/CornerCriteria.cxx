@@ -279,12 +279,14 @@ std::vector<SurfaceCorner> SurfaceCornerAngles(const TissueTopology& topology, c
     {
       x /= nl;
     }
+    std::array<bool, 3> hasFan{ { false, false, false } };
     for (const Fan& f : fans)
     {
       if (f.Cell > 2)
       {
         continue;
       }
+      hasFan[f.Cell] = true;
       double u[3], w[3];
       const double du = f.U[0] * normal[0] + f.U[1] * normal[1] + f.U[2] * normal[2];
       const double dw = f.W[0] * normal[0] + f.W[1] * normal[1] + f.W[2] * normal[2];
@@ -298,7 +300,9 @@ std::vector<SurfaceCorner> SurfaceCornerAngles(const TissueTopology& topology, c
       const double sine = cross[0] * normal[0] + cross[1] * normal[1] + cross[2] * normal[2];
       const double cosine = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
       corner.Angles[f.Cell] += std::atan2(sine, cosine);
+      corner.Folded = corner.Folded || sine < 0.0;
     }
+    corner.Spurious = !(hasFan[0] && hasFan[1] && hasFan[2]);
     corners.push_back(corner);
   }
   return corners;

@@ -126,13 +126,20 @@ struct SurfaceCorner
   int32_t Vertex = -1;
   std::array<int32_t, 3> Cells{ { -1, -1, -1 } }; // compact cell indices
   std::array<double, 3> Angles{ { 0, 0, 0 } };
+  /// One of the three cells has no exterior triangle at the vertex: it reaches the corner only
+  /// through walls, and its angle counts as 0 (a defect of the mesh, kept in the criterion).
+  bool Spurious = false;
+  /// Some exterior triangle at the vertex is turned over on the tangent plane (its projected
+  /// angle is negative): the surface folds there, and the angles need not sum to 2 pi.
+  bool Folded = false;
 };
 
 /// The surface corners of the mesh (vertices touched by exactly 3 cells and the exterior) and the
 /// projected angles of the 3 cells there. The tangent plane's normal is the normalised mean of
 /// the unit normals (pointing to the exterior) of the exterior triangles around the vertex; each
 /// cell's angle is the signed sum, on that plane, of the angles at the vertex of the cell's
-/// exterior triangles, so that a reflex angle is measured right.
+/// exterior triangles, so that a reflex angle is measured right. At a corner that is neither
+/// Spurious nor Folded the three angles sum to 2 pi.
 std::vector<SurfaceCorner> SurfaceCornerAngles(const TissueTopology& topology, const double* points);
 
 /// Surface arrangement: min(1, sqrt 2 - sqrt(mean over corners of the mean over their 3 cells of

@@ -56,6 +56,20 @@
  * exterior), `Closed`, `InImage` (1 when the label has voxels in the image), `Dice` (NaN
  * without image). Volumes and areas are in physical units (the mesh's).
  *
+ * Output port 2, `Mesh`: the input mesh with two point arrays: `SurfaceCorner` (0 for other
+ * points; 1 a surface corner the arrangement averages; 2 such a corner that is spurious: one of
+ * its three cells has no exterior triangle there and counts with an angle of 0; 3 a surface
+ * corner on the image box, left out; 4 a counted corner, not spurious, where an exterior
+ * triangle is turned over on the tangent plane, so that the surface folds) and
+ * `SpuriousCorner` (1 where SurfaceCorner is 2).
+ *
+ * The criteria table also has the column `ImageReference`: the value the label image itself
+ * reaches (1 for the volume, corner and coverage rows; the convexity of the voxel cells; the
+ * arrangement of the image's corner graph; NaN for the triangle rows). Its field data hold
+ * `SpuriousCorners`, `FoldedCorners`, `BoxCorners` and `TissueMeshVersion` (git describe of the build).
+ * Cells cut by the image box are counted in the convexity and lightness rows (their Note says
+ * how many); the cell table marks them (`OnImageBox`) and gives `VoxelConvexity`.
+ *
  * A cell whose surface is not closed and consistently oriented (each edge used as often in both
  * directions; non-manifold edges where a cell touches itself are fine) is reported (Closed = 0), left out
  * of the volume criteria, and counted in a warning. Mesh labels absent from the image are left
@@ -68,6 +82,9 @@
 
 #include "TissueMeshFiltersModule.h"
 #include "vtkTableAlgorithm.h"
+
+class vtkDataArray;
+class vtkImageData;
 
 class TISSUEMESHFILTERS_EXPORT TissueQualityMetrics : public vtkTableAlgorithm
 {
@@ -107,11 +124,15 @@ public:
   static const char* CriterionName(int row);
   static int NumberOfCriteria();
 
+  /// The library's version (git describe when the build was configured).
+  static const char* GetLibraryVersion();
+
 protected:
   TissueQualityMetrics();
   ~TissueQualityMetrics() override = default;
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
@@ -122,6 +143,8 @@ protected:
   double Seconds[16] = { 0 };
 
 private:
+  vtkDataArray* LabelArray(vtkImageData* image);
+
   TissueQualityMetrics(const TissueQualityMetrics&) = delete;
   void operator=(const TissueQualityMetrics&) = delete;
 };
