@@ -294,6 +294,12 @@ int CellComplexMesher::RequestData(
   surface->GetPointData()->AddArray(cellCount);
   surface->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
   surface->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
+  // The refinement rounds after the first, and the triangles they added (they refine the whole
+  // triangulation again, so they change every criterion that counts triangles).
+  surface->GetFieldData()->AddArray(
+    Int64Array("RefinementRounds", { std::max<int64_t>(0, stats.NumberOfRounds - 1) }));
+  surface->GetFieldData()->AddArray(Int64Array("RefinementTriangles",
+    { static_cast<int64_t>(result.Triangles.size()) - stats.NumberOfFirstRoundTriangles }));
 
   // Port 1: the labelled tetrahedra.
   volume->SetPoints(MakePoints(result.VolumePoints));

@@ -1126,6 +1126,10 @@ bool MeshCellComplexImpl(const LabelImageView& view, const CellComplexMeshingPar
       failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
     }
     stats.TimeExtract += Seconds() - t1;
+    if (round == 0)
+    {
+      stats.NumberOfFirstRoundTriangles = static_cast<int64_t>(triangles.size());
+    }
     if (!built)
     {
       error = "internal error: the extracted surface is not a valid tissue mesh: " + topologyError;

@@ -18,7 +18,8 @@ namespace tissuemesh
 namespace quality
 {
 
-/// True when `p` lies within marginVoxels voxels (of each axis) of the outermost voxel faces.
+/// True when `p` lies less than marginVoxels voxels (of each axis) beyond the outermost voxel
+/// layer: closer than 0.5 + marginVoxels voxels to the outermost voxel centres.
 bool NearImageBox(const double* p, const QualityImage& image, double marginVoxels);
 
 /// For each label: its voxel volume over the volume of the convex hull of its voxels' corners

@@ -23,6 +23,7 @@ namespace quality
 namespace
 {
 const double NaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double Pi = 3.14159265358979323846;
 
 const char* const RowNames[NumberOfCriterionRows] = { "Region consistency",
   "Interest point preservation", "Cell convexity", "Surface arrangement", "Triangle quality",
@@ -367,6 +368,12 @@ void SurfaceArrangementRow(Context& x)
   kept.reserve(corners.size());
   for (const SurfaceCorner& c : corners)
   {
+    double squares = 0.0;
+    for (double a : c.Angles)
+    {
+      squares += (a - 2.0 * Pi / 3.0) * (a - 2.0 * Pi / 3.0) / 3.0;
+    }
+    out.CornerDeviation[c.Vertex] = std::sqrt(squares) * 180.0 / Pi;
     const double* p = points + 3 * static_cast<size_t>(c.Vertex);
     if (x.In.HaveImage && x.In.Image.NumberOfVoxels() > 0 &&
       NearImageBox(p, x.In.Image, BoxMarginVoxels))
@@ -534,8 +541,34 @@ void ImageRows(Context& x)
   rows[RowConvexity].ImageReference = CellConvexity(out.VoxelConvexity, std::vector<double>(ncell, 1.0), useHull).Value;
   if (cut > 0)
   {
-    AddNote(rows[RowConvexity], std::to_string(cut) + " cells cut by the image box included");
-    AddNote(rows[RowLightness], std::to_string(cut) + " cells cut by the image box included");
+    // Said with the numbers of both groups, so that a reader sees how much the box weighs.
+    double sum[2][3] = { { 0, 0, 0 }, { 0, 0, 0 } };
+    int64_t n[2][3] = { { 0, 0, 0 }, { 0, 0, 0 } };
+    for (size_t i = 0; i < ncell; ++i)
+    {
+      const int g = out.OnBox[i] ? 0 : 1;
+      const double v[3] = { out.Convexity[i], out.VoxelConvexity[i],
+        static_cast<double>(out.Triangles[i]) };
+      for (int k = 0; k < 3; ++k)
+      {
+        if (std::isfinite(v[k]))
+        {
+          sum[g][k] += v[k];
+          ++n[g][k];
+        }
+      }
+    }
+    auto mean = [&](int g, int k) { return n[g][k] > 0 ? sum[g][k] / n[g][k] : NaN; };
+    std::ostringstream convexity, lightness;
+    convexity.precision(2);
+    convexity << std::fixed << cut << " cells cut by the image box included (mean convexity "
+              << mean(0, 0) << ", their voxels " << mean(0, 1) << "; other cells " << mean(1, 0)
+              << " and " << mean(1, 1) << ")";
+    lightness.precision(0);
+    lightness << std::fixed << cut << " cells cut by the image box included (" << mean(0, 2)
+              << " triangles per cell; other cells " << mean(1, 2) << ")";
+    AddNote(rows[RowConvexity], convexity.str());
+    AddNote(rows[RowLightness], lightness.str());
   }
   x.Charge(RowConvexity);
 
@@ -667,6 +700,7 @@ void Compute(Context& x)
     return;
   }
   x.Out.CornerMark.assign(x.In.Points.size() / 3, NotASurfaceCorner);
+  x.Out.CornerDeviation.assign(x.In.Points.size() / 3, NaN);
   if (x.Aborted())
   {
     return;

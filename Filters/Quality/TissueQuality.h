@@ -61,8 +61,10 @@ enum SurfaceCornerMark : uint8_t
   FoldedCorner = 4    ///< counted, not spurious, but the surface folds over there
 };
 
-/// Surface corners closer than this (voxels of each axis) to the outermost voxel faces of the
-/// image are where the image border, not the tissue surface, cuts the cells.
+/// Surface corners less than this many voxels (of each axis) beyond the outermost voxel layer of
+/// the image, that is less than 3 voxels from its outer faces, are where the image border, not
+/// the tissue surface, cuts the cells (the measurements behind the margin are in the Quality
+/// README).
 constexpr double BoxMarginVoxels = 2.0;
 
 struct QualityInput
@@ -102,8 +104,10 @@ struct QualityReport
     Dice, VoxelConvexity;
   std::vector<int64_t> Triangles, Neighbors;
   std::vector<char> OnSurface, Closed, InImage, OnBox;
-  /// Per mesh point: a SurfaceCornerMark.
+  /// Per mesh point: a SurfaceCornerMark, and at surface corners the rms deviation of the three
+  /// angles from 120 degrees, in degrees (NaN elsewhere).
   std::vector<uint8_t> CornerMark;
+  std::vector<double> CornerDeviation;
   int64_t SpuriousCorners = 0, FoldedCorners = 0, BoxCorners = 0;
   /// Warnings and errors for the VTK error mechanism (errors do not stop the scoring);
   /// Fatal non-empty: nothing could be scored.

@@ -410,8 +410,13 @@ void FillScoredMesh(vtkPolyData* input, const q::QualityReport& report, vtkPolyD
     mark->SetValue(i, report.CornerMark[i]);
     spurious->SetValue(i, report.CornerMark[i] == q::SpuriousCorner ? 1 : 0);
   }
+  vtkNew<vtkDoubleArray> deviation;
+  deviation->SetName("CornerAngleDeviation");
+  deviation->SetNumberOfValues(n);
+  std::copy(report.CornerDeviation.begin(), report.CornerDeviation.end(), deviation->GetPointer(0));
   output->GetPointData()->AddArray(mark);
   output->GetPointData()->AddArray(spurious);
+  output->GetPointData()->AddArray(deviation);
 }
 } // namespace
 

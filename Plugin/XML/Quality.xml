@@ -10,8 +10,8 @@
         the label image), Interest point preservation (distance, in voxels, from each image cell
         corner to the nearest mesh corner), Cell convexity (cell volume over the volume of the
         convex hull of its vertices), Surface arrangement (angles of three cells meeting on the
-        tissue surface, ideally 120 degrees; where the image border cuts the tissue, within 2
-        voxels of it, corners are left out), Triangle quality (how close triangles are to
+        tissue surface, ideally 120 degrees; where the image border cuts the tissue, less
+        than 3 voxels from it, corners are left out), Triangle quality (how close triangles are to
         equilateral), Size homogeneity (spread of the triangle areas) and Mesh lightness
         (about 152 triangles per cell or fewer). Output 'Criteria' is a table with one row per
         criterion: Value (0 to 1, 1 best), Target (acceptability threshold), Computed (0 when
@@ -19,10 +19,19 @@
         averaged) and Note (what was left out, or why it was not computed); rows 8 to 12 are
         the variants of the authors' code (Dice overlap, 1 - 2 x eccentricity, 1 - std/mean/sqrt2),
         the same-labels corner distance and the fraction of image cells that the mesh has.
+        The column ImageReference gives the value the label image itself reaches, where one
+        can be defined: the convexity of the voxel cells, the surface arrangement of the
+        image's own corner graph, and 1 for the volume and corner rows; the spider chart draws
+        it as a dashed polygon, so that one sees what is attainable. Surface arrangement counts
+        spurious corners (one of the three cells reaches the corner only through walls, with
+        an angle of 0): their number is in its Note.
         Output 'Cells' is a table with one row per cell: Label, MeshVolume, ImageVolume,
         HullVolume (physical units, cubed), Convexity, Triangles, Neighbors, SurfaceArea,
-        ExteriorArea, OnSurface, Closed, InImage and Dice. Cells whose surface is not closed
-        are reported (Closed = 0) and left out of the volume criteria. Show the Criteria output
+        ExteriorArea, OnSurface, Closed, InImage, Dice, VoxelConvexity and OnImageBox. Cells
+        whose surface is not closed are reported (Closed = 0) and left out of the volume
+        criteria. Output 'Mesh' is the scored mesh with the point arrays SurfaceCorner (1 a
+        counted surface corner, 2 a spurious one, 3 one on the image box, left out) and
+        SpuriousCorner (1 at the spurious corners), to see where they are. Show the Criteria output
         in a Python View with the TissueMesh spider chart script to see the paper's spider chart.
       </Documentation>
 
@@ -117,10 +126,13 @@
       </IntVectorProperty>
 
       <OutputPort name="Criteria" index="0">
-        <Documentation>One row per quality criterion: Criterion, Value, Target, Computed, Count, Note.</Documentation>
+        <Documentation>One row per quality criterion: Criterion, Value, Target, Computed, Count, Note, ImageReference.</Documentation>
       </OutputPort>
       <OutputPort name="Cells" index="1">
         <Documentation>One row per cell: volumes, hull, convexity, triangles, neighbours, areas.</Documentation>
+      </OutputPort>
+      <OutputPort name="Mesh" index="2">
+        <Documentation>The scored mesh, with the point arrays SurfaceCorner and SpuriousCorner that mark the surface corners.</Documentation>
       </OutputPort>
 
       <Hints>

@@ -34,7 +34,7 @@ for port in (0, 1):
     kind = q.GetDataInformation(port).GetDataSetTypeAsString()
     check(kind == "vtkTable", "port %d is a table, not %s" % (port, kind))
 port_names = [q.SMProxy.GetOutputPortName(i) for i in range(q.SMProxy.GetNumberOfOutputPorts())]
-check(port_names == ["Criteria", "Cells"], "output port names %r" % port_names)
+check(port_names == ["Criteria", "Cells", "Mesh"], "output port names %r" % port_names)
 
 names, rows, table = tmquality.criteria(q)
 check(tuple(names[:7]) == CRITERIA, "the seven rows in order: %r" % names[:7])

@@ -18,6 +18,8 @@ packages=(
   libcgal-dev libeigen3-dev libtbb-dev
   # Tests: GoogleTest, libFuzzer (clang), a virtual display for the GUI test, plotting.
   libgtest-dev clang libclang-rt-14-dev xvfb xauth python3-numpy python3-matplotlib
+  # Looking at the GUI as a user sees it (screenshots of the whole window).
+  xdotool imagemagick
 )
 
 missing=()

@@ -13,7 +13,9 @@ Writes into OUTPUT (a new folder; --force replaces an existing one):
   mesh.ply          the same mesh as binary PLY, with the two cell labels of each triangle
   initial-mesh.vtp  the mesh before optimisation
   tetrahedra.vtu    the labelled tetrahedra of the Delaunay refinement
-  quality.json/csv  the seven quality criteria, initial and optimised, with their targets
+  quality.json/csv  the quality criteria, initial and optimised, with their targets and the
+                    value the image itself reaches (ImageReference); quality.json also
+                    records the parameters, thread count and library version of the run
   cells.csv         per-cell measures of the optimised mesh (volumes, convexity, neighbours)
   quality.png       the spider chart of the criteria, initial and optimised overlaid
   timings.json      wall time of each stage
@@ -93,6 +95,16 @@ def parse_args(argv):
     return args
 
 
+def run_record(args, result):
+    """What made the numbers of quality.json: input, parameters, threads and library version."""
+    from vtkmodules.vtkCommonCore import vtkSMPTools
+    return {"input": os.path.abspath(args.input), "parameters": result["params"],
+            "optimised": not args.no_optimise, "threads": args.threads,
+            "threads_used": vtkSMPTools.GetEstimatedNumberOfThreads(),
+            "smp_backend": vtkSMPTools.GetBackend(), "version": result["version"],
+            "surface_corners": result["surface_corners"], "refinement": result["refinement"]}
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
@@ -129,7 +141,7 @@ def main(argv=None):
         outputs.write_xml(result["initial_mesh"], folder.file("initial-mesh.vtp"))
         outputs.write_xml(result["tetrahedra"], folder.file("tetrahedra.vtu"))
         outputs.write_quality(result["criteria"], folder.file("quality.json"),
-                              folder.file("quality.csv"))
+                              folder.file("quality.csv"), record=run_record(args, result))
         outputs.write_table_csv(result["cells"], folder.file("cells.csv"))
         from tissuemesh import report
         report.chart_from_criteria(result["criteria"], folder.file("quality.png"),

@@ -122,8 +122,11 @@ def write_table_csv(table, path):
         writer.writerows(rows)
 
 
-def write_quality(criteria, json_path, csv_path):
-    """quality.json and quality.csv: each criterion, initial and optimised, with its target."""
+def write_quality(criteria, json_path, csv_path, record=None):
+    """quality.json and quality.csv: each criterion, initial and optimised, with its target, the
+    value the image itself reaches (ImageReference) and the optimised row's note. `record`
+    (parameters, threads, version, spurious corners, refinement) goes into quality.json beside
+    the criteria, so that a number can be traced to the run that made it."""
     names = [row["criterion"] for row in criteria["optimised"]]
     initial = {row["criterion"]: row for row in criteria["initial"]}
     doc = []
@@ -134,15 +137,18 @@ def write_quality(criteria, json_path, csv_path):
             "initial": first.get("value") if first.get("computed", False) else None,
             "optimised": row["value"] if row["computed"] else None,
             "target": row["target"],
+            "image_reference": row.get("image_reference"),
+            "count": row.get("count"),
+            "note": row.get("note", ""),
         })
     with open(json_path, "w") as f:
-        json.dump({"criteria": doc}, f, indent=2)
+        json.dump(dict(record or {}, criteria=doc), f, indent=2)
     with open(csv_path, "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["Criterion", "Initial", "Optimised", "Target"])
+        writer.writerow(["Criterion", "Initial", "Optimised", "Target", "ImageReference"])
         for entry in doc:
             writer.writerow([entry["criterion"], entry["initial"], entry["optimised"],
-                             entry["target"]])
+                             entry["target"], entry["image_reference"]])
     return names
 
 

@@ -317,10 +317,14 @@ def _run(path, params, log, optimise, messages):
     timings["quality"] = t
     criteria = {"initial": criteria_rows(output(quality_initial, 0)),
                 "optimised": criteria_rows(output(quality_final, 0))}
+    marks = {"initial": corner_counts(output(quality_initial, 0)),
+               "optimised": corner_counts(output(quality_final, 0))}
+    refinement = refinement_of(initial)
     short = ("region", "corners", "convexity", "angles", "triangles", "sizes", "lightness")
     stage_line(5, "quality", t, "optimised: " + ", ".join(
         "%s %s" % (name, ("%.2f" % row["value"]) if row["computed"] else "n/a")
-        for name, row in zip(short, criteria["optimised"][:7])))
+        for name, row in zip(short, criteria["optimised"][:7])) + summary_notes(
+            marks["optimised"], refinement))
 
     return {
         "params": p,
@@ -330,9 +334,12 @@ def _run(path, params, log, optimise, messages):
         "mesh": output(final_proxy, 0),
         "tetrahedra": output(mesher, 1),
         "criteria": criteria,
+        "surface_corners": marks,
+        "refinement": refinement,
         "cells": output(quality_final, 1),
         "cells_initial": output(quality_initial, 1),
         "timings": timings,
+        "version": library_version(output(quality_final, 0)),
         "proxies": {"reader": reader, "gradient": gradient, "mesher": mesher,
                     "final": final_proxy, "quality": quality_final},
     }
@@ -345,11 +352,54 @@ def criteria_rows(table):
     values = table.GetColumnByName("Value")
     targets = table.GetColumnByName("Target")
     computed = table.GetColumnByName("Computed")
+    counts = table.GetColumnByName("Count")
+    notes = table.GetColumnByName("Note")
+    references = table.GetColumnByName("ImageReference")
     for i in range(table.GetNumberOfRows()):
+        reference = float(references.GetValue(i)) if references is not None else float("nan")
         rows.append({
             "criterion": names.GetValue(i),
             "value": float(values.GetValue(i)),
             "target": float(targets.GetValue(i)),
             "computed": bool(computed.GetValue(i)) if computed is not None else True,
+            "count": int(counts.GetValue(i)) if counts is not None else None,
+            "note": notes.GetValue(i) if notes is not None else "",
+            "image_reference": None if reference != reference else reference,
         })
     return rows
+
+
+def _field_value(data, name, default=None):
+    array = data.GetFieldData().GetAbstractArray(name) if data is not None else None
+    if array is None or array.GetNumberOfTuples() == 0:
+        return default
+    return array.GetVariantValue(0).ToString() if array.IsA("vtkStringArray") else \
+        int(array.GetVariantValue(0).ToDouble())
+
+
+def corner_counts(table):
+    """Surface corners the arrangement counted as spurious or folded, and those on the image
+    box it left out."""
+    return {"spurious": _field_value(table, "SpuriousCorners", 0),
+            "folded": _field_value(table, "FoldedCorners", 0),
+            "image_box": _field_value(table, "BoxCorners", 0)}
+
+
+def refinement_of(mesh):
+    """The mesher's refinement rounds after the first and the triangles they added."""
+    return {"extra_rounds": _field_value(mesh, "RefinementRounds", 0),
+            "triangles_added": _field_value(mesh, "RefinementTriangles", 0)}
+
+
+def library_version(table):
+    return _field_value(table, "TissueMeshVersion", "unknown")
+
+
+def summary_notes(corners, refinement):
+    """What the criteria line must say beside the values."""
+    text = "; surface corners: %d spurious (angle 0), %d folded, %d on the image box left out" % (
+        corners["spurious"], corners["folded"], corners["image_box"])
+    if refinement["extra_rounds"]:
+        text += "; %d extra refinement round(s) added %d triangles" % (
+            refinement["extra_rounds"], refinement["triangles_added"])
+    return text

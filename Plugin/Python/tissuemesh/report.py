@@ -14,4 +14,8 @@ def chart_from_criteria(criteria, path, title=None):
         values = {r["criterion"]: (r["value"] if r["computed"] else float("nan")) for r in rows}
         targets = {r["criterion"]: r["target"] for r in rows}
         series.append(("%s mesh" % name, values, targets))
-    spider_chart(series, path, title=title)
+    reference = {}
+    for row in criteria.get("optimised") or criteria.get("initial") or []:
+        value = row.get("image_reference")
+        reference[row["criterion"]] = float("nan") if value is None else value
+    spider_chart(series, path, title=title, reference=reference)

@@ -12,6 +12,7 @@ TissueQualityMetrics (a vtkTable fetched with paraview.servermanager.Fetch, or t
 or a dict) turns into such a series with series_from_table().
 """
 import math
+import textwrap
 
 #: The paper's seven criteria, in the order of the TissueQualityMetrics table (and of the axes).
 CRITERIA = (
@@ -86,6 +87,19 @@ def series_from_table(table, name="mesh"):
     return (name, values, targets)
 
 
+def reference_from_table(table):
+    """The ImageReference column of a quality table as {criterion: value} (NaN where the image
+    defines none); {} when the table has no such column."""
+    if isinstance(table, dict):
+        return {str(k): _number(v) for k, v in table.items()}
+    names = table.GetColumnByName("Criterion")
+    refs = table.GetColumnByName("ImageReference")
+    if names is None or refs is None:
+        return {}
+    return {str(names.GetValue(i)): _number(refs.GetValue(i))
+            for i in range(table.GetNumberOfRows())}
+
+
 def _normalise(series):
     """Each item as (name, values, targets) with dict values."""
     out = []
@@ -102,11 +116,13 @@ def _normalise(series):
     return out
 
 
-def draw_spider(figure, series, title=None, targets=None, criteria=CRITERIA):
+def draw_spider(figure, series, title=None, targets=None, criteria=CRITERIA, reference=None):
     """Draws the spider chart into a matplotlib Figure (used by spider_chart and by the ParaView
     Python View script). Returns the polar Axes.
 
     series   list of (name, {criterion: value}) or (name, {criterion: value}, {criterion: target})
+    reference {criterion: value} the image itself reaches: a dashed polygon, broken where a
+             criterion has no reference (NaN or absent)
     targets  a number or {criterion: target}; overrides the series' own targets; default: the
              first series' targets, else DEFAULT_TARGET
     criteria the axes, in order (default: the seven criteria of the paper)
@@ -182,14 +198,27 @@ def draw_spider(figure, series, title=None, targets=None, criteria=CRITERIA):
             ax.plot(xy[missing, 0], xy[missing, 1], linestyle="none", marker="x", markersize=8,
                     color=colour, zorder=3 + k)
 
+    if reference:
+        r = np.array([_number(reference.get(c, float("nan"))) for c in criteria])
+        if not np.isnan(r).all():
+            xy = ring(np.clip(np.nan_to_num(r, nan=0.0), 0.0, 1.0))
+            xy[np.isnan(r)] = np.nan  # matplotlib breaks the line there
+            closed_xy = np.vstack([xy, xy[:1]])
+            ax.plot(closed_xy[:, 0], closed_xy[:, 1], color="#333333", linestyle="--",
+                    linewidth=1.4, marker="D", markersize=3,
+                    label="the image itself (%d of %d axes)" % (int((~np.isnan(r)).sum()), n),
+                    zorder=3 + len(series))
+
     for i, c in enumerate(criteria):
         vals = [values.get(c) for _, values, _ in series]
+        # Long names on two lines, so that the side labels stay inside narrow views.
+        name = "\n".join(textwrap.wrap(c, 16)) if abs(cos[i]) >= 0.2 else c
         if len(series) == 1 and vals[0] is not None and not math.isnan(_number(vals[0])):
-            text = "%s\n%.2f" % (c, _number(vals[0]))
+            text = "%s\n%.2f" % (name, _number(vals[0]))
         elif all(v is None or math.isnan(_number(v)) for v in vals):
-            text = "%s\n(not computed)" % c
+            text = "%s\n(not computed)" % name
         else:
-            text = c
+            text = name
         ha = "center" if abs(cos[i]) < 0.2 else ("left" if cos[i] > 0 else "right")
         va = "center" if abs(sin[i]) < 0.2 else ("bottom" if sin[i] > 0 else "top")
         ax.text(1.08 * cos[i], 1.08 * sin[i], text, fontsize=8, ha=ha, va=va)
@@ -209,7 +238,7 @@ def new_figure(width_px=720, height_px=600, dpi=100):
 
 
 def spider_chart(series, path=None, title=None, targets=None, criteria=CRITERIA,
-                 width_px=720, height_px=600, dpi=100):
+                 width_px=720, height_px=600, dpi=100, reference=None):
     """Draws the quality spider chart of one or several meshes and writes it as a PNG to `path`
     (when given). Returns the matplotlib Figure.
 
@@ -221,9 +250,11 @@ def spider_chart(series, path=None, title=None, targets=None, criteria=CRITERIA,
     title    chart title
     targets  a number or {criterion: target} (default: the series' targets, else 0.8)
     criteria the axes in order (default: the paper's seven)
+    reference {criterion: value} the image itself reaches, drawn dashed
     """
     figure = new_figure(width_px, height_px, dpi)
-    draw_spider(figure, series, title=title, targets=targets, criteria=criteria)
+    draw_spider(figure, series, title=title, targets=targets, criteria=criteria,
+                reference=reference)
     figure.subplots_adjust(left=0.02, right=0.98, top=0.93, bottom=0.02)
     if path:
         figure.savefig(path, format="png", dpi=dpi)

@@ -30,13 +30,15 @@ def setup_data(view):
     # Only the criteria columns are needed on the client.
     from vtkmodules.vtkCommonDataModel import vtkDataObject
     for i in range(view.GetNumberOfVisibleDataObjects()):
-        for column in ("Criterion", "Value", "Target", "Computed"):
+        for column in ("Criterion", "Value", "Target", "Computed", "ImageReference"):
             view.SetAttributeArrayStatus(i, vtkDataObject.ROW, column, 1)
 
 
-def render(view, width, height):
+def chart_figure(view, width, height):
+    """The matplotlib Figure the view shows: one series per visible Criteria table, and the
+    dashed polygon of what the image itself reaches (its ImageReference column)."""
     spider = _spider()
-    series = []
+    series, reference = [], {}
     for i in range(view.GetNumberOfVisibleDataObjects()):
         table = view.GetVisibleDataObjectForRendering(i)
         if table is None or not hasattr(table, "GetColumnByName") or \
@@ -44,11 +46,16 @@ def render(view, width, height):
             continue
         name = SERIES_NAMES[i] if i < len(SERIES_NAMES) else "mesh %d" % (i + 1)
         series.append(spider.series_from_table(table, name))
+        reference = spider.reference_from_table(table) or reference
     figure = spider.new_figure(max(width, 200), max(height, 200), dpi=100)
     if series:
-        spider.draw_spider(figure, series, title="Tissue mesh quality")
+        spider.draw_spider(figure, series, title="Tissue mesh quality", reference=reference)
         figure.subplots_adjust(left=0.02, right=0.98, top=0.93, bottom=0.02)
     else:
         figure.text(0.5, 0.5, "Show the Criteria output of TissueQualityMetrics in this view",
                     ha="center", va="center")
-    return spider.figure_to_vtk_image(figure)
+    return figure
+
+
+def render(view, width, height):
+    return _spider().figure_to_vtk_image(chart_figure(view, width, height))
