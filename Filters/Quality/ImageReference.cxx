@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <type_traits>
 #include <unordered_map>
 
 namespace tissuemesh
@@ -59,6 +60,85 @@ void CollectRowExtents(const T* data, const std::array<int64_t, 3>& d,
       }
     }
   }
+}
+
+// The voxel corners (integer corner indices x, y, z) that can be vertices of the hull of a cell's
+// voxels: in each plane z = const of corners, the vertices of the 2-D hull of the row ends there
+// (a point inside the hull of its own plane is inside the 3-D hull). Exact integer arithmetic.
+std::vector<std::array<int64_t, 3>> HullCandidates(const std::vector<RowExtent>& rows)
+{
+  // Per corner plane z and corner row y: the smallest and largest corner x.
+  std::map<int64_t, std::map<int64_t, std::array<int64_t, 2>>> planes;
+  for (const RowExtent& r : rows)
+  {
+    for (int64_t z : { r.K, r.K + 1 })
+    {
+      auto& plane = planes[z];
+      for (int64_t y : { r.J, r.J + 1 })
+      {
+        auto it = plane.find(y);
+        if (it == plane.end())
+        {
+          plane.emplace(y, std::array<int64_t, 2>{ { r.First, r.Last + 1 } });
+        }
+        else
+        {
+          it->second[0] = std::min(it->second[0], r.First);
+          it->second[1] = std::max(it->second[1], r.Last + 1);
+        }
+      }
+    }
+  }
+  std::vector<std::array<int64_t, 3>> out;
+  std::vector<std::array<int64_t, 2>> pts, hull;
+  auto cross = [](const std::array<int64_t, 2>& o, const std::array<int64_t, 2>& a,
+                 const std::array<int64_t, 2>& b) {
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+  };
+  for (const auto& plane : planes)
+  {
+    // Points (y, x), sorted by y then x: the monotone chain.
+    pts.clear();
+    for (const auto& row : plane.second)
+    {
+      pts.push_back({ { row.first, row.second[0] } });
+      if (row.second[1] != row.second[0])
+      {
+        pts.push_back({ { row.first, row.second[1] } });
+      }
+    }
+    if (pts.size() < 3)
+    {
+      for (const auto& p : pts)
+      {
+        out.push_back({ { p[1], p[0], plane.first } });
+      }
+      continue;
+    }
+    hull.assign(2 * pts.size(), { { 0, 0 } });
+    size_t k = 0;
+    for (size_t i = 0; i < pts.size(); ++i)
+    {
+      while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0)
+      {
+        --k;
+      }
+      hull[k++] = pts[i];
+    }
+    for (size_t i = pts.size() - 1, lower = k + 1; i-- > 0;)
+    {
+      while (k >= lower && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0)
+      {
+        --k;
+      }
+      hull[k++] = pts[i];
+    }
+    for (size_t i = 0; i + 1 < k; ++i)
+    {
+      out.push_back({ { hull[i][1], hull[i][0], plane.first } });
+    }
+  }
+  return out;
 }
 
 void Unit(double v[3])
@@ -117,20 +197,14 @@ std::vector<double> VoxelCellConvexities(
     std::vector<double> xyz;
     for (int64_t c = begin; c < end; ++c)
     {
+      const std::vector<std::array<int64_t, 3>> corners = HullCandidates(rows[c]);
       xyz.clear();
-      for (const RowExtent& r : rows[c])
+      for (const auto& v : corners)
       {
-        for (double x : { r.First - 0.5, r.Last + 0.5 })
+        for (int a = 0; a < 3; ++a)
         {
-          for (double y : { r.J - 0.5, r.J + 0.5 })
-          {
-            for (double z : { r.K - 0.5, r.K + 0.5 })
-            {
-              xyz.push_back(image.Origin[0] + x * s[0]);
-              xyz.push_back(image.Origin[1] + y * s[1]);
-              xyz.push_back(image.Origin[2] + z * s[2]);
-            }
-          }
+          // Corner index n is the face between voxels n - 1 and n.
+          xyz.push_back(image.Origin[a] + (v[a] - 0.5) * s[a]);
         }
       }
       const double hull = ConvexHullVolume(xyz);
@@ -143,182 +217,170 @@ std::vector<double> VoxelCellConvexities(
   return convexity;
 }
 
-std::vector<std::array<int64_t, 3>> NextCornersAlongJunctions(const std::vector<double>& corners,
-  const std::vector<std::array<int64_t, 4>>& canonicalLabels, int64_t exteriorLabel)
+bool CornerGraphAngles(const double p[3], const double next[3][3], std::array<double, 3>& angles)
 {
-  // Corners by each triple of their labels that holds the exterior.
-  const size_t n = canonicalLabels.size();
-  std::map<std::array<int64_t, 3>, std::vector<int64_t>> byLine;
-  auto lines = [&](const std::array<int64_t, 4>& l, std::array<std::array<int64_t, 3>, 3>& out) {
-    // l is sorted with one exterior; the three lines are the exterior with each pair of cells.
-    std::array<int64_t, 3> cells{};
-    int k = 0;
-    for (int64_t x : l)
+  // Unit directions of the lines, the normal of the plane through their tips, and each
+  // direction's angle in that plane.
+  double d[3][3];
+  for (int k = 0; k < 3; ++k)
+  {
+    for (int a = 0; a < 3; ++a)
     {
-      if (x != exteriorLabel && k < 3)
-      {
-        cells[k++] = x;
-      }
+      d[k][a] = next[k][a] - p[a];
     }
-    const int pairs[3][2] = { { 0, 1 }, { 1, 2 }, { 0, 2 } };
-    for (int p = 0; p < 3; ++p)
+    const double l = std::sqrt(d[k][0] * d[k][0] + d[k][1] * d[k][1] + d[k][2] * d[k][2]);
+    if (!(l > 0.0))
     {
-      std::array<int64_t, 3> t{ { exteriorLabel, cells[pairs[p][0]], cells[pairs[p][1]] } };
-      std::sort(t.begin(), t.end());
-      out[p] = t;
+      return false;
     }
-    return k == 3;
+    Unit(d[k]);
+  }
+  double e1[3], e2[3], normal[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    e1[a] = d[1][a] - d[0][a];
+    e2[a] = d[2][a] - d[0][a];
+  }
+  Cross(e1, e2, normal);
+  const double nl = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+  if (!(nl > 1e-12))
+  {
+    return false;
+  }
+  for (double& x : normal)
+  {
+    x /= nl;
+  }
+  double u[3], w[3];
+  const double dn = d[0][0] * normal[0] + d[0][1] * normal[1] + d[0][2] * normal[2];
+  for (int a = 0; a < 3; ++a)
+  {
+    u[a] = d[0][a] - dn * normal[a];
+  }
+  Unit(u);
+  Cross(normal, u, w);
+  double phi[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    const double x = d[k][0] * u[0] + d[k][1] * u[1] + d[k][2] * u[2];
+    const double y = d[k][0] * w[0] + d[k][1] * w[1] + d[k][2] * w[2];
+    phi[k] = std::atan2(y, x);
+    if (phi[k] < 0.0)
+    {
+      phi[k] += 2.0 * Pi;
+    }
+  }
+  // Lines 0-1 and 0-2 bound cell 0, 0-1 and 1-2 cell 1, 1-2 and 0-2 cell 2.
+  auto sector = [&](int a, int b, int other) {
+    const double s = std::abs(phi[b] - phi[a]);
+    const double lo = std::min(phi[a], phi[b]), hi = std::max(phi[a], phi[b]);
+    return phi[other] > lo && phi[other] < hi ? 2.0 * Pi - s : s;
   };
-  std::vector<char> surface(n, 0);
-  std::vector<std::array<std::array<int64_t, 3>, 3>> cornerLines(n);
-  for (size_t i = 0; i < n; ++i)
-  {
-    const auto& l = canonicalLabels[i];
-    const int exteriors = static_cast<int>(std::count(l.begin(), l.end(), exteriorLabel));
-    const bool distinct = std::adjacent_find(l.begin(), l.end()) == l.end();
-    if (exteriors == 1 && distinct && lines(l, cornerLines[i]))
-    {
-      surface[i] = 1;
-      for (const auto& t : cornerLines[i])
-      {
-        byLine[t].push_back(static_cast<int64_t>(i));
-      }
-    }
-  }
-  std::vector<std::array<int64_t, 3>> next(n, { { -1, -1, -1 } });
-  for (size_t i = 0; i < n; ++i)
-  {
-    if (!surface[i])
-    {
-      continue;
-    }
-    for (int p = 0; p < 3; ++p)
-    {
-      double best = std::numeric_limits<double>::infinity();
-      for (int64_t j : byLine[cornerLines[i][p]])
-      {
-        if (j == static_cast<int64_t>(i))
-        {
-          continue;
-        }
-        double d2 = 0.0;
-        for (int a = 0; a < 3; ++a)
-        {
-          const double d = corners[3 * j + a] - corners[3 * i + a];
-          d2 += d * d;
-        }
-        if (d2 > 0.0 && d2 < best)
-        {
-          best = d2;
-          next[i][p] = j;
-        }
-      }
-    }
-  }
-  return next;
+  angles = { { sector(0, 2, 1), sector(0, 1, 2), sector(1, 2, 0) } };
+  return true;
 }
 
-std::vector<SurfaceCorner> ImageCornerGraphAngles(const std::vector<double>& corners,
-  const std::vector<std::array<int64_t, 4>>& labels, int64_t exteriorLabel, int64_t* unmeasured)
+std::vector<SurfaceCorner> ImageCornerGraphAngles(
+  const ImageCellComplex& complex, int64_t exteriorLabel, int64_t* unmeasured)
 {
-  std::vector<std::array<int64_t, 4>> canonical(labels);
-  for (auto& l : canonical)
+  // The junction lines at each corner, by their labels.
+  std::vector<std::map<std::array<int64_t, 3>, int64_t>> lines(complex.Corners.size());
+  for (size_t i = 0; i < complex.Lines.size(); ++i)
   {
-    for (auto& x : l)
+    const ComplexLine& line = complex.Lines[i];
+    if (line.Kind != ComplexLineKind::Junction || line.Closed || line.First < 0 || line.Last < 0 ||
+      line.First == line.Last)
     {
-      x = x == 0 ? exteriorLabel : x;
+      continue;
     }
-    std::sort(l.begin(), l.end());
+    for (int64_t end : { line.First, line.Last })
+    {
+      lines[end].emplace(line.Labels, static_cast<int64_t>(i)); // the first of a triple
+    }
   }
-  const auto next = NextCornersAlongJunctions(corners, canonical, exteriorLabel);
   std::vector<SurfaceCorner> out;
   int64_t missed = 0;
-  for (size_t i = 0; i < canonical.size(); ++i)
+  for (size_t c = 0; c < complex.Corners.size(); ++c)
   {
-    const auto& l = canonical[i];
-    if (std::count(l.begin(), l.end(), exteriorLabel) != 1 ||
-      std::adjacent_find(l.begin(), l.end()) != l.end())
+    const ComplexCorner& corner = complex.Corners[c];
+    const auto& l = corner.Labels;
+    if (corner.OnImageBox || l.size() != 4 ||
+      std::count(l.begin(), l.end(), exteriorLabel) != 1)
     {
-      continue; // not a surface corner
+      continue; // not a surface corner of the tissue
     }
-    if (next[i][0] < 0 || next[i][1] < 0 || next[i][2] < 0)
-    {
-      ++missed;
-      continue;
-    }
-    // Unit directions of the lines (cells 0-1, 1-2, 0-2), the normal of the plane through
-    // their tips, and each direction's angle in that plane.
-    double d[3][3];
-    for (int p = 0; p < 3; ++p)
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        d[p][a] = corners[3 * next[i][p] + a] - corners[3 * i + a];
-      }
-      Unit(d[p]);
-    }
-    double e1[3], e2[3], normal[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      e1[a] = d[1][a] - d[0][a];
-      e2[a] = d[2][a] - d[0][a];
-    }
-    Cross(e1, e2, normal);
-    const double nl = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
-    if (!(nl > 1e-12))
-    {
-      ++missed;
-      continue;
-    }
-    for (double& x : normal)
-    {
-      x /= nl;
-    }
-    double u[3], w[3];
-    const double dn = d[0][0] * normal[0] + d[0][1] * normal[1] + d[0][2] * normal[2];
-    for (int a = 0; a < 3; ++a)
-    {
-      u[a] = d[0][a] - dn * normal[a];
-    }
-    Unit(u);
-    Cross(normal, u, w);
-    double phi[3];
-    for (int p = 0; p < 3; ++p)
-    {
-      const double x = d[p][0] * u[0] + d[p][1] * u[1] + d[p][2] * u[2];
-      const double y = d[p][0] * w[0] + d[p][1] * w[1] + d[p][2] * w[2];
-      phi[p] = std::atan2(y, x);
-      if (phi[p] < 0.0)
-      {
-        phi[p] += 2.0 * Pi;
-      }
-    }
-    // The sector between two lines that does not hold the third is the angle of the cell the
-    // two lines share: lines 0-1 and 0-2 bound cell 0, 0-1 and 1-2 cell 1, 1-2 and 0-2 cell 2.
-    auto sector = [&](int a, int b, int other) {
-      double s = std::abs(phi[b] - phi[a]);
-      const double lo = std::min(phi[a], phi[b]), hi = std::max(phi[a], phi[b]);
-      const bool inside = phi[other] > lo && phi[other] < hi;
-      return inside ? 2.0 * Pi - s : s;
-    };
-    SurfaceCorner c;
-    c.Vertex = static_cast<int32_t>(i);
+    std::array<int64_t, 3> cells{};
     int k = 0;
     for (int64_t x : l)
     {
       if (x != exteriorLabel)
       {
-        c.Cells[k++] = static_cast<int32_t>(x);
+        cells[k++] = x;
       }
     }
-    c.Angles = { { sector(0, 2, 1), sector(0, 1, 2), sector(1, 2, 0) } };
-    out.push_back(c);
+    const int pairs[3][2] = { { 0, 1 }, { 1, 2 }, { 0, 2 } };
+    double next[3][3];
+    bool found = true;
+    for (int p = 0; p < 3 && found; ++p)
+    {
+      std::array<int64_t, 3> key{ { exteriorLabel, cells[pairs[p][0]], cells[pairs[p][1]] } };
+      std::sort(key.begin(), key.end());
+      auto it = lines[c].find(key);
+      found = it != lines[c].end();
+      if (found)
+      {
+        const ComplexLine& line = complex.Lines[it->second];
+        const int64_t other = line.First == static_cast<int64_t>(c) ? line.Last : line.First;
+        for (int a = 0; a < 3; ++a)
+        {
+          next[p][a] = complex.Corners[other].Position[a];
+        }
+      }
+    }
+    SurfaceCorner s;
+    if (!found || !CornerGraphAngles(corner.Position.data(), next, s.Angles))
+    {
+      ++missed;
+      continue;
+    }
+    s.Vertex = static_cast<int32_t>(c);
+    for (int i = 0; i < 3; ++i)
+    {
+      s.Cells[i] = static_cast<int32_t>(cells[i]);
+    }
+    out.push_back(s);
   }
   if (unmeasured)
   {
     *unmeasured = missed;
   }
   return out;
+}
+
+bool ExtractCornerGraph(const QualityImage& image, int64_t exteriorLabel,
+  const ParallelFor& parallelFor, ImageCellComplex& complex, std::string& error)
+{
+  ImageCellComplexParameters parameters;
+  for (int i = 0; i < 3; ++i)
+  {
+    parameters.Spacing[i] = std::abs(image.Spacing[i]);
+    parameters.Origin[i] = image.Origin[i];
+  }
+  // Only the corners and which lines join them matter: no smoothing, no box creases.
+  parameters.BoxCreases = false;
+  parameters.SmoothingHalfWidth = 0;
+  ImageCellComplexCallbacks callbacks;
+  callbacks.For = parallelFor;
+  bool ok = false;
+  WithLabels(image, [&](const auto* data) {
+    using T = std::remove_cv_t<std::remove_pointer_t<decltype(data)>>;
+    LabelImageView<T> view;
+    view.Values = data;
+    view.Dims = image.Dimensions;
+    view.Background = exteriorLabel;
+    ok = ExtractImageCellComplex(view, parameters, complex, error, callbacks);
+  });
+  return ok;
 }
 
 } // namespace quality

@@ -5,12 +5,14 @@
 #ifndef ImageReference_h
 #define ImageReference_h
 
+#include "ImageCellComplex.h"
 #include "ParallelRange.h"
 #include "QualityCriteria.h"
 #include "QualityImage.h"
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace tissuemesh
@@ -28,23 +30,27 @@ bool NearImageBox(const double* p, const QualityImage& image, double marginVoxel
 std::vector<double> VoxelCellConvexities(
   const QualityImage& image, const std::vector<int64_t>& labels, const ParallelFor& parallelFor);
 
-/// The image's surface corners (one exterior label and three cells among the four) with the
-/// angles of the corner graph: each corner is joined by a straight line to the next corner along
-/// each of its three surface junction lines (exterior and two of its cells), and the angles
-/// between the lines are measured in the plane through the three lines' unit directions, so that
-/// they sum to 2 pi. Vertex is the corner's index; Cells hold the three labels. Corners whose
-/// next corner along some line is not found, or whose lines are collinear, are left out and
-/// counted in `unmeasured`. Labels 0 and exteriorLabel are both the exterior.
-std::vector<SurfaceCorner> ImageCornerGraphAngles(const std::vector<double>& corners,
-  const std::vector<std::array<int64_t, 4>>& labels, int64_t exteriorLabel,
-  int64_t* unmeasured = nullptr);
+/// The image's surface corners (corner nodes of the image's cell complex with the exterior and
+/// three cells, not on the image box) with the angles of the corner graph: each corner is joined
+/// by a straight line to the corner at the other end of each of its three surface junction lines
+/// (exterior and two of its cells), and the angles between those lines are measured in the plane
+/// through their unit directions (CornerGraphAngles). Vertex is the corner node's index; Cells
+/// hold the three labels. Corners without all three lines to another corner, or whose lines are
+/// collinear, are left out and counted in `unmeasured`.
+std::vector<SurfaceCorner> ImageCornerGraphAngles(
+  const ImageCellComplex& complex, int64_t exteriorLabel, int64_t* unmeasured = nullptr);
 
-/// The next corner along the junction line of the three labels `line` (sorted, exterior written
-/// as exteriorLabel), seen from corner `from`: for each corner, the index of the nearest other
-/// corner whose four labels contain the line's three, or -1. This reads the junction line as the
-/// straight segment to that corner; a tracer of the image's junction lines can replace it.
-std::vector<std::array<int64_t, 3>> NextCornersAlongJunctions(const std::vector<double>& corners,
-  const std::vector<std::array<int64_t, 4>>& canonicalLabels, int64_t exteriorLabel);
+/// The angles of the three cells at a corner `p` of a corner graph, given the next corner along
+/// the line each pair of cells shares: next[0] for cells 0-1, next[1] for 1-2, next[2] for 0-2.
+/// The angles lie in the plane through the tips of the lines' unit directions, and each cell's
+/// angle is the sector between its two lines that does not hold the third, so that they sum to
+/// 2 pi. Returns false when the lines are collinear (no plane).
+bool CornerGraphAngles(const double p[3], const double next[3][3], std::array<double, 3>& angles);
+
+/// The complex of the label image as the corner graph needs it (corners and junction lines,
+/// without smoothing or box creases); false with `error` set when it cannot be extracted.
+bool ExtractCornerGraph(const QualityImage& image, int64_t exteriorLabel,
+  const ParallelFor& parallelFor, ImageCellComplex& complex, std::string& error);
 
 } // namespace quality
 } // namespace tissuemesh

@@ -406,6 +406,54 @@ void SurfaceArrangementRow(Context& x)
   x.Charge(RowAngle);
 }
 
+// What the label image itself reaches: the convexity of its voxel cells over the cells the
+// mesh's row averages, and the arrangement of its corner graph away from the box.
+void ImageReferences(Context& x)
+{
+  auto& rows = x.Out.Rows;
+  QualityReport& out = x.Out;
+  const QualityInput& in = x.In;
+  const QualityImage& image = in.Image;
+  const size_t ncell = x.Cells.size();
+  // What the voxels reach: convexity of the voxel cells, over the cells the mesh's row averages.
+  x.Progress("Convex hulls of the voxel cells", 0.55);
+  out.VoxelConvexity = VoxelCellConvexities(image, out.CellLabel, x.Callbacks.For);
+  std::vector<char> useHull(ncell);
+  for (size_t i = 0; i < ncell; ++i)
+  {
+    useHull[i] = out.Closed[i] && out.HullVolume[i] > 0.0 && out.InImage[i];
+  }
+  rows[RowConvexity].ImageReference = CellConvexity(out.VoxelConvexity, std::vector<double>(ncell, 1.0), useHull).Value;
+  // The arrangement of the image's own corner graph, away from the box as for the mesh.
+  x.Progress("Corner graph of the image", 0.58);
+  ImageCellComplex complex;
+  std::string complexError;
+  if (ExtractCornerGraph(image, in.BackgroundLabel, x.Callbacks.For, complex, complexError))
+  {
+    int64_t unmeasured = 0;
+    std::vector<SurfaceCorner> graph =
+      ImageCornerGraphAngles(complex, in.BackgroundLabel, &unmeasured);
+    const size_t all = graph.size();
+    graph.erase(std::remove_if(graph.begin(), graph.end(),
+                  [&](const SurfaceCorner& c) {
+                    return NearImageBox(complex.Corners[c.Vertex].Position.data(), image,
+                      BoxMarginVoxels);
+                  }),
+      graph.end());
+    const Score s = SurfaceArrangement(graph);
+    rows[RowAngle].ImageReference = s.Value;
+    AddNote(rows[RowAngle], "image reference over " + std::to_string(s.Count) +
+        " surface corners of the image's corner graph (" + std::to_string(all - graph.size()) +
+        " near the box and " + std::to_string(unmeasured) + " without three lines left out)");
+  }
+  else
+  {
+    out.Warnings.push_back("The image's corner graph could not be extracted (" + complexError +
+      "); Surface arrangement has no image reference.");
+  }
+
+}
+
 void ImageRows(Context& x)
 {
   auto& rows = x.Out.Rows;
@@ -530,15 +578,10 @@ void ImageRows(Context& x)
     cut += out.OnBox[i];
   }
 
-  // What the voxels reach: convexity of the voxel cells, over the cells the mesh's row averages.
-  x.Progress("Convex hulls of the voxel cells", 0.55);
-  out.VoxelConvexity = VoxelCellConvexities(image, out.CellLabel, x.Callbacks.For);
-  std::vector<char> useHull(ncell);
-  for (size_t i = 0; i < ncell; ++i)
+  if (in.ComputeImageReference)
   {
-    useHull[i] = out.Closed[i] && out.HullVolume[i] > 0.0 && out.InImage[i];
+    ImageReferences(x);
   }
-  rows[RowConvexity].ImageReference = CellConvexity(out.VoxelConvexity, std::vector<double>(ncell, 1.0), useHull).Value;
   if (cut > 0)
   {
     // Said with the numbers of both groups, so that a reader sees how much the box weighs.
@@ -562,14 +605,23 @@ void ImageRows(Context& x)
     std::ostringstream convexity, lightness;
     convexity.precision(2);
     convexity << std::fixed << cut << " cells cut by the image box included (mean convexity "
-              << mean(0, 0) << ", their voxels " << mean(0, 1) << "; other cells " << mean(1, 0)
-              << " and " << mean(1, 1) << ")";
+              << mean(0, 0);
+    if (n[0][1] > 0 && n[1][1] > 0)
+    {
+      convexity << ", their voxels " << mean(0, 1) << "; other cells " << mean(1, 0) << " and "
+                << mean(1, 1) << ")";
+    }
+    else
+    {
+      convexity << "; other cells " << mean(1, 0) << ")";
+    }
     lightness.precision(0);
     lightness << std::fixed << cut << " cells cut by the image box included (" << mean(0, 2)
               << " triangles per cell; other cells " << mean(1, 2) << ")";
     AddNote(rows[RowConvexity], convexity.str());
     AddNote(rows[RowLightness], lightness.str());
   }
+
   x.Charge(RowConvexity);
 
   if (in.ComputeDice)
@@ -670,27 +722,6 @@ void CornerRows(Context& x)
   rows[RowPointSameLabels].ImageReference = 1.0;
   x.Charge(RowPointSameLabels);
 
-  // The arrangement of the image's own corner graph, away from the box as for the mesh.
-  if (x.ImageUsable())
-  {
-    int64_t unmeasured = 0;
-    std::vector<SurfaceCorner> graph =
-      ImageCornerGraphAngles(in.Corners, in.CornerLabels, in.BackgroundLabel, &unmeasured);
-    graph.erase(std::remove_if(graph.begin(), graph.end(),
-                  [&](const SurfaceCorner& c) {
-                    return NearImageBox(&in.Corners[3 * static_cast<size_t>(c.Vertex)], in.Image,
-                      BoxMarginVoxels);
-                  }),
-      graph.end());
-    const Score s = SurfaceArrangement(graph);
-    rows[RowAngle].ImageReference = s.Value;
-    if (s.Count > 0)
-    {
-      AddNote(rows[RowAngle], "image reference over " + std::to_string(s.Count) +
-          " corners of the image's corner graph away from the box");
-    }
-    x.Charge(RowAngle);
-  }
 }
 
 void Compute(Context& x)

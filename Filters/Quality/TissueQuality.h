@@ -90,6 +90,8 @@ struct QualityInput
   std::vector<std::array<int64_t, 4>> CornerLabels;
 
   bool ComputeDice = true;
+  /// Compute the ImageReference column (voxel cell convexity, the image's corner graph).
+  bool ComputeImageReference = true;
   /// What the mesher reported: refinement rounds after the first and the triangles they added.
   int RefinementRounds = 0;
   int64_t RefinementTriangles = 0;

@@ -130,6 +130,7 @@ void TissueQualityMetrics::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "TargetValue: " << this->TargetValue << "\n";
   os << indent << "ComputeDice: " << (this->ComputeDice ? "On" : "Off") << "\n";
+  os << indent << "ComputeImageReference: " << (this->ComputeImageReference ? "On" : "Off") << "\n";
 }
 
 int TissueQualityMetrics::FillInputPortInformation(int port, vtkInformation* info)
@@ -468,6 +469,7 @@ int TissueQualityMetrics::RequestData(
   {
     in.BackgroundLabel = this->BackgroundLabel;
     in.ComputeDice = this->ComputeDice;
+    in.ComputeImageReference = this->ComputeImageReference;
     const vtkIdType skipped = ReadMesh(mesh, in);
     if (skipped > 0)
     {

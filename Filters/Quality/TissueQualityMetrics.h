@@ -109,6 +109,13 @@ public:
   vtkGetMacro(ComputeDice, bool);
   vtkBooleanMacro(ComputeDice, bool);
 
+  /// Compute the ImageReference column: the convexity of the voxel cells and the arrangement of
+  /// the image's corner graph (on sam-977cells about as long as the other criteria together).
+  /// Default on.
+  vtkSetMacro(ComputeImageReference, bool);
+  vtkGetMacro(ComputeImageReference, bool);
+  vtkBooleanMacro(ComputeImageReference, bool);
+
   /// Convenience: connect the label image (port 1) and the image corners (port 2).
   void SetImageConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(1, output); }
   void SetCornersConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(2, output); }
@@ -140,6 +147,7 @@ protected:
   vtkIdType BackgroundLabel = 1;
   double TargetValue = 0.8;
   bool ComputeDice = true;
+  bool ComputeImageReference = true;
   double PreparationSeconds = 0.0;
   double Seconds[16] = { 0 };
 

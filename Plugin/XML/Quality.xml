@@ -125,6 +125,17 @@
         </Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="ComputeImageReference" command="SetComputeImageReference"
+        number_of_elements="1" default_values="1" label="ComputeImageReference">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Also compute what the label image itself reaches (the ImageReference column, the
+          dashed polygon of the spider chart): the convexity of the voxel cells and the angles
+          of the image's own corner graph on the tissue surface. It needs the Image input and
+          takes about as long as the other criteria together on a large image.
+        </Documentation>
+      </IntVectorProperty>
+
       <OutputPort name="Criteria" index="0">
         <Documentation>One row per quality criterion: Criterion, Value, Target, Computed, Count, Note, ImageReference.</Documentation>
       </OutputPort>

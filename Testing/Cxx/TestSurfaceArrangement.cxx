@@ -3,6 +3,7 @@
 // of fans of several triangles, a spurious corner), the angle sum 2 pi at every regular surface
 // corner of the real meshes, and the image's own references (voxel convexity, corner graph).
 #include "CellComplexMesher.h"
+#include "ImageCellComplex.h"
 #include "ImageReference.h"
 #include "QualityCriteria.h"
 #include "TestTissueQualityMeshes.h"
@@ -215,35 +216,56 @@ TEST(SurfaceArrangement, VoxelConvexity)
   EXPECT_TRUE(std::isnan(c[2])); // no voxel
 }
 
+TEST(SurfaceArrangement, CornerGraphAngles)
+{
+  // Lines to next corners at 90 (cells 0-1), 180 (1-2) and 0 degrees (0-2), at different
+  // distances: cells 0, 1, 2 get 90, 90 and 180 degrees.
+  const double p[3] = { 0, 0, 0 };
+  const double next[3][3] = { { 0, 3, 0 }, { -2, 0, 0 }, { 5, 0, 0 } };
+  std::array<double, 3> a{};
+  ASSERT_TRUE(q::CornerGraphAngles(p, next, a));
+  EXPECT_NEAR(a[0], Pi / 2, 1e-12);
+  EXPECT_NEAR(a[1], Pi / 2, 1e-12);
+  EXPECT_NEAR(a[2], Pi, 1e-12);
+  // Tilted out of the plane the sum stays 2 pi; collinear lines have no plane.
+  const double tilted[3][3] = { { 0, 3, 1.5 }, { -2, 0.2, 0 }, { 5, -1, -0.5 } };
+  ASSERT_TRUE(q::CornerGraphAngles(p, tilted, a));
+  EXPECT_NEAR(a[0] + a[1] + a[2], 2 * Pi, 1e-12);
+  const double flat[3][3] = { { 1, 0, 0 }, { -2, 0, 0 }, { 3, 0, 0 } };
+  EXPECT_FALSE(q::CornerGraphAngles(p, flat, a));
+}
+
 TEST(SurfaceArrangement, ImageCornerGraph)
 {
-  // A surface corner (exterior 1, cells 2, 3, 4) at the origin, with the next corner along each
-  // of its lines: (1, 2, 3, 5) at 90 degrees, (1, 3, 4, 6) at 180, (1, 2, 4, 7) at 0, all in
-  // the plane z = 0 but at different distances: cells 2, 3, 4 get 90, 90 and 180 degrees.
-  const std::vector<double> xyz = { 0, 0, 0, 0, 3, 0, -2, 0, 0, 5, 0, 0 };
-  const std::vector<std::array<int64_t, 4>> labels = { { { 1, 2, 3, 4 } }, { { 1, 2, 3, 5 } },
-    { { 1, 3, 4, 6 } }, { { 2, 1, 4, 7 } } };
+  // 20 x 20 x 10 voxels, the tissue below z = 5 and the exterior (1) above: cell 4 fills y < 10,
+  // cell 2 y >= 10 and x < 10, cell 3 y >= 10 and x >= 10. At the surface corner where the three
+  // meet, the lines with the exterior run to -x, +x and +y: 90, 90 and 180 degrees.
+  const int64_t nx = 20, ny = 20, nz = 10;
+  std::vector<uint16_t> data(nx * ny * nz, 1);
+  for (int64_t k = 0; k < 5; ++k)
+    for (int64_t j = 0; j < ny; ++j)
+      for (int64_t i = 0; i < nx; ++i)
+        data[i + nx * (j + ny * k)] = j < 10 ? 4 : (i < 10 ? 2 : 3);
+  q::QualityImage image;
+  image.Data = data.data();
+  image.Dimensions = { { nx, ny, nz } };
+  image.Spacing = { { 0.5, 0.5, 0.5 } };
+  ImageCellComplex complex;
+  std::string error;
+  ASSERT_TRUE(q::ExtractCornerGraph(image, 1, SequentialFor, complex, error)) << error;
   int64_t unmeasured = -1;
-  const auto corners = q::ImageCornerGraphAngles(xyz, labels, 1, &unmeasured);
-  // Only the first corner has all three next corners.
+  const auto corners = q::ImageCornerGraphAngles(complex, 1, &unmeasured);
   ASSERT_EQ(corners.size(), 1u);
-  EXPECT_EQ(unmeasured, 3);
+  EXPECT_EQ(unmeasured, 0);
   const q::SurfaceCorner& c = corners[0];
-  EXPECT_EQ(c.Vertex, 0);
+  const auto& where = complex.Corners[c.Vertex].Position;
+  EXPECT_NEAR(where[0], 4.75, 0.3);
+  EXPECT_NEAR(where[1], 4.75, 0.3);
   for (int k = 0; k < 3; ++k)
   {
-    const double expected = c.Cells[k] == 4 ? Pi : Pi / 2;
-    EXPECT_NEAR(c.Angles[k], expected, 1e-12) << "cell " << c.Cells[k];
+    EXPECT_NEAR(c.Angles[k], c.Cells[k] == 4 ? Pi : Pi / 2, 1e-9) << "cell " << c.Cells[k];
   }
-  EXPECT_NEAR(q::SurfaceArrangement(corners).Value, std::sqrt(2.0) - 1 / std::sqrt(2.0), 1e-12);
-  // Tilting a line out of the plane keeps the sum at 2 pi; label 0 reads as the exterior.
-  std::vector<double> tilted = xyz;
-  tilted[5] = 1.5;
-  std::vector<std::array<int64_t, 4>> zero = labels;
-  zero[0] = { { 0, 2, 3, 4 } };
-  const auto t = q::ImageCornerGraphAngles(tilted, zero, 1);
-  ASSERT_EQ(t.size(), 1u);
-  EXPECT_NEAR(t[0].Angles[0] + t[0].Angles[1] + t[0].Angles[2], 2 * Pi, 1e-12);
+  EXPECT_NEAR(q::SurfaceArrangement(corners).Value, std::sqrt(2.0) - 1 / std::sqrt(2.0), 1e-9);
 }
 
 namespace

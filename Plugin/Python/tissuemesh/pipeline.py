@@ -304,8 +304,9 @@ def _run(path, params, log, optimise, messages):
         final_proxy = mesher
 
     t0 = time.perf_counter()
+    # What the image itself reaches is the same for both meshes: measured once, with the final.
     quality_initial = new_filter("TissueQualityMetrics", [(mesher, 0), (reader, 0), (gradient, 1)],
-                                 BackgroundLabel=p["background_label"])
+                                 BackgroundLabel=p["background_label"], ComputeImageReference=0)
     _select_labels(quality_initial, labels_array)
     _update(quality_initial, "TissueQualityMetrics (initial mesh)", log)
     quality_final = new_filter("TissueQualityMetrics",

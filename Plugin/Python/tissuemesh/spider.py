@@ -89,15 +89,16 @@ def series_from_table(table, name="mesh"):
 
 def reference_from_table(table):
     """The ImageReference column of a quality table as {criterion: value} (NaN where the image
-    defines none); {} when the table has no such column."""
+    defines none); {} when the table has no such column or it was not computed."""
     if isinstance(table, dict):
         return {str(k): _number(v) for k, v in table.items()}
     names = table.GetColumnByName("Criterion")
     refs = table.GetColumnByName("ImageReference")
     if names is None or refs is None:
         return {}
-    return {str(names.GetValue(i)): _number(refs.GetValue(i))
-            for i in range(table.GetNumberOfRows())}
+    out = {str(names.GetValue(i)): _number(refs.GetValue(i))
+           for i in range(table.GetNumberOfRows())}
+    return out if any(not math.isnan(v) for v in out.values()) else {}
 
 
 def _normalise(series):
