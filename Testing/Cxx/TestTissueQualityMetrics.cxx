@@ -643,3 +643,60 @@ TEST(TissueQualityMetrics, SyntheticTissueVolumes)
 #endif
 }
 #endif
+
+TEST(TissueQualityMetrics, VoxelMeshReachesTheImageReference)
+{
+  // The voxel-face mesh is the segmentation itself: its convexity is the voxel cells' (the hull
+  // of its vertices is the hull of the voxels' corners), cell by cell and in the reference.
+  auto image = ThreeCellImage();
+  auto mesh = ToPolyData(VoxelFaceMesh(image));
+  vtkNew<TissueQualityMetrics> f;
+  const Result r = Score(f, mesh, image, ImageCorners(image));
+  vtkAbstractArray* reference = r.Criteria->GetColumnByName("ImageReference");
+  ASSERT_NE(reference, nullptr);
+  const double convexity = r.Criteria->GetValueByName(2, "ImageReference").ToDouble();
+  EXPECT_NEAR(convexity, r["Cell convexity"].Value, 1e-9);
+  EXPECT_LT(convexity, 1.0);
+  for (int64_t label : { 5, 9 })
+  {
+    EXPECT_NEAR(r.Cell("VoxelConvexity", label), r.Cell("Convexity", label), 1e-9) << label;
+  }
+  for (int row : { 0, 1, 7, 8, 11 })
+  {
+    EXPECT_DOUBLE_EQ(r.Criteria->GetValueByName(row, "ImageReference").ToDouble(), 1.0) << row;
+  }
+  for (int row : { 4, 5, 6, 9, 10 })
+  {
+    EXPECT_TRUE(std::isnan(r.Criteria->GetValueByName(row, "ImageReference").ToDouble())) << row;
+  }
+  // Without it, the column is NaN throughout and the criteria are the same.
+  vtkNew<TissueQualityMetrics> g;
+  g->SetComputeImageReference(false);
+  const Result s = Score(g, mesh, image, ImageCorners(image));
+  EXPECT_TRUE(std::isnan(s.Criteria->GetValueByName(2, "ImageReference").ToDouble()));
+  EXPECT_EQ(s["Cell convexity"].Value, r["Cell convexity"].Value);
+}
+
+TEST(TissueQualityMetrics, RefinementRoundsAreNoted)
+{
+  auto mesh = ToPolyData(CubeCell(1.0));
+  vtkNew<TissueQualityMetrics> plain;
+  const Result before = Score(plain, mesh);
+  EXPECT_EQ(before["Mesh lightness"].Note.find("refinement"), std::string::npos);
+  vtkNew<vtkTypeInt64Array> rounds, added;
+  rounds->SetName("RefinementRounds");
+  rounds->InsertNextValue(3);
+  added->SetName("RefinementTriangles");
+  added->InsertNextValue(1234);
+  mesh->GetFieldData()->AddArray(rounds);
+  mesh->GetFieldData()->AddArray(added);
+  vtkNew<TissueQualityMetrics> f;
+  const Result r = Score(f, mesh);
+  for (const char* row : { "Mesh lightness", "Size homogeneity" })
+  {
+    EXPECT_NE(r[row].Note.find("3 extra refinement round(s) of the mesher added 1234 triangles"),
+      std::string::npos)
+      << row << ": " << r[row].Note;
+  }
+  EXPECT_EQ(r["Mesh lightness"].Value, before["Mesh lightness"].Value);
+}
