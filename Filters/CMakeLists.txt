@@ -27,6 +27,7 @@ foreach (stage IN ITEMS Core IO Sources Gradient Meshing Optimization Quality)
     "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${stage}>")
 endforeach ()
 vtk_module_include(TissueMesh::Filters PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/Quality")
+add_dependencies(Filters TissueMeshVersion)
 vtk_module_link(TissueMesh::Filters PRIVATE Eigen3::Eigen CGAL::CGAL)
 if (TBB_FOUND)
   vtk_module_link(TissueMesh::Filters PRIVATE TBB::tbb TBB::tbbmalloc)  # CGAL Mesh_3 uses tbb::scalable_allocator

@@ -13,16 +13,16 @@ list(APPEND sources
 list(APPEND private_headers Quality/ImageReference.h Quality/QualityCriteria.h
   Quality/QualityImage.h Quality/TissueQuality.h)
 
-# The library's version for the records of a run (quality.json): git describe when configured.
+# The library's version for the records of a run (quality.json): git describe of the tree, written
+# when the build is configured and again at every build (TissueMeshVersion.cmake).
 find_package(Git QUIET)
-set(TISSUEMESH_GIT_DESCRIBE "${PROJECT_VERSION}")
-if (GIT_FOUND)
-  execute_process(COMMAND "${GIT_EXECUTABLE}" describe --always --dirty --tags
-    WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}" OUTPUT_VARIABLE _describe
-    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _describe_failed)
-  if (NOT _describe_failed AND _describe)
-    set(TISSUEMESH_GIT_DESCRIBE "${PROJECT_VERSION}-${_describe}")
-  endif ()
-endif ()
-configure_file("${CMAKE_CURRENT_SOURCE_DIR}/Quality/TissueMeshVersion.h.in"
-  "${CMAKE_CURRENT_BINARY_DIR}/Quality/TissueMeshVersion.h" @ONLY)
+set(tissuemesh_version_header "${CMAKE_CURRENT_BINARY_DIR}/Quality/TissueMeshVersion.h")
+set(tissuemesh_version_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${tissuemesh_version_header}
+  -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -DPROJECT_VERSION=${PROJECT_VERSION})
+execute_process(COMMAND "${CMAKE_COMMAND}" ${tissuemesh_version_args}
+  -P "${CMAKE_CURRENT_SOURCE_DIR}/Quality/TissueMeshVersion.cmake")
+add_custom_target(TissueMeshVersion
+  COMMAND "${CMAKE_COMMAND}" ${tissuemesh_version_args}
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/Quality/TissueMeshVersion.cmake"
+  BYPRODUCTS "${tissuemesh_version_header}"
+  COMMENT "git describe for TissueMeshVersion.h")
