@@ -294,8 +294,8 @@ int CellComplexMesher::RequestData(
   surface->GetPointData()->AddArray(cellCount);
   surface->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
   surface->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
-  // The refinement rounds after the first, and the triangles they added (they refine the whole
-  // triangulation again, so they change every criterion that counts triangles).
+  // The refinement rounds after the first, and the triangles they added: their extra seeds make
+  // small triangles around the re-seeded cells, which every criterion that counts triangles sees.
   surface->GetFieldData()->AddArray(
     Int64Array("RefinementRounds", { std::max<int64_t>(0, stats.NumberOfRounds - 1) }));
   surface->GetFieldData()->AddArray(Int64Array("RefinementTriangles",
