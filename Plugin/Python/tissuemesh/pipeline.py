@@ -38,7 +38,7 @@ DEFAULTS = {
     "size_weight": 0.005,
 }
 
-PROXIES = ("INRImageReader", "LabelGradientFilter", "CellComplexMesher",
+PROXIES = ("INRImageReader", "HDF5LabelImageReader", "LabelGradientFilter", "CellComplexMesher",
            "EnergyMeshOptimizer", "TissueQualityMetrics")
 
 
@@ -190,14 +190,18 @@ def new_filter(name, inputs=(), **properties):
     return proxy
 
 
-def read_image(path, messages=None):
-    """A reader proxy for a label image: INR through the plugin, other formats through ParaView.
-    `messages` (a captured_vtk_output) lets a reader's own error explain a failure."""
+def read_image(path, messages=None, dataset=""):
+    """A reader proxy for a label image: INR and HDF5 (PlantSeg) through the plugin, other
+    formats through ParaView. `messages` (a captured_vtk_output) lets a reader's own error
+    explain a failure. `dataset` names an HDF5 file's label dataset; empty, the reader picks
+    the first 3-D integer dataset whose name suggests labels."""
     if not os.path.isfile(path):
         raise PipelineError("input file %s does not exist or is not a file" % path)
     lower = path.lower()
     if lower.endswith(".inr") or lower.endswith(".inr.gz"):
         return new_filter("INRImageReader", FileName=path)
+    if lower.endswith(".h5") or lower.endswith(".hdf5"):
+        return new_filter("HDF5LabelImageReader", FileName=path, DatasetName=dataset or "")
     reader = simple.OpenDataFile(path)
     if reader is None:
         raise PipelineError("ParaView has no reader for %s" % path)
@@ -250,7 +254,8 @@ def _run(path, params, log, optimise, messages):
     def stage_line(index, name, seconds, text):
         log("[%d/6] %-9s %6.2f s  %s" % (index, name, seconds, text))
 
-    reader = read_image(path, messages)
+    # hdf5_dataset is no proxy default (DEFAULTS mirrors the stages' numeric ones): "" = automatic
+    reader = read_image(path, messages, p.get("hdf5_dataset", ""))
     t = _update(reader, "reading", log)
     image = output(reader)
     scalars = _check_label_image(image, path, messages)
@@ -273,7 +278,8 @@ def _run(path, params, log, optimise, messages):
     mesher = new_filter("CellComplexMesher", [(reader, 0)], FacetDistance=p["facet_distance"],
                         BackgroundLabel=p["background_label"],
                         MinimumCellVoxels=p["minimum_cell_voxels"],
-                        RandomSeed=p["random_seed"])
+                        RandomSeed=p["random_seed"],
+                        **({"UseParallel": p["use_parallel"]} if "use_parallel" in p else {}))
     _select_labels(mesher, labels_array)
     t = _update(mesher, "CellComplexMesher", log)
     timings["mesh"] = t
