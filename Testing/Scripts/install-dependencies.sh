@@ -23,6 +23,8 @@ packages=(
   python3-h5py python3-meshio python3-gmsh
   # The MPI launcher (mpiexec) for series spread over pvbatch's ranks.
   mpi-default-bin
+  # Looking at the GUI as a user sees it (screenshots of the whole window).
+  xdotool imagemagick
 )
 
 missing=()
