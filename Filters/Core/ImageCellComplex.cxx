@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <exception>
 #include <map>
@@ -151,7 +152,14 @@ struct Scanner
   {
     const int64_t nx = this->Image.Dims[0];
     const int64_t pad = this->G.Pad;
-    std::vector<uint8_t> column(static_cast<size_t>(nx)), uniform(static_cast<size_t>(nx));
+    // Windows x .. x + per - 1 are uniform when the 4 rows hold one value over x .. x + per:
+    // compared a 64-bit word (per voxels) at a time.
+    constexpr int64_t per = sizeof(T) >= 8 ? 1 : static_cast<int64_t>(8 / sizeof(T));
+    auto word = [](const T* p) {
+      uint64_t w = 0;
+      std::memcpy(&w, p, per * sizeof(T));
+      return w;
+    };
     int64_t v[8];
     for (int64_t y = -pad; y + pad < this->G.W[1]; ++y)
     {
@@ -169,52 +177,46 @@ struct Scanner
         fill(-1);
         this->Classify(-1, y, z, v, out, mixed);
       }
-      // As in CornerWindows: a window is uniform when its two columns of 4 voxels are.
-      for (int64_t x = 0; x < nx; ++x)
+      for (int64_t x = 0; x + 1 < nx;)
       {
-        column[x] = static_cast<uint8_t>(r00[x] == r01[x]) & static_cast<uint8_t>(r00[x] == r10[x]) &
-          static_cast<uint8_t>(r00[x] == r11[x]);
-      }
-      for (int64_t x = 0; x + 1 < nx; ++x)
-      {
-        uniform[x] = column[x] & column[x + 1] & static_cast<uint8_t>(r00[x] == r00[x + 1]);
-      }
-      for (int64_t x = 0; x + 1 < nx; ++x)
-      {
-        if (x + 8 < nx)
+        if (x + per < nx)
         {
-          uint64_t word;
-          std::copy(uniform.data() + x, uniform.data() + x + 8, reinterpret_cast<uint8_t*>(&word));
-          if (word == 0x0101010101010101ull)
+          const uint64_t w = word(r00 + x);
+          if (w == word(r00 + x + 1) && w == word(r01 + x) && w == word(r01 + x + 1) &&
+            w == word(r10 + x) && w == word(r10 + x + 1) && w == word(r11 + x) && w == word(r11 + x + 1))
           {
-            x += 7;
+            x += per;
             continue;
           }
         }
-        if (uniform[x])
+        const int64_t end = std::min(x + per, nx - 1);
+        for (; x < end; ++x)
         {
-          continue;
+          // Most mixed windows lie on a wall and hold 2 raw values: they cannot hold 3 labels.
+          const T raw[8] = { r00[x], r00[x + 1], r01[x], r01[x + 1], r10[x], r10[x + 1], r11[x],
+            r11[x + 1] };
+          int k = 1;
+          while (k < 8 && raw[k] == raw[0])
+          {
+            ++k;
+          }
+          if (k == 8)
+          {
+            continue; // uniform
+          }
+          const T other = raw[k];
+          while (k < 8 && (raw[k] == raw[0] || raw[k] == other))
+          {
+            ++k;
+          }
+          if (k == 8)
+          {
+            mixed += !(this->Image.IsExterior(raw[0]) && this->Image.IsExterior(other));
+            continue;
+          }
+          fill(x);
+          this->Classify(x, y, z, v, out, mixed);
         }
-        // Most mixed windows lie on a wall and hold 2 raw values: they cannot hold 3 labels.
-        const T raw[8] = { r00[x], r00[x + 1], r01[x], r01[x + 1], r10[x], r10[x + 1], r11[x],
-          r11[x + 1] };
-        int k = 1;
-        while (raw[k] == raw[0])
-        {
-          ++k; // a mixed window has 2 raw values at least, so k < 8
-        }
-        const T other = raw[k];
-        while (k < 8 && (raw[k] == raw[0] || raw[k] == other))
-        {
-          ++k;
-        }
-        if (k == 8)
-        {
-          mixed += !(this->Image.IsExterior(raw[0]) && this->Image.IsExterior(other));
-          continue;
-        }
-        fill(x);
-        this->Classify(x, y, z, v, out, mixed);
       }
       if (pad)
       {
@@ -687,26 +689,29 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   // (such a neighbour holds 3 labels too, so it is in the list), else -1.
   std::vector<std::array<int64_t, 3>> up(static_cast<size_t>(nw));
   std::vector<int> degree(static_cast<size_t>(nw), 0);
-  for (int64_t i = 0; i < nw; ++i)
-  {
-    const Window& w = windows[i];
-    for (int a = 0; a < 3; ++a)
+  parallelFor(nw, [&](int64_t first, int64_t last) {
+    for (int64_t i = first; i < last; ++i)
     {
-      int64_t j = -1;
-      if ((w.Faces >> a) & 1)
+      const Window& w = windows[i];
+      for (int a = 0; a < 3; ++a)
       {
-        j = a == 0 && i + 1 < nw && windows[i + 1].Key == w.Key + 1
-          ? i + 1
-          : B.FindWindow(w.X + step[a][0], w.Y + step[a][1], w.Z + step[a][2]);
-      }
-      up[i][a] = j;
-      if (j >= 0)
-      {
-        ++degree[i];
-        ++degree[j];
+        int64_t j = -1;
+        if ((w.Faces >> a) & 1)
+        {
+          j = a == 0 && i + 1 < nw && windows[i + 1].Key == w.Key + 1
+            ? i + 1
+            : B.FindWindow(w.X + step[a][0], w.Y + step[a][1], w.Z + step[a][2]);
+        }
+        up[i][a] = j;
+        degree[i] += j >= 0;
+        // The low face along a is the high face of the window below.
+        const int64_t below = a == 0 && i > 0 && windows[i - 1].Key == w.Key - 1
+          ? i - 1
+          : B.FindWindow(w.X - step[a][0], w.Y - step[a][1], w.Z - step[a][2]);
+        degree[i] += below >= 0 && ((windows[below].Faces >> a) & 1);
       }
     }
-  }
+  });
   for (int64_t i = 0; i < nw; ++i)
   {
     const Window& w = windows[i];
@@ -867,8 +872,19 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
     line.Centres.push_back(centreOf(i));
     line.OnImageBox = line.OnImageBox && windows[i].Box != 0;
   };
-  for (const std::vector<int64_t>& comp : members)
+  // Components are independent (disjoint windows): their lines are found in parallel, and
+  // appended in component order. Branch corners are numbered -(k + 2) within a component.
+  struct ComponentLines
   {
+    std::vector<RawLine> Lines;
+    std::vector<ComplexCorner> Branches;
+    int64_t Unused = 0;
+    bool Dropped = false;
+  };
+  std::vector<ComponentLines> results(members.size());
+  auto processComponent = [&](size_t index) {
+    const std::vector<int64_t>& comp = members[index];
+    ComponentLines& result = results[index];
     std::vector<int64_t> terminals;
     for (const int64_t w : comp)
     {
@@ -916,15 +932,14 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
       {
         if (c.second >= 2)
         {
-          const int64_t corner = static_cast<int64_t>(B.Corners.size());
+          const int64_t corner = -static_cast<int64_t>(result.Branches.size()) - 2;
           ComplexCorner cc;
           cc.Position = centreOf(c.first);
           cc.Labels.assign(windows[c.first].Labels, windows[c.first].Labels + 3);
           cc.Windows = 1;
           cc.OnImageBox = windows[c.first].Box != 0;
-          B.Corners.push_back(cc);
+          result.Branches.push_back(cc);
           branchCorner[c.first] = corner;
-          ++stats.BranchNodes;
         }
       }
       auto walk = [&](int64_t fromCorner, int64_t w) {
@@ -949,7 +964,7 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
           }
           w = up;
         }
-        B.Lines.push_back(line);
+        result.Lines.push_back(line);
       };
       for (const auto& r : reached)
       {
@@ -968,7 +983,7 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
           line.First = b.second;
           line.Last = -up - 2;
           line.FirstKey = windows[b.first].Key;
-          B.Lines.push_back(line);
+          result.Lines.push_back(line);
         }
       }
       used += static_cast<int64_t>(branchCorner.size());
@@ -1035,18 +1050,41 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
             addWindow(line, w);
           }
           used += static_cast<int64_t>(chain.size());
-          B.Lines.push_back(line);
+          result.Lines.push_back(line);
           made = true;
         }
       }
       if (!made)
       {
-        ++stats.DroppedComponents;
+        result.Dropped = true;
       }
     }
-    stats.UnusedLineWindows += static_cast<int64_t>(comp.size()) - used;
+    result.Unused = static_cast<int64_t>(comp.size()) - used;
     search.Reset(comp);
+  };
+  parallelFor(static_cast<int64_t>(members.size()), [&](int64_t first, int64_t last) {
+    for (int64_t k = first; k < last; ++k)
+    {
+      processComponent(static_cast<size_t>(k));
+    }
+  });
+  for (ComponentLines& result : results)
+  {
+    const int64_t base = static_cast<int64_t>(B.Corners.size());
+    auto global = [&](int64_t corner) { return corner <= -2 ? base - corner - 2 : corner; };
+    B.Corners.insert(B.Corners.end(), result.Branches.begin(), result.Branches.end());
+    stats.BranchNodes += static_cast<int64_t>(result.Branches.size());
+    for (RawLine& line : result.Lines)
+    {
+      line.First = global(line.First);
+      line.Last = global(line.Last);
+      B.Lines.push_back(std::move(line));
+    }
+    stats.UnusedLineWindows += result.Unused;
+    stats.DroppedComponents += result.Dropped;
   }
+  std::vector<ComponentLines>().swap(results);
+
 
   // 5. Box creases.
   for (const CreaseRun& run : creases)
@@ -1198,10 +1236,12 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
     chains[l] = raw.Centres;
   }
   LineShape shape{ p.SmoothingHalfWidth, p.SmoothingPasses, p.SimplificationTolerance, unit };
-  for (size_t l = 0; l < lines.size(); ++l)
-  {
-    ShapeLine(lines[l], chains[l], out.Corners, shape, 0);
-  }
+  parallelFor(static_cast<int64_t>(lines.size()), [&](int64_t first, int64_t last) {
+    for (int64_t l = first; l < last; ++l)
+    {
+      ShapeLine(lines[l], chains[l], out.Corners, shape, 0);
+    }
+  });
   stats.TimeGeometry = Seconds(start);
   start = Clock::now();
   progress(0.9, "Image cell complex: validity");

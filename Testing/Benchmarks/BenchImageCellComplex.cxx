@@ -8,6 +8,7 @@
 // usage: BenchImageCellComplex [image.mha ...]   (default: sam-crop-114cells.mha sam-977cells.mha)
 #include "ImageCellComplex.h"
 #include "Measure.h"
+#include "SyntheticTissue.h"
 #include "ThreadedFor.h"
 
 #include "vtkImageData.h"
@@ -18,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -84,6 +86,139 @@ void Report(const char* name, const tissuemesh::ImageCellComplex& c, double seco
     s.TimeGeometry, s.TimeValidity);
 }
 
+// Distance from p to segment [a, b].
+double SegmentDistance(const std::array<double, 3>& p, const std::array<double, 3>& a, const std::array<double, 3>& b)
+{
+  double ab[3], ap[3], len2 = 0.0, t = 0.0;
+  for (int k = 0; k < 3; ++k)
+  {
+    ab[k] = b[k] - a[k];
+    ap[k] = p[k] - a[k];
+    len2 += ab[k] * ab[k];
+    t += ab[k] * ap[k];
+  }
+  t = len2 > 0.0 ? std::min(1.0, std::max(0.0, t / len2)) : 0.0;
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k)
+  {
+    const double e = ap[k] - t * ab[k];
+    d2 += e * e;
+  }
+  return std::sqrt(d2);
+}
+
+// On a synthetic tissue (Voronoi cells in a dome), the junction lines between two interior
+// corners are exactly the straight Voronoi edges between them: how far each setting's lines lie
+// from the truth, sampled every 0.25 voxel along them.
+void BenchAccuracy()
+{
+  tissuemesh::SyntheticTissue tissue;
+  tissuemesh::SyntheticTissueParameters parameters;
+  parameters.NumberOfCells = 300;
+  std::string error;
+  if (!tissue.Generate(parameters, error))
+  {
+    std::printf("synthetic tissue: %s\n", error.c_str());
+    return;
+  }
+  // Exact interior corners by label triple: the Voronoi edge of a triple joins its two corners.
+  std::map<std::array<int64_t, 3>, std::vector<std::array<double, 3>>> truth;
+  for (const auto& corner : tissue.Corners)
+  {
+    if (corner.OnSurface || corner.Labels[0] == 1)
+    {
+      continue;
+    }
+    const auto& l = corner.Labels;
+    for (int skip = 0; skip < 4; ++skip)
+    {
+      std::array<int64_t, 3> t;
+      int k = 0;
+      for (int i = 0; i < 4; ++i)
+      {
+        if (i != skip)
+        {
+          t[k++] = l[i];
+        }
+      }
+      truth[t].push_back(corner.Position);
+    }
+  }
+  const auto& d = tissue.Dimensions;
+  const tissuemesh::LabelImageView<unsigned short> view{ tissue.Image.data(), { d[0], d[1], d[2] }, 1 };
+  std::printf("synthetic tissue: %zu cells, %d x %d x %d voxels; distance of the lines between two "
+              "interior corners from the exact Voronoi edge (voxels)\n",
+    tissue.Cells.size(), d[0], d[1], d[2]);
+  const Setting settings[] = {
+    { "staircase (raw)", 0, 0, 0.0, 0.0 },
+    { "simplify 0.5 only", 0, 0, 0.5, 0.0 },
+    { "straight chord", 0, 0, 10.0, 0.0 },
+    { "smooth 1x2, tol 0.5", 1, 2, 0.5, 0.0 },
+    { "smooth 2x2 (default)", 2, 2, 0.5, 0.0 },
+    { "smooth 2x2, tol 0.3", 2, 2, 0.3, 0.0 },
+    { "smooth 2x2, tol 1.0", 2, 2, 1.0, 0.0 },
+    { "smooth 3x3, tol 0.5", 3, 3, 0.5, 0.0 },
+    { "smooth 4x4, tol 0.5", 4, 4, 0.5, 0.0 },
+  };
+  for (const Setting& setting : settings)
+  {
+    tissuemesh::ImageCellComplexParameters p;
+    p.SmoothingHalfWidth = setting.HalfWidth;
+    p.SmoothingPasses = setting.Passes;
+    p.SimplificationTolerance = setting.Tolerance;
+    tissuemesh::ImageCellComplex complex;
+    if (!tissuemesh::ExtractImageCellComplex(view, p, complex, error))
+    {
+      std::printf("  %s: %s\n", setting.Name, error.c_str());
+      continue;
+    }
+    double sum = 0.0, worst = 0.0, inner = 0.0;
+    long samples = 0, innerSamples = 0, lines = 0, vertices = 0;
+    for (const auto& line : complex.Lines)
+    {
+      auto it = truth.find(line.Labels);
+      if (line.Kind != tissuemesh::ComplexLineKind::Junction || line.Closed || it == truth.end() ||
+        it->second.size() != 2)
+      {
+        continue;
+      }
+      ++lines;
+      vertices += static_cast<long>(line.Points.size());
+      const double length = line.Length;
+      double along = 0.0;
+      for (size_t k = 0; k + 1 < line.Points.size(); ++k)
+      {
+        const auto& a = line.Points[k];
+        const auto& b = line.Points[k + 1];
+        const double piece = std::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) + (b[2] - a[2]) * (b[2] - a[2]));
+        const int n = std::max(1, static_cast<int>(piece / 0.25));
+        for (int i = 0; i < n; ++i)
+        {
+          const double t = static_cast<double>(i) / n;
+          const std::array<double, 3> q{ a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]) };
+          const double e = SegmentDistance(q, it->second[0], it->second[1]);
+          sum += e;
+          worst = std::max(worst, e);
+          ++samples;
+          // Away from the end corners (more than 2 voxels), where the corner's own error ends.
+          const double s = along + t * piece;
+          if (s > 2.0 && s < length - 2.0)
+          {
+            inner += e;
+            ++innerSamples;
+          }
+        }
+        along += piece;
+      }
+    }
+    std::printf("  %-22s %ld lines, %.2f vertices/line | distance mean %.3f (away from the ends "
+                "%.3f), max %.2f | violations %zu, repaired %ld\n",
+      setting.Name, lines, lines ? static_cast<double>(vertices) / lines : 0.0,
+      samples ? sum / samples : 0.0, innerSamples ? inner / innerSamples : 0.0, worst,
+      complex.Violations.size(), static_cast<long>(complex.Statistics.RepairedLines));
+  }
+}
+
 void Bench(const std::string& file)
 {
   vtkSmartPointer<vtkImageData> image = tissuemesh::bench::ReadSharedImage(file);
@@ -127,6 +262,7 @@ void Bench(const std::string& file)
     { "smooth 3x3, tol 0.5", 3, 3, 0.5, 0.0 },
     { "default, merge 1.5", 2, 2, 0.5, 1.5 },
     { "default, merge 2.0", 2, 2, 0.5, 2.0 },
+    { "default, merge 3.0", 2, 2, 0.5, 3.0 },
   };
   for (const Setting& setting : settings)
   {
@@ -175,6 +311,7 @@ int main(int argc, char** argv)
   {
     files.push_back(argv[i]);
   }
+  BenchAccuracy();
   if (files.empty())
   {
     files = { "sam-crop-114cells.mha", "sam-977cells.mha" };
