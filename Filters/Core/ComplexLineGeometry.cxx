@@ -75,9 +75,10 @@ void SmoothChain(std::vector<Point3>& points, int halfWidth, int passes, bool cl
   std::vector<Point3> next(points);
   for (int pass = 0; pass < passes; ++pass)
   {
-    for (int64_t i = 1; i < m - (closed ? 0 : 1); ++i)
+    for (int64_t i = closed ? 0 : 1; i < m - (closed ? 0 : 1); ++i)
     {
-      const int64_t h = closed ? std::min<int64_t>(halfWidth, (m - 1) / 2)
+      // On a ring the average spans at most half of it, so that small rings do not shrink away.
+      const int64_t h = closed ? std::min<int64_t>(halfWidth, (m - 1) / 4)
                                : std::min<int64_t>({ halfWidth, i, n - 1 - i });
       Point3 sum{ 0.0, 0.0, 0.0 };
       for (int64_t k = i - h; k <= i + h; ++k)

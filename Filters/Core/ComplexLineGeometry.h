@@ -17,7 +17,8 @@ using Point3 = std::array<double, 3>;
 
 /// Moving average of half-width `halfWidth`, `passes` times. Open chains keep both ends fixed
 /// and narrow the average near them (point i averages i - h .. i + h with h <= min(i, n-1-i)).
-/// Closed chains (first point repeated at the end) average cyclically and keep point 0 fixed.
+/// Closed chains (first point repeated at the end) average every point cyclically, over at most
+/// half of the ring (h <= (n - 2) / 4), so that small rings do not shrink to a point.
 void SmoothChain(std::vector<Point3>& points, int halfWidth, int passes, bool closed);
 
 /// Douglas-Peucker: the fewest kept points such that every point is within `tolerance` of the

@@ -1158,6 +1158,32 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
         }
       }
     }
+    // Rings narrower than the distance surround a contact too small to mesh: dropped too.
+    for (size_t l = 0; l < B.Lines.size(); ++l)
+    {
+      const RawLine& line = B.Lines[l];
+      if (line.First >= 0 || dropLine[l])
+      {
+        continue;
+      }
+      double wide = 0.0;
+      for (const auto& a : line.Centres)
+      {
+        for (const auto& b : line.Centres)
+        {
+          wide = std::max(wide, (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+        }
+        if (wide >= p.MergeDistance * unit * p.MergeDistance * unit)
+        {
+          break;
+        }
+      }
+      if (wide < p.MergeDistance * unit * p.MergeDistance * unit)
+      {
+        dropLine[l] = 1;
+        ++stats.DroppedLines;
+      }
+    }
     std::vector<ComplexCorner> merged;
     std::vector<int64_t> slot(B.Corners.size(), -1);
     for (size_t c = 0; c < B.Corners.size(); ++c)

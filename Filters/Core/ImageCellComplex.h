@@ -37,7 +37,8 @@
 //   narrowed near the ends) and then simplified by Douglas-Peucker with SimplificationTolerance:
 //   straight where the line is straight within that tolerance, with as few vertices as that.
 // - Corner merging: corner nodes joined by a line and closer than MergeDistance become one node
-//   (the window-weighted mean); the lines joining them are dropped.
+//   (the window-weighted mean); the lines joining them are dropped, and so are the rings
+//   without corner narrower than MergeDistance (they surround a contact of a few voxel faces).
 // - Validity: the lines may meet only at their end nodes. Every pair of segments of different
 //   lines, and of non-adjacent segments of one line, is checked for a distance below
 //   ValidityDistance, except at a shared end node; what fails is returned in Violations.
@@ -73,7 +74,8 @@ struct ImageCellComplexParameters
   /// Douglas-Peucker tolerance: the largest distance of a smoothed point from the simplified
   /// line. Default 0.5 voxel; 0 keeps every window.
   double SimplificationTolerance = 0.5;
-  /// Corner nodes joined by a line and closer than this become one node. Default 0 (off).
+  /// Corner nodes joined by a line and closer than this become one node, and rings narrower
+  /// than this are dropped. Default 0 (off).
   double MergeDistance = 0.0;
   /// Lines closer than this anywhere but at a shared end node are a violation. Default 0.05.
   double ValidityDistance = 0.05;
@@ -140,7 +142,7 @@ struct ImageCellComplexStatistics
   int64_t DroppedComponents = 0; ///< sets of 3-label windows with no line (spurs)
   int64_t BranchNodes = 0;       ///< nodes added where the chains of one triple branch
   int64_t MergedCorners = 0;     ///< corner nodes removed by MergeDistance
-  int64_t DroppedLines = 0;      ///< lines removed by MergeDistance
+  int64_t DroppedLines = 0;      ///< lines and rings removed by MergeDistance
   int64_t RepairedLines = 0;     ///< lines shaped again with less smoothing to end a violation
   /// Over the junction lines: shortest length, shortest distance between the end nodes of a
   /// line, mean vertices per line, largest and mean deviation (voxels of smallest spacing).

@@ -366,31 +366,76 @@ TEST(ImageCellComplex, RingAroundACylinderIsClosedWithoutCorner)
 
 TEST(ImageCellComplex, ObliqueStaircaseBecomesOneStraightLine)
 {
-  // Three sectors around the line through (10, 10, 10) along (1, 1, 1): the junction is a voxel
-  // staircase whose windows have more than two 3-label faces in places.
-  const std::array<double, 3> o{ 10.0, 10.0, 10.0 }, dir{ 1.0, 1.0, 1.0 };
-  const auto image = Make<unsigned short>(22, 22, 22, [&](int64_t x, int64_t y, int64_t z) -> unsigned short {
-    // Coordinates in the plane orthogonal to dir: e1 = (1,-1,0)/sqrt2, e2 = (1,1,-2)/sqrt6.
-    const double dx = x - o[0], dy = y - o[1], dz = z - o[2];
-    const double a = (dx - dy) / std::sqrt(2.0), b = (dx + dy - 2 * dz) / std::sqrt(6.0);
-    const double angle = std::atan2(b, a) + M_PI; // 0 .. 2 pi
-    return static_cast<unsigned short>(2 + std::min(2, static_cast<int>(angle / (2 * M_PI / 3))));
+  // Three rippled sectors of 120 degrees around an oblique line: the junction is a staircase
+  // whose 3-label windows have more than two 3-label faces in places (small cycles and spurs).
+  const std::array<double, 3> o{ 12.3, 12.6, 12.1 };
+  const double n = std::sqrt(1.0 + 0.49 + 0.1225);
+  const std::array<double, 3> dir{ 1.0 / n, 0.7 / n, 0.35 / n };
+  // e1 = dir x z (normalised), e2 = dir x e1.
+  std::array<double, 3> e1{ dir[1], -dir[0], 0.0 };
+  const double m = std::hypot(e1[0], e1[1]);
+  e1 = { e1[0] / m, e1[1] / m, 0.0 };
+  const std::array<double, 3> e2{ dir[1] * e1[2] - dir[2] * e1[1], dir[2] * e1[0] - dir[0] * e1[2],
+    dir[0] * e1[1] - dir[1] * e1[0] };
+  const auto image = Make<unsigned short>(26, 26, 26, [&](int64_t x, int64_t y, int64_t z) -> unsigned short {
+    const double d[3] = { x - o[0], y - o[1], z - o[2] };
+    const double a = d[0] * e1[0] + d[1] * e1[1] + d[2] * e1[2];
+    const double b = d[0] * e2[0] + d[1] * e2[1] + d[2] * e2[2];
+    // A ripple of the walls makes the staircase irregular.
+    const double angle = std::atan2(b, a) + M_PI + 0.25 * std::sin(1.7 * x + 2.3 * y + 0.9 * z);
+    const int sector = static_cast<int>(std::fmod(angle + 2 * M_PI, 2 * M_PI) / (2 * M_PI / 3));
+    return static_cast<unsigned short>(2 + std::min(2, sector));
   });
-  ImageCellComplexParameters p = Unpadded();
-  const ImageCellComplex c = Extract(image, p);
+  const ImageCellComplex c = Extract(image, Unpadded());
   ExpectConsistent(c);
   const auto lines = Junctions(c);
   ASSERT_EQ(lines.size(), 1u);
   const ComplexLine& line = *lines[0];
-  EXPECT_LE(line.Points.size(), 4u);
-  // The true line passes through the corner of voxels (9.5..10.5): window centres are within
-  // about half a voxel of it; the smoothed line is within 0.6 voxel everywhere.
-  const std::array<double, 3> truth{ o[0] - 0.5, o[1] - 0.5, o[2] - 0.5 };
+  EXPECT_LE(line.Points.size(), 5u);
+  // Voxel labels are taken at voxel centres (integer indices): the true line passes through o.
   for (const auto& q : line.Points)
   {
-    EXPECT_LT(DistanceToAxisLine(q, truth, dir), 1.0);
+    EXPECT_LT(DistanceToAxisLine(q, o, dir), 1.0);
   }
-  EXPECT_GT(line.Length, 30.0);
+  EXPECT_GT(line.Length, 25.0);
+}
+
+TEST(ImageCellComplex, ContactOfOneVoxelFaceIsATinyRing)
+{
+  // One voxel of cell 4 pokes into cell 3 beside the straight junction of the three slabs, at
+  // (10, 8, 5), and touches cell 2 through one voxel face: the 4 windows around that face hold
+  // the 3 labels and close a ring of 4 windows. MergeDistance drops such rings with the short
+  // lines.
+  auto image = Make<unsigned short>(20, 20, 12, ThreeSlabs);
+  image.Values[10 + 20 * (8 + 20 * 5)] = 4;
+  const ImageCellComplex c = Extract(image, Unpadded());
+  ExpectConsistent(c);
+  const auto lines = Junctions(c);
+  ASSERT_EQ(lines.size(), 2u);
+  const ComplexLine* ring = lines[0]->Closed ? lines[0] : lines[1];
+  const ComplexLine* line = lines[0]->Closed ? lines[1] : lines[0];
+  ASSERT_TRUE(ring->Closed);
+  EXPECT_EQ(ring->Windows, 4);
+  EXPECT_EQ(ring->First, -1);
+  // Around the face x = 9.5 between voxels (9, 8, 5) and (10, 8, 5), centred on (9.5, 8, 5):
+  // too small to be smoothed, it keeps its 4 window centres.
+  EXPECT_EQ(ring->Points.size(), 5u);
+  for (const auto& q : ring->Points)
+  {
+    EXPECT_DOUBLE_EQ(q[0], 9.5);
+    EXPECT_DOUBLE_EQ(std::hypot(q[1] - 8.0, q[2] - 5.0), std::sqrt(0.5));
+  }
+  EXPECT_EQ(line->Windows, 9); // windows z = 1 .. 9 between the end nodes at z = 0 and 10
+  for (const auto& q : line->Points)
+  {
+    EXPECT_DOUBLE_EQ(q[0], 9.5);
+    EXPECT_DOUBLE_EQ(q[1], 9.5);
+  }
+  ImageCellComplexParameters p = Unpadded();
+  p.MergeDistance = 1.5;
+  const ImageCellComplex merged = Extract(image, p);
+  EXPECT_EQ(Junctions(merged).size(), 1u);
+  EXPECT_EQ(merged.Statistics.DroppedLines, 1);
 }
 
 TEST(ImageCellComplex, AnisotropicVoxelsAndOriginScaleTheGeometry)
