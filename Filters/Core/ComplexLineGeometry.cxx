@@ -237,7 +237,12 @@ void ShapeLine(ComplexLine& line, const std::vector<Point3>& centres,
   }
   if (line.Kind == ComplexLineKind::Junction)
   {
-    SmoothChain(chain, shape.HalfWidth, passes, line.Closed && line.First < 0);
+    // A loop through a corner keeps the corner fixed and, like a ring, is averaged over at
+    // most half of its length.
+    const int halfWidth = line.Closed && line.First >= 0
+      ? std::min<int>(shape.HalfWidth, static_cast<int>((chain.size() - 2) / 4))
+      : shape.HalfWidth;
+    SmoothChain(chain, halfWidth, passes, line.Closed && line.First < 0);
   }
   line.Points = SimplifyChain(chain, tolerance * shape.Unit, line.Closed);
   line.MaximumDeviation = line.MeanDeviation = line.Length = 0.0;
