@@ -1,6 +1,7 @@
 # Shared code: the topology of a tissue mesh (cells, interfaces, junctions, corners), without
 # VTK, the choice of a threaded vtkSMPTools backend, the parallel loops of the VTK-free code
-# (ParallelRange.h; ThreadedFor runs them on threads), and large work arrays kept for reuse.
+# (ParallelRange.h; ThreadedFor runs them on threads), large work arrays kept for reuse, the
+# label image view and the image's cell complex (corners and junction lines, see README.md).
 list(APPEND sources Core/TissueTopology.cxx Core/TissueMeshSMP.cxx Core/ThreadedFor.cxx
   Core/LargeVector.cxx Core/ImageCellComplex.cxx Core/ComplexLineGeometry.cxx)
 list(APPEND private_headers Core/TissueTopology.h Core/ScalarTypes.h Core/LabelVoxelCounts.h

@@ -34,6 +34,20 @@
  * that exist as 4-label windows elsewhere, and create no corner of their own (see
  * CornerWindows.h). Field data: `FourLabelWindows` and `ManyLabelWindows` (int64 counts).
  *
+ * Output port 2, the image's junction lines (Core/ImageCellComplex.h, converted by
+ * JunctionLinesPolyData.h): the corner nodes (one vertex cell each: clusters of 2x2x2 windows with
+ * 4 or more labels, and on the image box the ends of lines and creases) and the lines where
+ * exactly 3 labels meet, from corner node to corner node (or closed), smoothed out of the voxel
+ * staircase (JunctionSmoothing) and simplified (JunctionTolerance), as polylines. The image is
+ * read as if padded by one voxel of exterior, so walls reaching the border end in lines with the
+ * exterior, and the box's edges inside a cell are box creases. Cell arrays `JunctionLabels` (int64
+ * x3), `JunctionKind` (0 line, 1 box crease, 2 corner node), `LabelCount`, `OnImageBox`, `Closed`
+ * and `Deviation` (largest distance from the staircase, voxels); field array
+ * `JunctionViolations` (pairs of lines closer than 0.05 voxel away from their ends, with a
+ * warning). On sam-977cells: 5290 corner nodes, 10860 lines of 3.6 vertices on average.
+ * When the image has too many windows of 3+ labels (countless tiny cells) port 2 is empty, with
+ * a warning; ports 0 and 1 are complete.
+ *
  * An image holding one label only (or only exterior) is valid: the field is constant (1, or 2
  * for the exterior), its gradient 0, there is no corner, and a warning says so. Errors (no
  * output): no or non-integer or multi-component scalars, an empty extent, fewer than 2 voxels
@@ -41,7 +55,8 @@
  * Radius larger than the image along one of its axes.
  *
  * The work runs in parallel (vtkSMPTools, STDThread); the result is identical whatever the number
- * of threads. Memory: besides the outputs, one byte per voxel.
+ * of threads. Memory: besides the outputs, one byte per voxel, and about 100 bytes per window of
+ * 3 or more labels for the junction lines (25 MB on sam-977cells).
  */
 #ifndef LabelGradientFilter_h
 #define LabelGradientFilter_h

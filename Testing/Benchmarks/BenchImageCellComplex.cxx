@@ -286,7 +286,21 @@ void Bench(const std::string& file)
     Report(setting.Name, complex, seconds);
     if (&setting == &settings[2])
     {
-      std::printf("  default: %.1f x the yardstick\n", seconds / yardstick);
+      // The default again, 5 times: the machine is shared, so the least and the median count.
+      std::vector<double> times{ seconds }, scans{ complex.Statistics.TimeScan };
+      for (int repeat = 0; repeat < 4; ++repeat)
+      {
+        tissuemesh::ImageCellComplex again;
+        t0 = Now();
+        tissuemesh::ExtractImageCellComplex(view, p, again, error, callbacks);
+        times.push_back(Now() - t0);
+        scans.push_back(again.Statistics.TimeScan);
+      }
+      std::sort(times.begin(), times.end());
+      std::sort(scans.begin(), scans.end());
+      std::printf("  default, 5 runs: least %.3f s, median %.3f s (scan least %.3f s); median "
+                  "%.1f x the yardstick\n",
+        times[0], times[2], scans[0], times[2] / yardstick);
       for (size_t k = 0; k < complex.Violations.size() && k < 8; ++k)
       {
         const auto& v = complex.Violations[k];
