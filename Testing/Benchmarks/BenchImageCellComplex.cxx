@@ -12,6 +12,8 @@
 #include "ThreadedFor.h"
 
 #include "vtkImageData.h"
+
+#include <sys/resource.h>
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkUnsignedShortArray.h"
@@ -26,6 +28,16 @@
 namespace
 {
 using tissuemesh::bench::Now;
+
+// CPU seconds of this process (all threads): on a shared machine the wall time of a run depends
+// on the other processes, its CPU time much less.
+double CpuSeconds()
+{
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+    1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
 
 struct Setting
 {
@@ -287,20 +299,23 @@ void Bench(const std::string& file)
     if (&setting == &settings[2])
     {
       // The default again, 5 times: the machine is shared, so the least and the median count.
-      std::vector<double> times{ seconds }, scans{ complex.Statistics.TimeScan };
+      std::vector<double> times{ seconds }, scans{ complex.Statistics.TimeScan }, cpu;
       for (int repeat = 0; repeat < 4; ++repeat)
       {
         tissuemesh::ImageCellComplex again;
         t0 = Now();
+        const double c0 = CpuSeconds();
         tissuemesh::ExtractImageCellComplex(view, p, again, error, callbacks);
         times.push_back(Now() - t0);
+        cpu.push_back(CpuSeconds() - c0);
         scans.push_back(again.Statistics.TimeScan);
       }
+      std::sort(cpu.begin(), cpu.end());
       std::sort(times.begin(), times.end());
       std::sort(scans.begin(), scans.end());
       std::printf("  default, 5 runs: least %.3f s, median %.3f s (scan least %.3f s); median "
-                  "%.1f x the yardstick\n",
-        times[0], times[2], scans[0], times[2] / yardstick);
+                  "%.1f x the yardstick; CPU time of a run (all threads) least %.3f s, median %.3f s\n",
+        times[0], times[2], scans[0], times[2] / yardstick, cpu[0], cpu[cpu.size() / 2]);
       for (size_t k = 0; k < complex.Violations.size() && k < 8; ++k)
       {
         const auto& v = complex.Violations[k];
