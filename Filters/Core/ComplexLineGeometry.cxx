@@ -201,6 +201,91 @@ double SegmentDistance(const Point3& p0, const Point3& p1, const Point3& q0, con
   return Distance(onP, onQ);
 }
 
+bool FitCornerToLines(const std::vector<std::vector<Point3>>& pieces, int use, double maximumShift, Point3& corner)
+{
+  // Sum over the lines of (I - d d^T) x = (I - d d^T) c: x is the point nearest to them all.
+  double m[3][3] = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } }, r[3] = { 0, 0, 0 };
+  int lines = 0;
+  for (const std::vector<Point3>& piece : pieces)
+  {
+    const size_t n = std::min(piece.size(), static_cast<size_t>(use));
+    if (n < 3)
+    {
+      continue;
+    }
+    Point3 c{ 0, 0, 0 };
+    for (size_t i = 0; i < n; ++i)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        c[a] += piece[i][a] / static_cast<double>(n);
+      }
+    }
+    // Direction: from the mean of the first half to the mean of the second (robust on staircases).
+    Point3 d{ 0, 0, 0 };
+    for (size_t i = 0; i < n; ++i)
+    {
+      const double w = i < n / 2 ? -1.0 : (2 * i + 1 == n ? 0.0 : 1.0);
+      for (int a = 0; a < 3; ++a)
+      {
+        d[a] += w * piece[i][a];
+      }
+    }
+    const double len = std::sqrt(Dot(d, d));
+    if (!(len > 0.0))
+    {
+      continue;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      d[a] /= len;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int b = 0; b < 3; ++b)
+      {
+        const double p = (a == b ? 1.0 : 0.0) - d[a] * d[b];
+        m[a][b] += p;
+        r[a] += p * c[b];
+      }
+    }
+    ++lines;
+  }
+  if (lines < 3)
+  {
+    return false;
+  }
+  const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+    m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  // det is the product of the eigenvalues of m (each at most `lines`): nearly parallel lines
+  // leave one near 0.
+  if (!(std::fabs(det) > 0.05 * lines * lines))
+  {
+    return false;
+  }
+  Point3 x;
+  for (int k = 0; k < 3; ++k)
+  {
+    double mk[3][3];
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int b = 0; b < 3; ++b)
+      {
+        mk[a][b] = b == k ? r[a] : m[a][b];
+      }
+    }
+    x[k] = (mk[0][0] * (mk[1][1] * mk[2][2] - mk[1][2] * mk[2][1]) -
+             mk[0][1] * (mk[1][0] * mk[2][2] - mk[1][2] * mk[2][0]) +
+             mk[0][2] * (mk[1][0] * mk[2][1] - mk[1][1] * mk[2][0])) / det;
+  }
+  if (!(Distance(x, corner) <= maximumShift))
+  {
+    return false;
+  }
+  corner = x;
+  return true;
+}
+
 void ShapeLine(ComplexLine& line, const std::vector<Point3>& centres,
   const std::vector<ComplexCorner>& corners, const LineShape& shape, int level)
 {

@@ -48,6 +48,12 @@ struct LineShape
   double Unit;
 };
 
+/// The point nearest, in least squares, to the straight lines fitted to the first window centres
+/// of each line leaving a corner (`pieces`, each ordered from the corner outwards, at least 3
+/// centres used per piece, at most `use`). False (and `corner` unchanged) with fewer than 3
+/// pieces, nearly parallel lines, or a point farther than `maximumShift` from `corner`.
+bool FitCornerToLines(const std::vector<std::vector<Point3>>& pieces, int use, double maximumShift, Point3& corner);
+
 /// Repair levels of ShapeLine: 1 halves the tolerance, 2 quarters it with one smoothing pass,
 /// 3 (the last) keeps the staircase itself.
 constexpr int MaximumRepairLevel = 3;

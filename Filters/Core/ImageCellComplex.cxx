@@ -4,6 +4,7 @@
 #include "ComplexLineGeometry.h"
 #include "ComplexLineTracing.h"
 #include "ComplexWindows.h"
+#include "CornerWallFit.h"
 
 #include <algorithm>
 #include <chrono>
@@ -440,6 +441,61 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
     {
       c = physical(c);
     }
+  }
+
+  // Corner nodes of 4 or more labels inside the image: moved to where their lines, extended,
+  // meet (the mean window centre lies about 0.4 voxel off).
+  if (p.RefineCorners)
+  {
+    std::vector<std::vector<std::vector<Point3>>> pieces(B.Corners.size());
+    for (size_t l = 0; l < B.Lines.size(); ++l)
+    {
+      const RawLine& line = B.Lines[l];
+      if (line.Kind != ComplexLineKind::Junction)
+      {
+        continue;
+      }
+      if (line.First >= 0)
+      {
+        pieces[line.First].emplace_back(line.Centres.begin(), line.Centres.end());
+      }
+      if (line.Last >= 0)
+      {
+        pieces[line.Last].emplace_back(line.Centres.rbegin(), line.Centres.rend());
+      }
+    }
+    // 4 labels: the walls between them (as LabelGradientFilter's image corners); 5 or more:
+    // the lines, extended.
+    std::vector<uint8_t> refined(B.Corners.size(), 0);
+    parallelFor(static_cast<int64_t>(B.Corners.size()), [&](int64_t first, int64_t last) {
+      for (int64_t c = first; c < last; ++c)
+      {
+        ComplexCorner& corner = B.Corners[c];
+        if (corner.OnImageBox || corner.Labels.size() < 4)
+        {
+          continue;
+        }
+        if (corner.Labels.size() == 4)
+        {
+          std::array<double, 3> index;
+          for (int a = 0; a < 3; ++a)
+          {
+            index[a] = (corner.Position[a] - p.Origin[a]) / p.Spacing[a];
+          }
+          const std::array<int64_t, 4> labels{ corner.Labels[0], corner.Labels[1], corner.Labels[2], corner.Labels[3] };
+          refined[c] = FitCornerToWalls(image, labels, index);
+          for (int a = 0; a < 3; ++a)
+          {
+            corner.Position[a] = p.Origin[a] + p.Spacing[a] * index[a];
+          }
+        }
+        else
+        {
+          refined[c] = FitCornerToLines(pieces[c], 10, 1.5 * unit, corner.Position);
+        }
+      }
+    });
+    stats.RefinedCorners = std::count(refined.begin(), refined.end(), 1);
   }
 
   // 6. Merging corner nodes joined by a short line.

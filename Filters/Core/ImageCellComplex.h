@@ -8,7 +8,8 @@
 // (0 and Background) counts as one label, written as Background.
 // - A corner node is a connected cluster (26-neighbourhood) of node windows: windows holding 4 or
 //   more labels, and on the image box also the windows where a line or a box crease must end (see
-//   below). Its position is the mean of its window centres.
+//   below). Its position is the mean of its window centres, refined (RefineCorners) inside the
+//   image.
 // - A junction line is a chain of dual edges whose square holds exactly 3 labels, the same 3 all
 //   along, running from corner node to corner node through windows holding exactly those 3
 //   labels; a line with no corner closes on itself (Closed).
@@ -74,6 +75,11 @@ struct ImageCellComplexParameters
   /// Douglas-Peucker tolerance: the largest distance of a smoothed point from the simplified
   /// line. Default 0.5 voxel; 0 keeps every window.
   double SimplificationTolerance = 0.5;
+  /// Move each corner node of 4 or more labels inside the image from its mean window centre:
+  /// with 4 labels to where the walls between them meet (CornerWallFit.h, as LabelGradientFilter's
+  /// image corners), with more to the point nearest to its lines, each fitted to its first 10
+  /// windows; at most 1.5 voxels. Default true.
+  bool RefineCorners = true;
   /// Corner nodes joined by a line and closer than this become one node, and rings narrower
   /// than this are dropped. Default 0 (off).
   double MergeDistance = 0.0;
@@ -144,6 +150,7 @@ struct ImageCellComplexStatistics
   int64_t MergedCorners = 0;     ///< corner nodes removed by MergeDistance
   int64_t DroppedLines = 0;      ///< lines and rings removed by MergeDistance
   int64_t RepairedLines = 0;     ///< lines shaped again with less smoothing to end a violation
+  int64_t RefinedCorners = 0;    ///< corner nodes moved by RefineCorners
   /// Over the junction lines: shortest length, shortest distance between the end nodes of a
   /// line, mean vertices per line, largest and mean deviation (voxels of smallest spacing).
   double ShortestLine = 0.0;

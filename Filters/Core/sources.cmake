@@ -4,8 +4,8 @@
 # label image view and the image's cell complex (corners and junction lines, see README.md).
 list(APPEND sources Core/TissueTopology.cxx Core/TissueMeshSMP.cxx Core/ThreadedFor.cxx
   Core/LargeVector.cxx Core/ImageCellComplex.cxx Core/ComplexWindows.cxx Core/ComplexLineTracing.cxx
-  Core/ComplexLineGeometry.cxx)
+  Core/ComplexLineGeometry.cxx Core/CornerWallFit.cxx)
 list(APPEND private_headers Core/TissueTopology.h Core/ScalarTypes.h Core/LabelVoxelCounts.h
   Core/LabelImageView.h Core/ImageCellComplex.h Core/ComplexWindows.h
-  Core/ComplexLineTracing.h Core/ComplexLineGeometry.h Core/LargeVector.h Core/ParallelRange.h Core/ThreadedFor.h)
+  Core/ComplexLineTracing.h Core/ComplexLineGeometry.h Core/CornerWallFit.h Core/LargeVector.h Core/ParallelRange.h Core/ThreadedFor.h)
 list(APPEND headers Core/TissueMeshSMP.h)

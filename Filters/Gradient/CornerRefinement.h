@@ -13,7 +13,8 @@
 // within MaximumShift voxels of the window estimate; otherwise the estimate is kept.
 // On SyntheticTissueSource tissues (exact Voronoi corners) this brings the mean distance to the
 // true corner from 0.53 to 0.17 voxel (0.63 to 0.21 with 0.5 x 0.5 x 1 voxels); curved walls (the
-// tissue surface) and very short junctions keep a few corners beyond half a voxel.
+// tissue surface) and very short junctions keep a few corners beyond half a voxel. The fit itself
+// is Core's FitCornerToWalls (CornerWallFit.h), shared with the image cell complex.
 #ifndef CornerRefinement_h
 #define CornerRefinement_h
 

@@ -6,6 +6,8 @@
 // line, deviation from the staircase, shortest lines and corner distances, violations, for a few
 // settings of the simplification tolerance and of the corner merge distance.
 // usage: BenchImageCellComplex [image.mha ...]   (default: sam-crop-114cells.mha sam-977cells.mha)
+#include "CornerRefinement.h"
+#include "CornerWindows.h"
 #include "ImageCellComplex.h"
 #include "Measure.h"
 #include "SyntheticTissue.h"
@@ -172,12 +174,47 @@ void BenchAccuracy()
     { "smooth 3x3, tol 0.5", 3, 3, 0.5, 0.0 },
     { "smooth 4x4, tol 0.5", 4, 4, 0.5, 0.0 },
   };
-  for (const Setting& setting : settings)
+  std::map<std::array<int64_t, 4>, std::array<double, 3>> exactCorners;
+  for (const auto& corner : tissue.Corners)
   {
+    exactCorners[corner.Labels] = corner.Position;
+  }
+  {
+    // For comparison: the image corners of LabelGradientFilter port 1 (window means per label
+    // tuple, then walls fitted by CornerRefinement).
+    tissuemesh::gradient::CornerResult corners = tissuemesh::gradient::FindImageCorners(view);
+    double plain = 0.0, refined = 0.0;
+    long matched = 0;
+    std::vector<tissuemesh::gradient::Corner> moved = corners.Corners;
+    tissuemesh::gradient::RefineCorners(view, moved, 0, moved.size());
+    for (size_t k = 0; k < corners.Corners.size(); ++k)
+    {
+      auto it = exactCorners.find(corners.Corners[k].Labels);
+      if (it == exactCorners.end() || it->second[0] < 0)
+      {
+        continue;
+      }
+      plain += SegmentDistance(corners.Corners[k].Index, it->second, it->second);
+      refined += SegmentDistance(moved[k].Index, it->second, it->second);
+      ++matched;
+    }
+    std::printf("  port 1 corners (CornerWindows): %ld matched, %.3f from the exact ones; with "
+                "CornerRefinement %.3f\n",
+      matched, matched ? plain / matched : 0.0, matched ? refined / matched : 0.0);
+  }
+  for (int refine = 0; refine < 2; ++refine)
+  {
+    for (const Setting& setting : settings)
+    {
+      if (refine && &setting != &settings[4])
+      {
+        continue;
+      }
     tissuemesh::ImageCellComplexParameters p;
     p.SmoothingHalfWidth = setting.HalfWidth;
     p.SmoothingPasses = setting.Passes;
     p.SimplificationTolerance = setting.Tolerance;
+    p.RefineCorners = refine == 1;
     tissuemesh::ImageCellComplex complex;
     if (!tissuemesh::ExtractImageCellComplex(view, p, complex, error))
     {
@@ -223,11 +260,31 @@ void BenchAccuracy()
         along += piece;
       }
     }
-    std::printf("  %-22s %ld lines, %.2f vertices/line | distance mean %.3f (away from the ends "
-                "%.3f), max %.2f | violations %zu, repaired %ld\n",
-      setting.Name, lines, lines ? static_cast<double>(vertices) / lines : 0.0,
-      samples ? sum / samples : 0.0, innerSamples ? inner / innerSamples : 0.0, worst,
-      complex.Violations.size(), static_cast<long>(complex.Statistics.RepairedLines));
+    // Interior corner nodes of exactly 4 labels against the exact corner of those labels.
+    double cornerSum = 0.0;
+    long cornersMatched = 0;
+    for (const auto& corner : complex.Corners)
+    {
+      if (corner.Labels.size() != 4 || corner.OnImageBox)
+      {
+        continue;
+      }
+      auto it = exactCorners.find({ corner.Labels[0], corner.Labels[1], corner.Labels[2], corner.Labels[3] });
+      if (it != exactCorners.end())
+      {
+        cornerSum += SegmentDistance(corner.Position, it->second, it->second);
+        ++cornersMatched;
+      }
+    }
+    std::printf("  %-22s %s %ld lines, %.2f vertices/line | distance mean %.3f (away from the ends "
+                "%.3f), max %.2f | violations %zu, repaired %ld | %ld corners, %.3f from the exact "
+                "ones\n",
+      setting.Name, refine ? "refined corners" : "mean corners   ", lines,
+      lines ? static_cast<double>(vertices) / lines : 0.0, samples ? sum / samples : 0.0,
+      innerSamples ? inner / innerSamples : 0.0, worst, complex.Violations.size(),
+      static_cast<long>(complex.Statistics.RepairedLines), cornersMatched,
+      cornersMatched ? cornerSum / cornersMatched : 0.0);
+    }
   }
 }
 
