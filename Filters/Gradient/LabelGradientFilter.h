@@ -44,7 +44,7 @@
  * x3), `JunctionKind` (0 line, 1 box crease, 2 corner node), `LabelCount`, `OnImageBox`, `Closed`
  * and `Deviation` (largest distance from the staircase, voxels); field array
  * `JunctionViolations` (pairs of lines closer than 0.05 voxel away from their ends, with a
- * warning). On sam-977cells: 5290 corner nodes, 10860 lines of 3.6 vertices on average.
+ * warning). On sam-977cells: 5290 corner nodes, 10860 lines of 3.5 vertices on average.
  * When the image has too many windows of 3+ labels (countless tiny cells) port 2 is empty, with
  * a warning; ports 0 and 1 are complete.
  *

@@ -109,7 +109,7 @@
         <Documentation>
           How far (in voxels of the smallest voxel size) a simplified junction line may stray
           from the smoothed one: a line is straight where it is straight within this distance,
-          and keeps only the vertices needed elsewhere (about 3.6 per line on a meristem with
+          and keeps only the vertices needed elsewhere (about 3.5 per line on a meristem with
           0.5). 0 keeps one vertex per voxel block.
         </Documentation>
       </DoubleVectorProperty>

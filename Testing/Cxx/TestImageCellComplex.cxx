@@ -6,6 +6,7 @@
 // merging, and the real crop (validity, labels of lines against their corners).
 #include "CornerWindows.h"
 #include "ImageCellComplex.h"
+#include "SyntheticTissue.h"
 #include "TissueMeshTesting.h"
 
 #include "vtkImageData.h"
@@ -15,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <map>
 #include <random>
 #include <set>
 #include <vector>
@@ -675,4 +677,53 @@ TEST(ImageCellComplex, RealCropIsValidAndHoldsEveryImageCorner)
   {
     EXPECT_TRUE(line->Closed || line->First != line->Last);
   }
+}
+
+TEST(ImageCellComplex, RefinedCornersLieNearTheExactVoronoiCorners)
+{
+  // Synthetic Voronoi tissue with exact corners: the wall fit brings the interior corner nodes
+  // of 4 labels from about half a voxel to about 0.15 voxel of the truth.
+  tissuemesh::SyntheticTissue tissue;
+  tissuemesh::SyntheticTissueParameters parameters;
+  parameters.NumberOfCells = 80;
+  std::string error;
+  ASSERT_TRUE(tissue.Generate(parameters, error)) << error;
+  std::map<std::array<int64_t, 4>, std::array<double, 3>> exact;
+  for (const auto& corner : tissue.Corners)
+  {
+    exact[corner.Labels] = corner.Position;
+  }
+  const auto& d = tissue.Dimensions;
+  const LabelImageView<unsigned short> view{ tissue.Image.data(), { d[0], d[1], d[2] }, 1 };
+  double mean[2] = { 0.0, 0.0 };
+  for (int refine = 0; refine < 2; ++refine)
+  {
+    ImageCellComplexParameters p;
+    p.RefineCorners = refine == 1;
+    ImageCellComplex c;
+    ASSERT_TRUE(ExtractImageCellComplex(view, p, c, error)) << error;
+    ExpectConsistent(c);
+    int matched = 0;
+    for (const auto& corner : c.Corners)
+    {
+      if (corner.Labels.size() != 4 || corner.OnImageBox)
+      {
+        continue;
+      }
+      auto it = exact.find({ corner.Labels[0], corner.Labels[1], corner.Labels[2], corner.Labels[3] });
+      if (it != exact.end())
+      {
+        mean[refine] += std::hypot(corner.Position[0] - it->second[0], corner.Position[1] - it->second[1],
+          corner.Position[2] - it->second[2]);
+        ++matched;
+      }
+    }
+    ASSERT_GT(matched, 100);
+    mean[refine] /= matched;
+    EXPECT_EQ(c.Statistics.RefinedCorners > 0, refine == 1);
+  }
+  std::cout << "corner nodes from the exact corners: " << mean[0] << " voxel as window means, "
+            << mean[1] << " refined\n";
+  EXPECT_GT(mean[0], 0.4);
+  EXPECT_LT(mean[1], 0.25);
 }
