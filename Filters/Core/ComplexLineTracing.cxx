@@ -87,7 +87,6 @@ ComponentLines TraceComponent(
       auto walk = [&](int64_t fromCorner, int64_t w) {
         RawLine line = newLine(w);
         line.First = fromCorner;
-        line.FirstKey = windows[w].Key;
         while (true)
         {
           auto b = branchCorner.find(w);
@@ -124,7 +123,6 @@ ComponentLines TraceComponent(
           RawLine line = newLine(b.first);
           line.First = b.second;
           line.Last = -up - 2;
-          line.FirstKey = windows[b.first].Key;
           result.Lines.push_back(line);
         }
       }
@@ -186,7 +184,6 @@ ComponentLines TraceComponent(
           {
             chain.pop_back(); // the start window is both ends: once here, repeated as the end
           }
-          line.FirstKey = windows[chain[0]].Key;
           for (const int64_t w : chain)
           {
             addWindow(line, w);

@@ -165,7 +165,6 @@ struct RawLine
   bool Closed = false;
   bool OnImageBox = true;
   std::vector<std::array<double, 3>> Centres;
-  int64_t FirstKey = 0;
 };
 
 /// Labels of the windows along each of the 12 box edges; node windows of 2 labels (box corners in

@@ -36,8 +36,7 @@ struct Builder
   std::vector<NodeWindow> Nodes;       // sorted by key
   std::vector<int64_t> NodeOfWindow;   // index in Nodes, or -1
   std::vector<int64_t> ClusterOfNode;  // corner index of each node window
-  std::vector<ComplexCorner> Corners;  // positions in voxel index coordinates until the end
-  std::vector<double> CornerSums;      // window counts (for merging)
+  std::vector<ComplexCorner> Corners;  // in voxel index coordinates, then physical ones
   std::vector<RawLine> Lines;
   ImageCellComplexStatistics& Stats;
   std::vector<int64_t> WindowRows, NodeRows;
@@ -183,7 +182,7 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   stats.TimeScan = Seconds(start);
   start = Clock::now();
 
-  Builder B{ g, p, windows, {}, {}, {}, {}, {}, {}, stats, {}, {} };
+  Builder B{ g, p, windows, {}, {}, {}, {}, {}, stats, {}, {} };
   B.WindowRows = RowStarts(windows, g.W[1] * g.W[2], g.W[0]);
   const int64_t nw = static_cast<int64_t>(windows.size());
   const int64_t exterior = image.Background;
@@ -417,7 +416,6 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
     {
       line.Centres.push_back(Builder::Centre(w[0], w[1], w[2]));
     }
-    line.FirstKey = g.Key(run.Start[0], run.Start[1], run.Start[2]);
     B.Lines.push_back(line);
   }
   progress(0.75, "Image cell complex: lines");
