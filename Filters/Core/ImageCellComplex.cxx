@@ -103,6 +103,329 @@ std::string ValidateImageCellComplexParameters(const ImageCellComplexParameters&
 
 namespace
 {
+/// Corner nodes: the 26-connected clusters of node windows, at their mean window centre (voxel
+/// index coordinates), with the union of their labels.
+void ClusterCornerNodes(Builder& B)
+{
+  const int64_t nn = static_cast<int64_t>(B.Nodes.size());
+  UnionFind clusters(static_cast<size_t>(nn));
+  for (int64_t k = 0; k < nn; ++k)
+  {
+    const NodeWindow& w = B.Nodes[k];
+    for (int dz = 0; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+        {
+          if (dz == 0 && (dy < 0 || (dy == 0 && dx <= 0)))
+          {
+            continue;
+          }
+          const int64_t j = B.FindNode(w.X + dx, w.Y + dy, w.Z + dz);
+          if (j >= 0)
+          {
+            clusters.Join(k, j);
+          }
+        }
+  }
+  std::vector<int64_t> corner(static_cast<size_t>(nn), -1);
+  B.ClusterOfNode.assign(static_cast<size_t>(nn), -1);
+  for (int64_t k = 0; k < nn; ++k)
+  {
+    const int64_t root = clusters.Find(k);
+    if (corner[root] < 0)
+    {
+      corner[root] = static_cast<int64_t>(B.Corners.size());
+      B.Corners.emplace_back();
+    }
+    const int64_t c = corner[root];
+    B.ClusterOfNode[k] = c;
+    ComplexCorner& cc = B.Corners[c];
+    const auto centre = Builder::Centre(B.Nodes[k].X, B.Nodes[k].Y, B.Nodes[k].Z);
+    for (int a = 0; a < 3; ++a)
+    {
+      cc.Position[a] += centre[a];
+    }
+    ++cc.Windows;
+    cc.Labels.insert(cc.Labels.end(), B.Nodes[k].Labels.begin(), B.Nodes[k].Labels.end());
+    cc.OnImageBox = cc.OnImageBox || B.Nodes[k].Box != 0;
+  }
+  for (ComplexCorner& cc : B.Corners)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      cc.Position[a] /= static_cast<double>(cc.Windows);
+    }
+    std::sort(cc.Labels.begin(), cc.Labels.end());
+    cc.Labels.erase(std::unique(cc.Labels.begin(), cc.Labels.end()), cc.Labels.end());
+  }
+}
+
+/// The box creases as lines between the corner nodes that hold their end windows.
+void AddCreaseLines(Builder& B, const std::vector<CreaseRun>& creases, int64_t exterior)
+{
+  for (const CreaseRun& run : creases)
+  {
+    const int64_t s = B.FindNode(run.Start[0], run.Start[1], run.Start[2]);
+    const int64_t e = B.FindNode(run.End[0], run.End[1], run.End[2]);
+    if (s < 0 || e < 0)
+    {
+      continue;
+    }
+    RawLine line;
+    line.Kind = ComplexLineKind::BoxCrease;
+    line.Labels = { std::min(exterior, run.Cell), std::max(exterior, run.Cell), std::max(exterior, run.Cell) };
+    line.First = B.ClusterOfNode[s];
+    line.Last = B.ClusterOfNode[e];
+    if (line.First == line.Last)
+    {
+      continue; // a crease inside one corner node
+    }
+    for (const auto& w : run.Windows)
+    {
+      line.Centres.push_back(Builder::Centre(w[0], w[1], w[2]));
+    }
+    B.Lines.push_back(line);
+  }
+}
+
+/// Corner positions and window centres from voxel index to physical coordinates.
+void ToPhysical(Builder& B, const ImageCellComplexParameters& p)
+{
+  auto physical = [&](const std::array<double, 3>& index) {
+    return std::array<double, 3>{ p.Origin[0] + p.Spacing[0] * index[0],
+      p.Origin[1] + p.Spacing[1] * index[1], p.Origin[2] + p.Spacing[2] * index[2] };
+  };
+  for (ComplexCorner& cc : B.Corners)
+  {
+    cc.Position = physical(cc.Position);
+  }
+  for (RawLine& line : B.Lines)
+  {
+    for (auto& c : line.Centres)
+    {
+      c = physical(c);
+    }
+  }
+}
+
+/// Corner nodes of 4 or more labels inside the image: moved to where their lines, extended,
+/// meet (the mean window centre lies about 0.4 voxel off).
+template <typename T>
+int64_t RefineCornerNodes(Builder& B, const LabelImageView<T>& image,
+  const ImageCellComplexParameters& p, const ParallelFor& parallelFor, double unit)
+{
+  std::vector<std::vector<std::vector<Point3>>> pieces(B.Corners.size());
+  for (size_t l = 0; l < B.Lines.size(); ++l)
+  {
+    const RawLine& line = B.Lines[l];
+    if (line.Kind != ComplexLineKind::Junction)
+    {
+      continue;
+    }
+    if (line.First >= 0)
+    {
+      pieces[line.First].emplace_back(line.Centres.begin(), line.Centres.end());
+    }
+    if (line.Last >= 0)
+    {
+      pieces[line.Last].emplace_back(line.Centres.rbegin(), line.Centres.rend());
+    }
+  }
+  // 4 labels: the walls between them (as LabelGradientFilter's image corners); 5 or more:
+  // the lines, extended.
+  std::vector<uint8_t> refined(B.Corners.size(), 0);
+  parallelFor(static_cast<int64_t>(B.Corners.size()), [&](int64_t first, int64_t last) {
+    for (int64_t c = first; c < last; ++c)
+    {
+      ComplexCorner& corner = B.Corners[c];
+      if (corner.OnImageBox || corner.Labels.size() < 4)
+      {
+        continue;
+      }
+      if (corner.Labels.size() == 4)
+      {
+        std::array<double, 3> index;
+        for (int a = 0; a < 3; ++a)
+        {
+          index[a] = (corner.Position[a] - p.Origin[a]) / p.Spacing[a];
+        }
+        const std::array<int64_t, 4> labels{ corner.Labels[0], corner.Labels[1], corner.Labels[2], corner.Labels[3] };
+        refined[c] = FitCornerToWalls(image, labels, index);
+        for (int a = 0; a < 3; ++a)
+        {
+          corner.Position[a] = p.Origin[a] + p.Spacing[a] * index[a];
+        }
+      }
+      else
+      {
+        refined[c] = FitCornerToLines(pieces[c], 10, 1.5 * unit, corner.Position);
+      }
+    }
+  });
+  return std::count(refined.begin(), refined.end(), 1);
+}
+
+/// Corner nodes joined by a line and closer than `distance` (physical) become one node and the
+/// line is dropped (dropLine); rings narrower than it are dropped. newIndex: old corner -> new.
+void MergeCornerNodes(Builder& B, double distance, std::vector<int64_t>& newIndex,
+  std::vector<uint8_t>& dropLine, ImageCellComplexStatistics& stats)
+{
+  UnionFind merge(B.Corners.size());
+  for (size_t l = 0; l < B.Lines.size(); ++l)
+  {
+    const RawLine& line = B.Lines[l];
+    if (line.First >= 0 && line.Last >= 0 && line.First != line.Last)
+    {
+      const auto& a = B.Corners[line.First].Position;
+      const auto& b = B.Corners[line.Last].Position;
+      const double d = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+        (a[2] - b[2]) * (a[2] - b[2]));
+      if (d < distance)
+      {
+        merge.Join(line.First, line.Last);
+        dropLine[l] = 1;
+        ++stats.DroppedLines;
+      }
+    }
+  }
+  // Rings narrower than the distance surround a contact too small to mesh: dropped too.
+  for (size_t l = 0; l < B.Lines.size(); ++l)
+  {
+    const RawLine& line = B.Lines[l];
+    if (line.First >= 0 || dropLine[l])
+    {
+      continue;
+    }
+    double wide = 0.0;
+    for (const auto& a : line.Centres)
+    {
+      for (const auto& b : line.Centres)
+      {
+        wide = std::max(wide, (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+      }
+      if (wide >= distance * distance)
+      {
+        break;
+      }
+    }
+    if (wide < distance * distance)
+    {
+      dropLine[l] = 1;
+      ++stats.DroppedLines;
+    }
+  }
+  std::vector<ComplexCorner> merged;
+  std::vector<int64_t> slot(B.Corners.size(), -1);
+  for (size_t c = 0; c < B.Corners.size(); ++c)
+  {
+    const int64_t root = merge.Find(static_cast<int64_t>(c));
+    if (slot[root] < 0)
+    {
+      slot[root] = static_cast<int64_t>(merged.size());
+      merged.emplace_back();
+      merged.back().Position = { 0.0, 0.0, 0.0 };
+    }
+    ComplexCorner& m = merged[slot[root]];
+    const ComplexCorner& o = B.Corners[c];
+    for (int a = 0; a < 3; ++a)
+    {
+      m.Position[a] += o.Position[a] * static_cast<double>(o.Windows);
+    }
+    m.Windows += o.Windows;
+    m.Labels.insert(m.Labels.end(), o.Labels.begin(), o.Labels.end());
+    m.OnImageBox = m.OnImageBox || o.OnImageBox;
+    newIndex[c] = slot[root];
+  }
+  for (ComplexCorner& m : merged)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      m.Position[a] /= static_cast<double>(m.Windows);
+    }
+    std::sort(m.Labels.begin(), m.Labels.end());
+    m.Labels.erase(std::unique(m.Labels.begin(), m.Labels.end()), m.Labels.end());
+  }
+  stats.MergedCorners = static_cast<int64_t>(B.Corners.size() - merged.size());
+  B.Corners.swap(merged);
+}
+
+/// The violations of the lines; lines in one are shaped again at the next repair level, until
+/// none is left or the staircase is reached. Returns how many lines were reshaped.
+int64_t CheckAndRepair(ImageCellComplex& out, const std::vector<std::vector<Point3>>& chains,
+  const LineShape& shape, double distance)
+{
+  std::vector<ComplexLine>& lines = out.Lines;
+  out.Violations = FindLineViolations(lines, distance, shape.Unit);
+  std::vector<int> level(lines.size(), 0);
+  for (int round = 1; round <= MaximumRepairLevel && !out.Violations.empty(); ++round)
+  {
+    std::vector<uint8_t> changed(lines.size(), 0);
+    for (const ComplexViolation& v : out.Violations)
+    {
+      for (const int64_t l : { v.LineA, v.LineB })
+      {
+        if (!changed[l] && level[l] < MaximumRepairLevel)
+        {
+          changed[l] = 1;
+          ShapeLine(lines[l], chains[l], out.Corners, shape, ++level[l]);
+        }
+      }
+    }
+    if (std::find(changed.begin(), changed.end(), 1) == changed.end())
+    {
+      break;
+    }
+    out.Violations = FindLineViolations(lines, distance, shape.Unit, &changed);
+  }
+  return static_cast<int64_t>(lines.size() - std::count(level.begin(), level.end(), 0));
+}
+
+/// The statistics over the junction lines, and the warning when there is none.
+void Summarise(ImageCellComplex& out, double unit)
+{
+  ImageCellComplexStatistics& stats = out.Statistics;
+  int64_t junctions = 0, vertices = 0, deviationCount = 0;
+  double deviationSum = 0.0;
+  stats.ShortestLine = stats.ShortestCornerDistance = HUGE_VAL;
+  for (const ComplexLine& line : out.Lines)
+  {
+    if (line.Kind != ComplexLineKind::Junction)
+    {
+      continue;
+    }
+    ++junctions;
+    vertices += static_cast<int64_t>(line.Points.size());
+    stats.ShortestLine = std::min(stats.ShortestLine, line.Length);
+    stats.MaximumDeviation = std::max(stats.MaximumDeviation, line.MaximumDeviation);
+    deviationSum += line.MeanDeviation * static_cast<double>(line.Windows);
+    deviationCount += line.Windows;
+    if (line.First >= 0 && line.Last >= 0 && line.First != line.Last)
+    {
+      const auto& a = out.Corners[line.First].Position;
+      const auto& b = out.Corners[line.Last].Position;
+      stats.ShortestCornerDistance = std::min(stats.ShortestCornerDistance,
+        std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])) / unit);
+    }
+  }
+  if (stats.ShortestLine == HUGE_VAL)
+  {
+    stats.ShortestLine = 0.0;
+  }
+  if (stats.ShortestCornerDistance == HUGE_VAL)
+  {
+    stats.ShortestCornerDistance = 0.0;
+  }
+  stats.MeanVerticesPerLine = junctions ? static_cast<double>(vertices) / static_cast<double>(junctions) : 0.0;
+  stats.MeanDeviation = deviationCount ? deviationSum / static_cast<double>(deviationCount) : 0.0;
+  if (junctions == 0)
+  {
+    out.Warnings.push_back(stats.MixedWindows == 0
+        ? "The label image holds a single label (the exterior counted as one): it has no junction line."
+        : "No three labels meet anywhere in the label image (the exterior counted as one): it has no "
+          "junction line.");
+  }
+}
+
 template <typename T>
 bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p,
   ImageCellComplex& out, std::string& error, const ImageCellComplexCallbacks& callbacks)
@@ -251,58 +574,7 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   }
 
   // 3. Corner nodes: clusters of node windows (26-neighbourhood).
-  {
-    UnionFind clusters(static_cast<size_t>(nn));
-    for (int64_t k = 0; k < nn; ++k)
-    {
-      const NodeWindow& w = B.Nodes[k];
-      for (int dz = 0; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx)
-          {
-            if (dz == 0 && (dy < 0 || (dy == 0 && dx <= 0)))
-            {
-              continue;
-            }
-            const int64_t j = B.FindNode(w.X + dx, w.Y + dy, w.Z + dz);
-            if (j >= 0)
-            {
-              clusters.Join(k, j);
-            }
-          }
-    }
-    std::vector<int64_t> corner(static_cast<size_t>(nn), -1);
-    B.ClusterOfNode.assign(static_cast<size_t>(nn), -1);
-    for (int64_t k = 0; k < nn; ++k)
-    {
-      const int64_t root = clusters.Find(k);
-      if (corner[root] < 0)
-      {
-        corner[root] = static_cast<int64_t>(B.Corners.size());
-        B.Corners.emplace_back();
-      }
-      const int64_t c = corner[root];
-      B.ClusterOfNode[k] = c;
-      ComplexCorner& cc = B.Corners[c];
-      const auto centre = Builder::Centre(B.Nodes[k].X, B.Nodes[k].Y, B.Nodes[k].Z);
-      for (int a = 0; a < 3; ++a)
-      {
-        cc.Position[a] += centre[a];
-      }
-      ++cc.Windows;
-      cc.Labels.insert(cc.Labels.end(), B.Nodes[k].Labels.begin(), B.Nodes[k].Labels.end());
-      cc.OnImageBox = cc.OnImageBox || B.Nodes[k].Box != 0;
-    }
-    for (ComplexCorner& cc : B.Corners)
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        cc.Position[a] /= static_cast<double>(cc.Windows);
-      }
-      std::sort(cc.Labels.begin(), cc.Labels.end());
-      cc.Labels.erase(std::unique(cc.Labels.begin(), cc.Labels.end()), cc.Labels.end());
-    }
-  }
+  ClusterCornerNodes(B);
   if (aborted())
   {
     return false;
@@ -395,29 +667,7 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
 
 
   // 5. Box creases.
-  for (const CreaseRun& run : creases)
-  {
-    const int64_t s = B.FindNode(run.Start[0], run.Start[1], run.Start[2]);
-    const int64_t e = B.FindNode(run.End[0], run.End[1], run.End[2]);
-    if (s < 0 || e < 0)
-    {
-      continue;
-    }
-    RawLine line;
-    line.Kind = ComplexLineKind::BoxCrease;
-    line.Labels = { std::min(exterior, run.Cell), std::max(exterior, run.Cell), std::max(exterior, run.Cell) };
-    line.First = B.ClusterOfNode[s];
-    line.Last = B.ClusterOfNode[e];
-    if (line.First == line.Last)
-    {
-      continue; // a crease inside one corner node
-    }
-    for (const auto& w : run.Windows)
-    {
-      line.Centres.push_back(Builder::Centre(w[0], w[1], w[2]));
-    }
-    B.Lines.push_back(line);
-  }
+  AddCreaseLines(B, creases, exterior);
   progress(0.75, "Image cell complex: lines");
   if (aborted())
   {
@@ -425,75 +675,11 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   }
 
   // Everything below works in physical coordinates.
-  auto physical = [&](const std::array<double, 3>& index) {
-    return std::array<double, 3>{ p.Origin[0] + p.Spacing[0] * index[0],
-      p.Origin[1] + p.Spacing[1] * index[1], p.Origin[2] + p.Spacing[2] * index[2] };
-  };
-  for (ComplexCorner& cc : B.Corners)
-  {
-    cc.Position = physical(cc.Position);
-  }
-  for (RawLine& line : B.Lines)
-  {
-    for (auto& c : line.Centres)
-    {
-      c = physical(c);
-    }
-  }
+  ToPhysical(B, p);
 
-  // Corner nodes of 4 or more labels inside the image: moved to where their lines, extended,
-  // meet (the mean window centre lies about 0.4 voxel off).
   if (p.RefineCorners)
   {
-    std::vector<std::vector<std::vector<Point3>>> pieces(B.Corners.size());
-    for (size_t l = 0; l < B.Lines.size(); ++l)
-    {
-      const RawLine& line = B.Lines[l];
-      if (line.Kind != ComplexLineKind::Junction)
-      {
-        continue;
-      }
-      if (line.First >= 0)
-      {
-        pieces[line.First].emplace_back(line.Centres.begin(), line.Centres.end());
-      }
-      if (line.Last >= 0)
-      {
-        pieces[line.Last].emplace_back(line.Centres.rbegin(), line.Centres.rend());
-      }
-    }
-    // 4 labels: the walls between them (as LabelGradientFilter's image corners); 5 or more:
-    // the lines, extended.
-    std::vector<uint8_t> refined(B.Corners.size(), 0);
-    parallelFor(static_cast<int64_t>(B.Corners.size()), [&](int64_t first, int64_t last) {
-      for (int64_t c = first; c < last; ++c)
-      {
-        ComplexCorner& corner = B.Corners[c];
-        if (corner.OnImageBox || corner.Labels.size() < 4)
-        {
-          continue;
-        }
-        if (corner.Labels.size() == 4)
-        {
-          std::array<double, 3> index;
-          for (int a = 0; a < 3; ++a)
-          {
-            index[a] = (corner.Position[a] - p.Origin[a]) / p.Spacing[a];
-          }
-          const std::array<int64_t, 4> labels{ corner.Labels[0], corner.Labels[1], corner.Labels[2], corner.Labels[3] };
-          refined[c] = FitCornerToWalls(image, labels, index);
-          for (int a = 0; a < 3; ++a)
-          {
-            corner.Position[a] = p.Origin[a] + p.Spacing[a] * index[a];
-          }
-        }
-        else
-        {
-          refined[c] = FitCornerToLines(pieces[c], 10, 1.5 * unit, corner.Position);
-        }
-      }
-    });
-    stats.RefinedCorners = std::count(refined.begin(), refined.end(), 1);
+    stats.RefinedCorners = RefineCornerNodes(B, image, p, parallelFor, unit);
   }
 
   // 6. Merging corner nodes joined by a short line.
@@ -502,83 +688,7 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   std::vector<uint8_t> dropLine(B.Lines.size(), 0);
   if (p.MergeDistance > 0.0)
   {
-    UnionFind merge(B.Corners.size());
-    for (size_t l = 0; l < B.Lines.size(); ++l)
-    {
-      const RawLine& line = B.Lines[l];
-      if (line.First >= 0 && line.Last >= 0 && line.First != line.Last)
-      {
-        const auto& a = B.Corners[line.First].Position;
-        const auto& b = B.Corners[line.Last].Position;
-        const double d = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-          (a[2] - b[2]) * (a[2] - b[2]));
-        if (d < p.MergeDistance * unit)
-        {
-          merge.Join(line.First, line.Last);
-          dropLine[l] = 1;
-          ++stats.DroppedLines;
-        }
-      }
-    }
-    // Rings narrower than the distance surround a contact too small to mesh: dropped too.
-    for (size_t l = 0; l < B.Lines.size(); ++l)
-    {
-      const RawLine& line = B.Lines[l];
-      if (line.First >= 0 || dropLine[l])
-      {
-        continue;
-      }
-      double wide = 0.0;
-      for (const auto& a : line.Centres)
-      {
-        for (const auto& b : line.Centres)
-        {
-          wide = std::max(wide, (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-        }
-        if (wide >= p.MergeDistance * unit * p.MergeDistance * unit)
-        {
-          break;
-        }
-      }
-      if (wide < p.MergeDistance * unit * p.MergeDistance * unit)
-      {
-        dropLine[l] = 1;
-        ++stats.DroppedLines;
-      }
-    }
-    std::vector<ComplexCorner> merged;
-    std::vector<int64_t> slot(B.Corners.size(), -1);
-    for (size_t c = 0; c < B.Corners.size(); ++c)
-    {
-      const int64_t root = merge.Find(static_cast<int64_t>(c));
-      if (slot[root] < 0)
-      {
-        slot[root] = static_cast<int64_t>(merged.size());
-        merged.emplace_back();
-        merged.back().Position = { 0.0, 0.0, 0.0 };
-      }
-      ComplexCorner& m = merged[slot[root]];
-      const ComplexCorner& o = B.Corners[c];
-      for (int a = 0; a < 3; ++a)
-      {
-        m.Position[a] += o.Position[a] * static_cast<double>(o.Windows);
-      }
-      m.Windows += o.Windows;
-      m.Labels.insert(m.Labels.end(), o.Labels.begin(), o.Labels.end());
-      m.OnImageBox = m.OnImageBox || o.OnImageBox;
-      newIndex[c] = slot[root];
-    }
-    for (ComplexCorner& m : merged)
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        m.Position[a] /= static_cast<double>(m.Windows);
-      }
-      std::sort(m.Labels.begin(), m.Labels.end());
-      m.Labels.erase(std::unique(m.Labels.begin(), m.Labels.end()), m.Labels.end());
-    }
-    stats.MergedCorners = static_cast<int64_t>(B.Corners.size() - merged.size());
-    B.Corners.swap(merged);
+    MergeCornerNodes(B, p.MergeDistance * unit, newIndex, dropLine, stats);
   }
   stats.TimeGraph = Seconds(start);
   start = Clock::now();
@@ -641,70 +751,9 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   // 8. Validity: lines that come too close are shaped again, with less smoothing and a smaller
   // tolerance, down to their staircase (whose segments join distinct windows of one triple and
   // cannot meet those of another line); what still fails is reported.
-  out.Violations = FindLineViolations(lines, p.ValidityDistance * unit, unit);
-  std::vector<int> level(lines.size(), 0);
-  for (int round = 1; round <= MaximumRepairLevel && !out.Violations.empty(); ++round)
-  {
-    std::vector<uint8_t> changed(lines.size(), 0);
-    for (const ComplexViolation& v : out.Violations)
-    {
-      for (const int64_t l : { v.LineA, v.LineB })
-      {
-        if (!changed[l] && level[l] < MaximumRepairLevel)
-        {
-          changed[l] = 1;
-          ShapeLine(lines[l], chains[l], out.Corners, shape, ++level[l]);
-        }
-      }
-    }
-    if (std::find(changed.begin(), changed.end(), 1) == changed.end())
-    {
-      break;
-    }
-    out.Violations = FindLineViolations(lines, p.ValidityDistance * unit, unit, &changed);
-  }
-  stats.RepairedLines = static_cast<int64_t>(lines.size() - std::count(level.begin(), level.end(), 0));
+  stats.RepairedLines = CheckAndRepair(out, chains, shape, p.ValidityDistance * unit);
   stats.TimeValidity = Seconds(start);
-  int64_t junctions = 0, vertices = 0, deviationCount = 0;
-  double deviationSum = 0.0;
-  stats.ShortestLine = stats.ShortestCornerDistance = HUGE_VAL;
-  for (const ComplexLine& line : lines)
-  {
-    if (line.Kind != ComplexLineKind::Junction)
-    {
-      continue;
-    }
-    ++junctions;
-    vertices += static_cast<int64_t>(line.Points.size());
-    stats.ShortestLine = std::min(stats.ShortestLine, line.Length);
-    stats.MaximumDeviation = std::max(stats.MaximumDeviation, line.MaximumDeviation);
-    deviationSum += line.MeanDeviation * static_cast<double>(line.Windows);
-    deviationCount += line.Windows;
-    if (line.First >= 0 && line.Last >= 0 && line.First != line.Last)
-    {
-      const auto& a = out.Corners[line.First].Position;
-      const auto& b = out.Corners[line.Last].Position;
-      stats.ShortestCornerDistance = std::min(stats.ShortestCornerDistance,
-        std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])) / unit);
-    }
-  }
-  if (stats.ShortestLine == HUGE_VAL)
-  {
-    stats.ShortestLine = 0.0;
-  }
-  if (stats.ShortestCornerDistance == HUGE_VAL)
-  {
-    stats.ShortestCornerDistance = 0.0;
-  }
-  stats.MeanVerticesPerLine = junctions ? static_cast<double>(vertices) / static_cast<double>(junctions) : 0.0;
-  stats.MeanDeviation = deviationCount ? deviationSum / static_cast<double>(deviationCount) : 0.0;
-  if (junctions == 0)
-  {
-    out.Warnings.push_back(stats.MixedWindows == 0
-        ? "The label image holds a single label (the exterior counted as one): it has no junction line."
-        : "No three labels meet anywhere in the label image (the exterior counted as one): it has no "
-          "junction line.");
-  }
+  Summarise(out, unit);
   progress(1.0, "Image cell complex");
   return true;
 }
