@@ -69,6 +69,7 @@ struct Job
   float* Field;
   float* Vectors;
   CornerResult Corners;
+  bool ComputeJunctionLines;
   tissuemesh::ImageCellComplexParameters ComplexParameters;
   tissuemesh::ImageCellComplexCallbacks ComplexCallbacks;
   tissuemesh::ImageCellComplex Complex;
@@ -108,7 +109,8 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
   }
 
   // The cell complex (corners and junction lines) on the same image.
-  if (!tissuemesh::ExtractImageCellComplex(image, job.ComplexParameters, job.Complex, job.ComplexError, job.ComplexCallbacks))
+  if (job.ComputeJunctionLines &&
+    !tissuemesh::ExtractImageCellComplex(image, job.ComplexParameters, job.Complex, job.ComplexError, job.ComplexCallbacks))
   {
     if (job.ComplexError == "aborted")
     {
@@ -422,6 +424,7 @@ void LabelGradientFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Radius: " << this->Radius << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "RefineCorners: " << (this->RefineCorners ? "on" : "off") << "\n";
+  os << indent << "ComputeJunctionLines: " << (this->ComputeJunctionLines ? "on" : "off") << "\n";
   os << indent << "JunctionSmoothing: " << this->JunctionSmoothing << "\n";
   os << indent << "JunctionTolerance: " << this->JunctionTolerance << "\n";
   os << indent << "JunctionMergeDistance: " << this->JunctionMergeDistance << "\n";
@@ -632,6 +635,7 @@ int LabelGradientFilter::RequestData(
   // the output grid's origin and direction.
   double absSpacing[3] = { std::abs(job.Spacing[0]), std::abs(job.Spacing[1]), std::abs(job.Spacing[2]) };
   job.ComplexParameters.Spacing = { absSpacing[0], absSpacing[1], absSpacing[2] };
+  job.ComputeJunctionLines = this->ComputeJunctionLines;
   job.ComplexParameters.SmoothingHalfWidth = this->JunctionSmoothing;
   job.ComplexParameters.SimplificationTolerance = this->JunctionTolerance;
   job.ComplexParameters.MergeDistance = this->JunctionMergeDistance;
@@ -694,11 +698,12 @@ int LabelGradientFilter::RequestData(
       vtkWarningMacro(<< "The label image holds a single label (the exterior counted as one): the "
                          "pseudo-gradient is constant and there are no corners.");
     }
-    for (const std::string& warning : ComplexWarnings(job.Complex, job.ComplexError, job.Corners.MixedWindows == 0))
+    for (const std::string& warning : ComplexWarnings(job.Complex, job.ComplexError,
+           job.Corners.MixedWindows == 0 || !job.ComputeJunctionLines))
     {
       vtkWarningMacro(<< warning);
     }
-    if (job.ComplexError.empty())
+    if (job.ComplexError.empty() && job.ComputeJunctionLines)
     {
       tissuemesh::gradient::JunctionLinesToPolyData(job.Complex, absSpacing, output, junctionsOut);
     }

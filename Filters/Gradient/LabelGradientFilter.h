@@ -34,8 +34,8 @@
  * that exist as 4-label windows elsewhere, and create no corner of their own (see
  * CornerWindows.h). Field data: `FourLabelWindows` and `ManyLabelWindows` (int64 counts).
  *
- * Output port 2, the image's junction lines (Core/ImageCellComplex.h, converted by
- * JunctionLinesPolyData.h): the corner nodes (one vertex cell each: clusters of 2x2x2 windows with
+ * Output port 2 (ComputeJunctionLines, default on), the image's junction lines
+ * (Core/ImageCellComplex.h, converted by JunctionLinesPolyData.h): the corner nodes (one vertex cell each: clusters of 2x2x2 windows with
  * 4 or more labels, and on the image box the ends of lines and creases) and the lines where
  * exactly 3 labels meet, from corner node to corner node (or closed), smoothed out of the voxel
  * staircase (JunctionSmoothing) and simplified (JunctionTolerance), as polylines. The image is
@@ -102,6 +102,14 @@ public:
   ///@}
 
   ///@{
+  /// Compute the junction lines of port 2 (about 15% of the filter's time). Default on; off
+  /// leaves port 2 empty.
+  vtkSetMacro(ComputeJunctionLines, bool);
+  vtkGetMacro(ComputeJunctionLines, bool);
+  vtkBooleanMacro(ComputeJunctionLines, bool);
+  ///@}
+
+  ///@{
   /// Junction lines (port 2): half-width, in voxels along the line, of the moving average that
   /// takes the voxel staircase out of each line (0 keeps the staircase). Default 2, in [0, 20].
   vtkSetClampMacro(JunctionSmoothing, int, 0, 20);
@@ -158,6 +166,7 @@ protected:
   double Radius = 1.5;
   int BackgroundLabel = 1;
   bool RefineCorners = true;
+  bool ComputeJunctionLines = true;
   int JunctionSmoothing = 2;
   double JunctionTolerance = 0.5;
   double JunctionMergeDistance = 0.0;

@@ -92,6 +92,15 @@
         </Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="ComputeJunctionLines" command="SetComputeJunctionLines"
+        label="ComputeJunctionLines" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Compute output 3 (Junction lines). It takes about 15% of the filter's time on a large
+          image; off leaves output 3 empty.
+        </Documentation>
+      </IntVectorProperty>
+
       <IntVectorProperty name="JunctionSmoothing" command="SetJunctionSmoothing"
         label="JunctionSmoothing" number_of_elements="1" default_values="2">
         <IntRangeDomain name="range" min="0" max="20" />

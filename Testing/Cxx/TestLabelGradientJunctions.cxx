@@ -166,6 +166,14 @@ TEST(LabelGradientJunctions, NoJunctionGivesOneWarning)
   EXPECT_EQ(count[0], 0);
   EXPECT_EQ(count[1], 12);
   EXPECT_EQ(count[2], 8);
+  // Switched off: port 2 is empty, and the other ports are as before.
+  filter->ComputeJunctionLinesOff();
+  filter->SetInputData(ball);
+  warnings->Count = 0;
+  filter->Update();
+  EXPECT_EQ(warnings->Count, 0);
+  EXPECT_EQ(filter->GetJunctionsOutput()->GetNumberOfCells(), 0);
+  EXPECT_GT(filter->GetGradientOutput()->GetNumberOfPoints(), 0);
 }
 
 TEST(LabelGradientJunctions, DefaultsAreClampedAndEqualTheXML)
@@ -204,6 +212,7 @@ TEST(LabelGradientJunctions, DefaultsAreClampedAndEqualTheXML)
   EXPECT_EQ(std::stod(defaultOf("JunctionSmoothing")), fresh->GetJunctionSmoothing());
   EXPECT_EQ(std::stod(defaultOf("JunctionTolerance")), fresh->GetJunctionTolerance());
   EXPECT_EQ(std::stod(defaultOf("JunctionMergeDistance")), fresh->GetJunctionMergeDistance());
+  EXPECT_EQ(std::stod(defaultOf("ComputeJunctionLines")), fresh->GetComputeJunctionLines() ? 1.0 : 0.0);
 }
 
 TEST(LabelGradientJunctions, RealCropMatchesTheCellComplex)
