@@ -35,8 +35,9 @@
  * CornerWindows.h). Field data: `FourLabelWindows` and `ManyLabelWindows` (int64 counts).
  *
  * Output port 2 (ComputeJunctionLines, default on), the image's junction lines
- * (Core/ImageCellComplex.h, converted by JunctionLinesPolyData.h): the corner nodes (one vertex cell each: clusters of 2x2x2 windows with
- * 4 or more labels, and on the image box the ends of lines and creases) and the lines where
+ * (Core/ImageCellComplex.h, converted by JunctionLinesPolyData.h): the corner nodes (one vertex
+ * cell each: clusters of 2x2x2 windows with 4 or more labels, and on the image box the ends of
+ * lines and creases) and the lines where
  * exactly 3 labels meet, from corner node to corner node (or closed), smoothed out of the voxel
  * staircase (JunctionSmoothing) and simplified (JunctionTolerance), as polylines. The image is
  * read as if padded by one voxel of exterior, so walls reaching the border end in lines with the
