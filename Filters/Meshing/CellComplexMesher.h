@@ -53,7 +53,9 @@ public:
   ///@}
 
   ///@{
-  /// Smallest triangle angle, in degrees (0..35; CGAL guarantees termination up to 30). Default 30.
+  /// Smallest triangle angle, in degrees (0..35; CGAL guarantees termination up to 30). Default 20:
+  /// at 30 the refinement grades the mesh finely away from the protected junction lines (about
+  /// 1.6 times the triangles) for a triangle quality only 0.04 higher.
   vtkSetMacro(FacetAngle, double);
   vtkGetMacro(FacetAngle, double);
   ///@}
@@ -116,7 +118,7 @@ public:
   /// Protect the image's junction lines (where three cells meet, the exterior and the image box
   /// counted) so that each becomes a chain of mesh edges and each of its corners a mesh vertex;
   /// the mesh's point array `JunctionLine` then gives, per point, its line (0-based), -2 for a
-  /// corner, -1 elsewhere. Default off: see the Meshing README for what it costs.
+  /// corner, -1 elsewhere. Default on.
   vtkSetMacro(ProtectJunctions, bool);
   vtkGetMacro(ProtectJunctions, bool);
   vtkBooleanMacro(ProtectJunctions, bool);
@@ -195,7 +197,7 @@ protected:
 
   double FacetDistance = 0.0;
   double FacetSize = 10.0;
-  double FacetAngle = 30.0;
+  double FacetAngle = 20.0;
   double CellRadiusEdgeRatio = 4.0;
   double CellSize = 60.0;
   vtkIdType BackgroundLabel = 1;
@@ -204,7 +206,7 @@ protected:
   bool UseParallel = true;
   vtkIdType MaximumNumberOfVertices = 2000000;
   int MaximumSeedingRounds = 4;
-  bool ProtectJunctions = false;
+  bool ProtectJunctions = true;
   double JunctionEdgeSize = 15.0;
   double JunctionBallRadius = 3.0;
   double JunctionMergeDistance = 0.0;

@@ -1368,9 +1368,11 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
 }
 } // namespace
 
-bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
-  CellComplexMeshingResult& result, std::string& error,
-  const CellComplexMeshingCallbacks& callbacks)
+namespace
+{
+bool MeshCellComplexGuarded(const LabelImageBuffer& image,
+  const CellComplexMeshingParameters& parameters, CellComplexMeshingResult& result,
+  std::string& error, const CellComplexMeshingCallbacks& callbacks)
 {
   try
   {
@@ -1390,6 +1392,45 @@ bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingPara
   }
   result = CellComplexMeshingResult();
   return false;
+}
+} // namespace
+
+bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
+  CellComplexMeshingResult& result, std::string& error,
+  const CellComplexMeshingCallbacks& callbacks)
+{
+  const bool ok = MeshCellComplexGuarded(image, parameters, result, error, callbacks);
+  const size_t lost = ok ? result.MissingLabels.size() - result.SmallLabels.size() : 0;
+  if (!parameters.ProtectJunctions || (ok && lost == 0) || error == "aborted by the user" ||
+    (!ok && !ValidateCellComplexMeshingParameters(parameters).empty()))
+  {
+    return ok;
+  }
+  // No cell may be lost to the protection: where the protected mesh leaves cells open or fails,
+  // the tissue is meshed again without it, and the warning says why.
+  CellComplexMeshingParameters plain = parameters;
+  plain.ProtectJunctions = false;
+  CellComplexMeshingResult second;
+  std::string secondError;
+  if (!MeshCellComplexGuarded(image, plain, second, secondError, callbacks))
+  {
+    return ok; // the first result (or its error) stands
+  }
+  std::ostringstream s;
+  s << "the junction-protected mesh ";
+  if (ok)
+  {
+    s << "left " << lost << " cell(s) open";
+  }
+  else
+  {
+    s << "failed (" << error << ")";
+  }
+  s << "; the tissue was meshed without junction protection";
+  second.Warnings.insert(second.Warnings.begin(), s.str());
+  result = std::move(second);
+  error.clear();
+  return true;
 }
 
 } // namespace tissuemesh

@@ -69,7 +69,7 @@ struct CellComplexMeshingParameters
   /// Upper bound of the radius of the surface Delaunay balls of the triangles (0 = no bound).
   double FacetSize = 10.0;
   /// Lower bound of the triangles' angles, in degrees (CGAL guarantees termination up to 30).
-  double FacetAngle = 30.0;
+  double FacetAngle = 20.0;
   /// Upper bound of the ratio circumradius / shortest edge of the tetrahedra (0 = no bound).
   double CellRadiusEdgeRatio = 4.0;
   /// Upper bound of the circumradius of the tetrahedra (0 = no bound).
@@ -89,7 +89,7 @@ struct CellComplexMeshingParameters
   /// Protect the image's junction lines (where 3 cells meet, the exterior and the image box
   /// included; ImageCellComplex.h) with CGAL's protecting balls, so that each line becomes a
   /// chain of mesh edges and each of its corners a mesh vertex.
-  bool ProtectJunctions = false;
+  bool ProtectJunctions = true;
   /// Upper bound of the distance between consecutive mesh vertices on a protected line.
   double JunctionEdgeSize = 15.0;
   /// Smallest radius of a protecting ball. CGAL shrinks the balls until no two of different lines

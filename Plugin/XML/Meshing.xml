@@ -70,11 +70,12 @@
       </DoubleVectorProperty>
 
       <DoubleVectorProperty name="FacetAngle" command="SetFacetAngle" label="FacetAngle"
-        number_of_elements="1" default_values="30">
+        number_of_elements="1" default_values="20">
         <DoubleRangeDomain name="range" min="0" max="35" />
         <Documentation>
           Smallest angle of the triangles, in degrees (at most 35; the refinement is only
-          guaranteed to end up to 30).
+          guaranteed to end up to 30). At 30 the mesh around the protected junction lines
+          becomes about 1.6 times finer for little better triangles.
         </Documentation>
       </DoubleVectorProperty>
 
@@ -139,13 +140,13 @@
       </IdTypeVectorProperty>
 
       <IntVectorProperty name="ProtectJunctions" command="SetProtectJunctions"
-        label="ProtectJunctions" number_of_elements="1" default_values="0">
+        label="ProtectJunctions" number_of_elements="1" default_values="1">
         <BooleanDomain name="bool" />
         <Documentation>
           Make the image's junction lines (where three cells meet, the tissue surface and the
           image border included) chains of mesh edges, and their corners mesh points, so that
           walls meet along the image's own smoothed junctions instead of zigzag lines. The mesh
-          is then about twice as heavy. The mesh's point array JunctionLine marks the points on
+          is then about 1.7 times heavier. The mesh's point array JunctionLine marks the points on
           the lines (their line number), on corners (-2) and elsewhere (-1).
         </Documentation>
       </IntVectorProperty>

@@ -290,6 +290,10 @@ vtkSmartPointer<CellComplexMesher> RunMesher(vtkImageData* image, MessageLog* lo
   vtkNew<CellComplexMesher> mesher;
   mesher->SetInputData(image);
   mesher->SetUseParallel(parallel);
+  // The bounds below were measured on the mesher without junction protection (FacetAngle 30),
+  // whose accuracy they hold; TestJunctionProtection covers the protected default.
+  mesher->SetProtectJunctions(false);
+  mesher->SetFacetAngle(30.0);
   if (log)
   {
     mesher->AddObserver(vtkCommand::ErrorEvent, log);

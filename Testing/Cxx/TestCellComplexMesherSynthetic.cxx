@@ -43,6 +43,10 @@ void Mesh(vtkImageData* image, Result& r, double& facetDistance)
   vtkNew<CellComplexMesher> mesher;
   mesher->SetInputData(image);
   mesher->SetUseParallel(false);
+  // The bounds below were measured on the mesher without junction protection (FacetAngle 30),
+  // whose accuracy they hold; TestJunctionProtection covers the protected default.
+  mesher->SetProtectJunctions(false);
+  mesher->SetFacetAngle(30.0);
   mesher->Update();
   facetDistance = mesher->GetFacetDistanceUsed();
   vtkPolyData* mesh = mesher->GetOutput();

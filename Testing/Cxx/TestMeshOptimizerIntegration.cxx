@@ -233,6 +233,11 @@ void CheckOptimisation(
   // mesh. Parallel meshes of the crop differ from run to run, and the margins compared below
   // (the Dice overlap against the free descent's, 0.002-0.013 on most of them) with them.
   mesher->SetUseParallel(false);
+  // The optimiser's gains below were measured on the mesher without junction protection
+  // (FacetAngle 30): on a protected mesh the junction points are held and the corners already
+  // sit on the image's.
+  mesher->SetProtectJunctions(false);
+  mesher->SetFacetAngle(30.0);
   mesher->Update();
   vtkPolyData* mesh = mesher->GetOutput(0);
   ASSERT_GT(mesh->GetNumberOfPolys(), 1000);
@@ -390,6 +395,8 @@ TEST(EnergyMeshOptimizerIntegration, EachTermAloneLowersItsEnergyOnThePerturbedS
   gradient->SetInputConnection(source->GetOutputPort(0));
   vtkNew<CellComplexMesher> mesher;
   mesher->SetInputConnection(source->GetOutputPort(0));
+  mesher->SetProtectJunctions(false);
+  mesher->SetFacetAngle(30.0);
   mesher->Update();
   gradient->Update();
   vtkNew<vtkPolyData> perturbed;

@@ -14,7 +14,7 @@ path = tmtest.shared_data("sam-crop-114cells.mha")
 reader = OpenDataFile(path)
 m = CellComplexMesher(Input=reader)
 tmtest.check(m.FacetDistance == 0.0, "default FacetDistance is 0 (automatic), got %r" % m.FacetDistance)
-tmtest.check(abs(m.FacetAngle - 30) < 1e-12, "default FacetAngle 30, got %r" % m.FacetAngle)
+tmtest.check(abs(m.FacetAngle - 20) < 1e-12, "default FacetAngle 20, got %r" % m.FacetAngle)
 tmtest.check(abs(m.CellRadiusEdgeRatio - 4) < 1e-12, "default CellRadiusEdgeRatio 4")
 tmtest.check(abs(m.CellSize - 60) < 1e-12, "default CellSize 60")
 tmtest.check(m.BackgroundLabel == 1, "default BackgroundLabel 1, got %r" % m.BackgroundLabel)
@@ -61,7 +61,7 @@ m.FacetAngle = 80.0
 m.UpdatePipeline()
 bad = servermanager.Fetch(m, idx=0)
 tmtest.check(bad.GetNumberOfPolys() == 0, "no mesh for FacetAngle 80")
-m.FacetAngle = 30.0
+m.FacetAngle = 20.0  # back to the default
 m.UpdatePipeline()
 again = servermanager.Fetch(m, idx=0)
 tmtest.check(again.GetNumberOfPolys() == mesh.GetNumberOfPolys(), "same mesh again (sequential, same seed)")
@@ -69,11 +69,16 @@ print("CellComplexMesher: %d triangles, %d cells present, missing %s" % (
     mesh.GetNumberOfPolys(), len(present), sorted(missing_set)))
 
 # A second mesher made while the first is active (pvpython may preselect an array of the active
-# source, here CellCount) still reads the labels, and another RandomSeed gives another valid mesh.
-m2 = CellComplexMesher(Input=reader, UseParallel=0, RandomSeed=2)
+# source, here CellCount) still reads the labels, and another RandomSeed gives another valid mesh
+# (without junction protection, where CGAL's refinement draws from the generator; the protected
+# mesh's points are all placed from the image).
+m2 = CellComplexMesher(Input=reader, UseParallel=0, RandomSeed=2, ProtectJunctions=0)
 m2.UpdatePipeline()
 other = servermanager.Fetch(m2, idx=0)
 pairs2 = vtk_to_numpy(other.GetCellData().GetArray("CellLabels"))
 tmtest.check(len(set(pairs2.ravel().tolist()) - {1}) >= 111, "RandomSeed 2: every cell present")
-tmtest.check(other.GetNumberOfPoints() != mesh.GetNumberOfPoints() or
-             other.GetNumberOfPolys() != mesh.GetNumberOfPolys(), "RandomSeed changes the mesh")
+m3 = CellComplexMesher(Input=reader, UseParallel=0, RandomSeed=1, ProtectJunctions=0)
+m3.UpdatePipeline()
+first = servermanager.Fetch(m3, idx=0)
+tmtest.check(other.GetNumberOfPoints() != first.GetNumberOfPoints() or
+             other.GetNumberOfPolys() != first.GetNumberOfPolys(), "RandomSeed changes the mesh")

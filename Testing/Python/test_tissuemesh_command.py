@@ -1,7 +1,8 @@
 """End-to-end tests of the `tissuemesh` command (build tree's bin/tissuemesh).
 
 - the bundled sample: every output file exists and reads back, criteria in [0, 1], the
-  optimised mesh better than the initial one where the paper says the optimisation helps;
+  optimised mesh better than the initial one where the optimisation acts on the junction-protected
+  mesh (volumes, triangles), and the junction criteria at what protection gives;
 - the real crop sam-crop-114cells (when ../shared/data is there): the same, on real data;
 - bad input: a missing file, an unreadable file, a non-label (float) image, an existing output
   folder (refused, left untouched; replaced with --force): one clear message, non-zero exit,
@@ -29,7 +30,7 @@ def run(*args):
     return proc.returncode, proc.stdout, proc.stderr
 
 
-def check_run(image, out, expect_cells, improved):
+def check_run(image, out, expect_cells, improved, floors):
     code, stdout, stderr = run(image, "--output", out)
     print(stdout)
     tmtest.check(code == 0, "tissuemesh failed (%d): %s" % (code, stderr))
@@ -66,9 +67,14 @@ def check_run(image, out, expect_cells, improved):
             tmtest.check(q[key] is not None and 0.0 <= q[key] <= 1.0,
                          "%s %s = %r outside [0, 1]" % (name, key, q[key]))
     for name in improved:
+        # A criterion the protected initial mesh already meets in full (corners on the image's
+        # corners) cannot rise further.
         q = quality[name]
-        tmtest.check(q["optimised"] > q["initial"], "%s did not improve: %.3f -> %.3f" %
-                     (name, q["initial"], q["optimised"]))
+        tmtest.check(q["optimised"] > q["initial"] or q["initial"] == 1.0 == q["optimised"],
+                     "%s did not improve: %.3f -> %.3f" % (name, q["initial"], q["optimised"]))
+    for name, floor in floors.items():
+        tmtest.check(quality[name]["optimised"] >= floor, "%s = %.3f, below %.2f" %
+                     (name, quality[name]["optimised"], floor))
     cells = sum(1 for _ in open(os.path.join(out, "cells.csv"))) - 1
     tmtest.check(cells >= expect_cells, "cells.csv has %d rows, expected >= %d" %
                  (cells, expect_cells))
@@ -91,10 +97,12 @@ def main():
     work = tempfile.mkdtemp(prefix="tissuemesh-test-")
     try:
         sample = tmtest.sample_data("synthetic-meristem.inr.gz")
-        # Optimisation drives corners to the image's corners and flattens walls: the paper's
-        # corner and cell-shape criteria rise.
+        # The protected initial mesh already has the image's corners and junctions; the
+        # optimisation brings the cells to their image volumes and regularises the triangles.
         check_run(sample, os.path.join(work, "sample"), 100,
-                  ["Interest point preservation", "Cell convexity", "Surface arrangement"])
+                  ["Region consistency", "Triangle quality", "Size homogeneity"],
+                  {"Interest point preservation": 0.99, "Surface arrangement": 0.9,
+                   "Cell convexity": 0.85})
 
         # An existing folder is refused and left as it was; --force replaces an earlier run's
         # output, never a file the command did not write, nor a folder holding the input.
@@ -140,7 +148,9 @@ def main():
                             "sam-crop-114cells.inr.gz")
         if os.path.exists(crop):
             check_run(crop, os.path.join(work, "crop"), 111,
-                      ["Interest point preservation", "Cell convexity"])
+                      ["Region consistency", "Triangle quality"],
+                      {"Interest point preservation": 0.99, "Cell convexity": 0.8,
+                       "Region consistency (Dice)": 0.93})
         else:
             print("sam-crop-114cells.inr.gz absent from TISSUEMESH_SHARED_DATA: real-data run "
                   "skipped")

@@ -81,6 +81,9 @@ def parse_args(argv):
                    "%(default)s")
     g.add_argument("--seed", type=int, default=d["random_seed"],
                    help="random seed of the refinement; default %(default)s")
+    g.add_argument("--no-protect-junctions", dest="protect_junctions", action="store_false",
+                   help="do not make the image's junction lines (where three cells meet) chains "
+                   "of mesh edges: a lighter mesh whose cell edges zigzag")
     g = parser.add_argument_group("optimisation (energy minimisation)")
     g.add_argument("--iterations", type=int, default=d["iterations"],
                    help="number of iterations; default %(default)s")
@@ -218,6 +221,8 @@ def process_image(args, path, folder, start, log=None):
     }
     if args.threads == 1:
         params["use_parallel"] = 0
+    if not args.protect_junctions:
+        params["protect_junctions"] = 0
     result = pipeline.run(path, params, log=log or pipeline.print_progress,
                           optimise=not args.no_optimise)
 

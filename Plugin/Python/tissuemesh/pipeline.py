@@ -279,7 +279,9 @@ def _run(path, params, log, optimise, messages):
                         BackgroundLabel=p["background_label"],
                         MinimumCellVoxels=p["minimum_cell_voxels"],
                         RandomSeed=p["random_seed"],
-                        **({"UseParallel": p["use_parallel"]} if "use_parallel" in p else {}))
+                        **({"UseParallel": p["use_parallel"]} if "use_parallel" in p else {}),
+                        **({"ProtectJunctions": p["protect_junctions"]}
+                           if "protect_junctions" in p else {}))
     _select_labels(mesher, labels_array)
     t = _update(mesher, "CellComplexMesher", log)
     timings["mesh"] = t
@@ -288,8 +290,10 @@ def _run(path, params, log, optimise, messages):
     missing = initial.GetFieldData().GetArray("MissingLabels")
     ncells = labels.GetNumberOfTuples() if labels is not None else 0
     nmissing = missing.GetNumberOfTuples() if missing is not None else 0
-    stage_line(3, "mesh", t, "%d vertices, %d triangles, %d cells%s" % (
+    lines = initial.GetFieldData().GetArray("JunctionLabels")
+    stage_line(3, "mesh", t, "%d vertices, %d triangles, %d cells%s%s" % (
         initial.GetNumberOfPoints(), initial.GetNumberOfCells(), ncells,
+        (", %d junction lines protected" % lines.GetNumberOfTuples()) if lines is not None else "",
         (", %d not meshed (see MissingLabels)" % nmissing) if nmissing else ""))
 
     if optimise:
