@@ -190,16 +190,14 @@ bool BuildCompactImage(const LabelImageBuffer& view, const CellComplexMeshingPar
     error = s.str();
     return false;
   }
-  if (census.ExteriorVoxels == 0)
+  if (census.ExteriorVoxels == 0 && census.Cells.size() == 1)
   {
+    // A block of tissue with no exterior is meshed (the image box closes its cells), but one
+    // label and nothing else is no tissue.
     std::ostringstream s;
     s << "the image has no exterior voxel (BackgroundLabel = " << parameters.BackgroundLabel
-      << ", or 0)";
-    if (census.Cells.size() == 1)
-    {
-      s << " and a single label (" << census.Cells[0] << ")";
-    }
-    s << ": set BackgroundLabel to the label of the space around the tissue";
+      << ", or 0) and a single label (" << census.Cells[0]
+      << "): set BackgroundLabel to the label of the space around the tissue";
     error = s.str();
     return false;
   }
@@ -1027,6 +1025,14 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     return false;
   }
   result.Labels = census.Cells;
+  if (census.ExteriorVoxels == 0)
+  {
+    std::ostringstream s;
+    s << "the image has no exterior voxel (BackgroundLabel = " << parameters.BackgroundLabel
+      << ", or 0): it is meshed as a block of tissue whose cells the image box closes; if the "
+         "space around the tissue has a label, set BackgroundLabel to it";
+    result.Warnings.push_back(s.str());
+  }
   std::vector<int64_t> compactToLabel(static_cast<size_t>(image.NumberOfCells) + 1,
     parameters.BackgroundLabel);
   int64_t meshedVoxels = 0;

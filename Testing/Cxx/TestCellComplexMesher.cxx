@@ -724,8 +724,18 @@ TEST(CellComplexMesher, BadInputGivesClearErrors)
     ExpectError(single, "single label");
     auto outside = BoxGrid<vtkUnsignedShortArray>(1, 1, 1, 8, 0, [](int) { return int64_t(1); });
     ExpectError(outside, "only the exterior");
+    // Two cells and no exterior: a block of tissue, meshed with a warning.
     auto full = BoxGrid<vtkUnsignedShortArray>(2, 1, 1, 8, 0, [](int c) { return int64_t(c + 2); });
-    ExpectError(full, "no exterior");
+    vtkNew<MessageLog> log;
+    vtkSmartPointer<CellComplexMesher> block = RunMesher(full, log);
+    EXPECT_TRUE(log->Errors.empty());
+    EXPECT_GT(block->GetOutput()->GetNumberOfCells(), 0);
+    bool warned = false;
+    for (const auto& w : log->Warnings)
+    {
+      warned |= w.find("no exterior") != std::string::npos;
+    }
+    EXPECT_TRUE(warned);
   }
   // An empty image.
   {

@@ -15,11 +15,13 @@
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkTypeInt64Array.h"
+#include "vtkTypeUInt32Array.h"
 #include "vtkUnsignedShortArray.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 #include <array>
 #include <iostream>
 #include <map>
@@ -155,6 +157,88 @@ vtkSmartPointer<vtkImageData> ThreeCells()
   image->GetPointData()->SetScalars(values);
   return image;
 }
+/// A generic tissue of `A` labels: Voronoi cells of jittered seeds on a grid in a box of n^3
+/// voxels, inside an exterior margin unless `packed`; label(c) names cell c and `exterior` the
+/// exterior.
+template <typename A>
+vtkSmartPointer<vtkImageData> VoronoiBlock(int n, bool packed, int64_t exterior,
+  const std::function<int64_t(int)>& label, const std::array<double, 3>& spacing)
+{
+  std::vector<std::array<double, 3>> seeds;
+  unsigned state = 12345u;
+  auto jitter = [&state]() {
+    state = state * 1103515245u + 12345u;
+    return ((state >> 8) % 1000) / 1000.0 - 0.5;
+  };
+  const int g = 3;
+  const double step = static_cast<double>(n) / g;
+  for (int a = 0; a < g; ++a)
+    for (int b = 0; b < g; ++b)
+      for (int c = 0; c < g; ++c)
+      {
+        seeds.push_back({ (a + 0.5 + 0.6 * jitter()) * step, (b + 0.5 + 0.6 * jitter()) * step,
+          (c + 0.5 + 0.6 * jitter()) * step });
+      }
+  const int margin = packed ? 0 : 3;
+  const int N = n + 2 * margin;
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(N, N, N);
+  image->SetSpacing(spacing[0], spacing[1], spacing[2]);
+  vtkNew<A> values;
+  values->SetName("labels");
+  values->SetNumberOfTuples(static_cast<vtkIdType>(N) * N * N);
+  for (int k = 0; k < N; ++k)
+    for (int j = 0; j < N; ++j)
+      for (int i = 0; i < N; ++i)
+      {
+        const int x = i - margin, y = j - margin, z = k - margin;
+        int64_t v = exterior;
+        if (x >= 0 && y >= 0 && z >= 0 && x < n && y < n && z < n)
+        {
+          size_t best = 0;
+          double bd = 1e300;
+          for (size_t s = 0; s < seeds.size(); ++s)
+          {
+            const double d = (x + 0.5 - seeds[s][0]) * (x + 0.5 - seeds[s][0]) +
+              (y + 0.5 - seeds[s][1]) * (y + 0.5 - seeds[s][1]) +
+              (z + 0.5 - seeds[s][2]) * (z + 0.5 - seeds[s][2]);
+            if (d < bd)
+            {
+              bd = d;
+              best = s;
+            }
+          }
+          v = label(static_cast<int>(best));
+        }
+        values->SetTypedComponent(i + static_cast<vtkIdType>(N) * (j + static_cast<vtkIdType>(N) * k), 0,
+          static_cast<typename A::ValueType>(v));
+      }
+  image->GetPointData()->SetScalars(values);
+  return image;
+}
+
+/// Meshes with protection; checks every cell present and the lines' edges between their cells.
+void CheckProtectedBlock(vtkImageData* image, int64_t exterior, size_t cells, const char* what)
+{
+  vtkNew<CellComplexMesher> mesher;
+  mesher->SetInputData(image);
+  mesher->SetBackgroundLabel(exterior);
+  mesher->SetUseParallel(false);
+  mesher->Update();
+  vtkPolyData* mesh = mesher->GetOutput();
+  ASSERT_GT(mesh->GetNumberOfCells(), 0) << what;
+  vtkDataArray* missing = mesh->GetFieldData()->GetArray("MissingLabels");
+  EXPECT_EQ(missing ? missing->GetNumberOfTuples() : -1, 0) << what;
+  vtkDataArray* labels = mesh->GetFieldData()->GetArray("Labels");
+  EXPECT_EQ(labels ? static_cast<size_t>(labels->GetNumberOfTuples()) : 0, cells) << what;
+  const LineCheck check = CheckLines(mesh);
+  EXPECT_GT(check.Lines, 10) << what;
+  EXPECT_GT(check.Corners, 4) << what;
+  // Cells of about 10 voxels across, 3 voxels the balls' lower bound: about 30 % of the line
+  // edges come out between other cells (the real crop's cells: 17 %).
+  EXPECT_LE(check.WrongCells, check.LineEdges * 2 / 5)
+    << what << ": " << check.WrongCells << " of " << check.LineEdges;
+}
 } // namespace
 
 TEST(JunctionProtection, LinesOfBuiltCellsAreEdgeChainsOfTheirCells)
@@ -216,4 +300,26 @@ TEST(JunctionProtection, RealCropKeepsEveryCellAndItsLines)
   EXPECT_LE(check.WrongCells, check.LineEdges / 5)
     << check.WrongCells << " of " << check.LineEdges;
   EXPECT_GE(check.LinesMeshed, check.Lines * 3 / 4) << check.LinesMeshed << " of " << check.Lines;
+}
+
+TEST(JunctionProtection, AnisotropicExteriorZeroHugeIdsPiecesAndPackedBlocks)
+{
+  auto plain = [](int c) { return static_cast<int64_t>(2 + c); };
+  // Anisotropic voxels (0.5 x 0.5 x 1).
+  CheckProtectedBlock(VoronoiBlock<vtkUnsignedShortArray>(30, false, 1, plain, { 0.5, 0.5, 1.0 }),
+    1, 27, "anisotropic");
+  // The exterior labelled 0 (BackgroundLabel 1 is then no label of the image).
+  CheckProtectedBlock(VoronoiBlock<vtkUnsignedShortArray>(30, false, 0, plain, { 1, 1, 1 }), 1,
+    27, "exterior 0");
+  // uint32 ids above 2^31.
+  auto huge = [](int c) { return static_cast<int64_t>(4294967295LL - 7919LL * c); };
+  CheckProtectedBlock(VoronoiBlock<vtkTypeUInt32Array>(30, false, 0, huge, { 1, 1, 1 }), 1, 27,
+    "ids above 2^31");
+  // A label in two pieces: cells 0 and 26 (opposite corners of the block) share a label.
+  auto pieces = [](int c) { return static_cast<int64_t>(c == 26 ? 2 : 2 + c); };
+  CheckProtectedBlock(VoronoiBlock<vtkUnsignedShortArray>(30, false, 1, pieces, { 1, 1, 1 }), 1,
+    26, "label in two pieces");
+  // A block of tissue with no exterior at all: every cell touches the image box.
+  CheckProtectedBlock(VoronoiBlock<vtkUnsignedShortArray>(30, true, 1, plain, { 1, 1, 1 }), 1, 27,
+    "packed block");
 }
