@@ -266,8 +266,9 @@ def _run(path, params, log, optimise, messages):
                (os.path.basename(path), dims[0], dims[1], dims[2], lo, hi))
 
     labels_array = ["POINTS", scalars.GetName()] if scalars.GetName() else None
+    # The junction lines of port 2 are for looking at; the mesher finds its own.
     gradient = new_filter("LabelGradientFilter", [(reader, 0)], Radius=p["radius"],
-                          BackgroundLabel=p["background_label"])
+                          BackgroundLabel=p["background_label"], ComputeJunctionLines=0)
     _select_labels(gradient, labels_array)
     t = _update(gradient, "LabelGradientFilter", log)
     timings["gradient"] = t
