@@ -104,7 +104,6 @@ CellComplexMesher::CellComplexMesher()
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(2);
-  this->UseParallel = tissuemesh::CellComplexMeshingHasParallel();
   this->SetInputArrayToProcess(
     0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
 }

@@ -94,8 +94,10 @@ public:
   ///@}
 
   ///@{
-  /// Mesh on all cores with CGAL::Parallel_tag (when built with TBB). Default on. Parallel runs
-  /// give the same statistics but not the same vertices from run to run.
+  /// Mesh on all cores with CGAL::Parallel_tag (when built with TBB). Default off: the same input
+  /// and parameters then give the same mesh, bit for bit. Parallel runs are faster (on
+  /// sam-977cells about 2.7 s against 3.7 s) and give meshes of the same size and quality, but
+  /// not the same vertices from run to run.
   vtkSetMacro(UseParallel, bool);
   vtkGetMacro(UseParallel, bool);
   vtkBooleanMacro(UseParallel, bool);
@@ -203,7 +205,7 @@ protected:
   vtkIdType BackgroundLabel = 1;
   vtkIdType MinimumCellVoxels = 8;
   int RandomSeed = 1;
-  bool UseParallel = true;
+  bool UseParallel = false;
   vtkIdType MaximumNumberOfVertices = 2000000;
   int MaximumSeedingRounds = 4;
   bool ProtectJunctions = true;

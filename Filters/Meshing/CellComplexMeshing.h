@@ -81,7 +81,7 @@ struct CellComplexMeshingParameters
   /// Seed of the random generator CGAL uses; the same seed gives the same mesh (sequential mode).
   uint32_t RandomSeed = 1;
   /// Mesh with CGAL::Parallel_tag (TBB) when the library was built with it.
-  bool UseParallel = true;
+  bool UseParallel = false;
   /// Refinement stops with an error when the triangulation reaches this many vertices.
   int64_t MaximumNumberOfVertices = 2000000;
   /// Rounds of re-seeding and re-refinement for cells that are missing or not closed.

@@ -121,12 +121,13 @@
       </IntVectorProperty>
 
       <IntVectorProperty name="UseParallel" command="SetUseParallel" label="UseParallel"
-        number_of_elements="1" default_values="1">
+        number_of_elements="1" default_values="0">
         <BooleanDomain name="bool" />
         <Documentation>
           Mesh on all processor cores (CGAL parallel Mesh_3 with TBB, when this build has it).
-          Parallel runs give meshes of the same size and quality, but not the same vertices from
-          one run to the next; turn it off for exactly reproducible meshes.
+          Faster (about a quarter less time on a whole meristem), but parallel runs give meshes
+          of the same size and quality, not the same vertices from one run to the next. Off (the
+          default), the same image and parameters give exactly the same mesh.
         </Documentation>
       </IntVectorProperty>
 

@@ -114,8 +114,11 @@ def parse_args(argv):
                    "below); default %%(default)s" % ",".join(FORMATS))
     g = parser.add_argument_group("run")
     g.add_argument("--threads", type=int, default=0,
-                   help="number of threads (0: all cores); 1 also meshes sequentially, which "
-                   "makes runs bit-reproducible; default %(default)s")
+                   help="number of threads (0: all cores); the result is the same, bit for bit, "
+                   "whatever the number; default %(default)s")
+    g.add_argument("--parallel-meshing", action="store_true",
+                   help="mesh with CGAL's parallel refinement: about a quarter faster on a whole "
+                   "meristem, but the mesh then differs slightly from run to run")
     g.add_argument("--plugin", help="path of TissueMesh.so when the plugin is not installed")
     args = parser.parse_args(argv)
     problems = []
@@ -219,8 +222,8 @@ def process_image(args, path, folder, start, log=None):
         "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
         "quality_weight": args.quality_weight, "size_weight": args.size_weight,
     }
-    if args.threads == 1:
-        params["use_parallel"] = 0
+    if args.parallel_meshing and args.threads != 1:
+        params["use_parallel"] = 1
     if not args.protect_junctions:
         params["protect_junctions"] = 0
     result = pipeline.run(path, params, log=log or pipeline.print_progress,
