@@ -42,6 +42,22 @@ PROXIES = ("INRImageReader", "LabelGradientFilter", "CellComplexMesher",
            "EnergyMeshOptimizer", "TissueQualityMetrics")
 
 
+# Cell labels are unsigned 32-bit ids (as segmentation tools and mesh.ply store them); 0 and
+# the background label are the exterior.
+MAXIMUM_LABEL = 2 ** 32 - 1
+
+
+def abbreviate_lists(text, keep=20):
+    """Shortens each run of more than `keep` space-separated numbers (or number(count) items)
+    in a message to its first `keep` items and the count of the others."""
+    import re
+
+    def shorten(match):
+        items = match.group(0).split(" ")
+        return " ".join(items[:keep]) + " ... (%d more)" % (len(items) - keep)
+    return re.sub(r"-?\d+(\(\d+\))?( -?\d+(\(\d+\))?){%d,}" % keep, shorten, text)
+
+
 class PipelineError(RuntimeError):
     """A stage failed; the message names the stage and says why."""
 
@@ -130,6 +146,14 @@ class captured_vtk_output:
         message = errors[-1].strip().splitlines()[-1]
         return message.split("): ", 1)[-1].strip()
 
+    def error_since(self, position):
+        """The last error reported after `position` characters of output, or None."""
+        text = (self.window.GetOutput() or "")[position:]
+        errors = [chunk for chunk in text.split("ERROR: ")[1:] if chunk.strip()]
+        if not errors:
+            return None
+        return _plain_message(errors[-1])
+
     def __exit__(self, *exc):
         from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow
         vtkOutputWindow.SetInstance(self.previous)
@@ -138,12 +162,25 @@ class captured_vtk_output:
         return False
 
 
+def _plain_message(text):
+    """The words of a VTK message: without its "ERROR: In file, line N" line and without the
+    "ClassName (0x55...): " prefixes that VTK and ParaView put before the text."""
+    import re
+    lines = [line.strip() for line in str(text).strip().splitlines()]
+    lines = [line for line in lines if line and not re.match(r"(ERROR|Warning|Generic Warning)?"
+                                                              r":? ?In .*, line \d+$", line)]
+    text = " ".join(lines) if lines else str(text).strip()
+    prefix = re.compile(r"^(ERROR: |Warning: )?[\w:]+ \(0x[0-9a-fA-F]+\): ")
+    while prefix.match(text):
+        text = prefix.sub("", text, count=1)
+    own = re.compile(r"^(CellComplexMesher|LabelGradientFilter|EnergyMeshOptimizer|"
+                     r"TissueQualityMetrics|INRImageReader): ")
+    return own.sub("", text)
+
+
 def _clean_vtk_message(message):
     """Keeps the text of a vtkErrorMacro message, without the file/line/object prefix."""
-    text = str(message).strip()
-    if ": " in text and text.startswith(("ERROR", "Warning", "Generic")):
-        text = text.split("\n", 1)[-1].strip() if "\n" in text else text
-    return text
+    return _plain_message(message)
 
 
 def _update(proxy, stage, log):
@@ -156,9 +193,9 @@ def _update(proxy, stage, log):
     finally:
         collector.close()
     for warning in collector.warnings:
-        log("  warning (%s): %s" % (stage, warning))
+        log("  warning (%s): %s" % (stage, abbreviate_lists(warning)))
     if collector.messages:
-        raise PipelineError("%s failed: %s" % (stage, collector.messages[0]))
+        raise PipelineError("%s failed: %s" % (stage, abbreviate_lists(collector.messages[0])))
     if collector.executive_messages:
         raise PipelineError("%s failed (no message from the filter)" % stage)
     return elapsed
@@ -191,17 +228,36 @@ def new_filter(name, inputs=(), **properties):
 
 
 def read_image(path, messages=None):
-    """A reader proxy for a label image: INR through the plugin, other formats through ParaView.
-    `messages` (a captured_vtk_output) lets a reader's own error explain a failure."""
-    if not os.path.isfile(path):
-        raise PipelineError("input file %s does not exist or is not a file" % path)
-    lower = path.lower()
-    if lower.endswith(".inr") or lower.endswith(".inr.gz"):
+    """A reader proxy for a label image: INR through the plugin, TIFF through VTK's 3-D TIFF
+    reader, other formats through ParaView. The file's header is checked first
+    (imagefiles.check_header); `messages` is unused and kept for callers."""
+    from tissuemesh import imagefiles
+    try:
+        imagefiles.check_input_path(path)
+        imagefiles.check_header(path)
+    except imagefiles.ImageFileError as error:
+        raise PipelineError(str(error))
+    if not path.lower().endswith(imagefiles.SUFFIXES):
+        raise PipelineError("%s: not a label image file the command reads (%s)" %
+                            (path, imagefiles.SUPPORTED))
+    what = imagefiles.kind(path)
+    if what == "inr":
         return new_filter("INRImageReader", FileName=path)
-    reader = simple.OpenDataFile(path)
-    if reader is None:
-        raise PipelineError("ParaView has no reader for %s" % path)
+    if what == "tiff":
+        from paraview import servermanager
+        return servermanager.sources.TIFFReader(FileName=path)
+    try:
+        reader = simple.OpenDataFile(path)
+    except RuntimeError:
+        reader = None
+    if reader is None or reader.GetXMLName() in UNFIT_READERS:
+        raise PipelineError("%s: ParaView has no reader for this kind of file; label images are "
+                            "%s" % (path, imagefiles.SUPPORTED))
     return reader
+
+
+# Readers that ParaView picks for files it cannot otherwise place (they read no label image).
+UNFIT_READERS = ("PLOT3DReader", "GDALRasterReader")
 
 
 def _check_label_image(image, path, messages=None):
@@ -251,10 +307,19 @@ def _run(path, params, log, optimise, messages):
         log("[%d/6] %-9s %6.2f s  %s" % (index, name, seconds, text))
 
     reader = read_image(path, messages)
+    before = len(messages.window.GetOutput() or "")
     t = _update(reader, "reading", log)
     image = output(reader)
+    from tissuemesh import imagefiles
+    try:
+        imagefiles.check_read(image, path, messages.error_since(before))
+    except imagefiles.ImageFileError as error:
+        raise PipelineError(str(error))
     scalars = _check_label_image(image, path, messages)
     lo, hi = scalars.GetRange()
+    if lo < 0 or hi > MAXIMUM_LABEL:
+        raise PipelineError("%s holds label %d: cell labels must be whole numbers from 0 to %d"
+                            % (path, lo if lo < 0 else hi, MAXIMUM_LABEL))
     dims = image.GetDimensions()
     timings["read"] = t
     stage_line(1, "read", t, "%s: %dx%dx%d voxels, labels %d..%d" %
@@ -264,7 +329,7 @@ def _run(path, params, log, optimise, messages):
     gradient = new_filter("LabelGradientFilter", [(reader, 0)], Radius=p["radius"],
                           BackgroundLabel=p["background_label"])
     _select_labels(gradient, labels_array)
-    t = _update(gradient, "LabelGradientFilter", log)
+    t = _update(gradient, "the pseudo-gradient", log)
     timings["gradient"] = t
     corners = output(gradient, 1)
     stage_line(2, "gradient", t, "pseudo-gradient field and %d image cell corners" %
@@ -275,7 +340,7 @@ def _run(path, params, log, optimise, messages):
                         MinimumCellVoxels=p["minimum_cell_voxels"],
                         RandomSeed=p["random_seed"])
     _select_labels(mesher, labels_array)
-    t = _update(mesher, "CellComplexMesher", log)
+    t = _update(mesher, "meshing", log)
     timings["mesh"] = t
     initial = output(mesher, 0)
     labels = initial.GetFieldData().GetArray("Labels")
@@ -294,7 +359,7 @@ def _run(path, params, log, optimise, messages):
             VolumeConstraint=p["volume_constraint"], PlanarityWeight=p["planarity_weight"],
             LineWeight=p["line_weight"], QualityWeight=p["quality_weight"],
             SizeWeight=p["size_weight"], BackgroundLabel=p["background_label"])
-        t = _update(optimiser, "EnergyMeshOptimizer", log)
+        t = _update(optimiser, "optimisation", log)
         timings["optimise"] = t
         stage_line(4, "optimise", t, "%d iterations" % p["iterations"])
         final_proxy = optimiser
@@ -307,12 +372,12 @@ def _run(path, params, log, optimise, messages):
     quality_initial = new_filter("TissueQualityMetrics", [(mesher, 0), (reader, 0), (gradient, 1)],
                                  BackgroundLabel=p["background_label"])
     _select_labels(quality_initial, labels_array)
-    _update(quality_initial, "TissueQualityMetrics (initial mesh)", log)
+    _update(quality_initial, "quality (initial mesh)", log)
     quality_final = new_filter("TissueQualityMetrics",
                                [(final_proxy, 0), (reader, 0), (gradient, 1)],
                                BackgroundLabel=p["background_label"])
     _select_labels(quality_final, labels_array)
-    _update(quality_final, "TissueQualityMetrics (optimised mesh)", log)
+    _update(quality_final, "quality (optimised mesh)", log)
     t = time.perf_counter() - t0
     timings["quality"] = t
     criteria = {"initial": criteria_rows(output(quality_initial, 0)),
