@@ -23,6 +23,7 @@ set(tissuemesh_test_env
 
 add_subdirectory(Cxx)
 add_subdirectory(Python)
+add_subdirectory(MPI)
 add_subdirectory(GUI)
 add_subdirectory(Example)
 add_subdirectory(Fuzz)

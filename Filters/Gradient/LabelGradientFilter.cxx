@@ -6,9 +6,11 @@
 #include "CornerWindows.h"
 #include "LabelBall.h"
 #include "LabelCount.h"
+#include "LabelPieces.h"
 #include "LabelVoxelCounts.h"
 #include "LargeBuffer.h"
 #include "PhysicalGradient.h"
+#include "PieceRequest.h"
 #include "SeparableGaussian.h"
 #include "TissueMeshSMP.h"
 
@@ -40,6 +42,8 @@
 #include <exception>
 #include <map>
 #include <new>
+#include <sstream>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -64,6 +68,54 @@ struct Job
   float* Vectors;
   CornerResult Corners;
 };
+
+// Cell labels are unsigned 32-bit ids (as mesh.ply and the segmentation tools store them).
+constexpr int64_t MaximumLabel = 4294967295LL;
+// A warning names at most this many labels.
+constexpr size_t NamedLabels = 10;
+
+LabelPieceReport FindPieces(vtkDataArray* labels, const Dimensions& dims, int64_t background)
+{
+  void* values = labels->GetVoidPointer(0);
+#define TISSUEMESH_PIECES(T)                                                                       \
+  return FindLabelPieces(LabelImageView<T>{ static_cast<const T*>(values), dims, background })
+  switch (labels->GetDataType())
+  {
+    vtkTemplateMacroCase(VTK_CHAR, char, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_SIGNED_CHAR, signed char, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_CHAR, unsigned char, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_SHORT, short, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_SHORT, unsigned short, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_INT, int, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_INT, unsigned int, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_LONG, long, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_LONG, unsigned long, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_LONG_LONG, long long, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_LONG_LONG, unsigned long long, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_ID_TYPE, vtkIdType, TISSUEMESH_PIECES(VTK_TT));
+    default:
+      break;
+  }
+#undef TISSUEMESH_PIECES
+  return LabelPieceReport();
+}
+
+std::string DescribeSplitLabels(const std::vector<SplitLabel>& split)
+{
+  std::ostringstream s;
+  s << split.size() << " label(s) lie in separate pieces (not joined face to face); each is "
+    << "meshed as one cell with a surface in several parts, so relabel the pieces if they are "
+    << "different cells: label(pieces)";
+  for (size_t i = 0; i < split.size() && i < NamedLabels; ++i)
+  {
+    s << ' ' << split[i].Label << '(' << split[i].Pieces << ')';
+  }
+  if (split.size() > NamedLabels)
+  {
+    s << " and " << split.size() - NamedLabels << " more (field array SplitLabels)";
+  }
+  return s.str();
+}
 
 // The whole computation for one label type; false when aborted.
 template <typename T>
@@ -277,16 +329,12 @@ int LabelGradientFilter::RequestInformation(
 }
 
 int LabelGradientFilter::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  // Windows, balls and the Gaussian reach across any split: always ask for the whole image.
-  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
-  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
-  {
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
-      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::EXACT_EXTENT(), 1);
-  }
+  // Windows, balls and the Gaussian reach across any split: the whole image, on piece 0 only
+  // (PieceRequest.h).
+  tissuemesh::RequestWholeImageOnFirstPiece(
+    inputVector[0]->GetInformationObject(0), tissuemesh::IsSecondaryPiece(outputVector));
   return 1;
 }
 
@@ -337,6 +385,10 @@ int LabelGradientFilter::RequestData(
   }
   output->Initialize();
   cornersOut->Initialize();
+  if (tissuemesh::IsSecondaryPiece(outputVector))
+  {
+    return 1; // piece 0 computes the whole image (PieceRequest.h)
+  }
 
   int ext[6];
   input->GetExtent(ext);
@@ -455,6 +507,22 @@ int LabelGradientFilter::RequestData(
       contiguous->DeepCopy(labels);
     }
 
+    // Labels are cell ids from 0 to 2^32 - 1; a label in separate pieces is one cell still (its
+    // surface has several parts), and is named in a warning.
+    const LabelPieceReport pieces = FindPieces(contiguous, dims, this->BackgroundLabel);
+    if (pieces.Minimum < 0 || pieces.Maximum > MaximumLabel || pieces.AboveInt64)
+    {
+      vtkErrorMacro(<< "The label image holds label "
+                    << (pieces.Minimum < 0 ? std::to_string(pieces.Minimum) : "above " +
+                          std::to_string(MaximumLabel))
+                    << ": cell labels are whole numbers from 0 to " << MaximumLabel << ".");
+      return 0;
+    }
+    if (!pieces.Split.empty())
+    {
+      vtkWarningMacro(<< DescribeSplitLabels(pieces.Split));
+    }
+
     vtkNew<vtkFloatArray> field;
     field->SetName("LabelGradient");
     vtkNew<vtkFloatArray> vectors;
@@ -560,6 +628,17 @@ int LabelGradientFilter::RequestData(
     manyWindows->SetName("ManyLabelWindows");
     manyWindows->InsertNextValue(result.ManyLabelWindows);
     cornersOut->GetFieldData()->AddArray(fourWindows);
+    vtkNew<vtkTypeInt64Array> split;
+    split->SetName("SplitLabels");
+    split->SetNumberOfComponents(2);
+    split->SetComponentName(0, "Label");
+    split->SetComponentName(1, "Pieces");
+    for (const SplitLabel& label : pieces.Split)
+    {
+      const vtkTypeInt64 tuple[2] = { label.Label, label.Pieces };
+      split->InsertNextTypedTuple(tuple);
+    }
+    cornersOut->GetFieldData()->AddArray(split);
     cornersOut->GetFieldData()->AddArray(manyWindows);
 
     if (result.MixedWindows == 0)

@@ -4,6 +4,7 @@ list(APPEND classes Gradient/LabelGradientFilter)
 list(APPEND sources
   Gradient/LabelBall.cxx
   Gradient/LabelCount.cxx
+  Gradient/LabelPieces.cxx
   Gradient/SeparableGaussian.cxx
   Gradient/PhysicalGradient.cxx
   Gradient/CornerWindows.cxx
@@ -13,6 +14,7 @@ list(APPEND private_headers
   Gradient/LabelImageView.h
   Gradient/LabelBall.h
   Gradient/LabelCount.h
+  Gradient/LabelPieces.h
   Gradient/SeparableGaussian.h
   Gradient/PhysicalGradient.h
   Gradient/CornerWindows.h

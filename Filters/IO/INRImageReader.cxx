@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "INRImageReader.h"
+#include "PieceRequest.h"
 
 #include "INRFormat.h"
 
@@ -135,6 +136,10 @@ int INRImageReader::RequestData(
   if (!this->InformationError.empty())
   {
     return 1; // already reported by RequestInformation; the output stays empty
+  }
+  if (tissuemesh::IsSecondaryPiece(outputVector))
+  {
+    return 1; // the whole image goes to piece 0 (PieceRequest.h)
   }
   this->SetProgressText("Reading INR image");
   this->UpdateProgress(0.0);

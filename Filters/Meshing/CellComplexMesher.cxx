@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "CellComplexMesher.h"
+#include "PieceRequest.h"
 
 #include "CellComplexMeshing.h"
 
@@ -130,6 +131,15 @@ int CellComplexMesher::FillOutputPortInformation(int port, vtkInformation* info)
   return 1;
 }
 
+int CellComplexMesher::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // One conformal mesh of the whole image, on piece 0 only (PieceRequest.h).
+  tissuemesh::RequestWholeImageOnFirstPiece(
+    inputVector[0]->GetInformationObject(0), tissuemesh::IsSecondaryPiece(outputVector));
+  return 1;
+}
+
 int CellComplexMesher::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
@@ -140,6 +150,12 @@ int CellComplexMesher::RequestData(
   {
     vtkErrorMacro(<< "CellComplexMesher needs a vtkImageData input.");
     return 0;
+  }
+  if (tissuemesh::IsSecondaryPiece(outputVector))
+  {
+    surface->Initialize();
+    volume->Initialize();
+    return 1; // piece 0 meshes the whole image (PieceRequest.h)
   }
   int dims[3];
   input->GetDimensions(dims);

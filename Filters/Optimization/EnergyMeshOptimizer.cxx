@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "EnergyMeshOptimizer.h"
+#include "PieceRequest.h"
 #include "ScalarTypes.h"
 
 #include "CornerMatching.h"
@@ -198,6 +199,35 @@ int EnergyMeshOptimizer::RequestData(
   return 0;
 }
 
+bool EnergyMeshOptimizer::CheckSettings()
+{
+  // The setters clamp, but a clamp lets NaN through and turns infinity into the largest double:
+  // each real setting must be a number within its range, or the run stops here.
+  struct Setting
+  {
+    const char* Name;
+    double Value, Highest;
+  };
+  const Setting settings[] = { { "MaximumStep", this->MaximumStep, MaximumStepLimit },
+    { "LengthUnit", this->LengthUnit, LengthUnitLimit },
+    { "VolumeConstraint", this->VolumeConstraint, 1.0 },
+    { "GradientWeight", this->GradientWeight, WeightLimit },
+    { "PlanarityWeight", this->PlanarityWeight, WeightLimit },
+    { "LineWeight", this->LineWeight, WeightLimit },
+    { "QualityWeight", this->QualityWeight, WeightLimit },
+    { "SizeWeight", this->SizeWeight, WeightLimit } };
+  for (const Setting& setting : settings)
+  {
+    if (!(setting.Value >= 0.0 && setting.Value <= setting.Highest))
+    {
+      vtkErrorMacro(<< setting.Name << " is " << setting.Value
+                    << ": it must be a number from 0 to " << setting.Highest);
+      return false;
+    }
+  }
+  return true;
+}
+
 int EnergyMeshOptimizer::Execute(
   vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
@@ -209,6 +239,15 @@ int EnergyMeshOptimizer::Execute(
   {
     vtkErrorMacro(<< "no input mesh");
     return 0;
+  }
+  if (!this->CheckSettings())
+  {
+    return 0;
+  }
+  if (tissuemesh::IsSecondaryPiece(outputVector))
+  {
+    output->Initialize();
+    return 1; // piece 0 optimises the whole mesh (PieceRequest.h)
   }
 
   // --- The mesh: triangles with two integer labels each, finite points.

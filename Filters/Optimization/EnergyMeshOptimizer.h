@@ -129,6 +129,12 @@ public:
   vtkGetMacro(KeepImageBorder, bool);
   vtkBooleanMacro(KeepImageBorder, bool);
 
+  /// Largest accepted MaximumStep (voxels), weight, and LengthUnit (physical units): RequestData
+  /// refuses larger values, and NaN, with an error (the setters' clamps let NaN through).
+  static constexpr double MaximumStepLimit = 1000.0;
+  static constexpr double WeightLimit = 1.0e6;
+  static constexpr double LengthUnitLimit = 1.0e30;
+
 protected:
   EnergyMeshOptimizer();
   ~EnergyMeshOptimizer() override = default;
@@ -152,6 +158,8 @@ protected:
 
 private:
   int Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
+  // Reports the first real setting that is not a number within its range (NaN, infinity).
+  bool CheckSettings();
 
   EnergyMeshOptimizer(const EnergyMeshOptimizer&) = delete;
   void operator=(const EnergyMeshOptimizer&) = delete;

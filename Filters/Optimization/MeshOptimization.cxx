@@ -167,6 +167,27 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
       this->BorderAxes[v] = axes;
     }
   }
+  else if (this->Settings.KeepImageBorder && nv > 0)
+  {
+    // Without an image, its box is unknown: the exterior vertices stay within the input mesh's
+    // bounding box, which the mesher took from the image.
+    for (int a = 0; a < 3; ++a)
+    {
+      this->BoxLow[a] = this->BoxHigh[a] = points[a];
+    }
+    for (size_t v = 0; v < nv; ++v)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        this->BoxLow[a] = std::min(this->BoxLow[a], points[3 * v + a]);
+        this->BoxHigh[a] = std::max(this->BoxHigh[a], points[3 * v + a]);
+      }
+    }
+    for (int32_t v = 0; v < topology.NumberOfPoints; ++v)
+    {
+      this->BorderAxes[v] = topology.TouchesExterior(v) ? ClampToBox : 0;
+    }
+  }
   this->ListClampedVertices();
   // Three independent parts: the input triangles and the planes; the work arrays and each
   // vertex's other adjacency; the volume constraint.
@@ -201,7 +222,8 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
 }
 
 // Plane groups: each wall between two cells is one group; the outer surface of a cell (its
-// interface with the exterior) is split where it folds, into patches grown across edges from a
+// interface with the exterior), and a closed wall (around a cell that another encloses), is
+// split where it folds, into patches grown across edges from a
 // seed triangle, each taking the neighbours whose normal lies within CreaseAngle of the patch's
 // mean normal so far. Against the mean, not the neighbour: the mesher rounds a fold with
 // triangles that turn a little at each edge, and a test between neighbours joined the two sides
@@ -234,6 +256,22 @@ void MeshOptimizer::BuildPlaneGroups()
   }
   CSR byInterface;
   FillCSR(byInterface, ni, pairs);
+  // A wall with no junction line on it is closed: the whole surface of a cell that another
+  // encloses. Its normals point every way, so one plane through it would be a plane through
+  // the enclosed cell, and would flatten it; it is split at creases like an outer surface.
+  auto closedWall = [&](int32_t i) {
+    for (const int32_t* t = byInterface.Begin(i); t != byInterface.End(i); ++t)
+    {
+      for (int32_t e : topo.TriangleEdges[*t])
+      {
+        if (topo.IsJunctionEdge(e))
+        {
+          return false;
+        }
+      }
+    }
+    return true;
+  };
   this->TrianglePlane.assign(nt, -1);
   this->PlaneInterface.clear();
   const double cosine = std::cos(CreaseAngle * 3.14159265358979323846 / 180.0);
@@ -244,7 +282,7 @@ void MeshOptimizer::BuildPlaneGroups()
     {
       continue;
     }
-    if (!exterior(i))
+    if (!exterior(i) && !closedWall(i))
     {
       // A wall between two cells: one plane.
       for (const int32_t* t = byInterface.Begin(i); t != byInterface.End(i); ++t)

@@ -61,7 +61,8 @@
 // line term ignores them, and a border vertex feels no line force (it ends lines that the
 // border cuts, whose Laplacian there is one-sided).
 // And no vertex touching the exterior moves beyond the box of the image's voxels (half a voxel
-// outside the first and last grid points): one reaching it stops on it.
+// outside the first and last grid points): one reaching it stops on it. Without a gradient
+// image the box is the input mesh's bounding box.
 // Matched corners still travel to their image corner.
 #ifndef TissueMeshMeshOptimization_h
 #define TissueMeshMeshOptimization_h

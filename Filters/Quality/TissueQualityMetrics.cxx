@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "TissueQualityMetrics.h"
+#include "PieceRequest.h"
 #include "LabelVoxelCounts.h"
 #include "ScalarTypes.h"
 
@@ -219,17 +220,11 @@ int TissueQualityMetrics::FillInputPortInformation(int port, vtkInformation* inf
 }
 
 int TissueQualityMetrics::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  // The whole label image is needed (cell volumes).
-  if (vtkInformation* imageInfo = inputVector[1]->GetInformationObject(0))
-  {
-    if (imageInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
-    {
-      imageInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
-        imageInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
-    }
-  }
+  // The whole label image is needed (cell volumes), on piece 0 only (PieceRequest.h).
+  tissuemesh::RequestWholeImageOnFirstPiece(
+    inputVector[1]->GetInformationObject(0), tissuemesh::IsSecondaryPiece(outputVector));
   return 1;
 }
 
@@ -245,6 +240,12 @@ int TissueQualityMetrics::RequestData(
   {
     vtkErrorMacro(<< "Input must be a vtkPolyData tissue mesh.");
     return 0;
+  }
+  if (tissuemesh::IsSecondaryPiece(outputVector))
+  {
+    criteriaTable->Initialize();
+    cellTable->Initialize();
+    return 1; // piece 0 scores the whole mesh (PieceRequest.h)
   }
 
   static_assert(NumberOfRows <= 16, "Seconds holds 16 rows");

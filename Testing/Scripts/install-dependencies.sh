@@ -10,6 +10,8 @@ packages=(
   paraview paraview-dev python3-paraview
   qtbase5-dev qttools5-dev libqt5svg5-dev libqt5opengl5-dev libqt5x11extras5-dev qtmultimedia5-dev
   libqt5xmlpatterns5-dev qtxmlpatterns5-dev-tools mpi-default-dev python3-dev python3-mpi4py
+  # The MPI launcher (mpiexec) for the data-parallel test under pvbatch.
+  mpi-default-bin
   libhdf5-dev libnetcdf-dev libtheora-dev libogg-dev libtiff-dev libpng-dev libjpeg-dev
   zlib1g-dev liblzma-dev liblz4-dev libglew-dev libgl2ps-dev libfreetype-dev libexpat1-dev
   libboost-dev libdouble-conversion-dev libutfcpp-dev libx11-dev libxt-dev libgl-dev
