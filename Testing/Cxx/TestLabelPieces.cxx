@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+using namespace tissuemesh;
 using namespace tissuemesh::gradient;
 
 namespace

@@ -11,8 +11,7 @@ Checks, on the bundled sample and on the real crop when present:
 import os
 import sys
 
-from paraview.simple import (CellComplexMesher, EnergyMeshOptimizer, INRImageReader,
-                             LabelGradientFilter, LoadPlugin, OutputPort, TissueQualityMetrics)
+from paraview import simple
 from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow, vtkLogger
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
@@ -21,7 +20,7 @@ import tmtest
 controller = vtkMultiProcessController.GetGlobalController()
 rank = controller.GetLocalProcessId()
 ranks = controller.GetNumberOfProcesses()
-LoadPlugin(os.environ["TISSUEMESH_PLUGIN"], remote=False, ns=globals())
+simple.LoadPlugin(os.environ["TISSUEMESH_PLUGIN"], remote=False, ns=vars(simple))
 window = vtkStringOutputWindow()
 vtkOutputWindow.SetInstance(window)
 vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
@@ -29,12 +28,13 @@ MESHER = dict(UseParallel=0)  # the sequential refinement is reproducible bit fo
 
 
 def proxies(path):
-    reader = INRImageReader(FileName=path)
-    gradient = LabelGradientFilter(Input=reader)
-    mesher = CellComplexMesher(Input=reader, **MESHER)
-    optimiser = EnergyMeshOptimizer(Input=mesher, Gradient=OutputPort(gradient, 0),
-                                    Corners=OutputPort(gradient, 1))
-    quality = TissueQualityMetrics(Input=optimiser, Image=reader, Corners=OutputPort(gradient, 1))
+    reader = simple.INRImageReader(FileName=path)
+    gradient = simple.LabelGradientFilter(Input=reader)
+    mesher = simple.CellComplexMesher(Input=reader, **MESHER)
+    optimiser = simple.EnergyMeshOptimizer(Input=mesher, Gradient=simple.OutputPort(gradient, 0),
+                                           Corners=simple.OutputPort(gradient, 1))
+    quality = simple.TissueQualityMetrics(Input=optimiser, Image=reader,
+                                          Corners=simple.OutputPort(gradient, 1))
     return [("reader", reader, 0), ("gradient", gradient, 0), ("corners", gradient, 1),
             ("mesh", mesher, 0), ("tetrahedra", mesher, 1), ("optimised", optimiser, 0),
             ("criteria", quality, 0), ("cells", quality, 1)]

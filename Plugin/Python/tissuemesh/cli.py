@@ -8,7 +8,8 @@ import sys
 import time
 
 HELP = __doc__ + """
-Writes into OUTPUT (a new folder; --force replaces an existing one):
+Writes into OUTPUT (a new folder; --force replaces the output of an earlier run, and refuses a
+folder that holds the input or any file tissuemesh did not write):
   mesh.vtp          the optimised tissue mesh (inline binary XML, CellLabels per triangle)
   mesh.ply          the same mesh as binary PLY, with the two cell labels of each triangle
   initial-mesh.vtp  the mesh before optimisation
@@ -17,6 +18,7 @@ Writes into OUTPUT (a new folder; --force replaces an existing one):
   cells.csv         per-cell measures of the optimised mesh (volumes, convexity, neighbours)
   quality.png       the spider chart of the criteria, initial and optimised overlaid
   timings.json      wall time of each stage
+  .tissuemesh-manifest.json  the files this run wrote (what a later --force may replace)
 """
 
 
@@ -56,6 +58,7 @@ class Parser(argparse.ArgumentParser):
 
 
 def parse_args(argv):
+    from tissuemesh.output_folder import MANIFEST
     from tissuemesh.pipeline import DEFAULTS as d
     parser = Parser(
         prog="tissuemesh", description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -63,7 +66,9 @@ def parse_args(argv):
                         "image ParaView reads (.mha/.mhd, .nrrd, .vti, .tif)")
     parser.add_argument("-o", "--output", required=True, help="output folder (must not exist "
                         "unless --force)")
-    parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument("--force", action="store_true", help="replace the output folder of an "
+                        "earlier run (only the files that run wrote, named in its %s)" %
+                        MANIFEST)
     g = parser.add_argument_group("image")
     g.add_argument("--background-label", type=whole, default=d["background_label"],
                    help="label of the exterior (0 is exterior too), 0 to 2^31-1; default "
@@ -158,13 +163,14 @@ def command_words(message):
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
-    from tissuemesh import imagefiles, outputs, pipeline
+    from tissuemesh import imagefiles, interrupts, outputs, pipeline
+    interrupts.install()
 
     start = time.perf_counter()
     folder = None
     try:
         imagefiles.check_input_path(args.input)
-        folder = outputs.OutputFolder(args.output, overwrite=args.force)
+        folder = outputs.OutputFolder(args.output, overwrite=args.force, inputs=[args.input])
         pipeline.ensure_plugin(args.plugin)
         if args.threads:
             from vtkmodules.vtkCommonCore import vtkSMPTools
@@ -210,7 +216,7 @@ def main(argv=None):
         if folder is not None:
             folder.discard()
         print("tissuemesh: interrupted; nothing written", file=sys.stderr)
-        return 130
+        return interrupts.exit_status()
     except Exception as error:  # an unexpected failure still leaves nothing half-written
         if folder is not None:
             folder.discard()

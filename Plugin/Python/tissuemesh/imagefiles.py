@@ -38,6 +38,9 @@ for _names, _size in ((("signed char", "int8", "int8_t", "char"), 1),
     for _name in _names:
         _NRRD_TYPES[_name] = _size
 
+# 64-bit integers, which ParaView 5.11's vtkMetaImageReader does not know ("Unknown data type")
+# and then frees an invalid pointer.
+_META_UNREADABLE = ("MET_LONG_LONG", "MET_ULONG_LONG")
 # A compressed payload cannot inflate by more than this (zlib's limit is about 1032).
 _MAXIMUM_INFLATE = 1040
 _HEADER_BYTES = 1 << 16
@@ -165,6 +168,10 @@ def check_metaimage(path):
     element = fields.get("elementtype", "").upper()
     if element not in _META_TYPES:
         raise ImageFileError("%s: unknown MetaImage ElementType %r" % (path, element))
+    if element in _META_UNREADABLE:
+        raise ImageFileError("%s: ParaView's MetaImage reader cannot read %s voxels (it "
+                             "corrupts memory); store the labels as MET_UINT, or as .inr" %
+                             (path, element))
     channels = _whole_numbers(fields.get("elementnumberofchannels", "1"), path,
                               "ElementNumberOfChannels", 1)[0]
     need = _check_size(path, dims, _META_TYPES[element] * max(channels, 1), "DimSize")

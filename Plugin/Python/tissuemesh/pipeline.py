@@ -183,15 +183,67 @@ def _clean_vtk_message(message):
     return _plain_message(message)
 
 
+class _CapturedStderr:
+    """Context manager: what C++ code writes to file descriptor 2 meanwhile goes to a temporary
+    file. CGAL prints each of its warnings as ten lines ("CGAL warning: check violation!",
+    expression, file, line, explanation); cgal_warnings() gives one line each, and any other text
+    is passed on to the terminal as it was."""
+
+    def __enter__(self):
+        import tempfile
+        sys.stderr.flush()
+        self.file = tempfile.TemporaryFile()
+        self.saved = os.dup(2)
+        os.dup2(self.file.fileno(), 2)
+        return self
+
+    def __exit__(self, *exc):
+        os.dup2(self.saved, 2)
+        os.close(self.saved)
+        self.file.seek(0)
+        self.text = self.file.read().decode("utf-8", "replace")
+        self.file.close()
+        other = self._other_text()
+        if other.strip():
+            sys.stderr.write(other)
+            sys.stderr.flush()
+        return False
+
+    def _blocks(self):
+        import re
+        return list(re.finditer(r"CGAL warning: (?P<what>[^\n]*)\n(?P<body>(?:(?:Expr|File|Line|"
+                                r"Explanation|Refer)[^\n]*\n?)*)", self.text))
+
+    def _other_text(self):
+        text = self.text
+        for block in reversed(self._blocks()):
+            text = text[:block.start()] + text[block.end():]
+        return text
+
+    def cgal_warnings(self):
+        found = []
+        for block in self._blocks():
+            explanation = [line.split(":", 1)[1].strip() for line in
+                           block.group("body").splitlines() if line.startswith("Explanation")]
+            line = explanation[0] if explanation and explanation[0] else block.group("what")
+            if line not in found:
+                found.append(line)
+        return found
+
+
 def _update(proxy, stage, log):
     """Updates one proxy's algorithm, raising PipelineError with its own message on failure."""
     collector = _ErrorCollector(proxy)
+    stderr = _CapturedStderr()
     try:
         start = time.perf_counter()
-        proxy.GetClientSideObject().Update()
+        with stderr:
+            proxy.GetClientSideObject().Update()
         elapsed = time.perf_counter() - start
     finally:
         collector.close()
+    for warning in stderr.cgal_warnings():
+        log("  warning (%s): CGAL: %s" % (stage, warning))
     for warning in collector.warnings:
         log("  warning (%s): %s" % (stage, abbreviate_lists(warning)))
     if collector.messages:
