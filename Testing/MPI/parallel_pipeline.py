@@ -24,7 +24,13 @@ simple.LoadPlugin(os.environ["TISSUEMESH_PLUGIN"], remote=False, ns=vars(simple)
 window = vtkStringOutputWindow()
 vtkOutputWindow.SetInstance(window)
 vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
-MESHER = dict(UseParallel=0)  # the sequential refinement is reproducible bit for bit
+MESHER = dict(UseParallel=0)
+
+
+def say(text):
+    """Prints to the real standard output (pvbatch sends print() to VTK's output window)."""
+    sys.__stdout__.write(text + "\n")
+    sys.__stdout__.flush()  # the sequential refinement is reproducible bit for bit
 
 
 def proxies(path):
@@ -105,8 +111,8 @@ def check_image(path):
         total = all_sum(size(data))
         if rank == 0:
             want = size(reference[name])
-            print("%s %s: %d over %d ranks (rank 0: %d), one process: %d" %
-                  (os.path.basename(path), name, total, ranks, size(data), want), flush=True)
+            say("%s %s: %d over %d ranks (rank 0: %d), one process: %d" %
+                (os.path.basename(path), name, total, ranks, size(data), want))
             if total != want:
                 problems.append("%s: %d items over the ranks, %d in one process" %
                                 (name, total, want))
@@ -123,18 +129,18 @@ def main():
     if os.path.exists(crop):
         images.append(crop)
     elif rank == 0:
-        print("sam-crop-114cells.inr.gz absent: the real-data case is skipped")
+        say("sam-crop-114cells.inr.gz absent: the real-data case is skipped")
     problems = []
     for path in images:
         problems += check_image(path)
     for problem in problems:
-        print("FAILED (rank %d): %s" % (rank, problem), flush=True)
+        say("FAILED (rank %d): %s" % (rank, problem))
     failed = all_sum(len(problems))
     if ranks < 2 and rank == 0:
-        print("FAILED: run under mpiexec -n 2 (or more)")
+        say("FAILED: run under mpiexec -n 2 (or more)")
         return 1
     if rank == 0:
-        print("passed" if failed == 0 else "%d problem(s) over the ranks" % failed)
+        say("passed" if failed == 0 else "%d problem(s) over the ranks" % failed)
     return 0 if failed == 0 else 1
 
 

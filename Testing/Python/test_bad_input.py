@@ -120,6 +120,7 @@ def make_files(work):
     files["empty"] = os.path.join(work, "empty.mha")
     open(files["empty"], "wb").close()
     ball = ball_labels()
+    files["sample"] = tmtest.sample_data("synthetic-meristem.inr.gz")
     files["ball"] = mha(os.path.join(work, "ball.mha"), (16, 16, 16), values=ball)
     files["cut"] = mha(os.path.join(work, "cut.mha"), (16, 16, 16), values=ball, cut=16 ** 3)
     files["bigdim"] = mha(os.path.join(work, "bigdim.mha"), (16, 16, 20), values=ball)
@@ -190,6 +191,29 @@ def check_command(work, name, args, expected):
         problems.append("left %s" % sorted(set(after) - set(before)))
     print("%-32s exit %d: %s" % (name, code, lines[0] if lines else stderr.strip()[:200]))
     return "%s: %s (stderr: %r)" % (name, "; ".join(problems), stderr[-600:]) if problems else None
+
+
+def check_interrupt(work, image, signum):
+    before = sorted(os.listdir(work))
+    proc = subprocess.Popen([COMMAND, image, "-o", os.path.join(work, "interrupted")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for line in proc.stdout:  # signal once the run is under way (the gradient is done)
+        if line.startswith("[2/6]"):
+            proc.send_signal(signum)
+            break
+    try:
+        _, stderr = proc.communicate(timeout=TIMEOUT)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return "signal %d: no end within %d s" % (signum, TIMEOUT)
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    after = sorted(os.listdir(work))
+    print("signal %d: exit %d, %s" % (signum, proc.returncode, lines))
+    if proc.returncode != 128 + signum or lines != ["tissuemesh: interrupted; nothing written"] \
+            or after != before:
+        return "signal %d: exit %d, stderr %r, left %s" % (
+            signum, proc.returncode, stderr, sorted(set(after) - set(before)))
+    return None
 
 
 def proxy_cases(work, files):
@@ -291,6 +315,15 @@ def main():
             failures.append("label in two pieces: exit %d, no warning naming label 2:\n%s%s" %
                             (code, stdout, stderr))
         shutil.rmtree(out, ignore_errors=True)
+
+        # Ctrl-C and SIGTERM in the middle of a run: the promised line, the signal's exit
+        # status, and no folder (partial or not) left.
+        import signal
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            cases += 1
+            failure = check_interrupt(runs, files["sample"], signum)
+            if failure:
+                failures.append(failure)
 
         from paraview import simple
         tmtest.load_plugin(vars(simple))

@@ -10,10 +10,29 @@ up then removes the staging folder and the command prints "interrupted; nothing 
 import signal
 
 _received = []
+_deferring = []
+
+
+class deferred:
+    """Context manager around a call into VTK: a signal that arrives meanwhile is raised when the
+    call returns. Python code that runs inside the call is an observer callback, and VTK ends the
+    whole process (exit status 1, no clean-up) when a KeyboardInterrupt leaves a callback."""
+
+    def __enter__(self):
+        _deferring.append(len(_received))
+        return self
+
+    def __exit__(self, *exc):
+        before = _deferring.pop()
+        if len(_received) > before and not _deferring and exc[0] is None:
+            raise KeyboardInterrupt
+        return False
 
 
 def _raise(signum, _frame):
     _received.append(signum)
+    if _deferring:
+        return
     raise KeyboardInterrupt
 
 

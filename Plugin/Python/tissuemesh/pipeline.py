@@ -237,7 +237,8 @@ def _update(proxy, stage, log):
     stderr = _CapturedStderr()
     try:
         start = time.perf_counter()
-        with stderr:
+        from tissuemesh import interrupts
+        with stderr, interrupts.deferred():
             proxy.GetClientSideObject().Update()
         elapsed = time.perf_counter() - start
     finally:
