@@ -8,6 +8,7 @@ if (PVBATCH_EXECUTABLE AND MPIEXEC_LAUNCHER)
       "${CMAKE_CURRENT_SOURCE_DIR}/parallel_pipeline.py")
   set_tests_properties(MPI.parallel_pipeline PROPERTIES
     ENVIRONMENT "${tissuemesh_test_env};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    FAIL_REGULAR_EXPRESSION "ERR\\||returned failure|Traceback"
     SKIP_RETURN_CODE ${TISSUEMESH_SKIP_CODE}
     TIMEOUT 900)
 else ()

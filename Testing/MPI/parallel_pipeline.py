@@ -1,12 +1,14 @@
 """The whole pipeline in ParaView's data-parallel mode (run by CTest as mpiexec -n 2 pvbatch).
 
-Every rank builds reader -> LabelGradientFilter -> CellComplexMesher -> EnergyMeshOptimizer ->
-TissueQualityMetrics through proxies, so each filter runs on every rank with its own piece.
-Checks, on the bundled sample and on the real crop when present:
-- no rank reports an error (ranks other than 0 get empty pieces and must accept them);
-- summed over the ranks, each output holds what a one-process run of the same VTK algorithms
-  holds (the same points, bit for bit, and the same criteria);
-- every rank ends with the same verdict (a failure on one rank fails all).
+Rank 0 runs this script; it builds reader -> LabelGradientFilter -> CellComplexMesher ->
+EnergyMeshOptimizer -> TissueQualityMetrics as proxies, which pvbatch creates on every rank, so
+each filter runs on every rank with its own piece. Checks, on the bundled sample and on the real
+crop when present:
+- summed over the ranks (ParaView's data information), each output holds what a one-process
+  run of the same VTK algorithms holds, all of it on rank 0, the same bits (points, voxels,
+  criteria);
+- no error on rank 0 (here) nor on the other ranks, whose logger prints to stderr: CTest fails
+  the test on any "ERR|" or "returned failure" line (FAIL_REGULAR_EXPRESSION).
 """
 import os
 import sys
@@ -87,13 +89,12 @@ def digest(data):
     return vtk_to_numpy(points.GetData()).tobytes() if points is not None else b""
 
 
-def all_sum(value):
-    from vtkmodules.vtkCommonCore import vtkIdTypeArray
-    send, receive = vtkIdTypeArray(), vtkIdTypeArray()
-    send.InsertNextValue(value)
-    receive.SetNumberOfTuples(1)
-    controller.AllReduce(send, receive, 2)  # vtkCommunicator::SUM_OP
-    return receive.GetValue(0)
+def total_size(proxy, port, data):
+    """Points (or rows) of an output summed over the ranks, from ParaView's data information."""
+    info = proxy.GetDataInformation(port)
+    if data.IsA("vtkTable"):
+        return info.DataInformation.GetNumberOfRows()
+    return info.GetNumberOfPoints()
 
 
 def check_image(path):
@@ -103,23 +104,19 @@ def check_image(path):
         proxy.UpdatePipeline()
     errors = [chunk for chunk in (window.GetOutput() or "").split("ERROR")[1:]]
     if errors:
-        problems.append("rank %d reported errors: %s" % (rank, errors[0][:300]))
-    window.Initialize()
-    reference = one_process(path) if rank == 0 else None
+        problems.append("rank 0 reported errors: %s" % errors[0][:300])
+    reference = one_process(path)
     for name, proxy, port in stages:
         data = proxy.GetClientSideObject().GetOutputDataObject(port)
-        total = all_sum(size(data))
-        if rank == 0:
-            want = size(reference[name])
-            say("%s %s: %d over %d ranks (rank 0: %d), one process: %d" %
-                (os.path.basename(path), name, total, ranks, size(data), want))
-            if total != want:
-                problems.append("%s: %d items over the ranks, %d in one process" %
-                                (name, total, want))
-            elif digest(data) != digest(reference[name]):
-                problems.append("%s differs from the one-process result" % name)
-        elif size(data):
-            problems.append("rank %d: %s is not empty (%d)" % (rank, name, size(data)))
+        total, want = total_size(proxy, port, data), size(reference[name])
+        say("%s %s: %d over %d ranks (rank 0: %d), one process: %d" %
+            (os.path.basename(path), name, total, ranks, size(data), want))
+        if total != want:
+            problems.append("%s: %d items over the ranks, %d in one process" % (name, total, want))
+        elif size(data) != total:
+            problems.append("%s: rank 0 holds %d of %d items" % (name, size(data), total))
+        elif digest(data) != digest(reference[name]):
+            problems.append("%s differs from the one-process result" % name)
     return problems
 
 
@@ -134,15 +131,20 @@ def main():
     for path in images:
         problems += check_image(path)
     for problem in problems:
-        say("FAILED (rank %d): %s" % (rank, problem))
-    failed = all_sum(len(problems))
-    if ranks < 2 and rank == 0:
+        say("FAILED: %s" % problem)
+    if ranks < 2:
         say("FAILED: run under mpiexec -n 2 (or more)")
         return 1
-    if rank == 0:
-        say("passed" if failed == 0 else "%d problem(s) over the ranks" % failed)
-    return 0 if failed == 0 else 1
+    say("passed" if not problems else "%d problem(s)" % len(problems))
+    return 0 if not problems else 1
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        status = main()
+    except Exception:  # pvbatch sends tracebacks to VTK's output window, which is captured
+        import traceback
+        sys.__stderr__.write(traceback.format_exc())
+        status = 1
+    if status:  # on success the script just ends: pvbatch then shuts the other ranks down
+        sys.exit(status)
