@@ -46,7 +46,7 @@ def whole(text):
 INT_RANGES = {"background_label": ("--background-label", 0, 2 ** 31 - 1),
               "seed": ("--seed", 0, 2 ** 31 - 1),
               "iterations": ("--iterations", 0, 100000),
-              "min_cell_voxels": ("--min-cell-voxels", 0, 2 ** 62),
+              "min_cell_voxels": ("--min-cell-voxels", 1, 2 ** 62),
               "threads": ("--threads", 0, 4096)}
 
 
