@@ -13,6 +13,15 @@ option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 option(BUILD_TESTING "Build the tests" ON)
 option(TISSUEMESH_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(TISSUEMESH_BUILD_FUZZERS "Build the libFuzzer harnesses (needs clang)" ON)
+# AddressSanitizer and UndefinedBehaviorSanitizer on the project's own code, for a second test
+# configuration (the C++ tests; ParaView's pvpython cannot load an instrumented plugin without
+# preloading the runtime). Any report ends the test with a failure.
+option(TISSUEMESH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if (TISSUEMESH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif ()
 
 find_package(ParaView REQUIRED)
 
