@@ -27,8 +27,8 @@
  *     CGAL convex_hull_3).
  *  4. `Surface arrangement`: the paper's angle formula on the surface corners (3 cells and the
  *     exterior); tangent plane normal = mean of the unit exterior-facing triangle normals there.
- *     With an image, corners within 2 voxels of its outermost voxel faces are left out: there
- *     the image border, not the tissue surface, cuts the cells.
+ *     With an image, corners less than 3 voxels from its outer faces are left out: there the
+ *     image border, not the tissue surface, cuts the cells.
  *  5. `Triangle quality`: mean (2 / (3 sqrt 3)) (sin A + sin B + sin C) over all triangles.
  *  6. `Size homogeneity`: min(1, sqrt 2 - std(A) / mean(A)) over all triangle areas.
  *  7. `Mesh lightness`: min(1, 152 / mean number of triangles per cell).
@@ -56,6 +56,21 @@
  * exterior), `Closed`, `InImage` (1 when the label has voxels in the image), `Dice` (NaN
  * without image). Volumes and areas are in physical units (the mesh's).
  *
+ * Output port 2, `Mesh`: the input mesh with two point arrays: `SurfaceCorner` (0 for other
+ * points; 1 a surface corner the arrangement averages; 2 such a corner that is spurious: one of
+ * its three cells has no exterior triangle there and counts with an angle of 0; 3 a surface
+ * corner on the image box, left out; 4 a counted corner, not spurious, where an exterior
+ * triangle is turned over on the tangent plane, so that the surface folds) and
+ * `SpuriousCorner` (1 where SurfaceCorner is 2), and `CornerAngleDeviation`: at each surface
+ * corner the rms deviation of its three angles from 120 degrees, in degrees (NaN elsewhere).
+ *
+ * The criteria table also has the column `ImageReference`: the value the label image itself
+ * reaches (1 for the volume, corner and coverage rows; the convexity of the voxel cells; the
+ * arrangement of the image's corner graph; NaN for the triangle rows). Its field data hold
+ * `SpuriousCorners`, `FoldedCorners`, `BoxCorners` and `TissueMeshVersion` (git describe of the build).
+ * Cells cut by the image box are counted in the convexity and lightness rows (their Note says
+ * how many); the cell table marks them (`OnImageBox`) and gives `VoxelConvexity`.
+ *
  * A cell whose surface is not closed and consistently oriented (each edge used as often in both
  * directions; non-manifold edges where a cell touches itself are fine) is reported (Closed = 0), left out
  * of the volume criteria, and counted in a warning. Mesh labels absent from the image are left
@@ -68,6 +83,9 @@
 
 #include "TissueMeshFiltersModule.h"
 #include "vtkTableAlgorithm.h"
+
+class vtkDataArray;
+class vtkImageData;
 
 class TISSUEMESHFILTERS_EXPORT TissueQualityMetrics : public vtkTableAlgorithm
 {
@@ -91,6 +109,13 @@ public:
   vtkGetMacro(ComputeDice, bool);
   vtkBooleanMacro(ComputeDice, bool);
 
+  /// Compute the ImageReference column: the convexity of the voxel cells and the arrangement of
+  /// the image's corner graph (on sam-977cells about as long as the other criteria together).
+  /// Default on.
+  vtkSetMacro(ComputeImageReference, bool);
+  vtkGetMacro(ComputeImageReference, bool);
+  vtkBooleanMacro(ComputeImageReference, bool);
+
   /// Convenience: connect the label image (port 1) and the image corners (port 2).
   void SetImageConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(1, output); }
   void SetCornersConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(2, output); }
@@ -107,21 +132,28 @@ public:
   static const char* CriterionName(int row);
   static int NumberOfCriteria();
 
+  /// The library's version (git describe when the build was configured).
+  static const char* GetLibraryVersion();
+
 protected:
   TissueQualityMetrics();
   ~TissueQualityMetrics() override = default;
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   vtkIdType BackgroundLabel = 1;
   double TargetValue = 0.8;
   bool ComputeDice = true;
+  bool ComputeImageReference = true;
   double PreparationSeconds = 0.0;
   double Seconds[16] = { 0 };
 
 private:
+  vtkDataArray* LabelArray(vtkImageData* image);
+
   TissueQualityMetrics(const TissueQualityMetrics&) = delete;
   void operator=(const TissueQualityMetrics&) = delete;
 };

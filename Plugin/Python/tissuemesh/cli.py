@@ -14,11 +14,36 @@ folder that holds the input or any file tissuemesh did not write):
   mesh.ply          the same mesh as binary PLY, with the two cell labels of each triangle
   initial-mesh.vtp  the mesh before optimisation
   tetrahedra.vtu    the labelled tetrahedra of the Delaunay refinement
-  quality.json/csv  the seven quality criteria, initial and optimised, with their targets
+  quality.json/csv  the quality criteria, initial and optimised, with their targets and the
+                    value the image itself reaches (ImageReference); quality.json also
+                    records the parameters, thread count and library version of the run
   cells.csv         per-cell measures of the optimised mesh (volumes, convexity, neighbours)
   quality.png       the spider chart of the criteria, initial and optimised overlaid
   timings.json      wall time of each stage
   .tissuemesh-manifest.json  the files this run wrote (what a later --force may replace)
+
+FORMATS (--formats, besides the tables, the chart and the timings, which are always written):
+  vtp     mesh.vtp, initial-mesh.vtp, tetrahedra.vtu (default)
+  ply     mesh.ply (default)
+  msh     gmsh 4.1: mesh.msh (the optimised walls) and tetrahedra.msh (the tetrahedra with the
+          walls between them); one physical group per cell ("cell L walls", and "cell L" for
+          its tetrahedra), each wall in the groups of both its cells, and "exterior"
+  xdmf    XDMF + HDF5 for FEniCS/dolfinx: mesh.xdmf (triangles with label0, label1,
+          interface), tetrahedra.xdmf (cell tag "cell"), tetrahedra-facets.xdmf (their walls)
+  medit   mesh.mesh, tetrahedra.mesh: tetrahedra referenced by cell, triangles by interface
+  obj     mesh.obj, MorphoNet's form: "g LABEL", then the cell's vertices and faces
+  stl     stl/cell-LABEL.stl: one closed surface per cell
+  interfaces.csv numbers the interfaces (cell pairs) that msh, xdmf and medit refer to.
+
+SERIES (several images, or a folder of them, in natural name order: t2 before t10):
+  OUTPUT/<image name>/  each image's files, exactly as for one image
+  OUTPUT/summary.csv    one row per image in the order given: status and message, cells, cells
+                        missing, each criterion initial and optimised, stage seconds, rank
+  OUTPUT/criteria.png   each criterion across the images, initial and optimised
+  An image that fails stops nothing (its row says why; the exit status is 1). Under MPI,
+  `mpiexec -n N pvbatch --symmetric tissuemesh ...` (the build tree's bin/tissuemesh does this
+  itself under `mpiexec -n N`) gives image i to rank i mod N, each rank its own pipeline;
+  OUTPUT must be on a file system every rank sees.
 """
 
 
@@ -60,10 +85,13 @@ class Parser(argparse.ArgumentParser):
 def parse_args(argv):
     from tissuemesh.output_folder import MANIFEST
     from tissuemesh.pipeline import DEFAULTS as d
+    from tissuemesh.exports import DEFAULT_FORMATS, FORMATS, ExportError, parse_formats
     parser = Parser(
         prog="tissuemesh", description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("input", help="label image: .inr/.inr.gz (MARS, timagetk), or any "
-                        "image ParaView reads (.mha/.mhd, .nrrd, .vti, .tif)")
+    parser.add_argument("input", nargs="+", help="label image: .inr/.inr.gz (MARS, timagetk), "
+                        ".h5/.hdf5 (PlantSeg), or any image ParaView reads (.mha/.mhd, .nrrd, "
+                        ".vti, .tif); several images, or a folder of them, make a series (see "
+                        "SERIES below)")
     parser.add_argument("-o", "--output", required=True, help="output folder (must not exist "
                         "unless --force)")
     parser.add_argument("--force", action="store_true", help="replace the output folder of an "
@@ -73,6 +101,9 @@ def parse_args(argv):
     g.add_argument("--background-label", type=whole, default=d["background_label"],
                    help="label of the exterior (0 is exterior too), 0 to 2^31-1; default "
                    "%(default)s")
+    g.add_argument("--dataset", default="",
+                   help="HDF5 images: the label dataset's path inside the file; default: the "
+                   "first 3-D integer dataset whose name contains label, seg or cell")
     g.add_argument("--radius", type=number, default=d["radius"],
                    help="radius of the label-counting ball and sigma of the smoothing of the "
                    "pseudo-gradient, in voxels; default %(default)s")
@@ -111,9 +142,14 @@ def parse_args(argv):
                        help="weight of %s; default %%(default)s" % what)
     g.add_argument("--no-optimise", action="store_true",
                    help="stop after the initial mesh (it is scored and written as mesh.vtp)")
+    g = parser.add_argument_group("output")
+    g.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
+                   help="mesh formats to write, comma-separated, or all: %s (see FORMATS "
+                   "below); default %%(default)s" % ",".join(FORMATS))
     g = parser.add_argument_group("run")
     g.add_argument("--threads", type=whole, default=0,
-                   help="number of threads (0: all cores); default %(default)s")
+                   help="number of threads (0: all cores); 1 also meshes sequentially, which "
+                   "makes runs bit-reproducible; default %(default)s")
     g.add_argument("--plugin", help="path of TissueMesh.so when the plugin is not installed")
     args = parser.parse_args(argv)
     problems = []
@@ -133,8 +169,15 @@ def parse_args(argv):
     for name in ("gradient", "planarity", "line", "quality", "size"):
         if getattr(args, name + "_weight") < 0:
             problems.append("--%s-weight must not be negative" % name)
+    try:
+        args.formats = parse_formats(args.formats)
+    except ExportError as error:
+        problems.append("--formats: %s" % error)
     if problems:
         parser.error("; ".join(problems))
+    # One image keeps args.input a path; a series (several, or a folder) has them in args.inputs.
+    args.inputs = args.input
+    args.input = args.inputs[0]
     return args
 
 
@@ -160,50 +203,32 @@ def command_words(message):
     return text
 
 
+def run_record(args, path, result):
+    """What made the numbers of quality.json: input, parameters, threads and library version."""
+    from vtkmodules.vtkCommonCore import vtkSMPTools
+    return {"input": os.path.abspath(path), "parameters": result["params"],
+            "optimised": not args.no_optimise, "threads": args.threads,
+            "threads_used": vtkSMPTools.GetEstimatedNumberOfThreads(),
+            "smp_backend": vtkSMPTools.GetBackend(), "version": result["version"],
+            "surface_corners": result["surface_corners"], "refinement": result["refinement"]}
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
     from tissuemesh import imagefiles, interrupts, outputs, pipeline
     interrupts.install()
+    if len(args.inputs) > 1 or os.path.isdir(args.input):
+        from tissuemesh import series
+        return series.main(args)
 
     start = time.perf_counter()
     folder = None
     try:
         imagefiles.check_input_path(args.input)
         folder = outputs.OutputFolder(args.output, overwrite=args.force, inputs=[args.input])
-        pipeline.ensure_plugin(args.plugin)
-        if args.threads:
-            from vtkmodules.vtkCommonCore import vtkSMPTools
-            vtkSMPTools.SetBackend("STDThread")
-            vtkSMPTools.Initialize(args.threads)
-        params = {
-            "background_label": args.background_label, "radius": args.radius,
-            "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
-            "random_seed": args.seed, "iterations": args.iterations,
-            "maximum_step": args.max_step, "length_unit": args.length_unit,
-            "adaptive_step": 0 if args.fixed_step else 1,
-            "gradient_weight": args.gradient_weight, "volume_constraint": args.volume_constraint,
-            "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
-            "quality_weight": args.quality_weight, "size_weight": args.size_weight,
-        }
-        result = pipeline.run(args.input, params, optimise=not args.no_optimise)
-
-        t0 = time.perf_counter()
-        outputs.write_xml(result["mesh"], folder.file("mesh.vtp"))
-        outputs.write_ply(result["mesh"], folder.file("mesh.ply"), args.background_label)
-        outputs.write_xml(result["initial_mesh"], folder.file("initial-mesh.vtp"))
-        outputs.write_xml(result["tetrahedra"], folder.file("tetrahedra.vtu"))
-        outputs.write_quality(result["criteria"], folder.file("quality.json"),
-                              folder.file("quality.csv"))
-        outputs.write_table_csv(result["cells"], folder.file("cells.csv"))
-        from tissuemesh import report
-        report.chart_from_criteria(result["criteria"], folder.file("quality.png"),
-                                   title=os.path.basename(args.input))
-        result["timings"]["write"] = time.perf_counter() - t0
-        result["timings"]["total"] = time.perf_counter() - start
-        outputs.write_json({"seconds": result["timings"], "input": os.path.abspath(args.input),
-                            "parameters": result["params"]}, folder.file("timings.json"))
-        folder.commit()
+        prepare(args)
+        result = process_image(args, args.input, folder, start)
         print("[6/6] %-9s %6.2f s  %s" % ("write", result["timings"]["write"], folder.path))
         print("done in %.2f s" % result["timings"]["total"])
         return 0
@@ -223,3 +248,57 @@ def main(argv=None):
         print("tissuemesh: internal error: %s: %s" % (type(error).__name__, error),
               file=sys.stderr)
         return 2
+
+
+def prepare(args):
+    """What every image of a run shares: the plugin and the thread count."""
+    from tissuemesh import pipeline
+    pipeline.ensure_plugin(args.plugin)
+    if args.threads:
+        from vtkmodules.vtkCommonCore import vtkSMPTools
+        vtkSMPTools.SetBackend("STDThread")
+        vtkSMPTools.Initialize(args.threads)
+
+
+def process_image(args, path, folder, start, log=None):
+    """Runs the pipeline on the image `path` and writes every output into `folder` (an
+    OutputFolder), which it commits; returns the pipeline's result with its timings. Raises on
+    failure and leaves discarding `folder` to the caller. `log` takes the stage lines."""
+    from tissuemesh import exports, outputs, pipeline
+    params = {
+        "background_label": args.background_label, "hdf5_dataset": args.dataset,
+        "radius": args.radius,
+        "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
+        "random_seed": args.seed, "iterations": args.iterations,
+        "maximum_step": args.max_step, "length_unit": args.length_unit,
+        "adaptive_step": 0 if args.fixed_step else 1,
+        "gradient_weight": args.gradient_weight, "volume_constraint": args.volume_constraint,
+        "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
+        "quality_weight": args.quality_weight, "size_weight": args.size_weight,
+    }
+    if args.threads == 1:
+        params["use_parallel"] = 0
+    result = pipeline.run(path, params, log=log or pipeline.print_progress,
+                          optimise=not args.no_optimise)
+
+    t0 = time.perf_counter()
+    if "vtp" in args.formats:
+        outputs.write_xml(result["mesh"], folder.file("mesh.vtp"))
+    if "ply" in args.formats:
+        outputs.write_ply(result["mesh"], folder.file("mesh.ply"), args.background_label)
+    if "vtp" in args.formats:
+        outputs.write_xml(result["initial_mesh"], folder.file("initial-mesh.vtp"))
+        outputs.write_xml(result["tetrahedra"], folder.file("tetrahedra.vtu"))
+    exports.write_formats(args.formats, result, folder, args.background_label)
+    outputs.write_quality(result["criteria"], folder.file("quality.json"),
+                          folder.file("quality.csv"), record=run_record(args, path, result))
+    outputs.write_table_csv(result["cells"], folder.file("cells.csv"))
+    from tissuemesh import report
+    report.chart_from_criteria(result["criteria"], folder.file("quality.png"),
+                               title=os.path.basename(path))
+    result["timings"]["write"] = time.perf_counter() - t0
+    result["timings"]["total"] = time.perf_counter() - start
+    outputs.write_json({"seconds": result["timings"], "input": os.path.abspath(path),
+                        "parameters": result["params"]}, folder.file("timings.json"))
+    folder.commit()
+    return result

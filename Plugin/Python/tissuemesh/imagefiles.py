@@ -8,14 +8,15 @@ ParaView is read here first: its sizes must be whole numbers, the image must fit
 an uncompressed payload must be in the file. After reading, any error a reader reported, or an
 image whose values do not fill its extent, is a failure too (check_read).
 
-The INR reader of the plugin does these checks itself. `.tif`/`.tiff` go to VTK's TIFF reader,
+The plugin's INR and HDF5 readers do these checks themselves. `.tif`/`.tiff` go to VTK's TIFF reader,
 which reads a multi-page TIFF as a 3-D image (ParaView's default for them is a 2-D raster reader).
 """
 import os
 import re
 
-SUFFIXES = (".inr", ".inr.gz", ".mha", ".mhd", ".nrrd", ".nhdr", ".vti", ".tif", ".tiff")
-SUPPORTED = ".inr/.inr.gz, .mha/.mhd, .nrrd/.nhdr, .vti, .tif/.tiff"
+SUFFIXES = (".inr", ".inr.gz", ".h5", ".hdf5", ".mha", ".mhd", ".nrrd", ".nhdr", ".vti", ".tif",
+            ".tiff")
+SUPPORTED = ".inr/.inr.gz, .h5/.hdf5, .mha/.mhd, .nrrd/.nhdr, .vti, .tif/.tiff"
 
 # Bytes per voxel of each MetaImage and NRRD element type.
 _META_TYPES = {"MET_CHAR": 1, "MET_UCHAR": 1, "MET_SHORT": 2, "MET_USHORT": 2, "MET_INT": 4,
@@ -51,10 +52,12 @@ class ImageFileError(ValueError):
 
 
 def kind(path):
-    """'inr', 'tiff', or None (another format, opened by ParaView's choice of reader)."""
+    """'inr', 'hdf5', 'tiff', or None (another format, opened by ParaView's choice of reader)."""
     lower = path.lower()
     if lower.endswith(".inr") or lower.endswith(".inr.gz"):
         return "inr"
+    if lower.endswith(".h5") or lower.endswith(".hdf5"):
+        return "hdf5"
     if lower.endswith(".tif") or lower.endswith(".tiff"):
         return "tiff"
     return None
