@@ -65,7 +65,7 @@ def command_cases(work, files):
     image = files["ball"]
     return [
         ("missing file", [os.path.join(work, "absent.mha"), "-o", out], "does not exist"),
-        ("folder as input", [files["folder"], "-o", out], "is a folder"),
+        ("empty folder as input", [files["folder"], "-o", out], "holds no image"),
         ("no reader for the suffix", [files["text"], "-o", out], "not a label image file"),
         ("empty .mha", [files["empty"], "-o", out], "incomplete"),
         (".mha cut at half", [files["cut"], "-o", out], "cut short"),
