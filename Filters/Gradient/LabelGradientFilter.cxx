@@ -8,9 +8,11 @@
 #include "JunctionLinesPolyData.h"
 #include "LabelBall.h"
 #include "LabelCount.h"
+#include "LabelPieces.h"
 #include "LabelVoxelCounts.h"
 #include "LargeBuffer.h"
 #include "PhysicalGradient.h"
+#include "PieceRequest.h"
 #include "SeparableGaussian.h"
 #include "ThreadedFor.h"
 #include "TissueMeshSMP.h"
@@ -43,6 +45,7 @@
 #include <exception>
 #include <map>
 #include <sstream>
+#include <string>
 #include <new>
 #include <unordered_map>
 #include <vector>
@@ -408,6 +411,70 @@ bool ExecuteForType(vtkDataArray* labels, Job& job, const BlockRunner& run)
       return false;
   }
 }
+// Cell labels are unsigned 32-bit ids (as mesh.ply and the segmentation tools store them).
+constexpr int64_t MaximumLabel = 4294967295LL;
+// A warning names at most this many labels.
+constexpr size_t NamedLabels = 10;
+
+LabelPieceReport FindPieces(vtkDataArray* labels, const Dimensions& dims, int64_t background)
+{
+  void* values = labels->GetVoidPointer(0);
+#define TISSUEMESH_PIECES(T)                                                                       \
+  return FindLabelPieces(tissuemesh::LabelImageView<T>{ static_cast<const T*>(values), dims, background })
+  switch (labels->GetDataType())
+  {
+    vtkTemplateMacroCase(VTK_CHAR, char, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_SIGNED_CHAR, signed char, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_CHAR, unsigned char, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_SHORT, short, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_SHORT, unsigned short, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_INT, int, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_INT, unsigned int, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_LONG, long, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_LONG, unsigned long, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_LONG_LONG, long long, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_UNSIGNED_LONG_LONG, unsigned long long, TISSUEMESH_PIECES(VTK_TT));
+    vtkTemplateMacroCase(VTK_ID_TYPE, vtkIdType, TISSUEMESH_PIECES(VTK_TT));
+    default:
+      break;
+  }
+#undef TISSUEMESH_PIECES
+  return LabelPieceReport();
+}
+
+std::string DescribeSplitLabels(const std::vector<SplitLabel>& split)
+{
+  std::ostringstream s;
+  s << split.size() << " label(s) lie in separate pieces (not joined face to face); each is "
+    << "meshed as one cell with a surface in several parts, so relabel the pieces if they are "
+    << "different cells: label(pieces)";
+  for (size_t i = 0; i < split.size() && i < NamedLabels; ++i)
+  {
+    s << ' ' << split[i].Label << '(' << split[i].Pieces << ')';
+  }
+  if (split.size() > NamedLabels)
+  {
+    s << " and " << split.size() - NamedLabels << " more (field array SplitLabels)";
+  }
+  return s.str();
+}
+
+// Field array SplitLabels (int64 x2: label, pieces) of the corners output.
+vtkSmartPointer<vtkTypeInt64Array> SplitLabelsArray(const std::vector<SplitLabel>& split)
+{
+  auto array = vtkSmartPointer<vtkTypeInt64Array>::New();
+  array->SetName("SplitLabels");
+  array->SetNumberOfComponents(2);
+  array->SetComponentName(0, "Label");
+  array->SetComponentName(1, "Pieces");
+  for (const SplitLabel& label : split)
+  {
+    const vtkTypeInt64 tuple[2] = { label.Label, label.Pieces };
+    array->InsertNextTypedTuple(tuple);
+  }
+  return array;
+}
+
 } // namespace
 
 LabelGradientFilter::LabelGradientFilter()
@@ -512,16 +579,12 @@ int LabelGradientFilter::RequestInformation(
 }
 
 int LabelGradientFilter::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  // Windows, balls and the Gaussian reach across any split: always ask for the whole image.
-  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
-  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
-  {
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
-      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::EXACT_EXTENT(), 1);
-  }
+  // Windows, balls and the Gaussian reach across any split: the whole image, on piece 0 only
+  // (PieceRequest.h).
+  tissuemesh::RequestWholeImageOnFirstPiece(
+    inputVector[0]->GetInformationObject(0), tissuemesh::IsSecondaryPiece(outputVector));
   return 1;
 }
 
@@ -599,6 +662,10 @@ int LabelGradientFilter::RequestData(
   output->Initialize();
   cornersOut->Initialize();
   junctionsOut->Initialize();
+  if (tissuemesh::IsSecondaryPiece(outputVector))
+  {
+    return 1; // piece 0 computes the whole image (PieceRequest.h)
+  }
 
   // Check.
   int ext[6];
@@ -650,6 +717,21 @@ int LabelGradientFilter::RequestData(
       contiguous = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(labels->GetDataType()));
       contiguous->DeepCopy(labels);
     }
+    // Labels are cell ids from 0 to 2^32 - 1; a label in separate pieces is one cell still (its
+    // surface has several parts), and is named in a warning.
+    const LabelPieceReport pieces = FindPieces(contiguous, dims, this->BackgroundLabel);
+    if (pieces.Minimum < 0 || pieces.Maximum > MaximumLabel || pieces.AboveInt64)
+    {
+      vtkErrorMacro(<< "The label image holds label "
+                    << (pieces.Minimum < 0 ? std::to_string(pieces.Minimum)
+                                           : "above " + std::to_string(MaximumLabel))
+                    << ": cell labels are whole numbers from 0 to " << MaximumLabel << ".");
+      return 0;
+    }
+    if (!pieces.Split.empty())
+    {
+      vtkWarningMacro(<< DescribeSplitLabels(pieces.Split));
+    }
     vtkSmartPointer<vtkFloatArray> field = LargeFloatArray("LabelGradient", n, 1);
     vtkSmartPointer<vtkFloatArray> vectors = LargeFloatArray("LabelGradientVector", n, 3);
     if (!field || !vectors)
@@ -693,6 +775,7 @@ int LabelGradientFilter::RequestData(
     output->GetPointData()->SetVectors(vectors);
     AddCellVolumes(contiguous, input->GetSpacing(), this->BackgroundLabel, output);
     FillCornersOutput(job.Corners, output, cornersOut);
+    cornersOut->GetFieldData()->AddArray(SplitLabelsArray(pieces.Split));
     if (job.Corners.MixedWindows == 0)
     {
       vtkWarningMacro(<< "The label image holds a single label (the exterior counted as one): the "

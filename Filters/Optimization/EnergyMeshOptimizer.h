@@ -129,6 +129,11 @@ public:
   vtkGetMacro(KeepImageBorder, bool);
   vtkBooleanMacro(KeepImageBorder, bool);
 
+  /// Largest accepted MaximumStep (voxels), weight, and LengthUnit (physical units): RequestData
+  /// refuses larger values, and NaN, with an error (the setters' clamps let NaN through).
+  static constexpr double MaximumStepLimit = 1000.0;
+  static constexpr double WeightLimit = 1.0e6;
+  static constexpr double LengthUnitLimit = 1.0e30;
   /// Hold the mesh's protected junction structure where it is: the vertices that the mesher put
   /// on the image's junction lines and corners (point array `JunctionLine` not -1) do not move,
   /// unless they are matched to an image corner, towards which they travel (default on). The
@@ -162,6 +167,8 @@ protected:
 
 private:
   int Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
+  // Reports the first real setting that is not a number within its range (NaN, infinity).
+  bool CheckSettings();
 
   EnergyMeshOptimizer(const EnergyMeshOptimizer&) = delete;
   void operator=(const EnergyMeshOptimizer&) = delete;

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "TissueQualityMetrics.h"
+#include "PieceRequest.h"
 #include "ScalarTypes.h"
 #include "TissueMeshSMP.h"
 #include "TissueMeshVersion.h"
@@ -159,17 +160,11 @@ int TissueQualityMetrics::FillOutputPortInformation(int port, vtkInformation* in
 }
 
 int TissueQualityMetrics::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  // The whole label image is needed (cell volumes).
-  if (vtkInformation* imageInfo = inputVector[1]->GetInformationObject(0))
-  {
-    if (imageInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
-    {
-      imageInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
-        imageInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
-    }
-  }
+  // The whole label image is needed (cell volumes), on piece 0 only (PieceRequest.h).
+  tissuemesh::RequestWholeImageOnFirstPiece(
+    inputVector[1]->GetInformationObject(0), tissuemesh::IsSecondaryPiece(outputVector));
   return 1;
 }
 
@@ -457,6 +452,13 @@ int TissueQualityMetrics::RequestData(
   {
     vtkErrorMacro(<< "Input must be a vtkPolyData tissue mesh.");
     return 0;
+  }
+  if (tissuemesh::IsSecondaryPiece(outputVector))
+  {
+    criteriaTable->Initialize();
+    cellTable->Initialize();
+    scoredMesh->Initialize();
+    return 1; // piece 0 scores the whole mesh (PieceRequest.h)
   }
   std::fill(std::begin(this->Seconds), std::end(this->Seconds), 0.0);
   this->PreparationSeconds = 0.0;
