@@ -1282,14 +1282,17 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
       compactToLabel[static_cast<size_t>(cells[t][1])] });
   }
   result.PointCellCount.assign(result.SurfacePoints.size() / 3, 0);
-  result.PointJunction.assign(result.SurfacePoints.size() / 3, -1);
+  if (parameters.ProtectJunctions)
+  {
+    result.PointJunction.assign(result.SurfacePoints.size() / 3, -1);
+  }
   for (size_t v = 0; v < surfaceIndex.size(); ++v)
   {
     if (surfaceIndex[v] >= 0)
     {
       result.PointCellCount[static_cast<size_t>(surfaceIndex[v])] =
         static_cast<uint8_t>(std::min<int32_t>(255, topology.CellCount(static_cast<int32_t>(v))));
-      if (v < mesh.PointFeature.size())
+      if (!result.PointJunction.empty() && v < mesh.PointFeature.size())
       {
         result.PointJunction[static_cast<size_t>(surfaceIndex[v])] = mesh.PointFeature[v];
       }
@@ -1413,14 +1416,16 @@ bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingPara
     return ok;
   }
   // No cell may be lost to the protection: where the protected mesh leaves cells open or fails,
-  // the tissue is meshed again without it, and the warning says why.
+  // the tissue is meshed again without it, and that mesh is kept when it loses fewer cells (the
+  // warning says why).
   CellComplexMeshingParameters plain = parameters;
   plain.ProtectJunctions = false;
   CellComplexMeshingResult second;
   std::string secondError;
-  if (!MeshCellComplexGuarded(image, plain, second, secondError, callbacks))
+  if (!MeshCellComplexGuarded(image, plain, second, secondError, callbacks) ||
+    (ok && second.MissingLabels.size() - second.SmallLabels.size() >= lost))
   {
-    return ok; // the first result (or its error) stands
+    return ok; // the protected result (or its error) stands: the other is no better
   }
   std::ostringstream s;
   s << "the junction-protected mesh ";
