@@ -6,7 +6,7 @@
 // never computed in pieces. Piece 0 (rank 0) asks its inputs for the whole image and computes
 // everything; every other piece asks for nothing and produces empty outputs, without an error.
 // Gathered over the ranks, the result is that of one rank. Readers that do not split images
-// (ParaView's and the INR reader) already give the whole image to piece 0 only.
+// (ParaView's, the INR and the HDF5 reader) give the whole image to piece 0 only.
 #ifndef TissueMeshPieceRequest_h
 #define TissueMeshPieceRequest_h
 

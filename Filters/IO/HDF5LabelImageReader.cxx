@@ -2,6 +2,8 @@
 #include "HDF5LabelImageReader.h"
 
 #include "HDF5LabelImage.h"
+#include "LabelImageInformation.h"
+#include "PieceRequest.h"
 
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
@@ -158,15 +160,8 @@ int HDF5LabelImageReader::RequestInformation(
                     << ": no element_size_um attribute; voxel size 1 x 1 x 1 used");
   }
   this->DatasetRead = image.Source.Path;
-  const int extent[6] = { 0, static_cast<int>(image.Dimensions[0] - 1), 0,
-    static_cast<int>(image.Dimensions[1] - 1), 0, static_cast<int>(image.Dimensions[2] - 1) };
-  outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
-  outInfo->Set(vtkDataObject::SPACING(), image.Spacing.data(), 3);
-  const double origin[3] = { 0.0, 0.0, 0.0 };
-  outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
-  vtkDataObject::SetActiveAttributeInfo(outInfo, vtkDataObject::FIELD_ASSOCIATION_POINTS,
-    vtkDataSetAttributes::SCALARS, BaseName(image.Source.Path).c_str(), VTKType(image.Source), 1,
-    -1);
+  tissuemesh::SetLabelImageInformation(outInfo, image.Dimensions, image.Spacing.data(),
+    BaseName(image.Source.Path).c_str(), VTKType(image.Source));
   return 1;
 }
 
@@ -183,6 +178,10 @@ int HDF5LabelImageReader::RequestData(
   if (!this->InformationError.empty())
   {
     return 1; // already reported by RequestInformation; the output stays empty
+  }
+  if (tissuemesh::IsSecondaryPiece(outputVector))
+  {
+    return 1; // the whole image goes to piece 0 (PieceRequest.h)
   }
   this->SetProgressText("Reading HDF5 label image");
   this->UpdateProgress(0.0);

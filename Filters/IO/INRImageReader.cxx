@@ -3,6 +3,7 @@
 #include "PieceRequest.h"
 
 #include "INRFormat.h"
+#include "LabelImageInformation.h"
 
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
@@ -112,14 +113,8 @@ int INRImageReader::RequestInformation(
     outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), empty, 6);
     return 1;
   }
-  const int extent[6] = { 0, static_cast<int>(header.Dimensions[0] - 1), 0,
-    static_cast<int>(header.Dimensions[1] - 1), 0, static_cast<int>(header.Dimensions[2] - 1) };
-  outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
-  outInfo->Set(vtkDataObject::SPACING(), header.Spacing.data(), 3);
-  const double origin[3] = { 0.0, 0.0, 0.0 };
-  outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
-  vtkDataObject::SetActiveAttributeInfo(outInfo, vtkDataObject::FIELD_ASSOCIATION_POINTS,
-    vtkDataSetAttributes::SCALARS, "ImageScalars", VTKType(header), 1, -1);
+  tissuemesh::SetLabelImageInformation(
+    outInfo, header.Dimensions, header.Spacing.data(), "ImageScalars", VTKType(header));
   return 1;
 }
 

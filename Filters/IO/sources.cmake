@@ -5,4 +5,4 @@
 # HDF5 library that ParaView's VTK links (the VTK::hdf5 module, see README.md here).
 list(APPEND classes IO/INRImageReader IO/INRImageWriter IO/HDF5LabelImageReader)
 list(APPEND sources IO/INRFormat.cxx IO/HDF5LabelImage.cxx)
-list(APPEND private_headers IO/INRFormat.h IO/HDF5LabelImage.h)
+list(APPEND private_headers IO/INRFormat.h IO/HDF5LabelImage.h IO/LabelImageInformation.h)
