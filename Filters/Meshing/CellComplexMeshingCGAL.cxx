@@ -343,7 +343,7 @@ struct Engine : public EngineBase
     this->EdgeSize = edgeSize;
     if (spaced)
     {
-      return this->PlaceBalls(lines, curves, lineOfPolyline, edgeSize, minimalSize, error);
+      return this->PlaceBalls(lines, curves, lineOfPolyline, edgeSize, minimalSize);
     }
     Guard& g = this->Limits;
     g.Stop = false;
@@ -371,9 +371,10 @@ struct Engine : public EngineBase
   /// of radius d / 1.5 (consecutive balls overlap, the next but one do not), the radius at most
   /// half the edge size and 0.4 times the line's distance to lines that share no corner with
   /// it, at least minimalSize; a corner's ball takes the smallest radius of its lines.
+  /// Placing the balls cannot fail.
   bool PlaceBalls(const std::vector<FeaturePolyline>& lines,
     const std::vector<typename Domain::Curve_index>& curves, const std::vector<int32_t>& lineOf,
-    double edgeSize, double minimalSize, std::string& error)
+    double edgeSize, double minimalSize)
   {
     using P3 = std::array<double, 3>;
     const double spacingFactor = 1.5;
@@ -483,13 +484,12 @@ struct Engine : public EngineBase
         CGAL::to_double(c.second.z()) }] = c.first;
     }
     std::vector<typename Tr::Vertex_handle> cornerVertex(cornerOf.size());
-    int64_t hidden = 0;
+    // A ball hidden by another (inside it) is no vertex: its line is protected the less there.
     auto insert = [&](const P3& q, double r, int dim, const typename Domain::Index& index) {
       const auto before = tr.number_of_vertices();
       typename Tr::Vertex_handle v = tr.insert(cwp(Point(q[0], q[1], q[2]), r * r));
       if (v == typename Tr::Vertex_handle() || tr.number_of_vertices() == before)
       {
-        ++hidden;
         return typename Tr::Vertex_handle();
       }
       this->Complex.set_dimension(v, dim);
@@ -554,8 +554,6 @@ struct Engine : public EngineBase
         this->Complex.add_to_complex(previous, last, curves[i]);
       }
     }
-    (void)error; // placing the balls cannot fail; a ball hidden by another just protects less
-    (void)hidden;
     return true;
   }
 
