@@ -244,6 +244,9 @@ int CellComplexMesher::RequestData(
   parameters.JunctionEdgeSize = this->JunctionEdgeSize;
   parameters.JunctionBallRadius = this->JunctionBallRadius;
   parameters.JunctionMergeDistance = this->JunctionMergeDistance;
+  parameters.CoarsenSurface = this->CoarsenSurface;
+  parameters.SurfaceEdgeLength = this->SurfaceEdgeLength;
+  parameters.CoarseningDistanceRatio = this->CoarseningDistanceRatio;
   parameters.SpacedJunctionBalls = this->SpacedJunctionBalls;
 
   tissuemesh::CellComplexMeshingCallbacks callbacks;
@@ -384,5 +387,8 @@ void CellComplexMesher::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "JunctionEdgeSize: " << this->JunctionEdgeSize << "\n";
   os << indent << "JunctionBallRadius: " << this->JunctionBallRadius << "\n";
   os << indent << "JunctionMergeDistance: " << this->JunctionMergeDistance << "\n";
+  os << indent << "CoarsenSurface: " << (this->CoarsenSurface ? "on" : "off") << "\n";
+  os << indent << "SurfaceEdgeLength: " << this->SurfaceEdgeLength << "\n";
+  os << indent << "CoarseningDistanceRatio: " << this->CoarseningDistanceRatio << "\n";
   os << indent << "SpacedJunctionBalls: " << (this->SpacedJunctionBalls ? "on" : "off") << "\n";
 }

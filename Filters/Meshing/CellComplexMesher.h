@@ -159,6 +159,31 @@ public:
   ///@}
 
   ///@{
+  /// Coarsen the surface once the cells are meshed: edges shorter than 4/5 of
+  /// SurfaceEdgeLength are collapsed, keeping the corners and the junction lines, so that the
+  /// triangles are even and the mesh light. Default on.
+  vtkSetMacro(CoarsenSurface, bool);
+  vtkGetMacro(CoarsenSurface, bool);
+  vtkBooleanMacro(CoarsenSurface, bool);
+  ///@}
+
+  ///@{
+  /// Edge length (voxels of the smallest spacing) the surface is coarsened to. Default 0 =
+  /// automatic: 0.4 cbrt(mean cell volume in voxels), about 150 triangles per cell; clamped to
+  /// [0, 10000].
+  vtkSetClampMacro(SurfaceEdgeLength, double, 0.0, 1e4);
+  vtkGetMacro(SurfaceEdgeLength, double);
+  ///@}
+
+  ///@{
+  /// Largest distance between a vertex the coarsening removes and the surface (or junction line)
+  /// that replaces it, as a fraction of the facet distance used; on the outer surface
+  /// ExteriorFacetDistanceRatio times this. Default 0.3, clamped to [0.01, 10].
+  vtkSetClampMacro(CoarseningDistanceRatio, double, 0.01, 10.0);
+  vtkGetMacro(CoarseningDistanceRatio, double);
+  ///@}
+
+  ///@{
   /// What the last run protected: the junction lines, the lines left unprotected because they
   /// come too close to another, and the triangulation's vertices after the protection.
   vtkGetMacro(NumberOfJunctionLines, vtkIdType);
@@ -213,6 +238,9 @@ protected:
   double JunctionEdgeSize = 15.0;
   double JunctionBallRadius = 3.0;
   double JunctionMergeDistance = 0.0;
+  bool CoarsenSurface = true;
+  double SurfaceEdgeLength = 0.0;
+  double CoarseningDistanceRatio = 0.3;
   bool SpacedJunctionBalls = true;
   vtkIdType NumberOfJunctionLines = 0;
   vtkIdType NumberOfUnprotectedLines = 0;

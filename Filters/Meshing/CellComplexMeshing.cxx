@@ -2,6 +2,7 @@
 #include "CellComplexMeshing.h"
 
 #include "CellComplexMeshingCGAL.h"
+#include "SurfaceCoarsening.h"
 #include "JunctionFeatures.h"
 #include "ThreadedFor.h"
 #include "TissueTopology.h"
@@ -938,6 +939,17 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
     s << "JunctionMergeDistance must be between 0 and 20 voxels (got " << p.JunctionMergeDistance
       << ")";
   }
+  else if (!finite(p.SurfaceEdgeLength) || p.SurfaceEdgeLength < 0 || p.SurfaceEdgeLength > 1e4)
+  {
+    s << "SurfaceEdgeLength must be between 0 (automatic) and 10000 voxels (got "
+      << p.SurfaceEdgeLength << ")";
+  }
+  else if (!finite(p.CoarseningDistanceRatio) || p.CoarseningDistanceRatio < 0.01 ||
+    p.CoarseningDistanceRatio > 10)
+  {
+    s << "CoarseningDistanceRatio must be between 0.01 and 10 (got " << p.CoarseningDistanceRatio
+      << ")";
+  }
   else if (p.MinimumCellVoxels < 1)
   {
     s << "MinimumCellVoxels must be at least 1 (got " << p.MinimumCellVoxels << ")";
@@ -1402,11 +1414,75 @@ bool MeshCellComplexGuarded(const LabelImageBuffer& image,
   result = CellComplexMeshingResult();
   return false;
 }
-} // namespace
 
-bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
-  CellComplexMeshingResult& result, std::string& error,
-  const CellComplexMeshingCallbacks& callbacks)
+// The automatic coarsening edge length, relative to cbrt(mean cell volume): 0.4 gives 150-170
+// triangles per cell on whole meristems (the lightness criterion's reference is 152).
+constexpr double AutomaticEdgeLengthRatio = 0.4;
+
+// Coarsens the surface of a finished mesh (SurfaceCoarsening.h) and updates its statistics; a
+// coarsening that fails leaves Mesh_3's surface and says why.
+void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
+  CellComplexMeshingResult& result, const CellComplexMeshingCallbacks& callbacks)
+{
+  auto& stats = result.Statistics;
+  stats.NumberOfMesh3Triangles = static_cast<int64_t>(result.Triangles.size());
+  if (!parameters.CoarsenSurface)
+  {
+    return;
+  }
+  const double length = parameters.SurfaceEdgeLength > 0.0
+    ? parameters.SurfaceEdgeLength
+    : AutomaticEdgeLengthRatio * std::cbrt(stats.MeanCellVoxels);
+  if (!(length > 0.0))
+  {
+    return;
+  }
+  stats.SurfaceEdgeLengthVoxels = length;
+  Report(callbacks, 0.97, "Coarsening the surface");
+  const double t0 = Seconds();
+  const double unit = std::min({ image.Spacing[0], image.Spacing[1], image.Spacing[2] });
+  SurfaceCoarseningParameters p;
+  p.TargetEdgeLength = length * unit;
+  p.MaximumDistance = parameters.CoarseningDistanceRatio * stats.FacetDistanceVoxels * unit;
+  p.MaximumExteriorDistance = p.MaximumDistance * parameters.ExteriorFacetDistanceRatio;
+  p.MinimumAngle = 20.0; // as Mesh_3 guarantees at its default FacetAngle
+  p.ExteriorLabel = parameters.BackgroundLabel;
+  // A box crease separates one cell from the exterior: its labels repeat the second.
+  std::vector<uint8_t> creases(result.JunctionLabels.size(), 0);
+  for (size_t i = 0; i < creases.size(); ++i)
+  {
+    creases[i] = result.JunctionLabels[i][1] == result.JunctionLabels[i][2] ? 1 : 0;
+  }
+  SurfaceCoarseningStatistics coarsening;
+  std::string error;
+  try
+  {
+    if (!CoarsenTissueSurface(result.SurfacePoints, result.Triangles, result.TriangleLabels,
+          result.PointCellCount, result.PointJunction, creases, p, coarsening, error))
+    {
+      result.Warnings.push_back("the surface was not coarsened: " + error);
+    }
+  }
+  catch (const std::bad_alloc&)
+  {
+    result.Warnings.push_back("the surface was not coarsened: out of memory");
+  }
+  stats.TimeCoarsen = Seconds() - t0;
+  if (!result.Triangles.empty() && stats.NumberOfPresentCells > 0)
+  {
+    // Each triangle bounds its two cells (one when the other is the exterior).
+    int64_t sides = 0;
+    for (const auto& l : result.TriangleLabels)
+    {
+      sides += (l[0] != parameters.BackgroundLabel) + (l[1] != parameters.BackgroundLabel);
+    }
+    stats.MeanTrianglesPerCell = static_cast<double>(sides) / stats.NumberOfPresentCells;
+  }
+}
+
+bool MeshCellComplexProtected(const LabelImageBuffer& image,
+  const CellComplexMeshingParameters& parameters, CellComplexMeshingResult& result,
+  std::string& error, const CellComplexMeshingCallbacks& callbacks)
 {
   const bool ok = MeshCellComplexGuarded(image, parameters, result, error, callbacks);
   const size_t lost = ok ? result.MissingLabels.size() - result.SmallLabels.size() : 0;
@@ -1442,6 +1518,19 @@ bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingPara
   result = std::move(second);
   error.clear();
   return true;
+}
+} // namespace
+
+bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
+  CellComplexMeshingResult& result, std::string& error,
+  const CellComplexMeshingCallbacks& callbacks)
+{
+  const bool ok = MeshCellComplexProtected(image, parameters, result, error, callbacks);
+  if (ok)
+  {
+    CoarsenSurface(image, parameters, result, callbacks);
+  }
+  return ok;
 }
 
 } // namespace tissuemesh

@@ -105,6 +105,16 @@ struct CellComplexMeshingParameters
   bool SpacedJunctionBalls = true;
   /// Corner nodes of the image joined by a line shorter than this become one (0: none).
   double JunctionMergeDistance = 0.0;
+  /// Coarsen the surface after Mesh_3 (SurfaceCoarsening.h): edges shorter than 4/5 of
+  /// SurfaceEdgeLength are collapsed, keeping the corners and the junction lines.
+  bool CoarsenSurface = true;
+  /// Edge length the surface is coarsened to; 0 = automatic: 0.4 cbrt(mean cell volume), which
+  /// gives about 150 triangles per cell whatever the resolution.
+  double SurfaceEdgeLength = 0.0;
+  /// Largest distance between a vertex the coarsening removes and the surface (or junction line)
+  /// that replaces it, relative to the facet distance used (so that it follows the cells' size as
+  /// the facet distance does); on the outer surface ExteriorFacetDistanceRatio times this.
+  double CoarseningDistanceRatio = 0.3;
 };
 
 /// What a run produced and how.
@@ -129,6 +139,9 @@ struct CellComplexMeshingStatistics
   int64_t NumberOfProtectingVertices = 0; ///< vertices after the protection, before any seed
   double TimeJunctions = 0, TimeProtect = 0; ///< seconds
   double TimeLabels = 0, TimeSeeds = 0, TimeRefine = 0, TimeExtract = 0; ///< seconds
+  int64_t NumberOfMesh3Triangles = 0; ///< surface triangles before the coarsening
+  double SurfaceEdgeLengthVoxels = 0; ///< the coarsening's edge length used (0: none)
+  double TimeCoarsen = 0;             ///< seconds
 };
 
 /// The mesh. Points are physical coordinates (origin and spacing honoured).

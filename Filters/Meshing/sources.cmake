@@ -2,6 +2,7 @@
 # CellComplexMesher (VTK class) calls the VTK-free CellComplexMeshing; the CGAL Mesh_3
 # instantiation is confined to CellComplexMeshingCGAL.cxx (slow to compile).
 list(APPEND classes Meshing/CellComplexMesher)
-list(APPEND sources Meshing/CellComplexMeshing.cxx Meshing/CellComplexMeshingCGAL.cxx Meshing/JunctionFeatures.cxx)
+list(APPEND sources Meshing/CellComplexMeshing.cxx Meshing/CellComplexMeshingCGAL.cxx Meshing/JunctionFeatures.cxx
+  Meshing/SurfaceCoarsening.cxx)
 list(APPEND private_headers Meshing/CellComplexMeshing.h Meshing/CellComplexMeshingCGAL.h
-  Meshing/JunctionFeatures.h)
+  Meshing/JunctionFeatures.h Meshing/SurfaceCoarsening.h)

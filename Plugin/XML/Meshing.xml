@@ -191,6 +191,36 @@
           corner (used with ProtectJunctions; 0 keeps every corner).
         </Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="CoarsenSurface" command="SetCoarsenSurface"
+        label="CoarsenSurface" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Coarsen the surface once the cells are meshed: the short edges of the Delaunay
+          refinement (fine around the junction lines) are collapsed, the cell corners and
+          junction lines kept, so that the triangles are even and the mesh light. Off keeps the
+          refinement's triangles.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="SurfaceEdgeLength" command="SetSurfaceEdgeLength"
+        label="SurfaceEdgeLength" number_of_elements="1" default_values="0.0">
+        <DoubleRangeDomain name="range" min="0" max="10000" />
+        <Documentation>
+          Edge length (voxels) the surface is coarsened to (used with CoarsenSurface): edges
+          shorter than four fifths of it are collapsed. 0 (automatic) takes 0.4 times the cube
+          root of the mean cell volume, about 150 triangles per cell at any resolution.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CoarseningDistanceRatio" command="SetCoarseningDistanceRatio"
+        label="CoarseningDistanceRatio" number_of_elements="1" default_values="0.3"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.01" max="10" />
+        <Documentation>
+          How far the coarsened surface, or junction line, may pass from a vertex it
+          removes, as a fraction of the facet distance (on the tissue's outer surface,
+          ExteriorFacetDistanceRatio times this). Smaller keeps the walls closer to the refined
+          mesh, with more triangles.
+        </Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="MaximumSeedingRounds" command="SetMaximumSeedingRounds"
         label="MaximumSeedingRounds" number_of_elements="1" default_values="4"
         panel_visibility="advanced">

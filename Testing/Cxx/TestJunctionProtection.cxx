@@ -36,7 +36,7 @@ struct LineCheck
   int64_t LineEdges = 0;   ///< edges whose two ends lie on the same line (or its corner)
   int64_t WrongCells = 0;  ///< of those, edges whose triangles' cells are not the line's
   int64_t Lines = 0;       ///< protected lines
-  int64_t LinesMeshed = 0; ///< lines that have at least one vertex or edge in the mesh
+  int64_t LinesMeshed = 0; ///< lines with a vertex, or a corner-to-corner edge of their cells
   int64_t Corners = 0;     ///< mesh points marked as corners
 };
 
@@ -78,6 +78,32 @@ LineCheck CheckLines(vtkPolyData* mesh)
     if (l >= 0 && l < check.Lines)
     {
       meshed[static_cast<size_t>(l)] = 1;
+    }
+  }
+  // A line coarsened to one edge has no point of its own: an edge between two corners with
+  // exactly that line's three cells stands for it.
+  std::map<std::set<int64_t>, std::vector<vtkIdType>> byCells;
+  for (vtkIdType l = 0; l < check.Lines; ++l)
+  {
+    std::set<int64_t> key;
+    for (int k = 0; k < 3; ++k)
+    {
+      key.insert(labels->GetTypedComponent(l, k));
+    }
+    byCells[key].push_back(l);
+  }
+  for (const auto& entry : around)
+  {
+    if (line->GetValue(entry.first.first) == -2 && line->GetValue(entry.first.second) == -2)
+    {
+      auto it = byCells.find(entry.second);
+      if (it != byCells.end())
+      {
+        for (vtkIdType l : it->second)
+        {
+          meshed[static_cast<size_t>(l)] = 1;
+        }
+      }
     }
   }
   for (const auto& entry : around)
@@ -295,9 +321,10 @@ TEST(JunctionProtection, RealCropKeepsEveryCellAndItsLines)
   EXPECT_GT(check.Lines, 500);
   // Most edges along a protected line separate exactly that line's cells. The others are where
   // the balls of lines that run close together overlap, so that the lines there are not
-  // recovered exactly (see the Meshing README); this bounds today's share (17 % at the
-  // defaults). A line short enough for one edge has no point of its own.
-  EXPECT_LE(check.WrongCells, check.LineEdges / 5)
+  // recovered exactly (see the Meshing README); this bounds today's share (21 % at the
+  // defaults: the coarsening merges the exact edges into fewer, longer ones, and leaves the
+  // others). A line short enough for one edge has no point of its own.
+  EXPECT_LE(check.WrongCells, check.LineEdges / 4)
     << check.WrongCells << " of " << check.LineEdges;
   EXPECT_GE(check.LinesMeshed, check.Lines * 3 / 4) << check.LinesMeshed << " of " << check.Lines;
 }

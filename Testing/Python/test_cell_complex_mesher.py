@@ -28,7 +28,10 @@ tmtest.check(info0.GetDataClassName() == "vtkPolyData", "port 0: %s" % info0.Get
 tmtest.check(info1.GetDataClassName() == "vtkUnstructuredGrid", "port 1: %s" % info1.GetDataClassName())
 
 mesh = servermanager.Fetch(m, idx=0)
-tmtest.check(mesh.GetNumberOfPolys() > 10000, "a mesh of the crop, got %d triangles" % mesh.GetNumberOfPolys())
+# 114 cells of about 150 triangles each (every triangle bounds two), about half of them cut
+# by the image box: 8,000-9,000 triangles at the defaults.
+tmtest.check(6000 < mesh.GetNumberOfPolys() < 12000,
+             "a light mesh of the crop, got %d triangles" % mesh.GetNumberOfPolys())
 cl = mesh.GetCellData().GetArray("CellLabels")
 cc = mesh.GetPointData().GetArray("CellCount")
 labels = mesh.GetFieldData().GetArray("Labels")

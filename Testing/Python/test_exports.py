@@ -1,7 +1,8 @@
 """The exports with every cell's label kept (tissuemesh --formats), read back by meshio and by
 gmsh's Python API (when installed): on the bundled sample, every cell keeps its label and its
 number of triangles in every format; the tetrahedra files hold the tetrahedra with their cell
-and, as walls, exactly the triangles of the initial mesh (a conformal complex); the default
+and, as walls, exactly the faces between tetrahedra of different cells (a conformal complex:
+the Delaunay refinement's surface, finer than the coarsened mesh); the default
 formats write today's files and nothing more; a bad --formats is refused."""
 import csv
 import os
@@ -53,6 +54,22 @@ def triangle_keys(points, triangles):
     return [tuple(sorted(map(tuple, t))) for t in corners]
 
 
+def tetrahedron_walls(points, tets, labels):
+    """The faces between tetrahedra of different labels, and those of one tetrahedron only (with
+    the exterior), as triangle keys, with the two labels of each (0 for the exterior)."""
+    faces = {}
+    for tet, label in zip(tets.reshape(-1, 4), labels):
+        for skip in range(4):
+            face = tuple(sorted(int(tet[k]) for k in range(4) if k != skip))
+            faces.setdefault(face, []).append(int(label))
+    walls, pairs = [], []
+    for face, sides in faces.items():
+        if len(sides) == 1 or sides[0] != sides[1]:
+            walls.append(face)
+            pairs.append((sides[0], sides[1] if len(sides) > 1 else 0))
+    return triangle_keys(points, walls), pairs
+
+
 def counts_of(pairs, cells):
     counts = {int(c): 0 for c in cells}
     for a, b in pairs:
@@ -93,7 +110,6 @@ try:
 
     from vtkmodules.util.numpy_support import vtk_to_numpy
     mesh = read_vtk(os.path.join(out_dir, "mesh.vtp"))
-    initial = read_vtk(os.path.join(out_dir, "initial-mesh.vtp"))
     tets = read_vtk(os.path.join(out_dir, "tetrahedra.vtu"))
     cells = [int(c) for c in vtk_to_numpy(mesh.GetFieldData().GetArray("Labels"))]
     pairs = vtk_to_numpy(mesh.GetCellData().GetArray("CellLabels")).reshape(-1, 2)
@@ -103,8 +119,6 @@ try:
     triangles = triangles.reshape(-1, 3)
     mesh_keys = triangle_keys(points, triangles)
     pair_of_key = {k: tuple(sorted(map(int, p))) for k, p in zip(mesh_keys, pairs)}
-    initial_points, initial_triangles = arrays(initial)
-    initial_keys = set(triangle_keys(initial_points, initial_triangles.reshape(-1, 3)))
     tet_labels = vtk_to_numpy(tets.GetCellData().GetArray("Label"))
     tets_per_cell = {c: int(n) for c, n in zip(*np.unique(tet_labels, return_counts=True))}
 
@@ -118,7 +132,7 @@ try:
 
     # gmsh .msh 4.1, read by meshio: one physical group per cell whose triangles are the cell's,
     # each triangle stored once.
-    def check_msh(path, keys_expected, with_volume):
+    def check_msh(path, keys_expected, counts, with_volume):
         m = meshio.read(path)
         check(m.cells and all(b.type in ("triangle", "tetra") for b in m.cells), path)
         triangles_read = sum(len(b.data) for b in m.cells if b.type == "triangle")
@@ -145,10 +159,13 @@ try:
                     path, c, got_tet, tets_per_cell[c]))
         return m
 
-    check_msh(os.path.join(out_dir, "mesh.msh"), mesh_keys, False)
-    # The tetrahedra's walls are the initial mesh's triangles (same counts per cell: the
-    # optimiser keeps the topology).
-    check_msh(os.path.join(out_dir, "tetrahedra.msh"), list(initial_keys), True)
+    check_msh(os.path.join(out_dir, "mesh.msh"), mesh_keys, counts, False)
+    # The tetrahedra's walls: the faces between their cells.
+    tet_points, tet_cells = arrays(tets)
+    wall_keys, wall_pairs = tetrahedron_walls(tet_points, tet_cells, tet_labels)
+    wall_counts = counts_of(wall_pairs, cells)
+    check(len(wall_keys) > len(mesh_keys), "the tetrahedra have fewer walls than the mesh")
+    check_msh(os.path.join(out_dir, "tetrahedra.msh"), wall_keys, wall_counts, True)
     with open(os.path.join(out_dir, "mesh.msh")) as f:
         check(f.readline().strip() == "$MeshFormat" and f.readline().split()[0] == "4.1",
               "mesh.msh is not MSH 4.1")
@@ -157,12 +174,13 @@ try:
         gmsh.initialize(["gmsh", "-nopopup"])
         gmsh.option.setNumber("General.Terminal", 0)
         try:
-            for name, with_volume in (("mesh.msh", False), ("tetrahedra.msh", True)):
+            for name, with_volume, group_counts in (("mesh.msh", False, counts),
+                                                    ("tetrahedra.msh", True, wall_counts)):
                 gmsh.open(os.path.join(out_dir, name))
                 groups = {gmsh.model.getPhysicalName(d, t): (d, t)
                           for d, t in gmsh.model.getPhysicalGroups()}
                 for c in cells:
-                    for name_of, dim, expected in (("cell %d walls", 2, counts[c]),) + (
+                    for name_of, dim, expected in (("cell %d walls", 2, group_counts[c]),) + (
                             (("cell %d", 3, tets_per_cell[c]),) if with_volume else ()):
                         d, t = groups[name_of % c]
                         check(d == dim, "gmsh: group %s has dimension %d" % (name_of % c, d))
@@ -193,16 +211,16 @@ try:
           "tetrahedra.xdmf: the cell tags differ from Label")
     xf = meshio.read(os.path.join(out_dir, "tetrahedra-facets.xdmf"))
     fkeys = triangle_keys(xf.points, xf.cells[0].data)
-    check(set(fkeys) == initial_keys, "tetrahedra-facets.xdmf: not the initial mesh's walls")
+    check(set(fkeys) == set(wall_keys), "tetrahedra-facets.xdmf: not the tetrahedra's walls")
     fpairs = np.stack([xf.cell_data["label0"][0], xf.cell_data["label1"][0]], axis=1)
-    check(counts_of(fpairs, cells) == counts, "tetrahedra-facets.xdmf: triangles per cell")
+    check(counts_of(fpairs, cells) == wall_counts, "tetrahedra-facets.xdmf: triangles per cell")
 
     # medit: triangles referenced by interface, tetrahedra by cell.
     md = meshio.read(os.path.join(out_dir, "tetrahedra.mesh"))
     blocks = {b.type: (b.data, r) for b, r in zip(md.cells, md.cell_data["medit:ref"])}
     check(np.array_equal(blocks["tetra"][1], tet_labels), "tetrahedra.mesh: tetrahedra refs")
     refs = blocks["triangle"][1]
-    check(counts_of([interfaces[int(r)] for r in refs], cells) == counts,
+    check(counts_of([interfaces[int(r)] for r in refs], cells) == wall_counts,
           "tetrahedra.mesh: triangles per cell through the references")
     ms = meshio.read(os.path.join(out_dir, "mesh.mesh"))
     check(len(ms.cells) == 1 and len(ms.cells[0].data) == len(triangles), "mesh.mesh")

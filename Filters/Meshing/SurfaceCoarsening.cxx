@@ -1,0 +1,821 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "SurfaceCoarsening.h"
+
+#include "TissueTopology.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <set>
+
+namespace tissuemesh
+{
+namespace
+{
+using Vec = std::array<double, 3>;
+
+Vec Sub(const Vec& a, const Vec& b)
+{
+  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+}
+Vec Cross(const Vec& a, const Vec& b)
+{
+  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
+}
+double Dot(const Vec& a, const Vec& b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double Length(const Vec& a)
+{
+  return std::sqrt(Dot(a, a));
+}
+
+// Cosine of a triangle's smallest angle's opposite: the largest cosine of its three angles (the
+// smallest angle has the largest cosine); 1 when degenerate. Compared instead of angles, so no
+// acos is needed.
+double SharpestCosine(const Vec& a, const Vec& b, const Vec& c)
+{
+  const Vec p[3] = { a, b, c };
+  double sharpest = -1.0;
+  for (int k = 0; k < 3; ++k)
+  {
+    const Vec u = Sub(p[(k + 1) % 3], p[k]), w = Sub(p[(k + 2) % 3], p[k]);
+    const double lu = Dot(u, u), lw = Dot(w, w);
+    if (!(lu > 0.0 && lw > 0.0))
+    {
+      return 1.0;
+    }
+    sharpest = std::max(sharpest, Dot(u, w) / std::sqrt(lu * lw));
+  }
+  return sharpest;
+}
+
+double SegmentDistance(const Vec& p, const Vec& a, const Vec& b)
+{
+  const Vec ab = Sub(b, a), ap = Sub(p, a);
+  const double l2 = Dot(ab, ab);
+  const double t = l2 > 0.0 ? std::max(0.0, std::min(1.0, Dot(ap, ab) / l2)) : 0.0;
+  return Length(Sub(ap, { ab[0] * t, ab[1] * t, ab[2] * t }));
+}
+
+double TriangleDistance(const Vec& p, const Vec& a, const Vec& b, const Vec& c)
+{
+  const Vec n = Cross(Sub(b, a), Sub(c, a));
+  const double nn = Dot(n, n);
+  if (nn > 0.0)
+  {
+    // Inside the prism over the triangle: the distance to the plane.
+    const Vec ap = Sub(p, a), bp = Sub(p, b), cp = Sub(p, c);
+    const bool inside = Dot(Cross(Sub(b, a), ap), n) >= 0.0 &&
+      Dot(Cross(Sub(c, b), bp), n) >= 0.0 && Dot(Cross(Sub(a, c), cp), n) >= 0.0;
+    if (inside)
+    {
+      return std::fabs(Dot(ap, n)) / std::sqrt(nn);
+    }
+  }
+  return std::min({ SegmentDistance(p, a, b), SegmentDistance(p, b, c), SegmentDistance(p, c, a) });
+}
+
+std::array<int64_t, 2> Wall(const std::array<int64_t, 2>& labels)
+{
+  return { std::min(labels[0], labels[1]), std::max(labels[0], labels[1]) };
+}
+
+enum Kind : uint8_t
+{
+  WallVertex, // inside one wall: may merge into any neighbour
+  LineVertex, // on a protected junction line: merges along it only
+  FixedVertex // a corner, an unprotected junction, or a wall's rim: never removed
+};
+
+class Coarsener
+{
+public:
+  Coarsener(const std::vector<double>& points, const std::vector<std::array<int64_t, 3>>& triangles,
+    const std::vector<std::array<int64_t, 2>>& labels, const std::vector<uint8_t>& cellCount,
+    const std::vector<int32_t>& junction, const std::vector<uint8_t>& creases,
+    const SurfaceCoarseningParameters& parameters)
+    : Labels(labels)
+    , CellCount(cellCount)
+    , Junction(junction)
+    , Creases(creases)
+    , Parameters(parameters)
+  {
+    const size_t n = points.size() / 3;
+    this->P.resize(n);
+    for (size_t v = 0; v < n; ++v)
+    {
+      this->P[v] = { points[3 * v], points[3 * v + 1], points[3 * v + 2] };
+    }
+    this->T.resize(triangles.size());
+    this->VT.resize(n);
+    for (size_t t = 0; t < triangles.size(); ++t)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        this->T[t][k] = static_cast<int32_t>(triangles[t][k]);
+        this->VT[static_cast<size_t>(triangles[t][k])].push_back(static_cast<int32_t>(t));
+      }
+    }
+    this->TriangleDead.assign(triangles.size(), 0);
+    this->Dead.assign(n, 0);
+    this->MinimumLength = 0.8 * parameters.TargetEdgeLength;
+    this->MaximumLength = 4.0 / 3.0 * parameters.TargetEdgeLength;
+    this->SharpestCosineBound = std::cos(parameters.MinimumAngle * M_PI / 180.0);
+    this->NormalBound = std::cos(parameters.MaximumNormalChange * M_PI / 180.0);
+    this->Removed.resize(n);
+    this->OnExterior.resize(n);
+    for (size_t v = 0; v < n; ++v)
+    {
+      this->OnExterior[v] = this->TouchesExterior(static_cast<int32_t>(v)) ? 1 : 0;
+    }
+    this->Classify();
+  }
+
+  void CollapseShortEdges(SurfaceCoarseningStatistics& statistics);
+  void FlipEdges(SurfaceCoarseningStatistics& statistics);
+  void Write(std::vector<double>& points, std::vector<std::array<int64_t, 3>>& triangles,
+    std::vector<std::array<int64_t, 2>>& labels, std::vector<uint8_t>& cellCount,
+    std::vector<int32_t>& junction) const;
+
+private:
+  int32_t JunctionOf(int32_t v) const
+  {
+    return this->Junction.empty() ? -1 : this->Junction[static_cast<size_t>(v)];
+  }
+  bool IsCrease(int32_t line) const
+  {
+    return line >= 0 && static_cast<size_t>(line) < this->Creases.size() &&
+      this->Creases[static_cast<size_t>(line)];
+  }
+  // Whether an edge ab would join two points of one line (or a line and a corner): only the
+  // edges along the line may, or a wall edge would be taken for a piece of the line.
+  bool JoinsLine(int32_t a, int32_t b) const
+  {
+    const int32_t ja = this->JunctionOf(a), jb = this->JunctionOf(b);
+    return (ja >= 0 && (jb == ja || jb == -2)) || (jb >= 0 && ja == -2);
+  }
+  std::vector<int32_t> Neighbours(int32_t v) const;
+  std::vector<int32_t> SharedTriangles(int32_t a, int32_t b) const;
+  std::vector<int32_t> LineNeighbours(int32_t v) const;
+  bool TouchesExterior(int32_t v) const;
+  // The distance bound at a vertex of the input: smaller on the outer surface.
+  double Bound(int32_t v) const
+  {
+    return this->OnExterior[static_cast<size_t>(v)] ? this->Parameters.MaximumExteriorDistance
+                                                     : this->Parameters.MaximumDistance;
+  }
+  void Classify();
+  bool CanCollapse(int32_t u, int32_t v) const;
+  void Collapse(int32_t u, int32_t v);
+  bool TryFlip(int32_t x, int32_t y);
+  void RemoveTriangle(int32_t v, int32_t t)
+  {
+    auto& list = this->VT[static_cast<size_t>(v)];
+    list.erase(std::remove(list.begin(), list.end(), t), list.end());
+  }
+  double EdgeLength(int32_t a, int32_t b) const
+  {
+    return Length(Sub(this->P[static_cast<size_t>(a)], this->P[static_cast<size_t>(b)]));
+  }
+
+  std::vector<Vec> P;
+  std::vector<std::array<int32_t, 3>> T;
+  std::vector<std::array<int64_t, 2>> Labels;
+  const std::vector<uint8_t>& CellCount;
+  const std::vector<int32_t>& Junction;
+  const std::vector<uint8_t>& Creases;
+  const SurfaceCoarseningParameters& Parameters;
+  std::vector<std::vector<int32_t>> VT; // live triangles of each vertex
+  std::vector<uint8_t> TriangleDead, Dead;
+  std::vector<uint8_t> K; // Kind of each vertex
+  std::vector<uint8_t> OnExterior; // per input vertex: it touches the exterior
+  std::vector<std::vector<int32_t>> Removed; // per vertex: the vertices collapsed into it
+  double MinimumLength = 0, MaximumLength = 0, SharpestCosineBound = 0, NormalBound = 0;
+};
+
+std::vector<int32_t> Coarsener::Neighbours(int32_t v) const
+{
+  std::vector<int32_t> out;
+  for (int32_t t : this->VT[static_cast<size_t>(v)])
+  {
+    for (int32_t w : this->T[static_cast<size_t>(t)])
+    {
+      if (w != v)
+      {
+        out.push_back(w);
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<int32_t> Coarsener::SharedTriangles(int32_t a, int32_t b) const
+{
+  std::vector<int32_t> out;
+  for (int32_t t : this->VT[static_cast<size_t>(a)])
+  {
+    const auto& tri = this->T[static_cast<size_t>(t)];
+    if (tri[0] == b || tri[1] == b || tri[2] == b)
+    {
+      out.push_back(t);
+    }
+  }
+  return out;
+}
+
+// The neighbours along v's line: where three cells meet, the edges shared by three triangles;
+// on a box crease (one wall on both sides) the neighbours on the same line or a corner.
+std::vector<int32_t> Coarsener::LineNeighbours(int32_t v) const
+{
+  std::vector<int32_t> out;
+  const int32_t line = this->JunctionOf(v);
+  const bool crease = this->IsCrease(line);
+  for (int32_t w : this->Neighbours(v))
+  {
+    const int32_t j = this->JunctionOf(w);
+    if (crease ? (j == line || j == -2) : this->SharedTriangles(v, w).size() >= 3)
+    {
+      out.push_back(w);
+    }
+  }
+  return out;
+}
+
+bool Coarsener::TouchesExterior(int32_t v) const
+{
+  for (int32_t t : this->VT[static_cast<size_t>(v)])
+  {
+    const auto& l = this->Labels[static_cast<size_t>(t)];
+    if (l[0] == this->Parameters.ExteriorLabel || l[1] == this->Parameters.ExteriorLabel)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+void Coarsener::Classify()
+{
+  this->K.assign(this->P.size(), FixedVertex);
+  for (size_t i = 0; i < this->P.size(); ++i)
+  {
+    const int32_t v = static_cast<int32_t>(i);
+    const auto& fan = this->VT[i];
+    const int32_t j = this->JunctionOf(v);
+    if (fan.empty() || j == -2 || this->CellCount[i] >= 4)
+    {
+      continue;
+    }
+    if (j >= 0)
+    {
+      if (this->LineNeighbours(v).size() == 2)
+      {
+        this->K[i] = LineVertex;
+      }
+      continue;
+    }
+    // A wall vertex: one wall, and a closed fan (each neighbour in exactly two triangles).
+    bool oneWall = true;
+    for (int32_t t : fan)
+    {
+      oneWall = oneWall &&
+        Wall(this->Labels[static_cast<size_t>(t)]) == Wall(this->Labels[static_cast<size_t>(fan[0])]);
+    }
+    const std::vector<int32_t> ring = this->Neighbours(v);
+    bool closed = oneWall && ring.size() == fan.size() && fan.size() >= 3;
+    for (size_t k = 0; closed && k < ring.size(); ++k)
+    {
+      closed = this->SharedTriangles(v, ring[k]).size() == 2;
+    }
+    if (closed)
+    {
+      this->K[i] = WallVertex;
+    }
+  }
+  // A wall without a junction line (a cell enclosed in another) has no structure to keep, and
+  // nothing ties its size to the target length, which comes from the mean cell: it stays.
+  std::map<std::array<int64_t, 2>, bool> structured;
+  for (size_t t = 0; t < this->T.size(); ++t)
+  {
+    bool& s = structured[Wall(this->Labels[t])];
+    for (int32_t v : this->T[t])
+    {
+      s = s || this->K[static_cast<size_t>(v)] != WallVertex;
+    }
+  }
+  for (size_t t = 0; t < this->T.size(); ++t)
+  {
+    if (!structured[Wall(this->Labels[t])])
+    {
+      for (int32_t v : this->T[t])
+      {
+        this->K[static_cast<size_t>(v)] = FixedVertex;
+      }
+    }
+  }
+}
+
+bool Coarsener::CanCollapse(int32_t u, int32_t v) const
+{
+  const size_t su = static_cast<size_t>(u);
+  if (this->K[su] == FixedVertex)
+  {
+    return false;
+  }
+  const bool line = this->K[su] == LineVertex;
+  if (line &&
+    (this->IsCrease(this->JunctionOf(u))
+        ? (this->JunctionOf(v) != this->JunctionOf(u) && this->JunctionOf(v) != -2)
+        : this->SharedTriangles(u, v).size() < 3))
+  {
+    return false; // not along u's line
+  }
+  // The fan of u, re-attached to v: no long edge, no flip or fold, no angle sharper than the
+  // fan had and than the bound, and close to the removed vertex. Cheap tests first.
+  const Vec& pu = this->P[su];
+  const Vec& pv = this->P[static_cast<size_t>(v)];
+  double fanCosine = -1.0;
+  for (int32_t t : this->VT[su])
+  {
+    const auto& tri = this->T[static_cast<size_t>(t)];
+    for (int k = 0; k < 3; ++k)
+    {
+      if (tri[k] != u && tri[k] != v && this->EdgeLength(v, tri[k]) > this->MaximumLength)
+      {
+        return false;
+      }
+    }
+    fanCosine = std::max(fanCosine, SharpestCosine(this->P[static_cast<size_t>(tri[0])],
+                                      this->P[static_cast<size_t>(tri[1])], this->P[static_cast<size_t>(tri[2])]));
+  }
+  const double cosineBound = std::max(fanCosine, this->SharpestCosineBound);
+  double nearest = HUGE_VAL;
+  for (int32_t t : this->VT[su])
+  {
+    const auto& tri = this->T[static_cast<size_t>(t)];
+    if (tri[0] == v || tri[1] == v || tri[2] == v)
+    {
+      continue;
+    }
+    Vec before[3], after[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      before[k] = this->P[static_cast<size_t>(tri[k])];
+      after[k] = tri[k] == u ? pv : before[k];
+    }
+    const Vec n0 = Cross(Sub(before[1], before[0]), Sub(before[2], before[0]));
+    const Vec n1 = Cross(Sub(after[1], after[0]), Sub(after[2], after[0]));
+    const double l0 = Length(n0), l1 = Length(n1);
+    if (!(l0 > 0.0 && l1 > 0.0) || Dot(n0, n1) < this->NormalBound * l0 * l1)
+    {
+      return false;
+    }
+    if (SharpestCosine(after[0], after[1], after[2]) > cosineBound)
+    {
+      return false;
+    }
+    nearest = std::min(nearest, TriangleDistance(pu, after[0], after[1], after[2]));
+  }
+  if (!(nearest <= this->Bound(u)))
+  {
+    return false;
+  }
+  const std::vector<int32_t> ringV = this->Neighbours(v);
+  int32_t w = -1; // u's other neighbour on its line
+  if (line)
+  {
+    // The line, without u, stays within the bound of u.
+    const std::vector<int32_t> along = this->LineNeighbours(u);
+    if (along.size() != 2 || (along[0] != v && along[1] != v))
+    {
+      return false;
+    }
+    w = along[0] == v ? along[1] : along[0];
+    if (std::binary_search(ringV.begin(), ringV.end(), w) ||
+      SegmentDistance(pu, pv, this->P[static_cast<size_t>(w)]) > this->Parameters.MaximumDistance)
+    {
+      return false;
+    }
+    if (this->EdgeLength(v, w) > this->MaximumLength)
+    {
+      return false;
+    }
+  }
+  // Link condition: the common neighbours of u and v are exactly the apices of the edge uv.
+  const std::vector<int32_t> shared = this->SharedTriangles(u, v);
+  std::vector<int32_t> apices;
+  for (int32_t t : shared)
+  {
+    for (int32_t w : this->T[static_cast<size_t>(t)])
+    {
+      if (w != u && w != v)
+      {
+        apices.push_back(w);
+      }
+    }
+  }
+  std::sort(apices.begin(), apices.end());
+  if (shared.size() < 2 || std::adjacent_find(apices.begin(), apices.end()) != apices.end())
+  {
+    return false;
+  }
+  const std::vector<int32_t> ringU = this->Neighbours(u);
+  for (int32_t x : ringU)
+  {
+    if (x != v && x != w && this->JoinsLine(v, x) &&
+      !std::binary_search(ringV.begin(), ringV.end(), x))
+    {
+      return false; // a wall edge between two points of a line
+    }
+  }
+  std::vector<int32_t> common;
+  std::set_intersection(
+    ringU.begin(), ringU.end(), ringV.begin(), ringV.end(), std::back_inserter(common));
+  if (common != apices)
+  {
+    return false;
+  }
+  // Every vertex removed so far into u or v stays within the bound of v's new fan, so that the
+  // distances do not add up over successive collapses.
+  std::vector<std::array<Vec, 3>> fan;
+  for (int32_t x : { u, v })
+  {
+    for (int32_t t : this->VT[static_cast<size_t>(x)])
+    {
+      const auto& tri = this->T[static_cast<size_t>(t)];
+      const bool hasU = tri[0] == u || tri[1] == u || tri[2] == u;
+      const bool hasV = tri[0] == v || tri[1] == v || tri[2] == v;
+      if ((x == u && !hasV) || (x == v && !hasU))
+      {
+        std::array<Vec, 3> corners;
+        for (int k = 0; k < 3; ++k)
+        {
+          corners[k] = tri[k] == u ? pv : this->P[static_cast<size_t>(tri[k])];
+        }
+        fan.push_back(corners);
+      }
+    }
+  }
+  for (int32_t x : { u, v })
+  {
+    for (int32_t r : this->Removed[static_cast<size_t>(x)])
+    {
+      const Vec& q = this->P[static_cast<size_t>(r)];
+      double d = HUGE_VAL;
+      for (const auto& f : fan)
+      {
+        d = std::min(d, TriangleDistance(q, f[0], f[1], f[2]));
+      }
+      if (!(d <= this->Bound(r)))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+void Coarsener::Collapse(int32_t u, int32_t v)
+{
+  const std::vector<int32_t> fan = this->VT[static_cast<size_t>(u)];
+  for (int32_t t : fan)
+  {
+    auto& tri = this->T[static_cast<size_t>(t)];
+    if (tri[0] == v || tri[1] == v || tri[2] == v)
+    {
+      this->TriangleDead[static_cast<size_t>(t)] = 1;
+      for (int32_t w : tri)
+      {
+        if (w != u)
+        {
+          this->RemoveTriangle(w, t);
+        }
+      }
+      continue;
+    }
+    for (int32_t& w : tri)
+    {
+      if (w == u)
+      {
+        w = v;
+      }
+    }
+    this->VT[static_cast<size_t>(v)].push_back(t);
+  }
+  this->VT[static_cast<size_t>(u)].clear();
+  this->Dead[static_cast<size_t>(u)] = 1;
+  auto& into = this->Removed[static_cast<size_t>(v)];
+  auto& from = this->Removed[static_cast<size_t>(u)];
+  into.push_back(u);
+  into.insert(into.end(), from.begin(), from.end());
+  from.clear();
+  from.shrink_to_fit();
+}
+
+void Coarsener::CollapseShortEdges(SurfaceCoarseningStatistics& statistics)
+{
+  using Entry = std::pair<double, std::pair<int32_t, int32_t>>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  auto push = [&](int32_t a, int32_t b) {
+    const double l = this->EdgeLength(a, b);
+    if (l < this->MinimumLength)
+    {
+      queue.push({ l, { std::min(a, b), std::max(a, b) } });
+    }
+  };
+  for (size_t t = 0; t < this->T.size(); ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      const int32_t a = this->T[t][k], b = this->T[t][(k + 1) % 3];
+      if (a < b)
+      {
+        push(a, b);
+      }
+    }
+  }
+  while (!queue.empty())
+  {
+    const auto [a, b] = queue.top().second;
+    queue.pop();
+    if (this->Dead[static_cast<size_t>(a)] || this->Dead[static_cast<size_t>(b)] ||
+      this->SharedTriangles(a, b).empty())
+    {
+      continue;
+    }
+    // Remove the freer vertex: a wall vertex before a line vertex.
+    int32_t u = a, v = b;
+    if (this->K[static_cast<size_t>(b)] < this->K[static_cast<size_t>(a)])
+    {
+      std::swap(u, v);
+    }
+    if (!this->CanCollapse(u, v))
+    {
+      std::swap(u, v);
+      if (!this->CanCollapse(u, v))
+      {
+        continue;
+      }
+    }
+    this->Collapse(u, v);
+    ++statistics.Collapses;
+    for (int32_t w : this->Neighbours(v))
+    {
+      push(v, w);
+    }
+  }
+}
+
+// Flips edge xy inside a wall when that raises the smaller of the two triangles' smallest angle.
+bool Coarsener::TryFlip(int32_t x, int32_t y)
+{
+  const std::vector<int32_t> pair = this->SharedTriangles(x, y);
+  if (pair.size() != 2)
+  {
+    return false;
+  }
+  const int32_t jx = this->JunctionOf(x), jy = this->JunctionOf(y);
+  if ((jx >= 0 && jx == jy) || (this->IsCrease(jx) && jy == -2) || (this->IsCrease(jy) && jx == -2))
+  {
+    return false; // along a box crease
+  }
+  int32_t t1 = pair[0], t2 = pair[1];
+  const auto& l1 = this->Labels[static_cast<size_t>(t1)];
+  const auto& l2 = this->Labels[static_cast<size_t>(t2)];
+  if (Wall(l1) != Wall(l2))
+  {
+    return false; // a junction edge
+  }
+  // Orient: t1 runs x -> y; t2 runs y -> x when its labels are in the same order.
+  auto runs = [&](int32_t t, int32_t a, int32_t b) {
+    const auto& tri = this->T[static_cast<size_t>(t)];
+    for (int k = 0; k < 3; ++k)
+    {
+      if (tri[k] == a && tri[(k + 1) % 3] == b)
+      {
+        return true;
+      }
+    }
+    return false;
+  };
+  if (!runs(t1, x, y))
+  {
+    std::swap(t1, t2);
+  }
+  const bool sameOrder = this->Labels[static_cast<size_t>(t1)] == this->Labels[static_cast<size_t>(t2)];
+  if (!runs(t1, x, y) || runs(t2, x, y) == sameOrder)
+  {
+    return false;
+  }
+  auto apex = [&](int32_t t) {
+    for (int32_t w : this->T[static_cast<size_t>(t)])
+    {
+      if (w != x && w != y)
+      {
+        return w;
+      }
+    }
+    return -1;
+  };
+  const int32_t a = apex(t1), b = apex(t2);
+  if (a < 0 || b < 0 || a == b || this->JoinsLine(a, b) || !this->SharedTriangles(a, b).empty())
+  {
+    return false;
+  }
+  // A wall vertex keeps at least three triangles.
+  for (int32_t w : { x, y })
+  {
+    if (this->K[static_cast<size_t>(w)] == WallVertex && this->VT[static_cast<size_t>(w)].size() <= 3)
+    {
+      return false;
+    }
+  }
+  const Vec &px = this->P[static_cast<size_t>(x)], &py = this->P[static_cast<size_t>(y)];
+  const Vec &pa = this->P[static_cast<size_t>(a)], &pb = this->P[static_cast<size_t>(b)];
+  const double before = std::max(SharpestCosine(px, py, pa), SharpestCosine(py, px, pb));
+  const double after = std::max(SharpestCosine(pa, px, pb), SharpestCosine(pb, py, pa));
+  if (!(after < before - 1e-3))
+  {
+    return false;
+  }
+  const Vec n1 = Cross(Sub(py, px), Sub(pa, px)), n2 = Cross(Sub(px, py), Sub(pb, py));
+  const Vec m1 = Cross(Sub(px, pa), Sub(pb, pa)), m2 = Cross(Sub(py, pb), Sub(pa, pb));
+  for (const Vec* n : { &n1, &n2 })
+  {
+    for (const Vec* m : { &m1, &m2 })
+    {
+      if (Dot(*n, *m) < this->NormalBound * Length(*n) * Length(*m))
+      {
+        return false;
+      }
+    }
+  }
+  const Vec mid = { 0.5 * (px[0] + py[0]), 0.5 * (px[1] + py[1]), 0.5 * (px[2] + py[2]) };
+  if (SegmentDistance(mid, pa, pb) > std::min(this->Bound(x), this->Bound(y)))
+  {
+    return false;
+  }
+  this->T[static_cast<size_t>(t1)] = { a, x, b };
+  this->T[static_cast<size_t>(t2)] = { b, y, a };
+  this->Labels[static_cast<size_t>(t2)] = this->Labels[static_cast<size_t>(t1)];
+  this->RemoveTriangle(x, t2);
+  this->RemoveTriangle(y, t1);
+  this->VT[static_cast<size_t>(a)].push_back(t2);
+  this->VT[static_cast<size_t>(b)].push_back(t1);
+  return true;
+}
+
+void Coarsener::FlipEdges(SurfaceCoarseningStatistics& statistics)
+{
+  for (int sweep = 0; sweep < 3; ++sweep)
+  {
+    int64_t flips = 0;
+    for (size_t t = 0; t < this->T.size(); ++t)
+    {
+      if (this->TriangleDead[t])
+      {
+        continue;
+      }
+      for (int k = 0; k < 3; ++k)
+      {
+        const int32_t x = this->T[t][k], y = this->T[t][(k + 1) % 3];
+        if (x < y && this->TryFlip(x, y))
+        {
+          ++flips;
+          break; // this triangle changed
+        }
+      }
+    }
+    statistics.Flips += flips;
+    if (flips == 0)
+    {
+      break;
+    }
+  }
+}
+
+void Coarsener::Write(std::vector<double>& points, std::vector<std::array<int64_t, 3>>& triangles,
+  std::vector<std::array<int64_t, 2>>& labels, std::vector<uint8_t>& cellCount,
+  std::vector<int32_t>& junction) const
+{
+  std::vector<int64_t> index(this->P.size(), -1);
+  points.clear();
+  triangles.clear();
+  labels.clear();
+  std::vector<uint8_t> counts;
+  std::vector<int32_t> lines;
+  for (size_t t = 0; t < this->T.size(); ++t)
+  {
+    if (this->TriangleDead[t])
+    {
+      continue;
+    }
+    std::array<int64_t, 3> tri;
+    for (int k = 0; k < 3; ++k)
+    {
+      const size_t v = static_cast<size_t>(this->T[t][k]);
+      if (index[v] < 0)
+      {
+        index[v] = static_cast<int64_t>(points.size() / 3);
+        points.insert(points.end(), this->P[v].begin(), this->P[v].end());
+        counts.push_back(this->CellCount[v]);
+        if (!this->Junction.empty())
+        {
+          lines.push_back(this->Junction[v]);
+        }
+      }
+      tri[k] = index[v];
+    }
+    triangles.push_back(tri);
+    labels.push_back(this->Labels[t]);
+  }
+  cellCount = std::move(counts);
+  junction = std::move(lines);
+}
+
+// Labels of the closed cells (the exterior left out).
+std::set<int64_t> ClosedLabels(int64_t numberOfPoints, const std::vector<std::array<int64_t, 3>>& triangles,
+  const std::vector<std::array<int64_t, 2>>& labels, int64_t exterior, bool& valid)
+{
+  TissueTopology topology;
+  std::string error;
+  std::set<int64_t> closed;
+  valid = topology.Build(numberOfPoints, triangles, labels, exterior, error);
+  if (!valid)
+  {
+    return closed;
+  }
+  for (size_t c = 0; c < topology.Labels.size(); ++c)
+  {
+    if (static_cast<int32_t>(c) != topology.Exterior && topology.ClosedCells()[c])
+    {
+      closed.insert(topology.Labels[c]);
+    }
+  }
+  return closed;
+}
+} // namespace
+
+bool CoarsenTissueSurface(std::vector<double>& points, std::vector<std::array<int64_t, 3>>& triangles,
+  std::vector<std::array<int64_t, 2>>& triangleLabels, std::vector<uint8_t>& pointCellCount,
+  std::vector<int32_t>& pointJunction, const std::vector<uint8_t>& creaseLines,
+  const SurfaceCoarseningParameters& parameters, SurfaceCoarseningStatistics& statistics,
+  std::string& error)
+{
+  statistics = SurfaceCoarseningStatistics();
+  statistics.TrianglesBefore = static_cast<int64_t>(triangles.size());
+  statistics.TrianglesAfter = statistics.TrianglesBefore;
+  if (!(parameters.TargetEdgeLength > 0.0) || triangles.empty())
+  {
+    return true;
+  }
+  if (points.size() / 3 > static_cast<size_t>(INT32_MAX) || triangles.size() > static_cast<size_t>(INT32_MAX) ||
+    pointCellCount.size() != points.size() / 3 ||
+    (!pointJunction.empty() && pointJunction.size() != points.size() / 3))
+  {
+    error = "the surface to coarsen is inconsistent";
+    return false;
+  }
+  bool valid = false;
+  const std::set<int64_t> closedBefore = ClosedLabels(static_cast<int64_t>(points.size() / 3),
+    triangles, triangleLabels, parameters.ExteriorLabel, valid);
+  if (!valid)
+  {
+    error = "the surface to coarsen is not a tissue mesh";
+    return false;
+  }
+  Coarsener coarsener(points, triangles, triangleLabels, pointCellCount, pointJunction,
+    creaseLines, parameters);
+  for (int round = 0; round < 2; ++round)
+  {
+    coarsener.CollapseShortEdges(statistics);
+    coarsener.FlipEdges(statistics);
+  }
+  std::vector<double> outPoints;
+  std::vector<std::array<int64_t, 3>> outTriangles;
+  std::vector<std::array<int64_t, 2>> outLabels;
+  std::vector<uint8_t> outCounts;
+  std::vector<int32_t> outJunction;
+  coarsener.Write(outPoints, outTriangles, outLabels, outCounts, outJunction);
+  const std::set<int64_t> closedAfter = ClosedLabels(static_cast<int64_t>(outPoints.size() / 3),
+    outTriangles, outLabels, parameters.ExteriorLabel, valid);
+  if (!valid || closedAfter != closedBefore)
+  {
+    error = "coarsening would have left a cell open";
+    return false;
+  }
+  points = std::move(outPoints);
+  triangles = std::move(outTriangles);
+  triangleLabels = std::move(outLabels);
+  pointCellCount = std::move(outCounts);
+  pointJunction = std::move(outJunction);
+  statistics.TrianglesAfter = static_cast<int64_t>(triangles.size());
+  return true;
+}
+
+} // namespace tissuemesh
