@@ -520,7 +520,9 @@ int EnergyMeshOptimizer::Execute(
       topology, points.data(), cornerLabels, cornerPositions, this->BackgroundLabel);
   }
 
-  // --- Protected junction vertices stay where the mesher put them (matched corners travel).
+  // --- Protected junction corners stay where the mesher put them (matched corners travel);
+  // the vertices of the lines between them slide along their line.
+  std::vector<int32_t> lineVertices, heldCorners;
   vtkDataArray* junction = input->GetPointData()->GetArray("JunctionLine");
   if (this->HoldJunctions && junction != nullptr && junction->GetNumberOfComponents() == 1 &&
     junction->GetNumberOfTuples() == nPoints)
@@ -533,15 +535,23 @@ int EnergyMeshOptimizer::Execute(
     for (vtkIdType old = 0; old < nPoints; ++old)
     {
       const int64_t v = oldToNew[old];
-      if (junction->GetComponent(old, 0) != -1.0 && !matched[static_cast<size_t>(v)] &&
+      const double line = junction->GetComponent(old, 0);
+      if (line != -1.0 && !matched[static_cast<size_t>(v)] &&
         topology.VertexTriangles.Size(static_cast<int32_t>(v)) > 0)
       {
-        tissuemesh::CornerMatch hold;
-        hold.Vertex = static_cast<int32_t>(v);
-        std::copy(points.data() + 3 * v, points.data() + 3 * v + 3, hold.Target);
-        matches.push_back(hold);
+        (line >= 0.0 ? lineVertices : heldCorners).push_back(static_cast<int32_t>(v));
       }
     }
+  }
+  auto hold = [&](int32_t v) {
+    tissuemesh::CornerMatch m;
+    m.Vertex = v;
+    std::copy(points.data() + 3 * v, points.data() + 3 * v + 3, m.Target);
+    matches.push_back(m);
+  };
+  for (int32_t v : heldCorners)
+  {
+    hold(v);
   }
 
   // --- Optimise.
@@ -594,7 +604,22 @@ int EnergyMeshOptimizer::Execute(
     vtkErrorMacro(<< error);
     return 0;
   }
+  // A line vertex that is not between exactly two junction neighbours (on the image box, or
+  // where lines meet without a corner) cannot slide: it is held.
+  std::vector<int32_t> sliding;
+  for (int32_t v : lineVertices)
+  {
+    if (optimizer.GetJunctionNeighbors().Size(v) == 2)
+    {
+      sliding.push_back(v);
+    }
+    else
+    {
+      hold(v);
+    }
+  }
   optimizer.SetCornerTargets(matches);
+  optimizer.SetSlidingVertices(sliding);
   const int64_t volumeTargets = optimizer.NumberOfConstrainedCells();
   this->SetProgressText("Optimising the tissue mesh");
   this->UpdateProgress(0.0);

@@ -134,11 +134,10 @@ public:
   static constexpr double MaximumStepLimit = 1000.0;
   static constexpr double WeightLimit = 1.0e6;
   static constexpr double LengthUnitLimit = 1.0e30;
-  /// Hold the mesh's protected junction structure where it is: the vertices that the mesher put
-  /// on the image's junction lines and corners (point array `JunctionLine` not -1) do not move,
-  /// unless they are matched to an image corner, towards which they travel (default on). The
-  /// mesher placed them on the image's smoothed junction curves; the other vertices follow the
-  /// energies. Without the array this has no effect.
+  /// Keep the mesh's protected junction structure (point array `JunctionLine` not -1): its
+  /// corners do not move unless they are matched to an image corner, towards which they travel,
+  /// and the vertices of its lines move only along their line (the vertices between two
+  /// junction neighbours; the others are held). Default on. Without the array this has no effect.
   vtkSetMacro(HoldJunctions, bool);
   vtkGetMacro(HoldJunctions, bool);
   vtkBooleanMacro(HoldJunctions, bool);

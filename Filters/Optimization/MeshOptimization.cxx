@@ -132,6 +132,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
     this->VolumeOrigin[a] = nv > 0 ? points[a] : 0.0;
   }
   this->CornerIndex.assign(nv, -1);
+  this->SlideEnds.assign(nv, { { -1, -1 } });
   this->CornerTargets.clear();
   this->NumberOfMatched = 0;
   // Border vertices (KeepImageBorder): exterior vertices on or beyond a face of the image box.
@@ -535,6 +536,20 @@ void MeshOptimizer::SetCornerTargets(const std::vector<CornerMatch>& matches)
     ++this->NumberOfMatched;
   }
   this->ListClampedVertices();
+}
+
+void MeshOptimizer::SetSlidingVertices(const std::vector<int32_t>& vertices)
+{
+  this->VolumeSteps = 0; // the volume correction's holds change
+  for (int32_t v : vertices)
+  {
+    if (v < 0 || v >= this->Topology->NumberOfPoints || this->CornerIndex[v] >= 0 ||
+      this->JunctionNeighbors.Size(v) != 2)
+    {
+      continue;
+    }
+    this->SlideEnds[v] = { { this->JunctionNeighbors.Begin(v)[0], this->JunctionNeighbors.Begin(v)[1] } };
+  }
 }
 
 namespace
@@ -1180,6 +1195,15 @@ void MeshOptimizer::StepVertices(
       {
         q.Z = p.Z;
       }
+      // A line vertex keeps to its line: only the move along the chord of its neighbours.
+      const auto& ends = this->SlideEnds[v];
+      if (ends[0] >= 0)
+      {
+        const Vec3 chord = Vec3::From(cur + 3 * static_cast<int64_t>(ends[1])) -
+          Vec3::From(cur + 3 * static_cast<int64_t>(ends[0]));
+        const double c2 = Dot(chord, chord);
+        q = c2 > 0.0 ? p + chord * (Dot(q - p, chord) / c2) : p;
+      }
     }
     q.To(next + 3 * v);
     this->Rejected[v] = 0;
@@ -1208,7 +1232,9 @@ int64_t MeshOptimizer::Step(int iteration)
       for (int64_t v = begin; v < end; ++v)
       {
         this->HeldAxes[v] =
-          this->CornerIndex[v] >= 0 ? 7u : static_cast<uint8_t>(this->BorderAxes[v] & 7u);
+          this->CornerIndex[v] >= 0 || this->SlideEnds[v][0] >= 0
+          ? 7u
+          : static_cast<uint8_t>(this->BorderAxes[v] & 7u);
       }
     });
   }

@@ -156,6 +156,11 @@ public:
 
   /// Vertices that travel to a fixed target (matched corners), in the optimiser's unit.
   void SetCornerTargets(const std::vector<CornerMatch>& matches);
+  /// Vertices of protected junction lines: each moves only along its line, in the direction
+  /// between its two junction neighbours at the current positions (the volume correction holds
+  /// them). A vertex without exactly two junction neighbours, or with a corner target, is left
+  /// as it was. Call after Setup and SetCornerTargets.
+  void SetSlidingVertices(const std::vector<int32_t>& vertices);
   /// Image volume of each cell, indexed like TissueTopology::Labels, in the optimiser's unit
   /// cubed, for the volume constraint (the exterior's entry, entries that are not positive and
   /// finite, and cells whose surface is not closed are left free). Call after Setup. Returns the
@@ -269,6 +274,7 @@ private:
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
   std::vector<int32_t> CornerIndex;        // per vertex: index into CornerTargets, or -1
+  std::vector<std::array<int32_t, 2>> SlideEnds; // per vertex: its line neighbours, or -1
   std::vector<int32_t> ClampedVertices;    // see ListClampedVertices
   std::vector<double> CornerTargets;
   int64_t NumberOfMatched = 0;

@@ -163,9 +163,10 @@
         <BooleanDomain name="bool" />
         <Documentation>
           The mesher places mesh points on the image's junction lines (where three cells meet)
-          and corners, and marks them in the point array JunctionLine. With this on they stay
-          there (a point matched to an image corner travels to it); the other points follow the
-          energies. Off lets them move like every other point.
+          and corners, and marks them in the point array JunctionLine. With this on the corners
+          stay there (a corner matched to an image corner travels to it) and the points of a line
+          move only along it; the other points follow the energies. Off lets them move like
+          every other point.
         </Documentation>
       </IntVectorProperty>
       <Hints>
