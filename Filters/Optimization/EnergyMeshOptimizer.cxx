@@ -157,6 +157,17 @@ vtkSmartPointer<vtkTypeInt64Array> Counts(const char* name, const std::vector<in
 
 EnergyMeshOptimizer::EnergyMeshOptimizer()
 {
+  const tissuemesh::OptimizerSettings defaults;
+  this->Iterations = defaults.Iterations;
+  this->VolumeConstraint = defaults.VolumeConstraint;
+  this->AdaptiveStep = defaults.AdaptiveStep;
+  this->GradientWeight = defaults.GradientWeight;
+  this->PlanarityWeight = defaults.PlanarityWeight;
+  this->LineWeight = defaults.LineWeight;
+  this->QualityWeight = defaults.QualityWeight;
+  this->SizeWeight = defaults.SizeWeight;
+  this->PreventFoldOvers = defaults.PreventFoldOvers;
+  this->KeepImageBorder = defaults.KeepImageBorder;
   this->SetNumberOfInputPorts(3);
   this->SetNumberOfOutputPorts(1);
 }

@@ -150,19 +150,21 @@ protected:
   int FillInputPortInformation(int port, vtkInformation* info) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
-  int Iterations = 20;
-  double VolumeConstraint = 1.0;
-  double MaximumStep = 1.0;
-  bool AdaptiveStep = true;
+  // The defaults of the settings that the VTK-free optimiser shares come from
+  // tissuemesh::OptimizerSettings (MeshOptimization.h), set in the constructor.
+  int Iterations;
+  double VolumeConstraint;
+  double MaximumStep = 1.0; // voxels; OptimizerSettings::MaximumStep is in length units
+  bool AdaptiveStep;
   double LengthUnit = 0.0;
-  double GradientWeight = 0.17;
-  double PlanarityWeight = 0.47;
-  double LineWeight = 1.3;
-  double QualityWeight = 2.0;
-  double SizeWeight = 0.005;
+  double GradientWeight;
+  double PlanarityWeight;
+  double LineWeight;
+  double QualityWeight;
+  double SizeWeight;
   vtkTypeInt64 BackgroundLabel = 1;
-  bool PreventFoldOvers = true;
-  bool KeepImageBorder = true;
+  bool PreventFoldOvers;
+  bool KeepImageBorder;
   bool HoldJunctions = true;
 
 private:
