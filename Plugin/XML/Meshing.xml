@@ -49,12 +49,13 @@
 
       <DoubleVectorProperty name="FacetDistance" command="SetFacetDistance" label="FacetDistance"
         number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="20" />
+        <DoubleRangeDomain name="range" min="0" max="10000" />
         <Documentation>
           How far a triangle may lie from the cell wall it approximates, in voxels of the
-          smallest voxel size. 0 (default) chooses it from the cells: the cube root of the mean
-          cell volume divided by 3 pi (the paper's value, about 2.7 voxels for cells of 26,000
-          voxels). Smaller values follow the walls more closely with many more triangles. On the
+          smallest voxel size: 0 or from 0.05 to 10,000. 0 (default) chooses it from the cells:
+          the cube root of the mean cell volume divided by 3 pi (the paper's value, about 2.7
+          voxels for cells of 26,000 voxels). Smaller values follow the walls more closely with
+          many more triangles. On the
           outer surface of the tissue half this distance is used (it is curved, and coarse
           triangles would cut volume off the surface cells).
         </Documentation>

@@ -44,34 +44,39 @@ tmtest.check("MISSING []" in proc.stdout, "PV_PLUGIN_PATH did not load every pro
              proc.stdout)
 print("PV_PLUGIN_PATH loads %d proxies: %s" % (len(names), ", ".join(names)))
 
-# The tissuemesh command's defaults are the proxies' defaults.
-from tissuemesh.pipeline import DEFAULTS
+# The tissuemesh command's defaults are the proxies' defaults, and its options spell the
+# properties' names.
+from tissuemesh import cli, pipeline
 xml_defaults = {}
 for path in sorted(glob.glob(os.path.join(xml_folder, "*.xml"))):
     for proxy in ET.parse(path).getroot().iter("SourceProxy"):
         for prop in proxy:
             if prop.get("default_values") is not None:
                 xml_defaults[(proxy.get("label"), prop.get("name"))] = prop.get("default_values")
-pairs = {"background_label": ("CellComplexMesher", "BackgroundLabel"),
-         "radius": ("LabelGradientFilter", "Radius"),
-         "facet_distance": ("CellComplexMesher", "FacetDistance"),
-         "minimum_cell_voxels": ("CellComplexMesher", "MinimumCellVoxels"),
-         "random_seed": ("CellComplexMesher", "RandomSeed"),
-         "iterations": ("EnergyMeshOptimizer", "Iterations"),
-         "maximum_step": ("EnergyMeshOptimizer", "MaximumStep"),
-         "adaptive_step": ("EnergyMeshOptimizer", "AdaptiveStep"),
-         "length_unit": ("EnergyMeshOptimizer", "LengthUnit"),
-         "gradient_weight": ("EnergyMeshOptimizer", "GradientWeight"),
-         "volume_constraint": ("EnergyMeshOptimizer", "VolumeConstraint"),
-         "planarity_weight": ("EnergyMeshOptimizer", "PlanarityWeight"),
-         "line_weight": ("EnergyMeshOptimizer", "LineWeight"),
-         "quality_weight": ("EnergyMeshOptimizer", "QualityWeight"),
-         "size_weight": ("EnergyMeshOptimizer", "SizeWeight")}
-tmtest.check(set(pairs) == set(DEFAULTS), "DEFAULTS keys changed: %s" % sorted(DEFAULTS))
-for key, where in pairs.items():
-    tmtest.check(where in xml_defaults, "no default_values for %s.%s" % where)
-    tmtest.check(float(xml_defaults[where]) == float(DEFAULTS[key]),
+args = cli.parse_args(["image.inr", "-o", "out"])
+for stage, name in pipeline.PARAMETERS:
+    key = pipeline.parameter_key(name)
+    tmtest.check((stage, name) in xml_defaults, "no default_values for %s.%s" % (stage, name))
+    tmtest.check(float(xml_defaults[(stage, name)]) == float(getattr(args, key)),
                  "tissuemesh default %s = %r but %s.%s defaults to %s" %
-                 (key, DEFAULTS[key], where[0], where[1], xml_defaults[where]))
-print("the command's %d defaults equal the proxies'" % len(pairs))
+                 (key, getattr(args, key), stage, name, xml_defaults[(stage, name)]))
+    option = pipeline.option_name(name)
+    if name == "AdaptiveStep":
+        given = [(["--no-adaptive-step"], 0), (["--adaptive-step"], 1)]
+    else:
+        value = 0.5 if name == "VolumeConstraint" else 3  # within every option's range
+        given = [([option, str(value)], value)]
+    for extra, value in given:
+        tmtest.check(getattr(cli.parse_args(["image.inr", "-o", "out"] + extra), key) == value,
+                     "%s does not set %s.%s" % (" ".join(extra), stage, name))
+# The spellings of the earlier release still work.
+for old, new, value in (("--max-step", "--maximum-step", "3"), ("--seed", "--random-seed", "3"),
+                        ("--min-cell-voxels", "--minimum-cell-voxels", "3"),
+                        ("--fixed-step", "--no-adaptive-step", None)):
+    extra = [old] if value is None else [old, value]
+    again = [new] if value is None else [new, value]
+    a = vars(cli.parse_args(["image.inr", "-o", "out"] + extra))
+    b = vars(cli.parse_args(["image.inr", "-o", "out"] + again))
+    tmtest.check(a == b, "%s is not the same as %s: %r against %r" % (old, new, a, b))
+print("the command's %d defaults equal the proxies'" % len(pipeline.PARAMETERS))
 sys.exit(0)

@@ -17,7 +17,7 @@ COMMAND = os.path.join(os.environ["TISSUEMESH_BINARY_DIR"], "bin", "tissuemesh")
 sample = tmtest.sample_data("synthetic-meristem.inr.gz")
 out = os.path.join(tempfile.mkdtemp(prefix="tm_record_"), "run")
 proc = subprocess.run([COMMAND, sample, "-o", out, "--iterations", "3", "--threads", "2",
-                       "--seed", "5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                       "--random-seed", "5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                       text=True, timeout=600)
 print(proc.stdout)
 check(proc.returncode == 0, "tissuemesh failed: %s" % proc.stderr)

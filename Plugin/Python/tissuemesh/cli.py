@@ -44,6 +44,10 @@ SERIES (several images, or a folder of them, in natural name order: t2 before t1
   `mpiexec -n N pvbatch --symmetric tissuemesh ...` (the build tree's bin/tissuemesh does this
   itself under `mpiexec -n N`) gives image i to rank i mod N, each rank its own pipeline;
   OUTPUT must be on a file system every rank sees.
+
+The options of the previous release, --max-step, --seed, --min-cell-voxels and --fixed-step, are
+still accepted in this one; they are --maximum-step, --random-seed, --minimum-cell-voxels and
+--no-adaptive-step.
 """
 
 
@@ -68,11 +72,13 @@ def whole(text):
 
 # Ranges of the whole-number options: those the filters take (a 32-bit background label and
 # seed; at most 100,000 iterations).
-INT_RANGES = {"background_label": ("--background-label", 0, 2 ** 31 - 1),
-              "seed": ("--seed", 0, 2 ** 31 - 1),
-              "iterations": ("--iterations", 0, 100000),
-              "min_cell_voxels": ("--min-cell-voxels", 1, 2 ** 62),
-              "threads": ("--threads", 0, 4096)}
+INT_RANGES = {"background_label": (0, 2 ** 31 - 1), "random_seed": (0, 2 ** 31 - 1),
+              "iterations": (0, 100000), "minimum_cell_voxels": (1, 2 ** 62),
+              "threads": (0, 4096)}
+
+# Spellings of earlier releases, still accepted (hidden from --help): old option -> new option.
+OLD_SPELLINGS = {"--max-step": "--maximum-step", "--seed": "--random-seed",
+                 "--min-cell-voxels": "--minimum-cell-voxels", "--fixed-step": "--no-adaptive-step"}
 
 
 class Parser(argparse.ArgumentParser):
@@ -82,10 +88,42 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, "%s: error: %s (see %s --help)\n" % (self.prog, message, self.prog))
 
 
+def stage_defaults(argv):
+    """The stages' defaults for the options, from the plugin's proxies (loaded here, from
+    --plugin if given); None when the plugin cannot be loaded (the run then fails in prepare)."""
+    from tissuemesh import pipeline
+    early = argparse.ArgumentParser(add_help=False)
+    early.add_argument("--plugin")
+    known, _ = early.parse_known_args(argv)
+    try:
+        pipeline.ensure_plugin(known.plugin)
+    except pipeline.PipelineError:
+        return None
+    return pipeline.defaults()
+
+
 def parse_args(argv):
     from tissuemesh.output_folder import MANIFEST
-    from tissuemesh.pipeline import DEFAULTS as d
+    from tissuemesh.pipeline import option_name
     from tissuemesh.exports import DEFAULT_FORMATS, FORMATS, ExportError, parse_formats
+    d = stage_defaults(argv)
+
+    def default(key):
+        return d[key] if d is not None else None
+
+    def shown(key):
+        """The default as --help writes it."""
+        return "; default %s" % d[key] if d is not None else "; default: the filter's"
+
+    def option(group, name, key, **kwargs):
+        """An option spelled like the property `name`, with its old spelling as a hidden alias."""
+        flag = option_name(name)
+        group.add_argument(flag, dest=key, default=default(key), **kwargs)
+        for old, new in OLD_SPELLINGS.items():
+            if new == flag:
+                group.add_argument(old, dest=key, default=argparse.SUPPRESS,
+                                   type=kwargs.get("type"), help=argparse.SUPPRESS)
+
     parser = Parser(
         prog="tissuemesh", description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("input", nargs="+", help="label image: .inr/.inr.gz (MARS, timagetk), "
@@ -98,51 +136,58 @@ def parse_args(argv):
                         "earlier run (only the files that run wrote, named in its %s)" %
                         MANIFEST)
     g = parser.add_argument_group("image")
-    g.add_argument("--background-label", type=whole, default=d["background_label"],
-                   help="label of the exterior (0 is exterior too), 0 to 2^31-1; default "
-                   "%(default)s")
+    option(g, "BackgroundLabel", "background_label", type=whole,
+           help="label of the exterior (0 is exterior too), 0 to 2^31-1" +
+           shown("background_label"))
     g.add_argument("--dataset", default="",
                    help="HDF5 images: the label dataset's path inside the file; default: the "
                    "first 3-D integer dataset whose name contains label, seg or cell")
-    g.add_argument("--radius", type=number, default=d["radius"],
-                   help="radius of the label-counting ball and sigma of the smoothing of the "
-                   "pseudo-gradient, in voxels; default %(default)s")
+    option(g, "Radius", "radius", type=number,
+           help="radius of the label-counting ball and sigma of the smoothing of the "
+           "pseudo-gradient, in voxels" + shown("radius"))
     g = parser.add_argument_group("initial mesh (CGAL Delaunay refinement)")
-    g.add_argument("--facet-distance", type=number, default=d["facet_distance"],
-                   help="largest distance between triangles and cell boundaries, in voxels; 0 "
-                   "picks cbrt(mean cell volume)/(3 pi), about 150 triangles per cell; default "
-                   "%(default)s")
-    g.add_argument("--min-cell-voxels", type=whole, default=d["minimum_cell_voxels"],
-                   help="cells with fewer voxels are not meshed (and are listed); default "
-                   "%(default)s")
-    g.add_argument("--seed", type=whole, default=d["random_seed"],
-                   help="random seed of the refinement; default %(default)s")
+    option(g, "FacetDistance", "facet_distance", type=number,
+           help="largest distance between triangles and cell boundaries, in voxels of the "
+           "smallest spacing: 0, or from 0.05 to 10,000; 0 picks cbrt(mean cell volume)/(3 pi), "
+           "about 150 triangles per cell" + shown("facet_distance"))
+    option(g, "MinimumCellVoxels", "minimum_cell_voxels", type=whole,
+           help="cells with fewer voxels are not meshed (and are listed)" +
+           shown("minimum_cell_voxels"))
+    option(g, "RandomSeed", "random_seed", type=whole,
+           help="random seed of the refinement" + shown("random_seed"))
     g.add_argument("--no-protect-junctions", dest="protect_junctions", action="store_false",
                    help="do not make the image's junction lines (where three cells meet) chains "
                    "of mesh edges: a lighter mesh whose cell edges zigzag")
     g = parser.add_argument_group("optimisation (energy minimisation)")
-    g.add_argument("--iterations", type=whole, default=d["iterations"],
-                   help="number of iterations, 0 to 100,000; default %(default)s")
-    g.add_argument("--max-step", type=number, default=d["maximum_step"],
-                   help="largest move of a vertex per iteration, in voxels (at most 1000); default "
-                   "%(default)s")
-    g.add_argument("--fixed-step", action="store_true",
-                   help="move every vertex by the paper's fixed step bound instead of one that "
-                   "halves where the vertex oscillates")
-    g.add_argument("--length-unit", type=number, default=d["length_unit"],
-                   help="length the energies are measured in, physical units; 0 uses the mean "
-                   "edge length of the initial mesh; default %(default)s")
-    g.add_argument("--volume-constraint", type=number, default=d["volume_constraint"],
-                   help="fraction of each cell's volume error against the image removed after "
-                   "every step, 0 to 1 (0: volumes free, as in the paper); default %(default)s")
-    for name, key, what in (("gradient", "gradient_weight", "attraction to the image's cell "
-                             "interfaces"),
-                            ("planarity", "planarity_weight", "flatness of cell interfaces"),
-                            ("line", "line_weight", "straightness of cell edges"),
-                            ("quality", "quality_weight", "equilateral triangles"),
-                            ("size", "size_weight", "equal triangle areas")):
-        g.add_argument("--%s-weight" % name, type=number, default=d[key],
-                       help="weight of %s; default %%(default)s" % what)
+    option(g, "Iterations", "iterations", type=whole,
+           help="number of iterations, 0 to 100,000" + shown("iterations"))
+    option(g, "MaximumStep", "maximum_step", type=number,
+           help="largest move of a vertex per iteration, in voxels (at most 1000)" +
+           shown("maximum_step"))
+    g.add_argument("--adaptive-step", dest="adaptive_step", action="store_const", const=1,
+                   default=default("adaptive_step"),
+                   help="give each vertex its own step bound, at most --maximum-step, halved "
+                   "where the vertex oscillates" + (
+                       "" if d is None else "; default %s" % ("on" if d["adaptive_step"] else
+                                                              "off")))
+    for flag, shown_help in (("--no-adaptive-step", "move every vertex by the paper's fixed step "
+                              "bound, --maximum-step"), ("--fixed-step", argparse.SUPPRESS)):
+        g.add_argument(flag, dest="adaptive_step", action="store_const", const=0,
+                       default=argparse.SUPPRESS, help=shown_help)
+    option(g, "LengthUnit", "length_unit", type=number,
+           help="length the energies are measured in, physical units; 0 uses the mean "
+           "edge length of the initial mesh" + shown("length_unit"))
+    option(g, "VolumeConstraint", "volume_constraint", type=number,
+           help="fraction of each cell's volume error against the image removed after "
+           "every step, 0 to 1 (0: volumes free, as in the paper)" + shown("volume_constraint"))
+    for name, what in (("Gradient", "attraction to the image's cell interfaces"),
+                       ("Planarity", "flatness of cell interfaces"),
+                       ("Line", "straightness of cell edges"),
+                       ("Quality", "equilateral triangles"),
+                       ("Size", "equal triangle areas")):
+        key = name.lower() + "_weight"
+        option(g, name + "Weight", key, type=number,
+               help="weight of %s" % what + shown(key).replace("%", "%%"))
     g.add_argument("--no-optimise", action="store_true",
                    help="stop after the initial mesh (it is scored and written as mesh.vtp)")
     g = parser.add_argument_group("output")
@@ -158,16 +203,17 @@ def parse_args(argv):
                    "meristem, but the mesh then differs slightly from run to run")
     g.add_argument("--plugin", help="path of TissueMesh.so when the plugin is not installed")
     args = parser.parse_args(argv)
+    if d is None:  # no plugin: prepare() reports it
+        return finish(args)
     problems = []
-    for key, (option, low, high) in INT_RANGES.items():
+    for key, (low, high) in INT_RANGES.items():
         if not low <= getattr(args, key) <= high:
-            problems.append("%s must be between %d and %d" % (option, low, high))
+            problems.append("%s must be between %d and %d" % (key_option(key), low, high))
     if args.radius <= 0:
         problems.append("--radius must be positive")
-    if args.facet_distance < 0:
-        problems.append("--facet-distance must be 0 (automatic) or positive")
-    if not 0 < args.max_step <= 1000:
-        problems.append("--max-step must be positive and at most 1000 voxels")
+    # --facet-distance has one rule, the mesher's (0, or 0.05 to 10,000 voxels): it reports it.
+    if not 0 < args.maximum_step <= 1000:
+        problems.append("--maximum-step must be positive and at most 1000 voxels")
     if args.length_unit < 0:
         problems.append("--length-unit must be 0 (automatic) or positive")
     if not 0 <= args.volume_constraint <= 1:
@@ -181,7 +227,16 @@ def parse_args(argv):
         problems.append("--formats: %s" % error)
     if problems:
         parser.error("; ".join(problems))
-    # One image keeps args.input a path; a series (several, or a folder) has them in args.inputs.
+    return finish(args)
+
+
+def key_option(key):
+    return "--" + key.replace("_", "-")
+
+
+def finish(args):
+    """One image keeps args.input a path; a series (several, or a folder) has them in
+    args.inputs."""
     args.inputs = args.input
     args.input = args.inputs[0]
     return args
@@ -189,22 +244,18 @@ def parse_args(argv):
 
 # The filters' property names, as the command's options (or, for the few the command does not
 # set, in words), for messages that the filters word in their own terms.
-OPTION_WORDS = (("FacetDistance/FacetSize", "--facet-distance"),
-                ("BackgroundLabel", "--background-label"), ("FacetDistance", "--facet-distance"),
-                ("MinimumCellVoxels", "--min-cell-voxels"), ("RandomSeed", "--seed"),
-                ("Iterations", "--iterations"), ("MaximumStep", "--max-step"),
-                ("LengthUnit", "--length-unit"), ("VolumeConstraint", "--volume-constraint"),
-                ("GradientWeight", "--gradient-weight"), ("PlanarityWeight", "--planarity-weight"),
-                ("LineWeight", "--line-weight"), ("QualityWeight", "--quality-weight"),
-                ("SizeWeight", "--size-weight"), ("Radius", "--radius"),
-                ("FacetSize", "the facet size"), ("FacetAngle", "the facet angle"))
+def option_words():
+    from tissuemesh.pipeline import PARAMETERS, option_name
+    return ((("FacetDistance/FacetSize", "--facet-distance"),) +
+            tuple((name, option_name(name)) for _, name in PARAMETERS) +
+            (("FacetSize", "the facet size"), ("FacetAngle", "the facet angle")))
 
 
 def command_words(message):
     """A filter's message with its property names replaced by the command's options."""
     import re
     text = str(message)
-    for name, option in OPTION_WORDS:
+    for name, option in option_words():
         text = re.sub(r"\b%s\b" % re.escape(name), option, text)
     return text
 
@@ -271,17 +322,9 @@ def process_image(args, path, folder, start, log=None):
     OutputFolder), which it commits; returns the pipeline's result with its timings. Raises on
     failure and leaves discarding `folder` to the caller. `log` takes the stage lines."""
     from tissuemesh import exports, outputs, pipeline
-    params = {
-        "background_label": args.background_label, "hdf5_dataset": args.dataset,
-        "radius": args.radius,
-        "facet_distance": args.facet_distance, "minimum_cell_voxels": args.min_cell_voxels,
-        "random_seed": args.seed, "iterations": args.iterations,
-        "maximum_step": args.max_step, "length_unit": args.length_unit,
-        "adaptive_step": 0 if args.fixed_step else 1,
-        "gradient_weight": args.gradient_weight, "volume_constraint": args.volume_constraint,
-        "planarity_weight": args.planarity_weight, "line_weight": args.line_weight,
-        "quality_weight": args.quality_weight, "size_weight": args.size_weight,
-    }
+    from tissuemesh.pipeline import PARAMETERS, parameter_key
+    params = {key: getattr(args, key) for key in (parameter_key(name) for _, name in PARAMETERS)}
+    params["hdf5_dataset"] = args.dataset
     if args.parallel_meshing and args.threads != 1:
         params["use_parallel"] = 1
     if not args.protect_junctions:

@@ -19,24 +19,44 @@ import time
 
 from paraview import simple
 
-# Default parameters, equal to the proxies' defaults (each documented in the plugin's XML).
-DEFAULTS = {
-    "background_label": 1,
-    "radius": 1.5,
-    "facet_distance": 0.0,
-    "minimum_cell_voxels": 8,
-    "random_seed": 1,
-    "iterations": 20,
-    "maximum_step": 1.0,
-    "adaptive_step": 1,
-    "length_unit": 0.0,
-    "gradient_weight": 0.17,
-    "volume_constraint": 1.0,
-    "planarity_weight": 0.47,
-    "line_weight": 1.3,
-    "quality_weight": 2.0,
-    "size_weight": 0.005,
-}
+# The stage properties that run() takes as parameters, in the order of quality.json's record.
+# Each is the key snake_case(property) of run()'s parameters and the command's option
+# --kebab-case(property); its default is the proxy's (the plugin's XML, which
+# test_xml_defaults checks against the C++ default). The label of the exterior is given to every
+# stage; the mesher's proxy holds its default.
+PARAMETERS = (("CellComplexMesher", "BackgroundLabel"), ("LabelGradientFilter", "Radius"),
+              ("CellComplexMesher", "FacetDistance"), ("CellComplexMesher", "MinimumCellVoxels"),
+              ("CellComplexMesher", "RandomSeed"), ("EnergyMeshOptimizer", "Iterations"),
+              ("EnergyMeshOptimizer", "MaximumStep"), ("EnergyMeshOptimizer", "AdaptiveStep"),
+              ("EnergyMeshOptimizer", "LengthUnit"), ("EnergyMeshOptimizer", "GradientWeight"),
+              ("EnergyMeshOptimizer", "VolumeConstraint"),
+              ("EnergyMeshOptimizer", "PlanarityWeight"), ("EnergyMeshOptimizer", "LineWeight"),
+              ("EnergyMeshOptimizer", "QualityWeight"), ("EnergyMeshOptimizer", "SizeWeight"))
+
+
+def parameter_key(name):
+    """run()'s parameter key of a property: MinimumCellVoxels -> minimum_cell_voxels."""
+    import re
+    return re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower()
+
+
+def option_name(name):
+    """The command's option of a property: MinimumCellVoxels -> --minimum-cell-voxels."""
+    return "--" + parameter_key(name).replace("_", "-")
+
+
+def defaults():
+    """run()'s parameters with their defaults, read from new proxies (the plugin must be
+    loaded), in the order of PARAMETERS."""
+    from paraview import servermanager
+    proxies = {}
+    values = {}
+    for stage, name in PARAMETERS:
+        if stage not in proxies:
+            proxies[stage] = getattr(servermanager.filters, stage)()
+        values[parameter_key(name)] = proxies[stage].GetProperty(name).GetData()
+    return values
+
 
 PROXIES = ("INRImageReader", "HDF5LabelImageReader", "LabelGradientFilter", "CellComplexMesher",
            "EnergyMeshOptimizer", "TissueQualityMetrics")
@@ -355,7 +375,7 @@ def run(path, params=None, log=print_progress, optimise=True):
 
 
 def _run(path, params, log, optimise, messages):
-    p = dict(DEFAULTS)
+    p = defaults()
     p.update(params or {})
     timings = {}
     total = 0.0
@@ -363,7 +383,7 @@ def _run(path, params, log, optimise, messages):
     def stage_line(index, name, seconds, text):
         log("[%d/6] %-9s %6.2f s  %s" % (index, name, seconds, text))
 
-    # hdf5_dataset is no proxy default (DEFAULTS mirrors the stages' numeric ones): "" = automatic
+    # hdf5_dataset is no stage property: "" = automatic
     reader = read_image(path, messages, p.get("hdf5_dataset", ""))
     before = len(messages.window.GetOutput() or "")
     t = _update(reader, "reading", log)
