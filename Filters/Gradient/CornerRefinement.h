@@ -2,19 +2,18 @@
 // CornerRefinement: sub-voxel positions for image cell corners, without VTK.
 //
 // The centre of the 2x2x2 windows holding 4 labels (CornerWindows.h) is only known to about a
-// voxel: on exact synthetic tissues it lies 0.5 voxel from the true corner on average and up to
-// 1.4 voxel away. Near a corner the walls between its 4 labels are (nearly) planar, and the corner
-// is where they meet. So, for each corner, the voxel faces that separate two of its 4 labels
+// voxel (Filters/Gradient/README.md has the distances measured on exact synthetic tissues).
+// Near a corner the walls between its 4 labels are (nearly) planar, and the corner is where they
+// meet. So, for each corner, the voxel faces that separate two of its 4 labels
 // within `Reach` voxels of the window estimate are collected per label pair (the midpoint of each
 // face), a plane is fitted to each pair's faces (least squares, principal axes), and the corner
 // moves to the point closest to all these planes (least squares, each plane weighted by its
 // number of faces, with a weak pull towards the window estimate that only matters when the planes
 // are nearly parallel). At least 3 planes are needed, and the refined point is kept when it stays
 // within MaximumShift voxels of the window estimate; otherwise the estimate is kept.
-// On SyntheticTissueSource tissues (exact Voronoi corners) this brings the mean distance to the
-// true corner from 0.53 to 0.17 voxel (0.63 to 0.21 with 0.5 x 0.5 x 1 voxels); curved walls (the
-// tissue surface) and very short junctions keep a few corners beyond half a voxel. The fit itself
-// is Core's FitCornerToWalls (CornerWallFit.h), shared with the image cell complex.
+// Curved walls (the tissue surface) and very short junctions keep a few corners beyond half a
+// voxel. The fit itself is Core's FitCornerToWalls (CornerWallFit.h), shared with the image cell
+// complex.
 #ifndef CornerRefinement_h
 #define CornerRefinement_h
 

@@ -27,12 +27,11 @@
  * Output port 1, the image cell corners: a vtkPolyData of points, one vertex cell each, at the
  * centres of the 2x2x2 voxel windows holding exactly 4 distinct labels (exterior counted as
  * one), averaged per sorted label tuple, then (RefineCorners, default on) moved to the meeting
- * point of planes fitted to the walls between the 4 labels (CornerRefinement.h: 0.17 instead of
- * 0.53 voxel from the exact corners of SyntheticTissueSource on average), with point arrays `CornerLabels` (int64 x4, sorted
- * ascending, the exterior written as BackgroundLabel) and `WindowCount` (int32, windows
- * averaged). Windows with 5 or more labels add their centre to those of their 4-label subsets
- * that exist as 4-label windows elsewhere, and create no corner of their own (see
- * CornerWindows.h). Field data: `FourLabelWindows` and `ManyLabelWindows` (int64 counts).
+ * point of planes fitted to the walls between the 4 labels (CornerRefinement.h; the Gradient
+ * README gives its accuracy), with point arrays `CornerLabels` (int64 x4, sorted ascending, the
+ * exterior written as BackgroundLabel) and `WindowCount` (int32, windows averaged). Windows
+ * with 5 or more labels add their centre to those of their 4-label subsets that exist as 4-label
+ * windows elsewhere, and create no corner of their own (see CornerWindows.h). Field data: `FourLabelWindows` and `ManyLabelWindows` (int64 counts).
  *
  * Output port 2 (ComputeJunctionLines, default on), the image's junction lines
  * (Core/ImageCellComplex.h, converted by JunctionLinesPolyData.h): the corner nodes (one vertex
@@ -45,7 +44,7 @@
  * x3), `JunctionKind` (0 line, 1 box crease, 2 corner node), `LabelCount`, `OnImageBox`, `Closed`
  * and `Deviation` (largest distance from the staircase, voxels); field array
  * `JunctionViolations` (pairs of lines closer than 0.05 voxel away from their ends, with a
- * warning). On sam-977cells: 5290 corner nodes, 10860 lines of 3.5 vertices on average.
+ * warning).
  * When the image has too many windows of 3+ labels (countless tiny cells) port 2 is empty, with
  * a warning; ports 0 and 1 are complete.
  *
@@ -57,7 +56,7 @@
  *
  * The work runs in parallel (vtkSMPTools, STDThread); the result is identical whatever the number
  * of threads. Memory: besides the outputs, one byte per voxel, and about 100 bytes per window of
- * 3 or more labels for the junction lines (25 MB on sam-977cells).
+ * 3 or more labels for the junction lines.
  */
 #ifndef LabelGradientFilter_h
 #define LabelGradientFilter_h
@@ -103,8 +102,8 @@ public:
   ///@}
 
   ///@{
-  /// Compute the junction lines of port 2 (about 15% of the filter's time). Default on; off
-  /// leaves port 2 empty.
+  /// Compute the junction lines of port 2. Default on; off leaves port 2 empty and saves a
+  /// part of the filter's time (Filters/Gradient/README.md).
   vtkSetMacro(ComputeJunctionLines, bool);
   vtkGetMacro(ComputeJunctionLines, bool);
   vtkBooleanMacro(ComputeJunctionLines, bool);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Matching of mesh cell corners to image cell corners by their label tuple (paper section 4.3,
-// DESIGN "Corners").
+// Documentation/design.md).
 //
 // A mesh corner is a vertex touched by exactly 4 cells, the exterior counted as one (4 cells
 // inside the tissue, or 3 cells and the exterior on its surface): the same definition as an image

@@ -28,8 +28,8 @@ namespace tissuemesh
 {
 /// Per vertex, the 4 x 4 x 4 field values around the voxel cell it sampled last. A vertex moves
 /// by less than a voxel per iteration, so most samples fall within a voxel of the cell before
-/// (94 % of them on sam-977cells, against 53 % in the very same cell), and the field, far larger
-/// than the caches, is then not read: the samples read the 8 values from the window, in 2 cache
+/// (far more than in the very same cell; Filters/Optimization/README.md), and the field, far
+/// larger than the caches, is then not read: the samples read the 8 values from the window, in 2 cache
 /// lines. The values are the same floats, so the result is the same as without the windows.
 /// 256 bytes per vertex.
 class FieldWindows

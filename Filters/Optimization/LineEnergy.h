@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Line (junction contour) energy: the Laplacian energy of the junction lines (paper section
-// 4.2.2, DESIGN "Line energy"). Junction lines are the edges bordered by 3 or more cells, the
+// 4.2.2; Documentation/design.md). Junction lines are the edges bordered by 3 or more cells, the
 // exterior included. The energy is a quarter of the sum of their squared lengths,
 //
 //   E_line = 1/4 sum over junction edges (u, v) of |P(u) - P(v)|^2,

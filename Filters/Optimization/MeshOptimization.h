@@ -25,9 +25,9 @@
 // (on by default; beyond the paper) s is each vertex's own bound, at most MaximumStep: halved
 // when the vertex's gradient points against its previous one (it stepped over its minimum),
 // grown by 1.2 when it points the same way (the sign rule of Rprop). In the optimiser's unit the
-// gradients of almost all vertices exceed MaximumStep (96 % of the moves on sam-977cells), so the
-// paper's step moves every vertex by the full bound at every iteration, back and forth across
-// its minimum. Matched corners
+// gradients of almost all vertices exceed MaximumStep, so the paper's step moves every vertex by
+// the full bound at every iteration, back and forth across its minimum
+// (Filters/Optimization/README.md). Matched corners
 // (CornerMatching.h) instead travel linearly from their start to their image corner over the
 // iterations and feel no force.
 //

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Planarity energy (paper section 4.2.2, DESIGN "Planarity"): each vertex is drawn towards the
+// Planarity energy (paper section 4.2.2; Documentation/design.md): each vertex is drawn towards the
 // mean plane of every interface it lies on (an interface is a pair of cells, the exterior
 // included, so a cell's outer surface is one more interface).
 //
@@ -53,7 +53,8 @@ inline double PlaneEnergy(const Vec3& p, const InterfacePlane& plane, Vec3& grad
 
 /// The plane of an interface from the sums, over its `count` fitted triangles, of their unit
 /// normals and of their barycentres: normal = the normalised mean normal, point = the mean
-/// barycentre (DESIGN). Normals that cancel (mean normal shorter than 1e-6) define no plane.
+/// barycentre (Documentation/design.md). Normals that cancel (mean normal shorter than 1e-6)
+/// define no plane.
 inline InterfacePlane PlaneFromSums(const Vec3& normalSum, const Vec3& pointSum, int32_t count)
 {
   InterfacePlane plane;

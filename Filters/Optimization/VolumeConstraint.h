@@ -23,8 +23,8 @@
 // corrects.
 //
 // J M^-1 J^T is a sparse cells x cells matrix (cells sharing a vertex), factorised at the first
-// step by Eigen's sparse LDLT; refactorising at every step would add 4-5 ms to each (measured,
-// 1000 cells), about a quarter of a step. Later steps solve with that factor F, rescaled by how
+// step by Eigen's sparse LDLT; refactorising at every step would cost about a quarter of a
+// step. Later steps solve with that factor F, rescaled by how
 // each cell's diagonal has changed: (J M^-1 J^T)^-1 ~ S F^-1 S, S = sqrt(diag F / diag J M^-1 J^T).
 // Each right side is built from the actual volumes, so the small error of this quasi-Newton step is
 // removed by the next one. For the same reason J itself may be kept for a few steps (the caller
@@ -32,8 +32,7 @@
 // cost, and a J a few steps old changes neither the volumes reached nor the criteria
 // (Filters/Optimization/README.md). The rescaling matters for a cell far from its target (a
 // fragment that the image border cuts, or that the mesher made far too small): its J grows a lot as
-// it grows, and with F alone it overshot (cells of a few hundred voxels ended up to 43 % too large
-// on the crop).
+// it grows, and with F alone it overshot (small cells ended far too large).
 //
 // No vertex is moved by more than `maximumStep`. Vertices may be held on some axes (box faces,
 // matched corners, moves the fold-over guard cancelled): their columns of J are zero on those

@@ -110,8 +110,8 @@ public:
   vtkBooleanMacro(ComputeDice, bool);
 
   /// Compute the ImageReference column: the convexity of the voxel cells and the arrangement of
-  /// the image's corner graph (on sam-977cells about as long as the other criteria together).
-  /// Default on.
+  /// the image's corner graph (about as long as the other criteria together;
+  /// Filters/Quality/README.md). Default on.
   vtkSetMacro(ComputeImageReference, bool);
   vtkGetMacro(ComputeImageReference, bool);
   vtkBooleanMacro(ComputeImageReference, bool);

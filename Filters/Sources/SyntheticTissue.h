@@ -22,9 +22,9 @@
 // seed tries a few moves scored on the Delaunay triangulation of its neighbourhood only (a fixed
 // budget of local evaluations). Random seeds, even well spread ones, make such configurations
 // often (e.g. where the junctions of the L1/L2 interface cross); tissues up to ~500 cells are
-// (almost) fully repaired in 1-2 s. Corners still ambiguous after the budget are left out of the
-// ground truth and counted (AmbiguousCorners), as are corners whose cells do not all meet in
-// the 4x4x4 voxel window around them (DroppedCorners).
+// (almost) fully repaired (Filters/Sources/README.md). Corners still ambiguous after the budget
+// are left out of the ground truth and counted (AmbiguousCorners), as are corners whose cells do
+// not all meet in the 4x4x4 voxel window around them (DroppedCorners).
 //
 // Distances in voxels are measured with the largest spacing (or per axis, for corner pairs).
 // The exact volume of each cell (Voronoi cell within the dome) is integrated over horizontal
