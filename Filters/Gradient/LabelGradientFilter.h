@@ -88,8 +88,8 @@ public:
 
   ///@{
   /// Label of the exterior of the tissue (0 is exterior too). Default 1.
-  vtkSetMacro(BackgroundLabel, int);
-  vtkGetMacro(BackgroundLabel, int);
+  vtkSetMacro(BackgroundLabel, vtkTypeInt64);
+  vtkGetMacro(BackgroundLabel, vtkTypeInt64);
   ///@}
 
   ///@{
@@ -164,7 +164,7 @@ protected:
   vtkDataArray* FindLabels(vtkInformationVector** inputVector, vtkImageData* input, std::string& problem);
 
   double Radius = 1.5;
-  int BackgroundLabel = 1;
+  vtkTypeInt64 BackgroundLabel = 1;
   bool RefineCorners = true;
   bool ComputeJunctionLines = true;
   int JunctionSmoothing = 2;

@@ -96,8 +96,8 @@ public:
 
   /// Label of the exterior (outside the tissue) in the mesh, the image and the corners; label 0
   /// is read as exterior too in the image and the corners. Default 1.
-  vtkSetMacro(BackgroundLabel, vtkIdType);
-  vtkGetMacro(BackgroundLabel, vtkIdType);
+  vtkSetMacro(BackgroundLabel, vtkTypeInt64);
+  vtkGetMacro(BackgroundLabel, vtkTypeInt64);
 
   /// Acceptability threshold written in the `Target` column of every criterion. Default 0.8.
   vtkSetClampMacro(TargetValue, double, 0.0, 1.0);
@@ -144,7 +144,7 @@ protected:
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
-  vtkIdType BackgroundLabel = 1;
+  vtkTypeInt64 BackgroundLabel = 1;
   double TargetValue = 0.8;
   bool ComputeDice = true;
   bool ComputeImageReference = true;

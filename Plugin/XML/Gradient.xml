@@ -74,12 +74,12 @@
         </Documentation>
       </DoubleVectorProperty>
 
-      <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
+      <IdTypeVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
         label="BackgroundLabel" number_of_elements="1" default_values="1">
         <Documentation>
           Label of the outside of the tissue (1 in MARS segmentations). Label 0 is outside too.
         </Documentation>
-      </IntVectorProperty>
+      </IdTypeVectorProperty>
 
       <IntVectorProperty name="RefineCorners" command="SetRefineCorners" label="RefineCorners"
         number_of_elements="1" default_values="1">

@@ -140,9 +140,9 @@
         <DoubleRangeDomain name="range" min="0" />
         <Documentation>Weight of the size energy: makes triangle areas (in square voxels) more equal. 0 switches it off.</Documentation>
       </DoubleVectorProperty>
-      <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel" number_of_elements="1" default_values="1">
+      <IdTypeVectorProperty name="BackgroundLabel" command="SetBackgroundLabel" number_of_elements="1" default_values="1">
         <Documentation>Label of the outside of the tissue in CellLabels and CornerLabels (label 0 counts as outside too).</Documentation>
-      </IntVectorProperty>
+      </IdTypeVectorProperty>
       <IntVectorProperty name="PreventFoldOvers" command="SetPreventFoldOvers" number_of_elements="1" default_values="1">
         <BooleanDomain name="bool" />
         <Documentation>

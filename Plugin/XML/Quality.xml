@@ -98,13 +98,13 @@
         </Documentation>
       </StringVectorProperty>
 
-      <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel" number_of_elements="1"
+      <IdTypeVectorProperty name="BackgroundLabel" command="SetBackgroundLabel" number_of_elements="1"
         default_values="1" label="BackgroundLabel">
         <Documentation>
           Label of the outside of the tissue in the mesh, the image and the corners (label 0 is
           outside too). Default 1, the MARS convention.
         </Documentation>
-      </IntVectorProperty>
+      </IdTypeVectorProperty>
 
       <DoubleVectorProperty name="TargetValue" command="SetTargetValue" number_of_elements="1"
         default_values="0.8" label="TargetValue">
