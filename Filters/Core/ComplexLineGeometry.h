@@ -2,8 +2,8 @@
 // ComplexLineGeometry: the shape of the image's junction lines (smoothing a staircase of window
 // centres, simplifying it to few vertices, its distance from the staircase) and the check that
 // lines meet only at their ends, without VTK. Used by ImageCellComplex.
-#ifndef TissueMeshComplexLineGeometry_h
-#define TissueMeshComplexLineGeometry_h
+#ifndef ComplexLineGeometry_h
+#define ComplexLineGeometry_h
 
 #include "ImageCellComplex.h"
 

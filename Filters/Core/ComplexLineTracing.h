@@ -2,8 +2,8 @@
 // ComplexLineTracing: the junction lines of one set of 3-label windows of one triple (connected
 // through 3-label faces), from the corner nodes it touches, by the staircase rule of
 // ImageCellComplex.h, without VTK.
-#ifndef TissueMeshComplexLineTracing_h
-#define TissueMeshComplexLineTracing_h
+#ifndef ComplexLineTracing_h
+#define ComplexLineTracing_h
 
 #include "ComplexWindows.h"
 

@@ -2,8 +2,8 @@
 // ComplexWindows: the internal pieces of ImageCellComplex, without VTK: the window grid, the scan
 // of the windows holding 3 or more labels, the image box's edges, and the small containers the
 // graph of junction lines is built from.
-#ifndef TissueMeshComplexWindows_h
-#define TissueMeshComplexWindows_h
+#ifndef ComplexWindows_h
+#define ComplexWindows_h
 
 #include "ImageCellComplex.h"
 

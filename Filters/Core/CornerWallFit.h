@@ -10,8 +10,8 @@
 // (least squares, each plane weighted by its number of faces, with a weak pull towards the
 // estimate that only matters when the planes are nearly parallel). At least 3 planes are needed,
 // and the result is kept when it stays within MaximumShift voxels of the estimate.
-#ifndef TissueMeshCornerWallFit_h
-#define TissueMeshCornerWallFit_h
+#ifndef CornerWallFit_h
+#define CornerWallFit_h
 
 #include "LabelImageView.h"
 

@@ -43,8 +43,8 @@
 // - Validity: the lines may meet only at their end nodes. Every pair of segments of different
 //   lines, and of non-adjacent segments of one line, is checked for a distance below
 //   ValidityDistance, except at a shared end node; what fails is returned in Violations.
-#ifndef TissueMeshImageCellComplex_h
-#define TissueMeshImageCellComplex_h
+#ifndef ImageCellComplex_h
+#define ImageCellComplex_h
 
 #include "LabelImageView.h"
 #include "ParallelRange.h"

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // LabelImageView: a read-only view of a 3-D label volume (x fastest), without VTK, shared by the
 // stages that scan label images.
-#ifndef TissueMeshLabelImageView_h
-#define TissueMeshLabelImageView_h
+#ifndef LabelImageView_h
+#define LabelImageView_h
 
 #include <array>
 #include <cstdint>

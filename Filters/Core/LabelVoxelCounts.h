@@ -2,8 +2,8 @@
 // Number of voxels of each label of a label image: the image volume of each cell, which the
 // quality criteria compare with the mesh (region consistency) and the optimiser's volume term
 // pulls the mesh towards.
-#ifndef TissueMeshLabelVoxelCounts_h
-#define TissueMeshLabelVoxelCounts_h
+#ifndef LabelVoxelCounts_h
+#define LabelVoxelCounts_h
 
 #include <cstdint>
 #include <unordered_map>

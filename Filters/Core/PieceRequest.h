@@ -7,8 +7,8 @@
 // everything; every other piece asks for nothing and produces empty outputs, without an error.
 // Gathered over the ranks, the result is that of one rank. Readers that do not split images
 // (ParaView's, the INR and the HDF5 reader) give the whole image to piece 0 only.
-#ifndef TissueMeshPieceRequest_h
-#define TissueMeshPieceRequest_h
+#ifndef PieceRequest_h
+#define PieceRequest_h
 
 #include "TissueMeshFiltersModule.h"
 

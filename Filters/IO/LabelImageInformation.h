@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // What the label image readers announce in RequestInformation: the whole extent of an image of
 // `dimensions` voxels at the origin, its spacing, and its one scalar array.
-#ifndef TissueMeshLabelImageInformation_h
-#define TissueMeshLabelImageInformation_h
+#ifndef LabelImageInformation_h
+#define LabelImageInformation_h
 
 #include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"

@@ -10,8 +10,8 @@
 // what both threads have just written, and on the next parallel pass each thread's stores to
 // those cache lines wait for the other core to give them up: on a 2-core VM a store to a line
 // that the other core had read took 8 times as long as one to a line of its own.
-#ifndef TissueMeshChunkGroupSums_h
-#define TissueMeshChunkGroupSums_h
+#ifndef ChunkGroupSums_h
+#define ChunkGroupSums_h
 
 #include "LargeVector.h"
 #include "TissueTopology.h"

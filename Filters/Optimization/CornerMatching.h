@@ -10,8 +10,8 @@
 // one nearest to the target is matched (ties: lowest vertex id), so that two vertices never
 // travel to the same point; the others, like corners without an image twin and vertices touched
 // by 5 or more cells, are unmatched and follow the energy forces.
-#ifndef TissueMeshCornerMatching_h
-#define TissueMeshCornerMatching_h
+#ifndef CornerMatching_h
+#define CornerMatching_h
 
 #include "TissueMeshFiltersModule.h"
 

@@ -12,8 +12,8 @@
 //
 // Outside the image the position is clamped onto the image box (the value of the nearest
 // boundary point, no force along the clamped axes): a vertex outside feels only the other terms.
-#ifndef TissueMeshGradientEnergy_h
-#define TissueMeshGradientEnergy_h
+#ifndef GradientEnergy_h
+#define GradientEnergy_h
 
 #include "LargeVector.h"
 #include "TissueMeshFiltersModule.h"

@@ -10,8 +10,8 @@
 // exactly P(v) - mean: a descent step with weight w pulls the vertex by w times its offset from
 // the barycentre of its two line neighbours, the paper's "laplacian smoothing" force and the
 // authors' published one. Interface vertices off the lines have no junction edge and feel nothing.
-#ifndef TissueMeshLineEnergy_h
-#define TissueMeshLineEnergy_h
+#ifndef LineEnergy_h
+#define LineEnergy_h
 
 #include "Vec3.h"
 

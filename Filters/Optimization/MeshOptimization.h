@@ -64,8 +64,8 @@
 // outside the first and last grid points): one reaching it stops on it. Without a gradient
 // image the box is the input mesh's bounding box.
 // Matched corners still travel to their image corner.
-#ifndef TissueMeshMeshOptimization_h
-#define TissueMeshMeshOptimization_h
+#ifndef MeshOptimization_h
+#define MeshOptimization_h
 
 #include "ChunkGroupSums.h"
 #include "CornerMatching.h"

@@ -12,8 +12,8 @@
 // function with a knee at one unit). Far from the plane it is the paper's distance; near it, its derivative is
 // the authors' published pull -((p - b).n) n with its length clipped to 1, so a vertex settles on
 // the plane instead of oscillating across it with a constant unit force.
-#ifndef TissueMeshPlanarityEnergy_h
-#define TissueMeshPlanarityEnergy_h
+#ifndef PlanarityEnergy_h
+#define PlanarityEnergy_h
 
 #include "Vec3.h"
 

@@ -4,8 +4,8 @@
 // this way before its loops: the per-vertex gathers then read neighbouring triangles and
 // vertices, and the trilinear samples of the gradient image, from memory that is already cached.
 // The mesher's vertex order carries no such locality.
-#ifndef TissueMeshSpatialOrder_h
-#define TissueMeshSpatialOrder_h
+#ifndef SpatialOrder_h
+#define SpatialOrder_h
 
 #include "TissueMeshFiltersModule.h"
 

@@ -9,8 +9,8 @@
 // functions, without fused multiply-add: its results are bit for bit those of
 // TriangleQualityEnergy compiled without contraction, as on the x86-64 baseline (no FMA), and
 // the same in each of its vector builds (TestEnergyTerms checks it).
-#ifndef TissueMeshTriangleBlock_h
-#define TissueMeshTriangleBlock_h
+#ifndef TriangleBlock_h
+#define TriangleBlock_h
 
 #include "TissueMeshFiltersModule.h"
 

@@ -7,8 +7,8 @@
 // E_qual = 1 - k area perimeter / (l1 l2 l3), k = 4 / (3 sqrt 3): 0 for an equilateral triangle,
 // 1 for a degenerate one. The gradient follows from the derivatives of the area and of the three
 // edge lengths (the decomposition of the paper's figure 7); it is exact, not a finite difference.
-#ifndef TissueMeshTriangleQualityEnergy_h
-#define TissueMeshTriangleQualityEnergy_h
+#ifndef TriangleQualityEnergy_h
+#define TriangleQualityEnergy_h
 
 #include "Vec3.h"
 

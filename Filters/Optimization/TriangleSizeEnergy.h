@@ -7,8 +7,8 @@
 // Summed over all triangles, the derivative through the mean area cancels exactly
 // (sum_t 2 (A(t) - mean A) = 0), so the exact gradient of the mesh sum with respect to a vertex
 // is sum over its triangles of 2 (A(t) - mean A) dA(t)/dP: only the area gradient is needed.
-#ifndef TissueMeshTriangleSizeEnergy_h
-#define TissueMeshTriangleSizeEnergy_h
+#ifndef TriangleSizeEnergy_h
+#define TriangleSizeEnergy_h
 
 #include "Vec3.h"
 

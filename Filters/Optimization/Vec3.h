@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // A minimal 3-vector for the optimiser's hot loops: plain doubles, everything inline, so that the
 // per-vertex and per-triangle kernels compile to straight-line code.
-#ifndef TissueMeshVec3_h
-#define TissueMeshVec3_h
+#ifndef Vec3_h
+#define Vec3_h
 
 #include <cmath>
 

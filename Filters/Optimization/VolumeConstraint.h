@@ -37,8 +37,8 @@
 // No vertex is moved by more than `maximumStep`. Vertices may be held on some axes (box faces,
 // matched corners, moves the fold-over guard cancelled): their columns of J are zero on those
 // axes, so D never moves them there.
-#ifndef TissueMeshVolumeConstraint_h
-#define TissueMeshVolumeConstraint_h
+#ifndef VolumeConstraint_h
+#define VolumeConstraint_h
 
 #include "LargeVector.h"
 #include "ParallelRange.h"
