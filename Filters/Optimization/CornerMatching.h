@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Matching of mesh cell corners to image cell corners by their label tuple (paper section 4.3,
-// DESIGN "Corners").
+// Documentation/design.md).
 //
 // A mesh corner is a vertex touched by exactly 4 cells, the exterior counted as one (4 cells
 // inside the tissue, or 3 cells and the exterior on its surface): the same definition as an image
@@ -10,8 +10,8 @@
 // one nearest to the target is matched (ties: lowest vertex id), so that two vertices never
 // travel to the same point; the others, like corners without an image twin and vertices touched
 // by 5 or more cells, are unmatched and follow the energy forces.
-#ifndef TissueMeshCornerMatching_h
-#define TissueMeshCornerMatching_h
+#ifndef CornerMatching_h
+#define CornerMatching_h
 
 #include "TissueMeshFiltersModule.h"
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Line (junction contour) energy: the Laplacian energy of the junction lines (paper section
-// 4.2.2, DESIGN "Line energy"). Junction lines are the edges bordered by 3 or more cells, the
+// 4.2.2; Documentation/design.md). Junction lines are the edges bordered by 3 or more cells, the
 // exterior included. The energy is a quarter of the sum of their squared lengths,
 //
 //   E_line = 1/4 sum over junction edges (u, v) of |P(u) - P(v)|^2,
@@ -10,8 +10,8 @@
 // exactly P(v) - mean: a descent step with weight w pulls the vertex by w times its offset from
 // the barycentre of its two line neighbours, the paper's "laplacian smoothing" force and the
 // authors' published one. Interface vertices off the lines have no junction edge and feel nothing.
-#ifndef TissueMeshLineEnergy_h
-#define TissueMeshLineEnergy_h
+#ifndef LineEnergy_h
+#define LineEnergy_h
 
 #include "Vec3.h"
 
