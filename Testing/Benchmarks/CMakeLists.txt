@@ -11,3 +11,11 @@ foreach (source IN LISTS bench_sources)
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(${name} PRIVATE "TISSUEMESH_SHARED_DATA=\"${TISSUEMESH_SHARED_DATA}\"")
 endforeach ()
+
+# The mesh stage's floor: plain CGAL Mesh_3 reading and meshing an INR image (benchmark_pipeline.py
+# runs it beside the tissuemesh command).
+find_package(CGAL QUIET COMPONENTS ImageIO)
+if (TARGET CGAL::CGAL_ImageIO)
+  add_executable(RawMesh3 RawMesh3.cxx)
+  target_link_libraries(RawMesh3 PRIVATE CGAL::CGAL CGAL::CGAL_ImageIO)
+endif ()

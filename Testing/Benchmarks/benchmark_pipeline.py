@@ -1,13 +1,23 @@
-"""Whole-pipeline benchmark: TissueMesh against the peer everyone already has in VTK.
+"""Whole-pipeline benchmark: TissueMesh against raw CGAL Mesh_3 and the peer everyone already
+has in VTK.
 
-    pvpython Testing/Benchmarks/benchmark_pipeline.py [--data DIR] [--tissuemesh CMD] [--skip-peer]
+    pvpython Testing/Benchmarks/benchmark_pipeline.py [--data DIR] [--tissuemesh CMD]
+                                                      [--runs N] [--skip-peer]
 
-For each real meristem image (sam-crop-114cells, sam-977cells from ../shared/data) it runs
+For each real meristem image (sam-crop-114cells, sam-977cells from ../shared/data) it runs,
+--runs times (default 3), one after the other:
+  - the reference: plain CGAL Mesh_3 reading and meshing the image, sequential, with the mesher's
+    default criteria and no junction protection (`RawMesh3`, built beside the benchmarks);
   - the `tissuemesh` command (read, pseudo-gradient, mesh, optimise, score, write), in a process
-    of its own so that its peak memory is its own;
+    of its own so that its peak memory is its own: each stage, the time in no stage, the whole
+    process;
+  - the same pipeline built from proxies, as the GUI macro builds it: each stage's
+    UpdatePipeline() and then the data information of its outputs, which ParaView gathers for
+    the Information panel and the domains (array ranges of the 63 M-voxel image);
+and prints the ratios of each to the reference of the same run. Then, once,
   - the peer: vtkDiscreteFlyingEdges3D + vtkWindowedSincPolyDataFilter (20 iterations), and the
     same decimated with vtkQuadricDecimation to TissueMesh's triangle count, in a second process;
-and scores every mesh with the same TissueQualityMetrics. It prints a markdown table.
+and scores every mesh with the same TissueQualityMetrics. It prints markdown tables.
 
 Peer meshes are one closed surface per cell (shared walls are duplicated, once per side), not a
 conformal complex: each triangle is labelled (cell, PEER_OTHER_SIDE), oriented outward from the
@@ -18,7 +28,6 @@ arrangement criteria cannot find corners there; the table says so.
 import argparse
 import json
 import os
-import resource
 import shutil
 import subprocess
 import sys
@@ -31,10 +40,6 @@ DATASETS = ["sam-crop-114cells", "sam-977cells"]
 PEER_OTHER_SIDE = -1  # a label absent from every image: the other side of a peer triangle
 CRITERIA = ["Region consistency", "Interest point preservation", "Cell convexity",
             "Surface arrangement", "Triangle quality", "Size homogeneity", "Mesh lightness"]
-
-
-def child_peak_mib():
-    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
 
 
 # ----------------------------------------------------------------------------------------------
@@ -155,9 +160,113 @@ def run_peer(image_path, target_triangles, out_json):
 
 
 # ----------------------------------------------------------------------------------------------
+# Proxy pipeline process
+PROXY_STAGES = ["read", "gradient", "mesh", "optimise", "quality (initial)", "quality"]
+
+
+def run_proxies(image_path, out_json):
+    """The pipeline as the GUI macro builds it: proxies connected to proxies; for each stage the
+    time to create it (its domains read the input's data information), UpdatePipeline() and the
+    data information of each output port."""
+    from paraview import simple
+    from tissuemesh import pipeline
+    pipeline.ensure_plugin()
+    seconds = {}
+
+    def stage(name, create, ports):
+        start = time.perf_counter()
+        proxy = create()
+        created = time.perf_counter()
+        proxy.UpdatePipeline()
+        updated = time.perf_counter()
+        for port in range(ports):
+            proxy.GetDataInformation(port).GetNumberOfPoints()
+        seconds[name] = {"create": created - start, "update": updated - created,
+                         "information": time.perf_counter() - updated}
+        return proxy
+
+    reader = stage("read", lambda: simple.INRImageReader(FileName=image_path), 1)
+    gradient = stage("gradient", lambda: simple.LabelGradientFilter(Input=reader), 3)
+    mesher = stage("mesh", lambda: simple.CellComplexMesher(Input=reader), 2)
+    optimised = stage("optimise", lambda: simple.EnergyMeshOptimizer(
+        Input=mesher, Gradient=simple.OutputPort(gradient, 0),
+        Corners=simple.OutputPort(gradient, 1)), 1)
+    stage("quality (initial)", lambda: simple.TissueQualityMetrics(
+        Input=mesher, Image=reader, Corners=simple.OutputPort(gradient, 1),
+        ComputeImageReference=0), 3)
+    stage("quality", lambda: simple.TissueQualityMetrics(
+        Input=optimised, Image=reader, Corners=simple.OutputPort(gradient, 1)), 3)
+    with open(out_json, "w") as f:
+        json.dump(seconds, f, indent=2)
+
+
+# ----------------------------------------------------------------------------------------------
 # Orchestration
 def fmt(x, digits=2):
     return "n/a" if x is None else ("%.*f" % (digits, x))
+
+
+def run_child(argv, env=None):
+    """Runs argv to its end: (output, exit status, wall seconds, peak memory of that process in
+    MiB)."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env=env)
+    text = proc.stdout.read()
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    proc.stdout.close()
+    return text, proc.returncode, time.perf_counter() - start, usage.ru_maxrss / 1024.0
+
+
+def child_env(tissuemesh):
+    """The environment of a pvpython child: the package on its path, the plugin named."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [os.path.join(SOURCE, "Plugin", "Python")] +
+        ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    env.setdefault("TISSUEMESH_PLUGIN", os.path.join(
+        os.path.dirname(os.path.abspath(tissuemesh)), "..", "lib", "paraview-5.11",
+        "plugins", "TissueMesh", "TissueMesh.so"))
+    return env
+
+
+def parse_raw(text):
+    """The seconds of RawMesh3's one line."""
+    import re
+    m = re.search(r"read ([0-9.]+) s, mesh ([0-9.]+) s, read\+mesh ([0-9.]+) s", text)
+    return {"read": float(m.group(1)), "mesh": float(m.group(2)),
+            "total": float(m.group(3))} if m else None
+
+
+def timed_run(args, image, out, raw_mesh3, pvpython, work, name, index):
+    """One run of the reference, the command and the proxy pipeline, one after the other."""
+    run = {}
+    if raw_mesh3:
+        text, status, wall, peak = run_child([raw_mesh3, image])
+        if status != 0 or parse_raw(text) is None:
+            print(text)
+            raise RuntimeError("RawMesh3 failed on %s" % image)
+        run["raw"] = dict(parse_raw(text), wall=wall, peak=peak)
+    text, status, wall, peak = run_child([args.tissuemesh, image, "--output", out, "--force"])
+    if index == 0:
+        print(text)
+    if status != 0:
+        print(text)
+        raise RuntimeError("tissuemesh failed on %s" % name)
+    run["wall"], run["peak"] = wall, peak
+    run["timings"] = json.load(open(os.path.join(out, "timings.json")))["seconds"]
+    if not args.skip_proxies:
+        proxy_json = os.path.join(work, "%s-proxies-%d.json" % (name, index))
+        text, status, wall, peak = run_child(
+            [pvpython, os.path.abspath(__file__), "--proxies", image, proxy_json],
+            env=child_env(args.tissuemesh))
+        if status != 0:
+            print(text)
+            raise RuntimeError("the proxy pipeline failed on %s" % name)
+        run["proxies"] = json.load(open(proxy_json))
+        run["proxies_wall"], run["proxies_peak"] = wall, peak
+    return run
 
 
 def main():
@@ -170,6 +279,12 @@ def main():
                                                              "tissuemesh"),
                         help="the tissuemesh command to run (default: the build tree's)")
     parser.add_argument("--datasets", nargs="*", default=DATASETS)
+    parser.add_argument("--runs", type=int, default=3,
+                        help="runs of the reference, the command and the proxy pipeline")
+    parser.add_argument("--raw-mesh3", default=os.path.join(SOURCE, "build", "bin", "RawMesh3"),
+                        help="the raw CGAL Mesh_3 reference (default: the build tree's)")
+    parser.add_argument("--skip-proxies", action="store_true",
+                        help="leave out the pipeline built from proxies")
     parser.add_argument("--skip-peer", action="store_true")
     parser.add_argument("--peer-cache", metavar="DIR",
                         help="reuse NAME-peer.json from DIR (a previous run's work folder, "
@@ -177,10 +292,20 @@ def main():
                         "so")
     parser.add_argument("--peer", nargs=3, metavar=("IMAGE", "TRIANGLES", "JSON"),
                         help=argparse.SUPPRESS)
+    parser.add_argument("--proxies", nargs=2, metavar=("IMAGE", "JSON"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.peer:
         run_peer(args.peer[0], int(args.peer[1]), args.peer[2])
         return 0
+    if args.proxies:
+        run_proxies(args.proxies[0], args.proxies[1])
+        return 0
+    raw_mesh3 = args.raw_mesh3 if os.path.exists(args.raw_mesh3) else None
+    if raw_mesh3 is None:
+        print("no reference: %s is absent (built when CGAL's ImageIO is found)" %
+              args.raw_mesh3)
+    # Inside pvpython, sys.executable names a vtkpython that Debian does not ship.
+    pvpython = shutil.which("pvpython") or "pvpython"
 
     rows = []
     work = tempfile.mkdtemp(prefix="tissuemesh-bench-")
@@ -190,15 +315,14 @@ def main():
             print("skipping %s: %s is absent" % (name, image))
             continue
         out = os.path.join(work, name)
-        start = time.perf_counter()
-        proc = subprocess.run([args.tissuemesh, image, "--output", out, "--force"],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        wall = time.perf_counter() - start
-        peak = child_peak_mib()
-        print(proc.stdout)
-        if proc.returncode != 0:
-            print("tissuemesh failed on %s" % name)
+        try:
+            runs = [timed_run(args, image, out, raw_mesh3, pvpython, work, name, i)
+                    for i in range(max(1, args.runs))]
+        except RuntimeError as error:
+            print(error)
             return 1
+        # The criteria and the mesh are those of the last run (the same in every run).
+        wall, peak = runs[-1]["wall"], runs[-1]["peak"]
         timings = json.load(open(os.path.join(out, "timings.json")))["seconds"]
         quality = json.load(open(os.path.join(out, "quality.json")))["criteria"]
         cells = sum(1 for _ in open(os.path.join(out, "cells.csv"))) - 1
@@ -207,7 +331,7 @@ def main():
         reader.SetFileName(os.path.join(out, "mesh.vtp"))
         reader.Update()
         mesh = reader.GetOutput()
-        entry = {"name": name, "wall": wall, "peak": peak, "timings": timings,
+        entry = {"name": name, "wall": wall, "peak": peak, "timings": timings, "runs": runs,
                  "quality": {q["criterion"]: q for q in quality},
                  "vertices": mesh.GetNumberOfPoints(), "triangles": mesh.GetNumberOfCells(),
                  "cells": cells}
@@ -217,23 +341,11 @@ def main():
             entry["peer_cached"] = cached
         elif not args.skip_peer:
             peer_json = os.path.join(work, name + "-peer.json")
-            start = time.perf_counter()
-            # Inside pvpython, sys.executable names a vtkpython that Debian does not ship.
-            pvpython = shutil.which("pvpython") or "pvpython"
-            env = dict(os.environ)
-            env["PYTHONPATH"] = os.pathsep.join(
-                [os.path.join(SOURCE, "Plugin", "Python")] +
-                ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
-            env.setdefault("TISSUEMESH_PLUGIN", os.path.join(
-                os.path.dirname(os.path.abspath(args.tissuemesh)), "..", "lib", "paraview-5.11",
-                "plugins", "TissueMesh", "TissueMesh.so"))
-            proc = subprocess.run([pvpython, os.path.abspath(__file__), "--peer", image,
-                                   str(mesh.GetNumberOfCells()), peer_json], env=env,
-                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-            entry["peer_wall"] = time.perf_counter() - start
-            entry["peer_peak"] = child_peak_mib()
-            if proc.returncode != 0:
-                print(proc.stdout)
+            text, status, entry["peer_wall"], entry["peer_peak"] = run_child(
+                [pvpython, os.path.abspath(__file__), "--peer", image,
+                 str(mesh.GetNumberOfCells()), peer_json], env=child_env(args.tissuemesh))
+            if status != 0:
+                print(text)
                 print("the peer run failed on %s" % name)
                 return 1
             entry["peer"] = json.load(open(peer_json))
@@ -244,7 +356,67 @@ def main():
     return 0
 
 
+def span(values, digits=2, unit=" s"):
+    values = [v for v in values if v is not None]
+    if not values:
+        return "n/a"
+    lo, hi = min(values), max(values)
+    return ("%.*f%s" % (digits, lo, unit)) if fmt(lo, digits) == fmt(hi, digits) else \
+        ("%.*f-%.*f%s" % (digits, lo, digits, hi, unit))
+
+
+def proxy_total(run):
+    return sum(sum(s.values()) for s in run["proxies"].values()) if "proxies" in run else None
+
+
+def print_runs(rows):
+    stages = ["read", "gradient", "mesh", "optimise", "quality", "write"]
+    for r in rows:
+        print("\n## %s: %d runs, each against raw CGAL Mesh_3 in the same run\n" %
+              (r["name"], len(r["runs"])))
+        print("| run | raw CGAL read+mesh | " + " | ".join(stages) +
+              " | in no stage | pvpython start | **command process** | peak memory |"
+              " **proxy pipeline** (of it data information) | command / raw | proxies / raw |"
+              " mesh / raw mesh |")
+        print("|" + "---|" * (len(stages) + 11))
+        for i, run in enumerate(r["runs"]):
+            t = run["timings"]
+            raw = run.get("raw")
+            in_stages = sum(t.get(s, 0.0) for s in stages)
+            proxies = proxy_total(run)
+            info = sum(s["information"] for s in run["proxies"].values()) \
+                if "proxies" in run else None
+            ratio = (lambda x, y: None if x is None or y is None else x / y)
+            print("| %d | %s | " % (i + 1, fmt(raw["wall"] if raw else None)) +
+                  " | ".join(fmt(t.get(s)) for s in stages) +
+                  " | %s | %s | **%s** | %.0f MiB | **%s** (%s) | %s | %s | %s |" % (
+                      fmt(t["total"] - in_stages), fmt(run["wall"] - t["total"]),
+                      fmt(run["wall"]), run["peak"], fmt(proxies), fmt(info),
+                      fmt(ratio(run["wall"], raw and raw["wall"])),
+                      fmt(ratio(proxies, raw and raw["wall"])),
+                      fmt(ratio(t.get("mesh"), raw and raw["mesh"]))))
+        runs = r["runs"]
+        if any("proxies" in run for run in runs):
+            print("\nProxy pipeline by stage (create + update + data information), per run:\n")
+            print("| stage | create | update | data information |\n|---|---|---|---|")
+            for stage in PROXY_STAGES:
+                print("| %s | %s | %s | %s |" % (stage, *[span(
+                    [run["proxies"][stage][k] for run in runs if "proxies" in run])
+                    for k in ("create", "update", "information")]))
+        raws = [run["raw"]["wall"] for run in runs if "raw" in run]
+        print("\nOver the runs: raw CGAL %s; command process %s (%s the reference), peak "
+              "%s; proxy pipeline %s (%s the reference).\n" % (
+                  span(raws), span([run["wall"] for run in runs]),
+                  span([run["wall"] / run["raw"]["wall"] for run in runs if "raw" in run],
+                       2, "x"),
+                  span([run["peak"] for run in runs], 0, " MiB"),
+                  span([proxy_total(run) for run in runs]),
+                  span([proxy_total(run) / run["raw"]["wall"] for run in runs
+                        if "raw" in run and "proxies" in run], 2, "x")))
+
+
 def print_tables(rows):
+    print_runs(rows)
     print("\n## TissueMesh pipeline (`tissuemesh` command, one process per image)\n")
     print("| image | read | gradient | mesh | optimise | quality | write | total (command) |"
           " process wall | peak memory | vertices | triangles/cells |")
