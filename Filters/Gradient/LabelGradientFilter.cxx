@@ -2,6 +2,7 @@
 #include "LabelGradientFilter.h"
 #include "ScalarTypes.h"
 
+#include "ArrayRanges.h"
 #include "CornerRefinement.h"
 #include "CornerWindows.h"
 #include "ImageCellComplex.h"
@@ -70,7 +71,7 @@ struct Job
   const double* WorldFromAxes; // null: identity direction
   bool RefineCorners;
   float* Field;
-  float* Vectors;
+  float* Vectors; // null: no LabelGradientVector
   CornerResult Corners;
   bool ComputeJunctionLines;
   tissuemesh::ImageCellComplexParameters ComplexParameters;
@@ -156,9 +157,10 @@ bool Execute(const T* values, Job& job, const BlockRunner& run)
     }
   }
 
-  return run(d[2], 0.75, 1.0, "Gradient", [&](int64_t b, int64_t e) {
-    ComputePhysicalGradient(job.Field, d, job.Spacing, job.WorldFromAxes, job.Vectors, b, e);
-  });
+  return job.Vectors == nullptr ||
+    run(d[2], 0.75, 1.0, "Gradient", [&](int64_t b, int64_t e) {
+      ComputePhysicalGradient(job.Field, d, job.Spacing, job.WorldFromAxes, job.Vectors, b, e);
+    });
 }
 
 // Field arrays `CellVolumeLabels` (int64, ascending) and `CellVolumes` (double, voxel count x
@@ -491,6 +493,8 @@ void LabelGradientFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Radius: " << this->Radius << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "RefineCorners: " << (this->RefineCorners ? "on" : "off") << "\n";
+  os << indent << "ComputeGradientVectors: " << (this->ComputeGradientVectors ? "on" : "off")
+     << "\n";
   os << indent << "ComputeJunctionLines: " << (this->ComputeJunctionLines ? "on" : "off") << "\n";
   os << indent << "JunctionSmoothing: " << this->JunctionSmoothing << "\n";
   os << indent << "JunctionTolerance: " << this->JunctionTolerance << "\n";
@@ -733,14 +737,15 @@ int LabelGradientFilter::RequestData(
       vtkWarningMacro(<< DescribeSplitLabels(pieces.Split));
     }
     vtkSmartPointer<vtkFloatArray> field = LargeFloatArray("LabelGradient", n, 1);
-    vtkSmartPointer<vtkFloatArray> vectors = LargeFloatArray("LabelGradientVector", n, 3);
-    if (!field || !vectors)
+    vtkSmartPointer<vtkFloatArray> vectors =
+      this->ComputeGradientVectors ? LargeFloatArray("LabelGradientVector", n, 3) : nullptr;
+    if (!field || (this->ComputeGradientVectors && !vectors))
     {
       vtkErrorMacro(<< "Not enough memory for the pseudo-gradient of " << n << " voxels.");
       return 0;
     }
     job.Field = field->GetPointer(0);
-    job.Vectors = vectors->GetPointer(0);
+    job.Vectors = vectors ? vectors->GetPointer(0) : nullptr;
 
     // Compute.
     tissuemesh::UseThreadedSMPBackend();
@@ -772,7 +777,10 @@ int LabelGradientFilter::RequestData(
     output->SetSpacing(input->GetSpacing());
     output->SetDirectionMatrix(input->GetDirectionMatrix());
     output->GetPointData()->SetScalars(field);
-    output->GetPointData()->SetVectors(vectors);
+    if (vectors)
+    {
+      output->GetPointData()->SetVectors(vectors);
+    }
     AddCellVolumes(contiguous, input->GetSpacing(), this->BackgroundLabel, output);
     FillCornersOutput(job.Corners, output, cornersOut);
     cornersOut->GetFieldData()->AddArray(SplitLabelsArray(pieces.Split));
@@ -790,6 +798,8 @@ int LabelGradientFilter::RequestData(
     {
       tissuemesh::gradient::JunctionLinesToPolyData(job.Complex, absSpacing, output, junctionsOut);
     }
+    tissuemesh::CacheArrayRanges(field);
+    tissuemesh::CacheArrayRanges(vectors);
   }
   catch (const std::bad_alloc&)
   {

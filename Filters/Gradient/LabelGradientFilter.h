@@ -17,8 +17,11 @@
  *   the Gaussian is cut at 3 standard deviations and renormalised at the image border. Before
  *   smoothing the value is 1 deep inside a cell, 2 deep in the exterior, 2 on an interface
  *   between two cells, 4 on the tissue surface, 6 on a surface junction, 8 at a surface corner.
- * - `LabelGradientVector` (float32 x3): the gradient of LabelGradient in physical units (per
- *   unit of length of the spacing), central differences inside, one-sided at the image border.
+ * - `LabelGradientVector` (float32 x3, unless ComputeGradientVectors is off): the gradient of
+ *   LabelGradient in physical units (per unit of length of the spacing), central differences
+ *   inside, one-sided at the image border.
+ * The value ranges of both arrays are computed here and cached in the arrays (ArrayRanges.h),
+ * so that ParaView does not scan 63 M voxels again in its unoptimised VTK.
  * and field arrays `CellVolumeLabels` (int64, ascending) and `CellVolumes` (float64): every
  * cell label of the image (BackgroundLabel and 0 left out) and its volume, voxel count x voxel
  * volume. EnergyMeshOptimizer holds the mesh cells at these volumes (its VolumeConstraint);
@@ -103,6 +106,15 @@ public:
   ///@}
 
   ///@{
+  /// Compute `LabelGradientVector` (port 0), 12 bytes per voxel (0.75 GB on a 63 M-voxel
+  /// image). Default on. EnergyMeshOptimizer reads `LabelGradient` only: off saves that memory
+  /// and time when the vectors are not looked at (the tissuemesh command turns it off).
+  vtkSetMacro(ComputeGradientVectors, bool);
+  vtkGetMacro(ComputeGradientVectors, bool);
+  vtkBooleanMacro(ComputeGradientVectors, bool);
+  ///@}
+
+  ///@{
   /// Compute the junction lines of port 2 (about 15% of the filter's time). Default on; off
   /// leaves port 2 empty.
   vtkSetMacro(ComputeJunctionLines, bool);
@@ -167,6 +179,7 @@ protected:
   double Radius = 1.5;
   int BackgroundLabel = 1;
   bool RefineCorners = true;
+  bool ComputeGradientVectors = true;
   bool ComputeJunctionLines = true;
   int JunctionSmoothing = 2;
   double JunctionTolerance = 0.5;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "HDF5LabelImageReader.h"
 
+#include "ArrayRanges.h"
+
 #include "HDF5LabelImage.h"
 #include "LabelImageInformation.h"
 #include "PieceRequest.h"
@@ -234,6 +236,7 @@ int HDF5LabelImageReader::RequestData(
   output->SetSpacing(image.Spacing.data());
   output->SetOrigin(0.0, 0.0, 0.0);
   output->GetPointData()->SetScalars(array);
+  tissuemesh::CacheArrayRanges(array); // ParaView's data information would scan it again
   this->UpdateProgress(1.0);
   return 1;
 }

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "INRImageReader.h"
+
+#include "ArrayRanges.h"
 #include "PieceRequest.h"
 
 #include "INRFormat.h"
@@ -198,6 +200,7 @@ int INRImageReader::RequestData(
   output->SetSpacing(header.Spacing.data());
   output->SetOrigin(0.0, 0.0, 0.0);
   output->GetPointData()->SetScalars(array);
+  tissuemesh::CacheArrayRanges(array); // ParaView's data information would scan it again
   this->UpdateProgress(1.0);
   return 1;
 }

@@ -92,6 +92,17 @@
         </Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="ComputeGradientVectors" command="SetComputeGradientVectors"
+        label="ComputeGradientVectors" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Also compute LabelGradientVector, the direction in which the field rises, as arrows
+          one can show. It takes 12 bytes per voxel (0.75 GB for a 63-million-voxel image). The
+          mesh optimiser reads only the field (LabelGradient): turn this off to save the memory
+          and time when the arrows are not looked at.
+        </Documentation>
+      </IntVectorProperty>
+
       <IntVectorProperty name="ComputeJunctionLines" command="SetComputeJunctionLines"
         label="ComputeJunctionLines" number_of_elements="1" default_values="1">
         <BooleanDomain name="bool" />

@@ -15,6 +15,7 @@
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkInformation.h"
 #include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
@@ -644,6 +645,58 @@ TEST(LabelGradientFilter, MatchesKernelsAndIsThreadIndependent)
   EXPECT_EQ(0, std::memcmp(gradients[0].data(), gradients[1].data(), 3 * n * sizeof(float)));
   EXPECT_EQ(corners[0], corners[1]);
   EXPECT_FALSE(corners[0].empty());
+}
+
+// Without LabelGradientVector the field is the same, bit for bit; the ranges the filter caches
+// in its arrays are those VTK would compute.
+TEST(LabelGradientFilter, VectorsCanBeLeftOutAndRangesAreCached)
+{
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
+  vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
+  ASSERT_NE(image, nullptr);
+  vtkNew<LabelGradientFilter> full;
+  full->SetInputData(image);
+  full->Update();
+  vtkNew<LabelGradientFilter> fieldOnly;
+  fieldOnly->SetInputData(image);
+  fieldOnly->ComputeGradientVectorsOff();
+  fieldOnly->Update();
+  vtkPointData* a = full->GetGradientOutput()->GetPointData();
+  vtkPointData* b = fieldOnly->GetGradientOutput()->GetPointData();
+  auto* f = vtkFloatArray::SafeDownCast(a->GetArray("LabelGradient"));
+  auto* g = vtkFloatArray::SafeDownCast(a->GetArray("LabelGradientVector"));
+  auto* f2 = vtkFloatArray::SafeDownCast(b->GetArray("LabelGradient"));
+  ASSERT_NE(f, nullptr);
+  ASSERT_NE(g, nullptr);
+  ASSERT_NE(f2, nullptr);
+  EXPECT_EQ(b->GetArray("LabelGradientVector"), nullptr);
+  EXPECT_EQ(b->GetVectors(), nullptr);
+  const vtkIdType n = f->GetNumberOfValues();
+  ASSERT_EQ(f2->GetNumberOfValues(), n);
+  EXPECT_EQ(0, std::memcmp(f->GetPointer(0), f2->GetPointer(0), n * sizeof(float)));
+  EXPECT_EQ(full->GetGradientOutput()->GetFieldData()->GetArray("CellVolumes")->GetNumberOfTuples(),
+    fieldOnly->GetGradientOutput()->GetFieldData()->GetArray("CellVolumes")->GetNumberOfTuples());
+
+  ASSERT_TRUE(f->GetInformation()->Has(vtkAbstractArray::PER_COMPONENT()));
+  ASSERT_TRUE(g->GetInformation()->Has(vtkDataArray::L2_NORM_RANGE()));
+  for (vtkFloatArray* cached : { f, g })
+  {
+    vtkNew<vtkFloatArray> plain; // the same values without a cache: VTK computes the ranges
+    plain->SetNumberOfComponents(cached->GetNumberOfComponents());
+    plain->SetArray(cached->GetPointer(0), cached->GetNumberOfValues(), 1);
+    const int comps = cached->GetNumberOfComponents();
+    for (int c = (comps > 1 ? -1 : 0); c < comps; ++c)
+    {
+      double r[2], expected[2];
+      cached->GetRange(r, c);
+      plain->GetRange(expected, c);
+      EXPECT_EQ(r[0], expected[0]) << cached->GetName() << " component " << c;
+      EXPECT_EQ(r[1], expected[1]) << cached->GetName() << " component " << c;
+      cached->GetFiniteRange(r, c);
+      EXPECT_EQ(r[0], expected[0]) << cached->GetName() << " component " << c;
+      EXPECT_EQ(r[1], expected[1]) << cached->GetName() << " component " << c;
+    }
+  }
 }
 
 TEST(LabelGradientFilter, ReportsProgressAndHonoursAbort)

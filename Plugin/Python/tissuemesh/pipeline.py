@@ -384,9 +384,12 @@ def _run(path, params, log, optimise, messages):
                (os.path.basename(path), dims[0], dims[1], dims[2], lo, hi))
 
     labels_array = ["POINTS", scalars.GetName()] if scalars.GetName() else None
-    # The junction lines of port 2 are for looking at; the mesher finds its own.
+    # The junction lines of port 2 and the field's vectors are for looking at: the mesher finds
+    # its own lines, and the optimiser reads the field alone (the vectors would take 0.75 GB on
+    # a 63 M-voxel image).
     gradient = new_filter("LabelGradientFilter", [(reader, 0)], Radius=p["radius"],
-                          BackgroundLabel=p["background_label"], ComputeJunctionLines=0)
+                          BackgroundLabel=p["background_label"], ComputeJunctionLines=0,
+                          ComputeGradientVectors=0)
     _select_labels(gradient, labels_array)
     t = _update(gradient, "the pseudo-gradient", log)
     timings["gradient"] = t

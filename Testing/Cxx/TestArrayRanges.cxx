@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// CacheArrayRanges: the ranges it stores are those VTK computes itself, so GetRange and
+// GetFiniteRange give the same numbers with and without it.
+#include "ArrayRanges.h"
+
+#include "vtkDoubleArray.h"
+#include "vtkFloatArray.h"
+#include "vtkInformation.h"
+#include "vtkNew.h"
+#include "vtkUnsignedShortArray.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace
+{
+// The ranges VTK computes for `values`: an array of its own over the same memory, without cache.
+template <typename ArrayT>
+void ExpectSameRangesAsVTK(ArrayT* cached)
+{
+  vtkNew<ArrayT> plain;
+  plain->SetNumberOfComponents(cached->GetNumberOfComponents());
+  plain->SetArray(cached->GetPointer(0), cached->GetNumberOfValues(), 1);
+  const int n = cached->GetNumberOfComponents();
+  for (int c = (n > 1 ? -1 : 0); c < n; ++c)
+  {
+    double a[2], b[2], fa[2], fb[2];
+    cached->GetRange(a, c);
+    plain->GetRange(b, c);
+    cached->GetFiniteRange(fa, c);
+    plain->GetFiniteRange(fb, c);
+    EXPECT_EQ(a[0], b[0]) << "component " << c;
+    EXPECT_EQ(a[1], b[1]) << "component " << c;
+    EXPECT_EQ(fa[0], fb[0]) << "component " << c;
+    EXPECT_EQ(fa[1], fb[1]) << "component " << c;
+  }
+}
+}
+
+TEST(ArrayRanges, LabelsAreCachedAsVTKComputesThem)
+{
+  vtkNew<vtkUnsignedShortArray> labels;
+  labels->SetNumberOfTuples(300000);
+  std::mt19937 random(7);
+  for (vtkIdType i = 0; i < labels->GetNumberOfTuples(); ++i)
+  {
+    labels->SetValue(i, static_cast<unsigned short>(3 + random() % 60000));
+  }
+  tissuemesh::CacheArrayRanges(labels);
+  ASSERT_TRUE(labels->GetInformation()->Has(vtkAbstractArray::PER_COMPONENT()));
+  ASSERT_TRUE(labels->GetInformation()->Has(vtkAbstractArray::PER_FINITE_COMPONENT()));
+  ExpectSameRangesAsVTK(labels.GetPointer());
+}
+
+TEST(ArrayRanges, VectorsAndTheirNormAreCachedAsVTKComputesThem)
+{
+  vtkNew<vtkFloatArray> vectors;
+  vectors->SetNumberOfComponents(3);
+  vectors->SetNumberOfTuples(200001);
+  std::mt19937 random(3);
+  std::normal_distribution<float> normal(0.1f, 2.0f);
+  for (vtkIdType i = 0; i < vectors->GetNumberOfValues(); ++i)
+  {
+    vectors->SetValue(i, normal(random));
+  }
+  tissuemesh::CacheArrayRanges(vectors);
+  ASSERT_TRUE(vectors->GetInformation()->Has(vtkDataArray::L2_NORM_RANGE()));
+  ASSERT_TRUE(vectors->GetInformation()->Has(vtkDataArray::L2_NORM_FINITE_RANGE()));
+  ExpectSameRangesAsVTK(vectors.GetPointer());
+  double range[2];
+  vectors->GetRange(range, -1);
+  EXPECT_GT(range[1], range[0]);
+}
+
+TEST(ArrayRanges, AChangeDiscardsTheCache)
+{
+  vtkNew<vtkDoubleArray> values;
+  values->SetNumberOfTuples(10);
+  for (vtkIdType i = 0; i < 10; ++i)
+  {
+    values->SetValue(i, static_cast<double>(i));
+  }
+  tissuemesh::CacheArrayRanges(values);
+  values->SetValue(3, 100.0);
+  values->Modified();
+  double range[2];
+  values->GetRange(range, 0);
+  EXPECT_EQ(range[1], 100.0);
+}
+
+TEST(ArrayRanges, NonFiniteOrEmptyArraysAreLeftToVTK)
+{
+  vtkNew<vtkFloatArray> values;
+  values->SetNumberOfTuples(1000);
+  for (vtkIdType i = 0; i < 1000; ++i)
+  {
+    values->SetValue(i, static_cast<float>(i));
+  }
+  values->SetValue(500, std::numeric_limits<float>::quiet_NaN());
+  values->SetValue(501, std::numeric_limits<float>::infinity());
+  tissuemesh::CacheArrayRanges(values);
+  EXPECT_FALSE(values->GetInformation()->Has(vtkAbstractArray::PER_COMPONENT()));
+  ExpectSameRangesAsVTK(values.GetPointer());
+
+  vtkNew<vtkFloatArray> empty;
+  tissuemesh::CacheArrayRanges(empty);
+  EXPECT_FALSE(empty->GetInformation()->Has(vtkAbstractArray::PER_COMPONENT()));
+}
