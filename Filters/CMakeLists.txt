@@ -31,5 +31,5 @@ add_dependencies(Filters TissueMeshVersion)
 vtk_module_link(TissueMesh::Filters PRIVATE Eigen3::Eigen CGAL::CGAL)
 if (TBB_FOUND)
   vtk_module_link(TissueMesh::Filters PRIVATE TBB::tbb TBB::tbbmalloc)  # CGAL Mesh_3 uses tbb::scalable_allocator
-  vtk_module_definitions(TissueMesh::Filters PRIVATE CGAL_LINKED_WITH_TBB TISSUEMESH_HAVE_TBB)
+  vtk_module_definitions(TissueMesh::Filters PRIVATE CGAL_LINKED_WITH_TBB)
 endif ()

@@ -136,7 +136,7 @@ void FillCSR(CSR& csr, int32_t rows, const IndexPairs& pairs)
   }
   std::partial_sum(csr.Offsets.begin(), csr.Offsets.end(), csr.Offsets.begin());
   csr.Items.resize(pairs.size());
-  LargeVector<int32_t> cursor(csr.Offsets.begin(), csr.Offsets.end() - 1);
+  std::vector<int32_t> cursor(csr.Offsets.begin(), csr.Offsets.end() - 1);
   for (const auto& p : pairs)
   {
     csr.Items[cursor[p.first]++] = p.second;
@@ -175,7 +175,7 @@ bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>*
 
   // Compact labels: the distinct labels, sorted (FirstUse).
   FirstUse labelUse;
-  LargeVector<std::array<int32_t, 2>> provisional(count);
+  std::vector<std::array<int32_t, 2>> provisional(count);
   {
     FirstUse::Last last[2];
     for (size_t t = 0; t < count; ++t)
@@ -324,7 +324,7 @@ void TissueTopology::BuildEdges()
   // instead, every triangle was read three times, at scattered places, and half of what it gave
   // was dropped.
   const int32_t nv = this->NumberOfPoints;
-  LargeVector<int32_t> bucket(static_cast<size_t>(nv) + 1, 0);
+  std::vector<int32_t> bucket(static_cast<size_t>(nv) + 1, 0);
   for (const auto& tri : this->Triangles)
   {
     for (int k = 0; k < 3; ++k)
@@ -333,9 +333,9 @@ void TissueTopology::BuildEdges()
     }
   }
   std::partial_sum(bucket.begin(), bucket.end(), bucket.begin());
-  LargeVector<uint64_t> keys(3 * static_cast<size_t>(this->NumberOfTriangles));
+  std::vector<uint64_t> keys(3 * static_cast<size_t>(this->NumberOfTriangles));
   {
-    LargeVector<int32_t> cursor(bucket.begin(), bucket.end() - 1);
+    std::vector<int32_t> cursor(bucket.begin(), bucket.end() - 1);
     for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
     {
       const auto& tri = this->Triangles[t];

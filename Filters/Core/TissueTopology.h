@@ -10,7 +10,6 @@
 #ifndef TissueTopology_h
 #define TissueTopology_h
 
-#include "LargeVector.h"
 #include "ParallelRange.h"
 
 #include <array>
@@ -25,8 +24,8 @@ namespace tissuemesh
 /// Compressed sparse rows: the items of row r are Items[Offsets[r] .. Offsets[r+1]).
 struct CSR
 {
-  LargeVector<int32_t> Offsets{ 0 };
-  LargeVector<int32_t> Items;
+  std::vector<int32_t> Offsets{ 0 };
+  std::vector<int32_t> Items;
 
   int32_t Rows() const { return static_cast<int32_t>(this->Offsets.size()) - 1; }
   int32_t Size(int32_t r) const { return this->Offsets[r + 1] - this->Offsets[r]; }
@@ -35,7 +34,7 @@ struct CSR
 };
 
 /// (row, item) pairs, from which FillCSR builds a CSR.
-using IndexPairs = LargeVector<std::pair<int32_t, int32_t>>;
+using IndexPairs = std::vector<std::pair<int32_t, int32_t>>;
 /// Fills `csr` from (row, item) pairs, rows in [0, rows); items keep their order of arrival.
 void FillCSR(CSR& csr, int32_t rows, const IndexPairs& pairs);
 /// Sorts [first, last) ascending by insertion: for the short rows of a vertex (its cells, its
@@ -99,8 +98,8 @@ public:
   int32_t NumberOfTriangles = 0;
 
   /// Triangle vertex ids and the two compact cell indices (into Labels) of each triangle.
-  LargeVector<std::array<int32_t, 3>> Triangles;
-  LargeVector<std::array<int32_t, 2>> TriangleCells;
+  std::vector<std::array<int32_t, 3>> Triangles;
+  std::vector<std::array<int32_t, 2>> TriangleCells;
 
   /// Sorted distinct labels found in the mesh (the exterior included when present), and the
   /// compact index of the exterior in it (-1 when no triangle touches the exterior).
@@ -116,15 +115,15 @@ public:
 
   /// Unique edges (Edges[e][0] < Edges[e][1]); per edge the triangles that use it, and the number
   /// of distinct cells around it (2 inside an interface, 3 or more on a junction line).
-  LargeVector<std::array<int32_t, 2>> Edges;
+  std::vector<std::array<int32_t, 2>> Edges;
   CSR EdgeTriangles;
-  LargeVector<uint8_t> EdgeCellCount;
+  std::vector<uint8_t> EdgeCellCount;
   /// Per triangle, its three edge ids (edge k joins vertices k and k+1 mod 3).
-  LargeVector<std::array<int32_t, 3>> TriangleEdges;
+  std::vector<std::array<int32_t, 3>> TriangleEdges;
 
   /// Interfaces: distinct cell pairs (lower compact index first) and each triangle's interface.
   std::vector<std::array<int32_t, 2>> Interfaces;
-  LargeVector<int32_t> TriangleInterface;
+  std::vector<int32_t> TriangleInterface;
 
   /// Per cell (compact index, exterior included): signed triangle references. Entry t+1 means
   /// triangle t faces outward from the cell as wound, -(t+1) means it must be flipped.

@@ -1,13 +1,12 @@
 # Shared code: the topology of a tissue mesh (cells, interfaces, junctions, corners), without
-# VTK, the choice of a threaded vtkSMPTools backend, the parallel loops of the VTK-free code
-# (ParallelRange.h; ThreadedFor runs them on threads), large work arrays kept for reuse, the
+# VTK, the parallel loops of the VTK-free code (ParallelRange.h; ThreadedFor runs them on
+# vtkSMPTools), the
 # label image view, the image's cell complex (corners and junction lines, see README.md) and
 # the cached value ranges of large output arrays.
-list(APPEND sources Core/TissueTopology.cxx Core/TissueMeshSMP.cxx Core/ThreadedFor.cxx
-  Core/LargeVector.cxx Core/ImageCellComplex.cxx Core/ComplexWindows.cxx Core/ComplexLineTracing.cxx
+list(APPEND sources Core/TissueTopology.cxx Core/ThreadedFor.cxx
+  Core/ImageCellComplex.cxx Core/ComplexWindows.cxx Core/ComplexLineTracing.cxx
   Core/ComplexLineGeometry.cxx Core/CornerWallFit.cxx Core/PieceRequest.cxx Core/ArrayRanges.cxx)
 list(APPEND private_headers Core/TissueTopology.h Core/ScalarTypes.h Core/LabelVoxelCounts.h
   Core/LabelImageView.h Core/ImageCellComplex.h Core/ComplexWindows.h
-  Core/ComplexLineTracing.h Core/ComplexLineGeometry.h Core/CornerWallFit.h Core/LargeVector.h Core/ParallelRange.h Core/ThreadedFor.h
+  Core/ComplexLineTracing.h Core/ComplexLineGeometry.h Core/CornerWallFit.h Core/ParallelRange.h Core/ThreadedFor.h
   Core/PieceRequest.h Core/ArrayRanges.h)
-list(APPEND headers Core/TissueMeshSMP.h)

@@ -16,7 +16,6 @@
 #include "PieceRequest.h"
 #include "SeparableGaussian.h"
 #include "ThreadedFor.h"
-#include "TissueMeshSMP.h"
 
 #include "vtkCellArray.h"
 #include "vtkDataArray.h"
@@ -748,7 +747,6 @@ int LabelGradientFilter::RequestData(
     job.Vectors = vectors ? vectors->GetPointer(0) : nullptr;
 
     // Compute.
-    tissuemesh::UseThreadedSMPBackend();
     const BlockRunner run = [this](int64_t count, double from, double to, const char* text,
                               const std::function<void(int64_t, int64_t)>& body) {
       this->SetProgressText(text);

@@ -58,8 +58,8 @@
  * along an axis (2-D images are not supported), a zero spacing, Radius <= 0, Radius > 50 or a
  * Radius larger than the image along one of its axes.
  *
- * The work runs in parallel (vtkSMPTools, STDThread); the result is identical whatever the number
- * of threads. Memory: besides the outputs, one byte per voxel, and about 100 bytes per window of
+ * The work runs on vtkSMPTools' threads (the host's backend); the result is identical whatever
+ * the number of threads. Memory: besides the outputs, one byte per voxel, and about 100 bytes per window of
  * 3 or more labels for the junction lines (25 MB on sam-977cells).
  */
 #ifndef LabelGradientFilter_h

@@ -13,7 +13,6 @@
 #ifndef TissueMeshChunkGroupSums_h
 #define TissueMeshChunkGroupSums_h
 
-#include "LargeVector.h"
 #include "TissueTopology.h"
 
 #include <algorithm>
@@ -98,11 +97,11 @@ public:
   }
 
 private:
-  LargeVector<int32_t> ItemSlot;   // per item, its slot (of its chunk and group)
+  std::vector<int32_t> ItemSlot;   // per item, its slot (of its chunk and group)
   std::vector<int32_t> ChunkSlots; // per chunk, its first slot; one more entry at the end
   std::vector<int32_t> Count;      // per group, its items
   CSR GroupSlots;                  // per group, its slots in chunk order
-  LargeVector<double> Values;      // Width per slot
+  std::vector<double> Values;      // Width per slot
 };
 } // namespace tissuemesh
 

@@ -5,7 +5,6 @@
 
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
-#include "LargeVector.h"
 #include "MeshOptimization.h"
 #include "SpatialOrder.h"
 #include "ThreadedFor.h"
@@ -49,7 +48,7 @@ struct ReadTriangles
   vtkIdType Cell = -1, Size = 3, Id = 0;
   template <typename CellState>
   void operator()(CellState& state, vtkIdType nPoints,
-    tissuemesh::LargeVector<std::array<int64_t, 3>>& triangles)
+    std::vector<std::array<int64_t, 3>>& triangles)
   {
     const auto* offsets = state.GetOffsets()->GetPointer(0);
     const auto* ids = state.GetConnectivity()->GetPointer(0);
@@ -114,19 +113,12 @@ struct ReadPoints
   }
 };
 
-// An uninitialised array of `tuples` x 3 doubles in memory kept for reuse (AllocateSized): the
-// output arrays, replaced at the next execution, come back without page faults. From glibc's
-// heap (0.7 MB each on the default sam-977cells mesh), whose top glibc gave back to the kernel,
-// an execution on 1 thread took about 1 100 page faults; now almost none after the first.
+// An uninitialised array of `tuples` x 3 doubles.
 vtkSmartPointer<vtkDoubleArray> NewVectorArray(vtkIdType tuples)
 {
   auto a = vtkSmartPointer<vtkDoubleArray>::New();
   a->SetNumberOfComponents(3);
-  const vtkIdType values = 3 * tuples;
-  double* memory =
-    static_cast<double*>(tissuemesh::AllocateSized(static_cast<size_t>(values) * sizeof(double)));
-  a->SetArray(memory, values, 0, vtkDoubleArray::VTK_DATA_ARRAY_USER_DEFINED);
-  a->SetArrayFreeFunction(tissuemesh::FreeSized);
+  a->SetNumberOfTuples(tuples);
   return a;
 }
 
@@ -279,8 +271,8 @@ int EnergyMeshOptimizer::Execute(
                   << " tuples for " << nTriangles << " triangles)");
     return 0;
   }
-  tissuemesh::LargeVector<std::array<int64_t, 3>> triangles(nTriangles);
-  tissuemesh::LargeVector<std::array<int64_t, 2>> labels(nTriangles);
+  std::vector<std::array<int64_t, 3>> triangles(nTriangles);
+  std::vector<std::array<int64_t, 2>> labels(nTriangles);
   {
     // The cell array's own offsets and connectivity, and the labels and points in their own
     // types (vtkArrayDispatch): no virtual call per value.
@@ -310,10 +302,10 @@ int EnergyMeshOptimizer::Execute(
       readLabels(cellLabels);
     }
   }
-  tissuemesh::LargeVector<double> physical(3 * static_cast<size_t>(nPoints));
+  std::vector<double> physical(3 * static_cast<size_t>(nPoints));
   if (nPoints > 0)
   {
-    ReadPoints<tissuemesh::LargeVector<double>> readPoints{ &physical };
+    ReadPoints<std::vector<double>> readPoints{ &physical };
     vtkDataArray* pointData = input->GetPoints()->GetData();
     if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
           pointData, readPoints))
@@ -332,7 +324,7 @@ int EnergyMeshOptimizer::Execute(
   // Renumber vertices along a Morton curve and sort the triangles by their first new vertex, for
   // cache locality in the loops; the output keeps the input's numbering.
   const std::vector<int64_t> newToOld = tissuemesh::MortonOrder(physical.data(), nPoints);
-  tissuemesh::LargeVector<int64_t> oldToNew(nPoints);
+  std::vector<int64_t> oldToNew(nPoints);
   for (vtkIdType i = 0; i < nPoints; ++i)
   {
     oldToNew[newToOld[i]] = i;
@@ -340,8 +332,8 @@ int EnergyMeshOptimizer::Execute(
   {
     // A counting sort by the smallest new vertex of each triangle; equal keys keep the input
     // order.
-    tissuemesh::LargeVector<int64_t> start(static_cast<size_t>(nPoints) + 1, 0);
-    tissuemesh::LargeVector<int64_t> first(nTriangles);
+    std::vector<int64_t> start(static_cast<size_t>(nPoints) + 1, 0);
+    std::vector<int64_t> first(nTriangles);
     for (vtkIdType t = 0; t < nTriangles; ++t)
     {
       for (auto& v : triangles[t])
@@ -355,8 +347,8 @@ int EnergyMeshOptimizer::Execute(
     {
       start[i + 1] += start[i];
     }
-    tissuemesh::LargeVector<std::array<int64_t, 3>> sortedTriangles(nTriangles);
-    tissuemesh::LargeVector<std::array<int64_t, 2>> sortedLabels(nTriangles);
+    std::vector<std::array<int64_t, 3>> sortedTriangles(nTriangles);
+    std::vector<std::array<int64_t, 2>> sortedLabels(nTriangles);
     for (vtkIdType t = 0; t < nTriangles; ++t)
     {
       const int64_t to = start[first[t]]++;
@@ -377,7 +369,7 @@ int EnergyMeshOptimizer::Execute(
   }
 
   // --- The energies' length unit (see LengthUnit), the voxel and the gradient field.
-  tissuemesh::LargeVector<double> points(physical.size()); // in the new numbering
+  std::vector<double> points(physical.size()); // in the new numbering
   for (vtkIdType i = 0; i < nPoints; ++i)
   {
     for (int k = 0; k < 3; ++k)
@@ -612,7 +604,7 @@ int EnergyMeshOptimizer::Execute(
 
   // --- Output: the input's arrays, new points, displacement and the energy history.
   output->ShallowCopy(input);
-  const tissuemesh::LargeVector<double>& result = optimizer.GetPoints();
+  const std::vector<double>& result = optimizer.GetPoints();
   vtkSmartPointer<vtkDoubleArray> pointArray = NewVectorArray(nPoints);
   vtkNew<vtkPoints> outPoints;
   outPoints->SetData(pointArray);

@@ -15,7 +15,6 @@
 #ifndef TissueMeshGradientEnergy_h
 #define TissueMeshGradientEnergy_h
 
-#include "LargeVector.h"
 #include "TissueMeshFiltersModule.h"
 #include "Vec3.h"
 
@@ -53,8 +52,8 @@ public:
   float* Values(int64_t i) { return this->Windows[i].Values; }
 
 private:
-  LargeVector<std::array<int32_t, 3>> Origins;
-  LargeVector<Window> Windows;
+  std::vector<std::array<int32_t, 3>> Origins;
+  std::vector<Window> Windows;
 };
 
 class TISSUEMESHFILTERS_EXPORT LabelGradientField

@@ -473,7 +473,7 @@ void MeshOptimizer::BuildCornerRows()
   this->SplitRows.assign(1, nv);
   // Per vertex, its row to come: its own row v, or the first of its rows; it moves on by one at
   // each chunk of its triangles (below), so the current row is one before it.
-  LargeVector<int32_t> nextRow(nv);
+  std::vector<int32_t> nextRow(nv);
   int32_t rows = nv;
   for (int32_t v = 0; v < nv; ++v)
   {
@@ -496,7 +496,7 @@ void MeshOptimizer::BuildCornerRows()
   // Each corner's row, in triangle order, without branches: a vertex with its own row moves on
   // once, at its only chunk.
   this->CornerRow.resize(3 * static_cast<size_t>(nt));
-  LargeVector<int32_t> lastChunk(nv, -1);
+  std::vector<int32_t> lastChunk(nv, -1);
   for (int32_t t = 0; t < nt; ++t)
   {
     const int32_t c = static_cast<int32_t>(t / TriangleChunk);
@@ -1037,7 +1037,7 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
 {
   const TissueTopology& topo = *this->Topology;
   int64_t rejectedCount = 0;
-  LargeVector<uint8_t>& rejected = this->Rejected;
+  std::vector<uint8_t>& rejected = this->Rejected;
   const int64_t nt = topo.NumberOfTriangles;
   const int64_t chunks = TriangleChunks(nt);
   this->TriangleAreas(next, true);

@@ -70,7 +70,6 @@
 #include "ChunkGroupSums.h"
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
-#include "LargeVector.h"
 #include "ParallelRange.h"
 #include "PlanarityEnergy.h"
 #include "TissueMeshFiltersModule.h"
@@ -187,7 +186,7 @@ public:
   /// Bad triangles of the current positions against the input mesh.
   TriangleDefects CountDefects() const;
 
-  const LargeVector<double>& GetPoints() const { return this->Points; }
+  const std::vector<double>& GetPoints() const { return this->Points; }
   /// Replaces the current positions (same size; for tests and restarts). The input mesh stays
   /// the reference of the safeguard; the volume constraint's Jacobian is computed afresh.
   void SetPoints(const std::vector<double>& points)
@@ -262,9 +261,9 @@ private:
   ParallelFor For = SequentialFor;
   ParallelTasks Tasks = SequentialTasks;
 
-  LargeVector<double> Points, NewPoints;
+  std::vector<double> Points, NewPoints;
   CSR VertexInterfaces, JunctionNeighbors;
-  LargeVector<int32_t> TrianglePlane;  // plane of each triangle
+  std::vector<int32_t> TrianglePlane;  // plane of each triangle
   std::vector<int32_t> PlaneInterface; // interface of each plane
   std::vector<uint8_t> BorderAxes;         // per vertex, see GetBorderAxes
   double BoxLow[3] = { 0, 0, 0 }, BoxHigh[3] = { 0, 0, 0 }; // voxel box, optimiser's unit
@@ -274,27 +273,27 @@ private:
   int64_t NumberOfMatched = 0;
 
   // Per-triangle work arrays (allocated once).
-  LargeVector<double> TriNormal, TriArea;
+  std::vector<double> TriNormal, TriArea;
   std::vector<double> ChunkSums;  // per chunk of triangles: quality and size energy sums
   std::vector<double> ChunkAreas; // per chunk of triangles: the sum of TriArea
   bool AreasAtPoints = false;     // TriArea and ChunkAreas are those of Points (the guard's)
   double QualitySum = 0, SizeSum = 0; // of the last TriangleTerms
   // The triangles' regularity gradients summed per vertex (rows 0 .. nv - 1), and per chunk of
   // triangles for the vertices whose triangles lie in several (see BuildCornerRows).
-  LargeVector<double> TriangleForce;
-  LargeVector<int32_t> CornerRow;   // per triangle corner: its row of TriangleForce
-  LargeVector<int32_t> SplitVertex; // vertices with a row per chunk, ascending
-  LargeVector<int32_t> SplitRows;   // their rows: SplitRows[i] .. SplitRows[i + 1]
+  std::vector<double> TriangleForce;
+  std::vector<int32_t> CornerRow;   // per triangle corner: its row of TriangleForce
+  std::vector<int32_t> SplitVertex; // vertices with a row per chunk, ascending
+  std::vector<int32_t> SplitRows;   // their rows: SplitRows[i] .. SplitRows[i + 1]
   // Signed volume of the tetrahedron (VolumeOrigin, triangle), stored by the set-up's triangle
   // pass for the first evaluation (SumStoredTriangles).
-  LargeVector<double> TriVolume;
+  std::vector<double> TriVolume;
   // Per plane and chunk of triangles (ChunkGroupSums.h), the sums over the plane's triangles of
   // the unit normals and barycentres of those fitted to it, and of their volumes as seen from the
   // first cell of its interface; the cells' volumes are then those of their planes. Built in
   // Setup, taken in each triangle pass after it.
   ChunkGroupSums<8> PlaneSums; // normal, volume, barycentre, 0
   bool ChunkSumsBuilt = false;
-  LargeVector<uint8_t> PlaneSide; // per triangle: PlaneSideFitted | PlaneSideFlipped
+  std::vector<uint8_t> PlaneSide; // per triangle: PlaneSideFitted | PlaneSideFlipped
   static constexpr uint8_t PlaneSideFitted = 1;  // fitted to its plane (BuildPlaneAdjacency)
   static constexpr uint8_t PlaneSideFlipped = 2; // its first cell is its interface's second
   std::vector<int32_t> PlaneFitCount; // per plane, its fitted triangles
@@ -303,20 +302,20 @@ private:
   double VolumeOrigin[3] = { 0, 0, 0 };
   std::vector<double> CellVolume; // per compact cell, at the current positions
   CellVolumeConstraint Volumes;
-  LargeVector<uint8_t> HeldAxes; // per vertex: axes the volume correction must not move
+  std::vector<uint8_t> HeldAxes; // per vertex: axes the volume correction must not move
   int64_t VolumeSteps = 0;       // volume corrections since the set-up
   int64_t FailedVolumeCorrections = 0;
-  LargeVector<double> InitialNormal, InitialArea; // unit normal and area of the input
+  std::vector<double> InitialNormal, InitialArea; // unit normal and area of the input
   bool TrianglesAtPoints = false; // the per-triangle arrays are those of Points (set-up)
   double InitialMeanArea = 0;
-  LargeVector<uint8_t> TriBad;
+  std::vector<uint8_t> TriBad;
   std::vector<uint8_t> ChunkBad; // per chunk of triangles: has a bad one (2: its area sum to redo)
   // Per-vertex work arrays.
-  LargeVector<double> Grad, VertexEnergyG, VertexEnergyP, VertexEnergyL;
-  LargeVector<uint8_t> Rejected;
+  std::vector<double> Grad, VertexEnergyG, VertexEnergyP, VertexEnergyL;
+  std::vector<uint8_t> Rejected;
   FieldWindows Windows; // per vertex, the field around the cell it sampled last
-  LargeVector<double> StepLength;       // per vertex, its own step bound (AdaptiveStep)
-  LargeVector<double> PreviousGradient; // per vertex, the gradient of the last step
+  std::vector<double> StepLength;       // per vertex, its own step bound (AdaptiveStep)
+  std::vector<double> PreviousGradient; // per vertex, the gradient of the last step
   // Work lists of the fold-over guard (capacity reused): vertices to cancel, and the triangles
   // whose corners it moved back.
   std::vector<int32_t> Wave, Candidates, Touched;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "SpatialOrder.h"
 
-#include "LargeVector.h"
+#include <vector>
 
 #include <algorithm>
 #include <cmath>
@@ -48,7 +48,7 @@ std::vector<int64_t> MortonOrder(const double* points, int64_t n)
   // the keys up: a least-significant-digit radix sort, 8 bits at a time (stable, so ties keep
   // the index order, as sorting the pairs would), in 8 linear passes instead of n log n
   // comparisons; a digit that all keys share costs only its count.
-  LargeVector<std::pair<uint64_t, int64_t>> keys(order.size()), buffer(order.size());
+  std::vector<std::pair<uint64_t, int64_t>> keys(order.size()), buffer(order.size());
   for (int64_t i = 0; i < n; ++i)
   {
     uint64_t key = 0;

@@ -1,22 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Compiled with -fno-math-errno and -fno-trapping-math (square roots as instructions and masked
 // selects, so the loops vectorise), -fno-rounding-math (which CGAL's flags would set) and
-// -ffp-contract=off (no fused multiply-add); see sources.cmake. With GCC on x86-64 Linux (glibc's
-// ifunc) each kernel is built for AVX-512, AVX2 and the baseline, chosen when the library loads.
+// -ffp-contract=off (no fused multiply-add); see sources.cmake.
 #include "TriangleBlock.h"
 
 #include <cmath>
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) &&   \
-  defined(__GLIBC__)
-#define TISSUEMESH_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define TISSUEMESH_VECTOR_CLONES
-#endif
-
 namespace tissuemesh
 {
-TISSUEMESH_VECTOR_CLONES
 void ComputeTriangleBlock(
   TriangleBlock& b, double wq3, double ws3, double meanArea, const double origin[3])
 {
@@ -86,7 +77,6 @@ void ComputeTriangleBlock(
   }
 }
 
-TISSUEMESH_VECTOR_CLONES
 void ComputeTriangleBlockAreas(TriangleBlock& b)
 {
   for (int l = 0; l < TriangleBlock::Size; ++l)

@@ -41,7 +41,6 @@
 #ifndef TissueMeshVolumeConstraint_h
 #define TissueMeshVolumeConstraint_h
 
-#include "LargeVector.h"
 #include "ParallelRange.h"
 #include "TissueTopology.h"
 
@@ -130,14 +129,14 @@ private:
   // Per vertex entry of topology.VertexCells: d V(cell) / d P(v) (3 doubles; zero for a free
   // cell), and the cell's row among Cells, or Cells.size() for a free cell: the passes over the
   // entries add a free cell's (zero) terms into one more row instead of testing each entry.
-  LargeVector<double> CellGradient;
-  LargeVector<int32_t> EntryRow;
-  LargeVector<double> InverseArea; // per vertex, 1 / (1/3 of the area of its triangles)
+  std::vector<double> CellGradient;
+  std::vector<int32_t> EntryRow;
+  std::vector<double> InverseArea; // per vertex, 1 / (1/3 of the area of its triangles)
   // Per block of vertices (SumBlocks), its partial sums of the right side and of the diagonal.
-  LargeVector<double> PartialSums;
+  std::vector<double> PartialSums;
   // Per entry of topology.VertexTriangles: the places of the triangle's two cells among the
   // vertex's cells (VertexCells), 255 for a cell left free.
-  LargeVector<std::array<uint8_t, 2>> TriangleCellSlots;
+  std::vector<std::array<uint8_t, 2>> TriangleCellSlots;
   std::unique_ptr<Solver> System;
 };
 } // namespace tissuemesh

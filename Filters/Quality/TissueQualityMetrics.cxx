@@ -2,7 +2,6 @@
 #include "TissueQualityMetrics.h"
 #include "PieceRequest.h"
 #include "ScalarTypes.h"
-#include "TissueMeshSMP.h"
 #include "TissueMeshVersion.h"
 #include "TissueQuality.h"
 
@@ -492,7 +491,6 @@ int TissueQualityMetrics::RequestData(
     }
 
     q::QualityCallbacks callbacks;
-    tissuemesh::UseThreadedSMPBackend();
     callbacks.For = [](int64_t n, const tissuemesh::RangeBody& body) {
       vtkSMPTools::For(0, static_cast<vtkIdType>(n),
         [&](vtkIdType begin, vtkIdType end) { body(begin, end); });

@@ -2,7 +2,6 @@
 #include "SyntheticTissueSource.h"
 
 #include "SyntheticTissue.h"
-#include "TissueMeshSMP.h"
 
 #include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
@@ -187,7 +186,6 @@ int SyntheticTissueSource::RequestData(
     scalars->SetName("ImageScalars");
     scalars->SetNumberOfValues(tissue.NumberOfVoxels());
     uint16_t* labels = scalars->GetPointer(0);
-    tissuemesh::UseThreadedSMPBackend();
     const int nz = tissue.Dimensions[2];
     const int batches = std::min(nz, 20);
     for (int b = 0; b < batches; ++b)

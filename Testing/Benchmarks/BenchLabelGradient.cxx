@@ -11,7 +11,6 @@
 #include "LabelGradientFilter.h"
 #include "LargeBuffer.h"
 #include "Measure.h"
-#include "TissueMeshSMP.h"
 
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
@@ -165,7 +164,7 @@ int main(int argc, char* argv[])
   std::printf("image: %d x %d x %d = %.0f voxels (%.0f MiB of %s labels)\n", dims[0], dims[1],
     dims[2], voxels, inputMiB, image->GetPointData()->GetScalars()->GetDataTypeAsString());
 
-  tissuemesh::UseThreadedSMPBackend();
+  vtkSMPTools::SetBackend("STDThread"); // the program's choice; the library keeps the host's
   std::printf("vtkSMPTools backend %s, %d threads\n", vtkSMPTools::GetBackend(),
     vtkSMPTools::GetEstimatedNumberOfThreads());
 

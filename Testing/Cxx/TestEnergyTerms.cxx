@@ -616,7 +616,7 @@ TEST(EnergyTerms, AnEvaluationAfterTheGuardGivesTheBitsOfAFreshOne)
   for (int i = 0; i < 6; ++i)
   {
     cancelled += opt.Step(i);
-    const LargeVector<double>& p = opt.GetPoints();
+    const std::vector<double>& p = opt.GetPoints();
     fresh.SetPoints(std::vector<double>(p.begin(), p.end())); // areas computed afresh
     std::vector<double> g, gFresh;
     const EnergyValues e = opt.Evaluate(&g), eFresh = fresh.Evaluate(&gFresh);
@@ -788,9 +788,9 @@ TEST(EnergyTerms, AdaptiveStepEndsLowerWithinTheSameBound)
     double longest = 0;
     for (int i = 0; i < settings.Iterations; ++i)
     {
-      const LargeVector<double> before = opt.GetPoints();
+      const std::vector<double> before = opt.GetPoints();
       opt.Step(i);
-      const LargeVector<double>& after = opt.GetPoints();
+      const std::vector<double>& after = opt.GetPoints();
       for (size_t v = 0; v < before.size(); v += 3)
       {
         longest = std::max(longest, std::hypot(after[v] - before[v], after[v + 1] - before[v + 1],
@@ -988,7 +988,7 @@ TEST(EnergyTerms, VerticesOnTheImageBoxStayOnIt)
     std::vector<EnergyValues> history;
     std::vector<int64_t> rejected;
     ASSERT_TRUE(opt.Run(history, rejected));
-    const LargeVector<double>& out = opt.GetPoints();
+    const std::vector<double>& out = opt.GetPoints();
     for (int32_t v = 0; v < s.Topology.NumberOfPoints; ++v)
     {
       for (int a = 0; a < 3; ++a)

@@ -7,7 +7,6 @@
 #include "LabelGradientFilter.h"
 #include "PhysicalGradient.h"
 #include "SeparableGaussian.h"
-#include "TissueMeshSMP.h"
 #include "TissueMeshTesting.h"
 
 #include "vtkCallbackCommand.h"
@@ -614,7 +613,6 @@ TEST(LabelGradientFilter, MatchesKernelsAndIsThreadIndependent)
 
   std::vector<float> fields[2], gradients[2];
   std::vector<double> corners[2];
-  tissuemesh::UseThreadedSMPBackend();
   for (int threads = 1; threads <= 2; ++threads)
   {
     vtkSMPTools::LocalScope(vtkSMPTools::Config{ threads, "STDThread", false }, [&] {

@@ -2,7 +2,6 @@
 // Tests of SyntheticTissueSource: the label image, its exact ground truth, and its failures.
 #include "SyntheticTissue.h"
 #include "SyntheticTissueSource.h"
-#include "TissueMeshSMP.h"
 #include "TissueMeshTesting.h"
 
 #include "vtkCallbackCommand.h"
@@ -239,7 +238,6 @@ TEST(SyntheticTissueSource, Deterministic)
 
 TEST(SyntheticTissueSource, ThreadsGiveTheSameImage)
 {
-  tissuemesh::UseThreadedSMPBackend();
   Result one, two;
   vtkSMPTools::LocalScope(vtkSMPTools::Config{ 1, "STDThread", false }, [&]() { one = Make(150, 12.0); });
   vtkSMPTools::LocalScope(vtkSMPTools::Config{ 2, "STDThread", false }, [&]() { two = Make(150, 12.0); });

@@ -23,7 +23,11 @@ using namespace tissuemesh;
 class Threads : public ::testing::TestWithParam<int>
 {
 protected:
-  void SetUp() override { vtkSMPTools::Initialize(GetParam()); }
+  void SetUp() override
+  {
+    vtkSMPTools::SetBackend("STDThread"); // the library itself uses the host's backend
+    vtkSMPTools::Initialize(GetParam());
+  }
 };
 
 TEST_P(Threads, ForVisitsEachIndexOnceInDisjointChunks)

@@ -4,7 +4,6 @@
 // synthetic tissue and the real crop.
 #include "TestTissueQualityMeshes.h"
 #include "TissueMeshTesting.h"
-#include "TissueMeshSMP.h"
 #include "TissueQualityMetrics.h"
 
 #include "vtkAbstractArray.h"
@@ -448,7 +447,7 @@ TEST(TissueQualityMetrics, SameResultWithOneAndTwoThreads)
   auto mesh = ToPolyData(VoxelFaceMesh(image));
   auto corners = ImageCorners(image);
   std::vector<std::vector<double>> results;
-  tissuemesh::UseThreadedSMPBackend(); // before Initialize, which it would otherwise undo
+  vtkSMPTools::SetBackend("STDThread"); // this test program's choice: threads, then a count
   for (int threads : { 1, 2 })
   {
     vtkSMPTools::Initialize(threads);

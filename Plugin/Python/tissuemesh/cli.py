@@ -257,12 +257,16 @@ def main(argv=None):
 
 
 def prepare(args):
-    """What every image of a run shares: the plugin and the thread count."""
+    """What every image of a run shares: the plugin and the threads. The command is the
+    application, so it chooses vtkSMPTools' backend (the library never does): threads
+    (STDThread; Debian's ParaView starts on Sequential) unless VTK_SMP_BACKEND_IN_USE names
+    another and --threads is not given."""
     from tissuemesh import pipeline
     pipeline.ensure_plugin(args.plugin)
-    if args.threads:
-        from vtkmodules.vtkCommonCore import vtkSMPTools
+    from vtkmodules.vtkCommonCore import vtkSMPTools
+    if args.threads or not os.environ.get("VTK_SMP_BACKEND_IN_USE"):
         vtkSMPTools.SetBackend("STDThread")
+    if args.threads:
         vtkSMPTools.Initialize(args.threads)
 
 
