@@ -197,7 +197,7 @@ def check_interrupt(work, image, signum):
     before = sorted(os.listdir(work))
     proc = subprocess.Popen([COMMAND, image, "-o", os.path.join(work, "interrupted")],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    for line in proc.stdout:  # signal once the run is under way (the gradient is done)
+    for line in proc.stdout:  # signal once the run is under way (the mesh is done)
         if line.startswith("[2/6]"):
             proc.send_signal(signum)
             break

@@ -8,10 +8,10 @@
 
 `run()` creates each filter as a server-manager proxy (so that it has the plugin's documented
 defaults) but connects and updates the VTK algorithms themselves, one stage at a time, so that
-each stage can be timed and its errors reported by name. Connecting proxies would make ParaView
-gather "data information" (array ranges) of every output for its domains: about 25 s on a
-63 M-voxel image with ParaView 5.11's unoptimised VTK, more than the whole pipeline. It runs in
-the built-in session that pvpython starts by default.
+each stage can be timed and its errors reported by name, and ParaView gathers no data
+information the command does not need. It runs in the built-in session that pvpython starts by
+default. The stages run in the order that keeps the least memory at once (mesh before gradient;
+the field released before the quality stage).
 """
 import os
 import sys
@@ -337,6 +337,17 @@ def _check_label_image(image, path, messages=None):
     return scalars
 
 
+def return_free_memory():
+    """Gives the free pages of the C heap back to the system (glibc's malloc_trim): the mesher
+    frees about 110 MB of CGAL's work memory on a 63 M-voxel image, which the field, mapped on
+    its own, cannot reuse. Elsewhere it does nothing."""
+    try:
+        import ctypes
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
+
+
 def print_progress(line):
     """Writes a progress line to the process's real standard output: pvpython routes Python's
     sys.stdout through VTK's output window, which run() captures."""
@@ -384,19 +395,8 @@ def _run(path, params, log, optimise, messages):
                (os.path.basename(path), dims[0], dims[1], dims[2], lo, hi))
 
     labels_array = ["POINTS", scalars.GetName()] if scalars.GetName() else None
-    # The junction lines of port 2 and the field's vectors are for looking at: the mesher finds
-    # its own lines, and the optimiser reads the field alone (the vectors would take 0.75 GB on
-    # a 63 M-voxel image).
-    gradient = new_filter("LabelGradientFilter", [(reader, 0)], Radius=p["radius"],
-                          BackgroundLabel=p["background_label"], ComputeJunctionLines=0,
-                          ComputeGradientVectors=0)
-    _select_labels(gradient, labels_array)
-    t = _update(gradient, "the pseudo-gradient", log)
-    timings["gradient"] = t
-    corners = output(gradient, 1)
-    stage_line(2, "gradient", t, "pseudo-gradient field and %d image cell corners" %
-               corners.GetNumberOfPoints())
-
+    # The mesher runs before the gradient: its transient memory (about 340 MB on a 63 M-voxel
+    # image) then comes before the field (4 bytes per voxel) exists, not on top of it.
     mesher = new_filter("CellComplexMesher", [(reader, 0)], FacetDistance=p["facet_distance"],
                         BackgroundLabel=p["background_label"],
                         MinimumCellVoxels=p["minimum_cell_voxels"],
@@ -413,10 +413,24 @@ def _run(path, params, log, optimise, messages):
     ncells = labels.GetNumberOfTuples() if labels is not None else 0
     nmissing = missing.GetNumberOfTuples() if missing is not None else 0
     lines = initial.GetFieldData().GetArray("JunctionLabels")
-    stage_line(3, "mesh", t, "%d vertices, %d triangles, %d cells%s%s" % (
+    stage_line(2, "mesh", t, "%d vertices, %d triangles, %d cells%s%s" % (
         initial.GetNumberOfPoints(), initial.GetNumberOfCells(), ncells,
         (", %d junction lines protected" % lines.GetNumberOfTuples()) if lines is not None else "",
         (", %d not meshed (see MissingLabels)" % nmissing) if nmissing else ""))
+    return_free_memory()
+
+    # The junction lines of port 2 and the field's vectors are for looking at: the mesher finds
+    # its own lines, and the optimiser reads the field alone (the vectors would take 0.75 GB on
+    # a 63 M-voxel image).
+    gradient = new_filter("LabelGradientFilter", [(reader, 0)], Radius=p["radius"],
+                          BackgroundLabel=p["background_label"], ComputeJunctionLines=0,
+                          ComputeGradientVectors=0)
+    _select_labels(gradient, labels_array)
+    t = _update(gradient, "the pseudo-gradient", log)
+    timings["gradient"] = t
+    corners = output(gradient, 1)
+    stage_line(3, "gradient", t, "pseudo-gradient field and %d image cell corners" %
+               corners.GetNumberOfPoints())
 
     if optimise:
         optimiser = new_filter(
@@ -434,6 +448,9 @@ def _run(path, params, log, optimise, messages):
         timings["optimise"] = 0.0
         stage_line(4, "optimise", 0.0, "skipped")
         final_proxy = mesher
+    # Nothing reads the field from here on: its memory goes back before the quality stage (the
+    # corners, port 1, stay; a later request of port 0 would compute it again).
+    output(gradient, 0).ReleaseData()
 
     t0 = time.perf_counter()
     # What the image itself reaches is the same for both meshes: measured once, with the final.
