@@ -286,6 +286,7 @@ int CellComplexMesher::RequestData(
   this->NumberOfProtectingVertices = stats.NumberOfProtectingVertices;
   this->JunctionSeconds = stats.TimeJunctions + stats.TimeProtect;
   this->ExtractSeconds = stats.TimeExtract;
+  this->CoarsenSeconds = stats.TimeCoarsen;
   for (const std::string& warning : result.Warnings)
   {
     vtkWarningMacro(<< warning);
@@ -345,12 +346,13 @@ int CellComplexMesher::RequestData(
   }
   surface->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
   surface->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
-  // The refinement rounds after the first, and the triangles they added: their extra seeds make
-  // small triangles around the re-seeded cells, which every criterion that counts triangles sees.
+  // The refinement rounds after the first, and the triangles they added (counted before the
+  // coarsening): their extra seeds make small triangles around the re-seeded cells, which every
+  // criterion that counts triangles sees.
   surface->GetFieldData()->AddArray(
     Int64Array("RefinementRounds", { std::max<int64_t>(0, stats.NumberOfRounds - 1) }));
   surface->GetFieldData()->AddArray(Int64Array("RefinementTriangles",
-    { static_cast<int64_t>(result.Triangles.size()) - stats.NumberOfFirstRoundTriangles }));
+    { std::max<int64_t>(0, stats.NumberOfMesh3Triangles - stats.NumberOfFirstRoundTriangles) }));
 
   // Port 1: the labelled tetrahedra.
   volume->SetPoints(MakePoints(result.VolumePoints));

@@ -201,7 +201,7 @@ public:
   ///@{
   /// What the last run did: refinement rounds (1 when no cell needed re-seeding), points added in
   /// the later rounds, vertices of the triangulation, and seconds spent mapping labels, seeding,
-  /// refining (CGAL) and extracting/checking the surface.
+  /// refining (CGAL), extracting/checking the surface and coarsening it.
   vtkGetMacro(NumberOfRounds, int);
   vtkGetMacro(NumberOfAddedSeeds, vtkIdType);
   vtkGetMacro(NumberOfTriangulationVertices, vtkIdType);
@@ -209,6 +209,7 @@ public:
   vtkGetMacro(SeedSeconds, double);
   vtkGetMacro(RefineSeconds, double);
   vtkGetMacro(ExtractSeconds, double);
+  vtkGetMacro(CoarsenSeconds, double);
   ///@}
 
   /// The tetrahedra (port 1).
@@ -224,7 +225,7 @@ protected:
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   double FacetDistance = 0.0;
-  double FacetSize = 10.0;
+  double FacetSize = 9.0;
   double FacetAngle = 20.0;
   double CellRadiusEdgeRatio = 4.0;
   double CellSize = 60.0;
@@ -251,6 +252,7 @@ protected:
   vtkIdType NumberOfAddedSeeds = 0;
   vtkIdType NumberOfTriangulationVertices = 0;
   double LabelSeconds = 0, SeedSeconds = 0, RefineSeconds = 0, ExtractSeconds = 0;
+  double CoarsenSeconds = 0;
 
 private:
   CellComplexMesher(const CellComplexMesher&) = delete;

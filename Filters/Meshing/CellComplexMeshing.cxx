@@ -1445,7 +1445,10 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
   p.TargetEdgeLength = length * unit;
   p.MaximumDistance = parameters.CoarseningDistanceRatio * stats.FacetDistanceVoxels * unit;
   p.MaximumExteriorDistance = p.MaximumDistance * parameters.ExteriorFacetDistanceRatio;
-  p.MinimumAngle = 20.0; // as Mesh_3 guarantees at its default FacetAngle
+  // Below Mesh_3's 20 degrees: at 20 the collapses next to the junction lines stall
+  // (sam-977cells, optimised: lightness 0.85, size homogeneity 0.84); at 12 they go on (0.91,
+  // 0.86) and the mean triangle quality stays 0.93 (Filters/Meshing/README.md).
+  p.MinimumAngle = 12.0;
   p.ExteriorLabel = parameters.BackgroundLabel;
   // A box crease separates one cell from the exterior: its labels repeat the second.
   std::vector<uint8_t> creases(result.JunctionLabels.size(), 0);

@@ -67,7 +67,7 @@ struct CellComplexMeshingParameters
   /// adjacency check.
   int FacetTopology = 0;
   /// Upper bound of the radius of the surface Delaunay balls of the triangles (0 = no bound).
-  double FacetSize = 10.0;
+  double FacetSize = 9.0;
   /// Lower bound of the triangles' angles, in degrees (CGAL guarantees termination up to 30).
   double FacetAngle = 20.0;
   /// Upper bound of the ratio circumradius / shortest edge of the tetrahedra (0 = no bound).

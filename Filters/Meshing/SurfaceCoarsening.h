@@ -12,8 +12,8 @@
 // makes an angle sharper than it was and than MinimumAngle, an edge longer than 4/3 of the
 // target, or takes the surface (or a line) further than MaximumDistance from the removed vertex.
 // Vertices are only removed, never moved: what remains lies on the Mesh_3 surface.
-#ifndef TissueMeshSurfaceCoarsening_h
-#define TissueMeshSurfaceCoarsening_h
+#ifndef SurfaceCoarsening_h
+#define SurfaceCoarsening_h
 
 #include <array>
 #include <cstdint>

@@ -62,7 +62,7 @@
       </DoubleVectorProperty>
 
       <DoubleVectorProperty name="FacetSize" command="SetFacetSize" label="FacetSize"
-        number_of_elements="1" default_values="10">
+        number_of_elements="1" default_values="9">
         <DoubleRangeDomain name="range" min="0" max="200" />
         <Documentation>
           Largest triangle size: the radius of the sphere through a triangle's corners centred on

@@ -40,7 +40,7 @@ double CpuSeconds()
 struct Numbers
 {
   double Seconds = 0, Cpu = 0, PeakMiB = 0;
-  double Phases[4] = { 0, 0, 0, 0 };
+  double Phases[6] = { 0, 0, 0, 0, 0, 0 };
   int Rounds = 0;
   vtkIdType Vertices = 0, Triangles = 0, Tetrahedra = 0;
   int64_t Present = 0, Missing = 0, Labels = 0;
@@ -64,6 +64,8 @@ Numbers RunMesher(vtkImageData* image, bool parallel)
   n.Phases[1] = mesher->GetSeedSeconds();
   n.Phases[2] = mesher->GetRefineSeconds();
   n.Phases[3] = mesher->GetExtractSeconds();
+  n.Phases[4] = mesher->GetCoarsenSeconds();
+  n.Phases[5] = mesher->GetJunctionSeconds();
   n.Rounds = mesher->GetNumberOfRounds();
   n.PeakMiB = PeakMemoryMiB();
   vtkPolyData* mesh = mesher->GetOutput();
@@ -105,9 +107,11 @@ void Print(const char* name, const Numbers& n)
     static_cast<long long>(n.Triangles), static_cast<long long>(n.Tetrahedra), n.TrianglesPerCell,
     static_cast<long long>(n.Present), static_cast<long long>(n.Labels),
     static_cast<long long>(n.Missing));
-  std::printf("%-22s cpu %.2f s; phases: labels %.2f s, seeds %.2f s, CGAL refine %.2f s, "
-              "surface and checks %.2f s; %d refinement round(s)\n",
-    "", n.Cpu, n.Phases[0], n.Phases[1], n.Phases[2], n.Phases[3], n.Rounds);
+  std::printf("%-22s cpu %.2f s; phases: labels %.2f s, seeds %.2f s (junction lines and their "
+              "protection %.2f s), CGAL refine %.2f s, surface and checks %.2f s, coarsening "
+              "%.2f s; %d refinement round(s)\n",
+    "", n.Cpu, n.Phases[0], n.Phases[1], n.Phases[5], n.Phases[2], n.Phases[3], n.Phases[4],
+    n.Rounds);
 }
 }
 
