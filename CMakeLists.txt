@@ -13,14 +13,17 @@ option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 option(BUILD_TESTING "Build the tests" ON)
 option(TISSUEMESH_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(TISSUEMESH_BUILD_FUZZERS "Build the libFuzzer harnesses (needs clang)" ON)
-# AddressSanitizer and UndefinedBehaviorSanitizer on the project's own code, for a second test
-# configuration (the C++ tests; ParaView's pvpython cannot load an instrumented plugin without
-# preloading the runtime). Any report ends the test with a failure.
+# AddressSanitizer and UndefinedBehaviorSanitizer (with float-to-integer overflow) on the
+# project's own code and the CGAL code it instantiates, for a second test configuration
+# (Testing/Scripts/run-sanitized-tests.sh). Every finding ends the process, except a load of an
+# invalid enum value: that check stays recoverable so that the suppressions file can silence a
+# known one inside CGAL; CTest's environment (UBSAN_OPTIONS=halt_on_error=1) makes it fatal too.
+# -O1 -g: the speed the sanitizers are meant for, and file and line in every report.
 option(TISSUEMESH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if (TISSUEMESH_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
-    -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow
+    -fno-sanitize-recover=all -fsanitize-recover=enum -fno-omit-frame-pointer -O1 -g)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif ()
 
 find_package(ParaView REQUIRED)
