@@ -12,7 +12,9 @@ import tempfile
 import tmtest
 
 COMMAND = os.path.join(os.environ["TISSUEMESH_BINARY_DIR"], "bin", "tissuemesh")
-RUNS = 5
+# Runs per image and thread count; the sanitized test configuration sets 1 (one run takes
+# several times longer there, and the 1- and 2-thread meshes must still be equal).
+RUNS = int(os.environ.get("TISSUEMESH_DETERMINISM_RUNS", "5"))
 
 
 def mesh_digest(image, out, threads):
