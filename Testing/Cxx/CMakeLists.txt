@@ -15,7 +15,7 @@ foreach (source IN LISTS test_sources)
   target_link_libraries(${name} PRIVATE TissueMeshTestSupport GTest::gtest_main)
   add_test(NAME Cxx.${name} COMMAND ${name})
   set_tests_properties(Cxx.${name} PROPERTIES
-    ENVIRONMENT "${tissuemesh_test_env}"
+    ENVIRONMENT "${tissuemesh_cxx_test_env}"
     SKIP_RETURN_CODE ${TISSUEMESH_SKIP_CODE}
     TIMEOUT 900)
 endforeach ()

@@ -9,6 +9,7 @@ if (PARAVIEW_EXECUTABLE AND XVFB_RUN_EXECUTABLE)
     SKIP_RETURN_CODE ${TISSUEMESH_SKIP_CODE}
     TIMEOUT 300
     RUN_SERIAL ON)
+  tissuemesh_sanitizer_reports(GUI.ShowSyntheticTissue)
 else ()
   message(STATUS "paraview or xvfb-run not found: the GUI test is not registered")
 endif ()

@@ -11,6 +11,7 @@ if (PVBATCH_EXECUTABLE AND MPIEXEC_LAUNCHER)
     FAIL_REGULAR_EXPRESSION "ERR\\||returned failure|Traceback"
     SKIP_RETURN_CODE ${TISSUEMESH_SKIP_CODE}
     TIMEOUT 900)
+  tissuemesh_sanitizer_reports(MPI.parallel_pipeline)
 else ()
   message(STATUS "pvbatch or mpiexec not found: the MPI test is not registered")
 endif ()

@@ -9,4 +9,5 @@ foreach (script IN LISTS test_scripts)
     ENVIRONMENT "${tissuemesh_test_env}"
     SKIP_RETURN_CODE ${TISSUEMESH_SKIP_CODE}
     TIMEOUT 900)
+  tissuemesh_sanitizer_reports(Python.${name})
 endforeach ()
