@@ -87,8 +87,9 @@ public:
   ///@}
 
   ///@{
-  /// Seed of CGAL's random generator: the same seed gives the same mesh, bit for bit, in
-  /// sequential mode. Default 1.
+  /// Seed of the random draws: the extra points of cells re-seeded after a round that left
+  /// them missing or open, and CGAL's generator. The same seed gives the same mesh, bit for
+  /// bit, in sequential mode. Default 1.
   vtkSetMacro(RandomSeed, int);
   vtkGetMacro(RandomSeed, int);
   ///@}
@@ -169,7 +170,7 @@ public:
 
   ///@{
   /// Edge length (voxels of the smallest spacing) the surface is coarsened to. Default 0 =
-  /// automatic: 0.4 cbrt(mean cell volume in voxels), about 150 triangles per cell; clamped to
+  /// automatic: 0.4 cbrt(mean cell volume in voxels), about 165 triangles per cell; clamped to
   /// [0, 10000].
   vtkSetClampMacro(SurfaceEdgeLength, double, 0.0, 1e4);
   vtkGetMacro(SurfaceEdgeLength, double);
@@ -177,8 +178,8 @@ public:
 
   ///@{
   /// Largest distance between a vertex the coarsening removes and the surface (or junction line)
-  /// that replaces it, as a fraction of the facet distance used; on the outer surface
-  /// ExteriorFacetDistanceRatio times this. Default 0.3, clamped to [0.01, 10].
+  /// that replaces it, as a fraction of the facet distance used; on the outer surface, which is
+  /// curved, 0.35 times this. Default 0.3, clamped to [0.01, 10].
   vtkSetClampMacro(CoarseningDistanceRatio, double, 0.01, 10.0);
   vtkGetMacro(CoarseningDistanceRatio, double);
   ///@}

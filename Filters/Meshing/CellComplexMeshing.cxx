@@ -1418,6 +1418,7 @@ bool MeshCellComplexGuarded(const LabelImageBuffer& image,
 // The automatic coarsening edge length, relative to cbrt(mean cell volume): 0.4 gives 150-170
 // triangles per cell on whole meristems (the lightness criterion's reference is 152).
 constexpr double AutomaticEdgeLengthRatio = 0.4;
+constexpr double ExteriorCoarseningDistanceRatio = 0.35;
 
 // Coarsens the surface of a finished mesh (SurfaceCoarsening.h) and updates its statistics; a
 // coarsening that fails leaves Mesh_3's surface and says why.
@@ -1444,7 +1445,10 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
   SurfaceCoarseningParameters p;
   p.TargetEdgeLength = length * unit;
   p.MaximumDistance = parameters.CoarseningDistanceRatio * stats.FacetDistanceVoxels * unit;
-  p.MaximumExteriorDistance = p.MaximumDistance * parameters.ExteriorFacetDistanceRatio;
+  // The outer surface is curved, and chords through it cut the cells: a tighter bound there
+  // (0.35 instead of Mesh_3's ExteriorFacetDistanceRatio 0.5) keeps the crop's Dice at 0.931
+  // (0.930) and costs no lightness on sam-977cells (Filters/Meshing/README.md).
+  p.MaximumExteriorDistance = p.MaximumDistance * ExteriorCoarseningDistanceRatio;
   // Below Mesh_3's 20 degrees: at 20 the collapses next to the junction lines stall
   // (sam-977cells, optimised: lightness 0.85, size homogeneity 0.84); at 12 they go on (0.91,
   // 0.86) and the mean triangle quality stays 0.93 (Filters/Meshing/README.md).

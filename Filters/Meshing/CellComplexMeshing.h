@@ -108,12 +108,12 @@ struct CellComplexMeshingParameters
   /// Coarsen the surface after Mesh_3 (SurfaceCoarsening.h): edges shorter than 4/5 of
   /// SurfaceEdgeLength are collapsed, keeping the corners and the junction lines.
   bool CoarsenSurface = true;
-  /// Edge length the surface is coarsened to; 0 = automatic: 0.4 cbrt(mean cell volume), which
-  /// gives about 150 triangles per cell whatever the resolution.
+  /// Edge length the surface is coarsened to, in voxels of the smallest spacing; 0 = automatic:
+  /// 0.4 cbrt(mean cell voxels), about 165 triangles per cell whatever the resolution.
   double SurfaceEdgeLength = 0.0;
   /// Largest distance between a vertex the coarsening removes and the surface (or junction line)
   /// that replaces it, relative to the facet distance used (so that it follows the cells' size as
-  /// the facet distance does); on the outer surface ExteriorFacetDistanceRatio times this.
+  /// the facet distance does); on the outer surface, which is curved, 0.35 times this.
   double CoarseningDistanceRatio = 0.3;
 };
 

@@ -214,6 +214,9 @@ struct Engine : public EngineBase
   const CompactImage& Image;
   CGAL::Image_3 CgalImage;
   CGAL::Random Random;
+  /// The calling thread's CGAL default generator as it was: restored when the engine goes, so
+  /// that meshing leaves the state of a process that uses CGAL elsewhere as it found it.
+  CGAL::Random CallersDefaultRandom = CGAL::get_default_random();
   std::unique_ptr<Domain> MeshDomain;
   Guard Limits;
   PhysicalCriteria Physical;
@@ -222,13 +225,18 @@ struct Engine : public EngineBase
   /// Protected polyline of each CGAL curve index (index 0 unused).
   std::vector<int32_t> CurveLine;
 
+  ~Engine() override { CGAL::get_default_random() = this->CallersDefaultRandom; }
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
   Engine(const CompactImage& image, const PhysicalCriteria& criteria, uint32_t seed,
     int64_t maximumVertices)
     : Image(image)
     , Random(seed)
     , Physical(criteria)
   {
-    // CGAL draws from its default generator in places we do not control: seed it too.
+    // CGAL draws from its default generator in places we do not control: seed it too (for
+    // the engine's lifetime; see CallersDefaultRandom).
     CGAL::get_default_random() = CGAL::Random(seed);
     const bool wide = image.Data16.empty();
     _image* im = ::_createImage(1, 1, 1, 1, image.Spacing[0], image.Spacing[1], image.Spacing[2],

@@ -208,7 +208,7 @@
         <Documentation>
           Edge length (voxels) the surface is coarsened to (used with CoarsenSurface): edges
           shorter than four fifths of it are collapsed. 0 (automatic) takes 0.4 times the cube
-          root of the mean cell volume, about 150 triangles per cell at any resolution.
+          root of the mean cell volume, about 165 triangles per cell at any resolution.
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="CoarseningDistanceRatio" command="SetCoarseningDistanceRatio"
@@ -217,9 +217,9 @@
         <DoubleRangeDomain name="range" min="0.01" max="10" />
         <Documentation>
           How far the coarsened surface, or junction line, may pass from a vertex it
-          removes, as a fraction of the facet distance (on the tissue's outer surface,
-          ExteriorFacetDistanceRatio times this). Smaller keeps the walls closer to the refined
-          mesh, with more triangles.
+          removes, as a fraction of the facet distance (on the tissue's outer surface, which is
+          curved, 0.35 times this). Smaller keeps the walls closer to the refined mesh, with
+          more triangles.
         </Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="MaximumSeedingRounds" command="SetMaximumSeedingRounds"

@@ -72,16 +72,11 @@ print("CellComplexMesher: %d triangles, %d cells present, missing %s" % (
     mesh.GetNumberOfPolys(), len(present), sorted(missing_set)))
 
 # A second mesher made while the first is active (pvpython may preselect an array of the active
-# source, here CellCount) still reads the labels, and another RandomSeed gives another valid mesh
-# (without junction protection, where CGAL's refinement draws from the generator; the protected
-# mesh's points are all placed from the image).
+# source, here CellCount) still reads the labels, and another RandomSeed gives a valid mesh too.
+# (The seed draws the extra points of cells re-seeded after a failed round, and CGAL's point
+# location; on this image no cell needs re-seeding, so both seeds give the same mesh.)
 m2 = CellComplexMesher(Input=reader, UseParallel=0, RandomSeed=2, ProtectJunctions=0)
 m2.UpdatePipeline()
 other = servermanager.Fetch(m2, idx=0)
 pairs2 = vtk_to_numpy(other.GetCellData().GetArray("CellLabels"))
 tmtest.check(len(set(pairs2.ravel().tolist()) - {1}) >= 111, "RandomSeed 2: every cell present")
-m3 = CellComplexMesher(Input=reader, UseParallel=0, RandomSeed=1, ProtectJunctions=0)
-m3.UpdatePipeline()
-first = servermanager.Fetch(m3, idx=0)
-tmtest.check(other.GetNumberOfPoints() != first.GetNumberOfPoints() or
-             other.GetNumberOfPolys() != first.GetNumberOfPolys(), "RandomSeed changes the mesh")

@@ -4,6 +4,7 @@
   optimised mesh better than the initial one where the optimisation acts on the junction-protected
   mesh (volumes, triangles), and the junction criteria at what protection gives;
 - the real crop sam-crop-114cells (when ../shared/data is there): the same, on real data;
+- the coarsening's switch and edge length reach the mesher;
 - bad input: a missing file, an unreadable file, a non-label (float) image, an existing output
   folder (refused, left untouched; replaced with --force): one clear message, non-zero exit,
   nothing written.
@@ -22,6 +23,15 @@ OUTPUTS = ["mesh.vtp", "mesh.ply", "initial-mesh.vtp", "tetrahedra.vtu", "qualit
            "quality.csv", "cells.csv", "quality.png", "timings.json"]
 SEVEN = ["Region consistency", "Interest point preservation", "Cell convexity",
          "Surface arrangement", "Triangle quality", "Size homogeneity", "Mesh lightness"]
+
+
+def triangles_of(out):
+    """The number of triangles of the mesh.vtp in the folder `out`."""
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+    reader = vtkXMLPolyDataReader()
+    reader.SetFileName(os.path.join(out, "mesh.vtp"))
+    reader.Update()
+    return reader.GetOutput().GetNumberOfCells()
 
 
 def run(*args):
@@ -119,6 +129,20 @@ def main():
         parameters = json.load(open(os.path.join(work, "sample", "timings.json")))["parameters"]
         tmtest.check(code == 0 and parameters["iterations"] == 2,
                      "--force did not replace an earlier run's output: " + stderr)
+        # The coarsening's switch and length reach the mesher: without it the surface keeps the
+        # refinement's small triangles along the junction lines; a longer edge, fewer triangles.
+        default_triangles = triangles_of(os.path.join(work, "sample"))
+        cases = ((["--no-coarsen-surface"], lambda n: n > 1.05 * default_triangles,
+                  "more than 1.05 times"),
+                 (["--surface-edge-length", "12"], lambda n: n < 0.8 * default_triangles,
+                  "under 0.8 times"))
+        for extra, compare, what in cases:
+            out = os.path.join(work, "coarsening")
+            code, _, stderr = run(sample, "-o", out, "--force", "--no-optimise", *extra)
+            tmtest.check(code == 0, "tissuemesh %s failed: %s" % (" ".join(extra), stderr))
+            n = triangles_of(out)
+            tmtest.check(compare(n), "%s: %d triangles, expected %s the default's %d" % (
+                " ".join(extra), n, what, default_triangles))
         experiment = os.path.join(work, "exp")
         os.mkdir(experiment)
         segmentation = os.path.join(experiment, "segmentation.inr.gz")

@@ -150,6 +150,10 @@ def parse_args(argv):
            help="largest distance between triangles and cell boundaries, in voxels of the "
            "smallest spacing: 0, or from 0.05 to 10,000; 0 picks cbrt(mean cell volume)/(3 pi), "
            "about 150 triangles per cell" + shown("facet_distance"))
+    option(g, "SurfaceEdgeLength", "surface_edge_length", type=number,
+           help="edge length the surface is coarsened to, in voxels of the smallest spacing: 0, "
+           "or up to 10,000; 0 picks 0.4 x cbrt(mean cell voxels), about 165 triangles per "
+           "cell" + shown("surface_edge_length"))
     option(g, "MinimumCellVoxels", "minimum_cell_voxels", type=whole,
            help="cells with fewer voxels are not meshed (and are listed)" +
            shown("minimum_cell_voxels"))
@@ -158,6 +162,10 @@ def parse_args(argv):
     g.add_argument("--no-protect-junctions", dest="protect_junctions", action="store_false",
                    help="do not make the image's junction lines (where three cells meet) chains "
                    "of mesh edges: a lighter mesh whose cell edges zigzag")
+    g.add_argument("--no-coarsen-surface", dest="coarsen_surface", action="store_false",
+                   help="keep the refinement's surface as it is, without coarsening it to "
+                   "--surface-edge-length: more triangles (1.6 times on a 977-cell meristem), "
+                   "small ones along the junction lines")
     g = parser.add_argument_group("optimisation (energy minimisation)")
     option(g, "Iterations", "iterations", type=whole,
            help="number of iterations, 0 to 100,000" + shown("iterations"))
@@ -333,6 +341,8 @@ def process_image(args, path, folder, start, log=None):
         params["use_parallel"] = 1
     if not args.protect_junctions:
         params["protect_junctions"] = 0
+    if not args.coarsen_surface:
+        params["coarsen_surface"] = 0
     result = pipeline.run(path, params, log=log or pipeline.print_progress,
                           optimise=not args.no_optimise)
 

@@ -25,7 +25,8 @@ from paraview import simple
 # test_xml_defaults checks against the C++ default). The label of the exterior is given to every
 # stage; the mesher's proxy holds its default.
 PARAMETERS = (("CellComplexMesher", "BackgroundLabel"), ("LabelGradientFilter", "Radius"),
-              ("CellComplexMesher", "FacetDistance"), ("CellComplexMesher", "MinimumCellVoxels"),
+              ("CellComplexMesher", "FacetDistance"), ("CellComplexMesher", "SurfaceEdgeLength"),
+              ("CellComplexMesher", "MinimumCellVoxels"),
               ("CellComplexMesher", "RandomSeed"), ("EnergyMeshOptimizer", "Iterations"),
               ("EnergyMeshOptimizer", "MaximumStep"), ("EnergyMeshOptimizer", "AdaptiveStep"),
               ("EnergyMeshOptimizer", "LengthUnit"), ("EnergyMeshOptimizer", "GradientWeight"),
@@ -418,12 +419,15 @@ def _run(path, params, log, optimise, messages):
     # The mesher runs before the gradient: its transient memory (about 340 MB on a 63 M-voxel
     # image) then comes before the field (4 bytes per voxel) exists, not on top of it.
     mesher = new_filter("CellComplexMesher", [(reader, 0)], FacetDistance=p["facet_distance"],
+                        SurfaceEdgeLength=p["surface_edge_length"],
                         BackgroundLabel=p["background_label"],
                         MinimumCellVoxels=p["minimum_cell_voxels"],
                         RandomSeed=p["random_seed"],
                         **({"UseParallel": p["use_parallel"]} if "use_parallel" in p else {}),
                         **({"ProtectJunctions": p["protect_junctions"]}
-                           if "protect_junctions" in p else {}))
+                           if "protect_junctions" in p else {}),
+                        **({"CoarsenSurface": p["coarsen_surface"]}
+                           if "coarsen_surface" in p else {}))
     _select_labels(mesher, labels_array)
     t = _update(mesher, "meshing", log)
     timings["mesh"] = t
