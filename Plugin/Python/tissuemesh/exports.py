@@ -2,10 +2,10 @@
 
 Two meshes leave a run: the tissue mesh (triangles, each between the two cells of its
 `CellLabels`, its normal pointing from the first to the second) and the labelled tetrahedra of
-the Delaunay refinement (`Label`). The tetrahedra fill the initial mesh, whose triangles are
-their faces; the optimiser moves the walls (moving the tetrahedra with them inverts some), so the
-volume exports hold the tetrahedra with the walls computed from them, a conformal complex, and
-the surface exports the optimised walls.
+the Delaunay refinement (`Label`). The tetrahedra fill the refinement's surface, whose triangles
+are their faces; the mesher then coarsens that surface and the optimiser moves its walls, so the
+volume exports hold the tetrahedra with the walls computed from them (a conformal complex, finer
+than the tissue mesh), and the surface exports the coarsened, optimised walls.
 
 Each *interface* (a pair of cells that share a wall, or a cell and the exterior) gets a number,
 1, 2, ... in the order of its sorted label pair; `interfaces.csv` lists them.
