@@ -140,6 +140,167 @@ int CellComplexMesher::RequestUpdateExtent(
   return 1;
 }
 
+namespace
+{
+// Port 0: the tissue mesh, with its labels, its points' cell counts and junctions, and the
+// field arrays that say what was meshed.
+void FillSurface(const tissuemesh::CellComplexMeshingResult& result, bool withJunctions,
+  vtkPolyData* surface)
+{
+  const auto& stats = result.Statistics;
+  surface->SetPoints(MakePoints(result.SurfacePoints));
+  vtkNew<vtkCellArray> polys;
+  polys->AllocateExact(static_cast<vtkIdType>(result.Triangles.size()),
+    static_cast<vtkIdType>(3 * result.Triangles.size()));
+  for (const auto& t : result.Triangles)
+  {
+    const vtkIdType ids[3] = { t[0], t[1], t[2] };
+    polys->InsertNextCell(3, ids);
+  }
+  surface->SetPolys(polys);
+  vtkNew<vtkTypeInt64Array> cellLabels;
+  cellLabels->SetName("CellLabels");
+  cellLabels->SetNumberOfComponents(2);
+  cellLabels->SetNumberOfTuples(static_cast<vtkIdType>(result.TriangleLabels.size()));
+  for (size_t t = 0; t < result.TriangleLabels.size(); ++t)
+  {
+    cellLabels->SetTypedComponent(static_cast<vtkIdType>(t), 0, result.TriangleLabels[t][0]);
+    cellLabels->SetTypedComponent(static_cast<vtkIdType>(t), 1, result.TriangleLabels[t][1]);
+  }
+  surface->GetCellData()->AddArray(cellLabels);
+  vtkNew<vtkUnsignedCharArray> cellCount;
+  cellCount->SetName("CellCount");
+  cellCount->SetNumberOfTuples(static_cast<vtkIdType>(result.PointCellCount.size()));
+  for (size_t v = 0; v < result.PointCellCount.size(); ++v)
+  {
+    cellCount->SetValue(static_cast<vtkIdType>(v), result.PointCellCount[v]);
+  }
+  surface->GetPointData()->AddArray(cellCount);
+  if (withJunctions && !result.PointJunction.empty())
+  {
+    vtkNew<vtkIntArray> junction;
+    junction->SetName("JunctionLine");
+    junction->SetNumberOfTuples(static_cast<vtkIdType>(result.PointJunction.size()));
+    for (size_t v = 0; v < result.PointJunction.size(); ++v)
+    {
+      junction->SetValue(static_cast<vtkIdType>(v), result.PointJunction[v]);
+    }
+    surface->GetPointData()->AddArray(junction);
+    vtkNew<vtkTypeInt64Array> junctionLabels;
+    junctionLabels->SetName("JunctionLabels");
+    junctionLabels->SetNumberOfComponents(3);
+    junctionLabels->SetNumberOfTuples(static_cast<vtkIdType>(result.JunctionLabels.size()));
+    for (size_t l = 0; l < result.JunctionLabels.size(); ++l)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        junctionLabels->SetTypedComponent(static_cast<vtkIdType>(l), k, result.JunctionLabels[l][k]);
+      }
+    }
+    surface->GetFieldData()->AddArray(junctionLabels);
+  }
+  surface->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
+  surface->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
+  // The refinement rounds after the first, and the triangles they added (counted before the
+  // coarsening): their extra seeds make small triangles around the re-seeded cells, which every
+  // criterion that counts triangles sees.
+  surface->GetFieldData()->AddArray(
+    Int64Array("RefinementRounds", { std::max<int64_t>(0, stats.NumberOfRounds - 1) }));
+  surface->GetFieldData()->AddArray(Int64Array("RefinementTriangles",
+    { std::max<int64_t>(0, stats.NumberOfMesh3Triangles - stats.NumberOfFirstRoundTriangles) }));
+}
+
+// Port 1: the labelled tetrahedra.
+void FillTetrahedra(const tissuemesh::CellComplexMeshingResult& result, vtkUnstructuredGrid* volume)
+{
+  volume->SetPoints(MakePoints(result.VolumePoints));
+  vtkNew<vtkCellArray> tets;
+  tets->AllocateExact(static_cast<vtkIdType>(result.Tetrahedra.size()),
+    static_cast<vtkIdType>(4 * result.Tetrahedra.size()));
+  for (const auto& t : result.Tetrahedra)
+  {
+    const vtkIdType ids[4] = { t[0], t[1], t[2], t[3] };
+    tets->InsertNextCell(4, ids);
+  }
+  volume->SetCells(VTK_TETRA, tets);
+  volume->GetCellData()->AddArray(Int64Array("Label", result.TetrahedronLabels));
+  volume->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
+  volume->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
+}
+} // namespace
+
+//------------------------------------------------------------------------------
+vtkDataArray* CellComplexMesher::FindLabels(vtkInformationVector** inputVector, vtkImageData* input)
+{
+  vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector);
+  vtkInformation* selection = this->GetInputArrayInformation(0);
+  const char* requested = selection && selection->Has(vtkDataObject::FIELD_NAME())
+    ? selection->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
+  if (scalars == nullptr)
+  {
+    // No array chosen, or one the image does not have (pvpython may preselect an array of the
+    // previously active source): the point scalars.
+    scalars = input->GetPointData()->GetScalars();
+    if (scalars != nullptr && requested != nullptr && *requested != '\0')
+    {
+      vtkWarningMacro(<< "The image has no point array named '" << requested
+                      << "': the labels are read from its point scalars '"
+                      << (scalars->GetName() ? scalars->GetName() : "") << "'.");
+    }
+  }
+  if (scalars == nullptr)
+  {
+    vtkErrorMacro(<< "The label image has no point scalars (choose the label array).");
+  }
+  return scalars;
+}
+
+//------------------------------------------------------------------------------
+tissuemesh::CellComplexMeshingParameters CellComplexMesher::MeshingParameters() const
+{
+  tissuemesh::CellComplexMeshingParameters parameters;
+  parameters.FacetDistance = this->FacetDistance;
+  parameters.FacetSize = this->FacetSize;
+  parameters.FacetAngle = this->FacetAngle;
+  parameters.CellRadiusEdgeRatio = this->CellRadiusEdgeRatio;
+  parameters.CellSize = this->CellSize;
+  parameters.BackgroundLabel = this->BackgroundLabel;
+  parameters.MinimumCellVoxels = this->MinimumCellVoxels;
+  parameters.RandomSeed = static_cast<uint32_t>(this->RandomSeed);
+  parameters.UseParallel = this->UseParallel;
+  parameters.MaximumNumberOfVertices = this->MaximumNumberOfVertices;
+  parameters.MaximumSeedingRounds = this->MaximumSeedingRounds;
+  parameters.ProtectJunctions = this->ProtectJunctions;
+  parameters.JunctionEdgeSize = this->JunctionEdgeSize;
+  parameters.JunctionBallRadius = this->JunctionBallRadius;
+  parameters.JunctionMergeDistance = this->JunctionMergeDistance;
+  parameters.CoarsenSurface = this->CoarsenSurface;
+  parameters.SurfaceEdgeLength = this->SurfaceEdgeLength;
+  parameters.CoarseningDistanceRatio = this->CoarseningDistanceRatio;
+  parameters.SpacedJunctionBalls = this->SpacedJunctionBalls;
+  return parameters;
+}
+
+//------------------------------------------------------------------------------
+void CellComplexMesher::KeepStatistics(const tissuemesh::CellComplexMeshingStatistics& stats)
+{
+  this->FacetDistanceUsed = stats.FacetDistanceVoxels;
+  this->NumberOfRounds = stats.NumberOfRounds;
+  this->NumberOfAddedSeeds = stats.NumberOfAddedSeeds;
+  this->NumberOfTriangulationVertices = stats.NumberOfVertices;
+  this->LabelSeconds = stats.TimeLabels;
+  this->SeedSeconds = stats.TimeSeeds;
+  this->RefineSeconds = stats.TimeRefine;
+  this->NumberOfJunctionLines = stats.NumberOfJunctionLines;
+  this->NumberOfUnprotectedLines = stats.NumberOfUnprotectedLines;
+  this->NumberOfProtectingVertices = stats.NumberOfProtectingVertices;
+  this->JunctionSeconds = stats.TimeJunctions + stats.TimeProtect;
+  this->ExtractSeconds = stats.TimeExtract;
+  this->CoarsenSeconds = stats.TimeCoarsen;
+}
+
+//------------------------------------------------------------------------------
 int CellComplexMesher::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
@@ -164,26 +325,9 @@ int CellComplexMesher::RequestData(
     vtkErrorMacro(<< "The label image is empty.");
     return 0;
   }
-  vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector);
-  vtkInformation* selection = this->GetInputArrayInformation(0);
-  const char* requested = selection && selection->Has(vtkDataObject::FIELD_NAME())
-    ? selection->Get(vtkDataObject::FIELD_NAME())
-    : nullptr;
+  vtkDataArray* scalars = this->FindLabels(inputVector, input);
   if (scalars == nullptr)
   {
-    // No array chosen, or one the image does not have (pvpython may preselect an array of the
-    // previously active source): the point scalars.
-    scalars = input->GetPointData()->GetScalars();
-    if (scalars != nullptr && requested != nullptr && *requested != '\0')
-    {
-      vtkWarningMacro(<< "The image has no point array named '" << requested
-                      << "': the labels are read from its point scalars '"
-                      << (scalars->GetName() ? scalars->GetName() : "") << "'.");
-    }
-  }
-  if (scalars == nullptr)
-  {
-    vtkErrorMacro(<< "The label image has no point scalars (choose the label array).");
     return 0;
   }
   tissuemesh::LabelType type;
@@ -228,26 +372,7 @@ int CellComplexMesher::RequestData(
     vtkWarningMacro(<< "The image direction matrix is ignored (the mesh is axis-aligned).");
   }
 
-  tissuemesh::CellComplexMeshingParameters parameters;
-  parameters.FacetDistance = this->FacetDistance;
-  parameters.FacetSize = this->FacetSize;
-  parameters.FacetAngle = this->FacetAngle;
-  parameters.CellRadiusEdgeRatio = this->CellRadiusEdgeRatio;
-  parameters.CellSize = this->CellSize;
-  parameters.BackgroundLabel = this->BackgroundLabel;
-  parameters.MinimumCellVoxels = this->MinimumCellVoxels;
-  parameters.RandomSeed = static_cast<uint32_t>(this->RandomSeed);
-  parameters.UseParallel = this->UseParallel;
-  parameters.MaximumNumberOfVertices = this->MaximumNumberOfVertices;
-  parameters.MaximumSeedingRounds = this->MaximumSeedingRounds;
-  parameters.ProtectJunctions = this->ProtectJunctions;
-  parameters.JunctionEdgeSize = this->JunctionEdgeSize;
-  parameters.JunctionBallRadius = this->JunctionBallRadius;
-  parameters.JunctionMergeDistance = this->JunctionMergeDistance;
-  parameters.CoarsenSurface = this->CoarsenSurface;
-  parameters.SurfaceEdgeLength = this->SurfaceEdgeLength;
-  parameters.CoarseningDistanceRatio = this->CoarseningDistanceRatio;
-  parameters.SpacedJunctionBalls = this->SpacedJunctionBalls;
+  const tissuemesh::CellComplexMeshingParameters parameters = this->MeshingParameters();
 
   tissuemesh::CellComplexMeshingCallbacks callbacks;
   callbacks.Progress = [this](double progress, const char* text) {
@@ -273,101 +398,14 @@ int CellComplexMesher::RequestData(
     vtkErrorMacro(<< "CellComplexMesher: " << error);
     return 0;
   }
-  const auto& stats = result.Statistics;
-  this->FacetDistanceUsed = stats.FacetDistanceVoxels;
-  this->NumberOfRounds = stats.NumberOfRounds;
-  this->NumberOfAddedSeeds = stats.NumberOfAddedSeeds;
-  this->NumberOfTriangulationVertices = stats.NumberOfVertices;
-  this->LabelSeconds = stats.TimeLabels;
-  this->SeedSeconds = stats.TimeSeeds;
-  this->RefineSeconds = stats.TimeRefine;
-  this->NumberOfJunctionLines = stats.NumberOfJunctionLines;
-  this->NumberOfUnprotectedLines = stats.NumberOfUnprotectedLines;
-  this->NumberOfProtectingVertices = stats.NumberOfProtectingVertices;
-  this->JunctionSeconds = stats.TimeJunctions + stats.TimeProtect;
-  this->ExtractSeconds = stats.TimeExtract;
-  this->CoarsenSeconds = stats.TimeCoarsen;
+  this->KeepStatistics(result.Statistics);
   for (const std::string& warning : result.Warnings)
   {
     vtkWarningMacro(<< warning);
   }
 
-  // Port 0: the tissue mesh.
-  surface->SetPoints(MakePoints(result.SurfacePoints));
-  vtkNew<vtkCellArray> polys;
-  polys->AllocateExact(static_cast<vtkIdType>(result.Triangles.size()),
-    static_cast<vtkIdType>(3 * result.Triangles.size()));
-  for (const auto& t : result.Triangles)
-  {
-    const vtkIdType ids[3] = { t[0], t[1], t[2] };
-    polys->InsertNextCell(3, ids);
-  }
-  surface->SetPolys(polys);
-  vtkNew<vtkTypeInt64Array> cellLabels;
-  cellLabels->SetName("CellLabels");
-  cellLabels->SetNumberOfComponents(2);
-  cellLabels->SetNumberOfTuples(static_cast<vtkIdType>(result.TriangleLabels.size()));
-  for (size_t t = 0; t < result.TriangleLabels.size(); ++t)
-  {
-    cellLabels->SetTypedComponent(static_cast<vtkIdType>(t), 0, result.TriangleLabels[t][0]);
-    cellLabels->SetTypedComponent(static_cast<vtkIdType>(t), 1, result.TriangleLabels[t][1]);
-  }
-  surface->GetCellData()->AddArray(cellLabels);
-  vtkNew<vtkUnsignedCharArray> cellCount;
-  cellCount->SetName("CellCount");
-  cellCount->SetNumberOfTuples(static_cast<vtkIdType>(result.PointCellCount.size()));
-  for (size_t v = 0; v < result.PointCellCount.size(); ++v)
-  {
-    cellCount->SetValue(static_cast<vtkIdType>(v), result.PointCellCount[v]);
-  }
-  surface->GetPointData()->AddArray(cellCount);
-  if (this->ProtectJunctions && !result.PointJunction.empty())
-  {
-    vtkNew<vtkIntArray> junction;
-    junction->SetName("JunctionLine");
-    junction->SetNumberOfTuples(static_cast<vtkIdType>(result.PointJunction.size()));
-    for (size_t v = 0; v < result.PointJunction.size(); ++v)
-    {
-      junction->SetValue(static_cast<vtkIdType>(v), result.PointJunction[v]);
-    }
-    surface->GetPointData()->AddArray(junction);
-    vtkNew<vtkTypeInt64Array> junctionLabels;
-    junctionLabels->SetName("JunctionLabels");
-    junctionLabels->SetNumberOfComponents(3);
-    junctionLabels->SetNumberOfTuples(static_cast<vtkIdType>(result.JunctionLabels.size()));
-    for (size_t l = 0; l < result.JunctionLabels.size(); ++l)
-    {
-      for (int k = 0; k < 3; ++k)
-      {
-        junctionLabels->SetTypedComponent(static_cast<vtkIdType>(l), k, result.JunctionLabels[l][k]);
-      }
-    }
-    surface->GetFieldData()->AddArray(junctionLabels);
-  }
-  surface->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
-  surface->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
-  // The refinement rounds after the first, and the triangles they added (counted before the
-  // coarsening): their extra seeds make small triangles around the re-seeded cells, which every
-  // criterion that counts triangles sees.
-  surface->GetFieldData()->AddArray(
-    Int64Array("RefinementRounds", { std::max<int64_t>(0, stats.NumberOfRounds - 1) }));
-  surface->GetFieldData()->AddArray(Int64Array("RefinementTriangles",
-    { std::max<int64_t>(0, stats.NumberOfMesh3Triangles - stats.NumberOfFirstRoundTriangles) }));
-
-  // Port 1: the labelled tetrahedra.
-  volume->SetPoints(MakePoints(result.VolumePoints));
-  vtkNew<vtkCellArray> tets;
-  tets->AllocateExact(static_cast<vtkIdType>(result.Tetrahedra.size()),
-    static_cast<vtkIdType>(4 * result.Tetrahedra.size()));
-  for (const auto& t : result.Tetrahedra)
-  {
-    const vtkIdType ids[4] = { t[0], t[1], t[2], t[3] };
-    tets->InsertNextCell(4, ids);
-  }
-  volume->SetCells(VTK_TETRA, tets);
-  volume->GetCellData()->AddArray(Int64Array("Label", result.TetrahedronLabels));
-  volume->GetFieldData()->AddArray(Int64Array("Labels", result.Labels));
-  volume->GetFieldData()->AddArray(Int64Array("MissingLabels", result.MissingLabels));
+  FillSurface(result, this->ProtectJunctions, surface);
+  FillTetrahedra(result, volume);
   return 1;
 }
 

@@ -29,7 +29,14 @@
 #include "TissueMeshFiltersModule.h"
 #include "vtkPolyDataAlgorithm.h"
 
+class vtkDataArray;
+class vtkImageData;
 class vtkUnstructuredGrid;
+namespace tissuemesh
+{
+struct CellComplexMeshingParameters;
+struct CellComplexMeshingStatistics;
+}
 
 class TISSUEMESHFILTERS_EXPORT CellComplexMesher : public vtkPolyDataAlgorithm
 {
@@ -224,6 +231,13 @@ protected:
   int FillOutputPortInformation(int port, vtkInformation* info) override;
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  /// The label array to mesh (the selected one, else the point scalars); nullptr after an error.
+  vtkDataArray* FindLabels(vtkInformationVector** inputVector, vtkImageData* input);
+  /// The VTK-free mesher's parameters from the properties.
+  tissuemesh::CellComplexMeshingParameters MeshingParameters() const;
+  /// Keeps what the last run did, for the Get*() accessors.
+  void KeepStatistics(const tissuemesh::CellComplexMeshingStatistics& stats);
 
   double FacetDistance = 0.0;
   double FacetSize = 9.0;
