@@ -1,5 +1,6 @@
 # Renders LabelGradientFilter's port 2 (the image's junction lines in black, box creases in red,
-# corner nodes in blue) of the real crop, for the picture in Filters/Core/README.md:
+# corner nodes in blue) of the real crop over the label image's top slice (one colour per
+# cell), for the picture in Filters/Core/README.md and README.md:
 #   TISSUEMESH_PLUGIN=.../TissueMesh.so TISSUEMESH_SCREENSHOT=out.png \
 #   xvfb-run -a pvbatch Testing/GUI/show-junction-lines.py ../shared/data/sam-crop-114cells.mha
 import os
@@ -15,6 +16,18 @@ view.OrientationAxesVisibility = 0
 view.UseColorPaletteForBackground = 0
 view.Background = [1, 1, 1]
 bounds = image.GetDataInformation().GetBounds()
+# The label image's top slice, where the image box cuts the cells, under the lines, labels coloured apart (a hash of the label).
+hashed = Calculator(Input=image, ResultArrayName="Cell",
+                    Function="mod(%s * 2654435761, 997)" % image.PointData.keys()[0])
+slice_shown = Show(hashed, view)
+slice_shown.SetRepresentationType("Slice")
+slice_shown.SliceMode = "XY Plane"
+slice_shown.Slice = image.GetDataInformation().GetExtent()[5]
+ColorBy(slice_shown, ("POINTS", "Cell"))
+cells = GetColorTransferFunction("Cell")
+cells.ApplyPreset("Rainbow Uniform", True)
+slice_shown.SetScalarBarVisibility(view, False)
+slice_shown.Opacity = 0.55
 lines = Show(OutputPort(gradient, 2), view)
 lines.SetRepresentationType("Wireframe")
 lines.LineWidth = 2.0
