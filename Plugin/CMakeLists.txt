@@ -8,18 +8,14 @@ paraview_add_plugin(TissueMesh
   MODULES TissueMesh::Filters
   SERVER_MANAGER_XML ${tissuemesh_xml})
 
-# The installed paraview and pvpython load every plugin found in <their folder>/plugins/<Name>/
-# at start-up, and the GUI lists the macros of <their folder>/Macros. Linking the installed
-# plugin folder and macro there makes the filters and the one-action pipeline available without
-# PV_PLUGIN_PATH, LoadPlugin or importing the macro.
-find_program(TISSUEMESH_PVPYTHON NAMES pvpython HINTS "${ParaView_PREFIX_PATH}/bin")
-if (TISSUEMESH_PVPYTHON)
-  get_filename_component(default_paraview_bin "${TISSUEMESH_PVPYTHON}" DIRECTORY)
-else ()
-  set(default_paraview_bin "${ParaView_PREFIX_PATH}/bin")
-endif ()
-set(TISSUEMESH_PARAVIEW_BIN_DIR "${default_paraview_bin}" CACHE PATH
-  "Folder of the installed paraview and pvpython, whose plugins/ and Macros/ folders they read at start-up (empty: link nothing)")
+# The installed plugin is loaded the way ParaView documents: PV_PLUGIN_PATH=<prefix>/lib/
+# paraview-X.Y/plugins/TissueMesh, or PV_PLUGIN_CONFIG_FILE=<prefix>/lib/paraview-X.Y/plugins/
+# tissuemesh.plugins.xml (which autoloads it). The install writes nothing into ParaView's own
+# folders unless asked: TISSUEMESH_PARAVIEW_BIN_DIR names the folder of the installed paraview
+# and pvpython, which load every plugin of <that folder>/plugins/<Name>/ at start-up and list the
+# macros of <that folder>/Macros; the install then links the plugin folder and the macros there.
+set(TISSUEMESH_PARAVIEW_BIN_DIR "" CACHE PATH
+  "Folder of the installed paraview and pvpython into whose plugins/ and Macros/ folders the install links the plugin and the macros (empty, the default: link nothing; use PV_PLUGIN_PATH)")
 if (TISSUEMESH_PARAVIEW_BIN_DIR)
   # Only an install into the configured prefix is linked: a staged (DESTDIR) or relocated
   # install must not touch the system's ParaView.
@@ -38,7 +34,11 @@ if (TISSUEMESH_PARAVIEW_BIN_DIR)
         set(link \"${TISSUEMESH_PARAVIEW_BIN_DIR}/\${link}\")
         get_filename_component(folder \"\${link}\" DIRECTORY)
         file(MAKE_DIRECTORY \"\${folder}\")
-        file(REMOVE \"\${link}\")
+        if (IS_SYMLINK \"\${link}\")
+          file(REMOVE \"\${link}\")
+        elseif (EXISTS \"\${link}\")
+          message(FATAL_ERROR \"\${link} exists and is not a link: it is left as it is, and nothing is linked\")
+        endif ()
         message(STATUS \"Linking: \${link} -> ${CMAKE_INSTALL_PREFIX}/\${target}\")
         file(CREATE_LINK \"${CMAKE_INSTALL_PREFIX}/\${target}\" \"\${link}\" SYMBOLIC)
       endforeach ()
