@@ -145,6 +145,123 @@ vtkSmartPointer<vtkTypeInt64Array> Counts(const char* name, const std::vector<in
   }
   return a;
 }
+// Renumbers the vertices along a Morton curve and sorts the triangles by their first new vertex,
+// for cache locality in the optimiser's loops (the output keeps the input's numbering).
+void RenumberForLocality(const std::vector<double>& physical, vtkIdType nPoints,
+  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int64_t, 2>>& labels,
+  std::vector<int64_t>& newToOld, std::vector<int64_t>& oldToNew)
+{
+  newToOld = tissuemesh::MortonOrder(physical.data(), nPoints);
+  oldToNew.assign(static_cast<size_t>(nPoints), 0);
+  const vtkIdType nTriangles = static_cast<vtkIdType>(triangles.size());
+  for (vtkIdType i = 0; i < nPoints; ++i)
+  {
+    oldToNew[newToOld[i]] = i;
+  }
+  {
+    // A counting sort by the smallest new vertex of each triangle; equal keys keep the input
+    // order.
+    std::vector<int64_t> start(static_cast<size_t>(nPoints) + 1, 0);
+    std::vector<int64_t> first(nTriangles);
+    for (vtkIdType t = 0; t < nTriangles; ++t)
+    {
+      for (auto& v : triangles[t])
+      {
+        v = oldToNew[v];
+      }
+      first[t] = std::min({ triangles[t][0], triangles[t][1], triangles[t][2] });
+      ++start[first[t] + 1];
+    }
+    for (vtkIdType i = 0; i < nPoints; ++i)
+    {
+      start[i + 1] += start[i];
+    }
+    std::vector<std::array<int64_t, 3>> sortedTriangles(nTriangles);
+    std::vector<std::array<int64_t, 2>> sortedLabels(nTriangles);
+    for (vtkIdType t = 0; t < nTriangles; ++t)
+    {
+      const int64_t to = start[first[t]]++;
+      sortedTriangles[to] = triangles[t];
+      sortedLabels[to] = labels[t];
+    }
+    triangles.swap(sortedTriangles);
+    labels.swap(sortedLabels);
+  }
+}
+
+// The optimiser's energies, one value per iteration, as field arrays.
+void AddEnergyHistory(const std::vector<tissuemesh::EnergyValues>& history, vtkFieldData* fd)
+{
+  std::vector<double> eg, ep, el, eq, es, et;
+  for (const auto& e : history)
+  {
+    eg.push_back(e.Gradient);
+    ep.push_back(e.Planarity);
+    el.push_back(e.Line);
+    eq.push_back(e.Quality);
+    es.push_back(e.Size);
+    et.push_back(e.Total);
+  }
+  fd->AddArray(Series("EnergyGradient", eg));
+  fd->AddArray(Series("EnergyPlanarity", ep));
+  fd->AddArray(Series("EnergyLine", el));
+  fd->AddArray(Series("EnergyQuality", eq));
+  fd->AddArray(Series("EnergySize", es));
+  fd->AddArray(Series("EnergyTotal", et));
+}
+// The protected points (JunctionLine not -1) the optimiser must keep on their junction, in the
+// new numbering: line points and corners, leaving out matched corners (they travel) and unused
+// points.
+void JunctionPoints(vtkDataArray* junction, const std::vector<int64_t>& oldToNew,
+  const tissuemesh::TissueTopology& topology, const std::vector<tissuemesh::CornerMatch>& matches,
+  std::vector<int32_t>& lineVertices, std::vector<int32_t>& heldCorners)
+{
+  const vtkIdType nPoints = static_cast<vtkIdType>(oldToNew.size());
+  std::vector<char> matched(static_cast<size_t>(nPoints), 0);
+  for (const tissuemesh::CornerMatch& m : matches)
+  {
+    matched[static_cast<size_t>(m.Vertex)] = 1;
+  }
+  for (vtkIdType old = 0; old < nPoints; ++old)
+  {
+    const int64_t v = oldToNew[old];
+    const double line = junction->GetComponent(old, 0);
+    if (line != -1.0 && !matched[static_cast<size_t>(v)] &&
+      topology.VertexTriangles.Size(static_cast<int32_t>(v)) > 0)
+    {
+      (line >= 0.0 ? lineVertices : heldCorners).push_back(static_cast<int32_t>(v));
+    }
+  }
+}
+
+// The optimised points in the input's numbering and physical units, and their Displacement.
+void SetMovedPoints(const std::vector<double>& physical, const std::vector<double>& points,
+  const std::vector<double>& result, const std::vector<int64_t>& oldToNew, double unit,
+  vtkPolyData* output)
+{
+  const vtkIdType nPoints = static_cast<vtkIdType>(oldToNew.size());
+  vtkSmartPointer<vtkDoubleArray> pointArray = NewVectorArray(nPoints);
+  vtkNew<vtkPoints> outPoints;
+  outPoints->SetData(pointArray);
+  vtkSmartPointer<vtkDoubleArray> displacement = NewVectorArray(nPoints);
+  displacement->SetName("Displacement");
+  double* outP = pointArray->GetPointer(0);
+  double* outD = displacement->GetPointer(0);
+  for (vtkIdType i = 0; i < nPoints; ++i)
+  {
+    const int64_t j = oldToNew[i];
+    for (int k = 0; k < 3; ++k)
+    {
+      // From the move in the optimiser's unit: an unmoved vertex keeps its exact input position.
+      const double d = (result[3 * j + k] - points[3 * j + k]) * unit;
+      outP[3 * i + k] = physical[3 * i + k] + d;
+      outD[3 * i + k] = d;
+    }
+  }
+  output->SetPoints(outPoints);
+  output->GetPointData()->AddArray(displacement);
+}
+
 } // namespace
 
 EnergyMeshOptimizer::EnergyMeshOptimizer()
@@ -231,6 +348,321 @@ bool EnergyMeshOptimizer::CheckSettings()
   return true;
 }
 
+//------------------------------------------------------------------------------
+// The mesh: triangles with two integer labels each, finite points.
+bool EnergyMeshOptimizer::ReadMesh(vtkPolyData* input, std::vector<std::array<int64_t, 3>>& triangles,
+  std::vector<std::array<int64_t, 2>>& labels, std::vector<double>& physical)
+{
+  const vtkIdType nPoints = input->GetNumberOfPoints();
+  if (input->GetNumberOfVerts() > 0 || input->GetNumberOfLines() > 0 ||
+    input->GetNumberOfStrips() > 0)
+  {
+    vtkErrorMacro(<< "the mesh must hold triangles only; it has " << input->GetNumberOfVerts()
+                  << " vertex, " << input->GetNumberOfLines() << " line and "
+                  << input->GetNumberOfStrips() << " strip cells");
+    return false;
+  }
+  vtkCellArray* polys = input->GetPolys();
+  const vtkIdType nTriangles = polys ? polys->GetNumberOfCells() : 0;
+  vtkDataArray* cellLabels = input->GetCellData()->GetArray("CellLabels");
+  if (cellLabels == nullptr)
+  {
+    vtkErrorMacro(<< "the mesh has no cell array 'CellLabels' (the two cell labels of each "
+                     "triangle, as CellComplexMesher writes them)");
+    return false;
+  }
+  if (cellLabels->GetNumberOfComponents() != 2 || !tissuemesh::IsIntegerScalarType(cellLabels->GetDataType()) ||
+    cellLabels->GetNumberOfTuples() != nTriangles)
+  {
+    vtkErrorMacro(<< "'CellLabels' must be an integer array with 2 components and one tuple per "
+                     "triangle (it has "
+                  << cellLabels->GetNumberOfComponents() << " components of type "
+                  << cellLabels->GetDataTypeAsString() << " and " << cellLabels->GetNumberOfTuples()
+                  << " tuples for " << nTriangles << " triangles)");
+    return false;
+  }
+  triangles.assign(static_cast<size_t>(nTriangles), {});
+  labels.assign(static_cast<size_t>(nTriangles), {});
+  {
+    // The cell array's own offsets and connectivity, and the labels and points in their own
+    // types (vtkArrayDispatch): no virtual call per value.
+    ReadTriangles read;
+    if (polys != nullptr)
+    {
+      polys->Visit(read, nPoints, triangles);
+    }
+    if (read.Cell >= 0)
+    {
+      if (read.Size != 3)
+      {
+        vtkErrorMacro(<< "the mesh must hold triangles only; polygon " << read.Cell << " has "
+                      << read.Size << " points");
+      }
+      else
+      {
+        vtkErrorMacro(<< "triangle " << read.Cell << " uses point id " << read.Id
+                      << ", outside [0, " << nPoints << ")");
+      }
+      return false;
+    }
+    ReadLabels<2, std::vector<std::array<int64_t, 2>>> readLabels{ this->BackgroundLabel, &labels };
+    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
+          cellLabels, readLabels))
+    {
+      readLabels(cellLabels);
+    }
+  }
+  physical.assign(3 * static_cast<size_t>(nPoints), 0.0);
+  if (nPoints > 0)
+  {
+    ReadPoints<std::vector<double>> readPoints{ &physical };
+    vtkDataArray* pointData = input->GetPoints()->GetData();
+    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
+          pointData, readPoints))
+    {
+      readPoints(pointData);
+    }
+  }
+  for (size_t i = 0; i < physical.size(); ++i)
+  {
+    if (!std::isfinite(physical[i]))
+    {
+      vtkErrorMacro(<< "point " << i / 3 << " has a non-finite coordinate");
+      return false;
+    }
+  }
+  return true;
+}
+
+//------------------------------------------------------------------------------
+// The Gradient input as a field to sample (`converted` holds it when it is not float), and its
+// smallest spacing.
+bool EnergyMeshOptimizer::ReadGradient(vtkImageData* gradientImage, double unit,
+  tissuemesh::LabelGradientField& field, std::vector<float>& converted, double& voxel)
+{
+  double spacing[3], origin[3];
+  int dims[3];
+  gradientImage->GetSpacing(spacing);
+  gradientImage->GetOrigin(origin);
+  gradientImage->GetDimensions(dims);
+  vtkDataArray* values = gradientImage->GetPointData()->GetArray("LabelGradient");
+  if (values == nullptr || values->GetNumberOfComponents() != 1)
+  {
+    vtkErrorMacro(<< "the Gradient input has no one-component point array 'LabelGradient' "
+                     "(LabelGradientFilter port 0)");
+    return false;
+  }
+  const vtkIdType nv = static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2];
+  if (values->GetNumberOfTuples() != nv || nv <= 0)
+  {
+    vtkErrorMacro(<< "'LabelGradient' has " << values->GetNumberOfTuples()
+                  << " values for an image of " << nv << " points");
+    return false;
+  }
+  spacing[0] = std::fabs(spacing[0]);
+  spacing[1] = std::fabs(spacing[1]);
+  spacing[2] = std::fabs(spacing[2]);
+  voxel = std::min({ spacing[0], spacing[1], spacing[2] });
+  if (!(voxel > 0.0) || !std::isfinite(voxel))
+  {
+    vtkErrorMacro(<< "the Gradient image has a non-positive spacing");
+    return false;
+  }
+  const float* data = nullptr;
+  if (auto* f = vtkFloatArray::SafeDownCast(values))
+  {
+    data = f->GetPointer(0);
+  }
+  else
+  {
+    converted.resize(nv);
+    for (vtkIdType i = 0; i < nv; ++i)
+    {
+      converted[i] = static_cast<float>(values->GetComponent(i, 0));
+    }
+    data = converted.data();
+  }
+  if (!field.Set(data, dims, origin, spacing, unit))
+  {
+    vtkErrorMacro(<< "the Gradient image cannot be sampled (empty or bad spacing)");
+    return false;
+  }
+  return true;
+}
+
+//------------------------------------------------------------------------------
+// The image corners (Corners input) matched to mesh corners; `points` in the optimiser's unit.
+bool EnergyMeshOptimizer::MatchImageCorners(vtkPolyData* corners,
+  const tissuemesh::TissueTopology& topology, const std::vector<double>& points, double unit,
+  std::vector<tissuemesh::CornerMatch>& matches)
+{
+  vtkDataArray* cl = corners->GetPointData()->GetArray("CornerLabels");
+  if (cl == nullptr || cl->GetNumberOfComponents() != 4 || !tissuemesh::IsIntegerScalarType(cl->GetDataType()))
+  {
+    vtkErrorMacro(<< "the Corners input has no integer point array 'CornerLabels' with 4 "
+                     "components (LabelGradientFilter port 1)");
+    return false;
+  }
+  // In their own types (vtkArrayDispatch), as the mesh's labels and points; label 0 read as the
+  // background, as MatchCorners reads it too.
+  const vtkIdType nc = corners->GetNumberOfPoints();
+  std::vector<std::array<int64_t, 4>> cornerLabels(nc);
+  std::vector<double> cornerPositions(3 * nc);
+  ReadLabels<4, decltype(cornerLabels)> readLabels{ this->BackgroundLabel, &cornerLabels };
+  if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
+        cl, readLabels))
+  {
+    readLabels(cl);
+  }
+  ReadPoints<std::vector<double>> readPositions{ &cornerPositions };
+  vtkDataArray* positions = corners->GetPoints()->GetData();
+  if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
+        positions, readPositions))
+  {
+    readPositions(positions);
+  }
+  for (double& x : cornerPositions)
+  {
+    x /= unit;
+  }
+  matches = tissuemesh::MatchCorners(
+    topology, points.data(), cornerLabels, cornerPositions, this->BackgroundLabel);
+  return true;
+}
+
+//------------------------------------------------------------------------------
+// False, with an error, when no vertex of the mesh lies in the Gradient image (`points` in the
+// optimiser's unit, as the field is); a warning when some lie more than a voxel outside.
+bool EnergyMeshOptimizer::CheckFieldCovers(const tissuemesh::LabelGradientField& field,
+  const tissuemesh::TissueTopology& topology, const std::vector<double>& points)
+{
+  const vtkIdType nPoints = static_cast<vtkIdType>(points.size() / 3);
+  vtkIdType used = 0, outside = 0;
+  for (vtkIdType i = 0; i < nPoints; ++i)
+  {
+    if (topology.VertexTriangles.Size(static_cast<int32_t>(i)) == 0)
+    {
+      continue;
+    }
+    ++used;
+    // The mesher puts the walls of cells cut by the image border up to about half a voxel
+    // outside the last voxel centres: only vertices more than one voxel out are reported.
+    if (!field.Contains(tissuemesh::Vec3::From(points.data() + 3 * i), 1.0))
+    {
+      ++outside;
+    }
+  }
+  if (used > 0 && outside == used)
+  {
+    vtkErrorMacro(<< "the Gradient image does not cover the mesh at all (check its origin and "
+                     "spacing against the mesh's coordinates)");
+    return false;
+  }
+  if (outside > 0)
+  {
+    vtkWarningMacro(<< outside << " of " << used
+                    << " mesh vertices lie more than one voxel outside the Gradient image; they "
+                       "are sampled on the image border and feel no image force across it");
+  }
+  return true;
+}
+
+//------------------------------------------------------------------------------
+tissuemesh::OptimizerSettings EnergyMeshOptimizer::Settings(double voxel, double unit) const
+{
+  tissuemesh::OptimizerSettings settings;
+  settings.GradientWeight = this->GradientWeight;
+  settings.PlanarityWeight = this->PlanarityWeight;
+  settings.LineWeight = this->LineWeight;
+  settings.QualityWeight = this->QualityWeight;
+  settings.SizeWeight = this->SizeWeight;
+  settings.MaximumStep = this->MaximumStep * voxel / unit; // MaximumStep is in voxels
+  settings.Iterations = this->Iterations;
+  settings.VolumeConstraint = this->VolumeConstraint;
+  settings.AdaptiveStep = this->AdaptiveStep;
+  settings.PreventFoldOvers = this->PreventFoldOvers;
+  settings.KeepImageBorder = this->KeepImageBorder;
+  return settings;
+}
+
+//------------------------------------------------------------------------------
+// The cells' image volumes (Gradient field arrays) by compact cell index, in the optimiser's unit
+// cubed; empty, with a warning, when the Gradient input has none.
+std::vector<double> EnergyMeshOptimizer::ImageVolumes(vtkImageData* gradientImage,
+  const tissuemesh::TissueTopology& topology, double unit)
+{
+  std::vector<double> targets;
+  vtkDataArray* ids = gradientImage->GetFieldData()->GetArray("CellVolumeLabels");
+  vtkDataArray* volumes = gradientImage->GetFieldData()->GetArray("CellVolumes");
+  if (ids == nullptr || volumes == nullptr || ids->GetNumberOfTuples() != volumes->GetNumberOfTuples() ||
+    ids->GetNumberOfComponents() != 1 || volumes->GetNumberOfComponents() != 1)
+  {
+    vtkWarningMacro(<< "the Gradient input has no field arrays 'CellVolumeLabels' and "
+                       "'CellVolumes' of one value per cell (LabelGradientFilter writes them): "
+                       "the cell volumes are left free");
+  }
+  else
+  {
+    targets.assign(topology.Labels.size(), 0.0);
+    const double unit3 = unit * unit * unit;
+    for (vtkIdType i = 0; i < ids->GetNumberOfTuples(); ++i)
+    {
+      const int32_t cell = topology.CellIndex(static_cast<int64_t>(ids->GetComponent(i, 0)));
+      if (cell >= 0)
+      {
+        targets[cell] = volumes->GetComponent(i, 0) / unit3;
+      }
+    }
+  }
+  return targets;
+}
+
+//------------------------------------------------------------------------------
+// What the run did, as field arrays of the output, and the warnings it calls for.
+void EnergyMeshOptimizer::AddRunRecord(const tissuemesh::MeshOptimizer& optimizer,
+  const std::vector<tissuemesh::EnergyValues>& history, const std::vector<int64_t>& rejected,
+  double unit, double voxel, vtkPolyData* output)
+{
+  const int64_t volumeTargets = optimizer.NumberOfConstrainedCells();
+  vtkFieldData* fd = output->GetFieldData();
+  AddEnergyHistory(history, fd);
+  fd->AddArray(Counts("RejectedMoves", rejected));
+  const tissuemesh::TriangleDefects defects = optimizer.CountDefects();
+  fd->AddArray(Counts("InvertedTriangles", { defects.Inverted }));
+  fd->AddArray(Counts("DegenerateTriangles", { defects.Degenerate }));
+  fd->AddArray(Counts("MatchedCorners", { optimizer.NumberOfMatchedCorners() }));
+  fd->AddArray(Series("OptimizerLengthUnit", { unit }));
+  fd->AddArray(Series("OptimizerVoxelSize", { voxel }));
+  std::vector<double> volumeError;
+  for (const auto& e : history)
+  {
+    volumeError.push_back(e.VolumeError);
+  }
+  fd->AddArray(Series("VolumeError", volumeError));
+  fd->AddArray(Counts("VolumeTargets", { volumeTargets }));
+  // A mesh of the same segmentation starts within a few per cent of its image volumes (1.5-9 %
+  // on the data measured); far more means the Gradient input comes from another image.
+  if (volumeTargets > 0 && !history.empty() && history.front().VolumeError > 0.25)
+  {
+    vtkWarningMacro(<< "the mesh's cells differ from the Gradient input's CellVolumes by "
+                    << static_cast<int>(std::lround(100.0 * history.front().VolumeError))
+                    << " % on average before optimisation: was the Gradient computed from the "
+                       "label image the mesh was made from? The volumes were pulled to it all "
+                       "the same (VolumeConstraint 0 leaves them free)");
+  }
+  if (optimizer.NumberOfFailedVolumeCorrections() > 0)
+  {
+    vtkWarningMacro(<< "the volume correction could not be computed in "
+                    << optimizer.NumberOfFailedVolumeCorrections() << " of " << rejected.size()
+                    << " iterations (singular system); those steps left the volumes free");
+  }
+  if (defects.Inverted > 0 || defects.Degenerate > 0)
+  {
+    vtkWarningMacro(<< "the optimised mesh has " << defects.Inverted << " inverted and "
+                    << defects.Degenerate << " degenerate triangles");
+  }
+}
+
 int EnergyMeshOptimizer::Execute(
   vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
@@ -255,120 +687,16 @@ int EnergyMeshOptimizer::Execute(
 
   // --- The mesh: triangles with two integer labels each, finite points.
   const vtkIdType nPoints = input->GetNumberOfPoints();
-  if (input->GetNumberOfVerts() > 0 || input->GetNumberOfLines() > 0 ||
-    input->GetNumberOfStrips() > 0)
+  std::vector<std::array<int64_t, 3>> triangles;
+  std::vector<std::array<int64_t, 2>> labels;
+  std::vector<double> physical;
+  if (!this->ReadMesh(input, triangles, labels, physical))
   {
-    vtkErrorMacro(<< "the mesh must hold triangles only; it has " << input->GetNumberOfVerts()
-                  << " vertex, " << input->GetNumberOfLines() << " line and "
-                  << input->GetNumberOfStrips() << " strip cells");
     return 0;
   }
-  vtkCellArray* polys = input->GetPolys();
-  const vtkIdType nTriangles = polys ? polys->GetNumberOfCells() : 0;
-  vtkDataArray* cellLabels = input->GetCellData()->GetArray("CellLabels");
-  if (cellLabels == nullptr)
-  {
-    vtkErrorMacro(<< "the mesh has no cell array 'CellLabels' (the two cell labels of each "
-                     "triangle, as CellComplexMesher writes them)");
-    return 0;
-  }
-  if (cellLabels->GetNumberOfComponents() != 2 || !tissuemesh::IsIntegerScalarType(cellLabels->GetDataType()) ||
-    cellLabels->GetNumberOfTuples() != nTriangles)
-  {
-    vtkErrorMacro(<< "'CellLabels' must be an integer array with 2 components and one tuple per "
-                     "triangle (it has "
-                  << cellLabels->GetNumberOfComponents() << " components of type "
-                  << cellLabels->GetDataTypeAsString() << " and " << cellLabels->GetNumberOfTuples()
-                  << " tuples for " << nTriangles << " triangles)");
-    return 0;
-  }
-  std::vector<std::array<int64_t, 3>> triangles(nTriangles);
-  std::vector<std::array<int64_t, 2>> labels(nTriangles);
-  {
-    // The cell array's own offsets and connectivity, and the labels and points in their own
-    // types (vtkArrayDispatch): no virtual call per value.
-    ReadTriangles read;
-    if (polys != nullptr)
-    {
-      polys->Visit(read, nPoints, triangles);
-    }
-    if (read.Cell >= 0)
-    {
-      if (read.Size != 3)
-      {
-        vtkErrorMacro(<< "the mesh must hold triangles only; polygon " << read.Cell << " has "
-                      << read.Size << " points");
-      }
-      else
-      {
-        vtkErrorMacro(<< "triangle " << read.Cell << " uses point id " << read.Id
-                      << ", outside [0, " << nPoints << ")");
-      }
-      return 0;
-    }
-    ReadLabels<2, decltype(labels)> readLabels{ this->BackgroundLabel, &labels };
-    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
-          cellLabels, readLabels))
-    {
-      readLabels(cellLabels);
-    }
-  }
-  std::vector<double> physical(3 * static_cast<size_t>(nPoints));
-  if (nPoints > 0)
-  {
-    ReadPoints<std::vector<double>> readPoints{ &physical };
-    vtkDataArray* pointData = input->GetPoints()->GetData();
-    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
-          pointData, readPoints))
-    {
-      readPoints(pointData);
-    }
-  }
-  for (size_t i = 0; i < physical.size(); ++i)
-  {
-    if (!std::isfinite(physical[i]))
-    {
-      vtkErrorMacro(<< "point " << i / 3 << " has a non-finite coordinate");
-      return 0;
-    }
-  }
-  // Renumber vertices along a Morton curve and sort the triangles by their first new vertex, for
-  // cache locality in the loops; the output keeps the input's numbering.
-  const std::vector<int64_t> newToOld = tissuemesh::MortonOrder(physical.data(), nPoints);
-  std::vector<int64_t> oldToNew(nPoints);
-  for (vtkIdType i = 0; i < nPoints; ++i)
-  {
-    oldToNew[newToOld[i]] = i;
-  }
-  {
-    // A counting sort by the smallest new vertex of each triangle; equal keys keep the input
-    // order.
-    std::vector<int64_t> start(static_cast<size_t>(nPoints) + 1, 0);
-    std::vector<int64_t> first(nTriangles);
-    for (vtkIdType t = 0; t < nTriangles; ++t)
-    {
-      for (auto& v : triangles[t])
-      {
-        v = oldToNew[v];
-      }
-      first[t] = std::min({ triangles[t][0], triangles[t][1], triangles[t][2] });
-      ++start[first[t] + 1];
-    }
-    for (vtkIdType i = 0; i < nPoints; ++i)
-    {
-      start[i + 1] += start[i];
-    }
-    std::vector<std::array<int64_t, 3>> sortedTriangles(nTriangles);
-    std::vector<std::array<int64_t, 2>> sortedLabels(nTriangles);
-    for (vtkIdType t = 0; t < nTriangles; ++t)
-    {
-      const int64_t to = start[first[t]]++;
-      sortedTriangles[to] = triangles[t];
-      sortedLabels[to] = labels[t];
-    }
-    triangles.swap(sortedTriangles);
-    labels.swap(sortedLabels);
-  }
+  // Renumber for cache locality; the output keeps the input's numbering.
+  std::vector<int64_t> newToOld, oldToNew;
+  RenumberForLocality(physical, nPoints, triangles, labels, newToOld, oldToNew);
   tissuemesh::TissueTopology topology;
   std::string error;
   const tissuemesh::ParallelTasks tasks = tissuemesh::ThreadedTasks();
@@ -400,127 +728,26 @@ int EnergyMeshOptimizer::Execute(
   double voxel = 1.0;
   tissuemesh::LabelGradientField field;
   std::vector<float> converted;
-  if (gradientImage != nullptr)
+  if (gradientImage != nullptr && !this->ReadGradient(gradientImage, unit, field, converted, voxel))
   {
-    double spacing[3], origin[3];
-    int dims[3];
-    gradientImage->GetSpacing(spacing);
-    gradientImage->GetOrigin(origin);
-    gradientImage->GetDimensions(dims);
-    vtkDataArray* values = gradientImage->GetPointData()->GetArray("LabelGradient");
-    if (values == nullptr || values->GetNumberOfComponents() != 1)
-    {
-      vtkErrorMacro(<< "the Gradient input has no one-component point array 'LabelGradient' "
-                       "(LabelGradientFilter port 0)");
-      return 0;
-    }
-    const vtkIdType nv = static_cast<vtkIdType>(dims[0]) * dims[1] * dims[2];
-    if (values->GetNumberOfTuples() != nv || nv <= 0)
-    {
-      vtkErrorMacro(<< "'LabelGradient' has " << values->GetNumberOfTuples()
-                    << " values for an image of " << nv << " points");
-      return 0;
-    }
-    spacing[0] = std::fabs(spacing[0]);
-    spacing[1] = std::fabs(spacing[1]);
-    spacing[2] = std::fabs(spacing[2]);
-    voxel = std::min({ spacing[0], spacing[1], spacing[2] });
-    if (!(voxel > 0.0) || !std::isfinite(voxel))
-    {
-      vtkErrorMacro(<< "the Gradient image has a non-positive spacing");
-      return 0;
-    }
-    const float* data = nullptr;
-    if (auto* f = vtkFloatArray::SafeDownCast(values))
-    {
-      data = f->GetPointer(0);
-    }
-    else
-    {
-      converted.resize(nv);
-      for (vtkIdType i = 0; i < nv; ++i)
-      {
-        converted[i] = static_cast<float>(values->GetComponent(i, 0));
-      }
-      data = converted.data();
-    }
-    if (!field.Set(data, dims, origin, spacing, unit))
-    {
-      vtkErrorMacro(<< "the Gradient image cannot be sampled (empty or bad spacing)");
-      return 0;
-    }
+    return 0;
   }
 
   for (double& x : points)
   {
     x /= unit;
   }
-  if (field.IsSet())
+  if (field.IsSet() && !this->CheckFieldCovers(field, topology, points))
   {
-    vtkIdType used = 0, outside = 0;
-    for (vtkIdType i = 0; i < nPoints; ++i)
-    {
-      if (topology.VertexTriangles.Size(static_cast<int32_t>(i)) == 0)
-      {
-        continue;
-      }
-      ++used;
-      // The mesher puts the walls of cells cut by the image border up to about half a voxel
-      // outside the last voxel centres: only vertices more than one voxel out are reported.
-      if (!field.Contains(tissuemesh::Vec3::From(points.data() + 3 * i), 1.0))
-      {
-        ++outside;
-      }
-    }
-    if (used > 0 && outside == used)
-    {
-      vtkErrorMacro(<< "the Gradient image does not cover the mesh at all (check its origin and "
-                       "spacing against the mesh's coordinates)");
-      return 0;
-    }
-    if (outside > 0)
-    {
-      vtkWarningMacro(<< outside << " of " << used
-                      << " mesh vertices lie more than one voxel outside the Gradient image; they "
-                         "are sampled on the image border and feel no image force across it");
-    }
+    return 0;
   }
 
   // --- Image corners.
   std::vector<tissuemesh::CornerMatch> matches;
-  if (corners != nullptr && corners->GetNumberOfPoints() > 0)
+  if (corners != nullptr && corners->GetNumberOfPoints() > 0 &&
+    !this->MatchImageCorners(corners, topology, points, unit, matches))
   {
-    vtkDataArray* cl = corners->GetPointData()->GetArray("CornerLabels");
-    if (cl == nullptr || cl->GetNumberOfComponents() != 4 || !tissuemesh::IsIntegerScalarType(cl->GetDataType()))
-    {
-      vtkErrorMacro(<< "the Corners input has no integer point array 'CornerLabels' with 4 "
-                       "components (LabelGradientFilter port 1)");
-      return 0;
-    }
-    // In their own types (vtkArrayDispatch), as the mesh's labels and points; label 0 read as the
-    // background, as MatchCorners reads it too.
-    const vtkIdType nc = corners->GetNumberOfPoints();
-    std::vector<std::array<int64_t, 4>> cornerLabels(nc);
-    std::vector<double> cornerPositions(3 * nc);
-    ReadLabels<4, decltype(cornerLabels)> readLabels{ this->BackgroundLabel, &cornerLabels };
-    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
-          cl, readLabels))
-    {
-      readLabels(cl);
-    }
-    ReadPoints<std::vector<double>> readPositions{ &cornerPositions };
-    vtkDataArray* positions = corners->GetPoints()->GetData();
-    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
-          positions, readPositions))
-    {
-      readPositions(positions);
-    }
-    for (double& x : cornerPositions)
-    {
-      x /= unit;
-    }
-    matches = tissuemesh::MatchCorners(
-      topology, points.data(), cornerLabels, cornerPositions, this->BackgroundLabel);
+    return 0;
   }
 
   // --- Protected junction corners stay where the mesher put them (matched corners travel);
@@ -530,21 +757,7 @@ int EnergyMeshOptimizer::Execute(
   if (this->HoldJunctions && junction != nullptr && junction->GetNumberOfComponents() == 1 &&
     junction->GetNumberOfTuples() == nPoints)
   {
-    std::vector<char> matched(static_cast<size_t>(nPoints), 0);
-    for (const tissuemesh::CornerMatch& m : matches)
-    {
-      matched[static_cast<size_t>(m.Vertex)] = 1;
-    }
-    for (vtkIdType old = 0; old < nPoints; ++old)
-    {
-      const int64_t v = oldToNew[old];
-      const double line = junction->GetComponent(old, 0);
-      if (line != -1.0 && !matched[static_cast<size_t>(v)] &&
-        topology.VertexTriangles.Size(static_cast<int32_t>(v)) > 0)
-      {
-        (line >= 0.0 ? lineVertices : heldCorners).push_back(static_cast<int32_t>(v));
-      }
-    }
+    JunctionPoints(junction, oldToNew, topology, matches, lineVertices, heldCorners);
   }
   auto hold = [&](int32_t v) {
     tissuemesh::CornerMatch m;
@@ -558,45 +771,13 @@ int EnergyMeshOptimizer::Execute(
   }
 
   // --- Optimise.
-  tissuemesh::OptimizerSettings settings;
-  settings.GradientWeight = this->GradientWeight;
-  settings.PlanarityWeight = this->PlanarityWeight;
-  settings.LineWeight = this->LineWeight;
-  settings.QualityWeight = this->QualityWeight;
-  settings.SizeWeight = this->SizeWeight;
-  settings.MaximumStep = this->MaximumStep * voxel / unit; // MaximumStep is in voxels
-  settings.Iterations = this->Iterations;
-  settings.VolumeConstraint = this->VolumeConstraint;
-  settings.AdaptiveStep = this->AdaptiveStep;
-  settings.PreventFoldOvers = this->PreventFoldOvers;
-  settings.KeepImageBorder = this->KeepImageBorder;
+  const tissuemesh::OptimizerSettings settings = this->Settings(voxel, unit);
 
   // Image volumes by compact cell index, in the optimiser's unit cubed.
   std::vector<double> targets;
   if (gradientImage != nullptr && settings.VolumeConstraint > 0.0)
   {
-    vtkDataArray* ids = gradientImage->GetFieldData()->GetArray("CellVolumeLabels");
-    vtkDataArray* volumes = gradientImage->GetFieldData()->GetArray("CellVolumes");
-    if (ids == nullptr || volumes == nullptr || ids->GetNumberOfTuples() != volumes->GetNumberOfTuples() ||
-      ids->GetNumberOfComponents() != 1 || volumes->GetNumberOfComponents() != 1)
-    {
-      vtkWarningMacro(<< "the Gradient input has no field arrays 'CellVolumeLabels' and "
-                         "'CellVolumes' of one value per cell (LabelGradientFilter writes them): "
-                         "the cell volumes are left free");
-    }
-    else
-    {
-      targets.assign(topology.Labels.size(), 0.0);
-      const double unit3 = unit * unit * unit;
-      for (vtkIdType i = 0; i < ids->GetNumberOfTuples(); ++i)
-      {
-        const int32_t cell = topology.CellIndex(static_cast<int64_t>(ids->GetComponent(i, 0)));
-        if (cell >= 0)
-        {
-          targets[cell] = volumes->GetComponent(i, 0) / unit3;
-        }
-      }
-    }
+    targets = this->ImageVolumes(gradientImage, topology, unit);
   }
   tissuemesh::MeshOptimizer optimizer;
   optimizer.SetParallelFor(tissuemesh::ThreadedFor());
@@ -623,7 +804,6 @@ int EnergyMeshOptimizer::Execute(
   }
   optimizer.SetCornerTargets(matches);
   optimizer.SetSlidingVertices(sliding);
-  const int64_t volumeTargets = optimizer.NumberOfConstrainedCells();
   this->SetProgressText("Optimising the tissue mesh");
   this->UpdateProgress(0.0);
   std::vector<tissuemesh::EnergyValues> history;
@@ -640,76 +820,9 @@ int EnergyMeshOptimizer::Execute(
 
   // --- Output: the input's arrays, new points, displacement and the energy history.
   output->ShallowCopy(input);
-  const std::vector<double>& result = optimizer.GetPoints();
-  vtkSmartPointer<vtkDoubleArray> pointArray = NewVectorArray(nPoints);
-  vtkNew<vtkPoints> outPoints;
-  outPoints->SetData(pointArray);
-  vtkSmartPointer<vtkDoubleArray> displacement = NewVectorArray(nPoints);
-  displacement->SetName("Displacement");
-  double* outP = pointArray->GetPointer(0);
-  double* outD = displacement->GetPointer(0);
-  for (vtkIdType i = 0; i < nPoints; ++i)
-  {
-    const int64_t j = oldToNew[i];
-    for (int k = 0; k < 3; ++k)
-    {
-      // From the move in the optimiser's unit: an unmoved vertex keeps its exact input position.
-      const double d = (result[3 * j + k] - points[3 * j + k]) * unit;
-      outP[3 * i + k] = physical[3 * i + k] + d;
-      outD[3 * i + k] = d;
-    }
-  }
-  output->SetPoints(outPoints);
-  output->GetPointData()->AddArray(displacement);
+  SetMovedPoints(physical, points, optimizer.GetPoints(), oldToNew, unit, output);
 
-  std::vector<double> eg, ep, el, eq, es, et, ve;
-  for (const auto& e : history)
-  {
-    eg.push_back(e.Gradient);
-    ve.push_back(e.VolumeError);
-    ep.push_back(e.Planarity);
-    el.push_back(e.Line);
-    eq.push_back(e.Quality);
-    es.push_back(e.Size);
-    et.push_back(e.Total);
-  }
-  vtkFieldData* fd = output->GetFieldData();
-  fd->AddArray(Series("EnergyGradient", eg));
-  fd->AddArray(Series("EnergyPlanarity", ep));
-  fd->AddArray(Series("EnergyLine", el));
-  fd->AddArray(Series("EnergyQuality", eq));
-  fd->AddArray(Series("EnergySize", es));
-  fd->AddArray(Series("EnergyTotal", et));
-  fd->AddArray(Counts("RejectedMoves", rejected));
-  const tissuemesh::TriangleDefects defects = optimizer.CountDefects();
-  fd->AddArray(Counts("InvertedTriangles", { defects.Inverted }));
-  fd->AddArray(Counts("DegenerateTriangles", { defects.Degenerate }));
-  fd->AddArray(Counts("MatchedCorners", { optimizer.NumberOfMatchedCorners() }));
-  fd->AddArray(Series("OptimizerLengthUnit", { unit }));
-  fd->AddArray(Series("OptimizerVoxelSize", { voxel }));
-  fd->AddArray(Series("VolumeError", ve));
-  fd->AddArray(Counts("VolumeTargets", { volumeTargets }));
-  // A mesh of the same segmentation starts within a few per cent of its image volumes (1.5-9 %
-  // on the data measured); far more means the Gradient input comes from another image.
-  if (volumeTargets > 0 && !history.empty() && history.front().VolumeError > 0.25)
-  {
-    vtkWarningMacro(<< "the mesh's cells differ from the Gradient input's CellVolumes by "
-                    << static_cast<int>(std::lround(100.0 * history.front().VolumeError))
-                    << " % on average before optimisation: was the Gradient computed from the "
-                       "label image the mesh was made from? The volumes were pulled to it all "
-                       "the same (VolumeConstraint 0 leaves them free)");
-  }
-  if (optimizer.NumberOfFailedVolumeCorrections() > 0)
-  {
-    vtkWarningMacro(<< "the volume correction could not be computed in "
-                    << optimizer.NumberOfFailedVolumeCorrections() << " of " << rejected.size()
-                    << " iterations (singular system); those steps left the volumes free");
-  }
-  if (defects.Inverted > 0 || defects.Degenerate > 0)
-  {
-    vtkWarningMacro(<< "the optimised mesh has " << defects.Inverted << " inverted and "
-                    << defects.Degenerate << " degenerate triangles");
-  }
+  this->AddRunRecord(optimizer, history, rejected, unit, voxel, output);
   this->UpdateProgress(1.0);
   return 1;
 }

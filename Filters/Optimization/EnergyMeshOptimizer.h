@@ -48,6 +48,21 @@
 #include "TissueMeshFiltersModule.h"
 #include "vtkPolyDataAlgorithm.h"
 
+#include <array>
+#include <cstdint>
+#include <vector>
+
+class vtkImageData;
+namespace tissuemesh
+{
+class LabelGradientField;
+struct CornerMatch;
+struct OptimizerSettings;
+class MeshOptimizer;
+struct EnergyValues;
+class TissueTopology;
+}
+
 class TISSUEMESHFILTERS_EXPORT EnergyMeshOptimizer : public vtkPolyDataAlgorithm
 {
 public:
@@ -168,6 +183,27 @@ protected:
 
 private:
   int Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
+  /// The input mesh's triangles, their labels and its points, checked; false after an error.
+  bool ReadMesh(vtkPolyData* input, std::vector<std::array<int64_t, 3>>& triangles,
+    std::vector<std::array<int64_t, 2>>& labels, std::vector<double>& physical);
+  /// The Gradient input as a field to sample, and its smallest spacing; false after an error.
+  bool ReadGradient(vtkImageData* gradientImage, double unit,
+    tissuemesh::LabelGradientField& field, std::vector<float>& converted, double& voxel);
+  /// False, with an error, when the Gradient image holds no vertex of the mesh.
+  bool CheckFieldCovers(const tissuemesh::LabelGradientField& field,
+    const tissuemesh::TissueTopology& topology, const std::vector<double>& points);
+  /// The optimiser's settings from the properties (MaximumStep from voxels to `unit`).
+  tissuemesh::OptimizerSettings Settings(double voxel, double unit) const;
+  /// The cells' image volumes by compact cell index, in `unit` cubed; empty with a warning.
+  std::vector<double> ImageVolumes(vtkImageData* gradientImage,
+    const tissuemesh::TissueTopology& topology, double unit);
+  /// What the run did, as field arrays of the output, and the warnings it calls for.
+  void AddRunRecord(const tissuemesh::MeshOptimizer& optimizer,
+    const std::vector<tissuemesh::EnergyValues>& history, const std::vector<int64_t>& rejected,
+    double unit, double voxel, vtkPolyData* output);
+  /// The Corners input matched to mesh corners; false after an error.
+  bool MatchImageCorners(vtkPolyData* corners, const tissuemesh::TissueTopology& topology,
+    const std::vector<double>& points, double unit, std::vector<tissuemesh::CornerMatch>& matches);
   // Reports the first real setting that is not a number within its range (NaN, infinity).
   bool CheckSettings();
 
