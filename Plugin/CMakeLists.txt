@@ -14,6 +14,8 @@ paraview_add_plugin(TissueMesh
 # folders unless asked: TISSUEMESH_PARAVIEW_BIN_DIR names the folder of the installed paraview
 # and pvpython, which load every plugin of <that folder>/plugins/<Name>/ at start-up and list the
 # macros of <that folder>/Macros; the install then links the plugin folder and the macros there.
+# The build tree's `tissuemesh` runs the Python command with this pvpython.
+find_program(TISSUEMESH_PVPYTHON NAMES pvpython HINTS "${ParaView_PREFIX_PATH}/bin" REQUIRED)
 set(TISSUEMESH_PARAVIEW_BIN_DIR "" CACHE PATH
   "Folder of the installed paraview and pvpython into whose plugins/ and Macros/ folders the install links the plugin and the macros (empty, the default: link nothing; use PV_PLUGIN_PATH)")
 if (TISSUEMESH_PARAVIEW_BIN_DIR)
