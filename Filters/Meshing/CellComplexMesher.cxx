@@ -76,9 +76,11 @@ bool LabelTypeOf(int vtkType, tissuemesh::LabelType& type)
   }
 }
 
-vtkSmartPointer<vtkTypeInt64Array> Int64Array(const char* name, const std::vector<int64_t>& values)
+// One VTK array of the given type holding `values`, one component each.
+template <typename ArrayType, typename Value>
+vtkSmartPointer<ArrayType> ValueArray(const char* name, const std::vector<Value>& values)
 {
-  vtkNew<vtkTypeInt64Array> array;
+  vtkNew<ArrayType> array;
   array->SetName(name);
   array->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
   for (size_t i = 0; i < values.size(); ++i)
@@ -86,6 +88,11 @@ vtkSmartPointer<vtkTypeInt64Array> Int64Array(const char* name, const std::vecto
     array->SetValue(static_cast<vtkIdType>(i), values[i]);
   }
   return array;
+}
+
+vtkSmartPointer<vtkTypeInt64Array> Int64Array(const char* name, const std::vector<int64_t>& values)
+{
+  return ValueArray<vtkTypeInt64Array>(name, values);
 }
 
 vtkSmartPointer<vtkPoints> MakePoints(const std::vector<double>& xyz)
@@ -168,24 +175,12 @@ void FillSurface(const tissuemesh::CellComplexMeshingResult& result, bool withJu
     cellLabels->SetTypedComponent(static_cast<vtkIdType>(t), 1, result.TriangleLabels[t][1]);
   }
   surface->GetCellData()->AddArray(cellLabels);
-  vtkNew<vtkUnsignedCharArray> cellCount;
-  cellCount->SetName("CellCount");
-  cellCount->SetNumberOfTuples(static_cast<vtkIdType>(result.PointCellCount.size()));
-  for (size_t v = 0; v < result.PointCellCount.size(); ++v)
-  {
-    cellCount->SetValue(static_cast<vtkIdType>(v), result.PointCellCount[v]);
-  }
-  surface->GetPointData()->AddArray(cellCount);
+  surface->GetPointData()->AddArray(
+    ValueArray<vtkUnsignedCharArray>("CellCount", result.PointCellCount));
   if (withJunctions && !result.PointJunction.empty())
   {
-    vtkNew<vtkIntArray> junction;
-    junction->SetName("JunctionLine");
-    junction->SetNumberOfTuples(static_cast<vtkIdType>(result.PointJunction.size()));
-    for (size_t v = 0; v < result.PointJunction.size(); ++v)
-    {
-      junction->SetValue(static_cast<vtkIdType>(v), result.PointJunction[v]);
-    }
-    surface->GetPointData()->AddArray(junction);
+    surface->GetPointData()->AddArray(
+      ValueArray<vtkIntArray>("JunctionLine", result.PointJunction));
     vtkNew<vtkTypeInt64Array> junctionLabels;
     junctionLabels->SetName("JunctionLabels");
     junctionLabels->SetNumberOfComponents(3);
