@@ -203,6 +203,8 @@ void FillSurface(const tissuemesh::CellComplexMeshingResult& result, bool withJu
     Int64Array("RefinementRounds", { std::max<int64_t>(0, stats.NumberOfRounds - 1) }));
   surface->GetFieldData()->AddArray(Int64Array("RefinementTriangles",
     { std::max<int64_t>(0, stats.NumberOfMesh3Triangles - stats.NumberOfFirstRoundTriangles) }));
+  surface->GetFieldData()->AddArray(
+    Int64Array("RepairedSurfaceCorners", { stats.NumberOfRepairedCorners }));
 }
 
 // Port 1: the labelled tetrahedra.

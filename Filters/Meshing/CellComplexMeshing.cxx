@@ -1454,6 +1454,15 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
   // 0.86) and the mean triangle quality stays 0.93 (Filters/Meshing/README.md).
   p.MinimumAngle = 12.0;
   p.ExteriorLabel = parameters.BackgroundLabel;
+  // Within the quality criteria's margin (2.5 voxels from the outermost voxel centres), so that
+  // the corners the optimiser moves near it are repaired too.
+  for (int k = 0; k < 3; ++k)
+  {
+    p.ImageBox[2 * k] = image.Origin[k];
+    p.ImageBox[2 * k + 1] =
+      image.Origin[k] + static_cast<double>(image.Dimensions[k] - 1) * image.Spacing[k];
+    p.RepairBoxMargin[k] = 2.0 * std::fabs(image.Spacing[k]);
+  }
   // A box crease separates one cell from the exterior: its labels repeat the second.
   std::vector<uint8_t> creases(result.JunctionLabels.size(), 0);
   for (size_t i = 0; i < creases.size(); ++i)
@@ -1475,6 +1484,7 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
     result.Warnings.push_back("the surface was not coarsened: out of memory");
   }
   stats.TimeCoarsen = Seconds() - t0;
+  stats.NumberOfRepairedCorners = coarsening.MergedCorners + coarsening.SplitCorners;
   if (!result.Triangles.empty() && stats.NumberOfPresentCells > 0)
   {
     // Each triangle bounds its two cells (one when the other is the exterior).

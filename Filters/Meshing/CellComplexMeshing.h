@@ -142,6 +142,7 @@ struct CellComplexMeshingStatistics
   int64_t NumberOfMesh3Triangles = 0; ///< surface triangles before the coarsening
   double SurfaceEdgeLengthVoxels = 0; ///< the coarsening's edge length used (0: none)
   double TimeCoarsen = 0;             ///< seconds
+  int64_t NumberOfRepairedCorners = 0; ///< false surface corners the coarsening merged or split
 };
 
 /// The mesh. Points are physical coordinates (origin and spacing honoured).

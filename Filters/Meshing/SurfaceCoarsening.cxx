@@ -83,6 +83,9 @@ std::array<int64_t, 2> Wall(const std::array<int64_t, 2>& labels)
   return { std::min(labels[0], labels[1]), std::max(labels[0], labels[1]) };
 }
 
+// A repair of a false corner changes no cell's volume by more than this share of it.
+constexpr double MaximumRepairVolumeChange = 0.01;
+
 enum Kind : uint8_t
 {
   WallVertex, // inside one wall: may merge into any neighbour
@@ -134,7 +137,14 @@ public:
     this->Classify();
   }
 
+  // Signed volume a triangle adds to its first label (and takes from its second).
+  static double Signed(const std::array<Vec, 3>& c)
+  {
+    return Dot(c[0], Cross(c[1], c[2])) / 6.0;
+  }
+
   void CollapseShortEdges(SurfaceCoarseningStatistics& statistics);
+  void RepairFalseCorners(SurfaceCoarseningStatistics& statistics);
   void FlipEdges(SurfaceCoarseningStatistics& statistics);
   void Write(std::vector<double>& points, std::vector<std::array<int64_t, 3>>& triangles,
     std::vector<std::array<int64_t, 2>>& labels, std::vector<uint8_t>& cellCount,
@@ -168,8 +178,27 @@ private:
                                                      : this->Parameters.MaximumDistance;
   }
   void Classify();
+  // Within RepairBoxMargin of the image box, where the box, not the tissue, cuts the cells.
+  bool NearBox(int32_t v) const
+  {
+    const Vec& p = this->P[static_cast<size_t>(v)];
+    const auto& box = this->Parameters.ImageBox;
+    const auto& m = this->Parameters.RepairBoxMargin;
+    bool near = false;
+    for (int k = 0; k < 3; ++k)
+    {
+      near = near || p[k] < box[2 * k] + m[k] || p[k] > box[2 * k + 1] - m[k];
+    }
+    return near;
+  }
   bool CanCollapse(int32_t u, int32_t v) const;
-  void Collapse(int32_t u, int32_t v);
+  bool KeepsLinks(int32_t u, int32_t v, int32_t lineNeighbour) const;
+  std::vector<int64_t> CellsAt(int32_t v, bool exteriorSides) const;
+  bool CanMergeCorner(int32_t u, int32_t v, const Vec& at) const;
+  bool KeepsCellLinks(int32_t u, int32_t v) const;
+  bool SplitPinchedWall(int32_t u, int64_t inner);
+  // remember: keep u among the vertices whose distance to the surface later collapses bound.
+  void Collapse(int32_t u, int32_t v, bool remember = true);
   bool TryFlip(int32_t x, int32_t y);
   void RemoveTriangle(int32_t v, int32_t t)
   {
@@ -184,8 +213,8 @@ private:
   std::vector<Vec> P;
   std::vector<std::array<int32_t, 3>> T;
   std::vector<std::array<int64_t, 2>> Labels;
-  const std::vector<uint8_t>& CellCount;
-  const std::vector<int32_t>& Junction;
+  std::vector<uint8_t> CellCount; // copies: a split corner adds a vertex
+  std::vector<int32_t> Junction;
   const std::vector<uint8_t>& Creases;
   const SurfaceCoarseningParameters& Parameters;
   std::vector<std::vector<int32_t>> VT; // live triangles of each vertex
@@ -193,6 +222,15 @@ private:
   std::vector<uint8_t> K; // Kind of each vertex
   std::vector<uint8_t> OnExterior; // per input vertex: it touches the exterior
   std::vector<std::vector<int32_t>> Removed; // per vertex: the vertices collapsed into it
+  std::map<int64_t, double> Volumes; // per cell, for the repairs (filled by RepairFalseCorners)
+  // Whether replacing the triangles `before` by `after` (corner positions, and their labels)
+  // changes no cell's volume by more than MaximumRepairVolumeChange of it.
+  struct Piece
+  {
+    std::array<Vec, 3> Corners;
+    std::array<int64_t, 2> Labels;
+  };
+  bool KeepsVolumes(const std::vector<Piece>& before, const std::vector<Piece>& after) const;
   double MinimumLength = 0, MaximumLength = 0, SharpestCosineBound = 0, NormalBound = 0;
 };
 
@@ -406,37 +444,7 @@ bool Coarsener::CanCollapse(int32_t u, int32_t v) const
       return false;
     }
   }
-  // Link condition: the common neighbours of u and v are exactly the apices of the edge uv.
-  const std::vector<int32_t> shared = this->SharedTriangles(u, v);
-  std::vector<int32_t> apices;
-  for (int32_t t : shared)
-  {
-    for (int32_t w : this->T[static_cast<size_t>(t)])
-    {
-      if (w != u && w != v)
-      {
-        apices.push_back(w);
-      }
-    }
-  }
-  std::sort(apices.begin(), apices.end());
-  if (shared.size() < 2 || std::adjacent_find(apices.begin(), apices.end()) != apices.end())
-  {
-    return false;
-  }
-  const std::vector<int32_t> ringU = this->Neighbours(u);
-  for (int32_t x : ringU)
-  {
-    if (x != v && x != w && this->JoinsLine(v, x) &&
-      !std::binary_search(ringV.begin(), ringV.end(), x))
-    {
-      return false; // a wall edge between two points of a line
-    }
-  }
-  std::vector<int32_t> common;
-  std::set_intersection(
-    ringU.begin(), ringU.end(), ringV.begin(), ringV.end(), std::back_inserter(common));
-  if (common != apices)
+  if (!this->KeepsLinks(u, v, w))
   {
     return false;
   }
@@ -480,7 +488,474 @@ bool Coarsener::CanCollapse(int32_t u, int32_t v) const
   return true;
 }
 
-void Coarsener::Collapse(int32_t u, int32_t v)
+bool Coarsener::KeepsVolumes(const std::vector<Piece>& before, const std::vector<Piece>& after) const
+{
+  std::map<int64_t, double> change;
+  for (const auto* side : { &before, &after })
+  {
+    const double sign = side == &before ? -1.0 : 1.0;
+    for (const Piece& piece : *side)
+    {
+      const double v = sign * Signed(piece.Corners);
+      change[piece.Labels[0]] += v;
+      change[piece.Labels[1]] -= v;
+    }
+  }
+  for (const auto& c : change)
+  {
+    const auto it = this->Volumes.find(c.first);
+    if (c.first != this->Parameters.ExteriorLabel && it != this->Volumes.end() &&
+      std::fabs(c.second) > MaximumRepairVolumeChange * std::fabs(it->second))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Link condition: the common neighbours of u and v are exactly the apices of the edge uv, and no
+// neighbour of u but v and u's other neighbour on its line (`lineNeighbour`) gets a wall edge to
+// v that would be taken for a piece of a line.
+bool Coarsener::KeepsLinks(int32_t u, int32_t v, int32_t lineNeighbour) const
+{
+  const std::vector<int32_t> shared = this->SharedTriangles(u, v);
+  std::vector<int32_t> apices;
+  for (int32_t t : shared)
+  {
+    for (int32_t w : this->T[static_cast<size_t>(t)])
+    {
+      if (w != u && w != v)
+      {
+        apices.push_back(w);
+      }
+    }
+  }
+  std::sort(apices.begin(), apices.end());
+  if (shared.size() < 2 || std::adjacent_find(apices.begin(), apices.end()) != apices.end())
+  {
+    return false;
+  }
+  const std::vector<int32_t> ringU = this->Neighbours(u);
+  const std::vector<int32_t> ringV = this->Neighbours(v);
+  for (int32_t x : ringU)
+  {
+    if (x != v && x != lineNeighbour && this->JoinsLine(v, x) &&
+      !std::binary_search(ringV.begin(), ringV.end(), x))
+    {
+      return false;
+    }
+  }
+  std::vector<int32_t> common;
+  std::set_intersection(
+    ringU.begin(), ringU.end(), ringV.begin(), ringV.end(), std::back_inserter(common));
+  return common == apices;
+}
+
+// The cells whose triangles reach v (the exterior included); with exteriorSides, only the cells
+// that have a triangle with the exterior at v.
+std::vector<int64_t> Coarsener::CellsAt(int32_t v, bool exteriorSides) const
+{
+  const int64_t ext = this->Parameters.ExteriorLabel;
+  std::vector<int64_t> cells;
+  for (int32_t t : this->VT[static_cast<size_t>(v)])
+  {
+    const auto& l = this->Labels[static_cast<size_t>(t)];
+    if (!exteriorSides)
+    {
+      cells.insert(cells.end(), l.begin(), l.end());
+    }
+    else if (l[0] == ext || l[1] == ext)
+    {
+      cells.push_back(l[0] == ext ? l[1] : l[0]);
+    }
+  }
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  return cells;
+}
+
+// Merging the false corner u into its neighbour v, which then lies at `at`: no triangle of the
+// two fans turns over or degenerates, u stays within MaximumDistance of the new fan (the outer
+// surface's tighter bound would refuse most: u is an artefact of Mesh_3, a cell reaching the
+// outer surface only through its walls), and the links stay.
+bool Coarsener::CanMergeCorner(int32_t u, int32_t v, const Vec& at) const
+{
+  // Sharper than about 2.5 degrees counts as degenerate.
+  const double degenerate = 0.999;
+  const Vec pu = this->P[static_cast<size_t>(u)];
+  double nearest = HUGE_VAL;
+  std::vector<Piece> piecesBefore, piecesAfter;
+  for (int32_t x : { u, v })
+  {
+    for (int32_t t : this->VT[static_cast<size_t>(x)])
+    {
+      const auto& tri = this->T[static_cast<size_t>(t)];
+      const bool hasU = tri[0] == u || tri[1] == u || tri[2] == u;
+      const bool hasV = tri[0] == v || tri[1] == v || tri[2] == v;
+      Piece piece;
+      piece.Labels = this->Labels[static_cast<size_t>(t)];
+      for (int k = 0; k < 3; ++k)
+      {
+        piece.Corners[k] = this->P[static_cast<size_t>(tri[k])];
+      }
+      if (x == u || !hasU)
+      {
+        piecesBefore.push_back(piece);
+      }
+      if (hasU && hasV)
+      {
+        continue; // removed by the merge
+      }
+      Vec before[3], after[3];
+      for (int k = 0; k < 3; ++k)
+      {
+        before[k] = this->P[static_cast<size_t>(tri[k])];
+        after[k] = tri[k] == u || tri[k] == v ? at : before[k];
+        piece.Corners[k] = after[k];
+      }
+      piecesAfter.push_back(piece);
+      const Vec n0 = Cross(Sub(before[1], before[0]), Sub(before[2], before[0]));
+      const Vec n1 = Cross(Sub(after[1], after[0]), Sub(after[2], after[0]));
+      if (!(Dot(n0, n1) > 0.0) || SharpestCosine(after[0], after[1], after[2]) > degenerate)
+      {
+        return false;
+      }
+      nearest = std::min(nearest, TriangleDistance(pu, after[0], after[1], after[2]));
+    }
+  }
+  if (!(nearest <= this->Parameters.MaximumDistance) || !this->KeepsVolumes(piecesBefore, piecesAfter))
+  {
+    return false;
+  }
+  // A box crease is told by its points' junction index, not by its triangles: no new edge from
+  // v to one of its points. The other junctions are edges of three triangles, which the merge
+  // keeps as they are; each cell's link is checked on its own, as two cells may share a
+  // neighbour of u and v at a junction without a triangle on uv.
+  const std::vector<int32_t> ringV = this->Neighbours(v);
+  for (int32_t x : this->Neighbours(u))
+  {
+    if (x != v && this->IsCrease(this->JunctionOf(x)) && this->JoinsLine(v, x) &&
+      !std::binary_search(ringV.begin(), ringV.end(), x))
+    {
+      return false;
+    }
+  }
+  return this->KeepsCellLinks(u, v);
+}
+
+// The link condition on each cell's own surface: a merge that passes it keeps every cell a
+// closed manifold. Where u and v both lie on a cell, the edge uv must be on that cell too, in
+// two of its triangles, and their apices must be the only neighbours u and v share on it.
+bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
+{
+  if (this->SharedTriangles(u, v).empty())
+  {
+    return false;
+  }
+  const std::vector<int64_t> cells = this->CellsAt(u, false);
+  for (int64_t c : cells)
+  {
+    auto ring = [&](int32_t x) {
+      std::vector<int32_t> out;
+      for (int32_t t : this->VT[static_cast<size_t>(x)])
+      {
+        const auto& l = this->Labels[static_cast<size_t>(t)];
+        if (l[0] == c || l[1] == c)
+        {
+          for (int32_t w : this->T[static_cast<size_t>(t)])
+          {
+            if (w != x)
+            {
+              out.push_back(w);
+            }
+          }
+        }
+      }
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
+      return out;
+    };
+    const std::vector<int32_t> ringU = ring(u), ringV = ring(v);
+    if (ringV.empty())
+    {
+      continue; // c does not reach v: its fan at u moves over whole
+    }
+    std::vector<int32_t> apices;
+    for (int32_t t : this->SharedTriangles(u, v))
+    {
+      const auto& l = this->Labels[static_cast<size_t>(t)];
+      if (l[0] == c || l[1] == c)
+      {
+        for (int32_t w : this->T[static_cast<size_t>(t)])
+        {
+          if (w != u && w != v)
+          {
+            apices.push_back(w);
+          }
+        }
+      }
+    }
+    std::sort(apices.begin(), apices.end());
+    if (apices.size() != 2 || apices[0] == apices[1])
+    {
+      return false;
+    }
+    std::vector<int32_t> common;
+    std::set_intersection(
+      ringU.begin(), ringU.end(), ringV.begin(), ringV.end(), std::back_inserter(common));
+    common.erase(std::remove(common.begin(), common.end(), u), common.end());
+    common.erase(std::remove(common.begin(), common.end(), v), common.end());
+    if (common != apices)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The other way a cell C reaches an outer line only through its walls: its inner line ABC
+// crosses the outer line ABE at u, pinching the wall AB to a point. Splitting u in two gives
+// the wall its strip back: u keeps the outer side (AE, BE and AB), a new vertex on the C side
+// takes AC and BC, and two new AB triangles join them next to the two edges of line ABC.
+bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
+{
+  const size_t su = static_cast<size_t>(u);
+  const int64_t ext = this->Parameters.ExteriorLabel;
+  auto has = [](const std::array<int64_t, 2>& l, int64_t c) { return l[0] == c || l[1] == c; };
+  // The ABC edges: u's neighbours on three triangles, one of them AB (neither C nor E).
+  std::vector<std::pair<int32_t, int32_t>> innerEdges; // (neighbour, its AB triangle)
+  for (int32_t x : this->Neighbours(u))
+  {
+    const std::vector<int32_t> around = this->SharedTriangles(u, x);
+    int32_t wallAB = -1, withC = 0;
+    for (int32_t t : around)
+    {
+      const auto& l = this->Labels[static_cast<size_t>(t)];
+      withC += has(l, inner);
+      wallAB = !has(l, inner) && !has(l, ext) ? t : wallAB;
+    }
+    if (withC == 2 && around.size() == 3 && wallAB >= 0)
+    {
+      innerEdges.push_back({ x, wallAB });
+    }
+  }
+  if (innerEdges.size() != 2)
+  {
+    return false;
+  }
+  // The new vertex: half-way from u to the middle of the inner line's two neighbours.
+  const Vec& pu = this->P[su];
+  const Vec& c1 = this->P[static_cast<size_t>(innerEdges[0].first)];
+  const Vec& c2 = this->P[static_cast<size_t>(innerEdges[1].first)];
+  const Vec at = { 0.5 * pu[0] + 0.25 * (c1[0] + c2[0]), 0.5 * pu[1] + 0.25 * (c1[1] + c2[1]),
+    0.5 * pu[2] + 0.25 * (c1[2] + c2[2]) };
+  const int32_t w = static_cast<int32_t>(this->P.size());
+  std::vector<int32_t> moved;
+  for (int32_t t : this->VT[su])
+  {
+    if (has(this->Labels[static_cast<size_t>(t)], inner))
+    {
+      moved.push_back(t);
+    }
+  }
+  // No moved triangle turns over or degenerates; the new ones are not degenerate either.
+  const double degenerate = 0.999;
+  for (int32_t t : moved)
+  {
+    const auto& tri = this->T[static_cast<size_t>(t)];
+    Vec before[3], after[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      before[k] = this->P[static_cast<size_t>(tri[k])];
+      after[k] = tri[k] == u ? at : before[k];
+    }
+    const Vec n0 = Cross(Sub(before[1], before[0]), Sub(before[2], before[0]));
+    const Vec n1 = Cross(Sub(after[1], after[0]), Sub(after[2], after[0]));
+    if (!(Dot(n0, n1) > 0.0) || SharpestCosine(after[0], after[1], after[2]) > degenerate)
+    {
+      return false;
+    }
+  }
+  std::vector<Piece> piecesBefore, piecesAfter;
+  for (int32_t t : moved)
+  {
+    Piece piece;
+    piece.Labels = this->Labels[static_cast<size_t>(t)];
+    for (int k = 0; k < 3; ++k)
+    {
+      const int32_t x = this->T[static_cast<size_t>(t)][k];
+      piece.Corners[k] = this->P[static_cast<size_t>(x)];
+    }
+    piecesBefore.push_back(piece);
+    for (int k = 0; k < 3; ++k)
+    {
+      piece.Corners[k] = this->T[static_cast<size_t>(t)][k] == u ? at : piece.Corners[k];
+    }
+    piecesAfter.push_back(piece);
+  }
+  std::vector<std::array<int32_t, 3>> added;
+  for (const auto& edge : innerEdges)
+  {
+    // The AB triangle runs u -> x or x -> u; the new one, of the same label order, the other way.
+    const auto& tri = this->T[static_cast<size_t>(edge.second)];
+    const int32_t x = edge.first;
+    bool forward = false;
+    for (int k = 0; k < 3; ++k)
+    {
+      forward = forward || (tri[k] == u && tri[(k + 1) % 3] == x);
+    }
+    added.push_back(forward ? std::array<int32_t, 3>{ x, u, w } : std::array<int32_t, 3>{ u, x, w });
+    if (SharpestCosine(pu, this->P[static_cast<size_t>(x)], at) > degenerate)
+    {
+      return false;
+    }
+    Piece piece;
+    piece.Labels = this->Labels[static_cast<size_t>(edge.second)];
+    const auto& a = added.back();
+    for (int k = 0; k < 3; ++k)
+    {
+      piece.Corners[k] = a[k] == w ? at : this->P[static_cast<size_t>(a[k])];
+    }
+    piecesAfter.push_back(piece);
+  }
+  if (!this->KeepsVolumes(piecesBefore, piecesAfter))
+  {
+    return false;
+  }
+  // The inner line's junction index goes to the new vertex; u keeps the outer line's.
+  int32_t innerLine = -1, outerLine = -1;
+  for (const auto& edge : innerEdges)
+  {
+    innerLine = std::max(innerLine, this->JunctionOf(edge.first));
+  }
+  for (int32_t x : this->Neighbours(u))
+  {
+    const int32_t j = this->JunctionOf(x);
+    if (j >= 0 && j != innerLine && this->SharedTriangles(u, x).size() == 3)
+    {
+      outerLine = std::max(outerLine, j);
+    }
+  }
+  this->P.push_back(at);
+  this->VT.emplace_back();
+  this->Dead.push_back(0);
+  this->K.push_back(FixedVertex);
+  this->OnExterior.push_back(0);
+  this->Removed.emplace_back();
+  this->CellCount[su] = 3;
+  this->CellCount.push_back(3);
+  if (!this->Junction.empty())
+  {
+    this->Junction.push_back(innerLine);
+    if (this->Junction[su] != -2)
+    {
+      this->Junction[su] = outerLine;
+    }
+  }
+  for (int32_t t : moved)
+  {
+    for (int32_t& x : this->T[static_cast<size_t>(t)])
+    {
+      x = x == u ? w : x;
+    }
+    this->RemoveTriangle(u, t);
+    this->VT.back().push_back(t);
+  }
+  for (size_t k = 0; k < added.size(); ++k)
+  {
+    const int32_t t = static_cast<int32_t>(this->T.size());
+    this->T.push_back(added[k]);
+    this->Labels.push_back(this->Labels[static_cast<size_t>(innerEdges[k].second)]);
+    this->TriangleDead.push_back(0);
+    for (int32_t x : added[k])
+    {
+      this->VT[static_cast<size_t>(x)].push_back(t);
+    }
+  }
+  return true;
+}
+
+// A surface corner where one of its three cells meets the exterior only through its walls is
+// not a corner of the tissue: Mesh_3 ended an inner junction line on an outer one, an edge away
+// from the true corner of the same four cells. Merging it into that corner (a neighbour with all
+// its cells) leaves one corner with the three outer fans.
+void Coarsener::RepairFalseCorners(SurfaceCoarseningStatistics& statistics)
+{
+  this->Volumes.clear();
+  for (size_t t = 0; t < this->T.size(); ++t)
+  {
+    if (!this->TriangleDead[t])
+    {
+      const auto& tri = this->T[t];
+      const double v = Signed({ this->P[static_cast<size_t>(tri[0])], this->P[static_cast<size_t>(tri[1])],
+        this->P[static_cast<size_t>(tri[2])] });
+      this->Volumes[this->Labels[t][0]] += v;
+      this->Volumes[this->Labels[t][1]] -= v;
+    }
+  }
+  const size_t n = this->P.size(); // not the vertices a split adds
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int32_t u = static_cast<int32_t>(i);
+    if (this->Dead[i] || this->CellCount[i] != 4 || !this->TouchesExterior(u) || this->NearBox(u))
+    {
+      continue;
+    }
+    const std::vector<int64_t> cells = this->CellsAt(u, false);
+    if (cells.size() != 4 || this->CellsAt(u, true).size() == 3)
+    {
+      continue; // not a surface corner, or a true one
+    }
+    std::vector<std::pair<double, int32_t>> targets;
+    for (int32_t v : this->Neighbours(u))
+    {
+      const std::vector<int64_t> around = this->CellsAt(v, false);
+      if (std::includes(around.begin(), around.end(), cells.begin(), cells.end()) &&
+        !(this->JunctionOf(u) == -2 && this->JunctionOf(v) != -2))
+      {
+        targets.push_back({ this->EdgeLength(u, v), v });
+      }
+    }
+    std::sort(targets.begin(), targets.end());
+    // At v, else half-way, else at u (v's junction and identity stay).
+    bool merged = false;
+    for (const auto& target : targets)
+    {
+      const int32_t v = target.second;
+      const Vec &pu = this->P[i], &pv = this->P[static_cast<size_t>(v)];
+      const Vec half = { 0.5 * (pu[0] + pv[0]), 0.5 * (pu[1] + pv[1]), 0.5 * (pu[2] + pv[2]) };
+      for (const Vec& at : { pv, half, pu })
+      {
+        if (!merged && this->CanMergeCorner(u, v, at))
+        {
+          this->Collapse(u, v, false);
+          this->P[static_cast<size_t>(v)] = at;
+          ++statistics.MergedCorners;
+          merged = true;
+        }
+      }
+    }
+    if (!merged)
+    {
+      // The cell without an outer fan at u.
+      const std::vector<int64_t> outer = this->CellsAt(u, true);
+      int64_t inner = 0;
+      for (int64_t c : cells)
+      {
+        if (c != this->Parameters.ExteriorLabel && !std::binary_search(outer.begin(), outer.end(), c))
+        {
+          inner = c;
+        }
+      }
+      if (this->SplitPinchedWall(u, inner))
+      {
+        ++statistics.SplitCorners;
+      }
+    }
+  }
+}
+
+void Coarsener::Collapse(int32_t u, int32_t v, bool remember)
 {
   const std::vector<int32_t> fan = this->VT[static_cast<size_t>(u)];
   for (int32_t t : fan)
@@ -511,7 +986,10 @@ void Coarsener::Collapse(int32_t u, int32_t v)
   this->Dead[static_cast<size_t>(u)] = 1;
   auto& into = this->Removed[static_cast<size_t>(v)];
   auto& from = this->Removed[static_cast<size_t>(u)];
-  into.push_back(u);
+  if (remember)
+  {
+    into.push_back(u);
+  }
   into.insert(into.end(), from.begin(), from.end());
   from.clear();
   from.shrink_to_fit();
@@ -789,22 +1267,39 @@ bool CoarsenTissueSurface(std::vector<double>& points, std::vector<std::array<in
     error = "the surface to coarsen is not a tissue mesh";
     return false;
   }
-  Coarsener coarsener(points, triangles, triangleLabels, pointCellCount, pointJunction,
-    creaseLines, parameters);
-  for (int round = 0; round < 2; ++round)
-  {
-    coarsener.CollapseShortEdges(statistics);
-    coarsener.FlipEdges(statistics);
-  }
+  // The repair of false corners changes the junction structure: should a cell not come out
+  // closed, the surface is coarsened again without it.
   std::vector<double> outPoints;
   std::vector<std::array<int64_t, 3>> outTriangles;
   std::vector<std::array<int64_t, 2>> outLabels;
   std::vector<uint8_t> outCounts;
   std::vector<int32_t> outJunction;
-  coarsener.Write(outPoints, outTriangles, outLabels, outCounts, outJunction);
-  const std::set<int64_t> closedAfter = ClosedLabels(static_cast<int64_t>(outPoints.size() / 3),
-    outTriangles, outLabels, parameters.ExteriorLabel, valid);
-  if (!valid || closedAfter != closedBefore)
+  bool closed = false;
+  for (const bool repair : { true, false })
+  {
+    statistics = SurfaceCoarseningStatistics();
+    statistics.TrianglesBefore = static_cast<int64_t>(triangles.size());
+    Coarsener coarsener(points, triangles, triangleLabels, pointCellCount, pointJunction,
+      creaseLines, parameters);
+    for (int round = 0; round < 2; ++round)
+    {
+      coarsener.CollapseShortEdges(statistics);
+      coarsener.FlipEdges(statistics);
+    }
+    if (repair)
+    {
+      coarsener.RepairFalseCorners(statistics);
+    }
+    coarsener.Write(outPoints, outTriangles, outLabels, outCounts, outJunction);
+    const std::set<int64_t> closedAfter = ClosedLabels(static_cast<int64_t>(outPoints.size() / 3),
+      outTriangles, outLabels, parameters.ExteriorLabel, valid);
+    closed = valid && closedAfter == closedBefore;
+    if (closed || (statistics.MergedCorners == 0 && statistics.SplitCorners == 0))
+    {
+      break;
+    }
+  }
+  if (!closed)
   {
     error = "coarsening would have left a cell open";
     return false;

@@ -16,6 +16,7 @@
 #define SurfaceCoarsening_h
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -38,12 +39,22 @@ struct SurfaceCoarseningParameters
   double MaximumNormalChange = 30.0;
   /// Label of the exterior in TriangleLabels.
   int64_t ExteriorLabel = 1;
+  /// The bounds of the image's voxel centres (xmin, xmax, ymin, ymax, zmin, zmax): false
+  /// corners are repaired only more than RepairBoxMargin (per axis) inside them, since on the box
+  /// the exterior is the cut, not the tissue's surface (the quality criteria leave those corners
+  /// out too).
+  std::array<double, 6> ImageBox{ { -HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL } };
+  std::array<double, 3> RepairBoxMargin{ { 0.0, 0.0, 0.0 } };
 };
 
 struct SurfaceCoarseningStatistics
 {
   int64_t Collapses = 0;
   int64_t Flips = 0;
+  /// False surface corners merged into the true corner next to them.
+  int64_t MergedCorners = 0;
+  /// False surface corners split where an inner line crossed an outer one.
+  int64_t SplitCorners = 0;
   int64_t TrianglesBefore = 0;
   int64_t TrianglesAfter = 0;
 };

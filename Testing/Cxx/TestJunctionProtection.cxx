@@ -158,6 +158,57 @@ vtkSmartPointer<vtkPolyData> Mesh(vtkImageData* image, bool protect,
   return out;
 }
 
+/// Surface corners (points of exactly three cells and the exterior, more than 3 voxels inside
+/// the image box) where one of the three cells has no triangle with the exterior: the cell
+/// reaches the outer surface there only through its walls, so the corner is false.
+int64_t FalseSurfaceCorners(vtkPolyData* mesh, vtkImageData* image, int64_t exterior)
+{
+  auto* cells = vtkTypeInt64Array::SafeDownCast(mesh->GetCellData()->GetArray("CellLabels"));
+  if (cells == nullptr)
+  {
+    return -1;
+  }
+  std::vector<std::set<int64_t>> around(static_cast<size_t>(mesh->GetNumberOfPoints()));
+  std::vector<std::set<int64_t>> outer(around.size());
+  vtkIdType n = 0;
+  const vtkIdType* ids = nullptr;
+  auto polys = mesh->GetPolys();
+  polys->InitTraversal();
+  for (vtkIdType t = 0; polys->GetNextCell(n, ids); ++t)
+  {
+    const int64_t a = cells->GetTypedComponent(t, 0), b = cells->GetTypedComponent(t, 1);
+    for (int k = 0; k < 3; ++k)
+    {
+      around[static_cast<size_t>(ids[k])].insert({ a, b });
+      if (a == exterior || b == exterior)
+      {
+        outer[static_cast<size_t>(ids[k])].insert(a == exterior ? b : a);
+      }
+    }
+  }
+  double bounds[6];
+  image->GetBounds(bounds);
+  const double* spacing = image->GetSpacing();
+  int64_t count = 0;
+  for (vtkIdType p = 0; p < mesh->GetNumberOfPoints(); ++p)
+  {
+    const auto& c = around[static_cast<size_t>(p)];
+    if (c.size() != 4 || c.count(exterior) == 0)
+    {
+      continue;
+    }
+    double x[3];
+    mesh->GetPoint(p, x);
+    bool inside = true;
+    for (int i = 0; i < 3; ++i)
+    {
+      inside = inside && x[i] > bounds[2 * i] + 3 * spacing[i] && x[i] < bounds[2 * i + 1] - 3 * spacing[i];
+    }
+    count += inside && outer[static_cast<size_t>(p)].size() < 3 ? 1 : 0;
+  }
+  return count;
+}
+
 /// Three box cells inside an exterior: cell 2 the left half, cells 3 and 4 the right half, so
 /// that every junction is generic: the line of cells 2, 3, 4 and three lines with the exterior,
 /// meeting at two corners of 4 labels.
@@ -327,6 +378,24 @@ TEST(JunctionProtection, RealCropKeepsEveryCellAndItsLines)
   EXPECT_LE(check.WrongCells, check.LineEdges / 4)
     << check.WrongCells << " of " << check.LineEdges;
   EXPECT_GE(check.LinesMeshed, check.Lines * 3 / 4) << check.LinesMeshed << " of " << check.Lines;
+}
+
+TEST(JunctionProtection, RealCropHasAlmostNoFalseSurfaceCorners)
+{
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
+  vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
+  ASSERT_NE(image, nullptr);
+  vtkSmartPointer<vtkPolyData> mesh = Mesh(image, true);
+  ASSERT_GT(mesh->GetNumberOfCells(), 0);
+  vtkDataArray* repaired = mesh->GetFieldData()->GetArray("RepairedSurfaceCorners");
+  ASSERT_NE(repaired, nullptr);
+  const int64_t falseCorners = FalseSurfaceCorners(mesh, image, 1);
+  std::cout << "crop: " << falseCorners << " false surface corners, "
+            << repaired->GetComponent(0, 0) << " repaired\n";
+  // Without the repair the coarsened crop keeps 5 inside the box margin; with it, 1 (Meshing
+  // README).
+  EXPECT_GE(repaired->GetComponent(0, 0), 4);
+  EXPECT_LE(falseCorners, 2);
 }
 
 TEST(JunctionProtection, AnisotropicExteriorZeroHugeIdsPiecesAndPackedBlocks)
