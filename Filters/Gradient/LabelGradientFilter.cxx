@@ -476,6 +476,62 @@ vtkSmartPointer<vtkTypeInt64Array> SplitLabelsArray(const std::vector<SplitLabel
   return array;
 }
 
+// The job's parameters from the filter's properties and the input grid. The complex is computed
+// in index space scaled by the spacing (origin 0), then placed with the output grid's origin
+// and direction.
+void SetJobParameters(LabelGradientFilter* filter, vtkImageData* input, double worldFromAxes[9], Job& job)
+{
+  job.Radius = filter->GetRadius();
+  job.RefineCorners = filter->GetRefineCorners();
+  job.Background = filter->GetBackgroundLabel();
+  job.WorldFromAxes = WorldFromAxes(input->GetDirectionMatrix(), worldFromAxes);
+  job.ComplexParameters.Spacing = { std::abs(job.Spacing[0]), std::abs(job.Spacing[1]),
+    std::abs(job.Spacing[2]) };
+  job.ComputeJunctionLines = filter->GetComputeJunctionLines();
+  job.ComplexParameters.SmoothingHalfWidth = filter->GetJunctionSmoothing();
+  job.ComplexParameters.SimplificationTolerance = filter->GetJunctionTolerance();
+  job.ComplexParameters.MergeDistance = filter->GetJunctionMergeDistance();
+}
+
+// Fills the three outputs from a finished job; returns the warnings to report.
+std::vector<std::string> FillOutputs(vtkImageData* input, vtkDataArray* labels,
+  const LabelPieceReport& pieces, Job& job, vtkFloatArray* field, vtkFloatArray* vectors,
+  vtkImageData* output, vtkPolyData* cornersOut, vtkPolyData* junctionsOut)
+{
+  output->SetExtent(input->GetExtent());
+  output->SetOrigin(input->GetOrigin());
+  output->SetSpacing(input->GetSpacing());
+  output->SetDirectionMatrix(input->GetDirectionMatrix());
+  output->GetPointData()->SetScalars(field);
+  if (vectors)
+  {
+    output->GetPointData()->SetVectors(vectors);
+  }
+  AddCellVolumes(labels, input->GetSpacing(), job.Background, output);
+  FillCornersOutput(job.Corners, output, cornersOut);
+  cornersOut->GetFieldData()->AddArray(SplitLabelsArray(pieces.Split));
+  std::vector<std::string> warnings;
+  if (job.Corners.MixedWindows == 0)
+  {
+    warnings.push_back("The label image holds a single label (the exterior counted as one): the "
+                       "pseudo-gradient is constant and there are no corners.");
+  }
+  for (const std::string& warning : ComplexWarnings(job.Complex, job.ComplexError,
+         job.Corners.MixedWindows == 0 || !job.ComputeJunctionLines))
+  {
+    warnings.push_back(warning);
+  }
+  if (job.ComplexError.empty() && job.ComputeJunctionLines)
+  {
+    const auto& spacing = job.ComplexParameters.Spacing;
+    const double absSpacing[3] = { spacing[0], spacing[1], spacing[2] };
+    tissuemesh::gradient::JunctionLinesToPolyData(job.Complex, absSpacing, output, junctionsOut);
+  }
+  tissuemesh::CacheArrayRanges(field);
+  tissuemesh::CacheArrayRanges(vectors);
+  return warnings;
+}
+
 } // namespace
 
 LabelGradientFilter::LabelGradientFilter()
@@ -696,19 +752,8 @@ int LabelGradientFilter::RequestData(
   }
 
   // Convert.
-  job.Radius = this->Radius;
-  job.RefineCorners = this->RefineCorners;
-  job.Background = this->BackgroundLabel;
   double worldFromAxes[9];
-  job.WorldFromAxes = WorldFromAxes(input->GetDirectionMatrix(), worldFromAxes);
-  // The complex is computed in index space scaled by the spacing (origin 0), then placed with
-  // the output grid's origin and direction.
-  double absSpacing[3] = { std::abs(job.Spacing[0]), std::abs(job.Spacing[1]), std::abs(job.Spacing[2]) };
-  job.ComplexParameters.Spacing = { absSpacing[0], absSpacing[1], absSpacing[2] };
-  job.ComputeJunctionLines = this->ComputeJunctionLines;
-  job.ComplexParameters.SmoothingHalfWidth = this->JunctionSmoothing;
-  job.ComplexParameters.SimplificationTolerance = this->JunctionTolerance;
-  job.ComplexParameters.MergeDistance = this->JunctionMergeDistance;
+  SetJobParameters(this, input, worldFromAxes, job);
 
   this->Failure = false;
   try
@@ -770,34 +815,11 @@ int LabelGradientFilter::RequestData(
     }
 
     // Fill.
-    output->SetExtent(ext);
-    output->SetOrigin(input->GetOrigin());
-    output->SetSpacing(input->GetSpacing());
-    output->SetDirectionMatrix(input->GetDirectionMatrix());
-    output->GetPointData()->SetScalars(field);
-    if (vectors)
-    {
-      output->GetPointData()->SetVectors(vectors);
-    }
-    AddCellVolumes(contiguous, input->GetSpacing(), this->BackgroundLabel, output);
-    FillCornersOutput(job.Corners, output, cornersOut);
-    cornersOut->GetFieldData()->AddArray(SplitLabelsArray(pieces.Split));
-    if (job.Corners.MixedWindows == 0)
-    {
-      vtkWarningMacro(<< "The label image holds a single label (the exterior counted as one): the "
-                         "pseudo-gradient is constant and there are no corners.");
-    }
-    for (const std::string& warning : ComplexWarnings(job.Complex, job.ComplexError,
-           job.Corners.MixedWindows == 0 || !job.ComputeJunctionLines))
+    for (const std::string& warning : FillOutputs(
+           input, contiguous, pieces, job, field, vectors, output, cornersOut, junctionsOut))
     {
       vtkWarningMacro(<< warning);
     }
-    if (job.ComplexError.empty() && job.ComputeJunctionLines)
-    {
-      tissuemesh::gradient::JunctionLinesToPolyData(job.Complex, absSpacing, output, junctionsOut);
-    }
-    tissuemesh::CacheArrayRanges(field);
-    tissuemesh::CacheArrayRanges(vectors);
   }
   catch (const std::bad_alloc&)
   {
