@@ -17,7 +17,10 @@
 #include <numeric>
 #include <random>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 namespace tissuemesh
 {
@@ -314,6 +317,31 @@ std::vector<Box> CellBoxes(const CompactImage& image)
         }
       }
   return boxes;
+}
+
+/// Drops the lines of `cells` (labels) from the protected set.
+void LeaveCellsUnprotected(const std::vector<int64_t>& cells, const std::vector<int64_t>& compactToLabel,
+  detail::JunctionFeatureSet& features)
+{
+  std::vector<char> drop(compactToLabel.size(), 0);
+  for (size_t c = 1; c < compactToLabel.size(); ++c)
+  {
+    drop[c] = std::find(cells.begin(), cells.end(), compactToLabel[c]) != cells.end() ? 1 : 0;
+  }
+  size_t kept = 0;
+  for (size_t i = 0; i < features.Lines.size(); ++i)
+  {
+    const auto& l = features.Labels[i];
+    if (!drop[static_cast<size_t>(l[0])] && !drop[static_cast<size_t>(l[1])] &&
+      !drop[static_cast<size_t>(l[2])])
+    {
+      features.Lines[kept] = std::move(features.Lines[i]);
+      features.Labels[kept] = l;
+      ++kept;
+    }
+  }
+  features.Lines.resize(kept);
+  features.Labels.resize(kept);
 }
 
 /// Round 0: the boundary pair nearest to the centre of every interface (exterior included).
@@ -640,52 +668,72 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
   for (int iteration = 0; iteration < 8; ++iteration)
   {
     BoundaryTriangles(mesh, neighbours, labels, triangles, cells);
-    // (cell, edge) incidences of the cells' boundaries, packed as cell:64 | low vertex:32 |
-    // high vertex:32 so that one integer sort groups them.
-    using Packed = unsigned __int128;
-    std::vector<Packed> incidences;
-    incidences.reserve(triangles.size() * 6);
+    // The boundary edges, each with its triangles (key low vertex:32 | high vertex:32), sorted
+    // so that an edge's triangles are adjacent: a cell on more than two of them is non-manifold
+    // there. Only edges of three or more triangles can be.
+    std::vector<std::pair<uint64_t, uint32_t>> edges;
+    edges.reserve(triangles.size() * 3);
     for (size_t t = 0; t < triangles.size(); ++t)
     {
-      for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < 3; ++k)
       {
-        const int32_t cell = cells[t][side];
-        if (cell <= 0)
-        {
-          continue;
-        }
-        for (int k = 0; k < 3; ++k)
-        {
-          const uint64_t u = static_cast<uint64_t>(triangles[t][k]);
-          const uint64_t v = static_cast<uint64_t>(triangles[t][(k + 1) % 3]);
-          incidences.push_back((static_cast<Packed>(static_cast<uint32_t>(cell)) << 64) |
-            (static_cast<Packed>(std::min(u, v)) << 32) | std::max(u, v));
-        }
+        const uint64_t u = static_cast<uint64_t>(triangles[t][k]);
+        const uint64_t v = static_cast<uint64_t>(triangles[t][(k + 1) % 3]);
+        edges.push_back({ (std::min(u, v) << 32) | std::max(u, v), static_cast<uint32_t>(t) });
       }
     }
-    std::sort(incidences.begin(), incidences.end());
+    std::sort(edges.begin(), edges.end());
     struct Incidence
     {
       int32_t Cell;
       int64_t A, B;
+      bool operator<(const Incidence& o) const
+      {
+        return std::tie(Cell, A, B) < std::tie(o.Cell, o.A, o.B);
+      }
     };
     std::vector<Incidence> bad;
-    for (size_t i = 0; i < incidences.size();)
+    std::vector<int32_t> around;
+    for (size_t i = 0; i < edges.size();)
     {
       size_t j = i;
-      while (j < incidences.size() && incidences[j] == incidences[i])
+      while (j < edges.size() && edges[j].first == edges[i].first)
       {
         ++j;
       }
       if (j - i > 2)
       {
-        const Packed x = incidences[i];
-        bad.push_back({ static_cast<int32_t>(static_cast<uint64_t>(x >> 64)),
-          static_cast<int64_t>(static_cast<uint64_t>(x >> 32) & 0xffffffffu),
-          static_cast<int64_t>(static_cast<uint64_t>(x) & 0xffffffffu) });
+        around.clear();
+        for (size_t e = i; e < j; ++e)
+        {
+          for (int32_t cell : cells[edges[e].second])
+          {
+            if (cell > 0)
+            {
+              around.push_back(cell);
+            }
+          }
+        }
+        std::sort(around.begin(), around.end());
+        const uint64_t key = edges[i].first;
+        for (size_t x = 0; x < around.size();)
+        {
+          size_t y = x;
+          while (y < around.size() && around[y] == around[x])
+          {
+            ++y;
+          }
+          if (y - x > 2)
+          {
+            bad.push_back({ around[x], static_cast<int64_t>(key >> 32),
+              static_cast<int64_t>(key & 0xffffffffu) });
+          }
+          x = y;
+        }
       }
       i = j;
     }
+    std::sort(bad.begin(), bad.end());
     if (bad.empty())
     {
       clean = true;
@@ -1111,6 +1159,10 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     {
       return false;
     }
+    if (!parameters.UnprotectedCells.empty())
+    {
+      LeaveCellsUnprotected(parameters.UnprotectedCells, compactToLabel, features);
+    }
     stats.NumberOfJunctionLines = static_cast<int64_t>(features.Lines.size());
     for (const auto& l : features.Labels)
     {
@@ -1485,6 +1537,11 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
   }
   stats.TimeCoarsen = Seconds() - t0;
   stats.NumberOfRepairedCorners = coarsening.MergedCorners + coarsening.SplitCorners;
+  if (coarsening.FrozenCells > 0)
+  {
+    result.Warnings.push_back(std::to_string(coarsening.FrozenCells) +
+      " cell(s) keep the finer surface of the refinement: coarsening them would have opened them");
+  }
   if (!result.Triangles.empty() && stats.NumberOfPresentCells > 0)
   {
     // Each triangle bounds its two cells (one when the other is the exterior).
@@ -1508,9 +1565,44 @@ bool MeshCellComplexProtected(const LabelImageBuffer& image,
   {
     return ok;
   }
-  // No cell may be lost to the protection: where the protected mesh leaves cells open or fails,
-  // the tissue is meshed again without it, and that mesh is kept when it loses fewer cells (the
-  // warning says why).
+  // No cell may be lost to the protection. Where the protected mesh leaves cells open, it is
+  // meshed again with the lines of those cells unprotected, and kept when every cell closes.
+  if (ok && lost > 0)
+  {
+    CellComplexMeshingParameters partial = parameters;
+    for (int64_t label : result.MissingLabels)
+    {
+      if (std::find(result.SmallLabels.begin(), result.SmallLabels.end(), label) ==
+        result.SmallLabels.end())
+      {
+        partial.UnprotectedCells.push_back(label);
+      }
+    }
+    CellComplexMeshingResult retry;
+    std::string retryError;
+    if (MeshCellComplexGuarded(image, partial, retry, retryError, callbacks) &&
+      retry.MissingLabels.size() == retry.SmallLabels.size())
+    {
+      std::ostringstream s;
+      s << "the junction-protected mesh left " << lost << " cell(s) open; their junction lines "
+        << "were left unprotected:";
+      for (size_t i = 0; i < partial.UnprotectedCells.size() && i < 20; ++i)
+      {
+        s << ' ' << partial.UnprotectedCells[i];
+      }
+      s << (partial.UnprotectedCells.size() > 20 ? " ..." : "");
+      retry.Warnings.insert(retry.Warnings.begin(), s.str());
+      result = std::move(retry);
+      return true;
+    }
+    if (retryError == "aborted by the user")
+    {
+      error = retryError;
+      return false;
+    }
+  }
+  // Otherwise (or when the protected mesh fails) the tissue is meshed again without protection,
+  // and that mesh is kept when it loses fewer cells (the warning says why).
   CellComplexMeshingParameters plain = parameters;
   plain.ProtectJunctions = false;
   CellComplexMeshingResult second;

@@ -90,6 +90,9 @@ struct CellComplexMeshingParameters
   /// included; ImageCellComplex.h) with CGAL's protecting balls, so that each line becomes a
   /// chain of mesh edges and each of its corners a mesh vertex.
   bool ProtectJunctions = true;
+  /// Cells (labels) whose junction lines are left unprotected: MeshCellComplex fills it when a
+  /// protected mesh leaves these cells open, and meshes again.
+  std::vector<int64_t> UnprotectedCells;
   /// Upper bound of the distance between consecutive mesh vertices on a protected line.
   double JunctionEdgeSize = 15.0;
   /// Smallest radius of a protecting ball. CGAL shrinks the balls until no two of different lines

@@ -3,6 +3,8 @@
 
 #include "TissueTopology.h"
 
+#include <boost/container/small_vector.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -14,6 +16,8 @@ namespace tissuemesh
 namespace
 {
 using Vec = std::array<double, 3>;
+// Rings, fans and edge stars are short: kept off the heap, as the passes build millions of them.
+using IdList = boost::container::small_vector<int32_t, 16>;
 
 Vec Sub(const Vec& a, const Vec& b)
 {
@@ -99,7 +103,7 @@ public:
   Coarsener(const std::vector<double>& points, const std::vector<std::array<int64_t, 3>>& triangles,
     const std::vector<std::array<int64_t, 2>>& labels, const std::vector<uint8_t>& cellCount,
     const std::vector<int32_t>& junction, const std::vector<uint8_t>& creases,
-    const SurfaceCoarseningParameters& parameters)
+    const SurfaceCoarseningParameters& parameters, const std::set<int64_t>& frozen)
     : Labels(labels)
     , CellCount(cellCount)
     , Junction(junction)
@@ -135,6 +139,19 @@ public:
       this->OnExterior[v] = this->TouchesExterior(static_cast<int32_t>(v)) ? 1 : 0;
     }
     this->Classify();
+    // The vertices of frozen cells stay, so that those cells keep Mesh_3's closed surface.
+    for (size_t t = 0; t < this->T.size() && !frozen.empty(); ++t)
+    {
+      if (frozen.count(this->Labels[t][0]) || frozen.count(this->Labels[t][1]))
+      {
+        for (int32_t v : this->T[t])
+        {
+          this->K[static_cast<size_t>(v)] = FixedVertex;
+          this->Frozen.resize(this->P.size(), 0);
+          this->Frozen[static_cast<size_t>(v)] = 1;
+        }
+      }
+    }
   }
 
   // Signed volume a triangle adds to its first label (and takes from its second).
@@ -167,9 +184,9 @@ private:
     const int32_t ja = this->JunctionOf(a), jb = this->JunctionOf(b);
     return (ja >= 0 && (jb == ja || jb == -2)) || (jb >= 0 && ja == -2);
   }
-  std::vector<int32_t> Neighbours(int32_t v) const;
-  std::vector<int32_t> SharedTriangles(int32_t a, int32_t b) const;
-  std::vector<int32_t> LineNeighbours(int32_t v) const;
+  IdList Neighbours(int32_t v) const;
+  IdList SharedTriangles(int32_t a, int32_t b) const;
+  IdList LineNeighbours(int32_t v) const;
   bool TouchesExterior(int32_t v) const;
   // The distance bound at a vertex of the input: smaller on the outer surface.
   double Bound(int32_t v) const
@@ -222,6 +239,7 @@ private:
   std::vector<uint8_t> K; // Kind of each vertex
   std::vector<uint8_t> OnExterior; // per input vertex: it touches the exterior
   std::vector<std::vector<int32_t>> Removed; // per vertex: the vertices collapsed into it
+  std::vector<uint8_t> Frozen; // per vertex: on a frozen cell (empty: none)
   std::map<int64_t, double> Volumes; // per cell, for the repairs (filled by RepairFalseCorners)
   // Whether replacing the triangles `before` by `after` (corner positions, and their labels)
   // changes no cell's volume by more than MaximumRepairVolumeChange of it.
@@ -234,9 +252,9 @@ private:
   double MinimumLength = 0, MaximumLength = 0, SharpestCosineBound = 0, NormalBound = 0;
 };
 
-std::vector<int32_t> Coarsener::Neighbours(int32_t v) const
+IdList Coarsener::Neighbours(int32_t v) const
 {
-  std::vector<int32_t> out;
+  IdList out;
   for (int32_t t : this->VT[static_cast<size_t>(v)])
   {
     for (int32_t w : this->T[static_cast<size_t>(t)])
@@ -252,9 +270,9 @@ std::vector<int32_t> Coarsener::Neighbours(int32_t v) const
   return out;
 }
 
-std::vector<int32_t> Coarsener::SharedTriangles(int32_t a, int32_t b) const
+IdList Coarsener::SharedTriangles(int32_t a, int32_t b) const
 {
-  std::vector<int32_t> out;
+  IdList out;
   for (int32_t t : this->VT[static_cast<size_t>(a)])
   {
     const auto& tri = this->T[static_cast<size_t>(t)];
@@ -268,9 +286,9 @@ std::vector<int32_t> Coarsener::SharedTriangles(int32_t a, int32_t b) const
 
 // The neighbours along v's line: where three cells meet, the edges shared by three triangles;
 // on a box crease (one wall on both sides) the neighbours on the same line or a corner.
-std::vector<int32_t> Coarsener::LineNeighbours(int32_t v) const
+IdList Coarsener::LineNeighbours(int32_t v) const
 {
-  std::vector<int32_t> out;
+  IdList out;
   const int32_t line = this->JunctionOf(v);
   const bool crease = this->IsCrease(line);
   for (int32_t w : this->Neighbours(v))
@@ -324,7 +342,7 @@ void Coarsener::Classify()
       oneWall = oneWall &&
         Wall(this->Labels[static_cast<size_t>(t)]) == Wall(this->Labels[static_cast<size_t>(fan[0])]);
     }
-    const std::vector<int32_t> ring = this->Neighbours(v);
+    const IdList ring = this->Neighbours(v);
     bool closed = oneWall && ring.size() == fan.size() && fan.size() >= 3;
     for (size_t k = 0; closed && k < ring.size(); ++k)
     {
@@ -423,12 +441,12 @@ bool Coarsener::CanCollapse(int32_t u, int32_t v) const
   {
     return false;
   }
-  const std::vector<int32_t> ringV = this->Neighbours(v);
+  const IdList ringV = this->Neighbours(v);
   int32_t w = -1; // u's other neighbour on its line
   if (line)
   {
     // The line, without u, stays within the bound of u.
-    const std::vector<int32_t> along = this->LineNeighbours(u);
+    const IdList along = this->LineNeighbours(u);
     if (along.size() != 2 || (along[0] != v && along[1] != v))
     {
       return false;
@@ -518,8 +536,8 @@ bool Coarsener::KeepsVolumes(const std::vector<Piece>& before, const std::vector
 // v that would be taken for a piece of a line.
 bool Coarsener::KeepsLinks(int32_t u, int32_t v, int32_t lineNeighbour) const
 {
-  const std::vector<int32_t> shared = this->SharedTriangles(u, v);
-  std::vector<int32_t> apices;
+  const IdList shared = this->SharedTriangles(u, v);
+  IdList apices;
   for (int32_t t : shared)
   {
     for (int32_t w : this->T[static_cast<size_t>(t)])
@@ -535,8 +553,8 @@ bool Coarsener::KeepsLinks(int32_t u, int32_t v, int32_t lineNeighbour) const
   {
     return false;
   }
-  const std::vector<int32_t> ringU = this->Neighbours(u);
-  const std::vector<int32_t> ringV = this->Neighbours(v);
+  const IdList ringU = this->Neighbours(u);
+  const IdList ringV = this->Neighbours(v);
   for (int32_t x : ringU)
   {
     if (x != v && x != lineNeighbour && this->JoinsLine(v, x) &&
@@ -545,7 +563,7 @@ bool Coarsener::KeepsLinks(int32_t u, int32_t v, int32_t lineNeighbour) const
       return false;
     }
   }
-  std::vector<int32_t> common;
+  IdList common;
   std::set_intersection(
     ringU.begin(), ringU.end(), ringV.begin(), ringV.end(), std::back_inserter(common));
   return common == apices;
@@ -631,7 +649,7 @@ bool Coarsener::CanMergeCorner(int32_t u, int32_t v, const Vec& at) const
   // v to one of its points. The other junctions are edges of three triangles, which the merge
   // keeps as they are; each cell's link is checked on its own, as two cells may share a
   // neighbour of u and v at a junction without a triangle on uv.
-  const std::vector<int32_t> ringV = this->Neighbours(v);
+  const IdList ringV = this->Neighbours(v);
   for (int32_t x : this->Neighbours(u))
   {
     if (x != v && this->IsCrease(this->JunctionOf(x)) && this->JoinsLine(v, x) &&
@@ -656,7 +674,7 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
   for (int64_t c : cells)
   {
     auto ring = [&](int32_t x) {
-      std::vector<int32_t> out;
+      IdList out;
       for (int32_t t : this->VT[static_cast<size_t>(x)])
       {
         const auto& l = this->Labels[static_cast<size_t>(t)];
@@ -675,12 +693,12 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
       out.erase(std::unique(out.begin(), out.end()), out.end());
       return out;
     };
-    const std::vector<int32_t> ringU = ring(u), ringV = ring(v);
+    const IdList ringU = ring(u), ringV = ring(v);
     if (ringV.empty())
     {
       continue; // c does not reach v: its fan at u moves over whole
     }
-    std::vector<int32_t> apices;
+    IdList apices;
     for (int32_t t : this->SharedTriangles(u, v))
     {
       const auto& l = this->Labels[static_cast<size_t>(t)];
@@ -700,7 +718,7 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
     {
       return false;
     }
-    std::vector<int32_t> common;
+    IdList common;
     std::set_intersection(
       ringU.begin(), ringU.end(), ringV.begin(), ringV.end(), std::back_inserter(common));
     common.erase(std::remove(common.begin(), common.end(), u), common.end());
@@ -726,7 +744,7 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
   std::vector<std::pair<int32_t, int32_t>> innerEdges; // (neighbour, its AB triangle)
   for (int32_t x : this->Neighbours(u))
   {
-    const std::vector<int32_t> around = this->SharedTriangles(u, x);
+    const IdList around = this->SharedTriangles(u, x);
     int32_t wallAB = -1, withC = 0;
     for (int32_t t : around)
     {
@@ -897,7 +915,8 @@ void Coarsener::RepairFalseCorners(SurfaceCoarseningStatistics& statistics)
   for (size_t i = 0; i < n; ++i)
   {
     const int32_t u = static_cast<int32_t>(i);
-    if (this->Dead[i] || this->CellCount[i] != 4 || !this->TouchesExterior(u) || this->NearBox(u))
+    if (this->Dead[i] || this->CellCount[i] != 4 || !this->TouchesExterior(u) || this->NearBox(u) ||
+      (i < this->Frozen.size() && this->Frozen[i]))
     {
       continue;
     }
@@ -1052,7 +1071,7 @@ void Coarsener::CollapseShortEdges(SurfaceCoarseningStatistics& statistics)
 // Flips edge xy inside a wall when that raises the smaller of the two triangles' smallest angle.
 bool Coarsener::TryFlip(int32_t x, int32_t y)
 {
-  const std::vector<int32_t> pair = this->SharedTriangles(x, y);
+  const IdList pair = this->SharedTriangles(x, y);
   if (pair.size() != 2)
   {
     return false;
@@ -1104,6 +1123,13 @@ bool Coarsener::TryFlip(int32_t x, int32_t y)
   if (a < 0 || b < 0 || a == b || this->JoinsLine(a, b) || !this->SharedTriangles(a, b).empty())
   {
     return false;
+  }
+  for (int32_t w : { x, y, a, b })
+  {
+    if (static_cast<size_t>(w) < this->Frozen.size() && this->Frozen[static_cast<size_t>(w)])
+    {
+      return false; // a frozen cell's triangle
+    }
   }
   // A wall vertex keeps at least three triangles.
   for (int32_t w : { x, y })
@@ -1267,20 +1293,23 @@ bool CoarsenTissueSurface(std::vector<double>& points, std::vector<std::array<in
     error = "the surface to coarsen is not a tissue mesh";
     return false;
   }
-  // The repair of false corners changes the junction structure: should a cell not come out
-  // closed, the surface is coarsened again without it.
+  // Should a cell not come out closed, the surface is coarsened again with the cells that
+  // opened frozen (they keep Mesh_3's surface), and at last without the repair of false corners,
+  // which changes the junction structure.
   std::vector<double> outPoints;
   std::vector<std::array<int64_t, 3>> outTriangles;
   std::vector<std::array<int64_t, 2>> outLabels;
   std::vector<uint8_t> outCounts;
   std::vector<int32_t> outJunction;
+  std::set<int64_t> frozen;
   bool closed = false;
-  for (const bool repair : { true, false })
+  for (int attempt = 0; attempt < 3 && !closed; ++attempt)
   {
+    const bool repair = attempt < 2;
     statistics = SurfaceCoarseningStatistics();
     statistics.TrianglesBefore = static_cast<int64_t>(triangles.size());
     Coarsener coarsener(points, triangles, triangleLabels, pointCellCount, pointJunction,
-      creaseLines, parameters);
+      creaseLines, parameters, frozen);
     for (int round = 0; round < 2; ++round)
     {
       coarsener.CollapseShortEdges(statistics);
@@ -1294,10 +1323,14 @@ bool CoarsenTissueSurface(std::vector<double>& points, std::vector<std::array<in
     const std::set<int64_t> closedAfter = ClosedLabels(static_cast<int64_t>(outPoints.size() / 3),
       outTriangles, outLabels, parameters.ExteriorLabel, valid);
     closed = valid && closedAfter == closedBefore;
-    if (closed || (statistics.MergedCorners == 0 && statistics.SplitCorners == 0))
+    for (int64_t c : closedBefore)
     {
-      break;
+      if (valid && !closedAfter.count(c))
+      {
+        frozen.insert(c);
+      }
     }
+    statistics.FrozenCells = static_cast<int64_t>(frozen.size());
   }
   if (!closed)
   {

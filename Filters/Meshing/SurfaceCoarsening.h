@@ -55,6 +55,8 @@ struct SurfaceCoarseningStatistics
   int64_t MergedCorners = 0;
   /// False surface corners split where an inner line crossed an outer one.
   int64_t SplitCorners = 0;
+  /// Cells left as Mesh_3 made them, because coarsening them would have opened them.
+  int64_t FrozenCells = 0;
   int64_t TrianglesBefore = 0;
   int64_t TrianglesAfter = 0;
 };

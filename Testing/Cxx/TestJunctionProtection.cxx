@@ -398,6 +398,26 @@ TEST(JunctionProtection, RealCropHasAlmostNoFalseSurfaceCorners)
   EXPECT_LE(falseCorners, 2);
 }
 
+TEST(JunctionProtection, CellsLeftOpenLoseOnlyTheirOwnLines)
+{
+  // The crop stretched to 1 x 1 x 4 voxels: the protected mesh leaves one cell open. The mesh is
+  // made again with that cell's lines unprotected, instead of without any protection.
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
+  vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
+  ASSERT_NE(image, nullptr);
+  image->SetSpacing(1.0, 1.0, 4.0);
+  vtkIdType missing = -1;
+  vtkSmartPointer<vtkPolyData> mesh = Mesh(image, true, &missing);
+  ASSERT_GT(mesh->GetNumberOfCells(), 0);
+  EXPECT_EQ(missing, 3); // only the fragments of 1, 1 and 2 voxels
+  vtkDataArray* lines = mesh->GetFieldData()->GetArray("JunctionLabels");
+  ASSERT_NE(lines, nullptr) << "meshed without any protection";
+  std::cout << "stretched crop: " << lines->GetNumberOfTuples() << " lines protected\n";
+  EXPECT_GT(lines->GetNumberOfTuples(), 900);
+  const LineCheck check = CheckLines(mesh);
+  EXPECT_GT(check.Corners, 300);
+}
+
 TEST(JunctionProtection, AnisotropicExteriorZeroHugeIdsPiecesAndPackedBlocks)
 {
   auto plain = [](int c) { return static_cast<int64_t>(2 + c); };
