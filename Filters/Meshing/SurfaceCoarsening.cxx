@@ -56,6 +56,15 @@ double SharpestCosine(const Vec& a, const Vec& b, const Vec& c)
   return sharpest;
 }
 
+// Whether a triangle moved from `before` to `after` keeps its side and does not degenerate (no
+// angle under about 2.5 degrees): the test of the repairs, which move vertices by an edge.
+bool StaysUpright(const Vec before[3], const Vec after[3])
+{
+  const Vec n0 = Cross(Sub(before[1], before[0]), Sub(before[2], before[0]));
+  const Vec n1 = Cross(Sub(after[1], after[0]), Sub(after[2], after[0]));
+  return Dot(n0, n1) > 0.0 && SharpestCosine(after[0], after[1], after[2]) <= 0.999;
+}
+
 double SegmentDistance(const Vec& p, const Vec& a, const Vec& b)
 {
   const Vec ab = Sub(b, a), ap = Sub(p, a);
@@ -184,7 +193,9 @@ private:
     const int32_t ja = this->JunctionOf(a), jb = this->JunctionOf(b);
     return (ja >= 0 && (jb == ja || jb == -2)) || (jb >= 0 && ja == -2);
   }
-  IdList Neighbours(int32_t v) const;
+  // v's neighbours, through the triangles of `cell` only unless AnyCell.
+  static constexpr int64_t AnyCell = INT64_MIN;
+  IdList Neighbours(int32_t v, int64_t cell = AnyCell) const;
   IdList SharedTriangles(int32_t a, int32_t b) const;
   IdList LineNeighbours(int32_t v) const;
   bool TouchesExterior(int32_t v) const;
@@ -252,11 +263,16 @@ private:
   double MinimumLength = 0, MaximumLength = 0, SharpestCosineBound = 0, NormalBound = 0;
 };
 
-IdList Coarsener::Neighbours(int32_t v) const
+IdList Coarsener::Neighbours(int32_t v, int64_t cell) const
 {
   IdList out;
   for (int32_t t : this->VT[static_cast<size_t>(v)])
   {
+    const auto& l = this->Labels[static_cast<size_t>(t)];
+    if (cell != AnyCell && l[0] != cell && l[1] != cell)
+    {
+      continue;
+    }
     for (int32_t w : this->T[static_cast<size_t>(t)])
     {
       if (w != v)
@@ -598,8 +614,6 @@ std::vector<int64_t> Coarsener::CellsAt(int32_t v, bool exteriorSides) const
 // outer surface only through its walls), and the links stay.
 bool Coarsener::CanMergeCorner(int32_t u, int32_t v, const Vec& at) const
 {
-  // Sharper than about 2.5 degrees counts as degenerate.
-  const double degenerate = 0.999;
   const Vec pu = this->P[static_cast<size_t>(u)];
   double nearest = HUGE_VAL;
   std::vector<Piece> piecesBefore, piecesAfter;
@@ -632,9 +646,7 @@ bool Coarsener::CanMergeCorner(int32_t u, int32_t v, const Vec& at) const
         piece.Corners[k] = after[k];
       }
       piecesAfter.push_back(piece);
-      const Vec n0 = Cross(Sub(before[1], before[0]), Sub(before[2], before[0]));
-      const Vec n1 = Cross(Sub(after[1], after[0]), Sub(after[2], after[0]));
-      if (!(Dot(n0, n1) > 0.0) || SharpestCosine(after[0], after[1], after[2]) > degenerate)
+      if (!StaysUpright(before, after))
       {
         return false;
       }
@@ -673,27 +685,7 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
   const std::vector<int64_t> cells = this->CellsAt(u, false);
   for (int64_t c : cells)
   {
-    auto ring = [&](int32_t x) {
-      IdList out;
-      for (int32_t t : this->VT[static_cast<size_t>(x)])
-      {
-        const auto& l = this->Labels[static_cast<size_t>(t)];
-        if (l[0] == c || l[1] == c)
-        {
-          for (int32_t w : this->T[static_cast<size_t>(t)])
-          {
-            if (w != x)
-            {
-              out.push_back(w);
-            }
-          }
-        }
-      }
-      std::sort(out.begin(), out.end());
-      out.erase(std::unique(out.begin(), out.end()), out.end());
-      return out;
-    };
-    const IdList ringU = ring(u), ringV = ring(v);
+    const IdList ringU = this->Neighbours(u, c), ringV = this->Neighbours(v, c);
     if (ringV.empty())
     {
       continue; // c does not reach v: its fan at u moves over whole
@@ -777,7 +769,7 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
     }
   }
   // No moved triangle turns over or degenerates; the new ones are not degenerate either.
-  const double degenerate = 0.999;
+  const double degenerate = 0.999; // as StaysUpright
   for (int32_t t : moved)
   {
     const auto& tri = this->T[static_cast<size_t>(t)];
@@ -787,9 +779,7 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
       before[k] = this->P[static_cast<size_t>(tri[k])];
       after[k] = tri[k] == u ? at : before[k];
     }
-    const Vec n0 = Cross(Sub(before[1], before[0]), Sub(before[2], before[0]));
-    const Vec n1 = Cross(Sub(after[1], after[0]), Sub(after[2], after[0]));
-    if (!(Dot(n0, n1) > 0.0) || SharpestCosine(after[0], after[1], after[2]) > degenerate)
+    if (!StaysUpright(before, after))
     {
       return false;
     }
