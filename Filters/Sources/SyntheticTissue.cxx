@@ -20,6 +20,20 @@ namespace tissuemesh
 {
 namespace
 {
+// How badly each of n seeds is involved: the sum of the severities (0..1) of its configurations.
+std::vector<double> SeverityPerSeed(const std::vector<std::pair<std::vector<int>, double>>& bad, int n)
+{
+  std::vector<double> score(n, 0.0);
+  for (const auto& g : bad)
+  {
+    for (int i : g.first)
+    {
+      score[i] += g.second;
+    }
+  }
+  return score;
+}
+
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K>;
 using Cb = CGAL::Delaunay_triangulation_cell_base_3<K>;
@@ -649,460 +663,492 @@ int SyntheticTissue::Nearest(const double q[3], int hint) const
   return best;
 }
 
-bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*poll)(void*, double), void* data)
+// 1. A random start in each layer's domain.
+void SyntheticTissue::RandomStart(
+  std::mt19937_64& engine, SeedPoints& seeds, std::vector<int>& domainOf) const
 {
-  try
+  for (size_t k = 0; k < this->Domains.size(); ++k)
   {
-    std::mt19937_64 engine(this->Parameters.RandomSeed);
-    const double R = this->Radius;
-    // 1. Random start in each layer's domain.
-    std::vector<std::array<double, 3>> seeds;
-    std::vector<int> domainOf;
-    for (size_t k = 0; k < this->Domains.size(); ++k)
+    const Domain& dom = this->Domains[k];
+    for (int i = 0; i < dom.Count; ++i)
     {
-      const Domain& dom = this->Domains[k];
-      for (int i = 0; i < dom.Count; ++i)
+      double p[3];
+      if (dom.Shell)
       {
-        double p[3];
-        if (dom.Shell)
-        {
-          const double z = dom.ZMin + (dom.Rho - dom.ZMin) * Uniform(engine); // uniform in area
-          const double phi = 2.0 * Pi * Uniform(engine);
-          const double h = std::sqrt(std::max(0.0, dom.Rho * dom.Rho - z * z));
-          p[0] = this->Center[0] + h * std::cos(phi);
-          p[1] = this->Center[1] + h * std::sin(phi);
-          p[2] = this->Center[2] + z;
-        }
-        else
-        {
-          for (;;)
-          {
-            p[0] = dom.Rho * (2.0 * Uniform(engine) - 1.0);
-            p[1] = dom.Rho * (2.0 * Uniform(engine) - 1.0);
-            p[2] = dom.ZMin + (dom.Rho - dom.ZMin) * Uniform(engine);
-            if (p[0] * p[0] + p[1] * p[1] + p[2] * p[2] <= dom.Rho * dom.Rho)
-            {
-              break;
-            }
-          }
-          for (int c = 0; c < 3; ++c)
-          {
-            p[c] += this->Center[c];
-          }
-        }
-        seeds.push_back({ { p[0], p[1], p[2] } });
-        domainOf.push_back(int(k));
+        const double z = dom.ZMin + (dom.Rho - dom.ZMin) * Uniform(engine); // uniform in area
+        const double phi = 2.0 * Pi * Uniform(engine);
+        const double h = std::sqrt(std::max(0.0, dom.Rho * dom.Rho - z * z));
+        p[0] = this->Center[0] + h * std::cos(phi);
+        p[1] = this->Center[1] + h * std::sin(phi);
+        p[2] = this->Center[2] + z;
       }
+      else
+      {
+        for (;;)
+        {
+          p[0] = dom.Rho * (2.0 * Uniform(engine) - 1.0);
+          p[1] = dom.Rho * (2.0 * Uniform(engine) - 1.0);
+          p[2] = dom.ZMin + (dom.Rho - dom.ZMin) * Uniform(engine);
+          if (p[0] * p[0] + p[1] * p[1] + p[2] * p[2] <= dom.Rho * dom.Rho)
+          {
+            break;
+          }
+        }
+        for (int c = 0; c < 3; ++c)
+        {
+          p[c] += this->Center[c];
+        }
+      }
+      seeds.push_back({ { p[0], p[1], p[2] } });
+      domainOf.push_back(int(k));
     }
-    const int n = int(seeds.size());
+  }
+}
 
-    // 2. Repulsion: seeds closer than their spacing push each other apart (Jacobi steps, so the
-    // order of the loop does not matter), then go back onto their layer.
+// 2. Repulsion: seeds closer than their spacing push each other apart (Jacobi steps, so the
+// order of the loop does not matter), then go back onto their layer.
+bool SyntheticTissue::RepelSeeds(SeedPoints& seeds, const std::vector<int>& domainOf, Poll poll,
+  void* data, std::string& error) const
+{
+  const int n = int(seeds.size());
+  const double R = this->Radius;
+  double step = 0.0;
+  for (const Domain& dom : this->Domains)
+  {
+    step = std::max(step, dom.Spacing);
+  }
+  const double reach = 1.1 * step;
+  std::vector<std::array<double, 3>> move(n);
+  std::vector<int32_t> start, items, bucket(n);
+  int gs[3];
+  const double go[3] = { this->Center[0] - R, this->Center[1] - R, this->Center[2] };
+  const double ext[3] = { 2 * R, 2 * R, R };
+  for (int k = 0; k < 3; ++k)
+  {
+    gs[k] = std::max(1, std::min(512, int(std::ceil(ext[k] / reach))));
+  }
+  const size_t nb = size_t(gs[0]) * gs[1] * gs[2];
+  const int iterations = 80;
+  for (int it = 0; it < iterations && n > 1; ++it)
+  {
+    if (poll && poll(data, 0.3 * it / iterations))
     {
-      double step = 0.0;
-      for (const Domain& dom : this->Domains)
-      {
-        step = std::max(step, dom.Spacing);
-      }
-      const double reach = 1.1 * step;
-      std::vector<std::array<double, 3>> move(n);
-      std::vector<int32_t> start, items, bucket(n);
-      int gs[3];
-      const double go[3] = { this->Center[0] - R, this->Center[1] - R, this->Center[2] };
-      const double ext[3] = { 2 * R, 2 * R, R };
+      error = "aborted";
+      return false;
+    }
+    start.assign(nb + 1, 0);
+    auto cellOf = [&](const std::array<double, 3>& p, int c[3]) {
       for (int k = 0; k < 3; ++k)
       {
-        gs[k] = std::max(1, std::min(512, int(std::ceil(ext[k] / reach))));
+        c[k] = std::max(0, std::min(gs[k] - 1, int(std::floor((p[k] - go[k]) / reach))));
       }
-      const size_t nb = size_t(gs[0]) * gs[1] * gs[2];
-      const int iterations = 80;
-      for (int it = 0; it < iterations && n > 1; ++it)
+    };
+    for (int i = 0; i < n; ++i)
+    {
+      int c[3];
+      cellOf(seeds[i], c);
+      bucket[i] = int32_t((size_t(c[2]) * gs[1] + c[1]) * gs[0] + c[0]);
+      ++start[bucket[i] + 1];
+    }
+    for (size_t b = 0; b < nb; ++b)
+    {
+      start[b + 1] += start[b];
+    }
+    items.assign(n, 0);
+    {
+      std::vector<int32_t> fill(start.begin(), start.end() - 1);
+      for (int i = 0; i < n; ++i)
       {
-        if (poll && poll(data, 0.3 * it / iterations))
+        items[fill[bucket[i]]++] = i;
+      }
+    }
+    for (int i = 0; i < n; ++i)
+    {
+      int c[3];
+      cellOf(seeds[i], c);
+      double m[3] = { 0, 0, 0 };
+      const double si = this->Domains[domainOf[i]].Spacing;
+      for (int z = std::max(0, c[2] - 1); z <= std::min(gs[2] - 1, c[2] + 1); ++z)
+      {
+        for (int y = std::max(0, c[1] - 1); y <= std::min(gs[1] - 1, c[1] + 1); ++y)
         {
-          error = "aborted";
-          return false;
-        }
-        start.assign(nb + 1, 0);
-        auto cellOf = [&](const std::array<double, 3>& p, int c[3]) {
-          for (int k = 0; k < 3; ++k)
+          for (int x = std::max(0, c[0] - 1); x <= std::min(gs[0] - 1, c[0] + 1); ++x)
           {
-            c[k] = std::max(0, std::min(gs[k] - 1, int(std::floor((p[k] - go[k]) / reach))));
-          }
-        };
-        for (int i = 0; i < n; ++i)
-        {
-          int c[3];
-          cellOf(seeds[i], c);
-          bucket[i] = int32_t((size_t(c[2]) * gs[1] + c[1]) * gs[0] + c[0]);
-          ++start[bucket[i] + 1];
-        }
-        for (size_t b = 0; b < nb; ++b)
-        {
-          start[b + 1] += start[b];
-        }
-        items.assign(n, 0);
-        {
-          std::vector<int32_t> fill(start.begin(), start.end() - 1);
-          for (int i = 0; i < n; ++i)
-          {
-            items[fill[bucket[i]]++] = i;
-          }
-        }
-        for (int i = 0; i < n; ++i)
-        {
-          int c[3];
-          cellOf(seeds[i], c);
-          double m[3] = { 0, 0, 0 };
-          const double si = this->Domains[domainOf[i]].Spacing;
-          for (int z = std::max(0, c[2] - 1); z <= std::min(gs[2] - 1, c[2] + 1); ++z)
-          {
-            for (int y = std::max(0, c[1] - 1); y <= std::min(gs[1] - 1, c[1] + 1); ++y)
+            const size_t b = (size_t(z) * gs[1] + y) * gs[0] + x;
+            for (int32_t j = start[b]; j < start[b + 1]; ++j)
             {
-              for (int x = std::max(0, c[0] - 1); x <= std::min(gs[0] - 1, c[0] + 1); ++x)
+              const int o = items[j];
+              if (o == i)
               {
-                const size_t b = (size_t(z) * gs[1] + y) * gs[0] + x;
-                for (int32_t j = start[b]; j < start[b + 1]; ++j)
+                continue;
+              }
+              const double r = 1.05 * 0.5 * (si + this->Domains[domainOf[o]].Spacing);
+              const double dd = std::sqrt(Distance2(seeds[i].data(), seeds[o].data()));
+              if (dd < r && dd > 0.0)
+              {
+                const double f = 0.3 * (r - dd) / dd;
+                for (int k = 0; k < 3; ++k)
                 {
-                  const int o = items[j];
-                  if (o == i)
-                  {
-                    continue;
-                  }
-                  const double r = 1.05 * 0.5 * (si + this->Domains[domainOf[o]].Spacing);
-                  const double dd = std::sqrt(Distance2(seeds[i].data(), seeds[o].data()));
-                  if (dd < r && dd > 0.0)
-                  {
-                    const double f = 0.3 * (r - dd) / dd;
-                    for (int k = 0; k < 3; ++k)
-                    {
-                      m[k] += f * (seeds[i][k] - seeds[o][k]);
-                    }
-                  }
-                  else if (dd == 0.0)
-                  {
-                    m[0] += 0.1 * si * ((i < o) ? 1.0 : -1.0);
-                  }
+                  m[k] += f * (seeds[i][k] - seeds[o][k]);
                 }
+              }
+              else if (dd == 0.0)
+              {
+                m[0] += 0.1 * si * ((i < o) ? 1.0 : -1.0);
               }
             }
           }
-          const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-          const double cap = 0.25 * si;
-          const double scale = len > cap ? cap / len : 1.0;
-          for (int k = 0; k < 3; ++k)
-          {
-            move[i][k] = m[k] * scale;
-          }
         }
-        for (int i = 0; i < n; ++i)
-        {
-          for (int k = 0; k < 3; ++k)
-          {
-            seeds[i][k] += move[i][k];
-          }
-          this->Project(this->Domains[domainOf[i]], seeds[i].data());
-        }
+      }
+      const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+      const double cap = 0.25 * si;
+      const double scale = len > cap ? cap / len : 1.0;
+      for (int k = 0; k < 3; ++k)
+      {
+        move[i][k] = m[k] * scale;
       }
     }
-
-    // 3. Labels by layer, then from the apex down (stable, deterministic order).
-    std::vector<int> order(n);
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      const int la = this->Domains[domainOf[a]].Layer, lb = this->Domains[domainOf[b]].Layer;
-      if (la != lb)
-      {
-        return la < lb;
-      }
-      if (seeds[a][2] != seeds[b][2])
-      {
-        return seeds[a][2] > seeds[b][2];
-      }
-      if (seeds[a][0] != seeds[b][0])
-      {
-        return seeds[a][0] < seeds[b][0];
-      }
-      if (seeds[a][1] != seeds[b][1])
-      {
-        return seeds[a][1] < seeds[b][1];
-      }
-      return a < b;
-    });
-    this->Cells.assign(n, SyntheticTissueCell());
-    this->SeedDomain.assign(n, 0);
     for (int i = 0; i < n; ++i)
     {
-      SyntheticTissueCell& cell = this->Cells[i];
-      cell.Label = i + 2;
-      cell.Seed = seeds[order[i]];
-      this->SeedDomain[i] = domainOf[order[i]];
-      cell.Layer = this->Domains[this->SeedDomain[i]].Layer;
-    }
-
-    // 4. Remove near-degenerate Voronoi configurations by small seed moves.
-    this->BuildSeedGrid();
-    auto minimumDistance = [&]() {
-      double best = std::numeric_limits<double>::infinity();
-      for (int i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k)
       {
-        const double* q = this->SeedXYZ.data() + 3 * i;
+        seeds[i][k] += move[i][k];
+      }
+      this->Project(this->Domains[domainOf[i]], seeds[i].data());
+    }
+  }
+  return true;
+}
+
+// 3. Labels by layer, then from the apex down (stable, deterministic order).
+void SyntheticTissue::LabelSeeds(const SeedPoints& seeds, const std::vector<int>& domainOf)
+{
+  const int n = int(seeds.size());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const int la = this->Domains[domainOf[a]].Layer, lb = this->Domains[domainOf[b]].Layer;
+    if (la != lb)
+    {
+      return la < lb;
+    }
+    if (seeds[a][2] != seeds[b][2])
+    {
+      return seeds[a][2] > seeds[b][2];
+    }
+    if (seeds[a][0] != seeds[b][0])
+    {
+      return seeds[a][0] < seeds[b][0];
+    }
+    if (seeds[a][1] != seeds[b][1])
+    {
+      return seeds[a][1] < seeds[b][1];
+    }
+    return a < b;
+  });
+  this->Cells.assign(n, SyntheticTissueCell());
+  this->SeedDomain.assign(n, 0);
+  for (int i = 0; i < n; ++i)
+  {
+    SyntheticTissueCell& cell = this->Cells[i];
+    cell.Label = i + 2;
+    cell.Seed = seeds[order[i]];
+    this->SeedDomain[i] = domainOf[order[i]];
+    cell.Layer = this->Domains[this->SeedDomain[i]].Layer;
+  }
+}
+
+// The smallest distance between two seeds (the seed grid built).
+double SyntheticTissue::SmallestSeedDistance() const
+{
+  const int n = int(this->Cells.size());
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i)
+  {
+    const double* q = this->SeedXYZ.data() + 3 * i;
+    int c[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      c[k] = std::max(0, std::min(this->GridSize[k] - 1,
+                            int(std::floor((q[k] - this->GridOrigin[k]) / this->GridStep))));
+    }
+    for (int z = std::max(0, c[2] - 2); z <= std::min(this->GridSize[2] - 1, c[2] + 2); ++z)
+      for (int y = std::max(0, c[1] - 2); y <= std::min(this->GridSize[1] - 1, c[1] + 2); ++y)
+        for (int x = std::max(0, c[0] - 2); x <= std::min(this->GridSize[0] - 1, c[0] + 2); ++x)
+        {
+          const size_t b = (size_t(z) * this->GridSize[1] + y) * this->GridSize[0] + x;
+          for (int32_t j = this->GridStart[b]; j < this->GridStart[b + 1]; ++j)
+          {
+            const int o = this->GridItems[j];
+            if (o != i)
+            {
+              best = std::min(best, Distance2(q, this->SeedXYZ.data() + 3 * o));
+            }
+          }
+        }
+  }
+  return std::sqrt(best);
+}
+
+// The seed groups of near-degenerate Voronoi configurations, sorted (the order of CGAL's cells
+// depends on its insertion shuffle).
+bool SyntheticTissue::FindDegeneracies(Degeneracies& bad, std::string& error)
+{
+  bad.clear();
+  if (!this->ComputeCorners(&bad, false, error))
+  {
+    return false;
+  }
+  for (auto& g : bad)
+  {
+    std::sort(g.first.begin(), g.first.end());
+  }
+  std::sort(bad.begin(), bad.end());
+  bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
+  return true;
+}
+
+// Step 4, phase 1, global: move one seed of each bad configuration a little; keep the moves that
+// do not make the seed's own count of bad configurations worse.
+bool SyntheticTissue::SpreadDegenerateSeeds(std::mt19937_64& engine, double keepApart, int maxRounds,
+  Degeneracies& bad, Poll poll, void* data, std::string& error)
+{
+  const int n = int(this->Cells.size());
+  for (int round = 0; !bad.empty() && round < maxRounds; ++round)
+  {
+    if (poll && poll(data, 0.3 + 0.4 * round / maxRounds))
+    {
+      error = "aborted";
+      return false;
+    }
+    ++this->RepairRounds;
+    const std::vector<double> before = SeverityPerSeed(bad, n);
+    this->BuildSeedGrid();
+    std::vector<char> moved(n, 0);
+    std::vector<std::pair<int, std::array<double, 3>>> old;
+    for (const auto& g : bad)
+    {
+      const std::vector<int>& group = g.first;
+      const int i = group[size_t(engine() % group.size())];
+      if (moved[i])
+      {
+        continue;
+      }
+      moved[i] = 1;
+      const Domain& dom = this->Domains[this->SeedDomain[i]];
+      for (int attempt = 0; attempt < 8; ++attempt)
+      {
+        double u[3], p[3];
+        UnitVector(engine, u);
+        for (int k = 0; k < 3; ++k)
+        {
+          p[k] = this->Cells[i].Seed[k] + 0.08 * dom.Spacing * u[k];
+        }
+        this->Project(dom, p);
+        // Seeds move at most once per round by less than a bucket: the 5^3 buckets around
+        // hold every seed closer than keepApart.
+        bool ok = true;
         int c[3];
         for (int k = 0; k < 3; ++k)
         {
           c[k] = std::max(0, std::min(this->GridSize[k] - 1,
-                                int(std::floor((q[k] - this->GridOrigin[k]) / this->GridStep))));
+                                int(std::floor((p[k] - this->GridOrigin[k]) / this->GridStep))));
         }
-        for (int z = std::max(0, c[2] - 2); z <= std::min(this->GridSize[2] - 1, c[2] + 2); ++z)
-          for (int y = std::max(0, c[1] - 2); y <= std::min(this->GridSize[1] - 1, c[1] + 2); ++y)
-            for (int x = std::max(0, c[0] - 2); x <= std::min(this->GridSize[0] - 1, c[0] + 2); ++x)
+        for (int z = std::max(0, c[2] - 2); ok && z <= std::min(this->GridSize[2] - 1, c[2] + 2); ++z)
+          for (int y = std::max(0, c[1] - 2); ok && y <= std::min(this->GridSize[1] - 1, c[1] + 2); ++y)
+            for (int x = std::max(0, c[0] - 2); ok && x <= std::min(this->GridSize[0] - 1, c[0] + 2); ++x)
             {
               const size_t b = (size_t(z) * this->GridSize[1] + y) * this->GridSize[0] + x;
               for (int32_t j = this->GridStart[b]; j < this->GridStart[b + 1]; ++j)
               {
                 const int o = this->GridItems[j];
-                if (o != i)
+                if (o != i && Distance2(p, this->Cells[o].Seed.data()) < keepApart * keepApart)
                 {
-                  best = std::min(best, Distance2(q, this->SeedXYZ.data() + 3 * o));
+                  ok = false;
+                  break;
                 }
               }
             }
+        if (ok)
+        {
+          old.emplace_back(i, this->Cells[i].Seed);
+          this->Cells[i].Seed = { { p[0], p[1], p[2] } };
+          break;
+        }
       }
-      return std::sqrt(best);
-    };
-    const double relaxedMinimum = n > 1 ? minimumDistance() : 0.0;
-    const double keepApart = 0.95 * relaxedMinimum;
-    // Greedy: move one seed of each bad configuration a little; keep the moves that do not make
-    // the seed's own count of bad configurations worse.
-    using Bad = std::vector<std::pair<std::vector<int>, double>>;
-    auto evaluate = [&](Bad& bad) {
-      bad.clear();
-      if (!this->ComputeCorners(&bad, false, error))
+    }
+    Degeneracies after;
+    if (!this->FindDegeneracies(after, error))
+    {
+      return false;
+    }
+    const std::vector<double> now = SeverityPerSeed(after, n);
+    bool reverted = false;
+    for (const auto& o : old)
+    {
+      if (now[o.first] >= before[o.first])
+      {
+        this->Cells[o.first].Seed = o.second;
+        reverted = true;
+      }
+    }
+    if (reverted)
+    {
+      if (!this->FindDegeneracies(bad, error))
       {
         return false;
       }
-      // The order of CGAL's cells depends on its insertion shuffle: sort the groups.
-      for (auto& g : bad)
+    }
+    else
+    {
+      bad.swap(after);
+    }
+  }
+  return true;
+}
+
+// Step 4, phase 2, local, for what remains: sweeps find the bad configurations in the whole
+// diagram, then for one seed of each try a few small moves, scored on the Delaunay triangulation
+// of the seeds around it only, and keep the best move when it lowers the local badness. Sequential and seeded: deterministic.
+bool SyntheticTissue::RepairDegeneraciesLocally(std::mt19937_64& engine, double keepApart,
+  bool repair, Degeneracies& bad, Poll poll, void* data, std::string& error)
+{
+  const int n = int(this->Cells.size());
+  double smax = 0.0;
+  for (const Domain& dom : this->Domains)
+  {
+    smax = std::max(smax, dom.Spacing);
+  }
+  const double rCheck = 1.0 * smax, rLoc = 2.0 * smax;
+  const int maxSweeps = 20;
+  const int candidates = 8;
+  // Within a bounded number of local evaluations (about 0.1 ms each).
+  int64_t budget = repair ? 12000 : 0;
+  for (int sweep = 0; !bad.empty() && sweep < maxSweeps && budget > 0; ++sweep)
+  {
+    if (poll && poll(data, 0.7 + 0.25 * (1.0 - double(budget) / 12000.0)))
+    {
+      error = "aborted";
+      return false;
+    }
+    ++this->RepairRounds;
+    this->BuildSeedGrid();
+    std::vector<char> moved(n, 0);
+    const int span = int(std::ceil((rLoc + 0.2 * smax) / this->GridStep));
+    std::vector<int> near;
+    for (const auto& g : bad)
+    {
+      const std::vector<int>& group = g.first;
+      const int i = group[size_t(engine() % group.size())];
+      if (moved[i] || budget <= 0)
       {
-        std::sort(g.first.begin(), g.first.end());
+        continue;
       }
-      std::sort(bad.begin(), bad.end());
-      bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
-      return true;
-    };
-    // How badly each seed is involved: the sum of the severities (0..1) of its configurations.
-    auto perSeed = [&](const Bad& bad) {
-      std::vector<double> score(n, 0.0);
-      for (const auto& g : bad)
+      moved[i] = 1;
+      const std::array<double, 3> old = this->Cells[i].Seed;
+      // The seeds around (live positions; seeds move once per sweep by < 0.2 smax).
+      near.clear();
+      int c[3];
+      for (int k = 0; k < 3; ++k)
       {
-        for (int i : g.first)
+        c[k] = std::max(0, std::min(this->GridSize[k] - 1,
+                              int(std::floor((old[k] - this->GridOrigin[k]) / this->GridStep))));
+      }
+      for (int z = std::max(0, c[2] - span); z <= std::min(this->GridSize[2] - 1, c[2] + span); ++z)
+        for (int y = std::max(0, c[1] - span); y <= std::min(this->GridSize[1] - 1, c[1] + span); ++y)
+          for (int x = std::max(0, c[0] - span); x <= std::min(this->GridSize[0] - 1, c[0] + span); ++x)
+          {
+            const size_t b = (size_t(z) * this->GridSize[1] + y) * this->GridSize[0] + x;
+            for (int32_t j = this->GridStart[b]; j < this->GridStart[b + 1]; ++j)
+            {
+              const int o = this->GridItems[j];
+              if (Distance2(this->Cells[o].Seed.data(), old.data()) < (rLoc + 0.2 * smax) * (rLoc + 0.2 * smax))
+              {
+                near.push_back(o);
+              }
+            }
+          }
+      std::sort(near.begin(), near.end());
+      const double base = this->LocalScore(i, old.data(), near, old.data(), rCheck, rLoc);
+      --budget;
+      double best = base;
+      std::array<double, 3> bestP = old;
+      const Domain& dom = this->Domains[this->SeedDomain[i]];
+      for (int attempt = 0; attempt < candidates && best > 0.0; ++attempt)
+      {
+        double u[3], q[3];
+        UnitVector(engine, u);
+        const double step = (attempt % 2 == 0 ? 0.06 : 0.12) * dom.Spacing;
+        for (int k = 0; k < 3; ++k)
         {
-          score[i] += g.second;
+          q[k] = old[k] + step * u[k];
+        }
+        this->Project(dom, q);
+        bool ok = true;
+        for (int o : near)
+        {
+          if (o != i && Distance2(q, this->Cells[o].Seed.data()) < keepApart * keepApart)
+          {
+            ok = false;
+            break;
+          }
+        }
+        if (!ok)
+        {
+          continue;
+        }
+        const double score = this->LocalScore(i, q, near, old.data(), rCheck, rLoc);
+        --budget;
+        if (score < best)
+        {
+          best = score;
+          bestP = { { q[0], q[1], q[2] } };
         }
       }
-      return score;
-    };
+      this->Cells[i].Seed = bestP;
+    }
+    if (!this->FindDegeneracies(bad, error))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool SyntheticTissue::PlaceSeeds(std::string& error, Poll poll, void* data)
+{
+  try
+  {
+    std::mt19937_64 engine(this->Parameters.RandomSeed);
+    SeedPoints seeds;
+    std::vector<int> domainOf;
+    this->RandomStart(engine, seeds, domainOf);
+    const int n = int(seeds.size());
+    if (!this->RepelSeeds(seeds, domainOf, poll, data, error))
+    {
+      return false;
+    }
+    this->LabelSeeds(seeds, domainOf);
+
+    // 4. Remove near-degenerate Voronoi configurations by small seed moves.
+    this->BuildSeedGrid();
+    const double relaxedMinimum = n > 1 ? this->SmallestSeedDistance() : 0.0;
+    const double keepApart = 0.95 * relaxedMinimum;
     // Phase 1, global: a budget of rounds that keeps it within about a second; small tissues
     // (the ones tests use) converge.
     // Cells under 6 voxels across cannot keep their corners a voxel apart: no repair then.
     const bool repair = this->Parameters.CellSize >= 6.0;
     const int maxRounds = !repair || n > 5000 ? 0 : std::max(2, std::min(200, 20000 / std::max(1, n)));
     this->RepairRounds = 0;
-    Bad bad;
-    if (!evaluate(bad))
+    Degeneracies bad;
+    if (!this->FindDegeneracies(bad, error))
     {
       return false;
     }
-    for (int round = 0; !bad.empty() && round < maxRounds; ++round)
+    if (!this->SpreadDegenerateSeeds(engine, keepApart, maxRounds, bad, poll, data, error) ||
+      !this->RepairDegeneraciesLocally(engine, keepApart, repair, bad, poll, data, error))
     {
-      if (poll && poll(data, 0.3 + 0.4 * round / maxRounds))
-      {
-        error = "aborted";
-        return false;
-      }
-      ++this->RepairRounds;
-      const std::vector<double> before = perSeed(bad);
-      this->BuildSeedGrid();
-      std::vector<char> moved(n, 0);
-      std::vector<std::pair<int, std::array<double, 3>>> old;
-      for (const auto& g : bad)
-      {
-        const std::vector<int>& group = g.first;
-        const int i = group[size_t(engine() % group.size())];
-        if (moved[i])
-        {
-          continue;
-        }
-        moved[i] = 1;
-        const Domain& dom = this->Domains[this->SeedDomain[i]];
-        for (int attempt = 0; attempt < 8; ++attempt)
-        {
-          double u[3], p[3];
-          UnitVector(engine, u);
-          for (int k = 0; k < 3; ++k)
-          {
-            p[k] = this->Cells[i].Seed[k] + 0.08 * dom.Spacing * u[k];
-          }
-          this->Project(dom, p);
-          // Seeds move at most once per round by less than a bucket: the 5^3 buckets around
-          // hold every seed closer than keepApart.
-          bool ok = true;
-          int c[3];
-          for (int k = 0; k < 3; ++k)
-          {
-            c[k] = std::max(0, std::min(this->GridSize[k] - 1,
-                                  int(std::floor((p[k] - this->GridOrigin[k]) / this->GridStep))));
-          }
-          for (int z = std::max(0, c[2] - 2); ok && z <= std::min(this->GridSize[2] - 1, c[2] + 2); ++z)
-            for (int y = std::max(0, c[1] - 2); ok && y <= std::min(this->GridSize[1] - 1, c[1] + 2); ++y)
-              for (int x = std::max(0, c[0] - 2); ok && x <= std::min(this->GridSize[0] - 1, c[0] + 2); ++x)
-              {
-                const size_t b = (size_t(z) * this->GridSize[1] + y) * this->GridSize[0] + x;
-                for (int32_t j = this->GridStart[b]; j < this->GridStart[b + 1]; ++j)
-                {
-                  const int o = this->GridItems[j];
-                  if (o != i && Distance2(p, this->Cells[o].Seed.data()) < keepApart * keepApart)
-                  {
-                    ok = false;
-                    break;
-                  }
-                }
-              }
-          if (ok)
-          {
-            old.emplace_back(i, this->Cells[i].Seed);
-            this->Cells[i].Seed = { { p[0], p[1], p[2] } };
-            break;
-          }
-        }
-      }
-      Bad after;
-      if (!evaluate(after))
-      {
-        return false;
-      }
-      const std::vector<double> now = perSeed(after);
-      bool reverted = false;
-      for (const auto& o : old)
-      {
-        if (now[o.first] >= before[o.first])
-        {
-          this->Cells[o.first].Seed = o.second;
-          reverted = true;
-        }
-      }
-      if (reverted)
-      {
-        if (!evaluate(bad))
-        {
-          return false;
-        }
-      }
-      else
-      {
-        bad.swap(after);
-      }
-    }
-    // Phase 2, local, for what remains: sweeps find the bad configurations in the whole diagram, then for one seed of each try a
-    // few small moves, scored on the Delaunay triangulation of the seeds around it only, and keep
-    // the best move when it lowers the local badness. Sequential and seeded: deterministic.
-    double smax = 0.0;
-    for (const Domain& dom : this->Domains)
-    {
-      smax = std::max(smax, dom.Spacing);
-    }
-    const double rCheck = 1.0 * smax, rLoc = 2.0 * smax;
-    const int maxSweeps = 20;
-    const int candidates = 8;
-    // Within a bounded number of local evaluations (about 0.1 ms each).
-    int64_t budget = repair ? 12000 : 0;
-    for (int sweep = 0; !bad.empty() && sweep < maxSweeps && budget > 0; ++sweep)
-    {
-      if (poll && poll(data, 0.7 + 0.25 * (1.0 - double(budget) / 12000.0)))
-      {
-        error = "aborted";
-        return false;
-      }
-      ++this->RepairRounds;
-      this->BuildSeedGrid();
-      std::vector<char> moved(n, 0);
-      const int span = int(std::ceil((rLoc + 0.2 * smax) / this->GridStep));
-      std::vector<int> near;
-      for (const auto& g : bad)
-      {
-        const std::vector<int>& group = g.first;
-        const int i = group[size_t(engine() % group.size())];
-        if (moved[i] || budget <= 0)
-        {
-          continue;
-        }
-        moved[i] = 1;
-        const std::array<double, 3> old = this->Cells[i].Seed;
-        // The seeds around (live positions; seeds move once per sweep by < 0.2 smax).
-        near.clear();
-        int c[3];
-        for (int k = 0; k < 3; ++k)
-        {
-          c[k] = std::max(0, std::min(this->GridSize[k] - 1,
-                                int(std::floor((old[k] - this->GridOrigin[k]) / this->GridStep))));
-        }
-        for (int z = std::max(0, c[2] - span); z <= std::min(this->GridSize[2] - 1, c[2] + span); ++z)
-          for (int y = std::max(0, c[1] - span); y <= std::min(this->GridSize[1] - 1, c[1] + span); ++y)
-            for (int x = std::max(0, c[0] - span); x <= std::min(this->GridSize[0] - 1, c[0] + span); ++x)
-            {
-              const size_t b = (size_t(z) * this->GridSize[1] + y) * this->GridSize[0] + x;
-              for (int32_t j = this->GridStart[b]; j < this->GridStart[b + 1]; ++j)
-              {
-                const int o = this->GridItems[j];
-                if (Distance2(this->Cells[o].Seed.data(), old.data()) < (rLoc + 0.2 * smax) * (rLoc + 0.2 * smax))
-                {
-                  near.push_back(o);
-                }
-              }
-            }
-        std::sort(near.begin(), near.end());
-        const double base = this->LocalScore(i, old.data(), near, old.data(), rCheck, rLoc);
-        --budget;
-        double best = base;
-        std::array<double, 3> bestP = old;
-        const Domain& dom = this->Domains[this->SeedDomain[i]];
-        for (int attempt = 0; attempt < candidates && best > 0.0; ++attempt)
-        {
-          double u[3], q[3];
-          UnitVector(engine, u);
-          const double step = (attempt % 2 == 0 ? 0.06 : 0.12) * dom.Spacing;
-          for (int k = 0; k < 3; ++k)
-          {
-            q[k] = old[k] + step * u[k];
-          }
-          this->Project(dom, q);
-          bool ok = true;
-          for (int o : near)
-          {
-            if (o != i && Distance2(q, this->Cells[o].Seed.data()) < keepApart * keepApart)
-            {
-              ok = false;
-              break;
-            }
-          }
-          if (!ok)
-          {
-            continue;
-          }
-          const double score = this->LocalScore(i, q, near, old.data(), rCheck, rLoc);
-          --budget;
-          if (score < best)
-          {
-            best = score;
-            bestP = { { q[0], q[1], q[2] } };
-          }
-        }
-        this->Cells[i].Seed = bestP;
-      }
-      if (!evaluate(bad))
-      {
-        return false;
-      }
+      return false;
     }
     this->RemainingDegeneracies = int(bad.size());
     // Final corners, the cells' neighbours for the volumes, and the corners left ambiguous.
@@ -1111,7 +1157,7 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, bool (*poll)(void*, double)
       return false;
     }
     this->BuildSeedGrid();
-    this->MinimumSeedDistance = n > 1 ? minimumDistance() : 0.0;
+    this->MinimumSeedDistance = n > 1 ? this->SmallestSeedDistance() : 0.0;
     this->ComputeExactVolumes(this->Neighbours, this->Breaks, this->InteriorCell);
   }
   catch (const std::exception& e)

@@ -85,7 +85,8 @@ public:
   /// Places the seeds, relaxes them, repairs near-degenerate Voronoi configurations and computes
   /// the exact corners and volumes. Needs Plan(). `poll` (may be null) is called with `data` and
   /// the fraction done; when it returns true the work stops (error "aborted").
-  bool PlaceSeeds(std::string& error, bool (*poll)(void*, double) = nullptr, void* data = nullptr);
+  using Poll = bool (*)(void*, double);
+  bool PlaceSeeds(std::string& error, Poll poll = nullptr, void* data = nullptr);
   /// Labels the voxels of slices [zBegin, zEnd) into `labels` (x fastest, whole image layout).
   /// Independent per voxel: any split over threads gives the same image.
   void LabelSlices(uint16_t* labels, int zBegin, int zEnd) const;
@@ -143,6 +144,20 @@ private:
   std::vector<Domain> Domains;
   std::vector<int> SeedDomain;
 
+  using SeedPoints = std::vector<std::array<double, 3>>;
+  /// Seed groups of near-degenerate Voronoi configurations, each with its severity (0..1).
+  using Degeneracies = std::vector<std::pair<std::vector<int>, double>>;
+  // The steps of PlaceSeeds, in order.
+  void RandomStart(std::mt19937_64& engine, SeedPoints& seeds, std::vector<int>& domainOf) const;
+  bool RepelSeeds(SeedPoints& seeds, const std::vector<int>& domainOf, Poll poll, void* data,
+    std::string& error) const;
+  void LabelSeeds(const SeedPoints& seeds, const std::vector<int>& domainOf);
+  double SmallestSeedDistance() const;
+  bool FindDegeneracies(Degeneracies& bad, std::string& error);
+  bool SpreadDegenerateSeeds(std::mt19937_64& engine, double keepApart, int maxRounds,
+    Degeneracies& bad, Poll poll, void* data, std::string& error);
+  bool RepairDegeneraciesLocally(std::mt19937_64& engine, double keepApart, bool repair,
+    Degeneracies& bad, Poll poll, void* data, std::string& error);
   int Nearest(const double q[3], int hint) const;
   void BuildSeedGrid();
   void Project(const Domain& domain, double p[3]) const;
