@@ -186,7 +186,9 @@ def run_proxies(image_path, out_json):
         return proxy
 
     reader = stage("read", lambda: simple.INRImageReader(FileName=image_path), 1)
-    gradient = stage("gradient", lambda: simple.LabelGradientFilter(Input=reader), 3)
+    # As the pipeline macro makes it: no arrows.
+    gradient = stage("gradient", lambda: simple.LabelGradientFilter(
+        Input=reader, ComputeGradientVectors=0), 3)
     mesher = stage("mesh", lambda: simple.CellComplexMesher(Input=reader), 2)
     optimised = stage("optimise", lambda: simple.EnergyMeshOptimizer(
         Input=mesher, Gradient=simple.OutputPort(gradient, 0),
