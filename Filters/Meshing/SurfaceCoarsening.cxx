@@ -56,13 +56,16 @@ double SharpestCosine(const Vec& a, const Vec& b, const Vec& c)
   return sharpest;
 }
 
-// Whether a triangle moved from `before` to `after` keeps its side and does not degenerate (no
-// angle under about 2.5 degrees): the test of the repairs, which move vertices by an edge.
+// The repairs call a triangle degenerate when an angle is under about 2.5 degrees.
+constexpr double DegenerateCosine = 0.999;
+
+// Whether a triangle moved from `before` to `after` keeps its side and does not degenerate: the
+// test of the repairs, which move vertices by an edge.
 bool StaysUpright(const Vec before[3], const Vec after[3])
 {
   const Vec n0 = Cross(Sub(before[1], before[0]), Sub(before[2], before[0]));
   const Vec n1 = Cross(Sub(after[1], after[0]), Sub(after[2], after[0]));
-  return Dot(n0, n1) > 0.0 && SharpestCosine(after[0], after[1], after[2]) <= 0.999;
+  return Dot(n0, n1) > 0.0 && SharpestCosine(after[0], after[1], after[2]) <= DegenerateCosine;
 }
 
 double SegmentDistance(const Vec& p, const Vec& a, const Vec& b)
@@ -149,6 +152,10 @@ public:
     }
     this->Classify();
     // The vertices of frozen cells stay, so that those cells keep Mesh_3's closed surface.
+    if (!frozen.empty())
+    {
+      this->Frozen.assign(n, 0);
+    }
     for (size_t t = 0; t < this->T.size() && !frozen.empty(); ++t)
     {
       if (frozen.count(this->Labels[t][0]) || frozen.count(this->Labels[t][1]))
@@ -156,7 +163,6 @@ public:
         for (int32_t v : this->T[t])
         {
           this->K[static_cast<size_t>(v)] = FixedVertex;
-          this->Frozen.resize(this->P.size(), 0);
           this->Frozen[static_cast<size_t>(v)] = 1;
         }
       }
@@ -624,28 +630,22 @@ bool Coarsener::CanMergeCorner(int32_t u, int32_t v, const Vec& at) const
       const auto& tri = this->T[static_cast<size_t>(t)];
       const bool hasU = tri[0] == u || tri[1] == u || tri[2] == u;
       const bool hasV = tri[0] == v || tri[1] == v || tri[2] == v;
-      Piece piece;
-      piece.Labels = this->Labels[static_cast<size_t>(t)];
-      for (int k = 0; k < 3; ++k)
-      {
-        piece.Corners[k] = this->P[static_cast<size_t>(tri[k])];
-      }
-      if (x == u || !hasU)
-      {
-        piecesBefore.push_back(piece);
-      }
-      if (hasU && hasV)
-      {
-        continue; // removed by the merge
-      }
       Vec before[3], after[3];
       for (int k = 0; k < 3; ++k)
       {
         before[k] = this->P[static_cast<size_t>(tri[k])];
         after[k] = tri[k] == u || tri[k] == v ? at : before[k];
-        piece.Corners[k] = after[k];
       }
-      piecesAfter.push_back(piece);
+      const std::array<int64_t, 2>& labels = this->Labels[static_cast<size_t>(t)];
+      if (x == u || !hasU) // each triangle of the two fans once
+      {
+        piecesBefore.push_back({ { before[0], before[1], before[2] }, labels });
+      }
+      if (hasU && hasV)
+      {
+        continue; // removed by the merge
+      }
+      piecesAfter.push_back({ { after[0], after[1], after[2] }, labels });
       if (!StaysUpright(before, after))
       {
         return false;
@@ -678,7 +678,8 @@ bool Coarsener::CanMergeCorner(int32_t u, int32_t v, const Vec& at) const
 // two of its triangles, and their apices must be the only neighbours u and v share on it.
 bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
 {
-  if (this->SharedTriangles(u, v).empty())
+  const IdList edgeStar = this->SharedTriangles(u, v);
+  if (edgeStar.empty())
   {
     return false;
   }
@@ -691,7 +692,7 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
       continue; // c does not reach v: its fan at u moves over whole
     }
     IdList apices;
-    for (int32_t t : this->SharedTriangles(u, v))
+    for (int32_t t : edgeStar)
     {
       const auto& l = this->Labels[static_cast<size_t>(t)];
       if (l[0] == c || l[1] == c)
@@ -769,7 +770,7 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
     }
   }
   // No moved triangle turns over or degenerates; the new ones are not degenerate either.
-  const double degenerate = 0.999; // as StaysUpright
+  std::vector<Piece> piecesBefore, piecesAfter;
   for (int32_t t : moved)
   {
     const auto& tri = this->T[static_cast<size_t>(t)];
@@ -783,23 +784,9 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
     {
       return false;
     }
-  }
-  std::vector<Piece> piecesBefore, piecesAfter;
-  for (int32_t t : moved)
-  {
-    Piece piece;
-    piece.Labels = this->Labels[static_cast<size_t>(t)];
-    for (int k = 0; k < 3; ++k)
-    {
-      const int32_t x = this->T[static_cast<size_t>(t)][k];
-      piece.Corners[k] = this->P[static_cast<size_t>(x)];
-    }
-    piecesBefore.push_back(piece);
-    for (int k = 0; k < 3; ++k)
-    {
-      piece.Corners[k] = this->T[static_cast<size_t>(t)][k] == u ? at : piece.Corners[k];
-    }
-    piecesAfter.push_back(piece);
+    const std::array<int64_t, 2>& labels = this->Labels[static_cast<size_t>(t)];
+    piecesBefore.push_back({ { before[0], before[1], before[2] }, labels });
+    piecesAfter.push_back({ { after[0], after[1], after[2] }, labels });
   }
   std::vector<std::array<int32_t, 3>> added;
   for (const auto& edge : innerEdges)
@@ -813,17 +800,13 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
       forward = forward || (tri[k] == u && tri[(k + 1) % 3] == x);
     }
     added.push_back(forward ? std::array<int32_t, 3>{ x, u, w } : std::array<int32_t, 3>{ u, x, w });
-    if (SharpestCosine(pu, this->P[static_cast<size_t>(x)], at) > degenerate)
+    const Vec& px = this->P[static_cast<size_t>(x)];
+    if (SharpestCosine(pu, px, at) > DegenerateCosine)
     {
       return false;
     }
-    Piece piece;
-    piece.Labels = this->Labels[static_cast<size_t>(edge.second)];
-    const auto& a = added.back();
-    for (int k = 0; k < 3; ++k)
-    {
-      piece.Corners[k] = a[k] == w ? at : this->P[static_cast<size_t>(a[k])];
-    }
+    const Piece piece{ { forward ? px : pu, forward ? pu : px, at },
+      this->Labels[static_cast<size_t>(edge.second)] };
     piecesAfter.push_back(piece);
   }
   if (!this->KeepsVolumes(piecesBefore, piecesAfter))
@@ -872,8 +855,9 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
   for (size_t k = 0; k < added.size(); ++k)
   {
     const int32_t t = static_cast<int32_t>(this->T.size());
+    const std::array<int64_t, 2> labels = this->Labels[static_cast<size_t>(innerEdges[k].second)];
     this->T.push_back(added[k]);
-    this->Labels.push_back(this->Labels[static_cast<size_t>(innerEdges[k].second)]);
+    this->Labels.push_back(labels);
     this->TriangleDead.push_back(0);
     for (int32_t x : added[k])
     {
@@ -911,7 +895,8 @@ void Coarsener::RepairFalseCorners(SurfaceCoarseningStatistics& statistics)
       continue;
     }
     const std::vector<int64_t> cells = this->CellsAt(u, false);
-    if (cells.size() != 4 || this->CellsAt(u, true).size() == 3)
+    const std::vector<int64_t> outer = this->CellsAt(u, true);
+    if (cells.size() != 4 || outer.size() == 3)
     {
       continue; // not a surface corner, or a true one
     }
@@ -928,26 +913,26 @@ void Coarsener::RepairFalseCorners(SurfaceCoarseningStatistics& statistics)
     std::sort(targets.begin(), targets.end());
     // At v, else half-way, else at u (v's junction and identity stay).
     bool merged = false;
-    for (const auto& target : targets)
+    for (size_t k = 0; k < targets.size() && !merged; ++k)
     {
-      const int32_t v = target.second;
-      const Vec &pu = this->P[i], &pv = this->P[static_cast<size_t>(v)];
+      const int32_t v = targets[k].second;
+      const Vec pu = this->P[i], pv = this->P[static_cast<size_t>(v)];
       const Vec half = { 0.5 * (pu[0] + pv[0]), 0.5 * (pu[1] + pv[1]), 0.5 * (pu[2] + pv[2]) };
       for (const Vec& at : { pv, half, pu })
       {
-        if (!merged && this->CanMergeCorner(u, v, at))
+        if (this->CanMergeCorner(u, v, at))
         {
           this->Collapse(u, v, false);
           this->P[static_cast<size_t>(v)] = at;
           ++statistics.MergedCorners;
           merged = true;
+          break;
         }
       }
     }
     if (!merged)
     {
       // The cell without an outer fan at u.
-      const std::vector<int64_t> outer = this->CellsAt(u, true);
       int64_t inner = 0;
       for (int64_t c : cells)
       {
