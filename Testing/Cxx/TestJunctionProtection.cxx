@@ -392,7 +392,7 @@ TEST(JunctionProtection, RealCropHasAlmostNoFalseSurfaceCorners)
   const int64_t falseCorners = FalseSurfaceCorners(mesh, image, 1);
   std::cout << "crop: " << falseCorners << " false surface corners, "
             << repaired->GetComponent(0, 0) << " repaired\n";
-  // Without the repair the coarsened crop keeps 5 inside the box margin; with it, 1 (Meshing
+  // Without the repair the coarsened crop keeps 5 inside the box margin; with it, 2 (Meshing
   // README).
   EXPECT_GE(repaired->GetComponent(0, 0), 4);
   EXPECT_LE(falseCorners, 2);
