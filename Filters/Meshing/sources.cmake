@@ -3,6 +3,6 @@
 # instantiation is confined to CellComplexMeshingCGAL.cxx (slow to compile).
 list(APPEND classes Meshing/CellComplexMesher)
 list(APPEND sources Meshing/CellComplexMeshing.cxx Meshing/CellComplexMeshingCGAL.cxx Meshing/JunctionFeatures.cxx
-  Meshing/SurfaceCoarsening.cxx)
+  Meshing/SurfaceCoarsening.cxx Meshing/TetrahedraSurface.cxx)
 list(APPEND private_headers Meshing/CellComplexMeshing.h Meshing/CellComplexMeshingCGAL.h
-  Meshing/JunctionFeatures.h Meshing/SurfaceCoarsening.h)
+  Meshing/JunctionFeatures.h Meshing/SurfaceCoarsening.h Meshing/TetrahedraSurface.h)

@@ -1,0 +1,460 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "TetrahedraSurface.h"
+
+#include "TissueTopology.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numeric>
+#include <string>
+#include <tuple>
+
+namespace tissuemesh
+{
+namespace detail
+{
+namespace
+{
+
+// Faces of a positively oriented tetrahedron, wound outward; face f is opposite vertex f.
+constexpr int OutwardFace[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+
+struct FaceRef
+{
+  std::array<int64_t, 3> Key; // sorted vertex ids
+  int64_t Tet;
+  int Face;
+};
+
+/// Whether face f of tetrahedron t is a boundary triangle that BoundaryTriangles emits from t,
+/// and the label across it.
+bool EmitsFace(const std::vector<std::array<int64_t, 4>>& neighbours,
+  const std::vector<int32_t>& labels, size_t t, int f, int32_t& across)
+{
+  const int32_t a = labels[t];
+  if (a <= 0)
+  {
+    return false;
+  }
+  const int64_t n = neighbours[t][f];
+  across = n < 0 ? 0 : labels[static_cast<size_t>(n)];
+  return !(across == a || (across > 0 && across < a));
+}
+
+/// A boundary edge (A < B, vertex ids) on which a cell lies on more than two boundary
+/// triangles: the cell's tetrahedra form two or more fans there.
+struct Incidence
+{
+  int32_t Cell;
+  int64_t A, B;
+  bool operator<(const Incidence& o) const
+  {
+    return std::tie(Cell, A, B) < std::tie(o.Cell, o.A, o.B);
+  }
+};
+
+uint64_t EdgeKey(int64_t u, int64_t v)
+{
+  const uint64_t a = static_cast<uint64_t>(std::min(u, v));
+  const uint64_t b = static_cast<uint64_t>(std::max(u, v));
+  return (a << 32) | b;
+}
+
+/// Appends an incidence of edge `key` for each cell that `around` (the cells of the edge's
+/// boundary triangles, one entry per triangle side, sorted) holds more than twice.
+void AppendOverfullCells(const std::vector<int32_t>& around, uint64_t key,
+  std::vector<Incidence>& out)
+{
+  for (size_t x = 0; x < around.size();)
+  {
+    size_t y = x;
+    while (y < around.size() && around[y] == around[x])
+    {
+      ++y;
+    }
+    if (y - x > 2)
+    {
+      out.push_back({ around[x], static_cast<int64_t>(key >> 32),
+        static_cast<int64_t>(key & 0xffffffffu) });
+    }
+    x = y;
+  }
+}
+
+/// Every incidence of the boundary triangles, sorted. The triangles' edges are sorted so that an
+/// edge's triangles are adjacent; only edges of three or more triangles can be non-manifold.
+std::vector<Incidence> AllIncidences(const std::vector<std::array<int64_t, 3>>& triangles,
+  const std::vector<std::array<int32_t, 2>>& cells)
+{
+  std::vector<std::pair<uint64_t, uint32_t>> edges;
+  edges.reserve(triangles.size() * 3);
+  for (size_t t = 0; t < triangles.size(); ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      edges.push_back({ EdgeKey(triangles[t][k], triangles[t][(k + 1) % 3]),
+        static_cast<uint32_t>(t) });
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  std::vector<Incidence> bad;
+  std::vector<int32_t> around;
+  for (size_t i = 0; i < edges.size();)
+  {
+    size_t j = i;
+    while (j < edges.size() && edges[j].first == edges[i].first)
+    {
+      ++j;
+    }
+    if (j - i > 2)
+    {
+      around.clear();
+      for (size_t e = i; e < j; ++e)
+      {
+        for (int32_t cell : cells[edges[e].second])
+        {
+          if (cell > 0)
+          {
+            around.push_back(cell);
+          }
+        }
+      }
+      std::sort(around.begin(), around.end());
+      AppendOverfullCells(around, edges[i].first, bad);
+    }
+    i = j;
+  }
+  std::sort(bad.begin(), bad.end());
+  return bad;
+}
+
+/// The tetrahedra of each vertex.
+struct VertexStars
+{
+  std::vector<int64_t> Offsets, Items;
+
+  explicit VertexStars(const TetrahedralMesh& mesh)
+  {
+    this->Offsets.assign(mesh.Points.size() / 3 + 1, 0);
+    for (const auto& tet : mesh.Tetrahedra)
+    {
+      for (int64_t v : tet)
+      {
+        ++this->Offsets[static_cast<size_t>(v) + 1];
+      }
+    }
+    std::partial_sum(this->Offsets.begin(), this->Offsets.end(), this->Offsets.begin());
+    this->Items.assign(static_cast<size_t>(this->Offsets.back()), 0);
+    std::vector<int64_t> fill(this->Offsets.begin(), this->Offsets.end() - 1);
+    for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
+    {
+      for (int64_t v : mesh.Tetrahedra[t])
+      {
+        this->Items[static_cast<size_t>(fill[static_cast<size_t>(v)]++)] =
+          static_cast<int64_t>(t);
+      }
+    }
+  }
+
+  /// Calls f(t) for every tetrahedron t on the edge (a, b).
+  template <typename F>
+  void ForEachOnEdge(const TetrahedralMesh& mesh, int64_t a, int64_t b, F&& f) const
+  {
+    for (int64_t o = this->Offsets[static_cast<size_t>(a)];
+         o < this->Offsets[static_cast<size_t>(a) + 1]; ++o)
+    {
+      const int64_t t = this->Items[static_cast<size_t>(o)];
+      const auto& tet = mesh.Tetrahedra[static_cast<size_t>(t)];
+      if (std::find(tet.begin(), tet.end(), b) != tet.end())
+      {
+        f(t);
+      }
+    }
+  }
+};
+
+/// The incidences of the edge `key` under the current labels, as AllIncidences finds them on the
+/// whole surface, from the tetrahedra around the edge alone.
+void EdgeIncidences(const TetrahedralMesh& mesh,
+  const std::vector<std::array<int64_t, 4>>& neighbours, const std::vector<int32_t>& labels,
+  const VertexStars& stars, uint64_t key, std::vector<int32_t>& around,
+  std::vector<Incidence>& out)
+{
+  const int64_t a = static_cast<int64_t>(key >> 32);
+  const int64_t b = static_cast<int64_t>(key & 0xffffffffu);
+  around.clear();
+  stars.ForEachOnEdge(mesh, a, b, [&](int64_t t) {
+    const auto& tet = mesh.Tetrahedra[static_cast<size_t>(t)];
+    for (int f = 0; f < 4; ++f)
+    {
+      int32_t across = 0;
+      if (tet[f] != a && tet[f] != b &&
+        EmitsFace(neighbours, labels, static_cast<size_t>(t), f, across))
+      {
+        around.push_back(labels[static_cast<size_t>(t)]);
+        if (across > 0)
+        {
+          around.push_back(across);
+        }
+      }
+    }
+  });
+  std::sort(around.begin(), around.end());
+  AppendOverfullCells(around, key, out);
+}
+
+/// Gives the smallest fan of `edge.Cell`'s tetrahedra around the edge to the most frequent other
+/// label there (0 if none), unless a tetrahedron of the cell there was relabelled in this round
+/// already. Appends the tetrahedra relabelled.
+void GiveAwaySmallestFan(const TetrahedralMesh& mesh, const VertexStars& stars,
+  const Incidence& edge, std::vector<int32_t>& labels, std::vector<char>& touched,
+  std::vector<int64_t>& relabelled)
+{
+  std::vector<int64_t> fan;
+  std::map<int32_t, int> votes;
+  stars.ForEachOnEdge(mesh, edge.A, edge.B, [&](int64_t t) {
+    if (labels[static_cast<size_t>(t)] == edge.Cell)
+    {
+      fan.push_back(t);
+    }
+    else
+    {
+      ++votes[labels[static_cast<size_t>(t)]];
+    }
+  });
+  if (fan.size() < 2 ||
+    std::any_of(fan.begin(), fan.end(), [&](int64_t t) { return touched[static_cast<size_t>(t)] != 0; }))
+  {
+    return;
+  }
+  // Group by shared faces containing the edge (3 shared vertices).
+  std::vector<int> group(fan.size());
+  std::iota(group.begin(), group.end(), 0);
+  std::function<int(int)> root = [&](int x) {
+    return group[static_cast<size_t>(x)] == x
+      ? x
+      : group[static_cast<size_t>(x)] = root(group[static_cast<size_t>(x)]);
+  };
+  for (size_t x = 0; x < fan.size(); ++x)
+  {
+    for (size_t y = x + 1; y < fan.size(); ++y)
+    {
+      const auto& p = mesh.Tetrahedra[static_cast<size_t>(fan[x])];
+      const auto& q = mesh.Tetrahedra[static_cast<size_t>(fan[y])];
+      int shared = 0;
+      for (int64_t v : p)
+      {
+        shared += std::find(q.begin(), q.end(), v) != q.end() ? 1 : 0;
+      }
+      if (shared == 3)
+      {
+        group[static_cast<size_t>(root(static_cast<int>(x)))] = root(static_cast<int>(y));
+      }
+    }
+  }
+  std::map<int, std::vector<int64_t>> groups;
+  for (size_t x = 0; x < fan.size(); ++x)
+  {
+    groups[root(static_cast<int>(x))].push_back(fan[x]);
+  }
+  if (groups.size() < 2)
+  {
+    return;
+  }
+  const std::vector<int64_t>* smallest = nullptr;
+  for (const auto& g : groups)
+  {
+    if (smallest == nullptr || g.second.size() < smallest->size())
+    {
+      smallest = &g.second;
+    }
+  }
+  int32_t target = 0;
+  int best = 0;
+  for (const auto& vote : votes)
+  {
+    if (vote.second > best)
+    {
+      best = vote.second;
+      target = vote.first;
+    }
+  }
+  for (int64_t t : *smallest)
+  {
+    labels[static_cast<size_t>(t)] = target;
+    touched[static_cast<size_t>(t)] = 1;
+    relabelled.push_back(t);
+  }
+}
+
+} // namespace
+
+std::vector<std::array<int64_t, 4>> FaceNeighbours(const TetrahedralMesh& mesh)
+{
+  if (mesh.Neighbours.size() == mesh.Tetrahedra.size())
+  {
+    return mesh.Neighbours; // from the triangulation itself
+  }
+  std::vector<FaceRef> faces;
+  faces.reserve(mesh.Tetrahedra.size() * 4);
+  for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
+  {
+    const auto& tet = mesh.Tetrahedra[t];
+    for (int f = 0; f < 4; ++f)
+    {
+      std::array<int64_t, 3> key = { tet[OutwardFace[f][0]], tet[OutwardFace[f][1]],
+        tet[OutwardFace[f][2]] };
+      std::sort(key.begin(), key.end());
+      faces.push_back({ key, static_cast<int64_t>(t), f });
+    }
+  }
+  std::sort(faces.begin(), faces.end(), [](const FaceRef& x, const FaceRef& y) {
+    return x.Key != y.Key ? x.Key < y.Key : x.Tet < y.Tet;
+  });
+  std::vector<std::array<int64_t, 4>> neighbours(mesh.Tetrahedra.size(), { -1, -1, -1, -1 });
+  for (size_t i = 0; i + 1 < faces.size(); ++i)
+  {
+    if (faces[i + 1].Key == faces[i].Key)
+    {
+      neighbours[static_cast<size_t>(faces[i].Tet)][faces[i].Face] = faces[i + 1].Tet;
+      neighbours[static_cast<size_t>(faces[i + 1].Tet)][faces[i + 1].Face] = faces[i].Tet;
+      ++i;
+    }
+  }
+  return neighbours;
+}
+
+void BoundaryTriangles(const TetrahedralMesh& mesh,
+  const std::vector<std::array<int64_t, 4>>& neighbours, const std::vector<int32_t>& labels,
+  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int32_t, 2>>& cells)
+{
+  triangles.clear();
+  cells.clear();
+  for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
+  {
+    const auto& tet = mesh.Tetrahedra[t];
+    for (int f = 0; f < 4; ++f)
+    {
+      int32_t across = 0;
+      if (EmitsFace(neighbours, labels, t, f, across))
+      {
+        triangles.push_back(
+          { tet[OutwardFace[f][0]], tet[OutwardFace[f][1]], tet[OutwardFace[f][2]] });
+        cells.push_back({ labels[t], across });
+      }
+    }
+  }
+}
+
+int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
+  const std::vector<std::array<int64_t, 4>>& neighbours, std::vector<int32_t>& labels,
+  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int32_t, 2>>& cells)
+{
+  BoundaryTriangles(mesh, neighbours, labels, triangles, cells);
+  std::vector<Incidence> bad = AllIncidences(triangles, cells);
+  if (bad.empty())
+  {
+    return 0;
+  }
+  const VertexStars stars(mesh);
+  int64_t changed = 0;
+  std::vector<char> touched(mesh.Tetrahedra.size(), 0);
+  std::vector<int64_t> relabelled;
+  std::vector<uint64_t> keys;
+  std::vector<int32_t> around;
+  for (int round = 0; round < 8 && !bad.empty(); ++round)
+  {
+    relabelled.clear();
+    for (const Incidence& edge : bad)
+    {
+      GiveAwaySmallestFan(mesh, stars, edge, labels, touched, relabelled);
+    }
+    changed += static_cast<int64_t>(relabelled.size());
+    // Only the edges of relabelled tetrahedra can change: their incidences are found again from
+    // the tetrahedra around them, the same as a scan of the whole surface would find.
+    keys.clear();
+    for (int64_t t : relabelled)
+    {
+      const auto& tet = mesh.Tetrahedra[static_cast<size_t>(t)];
+      for (int i = 0; i < 4; ++i)
+      {
+        for (int j = i + 1; j < 4; ++j)
+        {
+          keys.push_back(EdgeKey(tet[i], tet[j]));
+        }
+      }
+      touched[static_cast<size_t>(t)] = 0;
+    }
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    bad.erase(std::remove_if(bad.begin(), bad.end(),
+                [&](const Incidence& i) {
+                  return std::binary_search(keys.begin(), keys.end(), EdgeKey(i.A, i.B));
+                }),
+      bad.end());
+    for (uint64_t key : keys)
+    {
+      EdgeIncidences(mesh, neighbours, labels, stars, key, around, bad);
+    }
+    std::sort(bad.begin(), bad.end());
+  }
+  BoundaryTriangles(mesh, neighbours, labels, triangles, cells);
+  return changed;
+}
+
+int64_t RelabelByCentroid(
+  const CompactImage& image, const TetrahedralMesh& mesh, std::vector<int32_t>& labels)
+{
+  int64_t changed = 0;
+  const auto& d = image.Dimensions;
+  for (size_t t = 0; t < mesh.Tetrahedra.size(); ++t)
+  {
+    int64_t index[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      double c = 0;
+      for (int k = 0; k < 4; ++k)
+      {
+        c += mesh.Points[static_cast<size_t>(3 * mesh.Tetrahedra[t][k] + a)];
+      }
+      const double x = (0.25 * c - image.Origin[a]) / image.Spacing[a];
+      index[a] = std::min<int64_t>(d[a] - 1, std::max<int64_t>(0, std::llround(x)));
+    }
+    const int32_t label = image.At((index[2] * d[1] + index[1]) * d[0] + index[0]);
+    if (label != labels[t])
+    {
+      labels[t] = label;
+      ++changed;
+    }
+  }
+  return changed;
+}
+
+std::vector<int32_t> FailingCells(int32_t K, const std::vector<double>& points,
+  const std::vector<std::array<int64_t, 3>>& triangles,
+  const std::vector<std::array<int32_t, 2>>& cells, TissueTopology& topology, bool& built,
+  std::string& error)
+{
+  std::vector<std::array<int64_t, 2>> labels(cells.size());
+  for (size_t t = 0; t < cells.size(); ++t)
+  {
+    labels[t] = { cells[t][0], cells[t][1] };
+  }
+  built = topology.Build(static_cast<int64_t>(points.size() / 3), triangles, labels, 0, error);
+  std::vector<int32_t> failing;
+  const std::vector<uint8_t> closed = built ? topology.ClosedCells() : std::vector<uint8_t>();
+  for (int32_t c = 1; c <= K; ++c)
+  {
+    const int32_t index = built ? topology.CellIndex(c) : -1;
+    if (index < 0 || !closed[index])
+    {
+      failing.push_back(c);
+    }
+  }
+  return failing;
+}
+
+} // namespace detail
+} // namespace tissuemesh
