@@ -1029,14 +1029,19 @@ void MeshOptimizer::ClampVertex(int64_t v, const double* cur, double* next) cons
   }
 }
 
-// The vertices that ClampIntoBox keeps in the box: exterior ones (ClampToBox), except matched
-// corners. About a quarter of the vertices on sam-977cells: a pass over them alone.
+// The vertices that ClampIntoBox keeps in the box (when it is known, KeepImageBorder): all but
+// the matched corners. Not only the exterior ones: a large step can push a wall vertex of few
+// triangles straight through the tissue's surface without folding any of its own triangles.
 void MeshOptimizer::ListClampedVertices()
 {
   this->ClampedVertices.clear();
+  if (!this->Settings.KeepImageBorder)
+  {
+    return;
+  }
   for (int32_t v = 0; v < this->Topology->NumberOfPoints; ++v)
   {
-    if ((this->BorderAxes[v] & ClampToBox) && this->CornerIndex[v] < 0)
+    if (this->CornerIndex[v] < 0)
     {
       this->ClampedVertices.push_back(v);
     }

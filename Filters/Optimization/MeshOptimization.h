@@ -208,7 +208,7 @@ public:
   /// Per vertex, the axes (bit a for axis a) of the box faces it is held on (KeepImageBorder).
   const std::vector<uint8_t>& GetBorderAxes() const { return this->BorderAxes; }
   static constexpr double BorderTolerance = 0.6;
-  static constexpr uint8_t ClampToBox = 8; // BorderAxes flag: an exterior vertex, kept in the box
+  static constexpr uint8_t ClampToBox = 8; // BorderAxes flag: a vertex of the exterior surface
   int64_t NumberOfMatchedCorners() const { return this->NumberOfMatched; }
 
   /// Derived adjacency (exposed for tests): the planes of each vertex, junction neighbours of
