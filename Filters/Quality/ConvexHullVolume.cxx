@@ -6,8 +6,11 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Mpzf.h>
 #include <CGAL/Polyhedron_3.h>
+#include <CGAL/Simple_cartesian.h>
 #include <CGAL/convex_hull_3.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -99,6 +102,75 @@ double ConvexHullVolume(const std::vector<double>& xyz, std::string* error)
     if (error)
     {
       *error = "unknown error in CGAL::convex_hull_3";
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+double GridConvexHullVolume(const std::vector<std::array<int64_t, 3>>& points, std::string* error)
+{
+  if (points.size() < 4)
+  {
+    return 0.0;
+  }
+  std::array<int64_t, 3> low = points.front();
+  std::array<int64_t, 3> high = points.front();
+  for (const auto& p : points)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      low[a] = std::min(low[a], p[a]);
+      high[a] = std::max(high[a], p[a]);
+    }
+  }
+  // Coordinates below 2^14 after the shift: plane coefficients stay below 2^44 and every
+  // determinant below 2^46, all exact in a double's 53 bits.
+  const int64_t limit = int64_t(1) << 14;
+  if (high[0] - low[0] >= limit || high[1] - low[1] >= limit || high[2] - low[2] >= limit)
+  {
+    std::vector<double> xyz;
+    xyz.reserve(3 * points.size());
+    for (const auto& p : points)
+    {
+      xyz.insert(xyz.end(), { double(p[0]), double(p[1]), double(p[2]) });
+    }
+    return ConvexHullVolume(xyz, error);
+  }
+  using Kernel = CGAL::Simple_cartesian<double>;
+  using Point = Kernel::Point_3;
+  try
+  {
+    std::vector<Point> pts;
+    pts.reserve(points.size());
+    for (const auto& p : points)
+    {
+      pts.emplace_back(double(p[0] - low[0]), double(p[1] - low[1]), double(p[2] - low[2]));
+    }
+    // An indexed triangle set: no halfedge structure to build for a volume.
+    std::vector<Point> vertices;
+    std::vector<std::array<std::size_t, 3>> faces;
+    CGAL::convex_hull_3(pts.begin(), pts.end(), vertices, faces);
+    if (faces.size() < 4)
+    {
+      return 0.0; // coplanar (or collinear) points: the hull is flat
+    }
+    // Six times the volume, an integer sum of integer determinants: exact, whatever the order.
+    double sixVolume = 0.0;
+    for (const auto& f : faces)
+    {
+      const Point& p0 = vertices[f[0]];
+      const Point& p1 = vertices[f[1]];
+      const Point& p2 = vertices[f[2]];
+      sixVolume += p0.x() * (p1.y() * p2.z() - p1.z() * p2.y()) -
+        p0.y() * (p1.x() * p2.z() - p1.z() * p2.x()) + p0.z() * (p1.x() * p2.y() - p1.y() * p2.x());
+    }
+    return std::abs(sixVolume) / 6.0;
+  }
+  catch (const std::exception& e)
+  {
+    if (error)
+    {
+      *error = e.what();
     }
   }
   return std::numeric_limits<double>::quiet_NaN();

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <type_traits>
+#include <tuple>
 #include <unordered_map>
 
 namespace tissuemesh
@@ -62,82 +63,142 @@ void CollectRowExtents(const T* data, const std::array<int64_t, 3>& d,
   }
 }
 
+// The vertices of the 2-D convex hull of points sorted lexicographically (Andrew's monotone chain,
+// collinear points dropped); fewer than 3 points are all kept. Exact integer arithmetic.
+void PlaneHull(const std::vector<std::array<int64_t, 2>>& pts, std::vector<std::array<int64_t, 2>>& hull)
+{
+  hull.clear();
+  if (pts.size() < 3)
+  {
+    hull = pts;
+    return;
+  }
+  auto cross = [](const std::array<int64_t, 2>& o, const std::array<int64_t, 2>& a,
+                 const std::array<int64_t, 2>& b) {
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+  };
+  hull.assign(2 * pts.size(), { { 0, 0 } });
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+  {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0)
+    {
+      --k;
+    }
+    hull[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, lower = k + 1; i-- > 0;)
+  {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0)
+    {
+      --k;
+    }
+    hull[k++] = pts[i];
+  }
+  hull.resize(k - 1); // the last point repeats the first
+}
+
+// Keeps, of the points, only the vertices of the 2-D hulls of their sections by the planes
+// normal to `axis`.
+void KeepSectionHullVertices(std::vector<std::array<int64_t, 3>>& points, int axis)
+{
+  const int u = axis == 0 ? 1 : 0;
+  const int v = axis == 2 ? 1 : 2;
+  std::sort(points.begin(), points.end(), [&](const auto& a, const auto& b) {
+    return std::tie(a[axis], a[u], a[v]) < std::tie(b[axis], b[u], b[v]);
+  });
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  std::vector<std::array<int64_t, 3>> kept;
+  std::vector<std::array<int64_t, 2>> pts, hull;
+  for (size_t b = 0; b < points.size();)
+  {
+    size_t e = b;
+    pts.clear();
+    while (e < points.size() && points[e][axis] == points[b][axis])
+    {
+      pts.push_back({ { points[e][u], points[e][v] } });
+      ++e;
+    }
+    PlaneHull(pts, hull);
+    for (const auto& p : hull)
+    {
+      std::array<int64_t, 3> q;
+      q[axis] = points[b][axis];
+      q[u] = p[0];
+      q[v] = p[1];
+      kept.push_back(q);
+    }
+    b = e;
+  }
+  points.swap(kept);
+}
+
 // The voxel corners (integer corner indices x, y, z) that can be vertices of the hull of a cell's
 // voxels: in each plane z = const of corners, the vertices of the 2-D hull of the row ends there
 // (a point inside the hull of its own plane is inside the 3-D hull). Exact integer arithmetic.
 std::vector<std::array<int64_t, 3>> HullCandidates(const std::vector<RowExtent>& rows)
 {
-  // Per corner plane z and corner row y: the smallest and largest corner x.
-  std::map<int64_t, std::map<int64_t, std::array<int64_t, 2>>> planes;
+  // Per corner plane z and corner row y: the smallest and largest corner x (each voxel row
+  // touches two corner rows in two corner planes), sorted by z then y.
+  struct CornerRow
+  {
+    int64_t Z, Y, First, Last;
+  };
+  std::vector<CornerRow> corner;
+  corner.reserve(4 * rows.size());
   for (const RowExtent& r : rows)
   {
     for (int64_t z : { r.K, r.K + 1 })
     {
-      auto& plane = planes[z];
       for (int64_t y : { r.J, r.J + 1 })
       {
-        auto it = plane.find(y);
-        if (it == plane.end())
-        {
-          plane.emplace(y, std::array<int64_t, 2>{ { r.First, r.Last + 1 } });
-        }
-        else
-        {
-          it->second[0] = std::min(it->second[0], r.First);
-          it->second[1] = std::max(it->second[1], r.Last + 1);
-        }
+        corner.push_back({ z, y, r.First, r.Last + 1 });
       }
     }
   }
+  std::sort(corner.begin(), corner.end(),
+    [](const CornerRow& a, const CornerRow& b) { return a.Z != b.Z ? a.Z < b.Z : a.Y < b.Y; });
+  size_t merged = 0;
+  for (size_t i = 0; i < corner.size(); ++i)
+  {
+    if (merged > 0 && corner[merged - 1].Z == corner[i].Z && corner[merged - 1].Y == corner[i].Y)
+    {
+      corner[merged - 1].First = std::min(corner[merged - 1].First, corner[i].First);
+      corner[merged - 1].Last = std::max(corner[merged - 1].Last, corner[i].Last);
+    }
+    else
+    {
+      corner[merged++] = corner[i];
+    }
+  }
+  corner.resize(merged);
   std::vector<std::array<int64_t, 3>> out;
   std::vector<std::array<int64_t, 2>> pts, hull;
-  auto cross = [](const std::array<int64_t, 2>& o, const std::array<int64_t, 2>& a,
-                 const std::array<int64_t, 2>& b) {
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-  };
-  for (const auto& plane : planes)
+  for (size_t b = 0; b < corner.size();)
   {
-    // Points (y, x), sorted by y then x: the monotone chain.
+    // Points (y, x) of one plane, sorted by y then x.
     pts.clear();
-    for (const auto& row : plane.second)
+    size_t e = b;
+    for (; e < corner.size() && corner[e].Z == corner[b].Z; ++e)
     {
-      pts.push_back({ { row.first, row.second[0] } });
-      if (row.second[1] != row.second[0])
+      pts.push_back({ { corner[e].Y, corner[e].First } });
+      if (corner[e].Last != corner[e].First)
       {
-        pts.push_back({ { row.first, row.second[1] } });
+        pts.push_back({ { corner[e].Y, corner[e].Last } });
       }
     }
-    if (pts.size() < 3)
+    PlaneHull(pts, hull);
+    for (const auto& p : hull)
     {
-      for (const auto& p : pts)
-      {
-        out.push_back({ { p[1], p[0], plane.first } });
-      }
-      continue;
+      out.push_back({ { p[1], p[0], corner[b].Z } });
     }
-    hull.assign(2 * pts.size(), { { 0, 0 } });
-    size_t k = 0;
-    for (size_t i = 0; i < pts.size(); ++i)
-    {
-      while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0)
-      {
-        --k;
-      }
-      hull[k++] = pts[i];
-    }
-    for (size_t i = pts.size() - 1, lower = k + 1; i-- > 0;)
-    {
-      while (k >= lower && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0)
-      {
-        --k;
-      }
-      hull[k++] = pts[i];
-    }
-    for (size_t i = 0; i + 1 < k; ++i)
-    {
-      out.push_back({ { hull[i][1], hull[i][0], plane.first } });
-    }
+    b = e;
   }
+  // The same argument across the other two families of planes thins the candidates further
+  // (a vertex of the 3-D hull is a vertex of the hull of every plane section through it): the
+  // 3-D hull then runs on a few hundred points per cell instead of thousands.
+  KeepSectionHullVertices(out, 1);
+  KeepSectionHullVertices(out, 0);
   return out;
 }
 
@@ -194,20 +255,11 @@ std::vector<double> VoxelCellConvexities(
   const auto& s = image.Spacing;
   const double voxelVolume = std::abs(s[0] * s[1] * s[2]);
   parallelFor(static_cast<int64_t>(labels.size()), [&](int64_t begin, int64_t end) {
-    std::vector<double> xyz;
     for (int64_t c = begin; c < end; ++c)
     {
-      const std::vector<std::array<int64_t, 3>> corners = HullCandidates(rows[c]);
-      xyz.clear();
-      for (const auto& v : corners)
-      {
-        for (int a = 0; a < 3; ++a)
-        {
-          // Corner index n is the face between voxels n - 1 and n.
-          xyz.push_back(image.Origin[a] + (v[a] - 0.5) * s[a]);
-        }
-      }
-      const double hull = ConvexHullVolume(xyz);
+      // Corner index n is the face between voxels n - 1 and n: the hull in corner units times
+      // the voxel volume.
+      const double hull = GridConvexHullVolume(HullCandidates(rows[c])) * voxelVolume;
       if (voxels[c] > 0 && hull > 0.0)
       {
         convexity[c] = voxels[c] * voxelVolume / hull;

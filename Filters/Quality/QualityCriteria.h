@@ -85,6 +85,13 @@ Score MeanOver(const std::vector<double>& values, const std::vector<char>& use);
 /// fails. Thread-safe.
 double ConvexHullVolume(const std::vector<double>& xyz, std::string* error = nullptr);
 
+/// Volume, in grid cells, of the convex hull of integer grid points. Points within 2^14 of each
+/// other (every real cell) are hulled in plain double arithmetic, which is exact on such small
+/// integers, so no predicate needs the exact fallback that makes voxel corners (coplanar by the
+/// thousand) slow; others go through ConvexHullVolume. Thread-safe.
+double GridConvexHullVolume(
+  const std::vector<std::array<int64_t, 3>>& points, std::string* error = nullptr);
+
 /// The distinct vertices of a cell's triangles (compact cell index), as x,y,z.
 std::vector<double> CellVertexCoordinates(
   const TissueTopology& topology, const double* points, int32_t cell);
