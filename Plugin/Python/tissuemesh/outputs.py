@@ -22,6 +22,9 @@ def write_xml(data, path):
     writer.SetFileName(path)
     writer.SetDataModeToBinary()
     writer.SetCompressorTypeToZLib()
+    # Level 1: half the time of zlib's default level for files 3 % larger (tetrahedra.vtu of the
+    # 977-cell meristem: 0.18 s instead of 0.35 s).
+    writer.GetCompressor().SetCompressionLevel(1)
     if not writer.Write():
         raise IOError("could not write %s" % path)
 
