@@ -48,6 +48,7 @@
 
 #include "LabelImageView.h"
 #include "ParallelRange.h"
+#include "StageCallbacks.h"
 
 #include <array>
 #include <cstdint>
@@ -172,14 +173,8 @@ struct ImageCellComplex
   std::vector<std::string> Warnings;
 };
 
-/// The parallel loop that runs the scan over z slabs, progress (0..1, phase) and abort (true to
-/// stop). Progress and Abort are called from the calling thread only.
-struct ImageCellComplexCallbacks
-{
-  ParallelFor For = SequentialFor;
-  std::function<void(double, const char*)> Progress;
-  std::function<bool()> Abort;
-};
+/// For runs the scan over z slabs.
+using ImageCellComplexCallbacks = StageCallbacks;
 
 /// Checks the parameters; returns "" or a message that says what is wrong.
 std::string ValidateImageCellComplexParameters(const ImageCellComplexParameters& parameters);

@@ -5,8 +5,8 @@
 # the cached value ranges of large output arrays.
 list(APPEND sources Core/TissueTopology.cxx Core/ThreadedFor.cxx
   Core/ImageCellComplex.cxx Core/ComplexWindows.cxx Core/ComplexLineTracing.cxx
-  Core/ComplexLineGeometry.cxx Core/CornerWallFit.cxx Core/PieceRequest.cxx Core/ArrayRanges.cxx)
-list(APPEND private_headers Core/TissueTopology.h Core/ScalarTypes.h Core/LabelVoxelCounts.h
+  Core/ComplexLineGeometry.cxx Core/CornerWallFit.cxx Core/PieceRequest.cxx Core/ArrayRanges.cxx Core/TissueMeshInput.cxx)
+list(APPEND private_headers Core/TissueTopology.h Core/ScalarTypes.h Core/LabelScalar.h Core/LabelVoxelCounts.h
   Core/LabelImageView.h Core/ImageCellComplex.h Core/ComplexWindows.h
-  Core/ComplexLineTracing.h Core/ComplexLineGeometry.h Core/CornerWallFit.h Core/ParallelRange.h Core/ThreadedFor.h
-  Core/PieceRequest.h Core/ArrayRanges.h)
+  Core/ComplexLineTracing.h Core/ComplexLineGeometry.h Core/CornerWallFit.h Core/ParallelRange.h Core/StageCallbacks.h Core/ThreadedFor.h
+  Core/PieceRequest.h Core/ArrayRanges.h Core/TissueMeshInput.h)

@@ -48,6 +48,7 @@
 #include <string>
 #include <new>
 #include <unordered_map>
+#include <type_traits>
 #include <vector>
 
 vtkStandardNewMacro(LabelGradientFilter);
@@ -171,16 +172,12 @@ void AddCellVolumes(vtkDataArray* labels, const double spacing[3], int64_t backg
   const int64_t n = labels->GetNumberOfTuples();
   const int64_t blocks = std::max<int64_t>(1, std::min<int64_t>(64, n / 65536));
   std::vector<std::unordered_map<int64_t, int64_t>> partial(blocks);
-  void* raw = labels->GetVoidPointer(0);
   vtkSMPTools::For(0, blocks, 1, [&](vtkIdType b0, vtkIdType b1) {
     for (vtkIdType b = b0; b < b1; ++b)
     {
       const int64_t first = n * b / blocks, last = n * (b + 1) / blocks;
-      switch (labels->GetDataType())
-      {
-        vtkTemplateMacro(tissuemesh::CountLabels(
-          static_cast<const VTK_TT*>(raw) + first, last - first, partial[b]));
-      }
+      tissuemesh::WithLabelArray(labels,
+        [&](const auto* values) { tissuemesh::CountLabels(values + first, last - first, partial[b]); });
     }
   });
   std::map<int64_t, int64_t> counts;
@@ -393,24 +390,9 @@ std::vector<std::string> ComplexWarnings(
 // Runs Execute for the label type of `labels`; false when aborted.
 bool ExecuteForType(vtkDataArray* labels, Job& job, const BlockRunner& run)
 {
-  void* values = labels->GetVoidPointer(0);
-  switch (labels->GetDataType())
-  {
-    vtkTemplateMacroCase(VTK_CHAR, char, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_SIGNED_CHAR, signed char, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_UNSIGNED_CHAR, unsigned char, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_SHORT, short, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_UNSIGNED_SHORT, unsigned short, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_INT, int, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_UNSIGNED_INT, unsigned int, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_LONG, long, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_UNSIGNED_LONG, unsigned long, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_LONG_LONG, long long, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_UNSIGNED_LONG_LONG, unsigned long long, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    vtkTemplateMacroCase(VTK_ID_TYPE, vtkIdType, return Execute(static_cast<const VTK_TT*>(values), job, run));
-    default:
-      return false;
-  }
+  bool completed = false;
+  tissuemesh::WithLabelArray(labels, [&](const auto* values) { completed = Execute(values, job, run); });
+  return completed;
 }
 // Cell labels are unsigned 32-bit ids (as mesh.ply and the segmentation tools store them).
 constexpr int64_t MaximumLabel = 4294967295LL;
@@ -419,28 +401,12 @@ constexpr size_t NamedLabels = 10;
 
 LabelPieceReport FindPieces(vtkDataArray* labels, const Dimensions& dims, int64_t background)
 {
-  void* values = labels->GetVoidPointer(0);
-#define TISSUEMESH_PIECES(T)                                                                       \
-  return FindLabelPieces(tissuemesh::LabelImageView<T>{ static_cast<const T*>(values), dims, background })
-  switch (labels->GetDataType())
-  {
-    vtkTemplateMacroCase(VTK_CHAR, char, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_SIGNED_CHAR, signed char, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_UNSIGNED_CHAR, unsigned char, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_SHORT, short, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_UNSIGNED_SHORT, unsigned short, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_INT, int, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_UNSIGNED_INT, unsigned int, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_LONG, long, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_UNSIGNED_LONG, unsigned long, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_LONG_LONG, long long, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_UNSIGNED_LONG_LONG, unsigned long long, TISSUEMESH_PIECES(VTK_TT));
-    vtkTemplateMacroCase(VTK_ID_TYPE, vtkIdType, TISSUEMESH_PIECES(VTK_TT));
-    default:
-      break;
-  }
-#undef TISSUEMESH_PIECES
-  return LabelPieceReport();
+  LabelPieceReport report;
+  tissuemesh::WithLabelArray(labels, [&](const auto* values) {
+    using T = std::remove_const_t<std::remove_pointer_t<decltype(values)>>;
+    report = FindLabelPieces(tissuemesh::LabelImageView<T>{ values, dims, background });
+  });
+  return report;
 }
 
 std::string DescribeSplitLabels(const std::vector<SplitLabel>& split)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "CellComplexMesher.h"
 #include "PieceRequest.h"
+#include "ScalarTypes.h"
 
 #include "CellComplexMeshing.h"
 
@@ -34,47 +35,6 @@ vtkStandardNewMacro(CellComplexMesher);
 
 namespace
 {
-bool LabelTypeOf(int vtkType, tissuemesh::LabelType& type)
-{
-  using tissuemesh::LabelType;
-  switch (vtkType)
-  {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-      type = LabelType::Int8;
-      return true;
-    case VTK_UNSIGNED_CHAR:
-      type = LabelType::UInt8;
-      return true;
-    case VTK_SHORT:
-      type = LabelType::Int16;
-      return true;
-    case VTK_UNSIGNED_SHORT:
-      type = LabelType::UInt16;
-      return true;
-    case VTK_INT:
-      type = LabelType::Int32;
-      return true;
-    case VTK_UNSIGNED_INT:
-      type = LabelType::UInt32;
-      return true;
-    case VTK_LONG:
-      type = sizeof(long) == 8 ? LabelType::Int64 : LabelType::Int32;
-      return true;
-    case VTK_UNSIGNED_LONG:
-      type = sizeof(long) == 8 ? LabelType::UInt64 : LabelType::UInt32;
-      return true;
-    case VTK_LONG_LONG:
-    case VTK_ID_TYPE:
-      type = LabelType::Int64;
-      return true;
-    case VTK_UNSIGNED_LONG_LONG:
-      type = LabelType::UInt64;
-      return true;
-    default:
-      return false;
-  }
-}
 
 // One VTK array of the given type holding `values`, one component each.
 template <typename ArrayType, typename Value>
@@ -261,7 +221,7 @@ tissuemesh::CellComplexMeshingParameters CellComplexMesher::MeshingParameters() 
   parameters.FacetSize = this->FacetSize;
   parameters.FacetAngle = this->FacetAngle;
   parameters.CellRadiusEdgeRatio = this->CellRadiusEdgeRatio;
-  parameters.CellSize = this->CellSize;
+  parameters.TetrahedronSize = this->TetrahedronSize;
   parameters.BackgroundLabel = this->BackgroundLabel;
   parameters.MinimumCellVoxels = this->MinimumCellVoxels;
   parameters.RandomSeed = static_cast<uint32_t>(this->RandomSeed);
@@ -327,8 +287,8 @@ int CellComplexMesher::RequestData(
   {
     return 0;
   }
-  tissuemesh::LabelType type;
-  if (!LabelTypeOf(scalars->GetDataType(), type))
+  tissuemesh::LabelScalar type;
+  if (!tissuemesh::ToLabelScalar(scalars->GetDataType(), type))
   {
     vtkErrorMacro(<< "Labels must be integers (8 to 64 bits); array '"
                   << (scalars->GetName() ? scalars->GetName() : "") << "' is "
@@ -413,7 +373,7 @@ void CellComplexMesher::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "FacetSize: " << this->FacetSize << "\n";
   os << indent << "FacetAngle: " << this->FacetAngle << "\n";
   os << indent << "CellRadiusEdgeRatio: " << this->CellRadiusEdgeRatio << "\n";
-  os << indent << "CellSize: " << this->CellSize << "\n";
+  os << indent << "TetrahedronSize: " << this->TetrahedronSize << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "MinimumCellVoxels: " << this->MinimumCellVoxels << "\n";
   os << indent << "RandomSeed: " << this->RandomSeed << "\n";

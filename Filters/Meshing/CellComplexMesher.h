@@ -74,9 +74,16 @@ public:
   ///@}
 
   ///@{
-  /// Largest circumradius of a tetrahedron, in voxels (0 = no bound). Default 60.
-  vtkSetMacro(CellSize, double);
-  vtkGetMacro(CellSize, double);
+  /// Largest circumradius of a tetrahedron, in voxels (0 = no bound). Default 60. (CGAL calls
+  /// it cell_size; here a cell is a biological cell.)
+  vtkSetMacro(TetrahedronSize, double);
+  vtkGetMacro(TetrahedronSize, double);
+  ///@}
+
+  ///@{
+  /// The former name of TetrahedronSize, kept for one release.
+  void SetCellSize(double size) { this->SetTetrahedronSize(size); }
+  double GetCellSize() { return this->GetTetrahedronSize(); }
   ///@}
 
   ///@{
@@ -243,7 +250,7 @@ protected:
   double FacetSize = 9.0;
   double FacetAngle = 20.0;
   double CellRadiusEdgeRatio = 4.0;
-  double CellSize = 60.0;
+  double TetrahedronSize = 60.0;
   vtkIdType BackgroundLabel = 1;
   vtkIdType MinimumCellVoxels = 8;
   int RandomSeed = 1;

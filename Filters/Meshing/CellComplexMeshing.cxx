@@ -21,6 +21,7 @@
 #include <tuple>
 #include <unordered_map>
 #include <utility>
+#include <type_traits>
 #include <vector>
 
 namespace tissuemesh
@@ -42,19 +43,6 @@ double Seconds()
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
     .count();
-}
-
-void Report(const CellComplexMeshingCallbacks& callbacks, double progress, const char* text)
-{
-  if (callbacks.Progress)
-  {
-    callbacks.Progress(progress, text);
-  }
-}
-
-bool Aborted(const CellComplexMeshingCallbacks& callbacks)
-{
-  return callbacks.Abort && callbacks.Abort();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -253,42 +241,60 @@ uint64_t InterfaceKey(int32_t a, int32_t b)
   return (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
 }
 
-/// Calls f(from, to, labelFrom, labelTo) for every pair of face neighbours with different labels
-/// (each pair once, in a fixed order).
+/// Calls f(from, to, labelFrom, labelTo, axis, ijk) for every pair of face neighbours with
+/// different labels (each pair once, in a fixed order; ijk is the voxel index of `from`).
 using Box = std::array<int64_t, 6>; // i0, i1, j0, j1, k0, k1 (inclusive)
 
-template <typename F>
-void ForEachBoundaryPair(const CompactImage& image, F&& f, const Box* box = nullptr)
+template <typename T, typename F>
+void ForEachBoundaryPairOf(const T* data, const std::array<int64_t, 3>& d, const Box& b, F& f)
 {
-  const auto& d = image.Dimensions;
   const int64_t strides[3] = { 1, d[0], d[0] * d[1] };
-  const Box all = { 0, d[0] - 1, 0, d[1] - 1, 0, d[2] - 1 };
-  const Box& b = box ? *box : all;
+  std::array<int64_t, 3> ijk;
   for (int64_t k = b[4]; k <= b[5]; ++k)
   {
     for (int64_t j = b[2]; j <= b[3]; ++j)
     {
       const int64_t rowStart = (k * d[1] + j) * d[0];
+      const T* row = data + rowStart;
+      // Neighbours beyond the image are none: a null row is skipped.
+      const T* next[3] = { row + 1, j + 1 < d[1] ? row + strides[1] : nullptr,
+        k + 1 < d[2] ? row + strides[2] : nullptr };
       for (int64_t i = b[0]; i <= b[1]; ++i)
       {
-        const int64_t p = rowStart + i;
-        const int32_t a = image.At(p);
-        const bool inside[3] = { i + 1 < d[0], j + 1 < d[1], k + 1 < d[2] };
+        const T a = row[i];
+        const bool differs[3] = { i + 1 < d[0] && next[0][i] != a, next[1] && next[1][i] != a,
+          next[2] && next[2][i] != a };
+        if (!(differs[0] || differs[1] || differs[2]))
+        {
+          continue; // most voxels: inside a cell
+        }
+        ijk = { i, j, k };
         for (int axis = 0; axis < 3; ++axis)
         {
-          if (!inside[axis])
+          if (differs[axis])
           {
-            continue;
-          }
-          const int64_t q = p + strides[axis];
-          const int32_t b = image.At(q);
-          if (a != b)
-          {
-            f(p, q, a, b, axis);
+            f(rowStart + i, rowStart + i + strides[axis], static_cast<int32_t>(a),
+              static_cast<int32_t>(next[axis][i]), axis, ijk);
           }
         }
       }
     }
+  }
+}
+
+template <typename F>
+void ForEachBoundaryPair(const CompactImage& image, F&& f, const Box* box = nullptr)
+{
+  const auto& d = image.Dimensions;
+  const Box all = { 0, d[0] - 1, 0, d[1] - 1, 0, d[2] - 1 };
+  const Box& b = box ? *box : all;
+  if (image.Data16.empty())
+  {
+    ForEachBoundaryPairOf(image.Data32.data(), d, b, f);
+  }
+  else
+  {
+    ForEachBoundaryPairOf(image.Data16.data(), d, b, f);
   }
 }
 
@@ -361,18 +367,17 @@ std::vector<SurfaceSeed> InterfaceSeeds(const CompactImage& image)
   };
   std::unordered_map<uint64_t, Accumulator> interfaces;
   const auto& s = image.Spacing;
-  // Midpoints in doubled voxel units (exact integers), scaled by the spacing for distances.
-  auto midpoint = [&](int64_t p, int64_t q, double m[3]) {
-    const auto a = VoxelIndex(image, p);
-    const auto b = VoxelIndex(image, q);
+  // Midpoints of the voxel pair (half-integers, exact), scaled by the spacing for distances.
+  auto midpoint = [&](const std::array<int64_t, 3>& ijk, int axis, double m[3]) {
     for (int c = 0; c < 3; ++c)
     {
-      m[c] = 0.5 * static_cast<double>(a[c] + b[c]) * s[c];
+      m[c] = 0.5 * static_cast<double>(2 * ijk[c] + (c == axis ? 1 : 0)) * s[c];
     }
   };
   uint64_t lastKey = ~uint64_t(0);
   Accumulator* last = nullptr;
-  ForEachBoundaryPair(image, [&](int64_t p, int64_t q, int32_t a, int32_t b, int) {
+  ForEachBoundaryPair(image, [&](int64_t, int64_t, int32_t a, int32_t b, int axis,
+                                const std::array<int64_t, 3>& ijk) {
     const uint64_t key = InterfaceKey(a, b);
     if (key != lastKey)
     {
@@ -380,7 +385,7 @@ std::vector<SurfaceSeed> InterfaceSeeds(const CompactImage& image)
       lastKey = key;
     }
     double m[3];
-    midpoint(p, q, m);
+    midpoint(ijk, axis, m);
     for (int c = 0; c < 3; ++c)
     {
       last->Sum[c] += m[c];
@@ -388,7 +393,8 @@ std::vector<SurfaceSeed> InterfaceSeeds(const CompactImage& image)
     ++last->Count;
   });
   lastKey = ~uint64_t(0);
-  ForEachBoundaryPair(image, [&](int64_t p, int64_t q, int32_t a, int32_t b, int) {
+  ForEachBoundaryPair(image, [&](int64_t p, int64_t q, int32_t a, int32_t b, int axis,
+                                const std::array<int64_t, 3>& ijk) {
     const uint64_t key = InterfaceKey(a, b);
     if (key != lastKey)
     {
@@ -396,7 +402,7 @@ std::vector<SurfaceSeed> InterfaceSeeds(const CompactImage& image)
       lastKey = key;
     }
     double m[3];
-    midpoint(p, q, m);
+    midpoint(ijk, axis, m);
     double d2 = 0;
     for (int c = 0; c < 3; ++c)
     {
@@ -511,7 +517,7 @@ void ExtraSeeds(const CompactImage& image, const std::vector<Box>& boxes,
   };
   ForEachBoundaryPair(
     image,
-    [&](int64_t p, int64_t q, int32_t a, int32_t b, int) {
+    [&](int64_t p, int64_t q, int32_t a, int32_t b, int, const std::array<int64_t, 3>&) {
       visit(a, p, q);
       visit(b, q, p);
     },
@@ -609,9 +615,10 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
     s << "CellRadiusEdgeRatio must be 0 (no bound) or at least 2 (got " << p.CellRadiusEdgeRatio
       << ")";
   }
-  else if (!finite(p.CellSize) || (p.CellSize != 0 && p.CellSize < 0.5))
+  else if (!finite(p.TetrahedronSize) || (p.TetrahedronSize != 0 && p.TetrahedronSize < 0.5))
   {
-    s << "CellSize must be 0 (no bound) or at least 0.5 voxel (got " << p.CellSize << ")";
+    s << "TetrahedronSize must be 0 (no bound) or at least 0.5 voxel (got " << p.TetrahedronSize
+      << ")";
   }
   else if (!finite(p.ExteriorFacetDistanceRatio) || p.ExteriorFacetDistanceRatio < 0.1 ||
     p.ExteriorFacetDistanceRatio > 10)
@@ -702,38 +709,15 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
 
   // Labels.
   double t0 = Seconds();
-  Report(callbacks, 0.0, "Mapping labels");
+  callbacks.Report(0.0, "Mapping labels");
   LabelCensus census;
   std::vector<int32_t> compact;
   CompactImage image;
   bool ok = false;
-  switch (view.Type)
-  {
-    case LabelType::Int8:
-      ok = BuildCompactImage<int8_t>(view, parameters, census, compact, image, error);
-      break;
-    case LabelType::UInt8:
-      ok = BuildCompactImage<uint8_t>(view, parameters, census, compact, image, error);
-      break;
-    case LabelType::Int16:
-      ok = BuildCompactImage<int16_t>(view, parameters, census, compact, image, error);
-      break;
-    case LabelType::UInt16:
-      ok = BuildCompactImage<uint16_t>(view, parameters, census, compact, image, error);
-      break;
-    case LabelType::Int32:
-      ok = BuildCompactImage<int32_t>(view, parameters, census, compact, image, error);
-      break;
-    case LabelType::UInt32:
-      ok = BuildCompactImage<uint32_t>(view, parameters, census, compact, image, error);
-      break;
-    case LabelType::Int64:
-      ok = BuildCompactImage<int64_t>(view, parameters, census, compact, image, error);
-      break;
-    case LabelType::UInt64:
-      ok = BuildCompactImage<uint64_t>(view, parameters, census, compact, image, error);
-      break;
-  }
+  WithLabelScalar(view.Type, view.Data, [&](const auto* data) {
+    using T = std::remove_const_t<std::remove_pointer_t<decltype(data)>>;
+    ok = BuildCompactImage<T>(view, parameters, census, compact, image, error);
+  });
   if (!ok)
   {
     return false;
@@ -775,7 +759,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   stats.FacetDistanceVoxels =
     parameters.FacetDistance > 0 ? parameters.FacetDistance : std::max(0.05, automatic);
   stats.TimeLabels = Seconds() - t0;
-  if (Aborted(callbacks))
+  if (callbacks.Aborted())
   {
     error = "aborted by the user";
     return false;
@@ -783,7 +767,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
 
   // Seeds and the first refinement.
   t0 = Seconds();
-  Report(callbacks, 0.05, "Seeding every interface");
+  callbacks.Report(0.05, "Seeding every interface");
   std::vector<SurfaceSeed> seeds = InterfaceSeeds(image);
   detail::PhysicalCriteria criteria;
   criteria.FacetAngle = parameters.FacetAngle;
@@ -792,7 +776,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   criteria.ExteriorFacetDistance = criteria.FacetDistance * parameters.ExteriorFacetDistanceRatio;
   criteria.FacetTopology = parameters.FacetTopology;
   criteria.CellRadiusEdgeRatio = parameters.CellRadiusEdgeRatio;
-  criteria.CellSize = parameters.CellSize * minSpacing;
+  criteria.TetrahedronSize = parameters.TetrahedronSize * minSpacing;
   const bool parallel = parameters.UseParallel && CellComplexMeshingHasParallel();
   detail::Mesh3Session session(
     image, criteria, parameters.RandomSeed, parallel, parameters.MaximumNumberOfVertices);
@@ -802,7 +786,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     // The image's junction lines become chains of mesh edges (CGAL's protecting balls), before
     // any seed, as make_mesh_3 protects features before its initial points.
     const double t1 = Seconds();
-    Report(callbacks, 0.06, "Finding the junction lines");
+    callbacks.Report(0.06, "Finding the junction lines");
     ImageCellComplexParameters lineParameters;
     lineParameters.MergeDistance = parameters.JunctionMergeDistance;
     ImageCellComplexCallbacks lineCallbacks;
@@ -828,7 +812,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     result.Warnings.insert(result.Warnings.end(), features.Warnings.begin(), features.Warnings.end());
     stats.TimeJunctions = Seconds() - t1;
     const double t2 = Seconds();
-    Report(callbacks, 0.08, "Protecting the junction lines");
+    callbacks.Report(0.08, "Protecting the junction lines");
     if (!session.ProtectFeatures(features.Lines, parameters.JunctionEdgeSize * minSpacing,
           parameters.JunctionBallRadius * minSpacing, parameters.SpacedJunctionBalls, callbacks,
           error))
@@ -863,7 +847,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   const int rounds = 1 + parameters.MaximumSeedingRounds;
   for (int round = 0; round < rounds; ++round)
   {
-    if (Aborted(callbacks))
+    if (callbacks.Aborted())
     {
       error = "aborted by the user";
       return false;
@@ -877,7 +861,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     stats.TimeRefine += Seconds() - t1;
     ++stats.NumberOfRounds;
     t1 = Seconds();
-    Report(callbacks, from + 0.8 / rounds, "Checking every cell");
+    callbacks.Report(from + 0.8 / rounds, "Checking every cell");
     session.Extract(mesh);
     labels = mesh.Labels;
     RelabelByCentroid(image, mesh, labels);
@@ -934,7 +918,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     stats.TimeSeeds += Seconds() - t1;
   }
   stats.NumberOfVertices = session.NumberOfVertices();
-  if (Aborted(callbacks))
+  if (callbacks.Aborted())
   {
     error = "aborted by the user";
     return false;
@@ -975,7 +959,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   }
 
   // Output in input labels.
-  Report(callbacks, 0.95, "Writing the mesh");
+  callbacks.Report(0.95, "Writing the mesh");
   std::vector<int64_t> surfaceIndex(mesh.Points.size() / 3, -1);
   result.Triangles.reserve(triangles.size());
   result.TriangleLabels.reserve(triangles.size());
@@ -1044,14 +1028,12 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   }
 
   // Statistics and the report of what is missing.
-  int64_t present = 0, triangleSum = 0;
+  int64_t present = 0;
   for (int32_t c = 1; c <= K; ++c)
   {
-    const int32_t index = topology.CellIndex(c);
-    if (!missing[static_cast<size_t>(c)] && index >= 0)
+    if (!missing[static_cast<size_t>(c)] && topology.CellIndex(c) >= 0)
     {
       ++present;
-      triangleSum += topology.CellTriangles.Size(index);
     }
     else
     {
@@ -1059,7 +1041,6 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     }
   }
   stats.NumberOfPresentCells = present;
-  stats.MeanTrianglesPerCell = present > 0 ? static_cast<double>(triangleSum) / present : 0.0;
   if (!result.MissingLabels.empty())
   {
     std::ostringstream s;
@@ -1090,7 +1071,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     error = "no cell could be meshed";
     return false;
   }
-  Report(callbacks, 1.0, "Done");
+  callbacks.Report(1.0, "Done");
   return true;
 }
 } // namespace
@@ -1145,7 +1126,7 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
     return;
   }
   stats.SurfaceEdgeLengthVoxels = length;
-  Report(callbacks, 0.97, "Coarsening the surface");
+  callbacks.Report(0.97, "Coarsening the surface");
   const double t0 = Seconds();
   const double unit = std::min({ image.Spacing[0], image.Spacing[1], image.Spacing[2] });
   SurfaceCoarseningParameters p;
@@ -1196,16 +1177,22 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
     result.Warnings.push_back(std::to_string(coarsening.FrozenCells) +
       " cell(s) keep the finer surface of the refinement: coarsening them would have opened them");
   }
-  if (!result.Triangles.empty() && stats.NumberOfPresentCells > 0)
+}
+
+// Mean over the present cells of the triangles that bound them, on the final surface: each
+// triangle bounds its two cells (one when the other is the exterior).
+double MeanTrianglesPerCell(const CellComplexMeshingResult& result, int64_t background)
+{
+  if (result.Statistics.NumberOfPresentCells <= 0)
   {
-    // Each triangle bounds its two cells (one when the other is the exterior).
-    int64_t sides = 0;
-    for (const auto& l : result.TriangleLabels)
-    {
-      sides += (l[0] != parameters.BackgroundLabel) + (l[1] != parameters.BackgroundLabel);
-    }
-    stats.MeanTrianglesPerCell = static_cast<double>(sides) / stats.NumberOfPresentCells;
+    return 0.0;
   }
+  int64_t sides = 0;
+  for (const auto& l : result.TriangleLabels)
+  {
+    sides += (l[0] != background) + (l[1] != background);
+  }
+  return static_cast<double>(sides) / result.Statistics.NumberOfPresentCells;
 }
 
 bool MeshCellComplexProtected(const LabelImageBuffer& image,
@@ -1213,7 +1200,8 @@ bool MeshCellComplexProtected(const LabelImageBuffer& image,
   std::string& error, const CellComplexMeshingCallbacks& callbacks)
 {
   const bool ok = MeshCellComplexGuarded(image, parameters, result, error, callbacks);
-  const size_t lost = ok ? result.MissingLabels.size() - result.SmallLabels.size() : 0;
+  size_t lost = ok ? result.MissingLabels.size() - result.SmallLabels.size() : 0;
+  const size_t lostProtected = lost;
   if (!parameters.ProtectJunctions || (ok && lost == 0) || error == "aborted by the user" ||
     (!ok && !ValidateCellComplexMeshingParameters(parameters).empty()))
   {
@@ -1234,22 +1222,31 @@ bool MeshCellComplexProtected(const LabelImageBuffer& image,
     }
     CellComplexMeshingResult retry;
     std::string retryError;
-    if (MeshCellComplexGuarded(image, partial, retry, retryError, callbacks) &&
-      retry.MissingLabels.size() == retry.SmallLabels.size())
+    if (MeshCellComplexGuarded(image, partial, retry, retryError, callbacks))
     {
-      std::ostringstream s;
-      s << "the junction-protected mesh left " << lost << " cell(s) open; their junction lines "
-        << "were left unprotected:";
-      for (size_t i = 0; i < partial.UnprotectedCells.size() && i < 20; ++i)
+      const size_t retryLost = retry.MissingLabels.size() - retry.SmallLabels.size();
+      if (retryLost < lost)
       {
-        s << ' ' << partial.UnprotectedCells[i];
+        // Kept when it loses fewer cells, even if not none: the unprotected mesh below must
+        // then do better still.
+        std::ostringstream s;
+        s << "the junction-protected mesh left " << lost << " cell(s) open; their junction "
+          << "lines were left unprotected:";
+        for (size_t i = 0; i < partial.UnprotectedCells.size() && i < 20; ++i)
+        {
+          s << ' ' << partial.UnprotectedCells[i];
+        }
+        s << (partial.UnprotectedCells.size() > 20 ? " ..." : "");
+        retry.Warnings.insert(retry.Warnings.begin(), s.str());
+        result = std::move(retry);
+        lost = retryLost;
+        if (lost == 0)
+        {
+          return true;
+        }
       }
-      s << (partial.UnprotectedCells.size() > 20 ? " ..." : "");
-      retry.Warnings.insert(retry.Warnings.begin(), s.str());
-      result = std::move(retry);
-      return true;
     }
-    if (retryError == "aborted by the user")
+    else if (retryError == "aborted by the user")
     {
       error = retryError;
       return false;
@@ -1264,13 +1261,13 @@ bool MeshCellComplexProtected(const LabelImageBuffer& image,
   if (!MeshCellComplexGuarded(image, plain, second, secondError, callbacks) ||
     (ok && second.MissingLabels.size() - second.SmallLabels.size() >= lost))
   {
-    return ok; // the protected result (or its error) stands: the other is no better
+    return ok; // the best protected result (or its error) stands: the other is no better
   }
   std::ostringstream s;
   s << "the junction-protected mesh ";
   if (ok)
   {
-    s << "left " << lost << " cell(s) open";
+    s << "left " << lostProtected << " cell(s) open";
   }
   else
   {
@@ -1292,6 +1289,7 @@ bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingPara
   if (ok)
   {
     CoarsenSurface(image, parameters, result, callbacks);
+    result.Statistics.MeanTrianglesPerCell = MeanTrianglesPerCell(result, parameters.BackgroundLabel);
   }
   return ok;
 }

@@ -18,6 +18,9 @@
 #ifndef CellComplexMeshing_h
 #define CellComplexMeshing_h
 
+#include "LabelScalar.h"
+#include "StageCallbacks.h"
+
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -27,24 +30,11 @@
 namespace tissuemesh
 {
 
-/// Scalar type of the label buffer.
-enum class LabelType
-{
-  Int8,
-  UInt8,
-  Int16,
-  UInt16,
-  Int32,
-  UInt32,
-  Int64,
-  UInt64
-};
-
 /// A label image: x fastest, then y, then z (VTK's point order).
 struct LabelImageBuffer
 {
   const void* Data = nullptr;
-  LabelType Type = LabelType::UInt16;
+  LabelScalar Type = LabelScalar::UInt16;
   std::array<int64_t, 3> Dimensions{ 0, 0, 0 };
   std::array<double, 3> Spacing{ 1, 1, 1 };
   std::array<double, 3> Origin{ 0, 0, 0 };
@@ -73,7 +63,7 @@ struct CellComplexMeshingParameters
   /// Upper bound of the ratio circumradius / shortest edge of the tetrahedra (0 = no bound).
   double CellRadiusEdgeRatio = 4.0;
   /// Upper bound of the circumradius of the tetrahedra (0 = no bound).
-  double CellSize = 60.0;
+  double TetrahedronSize = 60.0;
   /// Label of the exterior; 0 is exterior too.
   int64_t BackgroundLabel = 1;
   /// Cells with fewer voxels are not meshed (they become exterior) and are reported.
@@ -180,13 +170,8 @@ struct CellComplexMeshingResult
   std::vector<std::string> Warnings;
 };
 
-/// Progress (0..1 with a phase name) and abort (return true to stop) callbacks. Both are called
-/// from the calling thread only.
-struct CellComplexMeshingCallbacks
-{
-  std::function<void(double, const char*)> Progress;
-  std::function<bool()> Abort;
-};
+/// Progress and abort (the mesher runs its own loops; For is not used).
+using CellComplexMeshingCallbacks = StageCallbacks;
 
 /// Whether the library was built with TBB (CGAL::Parallel_tag available).
 bool CellComplexMeshingHasParallel();

@@ -297,12 +297,20 @@ struct Engine : public EngineBase
       this->Image.Origin[2] + k * this->Image.Spacing[2]);
   }
 
-  bool InsertPoint(const Point& p, int dimension, const typename Domain::Index& index)
+  /// Inserts p starting the point location at hint, the vertex inserted last: consecutive points
+  /// near each other are then located in a few steps each instead of a walk across the
+  /// triangulation. hint is always a live vertex (the one just returned) or null.
+  bool InsertPoint(const Point& p, int dimension, const typename Domain::Index& index,
+    typename Tr::Vertex_handle& hint)
   {
     Tr& tr = this->Complex.triangulation();
     const auto before = tr.number_of_vertices();
     typename Tr::Vertex_handle v =
-      tr.insert(tr.geom_traits().construct_weighted_point_3_object()(p));
+      tr.insert(tr.geom_traits().construct_weighted_point_3_object()(p), hint);
+    if (v != typename Tr::Vertex_handle())
+    {
+      hint = v;
+    }
     if (v == typename Tr::Vertex_handle() || tr.number_of_vertices() == before)
     {
       return false; // already there
@@ -417,7 +425,12 @@ struct Engine : public EngineBase
         static_cast<int64_t>(std::floor(q[1] / cellSize)),
         static_cast<int64_t>(std::floor(q[2] / cellSize)) };
     };
-    std::map<std::array<int64_t, 3>, std::vector<std::pair<P3, int>>> grid;
+    auto packed = [](const std::array<int64_t, 3>& c) {
+      // 21 bits per axis: grid cells are at least a voxel, and images are far below 2^20 of them.
+      return (static_cast<uint64_t>(c[0] & 0x1fffff) << 42) |
+        (static_cast<uint64_t>(c[1] & 0x1fffff) << 21) | static_cast<uint64_t>(c[2] & 0x1fffff);
+    };
+    std::unordered_map<uint64_t, std::vector<std::pair<P3, int>>> grid;
     std::vector<std::vector<P3>> samples(L);
     std::vector<double> length(L, 0.0);
     for (size_t i = 0; i < L; ++i)
@@ -438,7 +451,7 @@ struct Engine : public EngineBase
       samples[i].push_back(l.back());
       for (const P3& q : samples[i])
       {
-        grid[key(q)].emplace_back(q, static_cast<int>(i));
+        grid[packed(key(q))].emplace_back(q, static_cast<int>(i));
       }
     }
     auto shareCorner = [&](size_t a, size_t b) {
@@ -451,7 +464,8 @@ struct Engine : public EngineBase
     std::vector<double> radius(L, 0.5 * edgeSize);
     for (size_t i = 0; i < L; ++i)
     {
-      double clearance = edgeSize;
+      // Squared distances, one square root at the end (the same minimum, exactly).
+      double clearance2 = edgeSize * edgeSize;
       for (const P3& q : samples[i])
       {
         const auto c = key(q);
@@ -459,17 +473,22 @@ struct Engine : public EngineBase
           for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx)
             {
-              auto f = grid.find({ c[0] + dx, c[1] + dy, c[2] + dz });
+              auto f = grid.find(packed({ c[0] + dx, c[1] + dy, c[2] + dz }));
               if (f == grid.end())
                 continue;
               for (const auto& other : f->second)
               {
-                if (other.second == static_cast<int>(i) || shareCorner(i, static_cast<size_t>(other.second)))
+                const P3& o = other.first;
+                const double d2 = (q[0] - o[0]) * (q[0] - o[0]) + (q[1] - o[1]) * (q[1] - o[1]) +
+                  (q[2] - o[2]) * (q[2] - o[2]);
+                if (d2 >= clearance2 || other.second == static_cast<int>(i) ||
+                  shareCorner(i, static_cast<size_t>(other.second)))
                   continue;
-                clearance = std::min(clearance, dist(q, other.first));
+                clearance2 = d2;
               }
             }
       }
+      const double clearance = clearance2 < edgeSize * edgeSize ? std::sqrt(clearance2) : edgeSize;
       const double target = std::max(minimalSize, std::min(0.5 * edgeSize, clearFactor * clearance));
       // Uniform spacing: n intervals of d, radius d / spacingFactor.
       const int n = std::max(1, static_cast<int>(std::round(length[i] / (spacingFactor * target))));
@@ -493,9 +512,15 @@ struct Engine : public EngineBase
     }
     std::vector<typename Tr::Vertex_handle> cornerVertex(cornerOf.size());
     // A ball hidden by another (inside it) is no vertex: its line is protected the less there.
+    // Balls are inserted line by line, so the last vertex is a good start for the next location.
+    typename Tr::Vertex_handle hint;
     auto insert = [&](const P3& q, double r, int dim, const typename Domain::Index& index) {
       const auto before = tr.number_of_vertices();
-      typename Tr::Vertex_handle v = tr.insert(cwp(Point(q[0], q[1], q[2]), r * r));
+      typename Tr::Vertex_handle v = tr.insert(cwp(Point(q[0], q[1], q[2]), r * r), hint);
+      if (v != typename Tr::Vertex_handle())
+      {
+        hint = v;
+      }
       if (v == typename Tr::Vertex_handle() || tr.number_of_vertices() == before)
       {
         return typename Tr::Vertex_handle();
@@ -568,7 +593,10 @@ struct Engine : public EngineBase
   int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) override
   {
     const auto intersect = this->MeshDomain->construct_intersection_object();
-    int64_t inserted = 0;
+    std::vector<Point> points;
+    std::vector<typename Domain::Index> indices;
+    points.reserve(seeds.size());
+    indices.reserve(seeds.size());
     for (const SurfaceSeed& seed : seeds)
     {
       const Point a = this->VoxelCentre(seed.From);
@@ -578,19 +606,37 @@ struct Engine : public EngineBase
       {
         continue; // no label change found on the segment (cannot happen between two labels)
       }
-      inserted += this->InsertPoint(std::get<0>(hit), 2, std::get<1>(hit)) ? 1 : 0;
+      points.push_back(std::get<0>(hit));
+      indices.push_back(std::get<1>(hit));
     }
-    return inserted;
+    return this->InsertInOrder(points, indices, 2);
   }
 
   int64_t InsertInterior(const std::vector<InteriorSeed>& seeds) override
   {
-    int64_t inserted = 0;
+    std::vector<Point> points;
+    std::vector<typename Domain::Index> indices;
+    points.reserve(seeds.size());
+    indices.reserve(seeds.size());
     for (const InteriorSeed& seed : seeds)
     {
-      const typename Domain::Index index =
-        this->MeshDomain->index_from_subdomain_index(seed.Cell);
-      inserted += this->InsertPoint(this->VoxelCentre(seed.Voxel), 3, index) ? 1 : 0;
+      points.push_back(this->VoxelCentre(seed.Voxel));
+      indices.push_back(this->MeshDomain->index_from_subdomain_index(seed.Cell));
+    }
+    return this->InsertInOrder(points, indices, 3);
+  }
+
+  /// Inserts the points in their order (consecutive seeds are of the same cell, so near each
+  /// other), each located from the last one. Sorting them spatially first (CGAL::spatial_sort)
+  /// would save about 1 % of the mesher: not worth a different order.
+  int64_t InsertInOrder(const std::vector<Point>& points,
+    const std::vector<typename Domain::Index>& indices, int dimension)
+  {
+    int64_t inserted = 0;
+    typename Tr::Vertex_handle hint;
+    for (std::size_t i = 0; i < points.size(); ++i)
+    {
+      inserted += this->InsertPoint(points[i], dimension, indices[i], hint) ? 1 : 0;
     }
     return inserted;
   }
@@ -624,7 +670,7 @@ struct Engine : public EngineBase
                                            : CGAL::FACET_VERTICES_ON_SURFACE);
     GuardedFacetCriteria<Tr> facets(
       this->Physical.FacetAngle, this->Physical.FacetSize, distance, topology, &g);
-    GuardedCellCriteria<Tr> cells(this->Physical.CellRadiusEdgeRatio, this->Physical.CellSize, &g);
+    GuardedCellCriteria<Tr> cells(this->Physical.CellRadiusEdgeRatio, this->Physical.TetrahedronSize, &g);
     Criteria criteria(EdgeCriteria(this->EdgeSize), facets, cells);
     CGAL::Mesh_error_code code = CGAL::CGAL_MESH_3_NO_ERROR;
     namespace p = CGAL::parameters;

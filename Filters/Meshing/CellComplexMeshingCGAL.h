@@ -53,7 +53,7 @@ struct InteriorSeed
 /// Mesh_3 criteria in physical units.
 struct PhysicalCriteria
 {
-  double FacetAngle = 30, FacetSize = 0, FacetDistance = 1, CellRadiusEdgeRatio = 4, CellSize = 0;
+  double FacetAngle = 30, FacetSize = 0, FacetDistance = 1, CellRadiusEdgeRatio = 4, TetrahedronSize = 0;
   double ExteriorFacetDistance = 1; ///< on the patches between a cell and the exterior
   /// CGAL::Mesh_facet_topology: 0 vertices on the surface, 1 on the same surface patch, 2 the same
   /// with the adjacency check.

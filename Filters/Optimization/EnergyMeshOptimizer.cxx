@@ -2,6 +2,7 @@
 #include "EnergyMeshOptimizer.h"
 #include "PieceRequest.h"
 #include "ScalarTypes.h"
+#include "TissueMeshInput.h"
 
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
@@ -41,43 +42,7 @@ vtkStandardNewMacro(EnergyMeshOptimizer);
 
 namespace
 {
-// The triangles of a vtkCellArray (vtkCellArray::Visit), checked: Cell is the first cell that
-// is not a triangle (Size: its size) or uses a point id outside [0, nPoints) (Id), -1 if none.
-struct ReadTriangles
-{
-  vtkIdType Cell = -1, Size = 3, Id = 0;
-  template <typename CellState>
-  void operator()(CellState& state, vtkIdType nPoints,
-    std::vector<std::array<int64_t, 3>>& triangles)
-  {
-    const auto* offsets = state.GetOffsets()->GetPointer(0);
-    const auto* ids = state.GetConnectivity()->GetPointer(0);
-    const vtkIdType n = state.GetNumberOfCells();
-    for (vtkIdType t = 0; t < n; ++t)
-    {
-      const vtkIdType size = static_cast<vtkIdType>(offsets[t + 1] - offsets[t]);
-      if (size != 3)
-      {
-        this->Cell = t;
-        this->Size = size;
-        return;
-      }
-      for (int k = 0; k < 3; ++k)
-      {
-        const vtkIdType id = static_cast<vtkIdType>(ids[offsets[t] + k]);
-        if (id < 0 || id >= nPoints)
-        {
-          this->Cell = t;
-          this->Id = id;
-          return;
-        }
-        triangles[t][k] = id;
-      }
-    }
-  }
-};
-
-// N labels per tuple (a triangle's 2 cells, an image corner's 4), label 0 read as the
+// N labels per tuple (an image corner's 4), label 0 read as the
 // background, into a vector of N-label arrays of the right size.
 template <int N, typename Tuples>
 struct ReadLabels
@@ -349,88 +314,44 @@ bool EnergyMeshOptimizer::CheckSettings()
 }
 
 //------------------------------------------------------------------------------
-// The mesh: triangles with two integer labels each, finite points.
+// The mesh: triangles with two integer labels each (label 0 read as the background), finite
+// points (TissueMeshInput.h, the adapter shared with TissueQualityMetrics).
 bool EnergyMeshOptimizer::ReadMesh(vtkPolyData* input, std::vector<std::array<int64_t, 3>>& triangles,
   std::vector<std::array<int64_t, 2>>& labels, std::vector<double>& physical)
 {
-  const vtkIdType nPoints = input->GetNumberOfPoints();
-  if (input->GetNumberOfVerts() > 0 || input->GetNumberOfLines() > 0 ||
-    input->GetNumberOfStrips() > 0)
+  tissuemesh::TissueMeshArrays mesh;
+  std::string error;
+  if (!tissuemesh::ReadTissueMesh(input, mesh, error))
   {
-    vtkErrorMacro(<< "the mesh must hold triangles only; it has " << input->GetNumberOfVerts()
-                  << " vertex, " << input->GetNumberOfLines() << " line and "
-                  << input->GetNumberOfStrips() << " strip cells");
+    vtkErrorMacro(<< error);
     return false;
   }
-  vtkCellArray* polys = input->GetPolys();
-  const vtkIdType nTriangles = polys ? polys->GetNumberOfCells() : 0;
-  vtkDataArray* cellLabels = input->GetCellData()->GetArray("CellLabels");
-  if (cellLabels == nullptr)
+  if (mesh.NonFinitePoint >= 0)
   {
-    vtkErrorMacro(<< "the mesh has no cell array 'CellLabels' (the two cell labels of each "
-                     "triangle, as CellComplexMesher writes them)");
+    vtkErrorMacro(<< "point " << mesh.NonFinitePoint << " has a non-finite coordinate");
     return false;
   }
-  if (cellLabels->GetNumberOfComponents() != 2 || !tissuemesh::IsIntegerScalarType(cellLabels->GetDataType()) ||
-    cellLabels->GetNumberOfTuples() != nTriangles)
+  if (mesh.OtherCells > 0)
   {
-    vtkErrorMacro(<< "'CellLabels' must be an integer array with 2 components and one tuple per "
-                     "triangle (it has "
-                  << cellLabels->GetNumberOfComponents() << " components of type "
-                  << cellLabels->GetDataTypeAsString() << " and " << cellLabels->GetNumberOfTuples()
-                  << " tuples for " << nTriangles << " triangles)");
+    vtkErrorMacro(<< "the mesh must hold triangles only; it has " << mesh.OtherCells
+                  << " other cells (vertices, lines, strips or polygons)");
     return false;
   }
-  triangles.assign(static_cast<size_t>(nTriangles), {});
-  labels.assign(static_cast<size_t>(nTriangles), {});
+  if (!mesh.LabelProblem.empty())
   {
-    // The cell array's own offsets and connectivity, and the labels and points in their own
-    // types (vtkArrayDispatch): no virtual call per value.
-    ReadTriangles read;
-    if (polys != nullptr)
+    vtkErrorMacro(<< mesh.LabelProblem);
+    return false;
+  }
+  for (auto& l : mesh.Labels)
+  {
+    for (int64_t& label : l)
     {
-      polys->Visit(read, nPoints, triangles);
-    }
-    if (read.Cell >= 0)
-    {
-      if (read.Size != 3)
-      {
-        vtkErrorMacro(<< "the mesh must hold triangles only; polygon " << read.Cell << " has "
-                      << read.Size << " points");
-      }
-      else
-      {
-        vtkErrorMacro(<< "triangle " << read.Cell << " uses point id " << read.Id
-                      << ", outside [0, " << nPoints << ")");
-      }
-      return false;
-    }
-    ReadLabels<2, std::vector<std::array<int64_t, 2>>> readLabels{ this->BackgroundLabel, &labels };
-    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
-          cellLabels, readLabels))
-    {
-      readLabels(cellLabels);
+      label = label == 0 ? this->BackgroundLabel : label;
     }
   }
-  physical.assign(3 * static_cast<size_t>(nPoints), 0.0);
-  if (nPoints > 0)
-  {
-    ReadPoints<std::vector<double>> readPoints{ &physical };
-    vtkDataArray* pointData = input->GetPoints()->GetData();
-    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
-          pointData, readPoints))
-    {
-      readPoints(pointData);
-    }
-  }
-  for (size_t i = 0; i < physical.size(); ++i)
-  {
-    if (!std::isfinite(physical[i]))
-    {
-      vtkErrorMacro(<< "point " << i / 3 << " has a non-finite coordinate");
-      return false;
-    }
-  }
+  triangles = std::move(mesh.Triangles);
+  labels = std::move(mesh.Labels);
+  physical = std::move(mesh.Points);
   return true;
 }
 

@@ -4,6 +4,8 @@
 #ifndef QualityImage_h
 #define QualityImage_h
 
+#include "LabelScalar.h"
+
 #include <array>
 #include <cstdint>
 
@@ -11,18 +13,6 @@ namespace tissuemesh
 {
 namespace quality
 {
-
-enum class LabelScalar
-{
-  Int8,
-  UInt8,
-  Int16,
-  UInt16,
-  Int32,
-  UInt32,
-  Int64,
-  UInt64
-};
 
 /// Voxel (i, j, k) has the value Data[i + nx (j + ny k)] and its centre at Origin + (i, j, k) *
 /// Spacing.
@@ -41,17 +31,7 @@ struct QualityImage
 template <typename F>
 void WithLabels(const QualityImage& image, F&& f)
 {
-  switch (image.Type)
-  {
-    case LabelScalar::Int8: f(static_cast<const int8_t*>(image.Data)); break;
-    case LabelScalar::UInt8: f(static_cast<const uint8_t*>(image.Data)); break;
-    case LabelScalar::Int16: f(static_cast<const int16_t*>(image.Data)); break;
-    case LabelScalar::UInt16: f(static_cast<const uint16_t*>(image.Data)); break;
-    case LabelScalar::Int32: f(static_cast<const int32_t*>(image.Data)); break;
-    case LabelScalar::UInt32: f(static_cast<const uint32_t*>(image.Data)); break;
-    case LabelScalar::Int64: f(static_cast<const int64_t*>(image.Data)); break;
-    case LabelScalar::UInt64: f(static_cast<const uint64_t*>(image.Data)); break;
-  }
+  WithLabelScalar(image.Type, image.Data, f);
 }
 
 } // namespace quality

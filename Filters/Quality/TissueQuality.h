@@ -7,6 +7,7 @@
 #define TissueQuality_h
 
 #include "ParallelRange.h"
+#include "StageCallbacks.h"
 #include "QualityImage.h"
 
 #include <array>
@@ -121,12 +122,7 @@ struct QualityReport
   double PreparationSeconds = 0.0;
 };
 
-struct QualityCallbacks
-{
-  ParallelFor For = SequentialFor;
-  std::function<void(const char* text, double fraction)> Progress;
-  std::function<bool()> Abort;
-};
+using QualityCallbacks = StageCallbacks;
 
 /// Scores the mesh. Never throws out of it: an exception becomes Fatal.
 QualityReport ComputeTissueQuality(const QualityInput& input, const QualityCallbacks& callbacks);

@@ -2,6 +2,7 @@
 #include "TissueQualityMetrics.h"
 #include "PieceRequest.h"
 #include "ScalarTypes.h"
+#include "TissueMeshInput.h"
 #include "TissueMeshVersion.h"
 #include "TissueQuality.h"
 
@@ -68,31 +69,6 @@ bool ReadInt64Tuples(vtkDataArray* array, vtkIdType first, vtkIdType count, int 
   return true;
 }
 
-// The VTK integer type as the quality code's label type (false for other types).
-bool ToLabelScalar(int vtkType, q::LabelScalar& type)
-{
-  const bool isSigned = vtkType == VTK_SIGNED_CHAR || vtkType == VTK_SHORT || vtkType == VTK_INT ||
-    vtkType == VTK_LONG || vtkType == VTK_LONG_LONG || vtkType == VTK_ID_TYPE ||
-    (vtkType == VTK_CHAR && std::numeric_limits<char>::is_signed);
-  int bytes = 0;
-  switch (vtkType)
-  {
-    case VTK_CHAR: case VTK_SIGNED_CHAR: case VTK_UNSIGNED_CHAR: bytes = 1; break;
-    case VTK_SHORT: case VTK_UNSIGNED_SHORT: bytes = 2; break;
-    case VTK_INT: case VTK_UNSIGNED_INT: bytes = 4; break;
-    case VTK_LONG: case VTK_UNSIGNED_LONG: bytes = sizeof(long); break;
-    case VTK_LONG_LONG: case VTK_UNSIGNED_LONG_LONG: bytes = 8; break;
-    case VTK_ID_TYPE: bytes = sizeof(vtkIdType); break;
-    default: return false;
-  }
-  const q::LabelScalar s[4] = { q::LabelScalar::Int8, q::LabelScalar::Int16, q::LabelScalar::Int32,
-    q::LabelScalar::Int64 };
-  const q::LabelScalar u[4] = { q::LabelScalar::UInt8, q::LabelScalar::UInt16,
-    q::LabelScalar::UInt32, q::LabelScalar::UInt64 };
-  const int k = bytes == 1 ? 0 : bytes == 2 ? 1 : bytes == 4 ? 2 : 3;
-  type = isSigned ? s[k] : u[k];
-  return true;
-}
 } // namespace
 
 const char* TissueQualityMetrics::CriterionName(int row)
@@ -170,61 +146,21 @@ int TissueQualityMetrics::RequestUpdateExtent(
 
 namespace
 {
-// The mesh's points, triangles and labels; LabelProblem says why the labels are unusable.
-vtkIdType ReadMesh(vtkPolyData* mesh, q::QualityInput& in)
+// The mesh's points, triangles and labels (TissueMeshInput.h, the adapter shared with
+// EnergyMeshOptimizer); LabelProblem says why the labels are unusable. Returns the number of cells
+// that are not triangles (left out), or -1 with `error` set when the mesh cannot be read.
+vtkIdType ReadMesh(vtkPolyData* mesh, q::QualityInput& in, std::string& error)
 {
-  const vtkIdType np = mesh->GetNumberOfPoints();
-  in.Points.resize(3 * static_cast<size_t>(np));
-  for (vtkIdType i = 0; i < np; ++i)
+  tissuemesh::TissueMeshArrays arrays;
+  if (!tissuemesh::ReadTissueMesh(mesh, arrays, error))
   {
-    mesh->GetPoint(i, &in.Points[3 * i]);
+    return -1;
   }
-  std::vector<vtkIdType> triangleCellIds; // cell id in the mesh of each triangle
-  vtkIdType skipped = 0;
-  vtkCellArray* polys = mesh->GetPolys();
-  const vtkIdType cellOffset = mesh->GetNumberOfVerts() + mesh->GetNumberOfLines();
-  in.Triangles.reserve(polys->GetNumberOfCells());
-  triangleCellIds.reserve(polys->GetNumberOfCells());
-  vtkIdType npts;
-  const vtkIdType* pts;
-  vtkIdType id = 0;
-  for (polys->InitTraversal(); polys->GetNextCell(npts, pts); ++id)
-  {
-    if (npts != 3)
-    {
-      ++skipped;
-      continue;
-    }
-    in.Triangles.push_back({ { pts[0], pts[1], pts[2] } });
-    triangleCellIds.push_back(cellOffset + id);
-  }
-  skipped += mesh->GetNumberOfVerts() + mesh->GetNumberOfLines() + mesh->GetNumberOfStrips();
-
-  vtkDataArray* cl = mesh->GetCellData()->GetArray("CellLabels");
-  if (!cl)
-  {
-    in.LabelProblem = "the mesh has no CellLabels cell array";
-  }
-  else if (cl->GetNumberOfComponents() != 2)
-  {
-    in.LabelProblem =
-      "CellLabels has " + std::to_string(cl->GetNumberOfComponents()) + " components instead of 2";
-  }
-  else if (cl->GetNumberOfTuples() != mesh->GetNumberOfCells())
-  {
-    in.LabelProblem = "CellLabels has " + std::to_string(cl->GetNumberOfTuples()) +
-      " values for " + std::to_string(mesh->GetNumberOfCells()) + " cells";
-  }
-  else
-  {
-    std::vector<int64_t> flat;
-    ReadInt64Tuples(cl, 0, mesh->GetNumberOfCells(), 2, flat);
-    in.Labels.resize(in.Triangles.size());
-    for (size_t t = 0; t < in.Triangles.size(); ++t)
-    {
-      in.Labels[t] = { { flat[2 * triangleCellIds[t]], flat[2 * triangleCellIds[t] + 1] } };
-    }
-  }
+  in.Points = std::move(arrays.Points);
+  in.Triangles = std::move(arrays.Triangles);
+  in.Labels = std::move(arrays.Labels);
+  in.LabelProblem = arrays.LabelProblem;
+  const vtkIdType skipped = arrays.OtherCells;
   // What the mesher's refinement rounds added (CellComplexMesher's field data, passed on).
   vtkFieldData* fd = mesh->GetFieldData();
   vtkDataArray* rounds = fd ? fd->GetArray("RefinementRounds") : nullptr;
@@ -258,7 +194,7 @@ void ReadImage(vtkImageData* image, vtkDataArray* scalars, q::QualityInput& in)
     problem = "the label image has no point scalars";
   }
   else if (!tissuemesh::IsIntegerScalarType(scalars->GetDataType()) ||
-    scalars->GetNumberOfComponents() != 1 || !ToLabelScalar(scalars->GetDataType(), in.Image.Type))
+    scalars->GetNumberOfComponents() != 1 || !tissuemesh::ToLabelScalar(scalars->GetDataType(), in.Image.Type))
   {
     problem = std::string("the label image's array '") +
       (scalars->GetName() ? scalars->GetName() : "") + "' is not one integer component (" +
@@ -471,7 +407,13 @@ int TissueQualityMetrics::RequestData(
     in.BackgroundLabel = this->BackgroundLabel;
     in.ComputeDice = this->ComputeDice;
     in.ComputeImageReference = this->ComputeImageReference;
-    const vtkIdType skipped = ReadMesh(mesh, in);
+    std::string meshError;
+    const vtkIdType skipped = ReadMesh(mesh, in, meshError);
+    if (skipped < 0)
+    {
+      vtkErrorMacro(<< "Cannot read the mesh: " << meshError);
+      return 0;
+    }
     if (skipped > 0)
     {
       vtkWarningMacro(<< skipped << " cells of the mesh are not triangles and were ignored "
@@ -495,7 +437,7 @@ int TissueQualityMetrics::RequestData(
       vtkSMPTools::For(0, static_cast<vtkIdType>(n),
         [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
     };
-    callbacks.Progress = [this](const char* text, double fraction) {
+    callbacks.Progress = [this](double fraction, const char* text) {
       this->SetProgressText(text);
       this->UpdateProgress(fraction);
     };

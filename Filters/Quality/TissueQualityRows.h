@@ -79,7 +79,7 @@ struct Context
   {
     if (this->Callbacks.Progress)
     {
-      this->Callbacks.Progress(text, fraction);
+      this->Callbacks.Progress(fraction, text);
     }
   }
   bool Aborted()

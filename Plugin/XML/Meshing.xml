@@ -89,7 +89,7 @@
         </Documentation>
       </DoubleVectorProperty>
 
-      <DoubleVectorProperty name="CellSize" command="SetCellSize" label="CellSize"
+      <DoubleVectorProperty name="TetrahedronSize" command="SetTetrahedronSize" label="TetrahedronSize"
         number_of_elements="1" default_values="60">
         <DoubleRangeDomain name="range" min="0" max="1000" />
         <Documentation>

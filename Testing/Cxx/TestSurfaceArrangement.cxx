@@ -206,7 +206,7 @@ TEST(SurfaceArrangement, VoxelConvexity)
   // 4 x 3 x 1: row 0 = 2 2 3 3, row 1 = 2 1 1 1, row 2 = 1 1 1 1.
   q::QualityImage image;
   image.Data = data.data();
-  image.Type = q::LabelScalar::UInt16;
+  image.Type = tissuemesh::LabelScalar::UInt16;
   image.Dimensions = { { 4, 3, 1 } };
   image.Spacing = { { 0.5, 2.0, 1.0 } };
   const std::vector<double> c = q::VoxelCellConvexities(image, { 2, 3, 7 }, SequentialFor);

@@ -424,6 +424,19 @@ TEST(TissueQualityMetrics, EmptyAndDegenerateInputDoNotCrash)
   EXPECT_EQ(r2["Triangle quality"].Computed, 1);
 }
 
+TEST(TissueQualityMetrics, PointIdsOutOfRangeAreAClearError)
+{
+  // The adapter shared with EnergyMeshOptimizer checks the ids before any criterion runs.
+  vtkSmartPointer<vtkPolyData> mesh = ToPolyData(CubeCell(1.0));
+  const vtkIdType bad[3] = { 0, 1, mesh->GetNumberOfPoints() + 5 };
+  mesh->GetPolys()->ReplaceCellAtId(2, 3, bad);
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, mesh);
+  EXPECT_NE(messages.Errors.find("uses point id"), std::string::npos) << messages.Errors;
+  EXPECT_TRUE(r.Names.empty());
+}
+
 TEST(TissueQualityMetrics, NonFinitePointsDoNotCrash)
 {
   auto image = ThreeCellImage();

@@ -16,7 +16,7 @@ m = CellComplexMesher(Input=reader)
 tmtest.check(m.FacetDistance == 0.0, "default FacetDistance is 0 (automatic), got %r" % m.FacetDistance)
 tmtest.check(abs(m.FacetAngle - 20) < 1e-12, "default FacetAngle 20, got %r" % m.FacetAngle)
 tmtest.check(abs(m.CellRadiusEdgeRatio - 4) < 1e-12, "default CellRadiusEdgeRatio 4")
-tmtest.check(abs(m.CellSize - 60) < 1e-12, "default CellSize 60")
+tmtest.check(abs(m.TetrahedronSize - 60) < 1e-12, "default TetrahedronSize 60")
 tmtest.check(m.BackgroundLabel == 1, "default BackgroundLabel 1, got %r" % m.BackgroundLabel)
 tmtest.check(m.MinimumCellVoxels == 8, "default MinimumCellVoxels 8, got %r" % m.MinimumCellVoxels)
 m.UseParallel = 0  # reproducible
