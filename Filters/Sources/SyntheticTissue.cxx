@@ -1173,22 +1173,26 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, Poll poll, void* data)
   return true;
 }
 
-bool SyntheticTissue::ComputeCorners(
-  std::vector<std::pair<std::vector<int>, double>>* bad, bool cells, std::string& error)
+namespace
 {
-  const int n = int(this->Cells.size());
-  const double* C = this->Center.data();
-  const double R = this->Radius;
-  const double hmax = std::max({ this->Spacing[0], this->Spacing[1], this->Spacing[2] });
-  std::vector<RawCorner> raw;
-  this->Neighbours.assign(n, std::vector<int>());
-  this->Breaks.assign(n, std::vector<double>());
-  this->InteriorCell.assign(n, 0);
+using BadGroups = std::vector<std::pair<std::vector<int>, double>>;
 
-  // Where the segment a + t (b - a), t in [0, tmax], crosses the dome surface.
-  auto crossings = [&](const double a[3], const double dir[3], double tmax, const std::array<int, 4>& s) {
+// Where ComputeCorners collects its corners: the dome, the voxel size below which a corner is
+// ambiguous, and the near-degenerate seed groups (null when they are not wanted).
+struct CornerSink
+{
+  const double* C;
+  double R;
+  double Hmax;
+  BadGroups* Bad;
+  std::vector<RawCorner> Raw;
+
+  // Where the segment a + t dir, t in [0, tmax], crosses the dome surface: surface corners of the
+  // seeds s[0..2], ambiguous where the edge grazes the surface or runs near the base's rim.
+  void AddCrossings(const double a[3], const double dir[3], double tmax, const std::array<int, 4>& s)
+  {
     Crossing cr[2];
-    const int count = DomeCrossings(C, R, a, dir, tmax, cr);
+    const int count = DomeCrossings(this->C, this->R, a, dir, tmax, cr);
     for (int w = 0; w < count; ++w)
     {
       RawCorner rc;
@@ -1196,44 +1200,293 @@ bool SyntheticTissue::ComputeCorners(
       rc.Corner.OnSurface = true;
       rc.Seeds = s;
       rc.Seeds[3] = -1;
-      if (cr[w].Cosine < 0.25 || cr[w].Rim < 1.5 * hmax)
+      if (cr[w].Cosine < 0.25 || cr[w].Rim < 1.5 * this->Hmax)
       {
         rc.Ambiguous = true;
-        if (bad)
+        if (this->Bad)
         {
-          bad->push_back({ { s[0], s[1], s[2] },
-            std::max(0.0, 1.0 - cr[w].Cosine / 0.25) + std::max(0.0, 1.0 - cr[w].Rim / (1.5 * hmax)) });
+          this->Bad->push_back({ { s[0], s[1], s[2] },
+            std::max(0.0, 1.0 - cr[w].Cosine / 0.25) +
+              std::max(0.0, 1.0 - cr[w].Rim / (1.5 * this->Hmax)) });
         }
       }
-      raw.push_back(rc);
+      this->Raw.push_back(rc);
     }
-  };
+  }
 
+  // A Voronoi vertex inside the dome: an inner corner, ambiguous within a voxel of the surface.
+  void AddInner(const double p[3], const std::array<int, 4>& seeds)
+  {
+    RawCorner rc;
+    rc.Corner.Position = { { p[0], p[1], p[2] } };
+    rc.Corner.OnSurface = false;
+    rc.Seeds = seeds;
+    const double depth = std::min(this->R - std::sqrt(Distance2(p, this->C)), p[2] - this->C[2]);
+    if (depth < 1.0 * this->Hmax)
+    {
+      rc.Ambiguous = true;
+      if (this->Bad)
+      {
+        this->Bad->push_back({ { seeds[0], seeds[1], seeds[2], seeds[3] }, 1.0 - depth / this->Hmax });
+      }
+    }
+    this->Raw.push_back(rc);
+  }
+};
+
+Point SeedPoint(const std::vector<SyntheticTissueCell>& cells, int i)
+{
+  return Point(cells[i].Seed[0], cells[i].Seed[1], cells[i].Seed[2]);
+}
+
+// The circumcentre of a Delaunay cell, from its seeds in sorted order (the same bits whichever
+// way CGAL stores the cell).
+std::array<double, 3> CellCentre(const Delaunay::Cell_handle& c, const std::vector<SyntheticTissueCell>& cells)
+{
+  std::array<int, 4> v{ { c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
+    c->vertex(3)->info() } };
+  std::sort(v.begin(), v.end());
+  return Circumcentre(cells[v[0]].Seed.data(), cells[v[1]].Seed.data(), cells[v[2]].Seed.data(),
+    cells[v[3]].Seed.data());
+}
+
+// Three cells: one Voronoi edge, the line through the circumcentre of the seeds, normal to them.
+void ThreeCellCorners(const std::vector<SyntheticTissueCell>& cells, CornerSink& sink,
+  std::vector<std::vector<int>>& neighbours)
+{
+  const Point p0 = SeedPoint(cells, 0), p1 = SeedPoint(cells, 1), p2 = SeedPoint(cells, 2);
+  if (!CGAL::collinear(p0, p1, p2))
+  {
+    const Point cc = CGAL::circumcenter(p0, p1, p2);
+    const K::Vector_3 nv = CGAL::cross_product(p1 - p0, p2 - p0);
+    const double len = std::sqrt(nv.squared_length());
+    const double dir[3] = { nv.x() / len, nv.y() / len, nv.z() / len };
+    const double R = sink.R;
+    const double a[3] = { cc.x() - 3 * R * dir[0], cc.y() - 3 * R * dir[1], cc.z() - 3 * R * dir[2] };
+    sink.AddCrossings(a, dir, 6 * R, { { 0, 1, 2, -1 } });
+  }
+  for (int i = 0; i < 3; ++i)
+  {
+    for (int j = 0; j < 3; ++j)
+    {
+      if (i != j)
+      {
+        neighbours[i].push_back(j);
+      }
+    }
+  }
+}
+
+// The Voronoi neighbours of every seed, sorted.
+void DelaunayNeighbours(const Delaunay& dt, std::vector<std::vector<int>>& neighbours)
+{
+  for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
+  {
+    std::vector<Delaunay::Vertex_handle> adj;
+    dt.finite_adjacent_vertices(v, std::back_inserter(adj));
+    std::vector<int>& nb = neighbours[v->info()];
+    for (const auto& w : adj)
+    {
+      nb.push_back(w->info());
+    }
+    std::sort(nb.begin(), nb.end());
+  }
+}
+
+// The seeds on the convex hull: their Voronoi cells are unbounded.
+std::vector<char> UnboundedCells(const Delaunay& dt, int n)
+{
+  std::vector<char> unbounded(n, 0);
+  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c)
+  {
+    if (dt.is_infinite(c))
+    {
+      for (int k = 0; k < 4; ++k)
+      {
+        if (!dt.is_infinite(c->vertex(k)))
+        {
+          unbounded[c->vertex(k)->info()] = 1;
+        }
+      }
+    }
+  }
+  return unbounded;
+}
+
+// The Voronoi edges (duals of Delaunay facets: 3 cells) crossing the dome surface: segments
+// between two circumcentres, rays from one on the hull.
+void FacetCrossings(const Delaunay& dt, const std::vector<SyntheticTissueCell>& cells, CornerSink& sink)
+{
+  for (auto f = dt.finite_facets_begin(); f != dt.finite_facets_end(); ++f)
+  {
+    const Delaunay::Cell_handle c = f->first;
+    const int i = f->second;
+    const std::array<int, 4> s = FacetSeeds(c, i);
+    Point fp[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      fp[k] = SeedPoint(cells, s[k]);
+    }
+    const Delaunay::Cell_handle o = c->neighbor(i);
+    const bool cInf = dt.is_infinite(c), oInf = dt.is_infinite(o);
+    if (!cInf && !oInf)
+    {
+      // From the lexicographically smaller end, whichever way CGAL stores the facet.
+      std::array<double, 3> a = CellCentre(c, cells), b = CellCentre(o, cells);
+      if (b < a)
+      {
+        std::swap(a, b);
+      }
+      const double dir[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+      sink.AddCrossings(a.data(), dir, 1.0, s);
+    }
+    else
+    {
+      // A ray from the finite cell's circumcentre, away from its opposite vertex.
+      const Delaunay::Cell_handle fin = cInf ? o : c;
+      const Point apex = cInf ? o->vertex(o->index(c))->point() : c->vertex(i)->point();
+      const std::array<double, 3> a = CellCentre(fin, cells);
+      K::Vector_3 nv = CGAL::cross_product(fp[1] - fp[0], fp[2] - fp[0]);
+      if (nv * (apex - fp[0]) > 0.0)
+      {
+        nv = -nv;
+      }
+      const double len = std::sqrt(nv.squared_length());
+      if (len <= 0.0)
+      {
+        continue;
+      }
+      const double* pa = a.data();
+      const double dir[3] = { nv.x() / len, nv.y() / len, nv.z() / len };
+      const double reach = std::sqrt(Distance2(pa, sink.C)) + 2.0 * sink.R;
+      sink.AddCrossings(pa, dir, reach, s);
+    }
+  }
+}
+
+// Each corner's labels (seed + 2, the exterior for a missing fourth), sorted, and the corners in
+// a canonical order (CGAL's cell order depends on its insertion shuffle).
+void LabelAndOrder(std::vector<RawCorner>& raw)
+{
+  for (RawCorner& rc : raw)
+  {
+    std::array<int64_t, 4>& l = rc.Corner.Labels;
+    for (int k = 0; k < 4; ++k)
+    {
+      l[k] = rc.Seeds[k] >= 0 ? rc.Seeds[k] + 2 : SyntheticTissue::ExteriorLabel;
+    }
+    std::sort(l.begin(), l.end());
+  }
+  std::sort(raw.begin(), raw.end(), [](const RawCorner& a, const RawCorner& b) {
+    if (a.Corner.Labels != b.Corner.Labels)
+    {
+      return a.Corner.Labels < b.Corner.Labels;
+    }
+    return a.Corner.Position < b.Corner.Position;
+  });
+}
+
+// Marks both corners of every pair closer than sep voxels ambiguous (their seeds a bad group);
+// returns the smallest distance between two corners left unambiguous (infinity if none).
+double MarkCloseCorners(std::vector<RawCorner>& raw, const std::array<double, 3>& spacing,
+  double sep, BadGroups* bad)
+{
+  std::vector<std::pair<double, std::pair<size_t, size_t>>> close;
+  // Bucket the corners by cells of `sep` voxels, sort by bucket, and compare each corner with
+  // the corners of the 27 buckets around it. The three buckets dx = -1, 0, 1 of a row have
+  // consecutive keys, and in key order each row's window only moves forward: a sweep.
+  const size_t m = raw.size();
+  std::vector<std::pair<int64_t, int>> keys(m);
+  const int64_t big = 1 << 20;
+  for (size_t i = 0; i < m; ++i)
+  {
+    int64_t c[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      c[k] = int64_t(std::floor(raw[i].Corner.Position[k] / spacing[k] / sep)) + 2;
+    }
+    keys[i] = { (c[2] * big + c[1]) * big + c[0], int(i) };
+  }
+  std::sort(keys.begin(), keys.end());
+  size_t cursor[9] = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };
+  for (size_t q = 0; q < m; ++q)
+  {
+    const size_t i = size_t(keys[q].second);
+    int row = 0;
+    for (int64_t dz = -1; dz <= 1; ++dz)
+      for (int64_t dy = -1; dy <= 1; ++dy, ++row)
+      {
+        const int64_t key0 = keys[q].first + (dz * big + dy) * big - 1;
+        size_t& it = cursor[row];
+        while (it < m && keys[it].first < key0)
+        {
+          ++it;
+        }
+        for (size_t w = it; w < m && keys[w].first <= key0 + 2; ++w)
+        {
+          const size_t j = size_t(keys[w].second);
+          if (j <= i)
+          {
+            continue;
+          }
+          double d2 = 0.0;
+          for (int k = 0; k < 3; ++k)
+          {
+            const double dd = (raw[i].Corner.Position[k] - raw[j].Corner.Position[k]) / spacing[k];
+            d2 += dd * dd;
+          }
+          const double d = std::sqrt(d2);
+          close.emplace_back(d, std::make_pair(i, j));
+          if (d < sep)
+          {
+            raw[i].Ambiguous = raw[j].Ambiguous = true;
+            if (bad)
+            {
+              std::vector<int> group;
+              for (int k = 0; k < 4; ++k)
+              {
+                if (raw[i].Seeds[k] >= 0)
+                {
+                  group.push_back(raw[i].Seeds[k]);
+                }
+                if (raw[j].Seeds[k] >= 0)
+                {
+                  group.push_back(raw[j].Seeds[k]);
+                }
+              }
+              std::sort(group.begin(), group.end());
+              group.erase(std::unique(group.begin(), group.end()), group.end());
+              bad->push_back({ group, 1.0 - d / sep });
+            }
+          }
+        }
+      }
+  }
+  // Closest pair among the corners kept (pairs beyond the buckets are farther than sep).
+  double minimum = std::numeric_limits<double>::infinity();
+  for (const auto& c : close)
+  {
+    if (!raw[c.second.first].Ambiguous && !raw[c.second.second].Ambiguous)
+    {
+      minimum = std::min(minimum, c.first);
+    }
+  }
+  return minimum;
+}
+} // namespace
+
+bool SyntheticTissue::ComputeCorners(
+  std::vector<std::pair<std::vector<int>, double>>* bad, bool cells, std::string& error)
+{
+  const int n = int(this->Cells.size());
+  CornerSink sink{ this->Center.data(), this->Radius,
+    std::max({ this->Spacing[0], this->Spacing[1], this->Spacing[2] }), bad, {} };
+  this->Neighbours.assign(n, std::vector<int>());
+  this->Breaks.assign(n, std::vector<double>());
+  this->InteriorCell.assign(n, 0);
   if (n == 3)
   {
-    // One Voronoi edge: the line through the circumcentre of the three seeds, normal to them.
-    const Point p0(this->Cells[0].Seed[0], this->Cells[0].Seed[1], this->Cells[0].Seed[2]);
-    const Point p1(this->Cells[1].Seed[0], this->Cells[1].Seed[1], this->Cells[1].Seed[2]);
-    const Point p2(this->Cells[2].Seed[0], this->Cells[2].Seed[1], this->Cells[2].Seed[2]);
-    if (!CGAL::collinear(p0, p1, p2))
-    {
-      const Point cc = CGAL::circumcenter(p0, p1, p2);
-      const K::Vector_3 nv = CGAL::cross_product(p1 - p0, p2 - p0);
-      const double len = std::sqrt(nv.squared_length());
-      const double dir[3] = { nv.x() / len, nv.y() / len, nv.z() / len };
-      const double a[3] = { cc.x() - 3 * R * dir[0], cc.y() - 3 * R * dir[1], cc.z() - 3 * R * dir[2] };
-      crossings(a, dir, 6 * R, { { 0, 1, 2, -1 } });
-    }
-    for (int i = 0; i < 3; ++i)
-    {
-      for (int j = 0; j < 3; ++j)
-      {
-        if (i != j)
-        {
-          this->Neighbours[i].push_back(j);
-        }
-      }
-    }
+    ThreeCellCorners(this->Cells, sink, this->Neighbours);
   }
   else if (n == 2)
   {
@@ -1246,7 +1499,7 @@ bool SyntheticTissue::ComputeCorners(
     points.reserve(n);
     for (int i = 0; i < n; ++i)
     {
-      points.emplace_back(Point(this->Cells[i].Seed[0], this->Cells[i].Seed[1], this->Cells[i].Seed[2]), i);
+      points.emplace_back(SeedPoint(this->Cells, i), i);
     }
     Delaunay dt(points.begin(), points.end());
     if (dt.dimension() < 3)
@@ -1254,229 +1507,44 @@ bool SyntheticTissue::ComputeCorners(
       error = "the seeds are coplanar (no 3-D Voronoi diagram)";
       return false;
     }
-    for (auto v = dt.finite_vertices_begin(); cells && v != dt.finite_vertices_end(); ++v)
-    {
-      std::vector<Delaunay::Vertex_handle> adj;
-      dt.finite_adjacent_vertices(v, std::back_inserter(adj));
-      std::vector<int>& nb = this->Neighbours[v->info()];
-      for (const auto& w : adj)
-      {
-        nb.push_back(w->info());
-      }
-      std::sort(nb.begin(), nb.end());
-    }
     std::vector<char> unbounded(n, 0), outside(n, 0);
-    for (auto c = dt.all_cells_begin(); cells && c != dt.all_cells_end(); ++c)
+    if (cells)
     {
-      if (dt.is_infinite(c))
-      {
-        for (int k = 0; k < 4; ++k)
-        {
-          if (!dt.is_infinite(c->vertex(k)))
-          {
-            unbounded[c->vertex(k)->info()] = 1;
-          }
-        }
-      }
+      DelaunayNeighbours(dt, this->Neighbours);
+      unbounded = UnboundedCells(dt, n);
     }
-    auto centre = [&](Delaunay::Cell_handle c) {
-      std::array<int, 4> v{ { c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
-        c->vertex(3)->info() } };
-      std::sort(v.begin(), v.end());
-      return Circumcentre(this->Cells[v[0]].Seed.data(), this->Cells[v[1]].Seed.data(),
-        this->Cells[v[2]].Seed.data(), this->Cells[v[3]].Seed.data());
-    };
+    // Inner corners: the Voronoi vertices inside the dome. A cell with a vertex outside, or
+    // unbounded, is not interior; each vertex's height is a break of its cells' z ranges.
     for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c)
     {
-      const std::array<double, 3> cc = centre(c);
+      const std::array<double, 3> cc = CellCentre(c, this->Cells);
       const double p[3] = { cc[0], cc[1], cc[2] };
       const bool in = this->Inside(p);
+      std::array<int, 4> seeds;
       for (int k = 0; k < 4; ++k)
       {
-        const int s = c->vertex(k)->info();
+        seeds[k] = c->vertex(k)->info();
         if (cells)
         {
-          outside[s] = outside[s] || !in;
-          this->Breaks[s].push_back(p[2]);
+          outside[seeds[k]] = outside[seeds[k]] || !in;
+          this->Breaks[seeds[k]].push_back(p[2]);
         }
       }
-      if (!in)
+      if (in)
       {
-        continue;
-      }
-      RawCorner rc;
-      rc.Corner.Position = { { p[0], p[1], p[2] } };
-      rc.Corner.OnSurface = false;
-      for (int k = 0; k < 4; ++k)
-      {
-        rc.Seeds[k] = c->vertex(k)->info();
-      }
-      raw.push_back(rc);
-      {
-        const double depth = std::min(R - std::sqrt(Distance2(p, C)), p[2] - C[2]);
-        if (depth < 1.0 * hmax)
-        {
-          raw.back().Ambiguous = true;
-          if (bad)
-          {
-            bad->push_back({ { rc.Seeds[0], rc.Seeds[1], rc.Seeds[2], rc.Seeds[3] }, 1.0 - depth / hmax });
-          }
-        }
+        sink.AddInner(p, seeds);
       }
     }
     for (int i = 0; i < n; ++i)
     {
       this->InteriorCell[i] = !unbounded[i] && !outside[i];
     }
-    for (auto f = dt.finite_facets_begin(); f != dt.finite_facets_end(); ++f)
-    {
-      const Delaunay::Cell_handle c = f->first;
-      const int i = f->second;
-      const std::array<int, 4> s = FacetSeeds(c, i);
-      Point fp[3];
-      for (int k = 0; k < 3; ++k)
-      {
-        fp[k] = Point(this->Cells[s[k]].Seed[0], this->Cells[s[k]].Seed[1], this->Cells[s[k]].Seed[2]);
-      }
-      const Delaunay::Cell_handle o = c->neighbor(i);
-      const bool cInf = dt.is_infinite(c), oInf = dt.is_infinite(o);
-      if (!cInf && !oInf)
-      {
-        // From the lexicographically smaller end, whichever way CGAL stores the facet.
-        std::array<double, 3> a = centre(c), b = centre(o);
-        if (b < a)
-        {
-          std::swap(a, b);
-        }
-        const double dir[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
-        crossings(a.data(), dir, 1.0, s);
-      }
-      else
-      {
-        // A ray from the finite cell's circumcentre, away from its opposite vertex.
-        const Delaunay::Cell_handle fin = cInf ? o : c;
-        const Point apex = cInf ? o->vertex(o->index(c))->point() : c->vertex(i)->point();
-        const std::array<double, 3> a = centre(fin);
-        K::Vector_3 nv = CGAL::cross_product(fp[1] - fp[0], fp[2] - fp[0]);
-        if (nv * (apex - fp[0]) > 0.0)
-        {
-          nv = -nv;
-        }
-        const double len = std::sqrt(nv.squared_length());
-        if (len <= 0.0)
-        {
-          continue;
-        }
-        const double* pa = a.data();
-        const double dir[3] = { nv.x() / len, nv.y() / len, nv.z() / len };
-        const double reach = std::sqrt(Distance2(pa, C)) + 2.0 * R;
-        crossings(pa, dir, reach, s);
-      }
-    }
+    FacetCrossings(dt, this->Cells, sink);
   }
-
-  // Labels, sorted; pairs of corners closer than the minimum separation (in voxels).
-  for (RawCorner& rc : raw)
-  {
-    std::array<int64_t, 4>& l = rc.Corner.Labels;
-    for (int k = 0; k < 4; ++k)
-    {
-      l[k] = rc.Seeds[k] >= 0 ? rc.Seeds[k] + 2 : ExteriorLabel;
-    }
-    std::sort(l.begin(), l.end());
-  }
-  // Canonical order (CGAL's cell order depends on its insertion shuffle).
-  std::sort(raw.begin(), raw.end(), [](const RawCorner& a, const RawCorner& b) {
-    if (a.Corner.Labels != b.Corner.Labels)
-    {
-      return a.Corner.Labels < b.Corner.Labels;
-    }
-    return a.Corner.Position < b.Corner.Position;
-  });
+  std::vector<RawCorner>& raw = sink.Raw;
+  LabelAndOrder(raw);
   const double sep = MinimumCornerSeparation;
-  double minimum = std::numeric_limits<double>::infinity();
-  std::vector<std::pair<double, std::pair<size_t, size_t>>> close;
-  {
-    // Bucket the corners by cells of `sep` voxels, sort by bucket, and compare each corner with
-    // the corners of the 27 buckets around it. The three buckets dx = -1, 0, 1 of a row have
-    // consecutive keys, and in key order each row's window only moves forward: a sweep.
-    const size_t m = raw.size();
-    std::vector<std::pair<int64_t, int>> keys(m);
-    const int64_t big = 1 << 20;
-    for (size_t i = 0; i < m; ++i)
-    {
-      int64_t c[3];
-      for (int k = 0; k < 3; ++k)
-      {
-        c[k] = int64_t(std::floor(raw[i].Corner.Position[k] / this->Spacing[k] / sep)) + 2;
-      }
-      keys[i] = { (c[2] * big + c[1]) * big + c[0], int(i) };
-    }
-    std::sort(keys.begin(), keys.end());
-    size_t cursor[9] = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };
-    for (size_t q = 0; q < m; ++q)
-    {
-      const size_t i = size_t(keys[q].second);
-      int row = 0;
-      for (int64_t dz = -1; dz <= 1; ++dz)
-        for (int64_t dy = -1; dy <= 1; ++dy, ++row)
-        {
-          const int64_t key0 = keys[q].first + (dz * big + dy) * big - 1;
-          size_t& it = cursor[row];
-          while (it < m && keys[it].first < key0)
-          {
-            ++it;
-          }
-          for (size_t w = it; w < m && keys[w].first <= key0 + 2; ++w)
-          {
-            const size_t j = size_t(keys[w].second);
-            if (j <= i)
-            {
-              continue;
-            }
-            double d2 = 0.0;
-            for (int k = 0; k < 3; ++k)
-            {
-              const double dd = (raw[i].Corner.Position[k] - raw[j].Corner.Position[k]) / this->Spacing[k];
-              d2 += dd * dd;
-            }
-            const double d = std::sqrt(d2);
-            close.emplace_back(d, std::make_pair(i, j));
-            if (d < sep)
-            {
-              raw[i].Ambiguous = raw[j].Ambiguous = true;
-              if (bad)
-              {
-                std::vector<int> group;
-                for (int k = 0; k < 4; ++k)
-                {
-                  if (raw[i].Seeds[k] >= 0)
-                  {
-                    group.push_back(raw[i].Seeds[k]);
-                  }
-                  if (raw[j].Seeds[k] >= 0)
-                  {
-                    group.push_back(raw[j].Seeds[k]);
-                  }
-                }
-                std::sort(group.begin(), group.end());
-                group.erase(std::unique(group.begin(), group.end()), group.end());
-                bad->push_back({ group, 1.0 - d / sep });
-              }
-            }
-          }
-        }
-    }
-  }
-  // Closest pair among the corners kept (pairs beyond the buckets are farther than sep).
-  minimum = std::numeric_limits<double>::infinity();
-  for (const auto& c : close)
-  {
-    if (!raw[c.second.first].Ambiguous && !raw[c.second.second].Ambiguous)
-    {
-      minimum = std::min(minimum, c.first);
-    }
-  }
+  const double minimum = MarkCloseCorners(raw, this->Spacing, sep, bad);
   this->MinimumCornerDistance = std::isfinite(minimum) ? minimum : 2.0 * sep;
   this->AllCorners.clear();
   this->AmbiguousCorners = 0;
