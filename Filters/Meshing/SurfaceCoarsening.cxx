@@ -257,7 +257,18 @@ private:
   std::vector<uint8_t> OnExterior; // per input vertex: it touches the exterior
   std::vector<std::vector<int32_t>> Removed; // per vertex: the vertices collapsed into it
   std::vector<uint8_t> Frozen; // per vertex: on a frozen cell (empty: none)
-  std::map<int64_t, double> Volumes; // per cell, for the repairs (filled by RepairFalseCorners)
+  std::map<int64_t, double> Volumes; // per cell, for the repairs (kept by RepairFalseCorners)
+  // The volume change of the last repair KeepsVolumes accepted, added to Volumes once the repair
+  // is made: each repair is measured against the volumes the earlier ones left.
+  mutable std::map<int64_t, double> AcceptedVolumeChange;
+  void CommitVolumeChange()
+  {
+    for (const auto& c : this->AcceptedVolumeChange)
+    {
+      this->Volumes[c.first] += c.second;
+    }
+    this->AcceptedVolumeChange.clear();
+  }
   // Whether replacing the triangles `before` by `after` (corner positions, and their labels)
   // changes no cell's volume by more than MaximumRepairVolumeChange of it.
   struct Piece
@@ -550,6 +561,7 @@ bool Coarsener::KeepsVolumes(const std::vector<Piece>& before, const std::vector
       return false;
     }
   }
+  this->AcceptedVolumeChange = std::move(change);
   return true;
 }
 
@@ -920,8 +932,10 @@ void Coarsener::RepairFalseCorners(SurfaceCoarseningStatistics& statistics)
       const Vec half = { 0.5 * (pu[0] + pv[0]), 0.5 * (pu[1] + pv[1]), 0.5 * (pu[2] + pv[2]) };
       for (const Vec& at : { pv, half, pu })
       {
+        this->AcceptedVolumeChange.clear();
         if (this->CanMergeCorner(u, v, at))
         {
+          this->CommitVolumeChange();
           this->Collapse(u, v, false);
           this->P[static_cast<size_t>(v)] = at;
           ++statistics.MergedCorners;
@@ -941,8 +955,10 @@ void Coarsener::RepairFalseCorners(SurfaceCoarseningStatistics& statistics)
           inner = c;
         }
       }
+      this->AcceptedVolumeChange.clear();
       if (this->SplitPinchedWall(u, inner))
       {
+        this->CommitVolumeChange();
         ++statistics.SplitCorners;
       }
     }
