@@ -59,7 +59,7 @@
  *
  * The work runs on vtkSMPTools' threads (the host's backend); the result is identical whatever
  * the number of threads. Memory: besides the outputs, one byte per voxel, and about 100 bytes per
- * window of 3 or more labels for the junction lines (25 MB on sam-977cells).
+ * window of 3 or more labels for the junction lines.
  */
 #ifndef LabelGradientFilter_h
 #define LabelGradientFilter_h
@@ -114,8 +114,8 @@ public:
   ///@}
 
   ///@{
-  /// Compute the junction lines of port 2 (about 15% of the filter's time). Default on; off
-  /// leaves port 2 empty (Filters/Gradient/README.md).
+  /// Compute the junction lines of port 2. Default on; off leaves port 2 empty
+  /// (Filters/Gradient/README.md has what they cost).
   vtkSetMacro(ComputeJunctionLines, bool);
   vtkGetMacro(ComputeJunctionLines, bool);
   vtkBooleanMacro(ComputeJunctionLines, bool);

@@ -110,9 +110,9 @@ public:
 
   ///@{
   /// Mesh on all cores with CGAL::Parallel_tag (when built with TBB). Default off: the same input
-  /// and parameters then give the same mesh, bit for bit. Parallel runs are faster (on
-  /// sam-977cells about 2.7 s against 3.7 s) and give meshes of the same size and quality, but
-  /// not the same vertices from run to run.
+  /// and parameters then give the same mesh, bit for bit. Parallel runs give meshes of the same
+  /// size and quality, but not the same vertices from run to run; Filters/Meshing/README.md has
+  /// their times (with the junction lines protected, no faster on 2 cores).
   vtkSetMacro(UseParallel, bool);
   vtkGetMacro(UseParallel, bool);
   vtkBooleanMacro(UseParallel, bool);
