@@ -3,8 +3,8 @@
 // stored where VTK caches them (the array's information: the keys that GetRange and
 // GetFiniteRange read), so that neither ParaView's data information nor a colour map scans the
 // array again in ParaView's own VTK, which Debian builds without optimisation.
-#ifndef TissueMeshArrayRanges_h
-#define TissueMeshArrayRanges_h
+#ifndef ArrayRanges_h
+#define ArrayRanges_h
 
 #include "TissueMeshFiltersModule.h"
 

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The stored type of a label image, without VTK, and the one dispatch from it to the C++ type
 // that every VTK-free stage uses (ScalarTypes.h maps VTK's types onto it).
-#ifndef TissueMeshLabelScalar_h
-#define TissueMeshLabelScalar_h
+#ifndef LabelScalar_h
+#define LabelScalar_h
 
 #include <cstdint>
 

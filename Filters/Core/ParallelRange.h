@@ -4,8 +4,8 @@
 // and one that runs independent tasks (the VTK filters pass those of ThreadedFor.h). Every loop
 // body writes only to its own indices, and every task to its own data, so the result never
 // depends on the split.
-#ifndef TissueMeshParallelRange_h
-#define TissueMeshParallelRange_h
+#ifndef ParallelRange_h
+#define ParallelRange_h
 
 #include <cstdint>
 #include <functional>

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // What the VTK-free code of every stage takes from its VTK filter besides its data: the parallel
 // loop, progress and abort. One type for all stages, so that a filter wires them the same way.
-#ifndef TissueMeshStageCallbacks_h
-#define TissueMeshStageCallbacks_h
+#ifndef StageCallbacks_h
+#define StageCallbacks_h
 
 #include "ParallelRange.h"
 

@@ -8,8 +8,8 @@
 // 5.11 (built without optimisation), so loops of fewer than 64 items run in place and chunks
 // have at least 16 items. An exception in a loop body or a task reaches the caller (the first
 // one, when several throw): vtkSMPTools' worker threads would end the process.
-#ifndef TissueMeshThreadedFor_h
-#define TissueMeshThreadedFor_h
+#ifndef ThreadedFor_h
+#define ThreadedFor_h
 
 #include "ParallelRange.h"
 

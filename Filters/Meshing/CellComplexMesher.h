@@ -88,8 +88,8 @@ public:
 
   ///@{
   /// Label of the exterior (0 is exterior too). Default 1.
-  vtkSetMacro(BackgroundLabel, vtkIdType);
-  vtkGetMacro(BackgroundLabel, vtkIdType);
+  vtkSetMacro(BackgroundLabel, vtkTypeInt64);
+  vtkGetMacro(BackgroundLabel, vtkTypeInt64);
   ///@}
 
   ///@{
@@ -251,7 +251,7 @@ protected:
   double FacetAngle = 20.0;
   double CellRadiusEdgeRatio = 4.0;
   double TetrahedronSize = 60.0;
-  vtkIdType BackgroundLabel = 1;
+  vtkTypeInt64 BackgroundLabel = 1;
   vtkIdType MinimumCellVoxels = 8;
   int RandomSeed = 1;
   bool UseParallel = false;

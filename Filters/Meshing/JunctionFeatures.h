@@ -8,8 +8,8 @@
 // that comes closer to another than the complex's ValidityDistance anywhere else is not
 // protected (its wall is meshed as without protection) and is counted, so that invalid input can
 // never reach CGAL, where it crashes or refines forever.
-#ifndef TissueMeshJunctionFeatures_h
-#define TissueMeshJunctionFeatures_h
+#ifndef JunctionFeatures_h
+#define JunctionFeatures_h
 
 #include "CellComplexMeshingCGAL.h"
 #include "ImageCellComplex.h"

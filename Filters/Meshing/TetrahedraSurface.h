@@ -5,8 +5,8 @@
 // cells are checked, each tetrahedron takes the label of the voxel nearest to its centroid, and
 // every edge where a cell's tetrahedra form two or more fans (a non-manifold edge of that cell)
 // is mended by giving the smallest fan to its neighbours' label.
-#ifndef TissueMeshTetrahedraSurface_h
-#define TissueMeshTetrahedraSurface_h
+#ifndef TetrahedraSurface_h
+#define TetrahedraSurface_h
 
 #include "CellComplexMeshingCGAL.h"
 
