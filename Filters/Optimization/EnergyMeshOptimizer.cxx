@@ -584,6 +584,36 @@ void EnergyMeshOptimizer::AddRunRecord(const tissuemesh::MeshOptimizer& optimize
   }
 }
 
+namespace
+{
+// The points in the renumbered order.
+std::vector<double> InNewOrder(const std::vector<double>& physical, const std::vector<int64_t>& newToOld)
+{
+  std::vector<double> points(physical.size());
+  for (size_t i = 0; i < newToOld.size(); ++i)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      points[3 * i + k] = physical[3 * static_cast<size_t>(newToOld[i]) + k];
+    }
+  }
+  return points;
+}
+
+// The energies' length unit: LengthUnit, or the mean edge length when it is 0 (1 for a mesh
+// without an edge of non-zero length: nothing to measure).
+double EnergyUnit(double lengthUnit, const tissuemesh::TissueTopology& topology,
+  const std::vector<double>& points)
+{
+  double unit = lengthUnit;
+  if (!(unit > 0.0))
+  {
+    unit = tissuemesh::MeanEdgeLength(topology, points.data(), points.size());
+  }
+  return unit > 0.0 && std::isfinite(unit) ? unit : 1.0;
+}
+} // namespace
+
 int EnergyMeshOptimizer::Execute(
   vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
@@ -629,23 +659,8 @@ int EnergyMeshOptimizer::Execute(
   }
 
   // --- The energies' length unit (see LengthUnit), the voxel and the gradient field.
-  std::vector<double> points(physical.size()); // in the new numbering
-  for (vtkIdType i = 0; i < nPoints; ++i)
-  {
-    for (int k = 0; k < 3; ++k)
-    {
-      points[3 * i + k] = physical[3 * newToOld[i] + k];
-    }
-  }
-  double unit = this->LengthUnit;
-  if (!(unit > 0.0))
-  {
-    unit = tissuemesh::MeanEdgeLength(topology, points.data(), points.size());
-  }
-  if (!(unit > 0.0) || !std::isfinite(unit))
-  {
-    unit = 1.0; // no edge of non-zero length (an empty mesh): nothing to measure
-  }
+  std::vector<double> points = InNewOrder(physical, newToOld);
+  const double unit = EnergyUnit(this->LengthUnit, topology, points);
   double voxel = 1.0;
   tissuemesh::LabelGradientField field;
   std::vector<float> converted;

@@ -142,6 +142,82 @@ int SyntheticTissueSource::RequestInformation(
   return 1;
 }
 
+namespace
+{
+// Port 1: the ground-truth corners as vertices, with their four labels and statistics.
+void FillCorners(const tissuemesh::SyntheticTissue& tissue, vtkPolyData* corners)
+{
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  vtkNew<vtkCellArray> verts;
+  vtkNew<vtkTypeInt64Array> cornerLabels;
+  cornerLabels->SetName("CornerLabels");
+  cornerLabels->SetNumberOfComponents(4);
+  vtkNew<vtkIntArray> onSurface;
+  onSurface->SetName("OnSurface");
+  const vtkIdType nc = vtkIdType(tissue.Corners.size());
+  points->SetNumberOfPoints(nc);
+  cornerLabels->SetNumberOfTuples(nc);
+  onSurface->SetNumberOfValues(nc);
+  for (vtkIdType i = 0; i < nc; ++i)
+  {
+    const tissuemesh::SyntheticTissueCorner& c = tissue.Corners[i];
+    points->SetPoint(i, c.Position.data());
+    for (int k = 0; k < 4; ++k)
+    {
+      cornerLabels->SetTypedComponent(i, k, c.Labels[k]);
+    }
+    onSurface->SetValue(i, c.OnSurface ? 1 : 0);
+    verts->InsertNextCell(1, &i);
+  }
+  corners->SetPoints(points);
+  corners->SetVerts(verts);
+  corners->GetPointData()->AddArray(cornerLabels);
+  corners->GetPointData()->AddArray(onSurface);
+  corners->GetFieldData()->AddArray(Scalar("DroppedCorners", tissue.DroppedCorners));
+  corners->GetFieldData()->AddArray(Scalar("AmbiguousCorners", tissue.AmbiguousCorners));
+  corners->GetFieldData()->AddArray(Scalar("MinimumCornerDistance", tissue.MinimumCornerDistance));
+  corners->GetFieldData()->AddArray(Scalar("RemainingDegeneracies", tissue.RemainingDegeneracies));
+  corners->GetFieldData()->AddArray(Scalar("RepairRounds", tissue.RepairRounds));
+  corners->GetFieldData()->AddArray(Scalar("MinimumSeedDistance", tissue.MinimumSeedDistance));
+}
+
+// Port 2: one row per cell.
+void FillCellTable(const tissuemesh::SyntheticTissue& tissue, vtkTable* table)
+{
+  const vtkIdType n = vtkIdType(tissue.Cells.size());
+  vtkNew<vtkTypeInt64Array> label, voxelCount;
+  label->SetName("Label");
+  voxelCount->SetName("VoxelCount");
+  vtkNew<vtkDoubleArray> voxelVolume, exactVolume, seed;
+  voxelVolume->SetName("VoxelVolume");
+  exactVolume->SetName("ExactVolume");
+  seed->SetName("Seed");
+  seed->SetNumberOfComponents(3);
+  vtkNew<vtkIntArray> layer, surface;
+  layer->SetName("Layer");
+  surface->SetName("OnSurface");
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    const tissuemesh::SyntheticTissueCell& c = tissue.Cells[i];
+    label->InsertNextValue(c.Label);
+    voxelCount->InsertNextValue(c.VoxelCount);
+    voxelVolume->InsertNextValue(c.VoxelVolume);
+    exactVolume->InsertNextValue(c.ExactVolume);
+    seed->InsertNextTuple(c.Seed.data());
+    layer->InsertNextValue(c.Layer);
+    surface->InsertNextValue(c.OnSurface ? 1 : 0);
+  }
+  table->AddColumn(label);
+  table->AddColumn(voxelCount);
+  table->AddColumn(voxelVolume);
+  table->AddColumn(exactVolume);
+  table->AddColumn(seed);
+  table->AddColumn(layer);
+  table->AddColumn(surface);
+}
+} // namespace
+
 int SyntheticTissueSource::RequestData(
   vtkInformation*, vtkInformationVector**, vtkInformationVector* outputs)
 {
@@ -212,72 +288,8 @@ int SyntheticTissueSource::RequestData(
     image->GetFieldData()->AddArray(Scalar("DomeRadius", tissue.Radius));
     image->GetFieldData()->AddArray(Scalar("LayerThickness", tissue.LayerThickness));
 
-    // Ground-truth corners.
-    vtkNew<vtkPoints> points;
-    points->SetDataTypeToDouble();
-    vtkNew<vtkCellArray> verts;
-    vtkNew<vtkTypeInt64Array> cornerLabels;
-    cornerLabels->SetName("CornerLabels");
-    cornerLabels->SetNumberOfComponents(4);
-    vtkNew<vtkIntArray> onSurface;
-    onSurface->SetName("OnSurface");
-    const vtkIdType nc = vtkIdType(tissue.Corners.size());
-    points->SetNumberOfPoints(nc);
-    cornerLabels->SetNumberOfTuples(nc);
-    onSurface->SetNumberOfValues(nc);
-    for (vtkIdType i = 0; i < nc; ++i)
-    {
-      const tissuemesh::SyntheticTissueCorner& c = tissue.Corners[i];
-      points->SetPoint(i, c.Position.data());
-      for (int k = 0; k < 4; ++k)
-      {
-        cornerLabels->SetTypedComponent(i, k, c.Labels[k]);
-      }
-      onSurface->SetValue(i, c.OnSurface ? 1 : 0);
-      verts->InsertNextCell(1, &i);
-    }
-    corners->SetPoints(points);
-    corners->SetVerts(verts);
-    corners->GetPointData()->AddArray(cornerLabels);
-    corners->GetPointData()->AddArray(onSurface);
-    corners->GetFieldData()->AddArray(Scalar("DroppedCorners", tissue.DroppedCorners));
-    corners->GetFieldData()->AddArray(Scalar("AmbiguousCorners", tissue.AmbiguousCorners));
-    corners->GetFieldData()->AddArray(Scalar("MinimumCornerDistance", tissue.MinimumCornerDistance));
-    corners->GetFieldData()->AddArray(Scalar("RemainingDegeneracies", tissue.RemainingDegeneracies));
-    corners->GetFieldData()->AddArray(Scalar("RepairRounds", tissue.RepairRounds));
-    corners->GetFieldData()->AddArray(Scalar("MinimumSeedDistance", tissue.MinimumSeedDistance));
-
-    // Per-cell table.
-    const vtkIdType n = vtkIdType(tissue.Cells.size());
-    vtkNew<vtkTypeInt64Array> label, voxelCount;
-    label->SetName("Label");
-    voxelCount->SetName("VoxelCount");
-    vtkNew<vtkDoubleArray> voxelVolume, exactVolume, seed;
-    voxelVolume->SetName("VoxelVolume");
-    exactVolume->SetName("ExactVolume");
-    seed->SetName("Seed");
-    seed->SetNumberOfComponents(3);
-    vtkNew<vtkIntArray> layer, surface;
-    layer->SetName("Layer");
-    surface->SetName("OnSurface");
-    for (vtkIdType i = 0; i < n; ++i)
-    {
-      const tissuemesh::SyntheticTissueCell& c = tissue.Cells[i];
-      label->InsertNextValue(c.Label);
-      voxelCount->InsertNextValue(c.VoxelCount);
-      voxelVolume->InsertNextValue(c.VoxelVolume);
-      exactVolume->InsertNextValue(c.ExactVolume);
-      seed->InsertNextTuple(c.Seed.data());
-      layer->InsertNextValue(c.Layer);
-      surface->InsertNextValue(c.OnSurface ? 1 : 0);
-    }
-    table->AddColumn(label);
-    table->AddColumn(voxelCount);
-    table->AddColumn(voxelVolume);
-    table->AddColumn(exactVolume);
-    table->AddColumn(seed);
-    table->AddColumn(layer);
-    table->AddColumn(surface);
+    FillCorners(tissue, corners);
+    FillCellTable(tissue, table);
 
     int empty = 0;
     for (const tissuemesh::SyntheticTissueCell& c : tissue.Cells)
