@@ -231,6 +231,7 @@ private:
   bool CanMergeCorner(int32_t u, int32_t v, const Vec& at) const;
   bool KeepsCellLinks(int32_t u, int32_t v) const;
   bool SplitPinchedWall(int32_t u, int64_t inner);
+  bool SplitPinchedEdge(int32_t u, int64_t inner);
   // remember: keep u among the vertices whose distance to the surface later collapses bound.
   void Collapse(int32_t u, int32_t v, bool remember = true);
   bool TryFlip(int32_t x, int32_t y);
@@ -879,6 +880,261 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
   return true;
 }
 
+// The same pinch along an edge: the inner line ABC and the outer line ABE share the edge uv, around
+// which the four triangles AC, CB, BE and EA leave no AB wall, so that C and the exterior meet
+// along it. Both ends are split: u and v keep the outer side, new vertices u' and v' take the C
+// side, and AB triangles fill the strip u v v' u' and the wedges next to the inner line's other
+// edges at u (to x) and at v (to y).
+bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
+{
+  const int64_t ext = this->Parameters.ExteriorLabel;
+  auto has = [](const std::array<int64_t, 2>& l, int64_t c) { return l[0] == c || l[1] == c; };
+  // The inner line's other edge at a: a neighbour on three triangles, two with C and one AB.
+  auto innerEdge = [&](int32_t a, int32_t not_) {
+    std::pair<int32_t, int32_t> found{ -1, -1 };
+    int count = 0;
+    for (int32_t x : this->Neighbours(a))
+    {
+      const IdList around = this->SharedTriangles(a, x);
+      int32_t wallAB = -1, withC = 0;
+      for (int32_t t : around)
+      {
+        const auto& l = this->Labels[static_cast<size_t>(t)];
+        withC += has(l, inner);
+        wallAB = !has(l, inner) && !has(l, ext) ? t : wallAB;
+      }
+      if (x != not_ && withC == 2 && around.size() == 3 && wallAB >= 0)
+      {
+        found = { x, wallAB };
+        ++count;
+      }
+    }
+    return count == 1 ? found : std::pair<int32_t, int32_t>{ -1, -1 };
+  };
+  // The pinched edge: four triangles, two with C, two with the exterior, none AB.
+  int32_t v = -1;
+  for (int32_t x : this->Neighbours(u))
+  {
+    const IdList around = this->SharedTriangles(u, x);
+    int withC = 0, withE = 0;
+    for (int32_t t : around)
+    {
+      const auto& l = this->Labels[static_cast<size_t>(t)];
+      withC += has(l, inner) && !has(l, ext);
+      withE += has(l, ext) && !has(l, inner);
+    }
+    if (around.size() == 4 && withC == 2 && withE == 2)
+    {
+      if (v >= 0)
+      {
+        return false; // more than one: not this configuration
+      }
+      v = x;
+    }
+  }
+  if (v < 0)
+  {
+    return false;
+  }
+  // At a corner v (where both lines begin) only u splits: the strip is one triangle u v u'.
+  const auto atU = innerEdge(u, v), atV = innerEdge(v, u);
+  const bool oneSided = atV.first < 0 && this->JunctionOf(v) == -2;
+  if (atU.first < 0 || (atV.first < 0 && !oneSided) ||
+    (!oneSided && this->Labels[static_cast<size_t>(atU.second)] != this->Labels[static_cast<size_t>(atV.second)]))
+  {
+    return false;
+  }
+  const std::array<int64_t, 2> wallLabels = this->Labels[static_cast<size_t>(atU.second)];
+  auto forward = [&](int32_t a, int32_t b, int32_t t) {
+    const auto& tri = this->T[static_cast<size_t>(t)];
+    for (int k = 0; k < 3; ++k)
+    {
+      if (tri[k] == a && tri[(k + 1) % 3] == b)
+      {
+        return true;
+      }
+    }
+    return false;
+  };
+  const bool fu = forward(u, atU.first, atU.second);
+  if (!oneSided && fu == forward(v, atV.first, atV.second))
+  {
+    return false; // the two AB walls would not be one oriented wall
+  }
+  const int32_t x = atU.first, y = oneSided ? v : atV.first;
+  const Vec pu = this->P[static_cast<size_t>(u)], pv = this->P[static_cast<size_t>(v)];
+  const Vec px = this->P[static_cast<size_t>(x)], py = this->P[static_cast<size_t>(y)];
+  // Each new vertex a sixth of the way into the C side: towards the mean of the vertices of its
+  // C triangles off the lines (on the line itself the strip would have no width).
+  auto intoC = [&](int32_t a, int32_t n1, int32_t n2) {
+    Vec mean{ { 0.0, 0.0, 0.0 } };
+    int count = 0;
+    for (int32_t t : this->VT[static_cast<size_t>(a)])
+    {
+      if (!has(this->Labels[static_cast<size_t>(t)], inner))
+      {
+        continue;
+      }
+      for (int32_t i : this->T[static_cast<size_t>(t)])
+      {
+        if (i != a && i != n1 && i != n2)
+        {
+          const Vec& q = this->P[static_cast<size_t>(i)];
+          mean = { { mean[0] + q[0], mean[1] + q[1], mean[2] + q[2] } };
+          ++count;
+        }
+      }
+    }
+    const Vec& pa = this->P[static_cast<size_t>(a)];
+    if (count == 0)
+    {
+      return pa;
+    }
+    Vec at;
+    for (int k = 0; k < 3; ++k)
+    {
+      at[k] = pa[k] + (mean[k] / count - pa[k]) / 6.0;
+    }
+    return at;
+  };
+  const Vec atu = intoC(u, x, v);
+  Vec atv = oneSided ? pv : intoC(v, y, u);
+  const int32_t nu = static_cast<int32_t>(this->P.size()), nv = oneSided ? v : nu + 1;
+  // The C side moves: every triangle with C at u (and at v when it splits too).
+  std::vector<int32_t> moved;
+  for (int32_t a : oneSided ? std::vector<int32_t>{ u } : std::vector<int32_t>{ u, v })
+  {
+    for (int32_t t : this->VT[static_cast<size_t>(a)])
+    {
+      if (has(this->Labels[static_cast<size_t>(t)], inner) &&
+        std::find(moved.begin(), moved.end(), t) == moved.end())
+      {
+        moved.push_back(t);
+      }
+    }
+  }
+  std::vector<Piece> piecesBefore, piecesAfter;
+  for (int32_t t : moved)
+  {
+    const auto& tri = this->T[static_cast<size_t>(t)];
+    Vec before[3], after[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      before[k] = this->P[static_cast<size_t>(tri[k])];
+      after[k] = tri[k] == u ? atu : tri[k] == v && !oneSided ? atv : before[k];
+    }
+    if (!StaysUpright(before, after))
+    {
+      return false;
+    }
+    const std::array<int64_t, 2>& labels = this->Labels[static_cast<size_t>(t)];
+    piecesBefore.push_back({ { before[0], before[1], before[2] }, labels });
+    piecesAfter.push_back({ { after[0], after[1], after[2] }, labels });
+  }
+  // The new AB triangles, wound as the AB wall at u (fu: it runs u -> x).
+  std::vector<std::array<int32_t, 3>> added;
+  if (fu)
+  {
+    added = { { x, u, nu }, { nu, u, v } };
+    if (!oneSided)
+    {
+      added.insert(added.end(), { { nu, v, nv }, { v, y, nv } });
+    }
+  }
+  else
+  {
+    added = { { u, x, nu }, { u, nu, v } };
+    if (!oneSided)
+    {
+      added.insert(added.end(), { { nu, nv, v }, { y, v, nv } });
+    }
+  }
+  auto position = [&](int32_t i) {
+    return i == nu ? atu : (i == nv && !oneSided) ? atv : this->P[static_cast<size_t>(i)];
+  };
+  for (const auto& tri : added)
+  {
+    const Vec a = position(tri[0]), b = position(tri[1]), c = position(tri[2]);
+    if (SharpestCosine(a, b, c) > DegenerateCosine)
+    {
+      return false;
+    }
+    piecesAfter.push_back({ { a, b, c }, wallLabels });
+  }
+  if (!this->KeepsVolumes(piecesBefore, piecesAfter))
+  {
+    return false;
+  }
+  // Junction indices: the new vertices are on the inner line, u and v keep the outer one's
+  // (a corner keeps its -2).
+  const int32_t innerLine = oneSided ? this->JunctionOf(x) : std::max(this->JunctionOf(x), this->JunctionOf(y));
+  auto outerLineAt = [&](int32_t a) {
+    int32_t line = -1;
+    for (int32_t n : this->Neighbours(a))
+    {
+      const int32_t j = this->JunctionOf(n);
+      if (j >= 0 && j != innerLine && this->SharedTriangles(a, n).size() == 3)
+      {
+        line = std::max(line, j);
+      }
+    }
+    return line;
+  };
+  const int32_t outerU = outerLineAt(u), outerV = outerLineAt(v);
+  for (const Vec& at : oneSided ? std::vector<Vec>{ atu } : std::vector<Vec>{ atu, atv })
+  {
+    this->P.push_back(at);
+    this->VT.emplace_back();
+    this->Dead.push_back(0);
+    this->K.push_back(FixedVertex);
+    this->OnExterior.push_back(0);
+    this->Removed.emplace_back();
+    this->CellCount.push_back(3);
+    if (!this->Junction.empty())
+    {
+      this->Junction.push_back(innerLine);
+    }
+  }
+  if (!this->Junction.empty())
+  {
+    for (const auto& end : { std::make_pair(u, outerU), std::make_pair(v, outerV) })
+    {
+      if (this->Junction[static_cast<size_t>(end.first)] != -2)
+      {
+        this->Junction[static_cast<size_t>(end.first)] = end.second;
+      }
+    }
+  }
+  for (int32_t t : moved)
+  {
+    for (int32_t& i : this->T[static_cast<size_t>(t)])
+    {
+      if (i == u || (i == v && !oneSided))
+      {
+        this->RemoveTriangle(i, t);
+        i = i == u ? nu : nv;
+        this->VT[static_cast<size_t>(i)].push_back(t);
+      }
+    }
+  }
+  for (const auto& tri : added)
+  {
+    const int32_t t = static_cast<int32_t>(this->T.size());
+    this->T.push_back(tri);
+    this->Labels.push_back(wallLabels);
+    this->TriangleDead.push_back(0);
+    for (int32_t i : tri)
+    {
+      this->VT[static_cast<size_t>(i)].push_back(t);
+    }
+  }
+  for (int32_t a : { u, v })
+  {
+    this->CellCount[static_cast<size_t>(a)] = static_cast<uint8_t>(this->CellsAt(a, false).size());
+  }
+  return true;
+}
+
 // A surface corner where one of its three cells meets the exterior only through its walls is
 // not a corner of the tissue: Mesh_3 ended an inner junction line on an outer one, an edge away
 // from the true corner of the same four cells. Merging it into that corner (a neighbour with all
@@ -960,6 +1216,15 @@ void Coarsener::RepairFalseCorners(SurfaceCoarseningStatistics& statistics)
       {
         this->CommitVolumeChange();
         ++statistics.SplitCorners;
+      }
+      else
+      {
+        this->AcceptedVolumeChange.clear();
+        if (this->SplitPinchedEdge(u, inner))
+        {
+          this->CommitVolumeChange();
+          ++statistics.SplitCorners;
+        }
       }
     }
   }

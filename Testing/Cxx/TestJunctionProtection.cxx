@@ -392,10 +392,11 @@ TEST(JunctionProtection, RealCropHasAlmostNoFalseSurfaceCorners)
   const int64_t falseCorners = FalseSurfaceCorners(mesh, image, 1);
   std::cout << "crop: " << falseCorners << " false surface corners, "
             << repaired->GetComponent(0, 0) << " repaired\n";
-  // Without the repair the coarsened crop keeps 5 inside the box margin; with it, 2 (Meshing
-  // README).
-  EXPECT_GE(repaired->GetComponent(0, 0), 4);
-  EXPECT_LE(falseCorners, 2);
+  // Without the repairs the coarsened crop keeps 5 inside the box margin; with the merges and
+  // the vertex splits, 2; the edge split (a wall pinched along a whole edge) repairs one more
+  // (Meshing README).
+  EXPECT_GE(repaired->GetComponent(0, 0), 5);
+  EXPECT_LE(falseCorners, 1);
 }
 
 TEST(JunctionProtection, CellsLeftOpenLoseOnlyTheirOwnLines)
