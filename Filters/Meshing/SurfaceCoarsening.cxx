@@ -278,6 +278,13 @@ private:
     std::array<int64_t, 2> Labels;
   };
   bool KeepsVolumes(const std::vector<Piece>& before, const std::vector<Piece>& after) const;
+  // The triangles `moved` before and after their vertices go to where(vertex, position) puts them
+  // (it returns false for a vertex that stays); false when one turns over or degenerates.
+  template <typename Where>
+  bool MovedPieces(const std::vector<int32_t>& moved, const Where& where, std::vector<Piece>& before,
+    std::vector<Piece>& after) const;
+  // A vertex a split adds: fixed, on the inner line, of three cells.
+  int32_t AddSplitVertex(const Vec& at, int32_t innerLine);
   double MinimumLength = 0, MaximumLength = 0, SharpestCosineBound = 0, NormalBound = 0;
 };
 
@@ -741,6 +748,48 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
 // crosses the outer line ABE at u, pinching the wall AB to a point. Splitting u in two gives
 // the wall its strip back: u keeps the outer side (AE, BE and AB), a new vertex on the C side
 // takes AC and BC, and two new AB triangles join them next to the two edges of line ABC.
+template <typename Where>
+bool Coarsener::MovedPieces(const std::vector<int32_t>& moved, const Where& where,
+  std::vector<Piece>& before, std::vector<Piece>& after) const
+{
+  for (int32_t t : moved)
+  {
+    const auto& tri = this->T[static_cast<size_t>(t)];
+    Vec b[3], a[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      b[k] = this->P[static_cast<size_t>(tri[k])];
+      a[k] = b[k];
+      where(tri[k], a[k]);
+    }
+    if (!StaysUpright(b, a))
+    {
+      return false;
+    }
+    const std::array<int64_t, 2>& labels = this->Labels[static_cast<size_t>(t)];
+    before.push_back({ { b[0], b[1], b[2] }, labels });
+    after.push_back({ { a[0], a[1], a[2] }, labels });
+  }
+  return true;
+}
+
+int32_t Coarsener::AddSplitVertex(const Vec& at, int32_t innerLine)
+{
+  const int32_t w = static_cast<int32_t>(this->P.size());
+  this->P.push_back(at);
+  this->VT.emplace_back();
+  this->Dead.push_back(0);
+  this->K.push_back(FixedVertex);
+  this->OnExterior.push_back(0);
+  this->Removed.emplace_back();
+  this->CellCount.push_back(3);
+  if (!this->Junction.empty())
+  {
+    this->Junction.push_back(innerLine);
+  }
+  return w;
+}
+
 bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
 {
   const size_t su = static_cast<size_t>(u);
@@ -784,22 +833,10 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
   }
   // No moved triangle turns over or degenerates; the new ones are not degenerate either.
   std::vector<Piece> piecesBefore, piecesAfter;
-  for (int32_t t : moved)
+  if (!this->MovedPieces(moved, [&](int32_t i, Vec& p) { return i == u ? (p = at, true) : false; },
+        piecesBefore, piecesAfter))
   {
-    const auto& tri = this->T[static_cast<size_t>(t)];
-    Vec before[3], after[3];
-    for (int k = 0; k < 3; ++k)
-    {
-      before[k] = this->P[static_cast<size_t>(tri[k])];
-      after[k] = tri[k] == u ? at : before[k];
-    }
-    if (!StaysUpright(before, after))
-    {
-      return false;
-    }
-    const std::array<int64_t, 2>& labels = this->Labels[static_cast<size_t>(t)];
-    piecesBefore.push_back({ { before[0], before[1], before[2] }, labels });
-    piecesAfter.push_back({ { after[0], after[1], after[2] }, labels });
+    return false;
   }
   std::vector<std::array<int32_t, 3>> added;
   for (const auto& edge : innerEdges)
@@ -840,17 +877,10 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
       outerLine = std::max(outerLine, j);
     }
   }
-  this->P.push_back(at);
-  this->VT.emplace_back();
-  this->Dead.push_back(0);
-  this->K.push_back(FixedVertex);
-  this->OnExterior.push_back(0);
-  this->Removed.emplace_back();
+  this->AddSplitVertex(at, innerLine);
   this->CellCount[su] = 3;
-  this->CellCount.push_back(3);
   if (!this->Junction.empty())
   {
-    this->Junction.push_back(innerLine);
     if (this->Junction[su] != -2)
     {
       this->Junction[su] = outerLine;
@@ -1014,22 +1044,17 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
     }
   }
   std::vector<Piece> piecesBefore, piecesAfter;
-  for (int32_t t : moved)
+  auto where = [&](int32_t i, Vec& p) {
+    if (i == u || (i == v && !oneSided))
+    {
+      p = i == u ? atu : atv;
+      return true;
+    }
+    return false;
+  };
+  if (!this->MovedPieces(moved, where, piecesBefore, piecesAfter))
   {
-    const auto& tri = this->T[static_cast<size_t>(t)];
-    Vec before[3], after[3];
-    for (int k = 0; k < 3; ++k)
-    {
-      before[k] = this->P[static_cast<size_t>(tri[k])];
-      after[k] = tri[k] == u ? atu : tri[k] == v && !oneSided ? atv : before[k];
-    }
-    if (!StaysUpright(before, after))
-    {
-      return false;
-    }
-    const std::array<int64_t, 2>& labels = this->Labels[static_cast<size_t>(t)];
-    piecesBefore.push_back({ { before[0], before[1], before[2] }, labels });
-    piecesAfter.push_back({ { after[0], after[1], after[2] }, labels });
+    return false;
   }
   // The new AB triangles, wound as the AB wall at u (fu: it runs u -> x).
   std::vector<std::array<int32_t, 3>> added;
@@ -1081,19 +1106,10 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
     return line;
   };
   const int32_t outerU = outerLineAt(u), outerV = outerLineAt(v);
-  for (const Vec& at : oneSided ? std::vector<Vec>{ atu } : std::vector<Vec>{ atu, atv })
+  this->AddSplitVertex(atu, innerLine);
+  if (!oneSided)
   {
-    this->P.push_back(at);
-    this->VT.emplace_back();
-    this->Dead.push_back(0);
-    this->K.push_back(FixedVertex);
-    this->OnExterior.push_back(0);
-    this->Removed.emplace_back();
-    this->CellCount.push_back(3);
-    if (!this->Junction.empty())
-    {
-      this->Junction.push_back(innerLine);
-    }
+    this->AddSplitVertex(atv, innerLine);
   }
   if (!this->Junction.empty())
   {
