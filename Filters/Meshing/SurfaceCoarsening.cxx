@@ -231,6 +231,9 @@ private:
   bool CanMergeCorner(int32_t u, int32_t v, const Vec& at) const;
   bool KeepsCellLinks(int32_t u, int32_t v) const;
   bool SplitPinchedWall(int32_t u, int64_t inner);
+  bool SplitPinchedWallAt(int32_t u, int64_t inner,
+    const std::vector<std::pair<int32_t, int32_t>>& innerEdges, const Vec& at);
+  Vec IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2) const;
   bool SplitPinchedEdge(int32_t u, int64_t inner);
   // remember: keep u among the vertices whose distance to the surface later collapses bound.
   void Collapse(int32_t u, int32_t v, bool remember = true);
@@ -790,6 +793,43 @@ int32_t Coarsener::AddSplitVertex(const Vec& at, int32_t innerLine)
   return w;
 }
 
+Vec Coarsener::IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2) const
+{
+  // An eighth of the way towards the mean of the vertices of a's triangles with `cell`, other than
+  // a, n1 and n2 (its neighbours on the line): a third changed a crop cell by more than the 1 %
+  // a repair may take, a sixth cost the crop's Dice 0.001, a tenth left a split flat.
+  Vec mean{ { 0.0, 0.0, 0.0 } };
+  int count = 0;
+  for (int32_t t : this->VT[static_cast<size_t>(a)])
+  {
+    const auto& l = this->Labels[static_cast<size_t>(t)];
+    if (l[0] != cell && l[1] != cell)
+    {
+      continue;
+    }
+    for (int32_t i : this->T[static_cast<size_t>(t)])
+    {
+      if (i != a && i != n1 && i != n2)
+      {
+        const Vec& q = this->P[static_cast<size_t>(i)];
+        mean = { { mean[0] + q[0], mean[1] + q[1], mean[2] + q[2] } };
+        ++count;
+      }
+    }
+  }
+  const Vec& pa = this->P[static_cast<size_t>(a)];
+  if (count == 0)
+  {
+    return pa;
+  }
+  Vec at;
+  for (int k = 0; k < 3; ++k)
+  {
+    at[k] = pa[k] + (mean[k] / count - pa[k]) / 8.0;
+  }
+  return at;
+}
+
 bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
 {
   const size_t su = static_cast<size_t>(u);
@@ -816,12 +856,32 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
   {
     return false;
   }
-  // The new vertex: half-way from u to the middle of the inner line's two neighbours.
+  // The new vertex: half-way from u to the middle of the inner line's two neighbours; where the
+  // line runs straight through u that point is on it and the new AB triangles would be flat, so
+  // then an eighth of the way into C (as the edge split places its vertices).
   const Vec& pu = this->P[su];
   const Vec& c1 = this->P[static_cast<size_t>(innerEdges[0].first)];
   const Vec& c2 = this->P[static_cast<size_t>(innerEdges[1].first)];
-  const Vec at = { 0.5 * pu[0] + 0.25 * (c1[0] + c2[0]), 0.5 * pu[1] + 0.25 * (c1[1] + c2[1]),
+  const Vec half = { 0.5 * pu[0] + 0.25 * (c1[0] + c2[0]), 0.5 * pu[1] + 0.25 * (c1[1] + c2[1]),
     0.5 * pu[2] + 0.25 * (c1[2] + c2[2]) };
+  const Vec intoC = this->IntoCell(u, inner, innerEdges[0].first, innerEdges[1].first);
+  for (const Vec& at : { half, intoC })
+  {
+    if (this->SplitPinchedWallAt(u, inner, innerEdges, at))
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool Coarsener::SplitPinchedWallAt(int32_t u, int64_t inner,
+  const std::vector<std::pair<int32_t, int32_t>>& innerEdges, const Vec& at)
+{
+  const size_t su = static_cast<size_t>(u);
+  const int64_t ext = this->Parameters.ExteriorLabel;
+  auto has = [](const std::array<int64_t, 2>& l, int64_t c) { return l[0] == c || l[1] == c; };
+  const Vec& pu = this->P[su];
   const int32_t w = static_cast<int32_t>(this->P.size());
   std::vector<int32_t> moved;
   for (int32_t t : this->VT[su])
@@ -994,41 +1054,10 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
   const int32_t x = atU.first, y = oneSided ? v : atV.first;
   const Vec pu = this->P[static_cast<size_t>(u)], pv = this->P[static_cast<size_t>(v)];
   const Vec px = this->P[static_cast<size_t>(x)], py = this->P[static_cast<size_t>(y)];
-  // Each new vertex a sixth of the way into the C side: towards the mean of the vertices of its
-  // C triangles off the lines (on the line itself the strip would have no width).
-  auto intoC = [&](int32_t a, int32_t n1, int32_t n2) {
-    Vec mean{ { 0.0, 0.0, 0.0 } };
-    int count = 0;
-    for (int32_t t : this->VT[static_cast<size_t>(a)])
-    {
-      if (!has(this->Labels[static_cast<size_t>(t)], inner))
-      {
-        continue;
-      }
-      for (int32_t i : this->T[static_cast<size_t>(t)])
-      {
-        if (i != a && i != n1 && i != n2)
-        {
-          const Vec& q = this->P[static_cast<size_t>(i)];
-          mean = { { mean[0] + q[0], mean[1] + q[1], mean[2] + q[2] } };
-          ++count;
-        }
-      }
-    }
-    const Vec& pa = this->P[static_cast<size_t>(a)];
-    if (count == 0)
-    {
-      return pa;
-    }
-    Vec at;
-    for (int k = 0; k < 3; ++k)
-    {
-      at[k] = pa[k] + (mean[k] / count - pa[k]) / 6.0;
-    }
-    return at;
-  };
-  const Vec atu = intoC(u, x, v);
-  Vec atv = oneSided ? pv : intoC(v, y, u);
+  // Each new vertex an eighth of the way into the C side (IntoCell): on the line itself the strip
+  // would have no width.
+  const Vec atu = this->IntoCell(u, inner, x, v);
+  const Vec atv = oneSided ? pv : this->IntoCell(v, inner, y, u);
   const int32_t nu = static_cast<int32_t>(this->P.size()), nv = oneSided ? v : nu + 1;
   // The C side moves: every triangle with C at u (and at v when it splits too).
   std::vector<int32_t> moved;

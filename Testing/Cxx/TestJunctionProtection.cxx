@@ -393,10 +393,11 @@ TEST(JunctionProtection, RealCropHasAlmostNoFalseSurfaceCorners)
   std::cout << "crop: " << falseCorners << " false surface corners, "
             << repaired->GetComponent(0, 0) << " repaired\n";
   // Without the repairs the coarsened crop keeps 5 inside the box margin; with the merges and
-  // the vertex splits, 2; the edge split (a wall pinched along a whole edge) repairs one more
-  // (Meshing README).
-  EXPECT_GE(repaired->GetComponent(0, 0), 5);
-  EXPECT_LE(falseCorners, 1);
+  // the vertex splits at the half-way point, 2; the edge split (a wall pinched along a whole
+  // edge) and the vertex split moved into the inner cell where the half-way point is on the line
+  // repair the rest (Meshing README).
+  EXPECT_GE(repaired->GetComponent(0, 0), 8);
+  EXPECT_EQ(falseCorners, 0);
 }
 
 TEST(JunctionProtection, CellsLeftOpenLoseOnlyTheirOwnLines)
