@@ -59,6 +59,12 @@ double SharpestCosine(const Vec& a, const Vec& b, const Vec& c)
 // The repairs call a triangle degenerate when an angle is under about 2.5 degrees.
 constexpr double DegenerateCosine = 0.999;
 
+// Whether a triangle's two labels include cell c.
+bool HasCell(const std::array<int64_t, 2>& labels, int64_t c)
+{
+  return labels[0] == c || labels[1] == c;
+}
+
 // Whether a triangle moved from `before` to `after` keeps its side and does not degenerate: the
 // test of the repairs, which move vertices by an edge.
 bool StaysUpright(const Vec before[3], const Vec after[3])
@@ -231,10 +237,19 @@ private:
   bool CanMergeCorner(int32_t u, int32_t v, const Vec& at) const;
   bool KeepsCellLinks(int32_t u, int32_t v) const;
   bool SplitPinchedWall(int32_t u, int64_t inner);
-  bool SplitPinchedWallAt(int32_t u, int64_t inner,
-    const std::vector<std::pair<int32_t, int32_t>>& innerEdges, const Vec& at);
-  Vec IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2) const;
+  bool SplitPinchedWallAt(int32_t u, const std::vector<std::pair<int32_t, int32_t>>& innerEdges,
+    const std::vector<int32_t>& moved, const Vec& at);
   bool SplitPinchedEdge(int32_t u, int64_t inner);
+  // The splits' pieces: a's neighbours x on its inner line ABC (three triangles, two with
+  // `inner`, one AB wall), each with that AB triangle; whether triangle t runs a -> b; the outer
+  // line at a other than `innerLine`; a point of a's side moved into `cell`; the moved triangles
+  // reattached from one vertex to another; a new triangle.
+  std::vector<std::pair<int32_t, int32_t>> InnerLineEdges(int32_t a, int64_t inner) const;
+  bool Runs(int32_t t, int32_t a, int32_t b) const;
+  int32_t OuterLineAt(int32_t a, int32_t innerLine) const;
+  Vec IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2) const;
+  void Reattach(const std::vector<int32_t>& moved, int32_t from, int32_t to);
+  void AddTriangle(const std::array<int32_t, 3>& tri, std::array<int64_t, 2> labels);
   // remember: keep u among the vertices whose distance to the surface later collapses bound.
   void Collapse(int32_t u, int32_t v, bool remember = true);
   bool TryFlip(int32_t x, int32_t y);
@@ -262,8 +277,9 @@ private:
   std::vector<std::vector<int32_t>> Removed; // per vertex: the vertices collapsed into it
   std::vector<uint8_t> Frozen; // per vertex: on a frozen cell (empty: none)
   std::map<int64_t, double> Volumes; // per cell, for the repairs (kept by RepairFalseCorners)
-  // The volume change of the last repair KeepsVolumes accepted, added to Volumes once the repair
-  // is made: each repair is measured against the volumes the earlier ones left.
+  // The volume change of the last repair KeepsVolumes accepted, added to Volumes when that repair
+  // is made (its volume check is the last one before it): each repair is measured against the
+  // volumes the earlier ones left.
   mutable std::map<int64_t, double> AcceptedVolumeChange;
   void CommitVolumeChange()
   {
@@ -747,10 +763,6 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
   return true;
 }
 
-// The other way a cell C reaches an outer line only through its walls: its inner line ABC
-// crosses the outer line ABE at u, pinching the wall AB to a point. Splitting u in two gives
-// the wall its strip back: u keeps the outer side (AE, BE and AB), a new vertex on the C side
-// takes AC and BC, and two new AB triangles join them next to the two edges of line ABC.
 template <typename Where>
 bool Coarsener::MovedPieces(const std::vector<int32_t>& moved, const Where& where,
   std::vector<Piece>& before, std::vector<Piece>& after) const
@@ -796,14 +808,13 @@ int32_t Coarsener::AddSplitVertex(const Vec& at, int32_t innerLine)
 Vec Coarsener::IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2) const
 {
   // An eighth of the way towards the mean of the vertices of a's triangles with `cell`, other than
-  // a, n1 and n2 (its neighbours on the line): a third changed a crop cell by more than the 1 %
-  // a repair may take, a sixth cost the crop's Dice 0.001, a tenth left a split flat.
+  // a, n1 and n2 (its neighbours on the line): the largest share that keeps the split within the
+  // repairs' volume bound and the crop's Dice (Meshing README).
   Vec mean{ { 0.0, 0.0, 0.0 } };
   int count = 0;
   for (int32_t t : this->VT[static_cast<size_t>(a)])
   {
-    const auto& l = this->Labels[static_cast<size_t>(t)];
-    if (l[0] != cell && l[1] != cell)
+    if (!HasCell(this->Labels[static_cast<size_t>(t)], cell))
     {
       continue;
     }
@@ -830,44 +841,34 @@ Vec Coarsener::IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2) const
   return at;
 }
 
-bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
+std::vector<std::pair<int32_t, int32_t>> Coarsener::InnerLineEdges(int32_t a, int64_t inner) const
 {
-  const size_t su = static_cast<size_t>(u);
   const int64_t ext = this->Parameters.ExteriorLabel;
-  auto has = [](const std::array<int64_t, 2>& l, int64_t c) { return l[0] == c || l[1] == c; };
-  // The ABC edges: u's neighbours on three triangles, one of them AB (neither C nor E).
-  std::vector<std::pair<int32_t, int32_t>> innerEdges; // (neighbour, its AB triangle)
-  for (int32_t x : this->Neighbours(u))
+  std::vector<std::pair<int32_t, int32_t>> edges;
+  for (int32_t x : this->Neighbours(a))
   {
-    const IdList around = this->SharedTriangles(u, x);
+    const IdList around = this->SharedTriangles(a, x);
     int32_t wallAB = -1, withC = 0;
     for (int32_t t : around)
     {
       const auto& l = this->Labels[static_cast<size_t>(t)];
-      withC += has(l, inner);
-      wallAB = !has(l, inner) && !has(l, ext) ? t : wallAB;
+      withC += HasCell(l, inner);
+      wallAB = !HasCell(l, inner) && !HasCell(l, ext) ? t : wallAB;
     }
     if (withC == 2 && around.size() == 3 && wallAB >= 0)
     {
-      innerEdges.push_back({ x, wallAB });
+      edges.push_back({ x, wallAB });
     }
   }
-  if (innerEdges.size() != 2)
+  return edges;
+}
+
+bool Coarsener::Runs(int32_t t, int32_t a, int32_t b) const
+{
+  const auto& tri = this->T[static_cast<size_t>(t)];
+  for (int k = 0; k < 3; ++k)
   {
-    return false;
-  }
-  // The new vertex: half-way from u to the middle of the inner line's two neighbours; where the
-  // line runs straight through u that point is on it and the new AB triangles would be flat, so
-  // then an eighth of the way into C (as the edge split places its vertices).
-  const Vec& pu = this->P[su];
-  const Vec& c1 = this->P[static_cast<size_t>(innerEdges[0].first)];
-  const Vec& c2 = this->P[static_cast<size_t>(innerEdges[1].first)];
-  const Vec half = { 0.5 * pu[0] + 0.25 * (c1[0] + c2[0]), 0.5 * pu[1] + 0.25 * (c1[1] + c2[1]),
-    0.5 * pu[2] + 0.25 * (c1[2] + c2[2]) };
-  const Vec intoC = this->IntoCell(u, inner, innerEdges[0].first, innerEdges[1].first);
-  for (const Vec& at : { half, intoC })
-  {
-    if (this->SplitPinchedWallAt(u, inner, innerEdges, at))
+    if (tri[k] == a && tri[(k + 1) % 3] == b)
     {
       return true;
     }
@@ -875,22 +876,94 @@ bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
   return false;
 }
 
-bool Coarsener::SplitPinchedWallAt(int32_t u, int64_t inner,
-  const std::vector<std::pair<int32_t, int32_t>>& innerEdges, const Vec& at)
+int32_t Coarsener::OuterLineAt(int32_t a, int32_t innerLine) const
 {
-  const size_t su = static_cast<size_t>(u);
-  const int64_t ext = this->Parameters.ExteriorLabel;
-  auto has = [](const std::array<int64_t, 2>& l, int64_t c) { return l[0] == c || l[1] == c; };
-  const Vec& pu = this->P[su];
-  const int32_t w = static_cast<int32_t>(this->P.size());
-  std::vector<int32_t> moved;
-  for (int32_t t : this->VT[su])
+  int32_t line = -1;
+  for (int32_t x : this->Neighbours(a))
   {
-    if (has(this->Labels[static_cast<size_t>(t)], inner))
+    const int32_t j = this->JunctionOf(x);
+    if (j >= 0 && j != innerLine && this->SharedTriangles(a, x).size() == 3)
+    {
+      line = std::max(line, j);
+    }
+  }
+  return line;
+}
+
+void Coarsener::Reattach(const std::vector<int32_t>& moved, int32_t from, int32_t to)
+{
+  for (int32_t t : moved)
+  {
+    for (int32_t& i : this->T[static_cast<size_t>(t)])
+    {
+      if (i == from)
+      {
+        this->RemoveTriangle(from, t);
+        i = to;
+        this->VT[static_cast<size_t>(to)].push_back(t);
+      }
+    }
+  }
+}
+
+void Coarsener::AddTriangle(const std::array<int32_t, 3>& tri, std::array<int64_t, 2> labels)
+{
+  const int32_t t = static_cast<int32_t>(this->T.size());
+  this->T.push_back(tri);
+  this->Labels.push_back(labels);
+  this->TriangleDead.push_back(0);
+  for (int32_t i : tri)
+  {
+    this->VT[static_cast<size_t>(i)].push_back(t);
+  }
+}
+
+// The other way a cell C reaches an outer line only through its walls: its inner line ABC
+// crosses the outer line ABE at u, pinching the wall AB to a point. Splitting u in two gives
+// the wall its strip back: u keeps the outer side (AE, BE and AB), a new vertex on the C side
+// takes AC and BC, and two new AB triangles join them next to the two edges of line ABC.
+bool Coarsener::SplitPinchedWall(int32_t u, int64_t inner)
+{
+  // The ABC edges: u's neighbours on three triangles, one of them AB (neither C nor E).
+  const std::vector<std::pair<int32_t, int32_t>> innerEdges = this->InnerLineEdges(u, inner);
+  if (innerEdges.size() != 2)
+  {
+    return false;
+  }
+  // The new vertex: half-way from u to the middle of the inner line's two neighbours; where the
+  // line runs straight through u that point is on it and the new AB triangles would be flat, so
+  // then an eighth of the way into C (as the edge split places its vertices).
+  const Vec& pu = this->P[static_cast<size_t>(u)];
+  const Vec& c1 = this->P[static_cast<size_t>(innerEdges[0].first)];
+  const Vec& c2 = this->P[static_cast<size_t>(innerEdges[1].first)];
+  const Vec half = { 0.5 * pu[0] + 0.25 * (c1[0] + c2[0]), 0.5 * pu[1] + 0.25 * (c1[1] + c2[1]),
+    0.5 * pu[2] + 0.25 * (c1[2] + c2[2]) };
+  const Vec intoC = this->IntoCell(u, inner, innerEdges[0].first, innerEdges[1].first);
+  std::vector<int32_t> moved;
+  for (int32_t t : this->VT[static_cast<size_t>(u)])
+  {
+    if (HasCell(this->Labels[static_cast<size_t>(t)], inner))
     {
       moved.push_back(t);
     }
   }
+  for (const Vec& at : { half, intoC })
+  {
+    if (this->SplitPinchedWallAt(u, innerEdges, moved, at))
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool Coarsener::SplitPinchedWallAt(int32_t u,
+  const std::vector<std::pair<int32_t, int32_t>>& innerEdges, const std::vector<int32_t>& moved,
+  const Vec& at)
+{
+  const size_t su = static_cast<size_t>(u);
+  const Vec& pu = this->P[su];
+  const int32_t w = static_cast<int32_t>(this->P.size());
   // No moved triangle turns over or degenerates; the new ones are not degenerate either.
   std::vector<Piece> piecesBefore, piecesAfter;
   if (!this->MovedPieces(moved, [&](int32_t i, Vec& p) { return i == u ? (p = at, true) : false; },
@@ -902,13 +975,8 @@ bool Coarsener::SplitPinchedWallAt(int32_t u, int64_t inner,
   for (const auto& edge : innerEdges)
   {
     // The AB triangle runs u -> x or x -> u; the new one, of the same label order, the other way.
-    const auto& tri = this->T[static_cast<size_t>(edge.second)];
     const int32_t x = edge.first;
-    bool forward = false;
-    for (int k = 0; k < 3; ++k)
-    {
-      forward = forward || (tri[k] == u && tri[(k + 1) % 3] == x);
-    }
+    const bool forward = this->Runs(edge.second, u, x);
     added.push_back(forward ? std::array<int32_t, 3>{ x, u, w } : std::array<int32_t, 3>{ u, x, w });
     const Vec& px = this->P[static_cast<size_t>(x)];
     if (SharpestCosine(pu, px, at) > DegenerateCosine)
@@ -923,49 +991,24 @@ bool Coarsener::SplitPinchedWallAt(int32_t u, int64_t inner,
   {
     return false;
   }
+  this->CommitVolumeChange();
   // The inner line's junction index goes to the new vertex; u keeps the outer line's.
-  int32_t innerLine = -1, outerLine = -1;
+  int32_t innerLine = -1;
   for (const auto& edge : innerEdges)
   {
     innerLine = std::max(innerLine, this->JunctionOf(edge.first));
   }
-  for (int32_t x : this->Neighbours(u))
-  {
-    const int32_t j = this->JunctionOf(x);
-    if (j >= 0 && j != innerLine && this->SharedTriangles(u, x).size() == 3)
-    {
-      outerLine = std::max(outerLine, j);
-    }
-  }
+  const int32_t outerLine = this->OuterLineAt(u, innerLine);
   this->AddSplitVertex(at, innerLine);
   this->CellCount[su] = 3;
-  if (!this->Junction.empty())
+  if (!this->Junction.empty() && this->Junction[su] != -2)
   {
-    if (this->Junction[su] != -2)
-    {
-      this->Junction[su] = outerLine;
-    }
+    this->Junction[su] = outerLine;
   }
-  for (int32_t t : moved)
-  {
-    for (int32_t& x : this->T[static_cast<size_t>(t)])
-    {
-      x = x == u ? w : x;
-    }
-    this->RemoveTriangle(u, t);
-    this->VT.back().push_back(t);
-  }
+  this->Reattach(moved, u, w);
   for (size_t k = 0; k < added.size(); ++k)
   {
-    const int32_t t = static_cast<int32_t>(this->T.size());
-    const std::array<int64_t, 2> labels = this->Labels[static_cast<size_t>(innerEdges[k].second)];
-    this->T.push_back(added[k]);
-    this->Labels.push_back(labels);
-    this->TriangleDead.push_back(0);
-    for (int32_t x : added[k])
-    {
-      this->VT[static_cast<size_t>(x)].push_back(t);
-    }
+    this->AddTriangle(added[k], this->Labels[static_cast<size_t>(innerEdges[k].second)]);
   }
   return true;
 }
@@ -978,29 +1021,6 @@ bool Coarsener::SplitPinchedWallAt(int32_t u, int64_t inner,
 bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
 {
   const int64_t ext = this->Parameters.ExteriorLabel;
-  auto has = [](const std::array<int64_t, 2>& l, int64_t c) { return l[0] == c || l[1] == c; };
-  // The inner line's other edge at a: a neighbour on three triangles, two with C and one AB.
-  auto innerEdge = [&](int32_t a, int32_t not_) {
-    std::pair<int32_t, int32_t> found{ -1, -1 };
-    int count = 0;
-    for (int32_t x : this->Neighbours(a))
-    {
-      const IdList around = this->SharedTriangles(a, x);
-      int32_t wallAB = -1, withC = 0;
-      for (int32_t t : around)
-      {
-        const auto& l = this->Labels[static_cast<size_t>(t)];
-        withC += has(l, inner);
-        wallAB = !has(l, inner) && !has(l, ext) ? t : wallAB;
-      }
-      if (x != not_ && withC == 2 && around.size() == 3 && wallAB >= 0)
-      {
-        found = { x, wallAB };
-        ++count;
-      }
-    }
-    return count == 1 ? found : std::pair<int32_t, int32_t>{ -1, -1 };
-  };
   // The pinched edge: four triangles, two with C, two with the exterior, none AB.
   int32_t v = -1;
   for (int32_t x : this->Neighbours(u))
@@ -1010,8 +1030,8 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
     for (int32_t t : around)
     {
       const auto& l = this->Labels[static_cast<size_t>(t)];
-      withC += has(l, inner) && !has(l, ext);
-      withE += has(l, ext) && !has(l, inner);
+      withC += HasCell(l, inner) && !HasCell(l, ext);
+      withE += HasCell(l, ext) && !HasCell(l, inner);
     }
     if (around.size() == 4 && withC == 2 && withE == 2)
     {
@@ -1026,34 +1046,23 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
   {
     return false;
   }
-  // At a corner v (where both lines begin) only u splits: the strip is one triangle u v u'.
-  const auto atU = innerEdge(u, v), atV = innerEdge(v, u);
-  const bool oneSided = atV.first < 0 && this->JunctionOf(v) == -2;
-  if (atU.first < 0 || (atV.first < 0 && !oneSided) ||
-    (!oneSided && this->Labels[static_cast<size_t>(atU.second)] != this->Labels[static_cast<size_t>(atV.second)]))
+  // The inner line's other edge at each end (uv itself has four triangles, so it is none). At a
+  // corner v (where both lines begin) only u splits: the strip is one triangle u v u'.
+  const auto edgesU = this->InnerLineEdges(u, inner), edgesV = this->InnerLineEdges(v, inner);
+  const bool oneSided = edgesV.size() != 1 && this->JunctionOf(v) == -2;
+  if (edgesU.size() != 1 || (edgesV.size() != 1 && !oneSided) ||
+    (!oneSided && this->Labels[static_cast<size_t>(edgesU[0].second)] != this->Labels[static_cast<size_t>(edgesV[0].second)]))
   {
     return false;
   }
-  const std::array<int64_t, 2> wallLabels = this->Labels[static_cast<size_t>(atU.second)];
-  auto forward = [&](int32_t a, int32_t b, int32_t t) {
-    const auto& tri = this->T[static_cast<size_t>(t)];
-    for (int k = 0; k < 3; ++k)
-    {
-      if (tri[k] == a && tri[(k + 1) % 3] == b)
-      {
-        return true;
-      }
-    }
-    return false;
-  };
-  const bool fu = forward(u, atU.first, atU.second);
-  if (!oneSided && fu == forward(v, atV.first, atV.second))
+  const std::array<int64_t, 2> wallLabels = this->Labels[static_cast<size_t>(edgesU[0].second)];
+  const bool fu = this->Runs(edgesU[0].second, u, edgesU[0].first);
+  if (!oneSided && fu == this->Runs(edgesV[0].second, v, edgesV[0].first))
   {
     return false; // the two AB walls would not be one oriented wall
   }
-  const int32_t x = atU.first, y = oneSided ? v : atV.first;
-  const Vec pu = this->P[static_cast<size_t>(u)], pv = this->P[static_cast<size_t>(v)];
-  const Vec px = this->P[static_cast<size_t>(x)], py = this->P[static_cast<size_t>(y)];
+  const int32_t x = edgesU[0].first, y = oneSided ? v : edgesV[0].first;
+  const Vec pv = this->P[static_cast<size_t>(v)];
   // Each new vertex an eighth of the way into the C side (IntoCell): on the line itself the strip
   // would have no width.
   const Vec atu = this->IntoCell(u, inner, x, v);
@@ -1065,7 +1074,7 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
   {
     for (int32_t t : this->VT[static_cast<size_t>(a)])
     {
-      if (has(this->Labels[static_cast<size_t>(t)], inner) &&
+      if (HasCell(this->Labels[static_cast<size_t>(t)], inner) &&
         std::find(moved.begin(), moved.end(), t) == moved.end())
       {
         moved.push_back(t);
@@ -1119,22 +1128,11 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
   {
     return false;
   }
+  this->CommitVolumeChange();
   // Junction indices: the new vertices are on the inner line, u and v keep the outer one's
   // (a corner keeps its -2).
   const int32_t innerLine = oneSided ? this->JunctionOf(x) : std::max(this->JunctionOf(x), this->JunctionOf(y));
-  auto outerLineAt = [&](int32_t a) {
-    int32_t line = -1;
-    for (int32_t n : this->Neighbours(a))
-    {
-      const int32_t j = this->JunctionOf(n);
-      if (j >= 0 && j != innerLine && this->SharedTriangles(a, n).size() == 3)
-      {
-        line = std::max(line, j);
-      }
-    }
-    return line;
-  };
-  const int32_t outerU = outerLineAt(u), outerV = outerLineAt(v);
+  const int32_t outerU = this->OuterLineAt(u, innerLine), outerV = this->OuterLineAt(v, innerLine);
   this->AddSplitVertex(atu, innerLine);
   if (!oneSided)
   {
@@ -1150,28 +1148,14 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
       }
     }
   }
-  for (int32_t t : moved)
+  this->Reattach(moved, u, nu);
+  if (!oneSided)
   {
-    for (int32_t& i : this->T[static_cast<size_t>(t)])
-    {
-      if (i == u || (i == v && !oneSided))
-      {
-        this->RemoveTriangle(i, t);
-        i = i == u ? nu : nv;
-        this->VT[static_cast<size_t>(i)].push_back(t);
-      }
-    }
+    this->Reattach(moved, v, nv);
   }
   for (const auto& tri : added)
   {
-    const int32_t t = static_cast<int32_t>(this->T.size());
-    this->T.push_back(tri);
-    this->Labels.push_back(wallLabels);
-    this->TriangleDead.push_back(0);
-    for (int32_t i : tri)
-    {
-      this->VT[static_cast<size_t>(i)].push_back(t);
-    }
+    this->AddTriangle(tri, wallLabels);
   }
   for (int32_t a : { u, v })
   {
@@ -1233,7 +1217,6 @@ void Coarsener::RepairFalseCorners(SurfaceCoarseningStatistics& statistics)
       const Vec half = { 0.5 * (pu[0] + pv[0]), 0.5 * (pu[1] + pv[1]), 0.5 * (pu[2] + pv[2]) };
       for (const Vec& at : { pv, half, pu })
       {
-        this->AcceptedVolumeChange.clear();
         if (this->CanMergeCorner(u, v, at))
         {
           this->CommitVolumeChange();
@@ -1256,20 +1239,9 @@ void Coarsener::RepairFalseCorners(SurfaceCoarseningStatistics& statistics)
           inner = c;
         }
       }
-      this->AcceptedVolumeChange.clear();
-      if (this->SplitPinchedWall(u, inner))
+      if (this->SplitPinchedWall(u, inner) || this->SplitPinchedEdge(u, inner))
       {
-        this->CommitVolumeChange();
         ++statistics.SplitCorners;
-      }
-      else
-      {
-        this->AcceptedVolumeChange.clear();
-        if (this->SplitPinchedEdge(u, inner))
-        {
-          this->CommitVolumeChange();
-          ++statistics.SplitCorners;
-        }
       }
     }
   }
