@@ -7,7 +7,6 @@
 #include <limits>
 #include <map>
 #include <type_traits>
-#include <tuple>
 #include <unordered_map>
 
 namespace tissuemesh
@@ -98,41 +97,6 @@ void PlaneHull(const std::vector<std::array<int64_t, 2>>& pts, std::vector<std::
   hull.resize(k - 1); // the last point repeats the first
 }
 
-// Keeps, of the points, only the vertices of the 2-D hulls of their sections by the planes
-// normal to `axis`.
-void KeepSectionHullVertices(std::vector<std::array<int64_t, 3>>& points, int axis)
-{
-  const int u = axis == 0 ? 1 : 0;
-  const int v = axis == 2 ? 1 : 2;
-  std::sort(points.begin(), points.end(), [&](const auto& a, const auto& b) {
-    return std::tie(a[axis], a[u], a[v]) < std::tie(b[axis], b[u], b[v]);
-  });
-  points.erase(std::unique(points.begin(), points.end()), points.end());
-  std::vector<std::array<int64_t, 3>> kept;
-  std::vector<std::array<int64_t, 2>> pts, hull;
-  for (size_t b = 0; b < points.size();)
-  {
-    size_t e = b;
-    pts.clear();
-    while (e < points.size() && points[e][axis] == points[b][axis])
-    {
-      pts.push_back({ { points[e][u], points[e][v] } });
-      ++e;
-    }
-    PlaneHull(pts, hull);
-    for (const auto& p : hull)
-    {
-      std::array<int64_t, 3> q;
-      q[axis] = points[b][axis];
-      q[u] = p[0];
-      q[v] = p[1];
-      kept.push_back(q);
-    }
-    b = e;
-  }
-  points.swap(kept);
-}
-
 // The voxel corners (integer corner indices x, y, z) that can be vertices of the hull of a cell's
 // voxels: in each plane z = const of corners, the vertices of the 2-D hull of the row ends there
 // (a point inside the hull of its own plane is inside the 3-D hull). Exact integer arithmetic.
@@ -194,11 +158,6 @@ std::vector<std::array<int64_t, 3>> HullCandidates(const std::vector<RowExtent>&
     }
     b = e;
   }
-  // The same argument across the other two families of planes thins the candidates further
-  // (a vertex of the 3-D hull is a vertex of the hull of every plane section through it): the
-  // 3-D hull then runs on a few hundred points per cell instead of thousands.
-  KeepSectionHullVertices(out, 1);
-  KeepSectionHullVertices(out, 0);
   return out;
 }
 
