@@ -12,29 +12,6 @@
 
 namespace tissuemesh
 {
-/// True for the VTK integer types (8 to 64 bits, signed or not), the types a label image may have.
-inline bool IsIntegerScalarType(int vtkType)
-{
-  switch (vtkType)
-  {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-    case VTK_UNSIGNED_CHAR:
-    case VTK_SHORT:
-    case VTK_UNSIGNED_SHORT:
-    case VTK_INT:
-    case VTK_UNSIGNED_INT:
-    case VTK_LONG:
-    case VTK_UNSIGNED_LONG:
-    case VTK_LONG_LONG:
-    case VTK_UNSIGNED_LONG_LONG:
-    case VTK_ID_TYPE:
-      return true;
-    default:
-      return false;
-  }
-}
-
 /// The label type of a VTK integer type (false for other types). VTK_CHAR is char, whose
 /// signedness is the platform's.
 inline bool ToLabelScalar(int vtkType, LabelScalar& type)
@@ -78,6 +55,13 @@ inline bool ToLabelScalar(int vtkType, LabelScalar& type)
     default:
       return false;
   }
+}
+
+/// True for the VTK integer types (8 to 64 bits, signed or not), the types a label image may have.
+inline bool IsIntegerScalarType(int vtkType)
+{
+  LabelScalar type;
+  return ToLabelScalar(vtkType, type);
 }
 
 /// Calls f(const T* values) with the array's values in their own integer type (the one label

@@ -84,21 +84,27 @@ struct ReadPoints
 };
 } // namespace
 
+std::vector<double> ReadPointCoordinates(vtkPoints* points)
+{
+  std::vector<double> xyz;
+  if (points != nullptr && points->GetNumberOfPoints() > 0)
+  {
+    xyz.assign(3 * static_cast<size_t>(points->GetNumberOfPoints()), 0.0);
+    ReadPoints readPoints{ &xyz };
+    vtkDataArray* data = points->GetData();
+    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(data, readPoints))
+    {
+      readPoints(data);
+    }
+  }
+  return xyz;
+}
+
 bool ReadTissueMesh(vtkPolyData* mesh, TissueMeshArrays& out, std::string& error)
 {
   out = TissueMeshArrays();
   const vtkIdType nPoints = mesh->GetNumberOfPoints();
-  out.Points.assign(3 * static_cast<size_t>(nPoints), 0.0);
-  if (nPoints > 0)
-  {
-    ReadPoints readPoints{ &out.Points };
-    vtkDataArray* pointData = mesh->GetPoints()->GetData();
-    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
-          pointData, readPoints))
-    {
-      readPoints(pointData);
-    }
-  }
+  out.Points = ReadPointCoordinates(mesh->GetPoints());
   for (size_t i = 0; i < out.Points.size(); ++i)
   {
     if (!std::isfinite(out.Points[i]))

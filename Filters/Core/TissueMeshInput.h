@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+class vtkPoints;
 class vtkPolyData;
 
 namespace tissuemesh
@@ -34,6 +35,9 @@ struct TissueMeshArrays
 /// does not exist; a missing or malformed `CellLabels` (not an integer array of 2 components with
 /// one tuple per cell) only sets LabelProblem.
 bool ReadTissueMesh(vtkPolyData* mesh, TissueMeshArrays& out, std::string& error);
+
+/// x, y, z of every point, read in the array's own type (3 values a point; empty for none).
+std::vector<double> ReadPointCoordinates(vtkPoints* points);
 } // namespace tissuemesh
 
 #endif

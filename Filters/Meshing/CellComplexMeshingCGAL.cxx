@@ -590,13 +590,14 @@ struct Engine : public EngineBase
     return true;
   }
 
+  // Seeds are inserted in their order, each located from the vertex inserted last: consecutive
+  // seeds are of the same cell, so near each other (a spatial sort first would save about 1 %
+  // of the mesher).
   int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) override
   {
     const auto intersect = this->MeshDomain->construct_intersection_object();
-    std::vector<Point> points;
-    std::vector<typename Domain::Index> indices;
-    points.reserve(seeds.size());
-    indices.reserve(seeds.size());
+    int64_t inserted = 0;
+    typename Tr::Vertex_handle hint;
     for (const SurfaceSeed& seed : seeds)
     {
       const Point a = this->VoxelCentre(seed.From);
@@ -606,37 +607,20 @@ struct Engine : public EngineBase
       {
         continue; // no label change found on the segment (cannot happen between two labels)
       }
-      points.push_back(std::get<0>(hit));
-      indices.push_back(std::get<1>(hit));
+      inserted += this->InsertPoint(std::get<0>(hit), 2, std::get<1>(hit), hint) ? 1 : 0;
     }
-    return this->InsertInOrder(points, indices, 2);
+    return inserted;
   }
 
   int64_t InsertInterior(const std::vector<InteriorSeed>& seeds) override
   {
-    std::vector<Point> points;
-    std::vector<typename Domain::Index> indices;
-    points.reserve(seeds.size());
-    indices.reserve(seeds.size());
-    for (const InteriorSeed& seed : seeds)
-    {
-      points.push_back(this->VoxelCentre(seed.Voxel));
-      indices.push_back(this->MeshDomain->index_from_subdomain_index(seed.Cell));
-    }
-    return this->InsertInOrder(points, indices, 3);
-  }
-
-  /// Inserts the points in their order (consecutive seeds are of the same cell, so near each
-  /// other), each located from the last one. Sorting them spatially first (CGAL::spatial_sort)
-  /// would save about 1 % of the mesher: not worth a different order.
-  int64_t InsertInOrder(const std::vector<Point>& points,
-    const std::vector<typename Domain::Index>& indices, int dimension)
-  {
     int64_t inserted = 0;
     typename Tr::Vertex_handle hint;
-    for (std::size_t i = 0; i < points.size(); ++i)
+    for (const InteriorSeed& seed : seeds)
     {
-      inserted += this->InsertPoint(points[i], dimension, indices[i], hint) ? 1 : 0;
+      const typename Domain::Index index =
+        this->MeshDomain->index_from_subdomain_index(seed.Cell);
+      inserted += this->InsertPoint(this->VoxelCentre(seed.Voxel), 3, index, hint) ? 1 : 0;
     }
     return inserted;
   }

@@ -65,19 +65,6 @@ struct ReadLabels
   }
 };
 
-// The x, y, z of each point, into a vector of doubles of the right size.
-template <typename Points>
-struct ReadPoints
-{
-  Points* Values;
-  template <typename Array>
-  void operator()(Array* array)
-  {
-    const auto values = vtk::DataArrayValueRange<3>(array);
-    std::copy(values.begin(), values.end(), this->Values->begin());
-  }
-};
-
 // An uninitialised array of `tuples` x 3 doubles.
 vtkSmartPointer<vtkDoubleArray> NewVectorArray(vtkIdType tuples)
 {
@@ -428,20 +415,13 @@ bool EnergyMeshOptimizer::MatchImageCorners(vtkPolyData* corners,
   // background, as MatchCorners reads it too.
   const vtkIdType nc = corners->GetNumberOfPoints();
   std::vector<std::array<int64_t, 4>> cornerLabels(nc);
-  std::vector<double> cornerPositions(3 * nc);
   ReadLabels<4, decltype(cornerLabels)> readLabels{ this->BackgroundLabel, &cornerLabels };
   if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
         cl, readLabels))
   {
     readLabels(cl);
   }
-  ReadPoints<std::vector<double>> readPositions{ &cornerPositions };
-  vtkDataArray* positions = corners->GetPoints()->GetData();
-  if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
-        positions, readPositions))
-  {
-    readPositions(positions);
-  }
+  std::vector<double> cornerPositions = tissuemesh::ReadPointCoordinates(corners->GetPoints());
   for (double& x : cornerPositions)
   {
     x /= unit;
