@@ -74,7 +74,7 @@ install(PROGRAMS Python/tissuemesh-command DESTINATION "${CMAKE_INSTALL_BINDIR}"
 # In the build tree, bin/tissuemesh runs the command from the sources with the built plugin;
 # started by an MPI launcher with several processes, it runs under pvbatch --symmetric (pvpython
 # refuses to run on more than one process), so that `mpiexec -n N bin/tissuemesh ...` spreads a
-# series over the ranks.
+# series over the ranks. One process needs no MPI: `pvpython --no-mpi` starts twice as fast.
 find_program(TISSUEMESH_PVBATCH NAMES pvbatch HINTS "${ParaView_PREFIX_PATH}/bin")
 file(GENERATE OUTPUT "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/tissuemesh"
   CONTENT "#!/bin/sh
@@ -85,6 +85,6 @@ processes=\"\${OMPI_COMM_WORLD_SIZE:-\${PMI_SIZE:-\${SLURM_STEP_NUM_TASKS:-1}}}\
 if [ \"\$processes\" -gt 1 ] 2>/dev/null; then
   exec \"${TISSUEMESH_PVBATCH}\" --symmetric \"${CMAKE_CURRENT_SOURCE_DIR}/Python/tissuemesh-command\" \"\$@\"
 fi
-exec \"${TISSUEMESH_PVPYTHON}\" \"${CMAKE_CURRENT_SOURCE_DIR}/Python/tissuemesh-command\" \"\$@\"
+exec \"${TISSUEMESH_PVPYTHON}\" --no-mpi \"${CMAKE_CURRENT_SOURCE_DIR}/Python/tissuemesh-command\" \"\$@\"
 "
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

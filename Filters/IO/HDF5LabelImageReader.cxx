@@ -1,27 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "HDF5LabelImageReader.h"
 
-#include "ArrayRanges.h"
-
 #include "HDF5LabelImage.h"
-#include "LabelImageInformation.h"
-#include "PieceRequest.h"
+#include "LabelImageOutput.h"
 
-#include "vtkDataArray.h"
 #include "vtkDataObject.h"
-#include "vtkDataSetAttributes.h"
 #include "vtkErrorCode.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkObjectFactory.h"
-#include "vtkPointData.h"
-#include "vtkSmartPointer.h"
-#include "vtkStreamingDemandDrivenPipeline.h"
 
-#include <cstdlib>
+#include <cstdint>
 #include <exception>
-#include <limits>
 
 vtkStandardNewMacro(HDF5LabelImageReader);
 
@@ -30,20 +21,8 @@ namespace
 // The VTK array type of a dataset's integer type.
 int VTKType(const tissuemesh::hdf5::Dataset& dataset)
 {
-  const bool isSigned = dataset.Kind == tissuemesh::hdf5::ValueKind::Signed;
-  switch (dataset.BytesPerValue)
-  {
-    case 1:
-      return isSigned ? VTK_SIGNED_CHAR : VTK_UNSIGNED_CHAR;
-    case 2:
-      return isSigned ? VTK_SHORT : VTK_UNSIGNED_SHORT;
-    case 4:
-      return isSigned ? VTK_INT : VTK_UNSIGNED_INT;
-    case 8:
-      return isSigned ? VTK_LONG_LONG : VTK_UNSIGNED_LONG_LONG;
-    default:
-      return VTK_VOID;
-  }
+  return tissuemesh::LabelValueVTKType(
+    dataset.BytesPerValue, dataset.Kind == tissuemesh::hdf5::ValueKind::Signed, false);
 }
 
 std::string BaseName(const std::string& path)
@@ -148,8 +127,7 @@ int HDF5LabelImageReader::RequestInformation(
     // Reported once here; RequestData leaves the output empty. An empty extent rather than a
     // failed request makes sure no stale image survives.
     this->ReportError(error);
-    const int empty[6] = { 0, -1, 0, -1, 0, -1 };
-    outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), empty, 6);
+    tissuemesh::SetEmptyLabelImageInformation(outInfo);
     return 1;
   }
   for (const std::string& warning : image.Warnings)
@@ -170,29 +148,21 @@ int HDF5LabelImageReader::RequestInformation(
 int HDF5LabelImageReader::RequestData(
   vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
 {
-  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
-  if (!output)
+  vtkImageData* output = nullptr;
+  switch (tissuemesh::BeginLabelImageRead(outputVector, !this->InformationError.empty(), output))
   {
-    vtkErrorMacro(<< "No output image.");
-    return 0;
-  }
-  output->Initialize();
-  if (!this->InformationError.empty())
-  {
-    return 1; // already reported by RequestInformation; the output stays empty
-  }
-  if (tissuemesh::IsSecondaryPiece(outputVector))
-  {
-    return 1; // the whole image goes to piece 0 (PieceRequest.h)
+    case tissuemesh::LabelImageRead::Fail:
+      vtkErrorMacro(<< "No output image.");
+      return 0;
+    case tissuemesh::LabelImageRead::Finish:
+      return 1; // an error RequestInformation reported, or a piece other than 0
+    case tissuemesh::LabelImageRead::Read:
+      break;
   }
   this->SetProgressText("Reading HDF5 label image");
   this->UpdateProgress(0.0);
 
-  struct Buffer
-  {
-    void* Data = nullptr;
-    ~Buffer() { std::free(this->Data); }
-  } buffer;
+  tissuemesh::VoxelBuffer buffer;
   tissuemesh::hdf5::Image image;
   std::string error;
   try
@@ -201,14 +171,7 @@ int HDF5LabelImageReader::RequestData(
     if (tissuemesh::hdf5::DescribeImage(this->FileName, this->DatasetRead, image, error))
     {
       const tissuemesh::hdf5::Allocator allocate = [&buffer](std::uint64_t bytes) -> void*
-      {
-        if (bytes > std::numeric_limits<std::size_t>::max())
-        {
-          return nullptr;
-        }
-        buffer.Data = std::malloc(static_cast<std::size_t>(bytes));
-        return buffer.Data;
-      };
+      { return buffer.Resize(bytes); };
       tissuemesh::hdf5::ReadValues(this->FileName, image, allocate, error);
     }
   }
@@ -223,20 +186,8 @@ int HDF5LabelImageReader::RequestData(
     return 1; // the error is reported; an empty output, not a failed pipeline request
   }
 
-  vtkSmartPointer<vtkDataArray> array;
-  array.TakeReference(vtkDataArray::CreateDataArray(VTKType(image.Source)));
-  array->SetNumberOfComponents(1);
-  const vtkIdType count =
-    static_cast<vtkIdType>(image.Dimensions[0] * image.Dimensions[1] * image.Dimensions[2]);
-  array->SetVoidArray(buffer.Data, count, 0, vtkAbstractArray::VTK_DATA_ARRAY_FREE);
-  buffer.Data = nullptr; // the array owns it now
-  array->SetName(BaseName(image.Source.Path).c_str());
-  output->SetExtent(0, static_cast<int>(image.Dimensions[0] - 1), 0,
-    static_cast<int>(image.Dimensions[1] - 1), 0, static_cast<int>(image.Dimensions[2] - 1));
-  output->SetSpacing(image.Spacing.data());
-  output->SetOrigin(0.0, 0.0, 0.0);
-  output->GetPointData()->SetScalars(array);
-  tissuemesh::CacheArrayRanges(array); // ParaView's data information would scan it again
+  tissuemesh::SetLabelImageVoxels(output, buffer, VTKType(image.Source), image.Dimensions,
+    image.Spacing.data(), BaseName(image.Source.Path).c_str());
   this->UpdateProgress(1.0);
   return 1;
 }

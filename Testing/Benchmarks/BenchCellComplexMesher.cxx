@@ -19,7 +19,6 @@
 #include "vtkUnstructuredGrid.h"
 #include "vtkCellData.h"
 
-#include <sys/resource.h>
 
 #include <cstdio>
 #include <cstring>
@@ -29,14 +28,6 @@
 
 namespace
 {
-double CpuSeconds()
-{
-  rusage usage;
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + 1e-6 * usage.ru_utime.tv_usec + usage.ru_stime.tv_sec +
-    1e-6 * usage.ru_stime.tv_usec;
-}
-
 struct Numbers
 {
   double Seconds = 0, Cpu = 0, PeakMiB = 0;

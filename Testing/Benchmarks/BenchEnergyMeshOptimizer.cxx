@@ -34,7 +34,6 @@
 #define TISSUEMESH_BENCH_REAL 1
 #endif
 
-#include <sys/resource.h>
 
 #include <cmath>
 #include <cstdio>
@@ -42,16 +41,8 @@
 
 namespace
 {
+using tissuemesh::bench::CpuSeconds;
 using tissuemesh::bench::Now;
-
-// CPU seconds used by the whole process (all threads): on a shared machine, the time a core
-// actually spent, which wall time overstates when other jobs compete for the cores.
-double CpuNow()
-{
-  rusage u;
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 struct Timing
 {
@@ -145,9 +136,9 @@ Timing TimeOptimizer(const Case& c, int threads, vtkPolyData* keep = nullptr, do
   {
     o->SetInputData(2, c.Corners);
   }
-  const double t0 = Now(), c0 = CpuNow();
+  const double t0 = Now(), c0 = CpuSeconds();
   o->Update();
-  const Timing t{ Now() - t0, CpuNow() - c0 };
+  const Timing t{ Now() - t0, CpuSeconds() - c0 };
   if (keep)
   {
     keep->ShallowCopy(o->GetOutput());
@@ -199,9 +190,9 @@ Timing TimeCoreLoop(const Case& c)
   opt.Setup(topo, points, nullptr, settings, error);
   std::vector<tissuemesh::EnergyValues> history;
   std::vector<int64_t> rejected;
-  const double t0 = Now(), c0 = CpuNow();
+  const double t0 = Now(), c0 = CpuSeconds();
   opt.Run(history, rejected);
-  return Timing{ Now() - t0, CpuNow() - c0 };
+  return Timing{ Now() - t0, CpuSeconds() - c0 };
 }
 
 // vtkWindowedSincPolyDataFilter runs its loops with vtkSMPTools: timed on the same number of
@@ -212,9 +203,9 @@ Timing TimeWindowedSinc(const Case& c, int threads)
   vtkNew<vtkWindowedSincPolyDataFilter> s;
   s->SetInputData(c.Mesh);
   s->SetNumberOfIterations(20);
-  const double t0 = Now(), c0 = CpuNow();
+  const double t0 = Now(), c0 = CpuSeconds();
   s->Update();
-  return Timing{ Now() - t0, CpuNow() - c0 };
+  return Timing{ Now() - t0, CpuSeconds() - c0 };
 }
 
 // The run of the smaller wall time.

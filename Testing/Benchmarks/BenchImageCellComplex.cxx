@@ -15,7 +15,6 @@
 
 #include "vtkImageData.h"
 
-#include <sys/resource.h>
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkUnsignedShortArray.h"
@@ -29,17 +28,8 @@
 
 namespace
 {
+using tissuemesh::bench::CpuSeconds;
 using tissuemesh::bench::Now;
-
-// CPU seconds of this process (all threads): on a shared machine the wall time of a run depends
-// on the other processes, its CPU time much less.
-double CpuSeconds()
-{
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
-    1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
 
 struct Setting
 {

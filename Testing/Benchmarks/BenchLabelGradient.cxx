@@ -23,7 +23,6 @@
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
 
-#include <sys/resource.h>
 
 #include <cstdio>
 #include <cstring>
@@ -33,17 +32,8 @@
 
 namespace
 {
+using tissuemesh::bench::CpuSeconds;
 using tissuemesh::bench::Now;
-
-// CPU seconds of this process (user + system, all threads): with the wall time it shows whether
-// other processes took the cores.
-double CpuSeconds()
-{
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
-    1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
 
 struct PhaseClock
 {

@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "Measure.h"
+#include "TissueMeshTesting.h"
 
 #include "vtkImageData.h"
-#include "vtkMetaImageReader.h"
-#include "vtkNew.h"
 
-#include <cstdio>
-#include <cstdlib>
+#include <sys/resource.h>
+
 #include <fstream>
 #include <iostream>
 
@@ -18,6 +17,14 @@ double Now()
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
     .count();
+}
+
+double CpuSeconds()
+{
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+    1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
 double PeakMemoryMiB()
@@ -41,26 +48,14 @@ void ResetPeakMemory()
   std::ofstream("/proc/self/clear_refs") << "5";
 }
 
-std::string SharedDataFile(const std::string& name)
-{
-  const char* env = std::getenv("TISSUEMESH_SHARED_DATA");
-  const std::string path = std::string(env && *env ? env : TISSUEMESH_SHARED_DATA) + "/" + name;
-  return std::ifstream(path).good() ? path : std::string();
-}
-
 vtkSmartPointer<vtkImageData> ReadSharedImage(const std::string& name)
 {
-  const std::string path = SharedDataFile(name);
-  if (path.empty())
+  vtkSmartPointer<vtkImageData> image = testing::ReadSharedImage(name);
+  if (!image)
   {
     std::cerr << "shared data file " << name
               << " is absent (set TISSUEMESH_SHARED_DATA to the folder that holds it)\n";
-    return nullptr;
   }
-  vtkNew<vtkMetaImageReader> reader;
-  reader->SetFileName(path.c_str());
-  reader->Update();
-  vtkSmartPointer<vtkImageData> image = reader->GetOutput();
   return image;
 }
 }

@@ -16,12 +16,13 @@ namespace bench
 {
 /// Seconds since an arbitrary origin (steady clock).
 double Now();
+/// CPU seconds of this process so far (user + system, all threads): beside the wall time it
+/// shows whether other processes took the cores.
+double CpuSeconds();
 /// Peak resident memory of this process so far, in MiB (VmHWM).
 double PeakMemoryMiB();
 /// Resets the peak so that the next PeakMemoryMiB() measures from now (Linux clear_refs).
 void ResetPeakMemory();
-/// Path of a shared data file (TISSUEMESH_SHARED_DATA or the configured folder), "" if absent.
-std::string SharedDataFile(const std::string& name);
 /// Reads a .mha label image from the shared data; prints why and returns null when absent.
 vtkSmartPointer<vtkImageData> ReadSharedImage(const std::string& name);
 }

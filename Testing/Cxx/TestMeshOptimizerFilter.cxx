@@ -4,6 +4,7 @@
 // bit, progress and abort, and every bad input giving a clear error (or documented clamping).
 #include "EnergyMeshOptimizer.h"
 #include "TestMeshOptimizationGrid.h"
+#include "TissueMeshTesting.h"
 
 #include "vtkCallbackCommand.h"
 #include "vtkCellArray.h"
@@ -33,27 +34,11 @@
 
 using tissuemesh::testing::GridTissue;
 using tissuemesh::testing::MakeGridTissue;
+using tissuemesh::testing::Messages;
 using tissuemesh::testing::Perturb;
 
 namespace
 {
-// Records error and warning messages instead of printing them.
-struct Messages
-{
-  std::string Errors, Warnings;
-  vtkNew<vtkCallbackCommand> Command;
-  explicit Messages(vtkObject* o)
-  {
-    this->Command->SetClientData(this);
-    this->Command->SetCallback([](vtkObject*, unsigned long event, void* self, void* data) {
-      auto* m = static_cast<Messages*>(self);
-      (event == vtkCommand::ErrorEvent ? m->Errors : m->Warnings) += static_cast<const char*>(data);
-    });
-    o->AddObserver(vtkCommand::ErrorEvent, this->Command);
-    o->AddObserver(vtkCommand::WarningEvent, this->Command);
-  }
-};
-
 vtkSmartPointer<vtkPolyData> ToPolyData(const GridTissue& g, const std::vector<double>& points)
 {
   auto mesh = vtkSmartPointer<vtkPolyData>::New();

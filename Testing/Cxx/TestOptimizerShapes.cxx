@@ -12,6 +12,7 @@
 #include "LabelGradientFilter.h"
 #include "SyntheticTissueSource.h"
 #include "TissueQualityMetrics.h"
+#include "TissueMeshTesting.h"
 
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
@@ -33,24 +34,10 @@
 #include <limits>
 #include <string>
 
+using tissuemesh::testing::Messages;
+
 namespace
 {
-struct Messages
-{
-  std::string Errors, Warnings;
-  vtkNew<vtkCallbackCommand> Command;
-  explicit Messages(vtkObject* o)
-  {
-    this->Command->SetClientData(this);
-    this->Command->SetCallback([](vtkObject*, unsigned long event, void* self, void* data) {
-      auto* m = static_cast<Messages*>(self);
-      (event == vtkCommand::ErrorEvent ? m->Errors : m->Warnings) += static_cast<const char*>(data);
-    });
-    o->AddObserver(vtkCommand::ErrorEvent, this->Command);
-    o->AddObserver(vtkCommand::WarningEvent, this->Command);
-  }
-};
-
 // 40^3 voxels: exterior 1, a ball of label 2 (radius 15) holding a ball of label 3 (radius 7).
 vtkSmartPointer<vtkImageData> NestedBalls()
 {

@@ -35,17 +35,6 @@ namespace q = tissuemesh::quality;
 
 namespace
 {
-const double Pi = 3.14159265358979323846;
-
-TissueTopology Topology(const TestMesh& m, int64_t exterior = 1)
-{
-  TissueTopology t;
-  std::string error;
-  EXPECT_TRUE(t.Build(static_cast<int64_t>(m.Points.size()), m.Triangles, m.Labels, exterior, error))
-    << error;
-  return t;
-}
-
 std::array<double, 2> OnCircle(double degrees)
 {
   return { { std::cos(degrees * Pi / 180), std::sin(degrees * Pi / 180) } };

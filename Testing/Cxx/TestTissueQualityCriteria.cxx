@@ -14,17 +14,6 @@ namespace q = tissuemesh::quality;
 
 namespace
 {
-const double Pi = 3.14159265358979323846;
-
-TissueTopology Topology(const TestMesh& m, int64_t exterior = 1)
-{
-  TissueTopology t;
-  std::string error;
-  EXPECT_TRUE(t.Build(static_cast<int64_t>(m.Points.size()), m.Triangles, m.Labels, exterior, error))
-    << error;
-  return t;
-}
-
 // Three prisms of height h around the origin O = (0, 0): two quarter squares and a half square
 // (angles 90, 90 and 180 degrees at O).
 TestMesh QuarterQuarterHalf(double h)

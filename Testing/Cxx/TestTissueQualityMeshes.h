@@ -6,6 +6,7 @@
 #ifndef TestTissueQualityMeshes_h
 #define TestTissueQualityMeshes_h
 
+#include "TissueTopology.h"
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
@@ -25,8 +26,11 @@
 #include <cstdint>
 #include <map>
 #include <set>
+#include <string>
 #include <unordered_map>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 namespace tissuemesh
 {
@@ -62,6 +66,18 @@ struct TestMesh
 
 /// The vtkPolyData of a test mesh, with CellLabels (int64 x2), CellCount (uint8) and the field
 /// array Labels, as the data contract says.
+constexpr double Pi = 3.14159265358979323846;
+
+/// The topology of a test mesh; a mesh that does not build one fails the current test.
+inline TissueTopology Topology(const TestMesh& m, int64_t exterior = 1)
+{
+  TissueTopology t;
+  std::string error;
+  EXPECT_TRUE(t.Build(static_cast<int64_t>(m.Points.size()), m.Triangles, m.Labels, exterior, error))
+    << error;
+  return t;
+}
+
 inline vtkSmartPointer<vtkPolyData> ToPolyData(const TestMesh& m, int64_t exterior = 1)
 {
   vtkNew<vtkPoints> points;

@@ -39,26 +39,6 @@ using namespace tissuemesh::testing;
 
 namespace
 {
-const double Pi = 3.14159265358979323846;
-
-// Collects the filter's error and warning messages.
-struct Messages
-{
-  std::string Errors, Warnings;
-  vtkNew<vtkCallbackCommand> Callback;
-  explicit Messages(vtkObject* o)
-  {
-    this->Callback->SetClientData(this);
-    this->Callback->SetCallback([](vtkObject*, unsigned long event, void* client, void* data) {
-      auto* self = static_cast<Messages*>(client);
-      (event == vtkCommand::ErrorEvent ? self->Errors : self->Warnings) +=
-        std::string(static_cast<const char*>(data)) + "\n";
-    });
-    o->AddObserver(vtkCommand::ErrorEvent, this->Callback);
-    o->AddObserver(vtkCommand::WarningEvent, this->Callback);
-  }
-};
-
 struct Row
 {
   double Value;

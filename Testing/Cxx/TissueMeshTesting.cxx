@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "TissueMeshTesting.h"
 
+#include "vtkCommand.h"
 #include "vtkImageData.h"
 #include "vtkMetaImageReader.h"
 #include "vtkNew.h"
+#include "vtkObject.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -67,6 +69,18 @@ std::map<std::array<int64_t, 4>, std::vector<int32_t>> MeshCornersByLabels(
     }
   }
   return corners;
+}
+
+Messages::Messages(vtkObject* object)
+{
+  this->Command->SetClientData(this);
+  this->Command->SetCallback([](vtkObject*, unsigned long event, void* self, void* data) {
+    auto* m = static_cast<Messages*>(self);
+    (event == vtkCommand::ErrorEvent ? m->Errors : m->Warnings) +=
+      std::string(static_cast<const char*>(data)) + "\n";
+  });
+  object->AddObserver(vtkCommand::ErrorEvent, this->Command);
+  object->AddObserver(vtkCommand::WarningEvent, this->Command);
 }
 } // namespace testing
 } // namespace tissuemesh

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// What several C++ tests share: where the data is, a clear skip when it is absent, and the mesh
-// corners of a tissue topology by label tuple.
+// What several C++ tests share: where the data is, a clear skip when it is absent, the mesh
+// corners of a tissue topology by label tuple, and a recorder of an object's messages.
 #ifndef TissueMeshTesting_h
 #define TissueMeshTesting_h
 
 #include <gtest/gtest.h>
 
 #include "TissueTopology.h"
+#include "vtkCallbackCommand.h"
+#include "vtkNew.h"
 #include "vtkSmartPointer.h"
 
 #include <array>
@@ -16,6 +18,7 @@
 #include <vector>
 
 class vtkImageData;
+class vtkObject;
 
 namespace tissuemesh
 {
@@ -31,6 +34,15 @@ std::string SampleDataFile(const std::string& name);
 /// The vertices touched by exactly 4 cells (exterior included), by sorted label tuple.
 std::map<std::array<int64_t, 4>, std::vector<int32_t>> MeshCornersByLabels(
   const TissueTopology& topology);
+
+/// Records the error and warning messages of an object (each followed by a newline) instead
+/// of printing them.
+struct Messages
+{
+  std::string Errors, Warnings;
+  vtkNew<vtkCallbackCommand> Command;
+  explicit Messages(vtkObject* object);
+};
 } // namespace testing
 } // namespace tissuemesh
 
