@@ -247,7 +247,7 @@ private:
   std::vector<std::pair<int32_t, int32_t>> InnerLineEdges(int32_t a, int64_t inner) const;
   bool Runs(int32_t t, int32_t a, int32_t b) const;
   int32_t OuterLineAt(int32_t a, int32_t innerLine) const;
-  Vec IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2) const;
+  Vec IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2, double share = 1.0 / 8.0) const;
   void Reattach(const std::vector<int32_t>& moved, int32_t from, int32_t to);
   void AddTriangle(const std::array<int32_t, 3>& tri, std::array<int64_t, 2> labels);
   // remember: keep u among the vertices whose distance to the surface later collapses bound.
@@ -805,11 +805,11 @@ int32_t Coarsener::AddSplitVertex(const Vec& at, int32_t innerLine)
   return w;
 }
 
-Vec Coarsener::IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2) const
+Vec Coarsener::IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2, double share) const
 {
-  // An eighth of the way towards the mean of the vertices of a's triangles with `cell`, other than
-  // a, n1 and n2 (its neighbours on the line): the largest share that keeps the split within the
-  // repairs' volume bound and the crop's Dice (Meshing README).
+  // `share` of the way towards the mean of the vertices of a's triangles with `cell`, other than
+  // a, n1 and n2 (its neighbours on the line). An eighth by default: the largest share that keeps
+  // the splits of the crop within the repairs' volume bound and its Dice (Meshing README).
   Vec mean{ { 0.0, 0.0, 0.0 } };
   int count = 0;
   for (int32_t t : this->VT[static_cast<size_t>(a)])
@@ -836,7 +836,7 @@ Vec Coarsener::IntoCell(int32_t a, int64_t cell, int32_t n1, int32_t n2) const
   Vec at;
   for (int k = 0; k < 3; ++k)
   {
-    at[k] = pa[k] + (mean[k] / count - pa[k]) / 8.0;
+    at[k] = pa[k] + (mean[k] / count - pa[k]) * share;
   }
   return at;
 }
@@ -1047,9 +1047,12 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
     return false;
   }
   // The inner line's other edge at each end (uv itself has four triangles, so it is none). At a
-  // corner v (where both lines begin) only u splits: the strip is one triangle u v u'.
+  // corner v (where both lines begin) only u splits: the strip is one triangle u v u'. The
+  // corner is the protected one, or a vertex where all three cells have their outer fans (Mesh_3
+  // may leave the protected corner without one of its cells and their meeting a few voxels away).
   const auto edgesU = this->InnerLineEdges(u, inner), edgesV = this->InnerLineEdges(v, inner);
-  const bool oneSided = edgesV.size() != 1 && this->JunctionOf(v) == -2;
+  const bool oneSided = edgesV.size() != 1 &&
+    (this->JunctionOf(v) == -2 || this->CellsAt(v, true).size() == 3);
   if (edgesU.size() != 1 || (edgesV.size() != 1 && !oneSided) ||
     (!oneSided && this->Labels[static_cast<size_t>(edgesU[0].second)] != this->Labels[static_cast<size_t>(edgesV[0].second)]))
   {
@@ -1063,10 +1066,6 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
   }
   const int32_t x = edgesU[0].first, y = oneSided ? v : edgesV[0].first;
   const Vec pv = this->P[static_cast<size_t>(v)];
-  // Each new vertex an eighth of the way into the C side (IntoCell): on the line itself the strip
-  // would have no width.
-  const Vec atu = this->IntoCell(u, inner, x, v);
-  const Vec atv = oneSided ? pv : this->IntoCell(v, inner, y, u);
   const int32_t nu = static_cast<int32_t>(this->P.size()), nv = oneSided ? v : nu + 1;
   // The C side moves: every triangle with C at u (and at v when it splits too).
   std::vector<int32_t> moved;
@@ -1080,19 +1079,6 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
         moved.push_back(t);
       }
     }
-  }
-  std::vector<Piece> piecesBefore, piecesAfter;
-  auto where = [&](int32_t i, Vec& p) {
-    if (i == u || (i == v && !oneSided))
-    {
-      p = i == u ? atu : atv;
-      return true;
-    }
-    return false;
-  };
-  if (!this->MovedPieces(moved, where, piecesBefore, piecesAfter))
-  {
-    return false;
   }
   // The new AB triangles, wound as the AB wall at u (fu: it runs u -> x).
   std::vector<std::array<int32_t, 3>> added;
@@ -1112,19 +1098,46 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
       added.insert(added.end(), { { nu, nv, v }, { y, v, nv } });
     }
   }
-  auto position = [&](int32_t i) {
-    return i == nu ? atu : (i == nv && !oneSided) ? atv : this->P[static_cast<size_t>(i)];
-  };
-  for (const auto& tri : added)
+  // Each new vertex a share of the way into the C side (IntoCell): on the line itself the strip
+  // would have no width. An eighth first; where that leaves a strip triangle flat (the line
+  // straight through u and v, as at a corner the protected one lost to its neighbour), a quarter,
+  // then a half, within the same volume bound.
+  Vec atu, atv;
+  bool fits = false;
+  for (double share : { 1.0 / 8.0, 1.0 / 4.0, 1.0 / 2.0 })
   {
-    const Vec a = position(tri[0]), b = position(tri[1]), c = position(tri[2]);
-    if (SharpestCosine(a, b, c) > DegenerateCosine)
-    {
+    atu = this->IntoCell(u, inner, x, v, share);
+    atv = oneSided ? pv : this->IntoCell(v, inner, y, u, share);
+    std::vector<Piece> piecesBefore, piecesAfter;
+    auto where = [&](int32_t i, Vec& p) {
+      if (i == u || (i == v && !oneSided))
+      {
+        p = i == u ? atu : atv;
+        return true;
+      }
       return false;
+    };
+    if (!this->MovedPieces(moved, where, piecesBefore, piecesAfter))
+    {
+      continue;
     }
-    piecesAfter.push_back({ { a, b, c }, wallLabels });
+    auto position = [&](int32_t i) {
+      return i == nu ? atu : (i == nv && !oneSided) ? atv : this->P[static_cast<size_t>(i)];
+    };
+    bool flat = false;
+    for (const auto& tri : added)
+    {
+      const Vec a = position(tri[0]), b = position(tri[1]), c = position(tri[2]);
+      flat = flat || SharpestCosine(a, b, c) > DegenerateCosine;
+      piecesAfter.push_back({ { a, b, c }, wallLabels });
+    }
+    if (!flat && this->KeepsVolumes(piecesBefore, piecesAfter))
+    {
+      fits = true;
+      break;
+    }
   }
-  if (!this->KeepsVolumes(piecesBefore, piecesAfter))
+  if (!fits)
   {
     return false;
   }

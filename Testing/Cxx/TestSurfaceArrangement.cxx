@@ -283,18 +283,24 @@ TissueTopology TopologyOf(vtkPolyData* mesh, std::vector<double>& xyz)
   return topology;
 }
 
-void CheckRealMesh(const char* name)
+// Checks the angles and the marks on the default mesh of a real image; returns the spurious
+// corners away from the image box (-1 when the image is absent).
+int64_t CheckRealMesh(const char* name)
 {
   vtkSmartPointer<vtkImageData> image = ReadSharedImage(name);
   if (!image)
   {
-    GTEST_SKIP() << "shared data file '" << name << "' is absent: test skipped";
+    return -1;
   }
   vtkNew<CellComplexMesher> mesher;
   mesher->SetInputData(image);
   mesher->Update();
   vtkPolyData* mesh = mesher->GetOutput();
-  ASSERT_GT(mesh->GetNumberOfCells(), 0);
+  EXPECT_GT(mesh->GetNumberOfCells(), 0);
+  if (mesh->GetNumberOfCells() == 0)
+  {
+    return -1;
+  }
   std::vector<double> xyz;
   const TissueTopology topology = TopologyOf(mesh, xyz);
   const auto corners = q::SurfaceCornerAngles(topology, xyz.data());
@@ -330,11 +336,18 @@ void CheckRealMesh(const char* name)
   quality->SetComputeDice(false);
   quality->Update();
   vtkPolyData* scored = vtkPolyData::SafeDownCast(quality->GetOutputDataObject(2));
-  ASSERT_NE(scored, nullptr);
+  EXPECT_NE(scored, nullptr);
+  if (!scored)
+  {
+    return -1;
+  }
   vtkDataArray* marks = scored->GetPointData()->GetArray("SpuriousCorner");
   vtkDataArray* kinds = scored->GetPointData()->GetArray("SurfaceCorner");
-  ASSERT_NE(marks, nullptr);
-  ASSERT_NE(kinds, nullptr);
+  EXPECT_TRUE(marks && kinds);
+  if (!marks || !kinds)
+  {
+    return -1;
+  }
   int64_t marked = 0, box = 0, counted = 0;
   for (vtkIdType v = 0; v < scored->GetNumberOfPoints(); ++v)
   {
@@ -363,9 +376,17 @@ void CheckRealMesh(const char* name)
   EXPECT_EQ(marked, spuriousAway);
   EXPECT_EQ(box + counted, static_cast<int64_t>(corners.size()));
   vtkTable* criteria = vtkTable::SafeDownCast(quality->GetOutputDataObject(0));
-  ASSERT_NE(criteria, nullptr);
+  EXPECT_NE(criteria, nullptr);
+  if (!criteria)
+  {
+    return -1;
+  }
   vtkDataArray* field = criteria->GetFieldData()->GetArray("SpuriousCorners");
-  ASSERT_NE(field, nullptr);
+  EXPECT_NE(field, nullptr);
+  if (!field)
+  {
+    return -1;
+  }
   EXPECT_EQ(static_cast<int64_t>(field->GetComponent(0, 0)), marked);
   EXPECT_EQ(criteria->GetValueByName(3, "Count").ToTypeInt64(), counted);
   const std::string note = criteria->GetValueByName(3, "Note").ToString();
@@ -373,15 +394,21 @@ void CheckRealMesh(const char* name)
   EXPECT_NE(note.find(std::to_string(box) + " corners at the image border left out"),
     std::string::npos)
     << note;
+  return marked;
 }
 } // namespace
 
 TEST(SurfaceArrangement, AnglesSumToTwoPiOnTheCrop)
 {
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   CheckRealMesh("sam-crop-114cells.mha");
 }
 
 TEST(SurfaceArrangement, AnglesSumToTwoPiOnSam977)
 {
-  CheckRealMesh("sam-977cells.mha");
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-977cells.mha");
+  // The repairs of the coarsening leave no spurious corner in the meristem (Meshing README): the
+  // last two were a wall pinched along an edge whose far end holds the four cells' outer fans
+  // while the protected corner lacks one of them.
+  EXPECT_EQ(CheckRealMesh("sam-977cells.mha"), 0);
 }
