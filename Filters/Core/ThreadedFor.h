@@ -4,9 +4,8 @@
 // chose (VTK_SMP_BACKEND_IN_USE, VTK_SMP_MAX_THREADS, vtkSMPTools::Initialize; the tissuemesh
 // command picks STDThread). The module never changes that choice: it is the process's.
 //
-// A vtkSMPTools::For costs 120-150 microseconds per call on the STDThread backend of ParaView
-// 5.11 (built without optimisation), so loops of fewer than 64 items run in place and chunks
-// have at least 16 items. An exception in a loop body or a task reaches the caller (the first
+// A vtkSMPTools::For has a fixed cost per call on ParaView 5.11's STDThread backend (Core
+// README), so loops of fewer than 64 items run in place and chunks have at least 16 items. An exception in a loop body or a task reaches the caller (the first
 // one, when several throw): vtkSMPTools' worker threads would end the process.
 #ifndef ThreadedFor_h
 #define ThreadedFor_h

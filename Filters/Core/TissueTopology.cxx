@@ -320,9 +320,8 @@ void TissueTopology::BuildEdges()
   constexpr uint64_t Forward = 1, Backward = uint64_t(1) << 32;
   std::vector<uint64_t> uses(this->Labels.size(), 0);
   // Each triangle's three edges, as keys in the bucket of their lower end: a counting sort by
-  // that end, in two passes over the triangles in order. Gathered from each vertex's triangles
-  // instead, every triangle was read three times, at scattered places, and half of what it gave
-  // was dropped.
+  // that end, in two passes over the triangles in order (gathering them from each vertex's
+  // triangles would read every triangle three times, at scattered places, for half of it).
   const int32_t nv = this->NumberOfPoints;
   std::vector<int32_t> bucket(static_cast<size_t>(nv) + 1, 0);
   for (const auto& tri : this->Triangles)

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // LargeBuffer: allocation of the big per-voxel arrays, without VTK.
 //
-// The outputs of the stage (16 bytes per voxel, 1 GB for a 63 M-voxel meristem) are written once.
-// Faulting them in as 4 KiB pages costs about as much as computing them, so on Linux the buffers
-// are 2 MiB-aligned and marked MADV_HUGEPAGE (transparent huge pages, where the kernel offers
-// them). Memory comes from std::aligned_alloc and is released with std::free.
+// The outputs of the stage (up to 16 bytes per voxel) are written once. Faulting them in as 4 KiB
+// pages costs about as much as computing them, so on Linux the buffers are 2 MiB-aligned and
+// marked MADV_HUGEPAGE (transparent huge pages, where the kernel offers them, for these buffers
+// alone). Memory comes from std::aligned_alloc and is released with std::free.
 #ifndef LargeBuffer_h
 #define LargeBuffer_h
 

@@ -70,6 +70,26 @@ vtkSmartPointer<vtkPoints> MakePoints(const std::vector<double>& xyz)
 
 CellComplexMesher::CellComplexMesher()
 {
+  const tissuemesh::CellComplexMeshingParameters defaults;
+  this->FacetDistance = defaults.FacetDistance;
+  this->FacetSize = defaults.FacetSize;
+  this->FacetAngle = defaults.FacetAngle;
+  this->CellRadiusEdgeRatio = defaults.CellRadiusEdgeRatio;
+  this->TetrahedronSize = defaults.TetrahedronSize;
+  this->BackgroundLabel = defaults.BackgroundLabel;
+  this->MinimumCellVoxels = static_cast<vtkIdType>(defaults.MinimumCellVoxels);
+  this->RandomSeed = static_cast<int>(defaults.RandomSeed);
+  this->UseParallel = defaults.UseParallel;
+  this->MaximumNumberOfVertices = static_cast<vtkIdType>(defaults.MaximumNumberOfVertices);
+  this->MaximumSeedingRounds = defaults.MaximumSeedingRounds;
+  this->ProtectJunctions = defaults.ProtectJunctions;
+  this->JunctionEdgeSize = defaults.JunctionEdgeSize;
+  this->JunctionBallRadius = defaults.JunctionBallRadius;
+  this->JunctionMergeDistance = defaults.JunctionMergeDistance;
+  this->CoarsenSurface = defaults.CoarsenSurface;
+  this->SurfaceEdgeLength = defaults.SurfaceEdgeLength;
+  this->CoarseningDistanceRatio = defaults.CoarseningDistanceRatio;
+  this->SpacedJunctionBalls = defaults.SpacedJunctionBalls;
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(2);
   this->SetInputArrayToProcess(

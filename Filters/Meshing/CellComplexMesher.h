@@ -61,8 +61,8 @@ public:
 
   ///@{
   /// Smallest triangle angle, in degrees (0..35; CGAL guarantees termination up to 30). Default 20:
-  /// at 30 the refinement grades the mesh finely away from the protected junction lines (about
-  /// 1.6 times the triangles) for a triangle quality only 0.04 higher.
+  /// at 30 the refinement grades the mesh finely away from the protected junction lines, for a
+  /// much heavier mesh of hardly better triangles (Meshing README).
   vtkSetMacro(FacetAngle, double);
   vtkGetMacro(FacetAngle, double);
   ///@}
@@ -246,25 +246,26 @@ protected:
   /// Keeps what the last run did, for the Get*() accessors.
   void KeepStatistics(const tissuemesh::CellComplexMeshingStatistics& stats);
 
-  double FacetDistance = 0.0;
-  double FacetSize = 9.0;
-  double FacetAngle = 20.0;
-  double CellRadiusEdgeRatio = 4.0;
-  double TetrahedronSize = 60.0;
-  vtkTypeInt64 BackgroundLabel = 1;
-  vtkIdType MinimumCellVoxels = 8;
-  int RandomSeed = 1;
-  bool UseParallel = false;
-  vtkIdType MaximumNumberOfVertices = 2000000;
-  int MaximumSeedingRounds = 4;
-  bool ProtectJunctions = true;
-  double JunctionEdgeSize = 15.0;
-  double JunctionBallRadius = 3.0;
-  double JunctionMergeDistance = 0.0;
-  bool CoarsenSurface = true;
-  double SurfaceEdgeLength = 0.0;
-  double CoarseningDistanceRatio = 0.3;
-  bool SpacedJunctionBalls = true;
+  // The properties; the constructor gives them the defaults of CellComplexMeshingParameters.
+  double FacetDistance;
+  double FacetSize;
+  double FacetAngle;
+  double CellRadiusEdgeRatio;
+  double TetrahedronSize;
+  vtkTypeInt64 BackgroundLabel;
+  vtkIdType MinimumCellVoxels;
+  int RandomSeed;
+  bool UseParallel;
+  vtkIdType MaximumNumberOfVertices;
+  int MaximumSeedingRounds;
+  bool ProtectJunctions;
+  double JunctionEdgeSize;
+  double JunctionBallRadius;
+  double JunctionMergeDistance;
+  bool CoarsenSurface;
+  double SurfaceEdgeLength;
+  double CoarseningDistanceRatio;
+  bool SpacedJunctionBalls;
   vtkIdType NumberOfJunctionLines = 0;
   vtkIdType NumberOfUnprotectedLines = 0;
   vtkIdType NumberOfProtectingVertices = 0;

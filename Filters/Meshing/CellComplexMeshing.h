@@ -49,8 +49,7 @@ struct CellComplexMeshingParameters
   /// Facet distance on the tissue's outer surface (triangles between a cell and the exterior),
   /// relative to FacetDistance. The outer surface is curved, and chords through it lose volume
   /// from every surface cell; interfaces between cells are nearly flat. 0.5 halves the volume
-  /// loss and gives about 165 triangles per cell on the real crop (the paper: about 150) where
-  /// 1.0 (the paper's uniform bound) gives about 110.
+  /// loss (the Meshing README has the numbers); 1.0 is the paper's uniform bound.
   double ExteriorFacetDistanceRatio = 0.5;
   /// Which vertices a surface triangle may have (CGAL::Mesh_facet_topology): 0 = on the surface
   /// (CGAL's default), 1 = on the same surface patch (interface), 2 = the same with CGAL's

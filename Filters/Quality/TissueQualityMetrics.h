@@ -103,8 +103,8 @@ public:
   vtkSetClampMacro(TargetValue, double, 0.0, 1.0);
   vtkGetMacro(TargetValue, double);
 
-  /// Compute the Dice overlap row and column (voxelises every cell; about as long as the other
-  /// criteria together). Default on.
+  /// Compute the Dice overlap row and column (voxelises every cell, the costliest criterion).
+  /// Default on.
   vtkSetMacro(ComputeDice, bool);
   vtkGetMacro(ComputeDice, bool);
   vtkBooleanMacro(ComputeDice, bool);

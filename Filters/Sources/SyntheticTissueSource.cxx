@@ -62,6 +62,15 @@ vtkSmartPointer<vtkDoubleArray> Scalar(const char* name, double value)
 
 SyntheticTissueSource::SyntheticTissueSource()
 {
+  const tissuemesh::SyntheticTissueParameters defaults;
+  this->NumberOfCells = defaults.NumberOfCells;
+  this->CellSize = defaults.CellSize;
+  this->NumberOfLayers = defaults.NumberOfLayers;
+  for (int a = 0; a < 3; ++a)
+  {
+    this->Spacing[a] = defaults.Spacing[a];
+  }
+  this->RandomSeed = static_cast<int>(defaults.RandomSeed);
   this->SetNumberOfInputPorts(0);
   this->SetNumberOfOutputPorts(3);
 }

@@ -89,11 +89,12 @@ protected:
   int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
 
-  int NumberOfCells = 100;
-  double CellSize = 14.0;
-  int NumberOfLayers = 3;
-  double Spacing[3] = { 1.0, 1.0, 1.0 };
-  int RandomSeed = 1;
+  // The properties; the constructor gives them the defaults of SyntheticTissueParameters.
+  int NumberOfCells;
+  double CellSize;
+  int NumberOfLayers;
+  double Spacing[3];
+  int RandomSeed;
 
 private:
   SyntheticTissueSource(const SyntheticTissueSource&) = delete;

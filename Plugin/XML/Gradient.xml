@@ -65,7 +65,7 @@
 
       <DoubleVectorProperty name="Radius" command="SetRadius" label="Radius"
         number_of_elements="1" default_values="1.5">
-        <DoubleRangeDomain name="range" min="0.5" max="5" />
+        <DoubleRangeDomain name="range" min="0" max="50" />
         <Documentation>
           Radius of the ball in which cell labels are counted, and standard deviation of the
           Gaussian smoothing, in voxels of the smallest voxel size (with voxels of 0.2 x 0.2 x

@@ -11,6 +11,7 @@
 #include "Measure.h"
 #include "MeshOptimization.h"
 #include "SpatialOrder.h"
+#include "TissueMeshInput.h"
 #include "TissueTopology.h"
 
 #include "../Cxx/TestMeshOptimizationGrid.h"
@@ -150,22 +151,17 @@ Timing TimeOptimizer(const Case& c, int threads, vtkPolyData* keep = nullptr, do
 Timing TimeCoreLoop(const Case& c)
 {
   vtkPolyData* mesh = c.Mesh;
-  std::vector<std::array<int64_t, 3>> tris(mesh->GetNumberOfPolys());
-  std::vector<std::array<int64_t, 2>> labels(tris.size());
-  vtkDataArray* cl = mesh->GetCellData()->GetArray("CellLabels");
-  vtkIdType npts;
-  const vtkIdType* ids;
-  vtkIdType t = 0;
-  for (mesh->GetPolys()->InitTraversal(); mesh->GetPolys()->GetNextCell(npts, ids); ++t)
+  tissuemesh::TissueMeshArrays arrays;
+  std::string error;
+  if (!tissuemesh::ReadTissueMesh(mesh, arrays, error) || !arrays.LabelProblem.empty())
   {
-    tris[t] = { ids[0], ids[1], ids[2] };
-    labels[t] = { static_cast<int64_t>(cl->GetComponent(t, 0)), static_cast<int64_t>(cl->GetComponent(t, 1)) };
+    std::fprintf(stderr, "the mesh cannot be read: %s%s\n", error.c_str(),
+      arrays.LabelProblem.c_str());
+    return Timing{};
   }
-  std::vector<double> input(3 * mesh->GetNumberOfPoints());
-  for (vtkIdType i = 0; i < mesh->GetNumberOfPoints(); ++i)
-  {
-    mesh->GetPoint(i, input.data() + 3 * i);
-  }
+  std::vector<std::array<int64_t, 3>>& tris = arrays.Triangles;
+  const std::vector<std::array<int64_t, 2>>& labels = arrays.Labels;
+  const std::vector<double>& input = arrays.Points;
   // The same Morton renumbering as the filter.
   const std::vector<int64_t> order = tissuemesh::MortonOrder(input.data(), mesh->GetNumberOfPoints());
   std::vector<int64_t> inverse(order.size());
@@ -183,7 +179,6 @@ Timing TimeCoreLoop(const Case& c)
     }
   }
   tissuemesh::TissueTopology topo;
-  std::string error;
   topo.Build(mesh->GetNumberOfPoints(), tris, labels, 1, error);
   tissuemesh::MeshOptimizer opt;
   tissuemesh::OptimizerSettings settings;

@@ -70,11 +70,11 @@ def whole(text):
         raise argparse.ArgumentTypeError("%r is not a whole number" % text)
 
 
-# Ranges of the whole-number options: those the filters take (a 32-bit background label and
-# seed; at most 100,000 iterations).
-INT_RANGES = {"background_label": (0, 2 ** 31 - 1), "random_seed": (0, 2 ** 31 - 1),
-              "iterations": (0, 100000), "minimum_cell_voxels": (1, 2 ** 62),
-              "threads": (0, 4096)}
+# Ranges of the whole-number options that no proxy domain gives: labels are unsigned 32-bit ids
+# (pipeline.MAXIMUM_LABEL), CGAL's random seed is a 32-bit int, and the thread count is the
+# command's own.
+INT_RANGES = {"background_label": (0, 2 ** 32 - 1), "random_seed": (0, 2 ** 31 - 1),
+              "minimum_cell_voxels": (1, 2 ** 62), "threads": (0, 4096)}
 
 # Spellings of earlier releases, still accepted (hidden from --help): old option -> new option.
 OLD_SPELLINGS = {"--max-step": "--maximum-step", "--seed": "--random-seed",
@@ -207,8 +207,9 @@ def parse_args(argv):
                    help="number of threads (0: all cores); the result is the same, bit for bit, "
                    "whatever the number; default %(default)s")
     g.add_argument("--parallel-meshing", action="store_true",
-                   help="mesh with CGAL's parallel refinement: about a quarter faster on a whole "
-                   "meristem, but the mesh then differs slightly from run to run")
+                   help="mesh with CGAL's parallel refinement (TBB): the mesh then differs "
+                   "slightly from run to run, and with the junction lines protected it is no "
+                   "faster on 2 cores")
     g.add_argument("--plugin", help="path of TissueMesh.so when the plugin is not installed")
     args = parser.parse_args(argv)
     if d is None:  # no plugin: prepare() reports it
@@ -217,18 +218,29 @@ def parse_args(argv):
     for key, (low, high) in INT_RANGES.items():
         if not low <= getattr(args, key) <= high:
             problems.append("%s must be between %d and %d" % (key_option(key), low, high))
+    # The proxies' range domains, before any stage runs (the filters would refuse the same
+    # values only when they run, or clamp them).
+    from tissuemesh import pipeline
+    for key, (low, high) in pipeline.ranges().items():
+        value = getattr(args, key)
+        if (low is None or value >= low) and (high is None or value <= high):
+            continue
+        fmt = "%d" if isinstance(value, int) else "%g"
+        if low is not None and high is not None:
+            problems.append(("%s must be between " + fmt + " and " + fmt) %
+                            (key_option(key), low, high))
+        elif low == 0:
+            problems.append("%s must be 0 or larger: it must not be negative" % key_option(key))
+        else:
+            problems.append(("%s must be at " + ("least " if low is not None else "most ") + fmt)
+                            % (key_option(key), low if low is not None else high))
+    # What a range domain cannot say, from the filters' own checks: the ball has a radius, and a
+    # step of more than 1000 voxels is refused (EnergyMeshOptimizer::MaximumStepLimit). The
+    # mesher reports a bad --facet-distance itself (0, or 0.05 to 10,000 voxels).
     if args.radius <= 0:
         problems.append("--radius must be positive")
-    # --facet-distance has one rule, the mesher's (0, or 0.05 to 10,000 voxels): it reports it.
-    if not 0 < args.maximum_step <= 1000:
-        problems.append("--maximum-step must be positive and at most 1000 voxels")
-    if args.length_unit < 0:
-        problems.append("--length-unit must be 0 (automatic) or positive")
-    if not 0 <= args.volume_constraint <= 1:
-        problems.append("--volume-constraint must be between 0 and 1")
-    for name in ("gradient", "planarity", "line", "quality", "size"):
-        if getattr(args, name + "_weight") < 0:
-            problems.append("--%s-weight must not be negative" % name)
+    if args.maximum_step > 1000:
+        problems.append("--maximum-step must be at most 1000 voxels")
     try:
         args.formats = parse_formats(args.formats)
     except ExportError as error:

@@ -420,7 +420,7 @@ def write_formats(formats, result, folder, background):
             raise
 
 
-def write_file(fmt, data, path, background=1):
+def write_file(fmt, data, path, background):
     """One export from a VTK data set, for ParaView's writers: `data` is a tissue mesh
     (vtkPolyData with CellLabels) or labelled tetrahedra (vtkUnstructuredGrid with Label).
     Files other than `path` go beside it: STEM-interfaces.csv (msh, xdmf, medit),

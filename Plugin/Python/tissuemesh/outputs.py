@@ -29,7 +29,7 @@ def write_xml(data, path):
         raise IOError("could not write %s" % path)
 
 
-def write_ply(mesh, path, background_label=1):
+def write_ply(mesh, path, background_label):
     """Binary PLY: vertices, and per face its vertex ids and the two labels of CellLabels (the
     face normal points from label0 to label1; the exterior is background_label)."""
     from vtkmodules.util.numpy_support import vtk_to_numpy

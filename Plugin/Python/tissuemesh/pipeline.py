@@ -46,17 +46,34 @@ def option_name(name):
     return "--" + parameter_key(name).replace("_", "-")
 
 
-def defaults():
-    """run()'s parameters with their defaults, read from new proxies (the plugin must be
-    loaded), in the order of PARAMETERS."""
+def _parameter_properties():
+    """(key, server-manager property) of each of PARAMETERS, on new proxies (the plugin must be
+    loaded)."""
     from paraview import servermanager
     proxies = {}
-    values = {}
     for stage, name in PARAMETERS:
         if stage not in proxies:
             proxies[stage] = getattr(servermanager.filters, stage)()
-        values[parameter_key(name)] = proxies[stage].GetProperty(name).GetData()
-    return values
+        yield parameter_key(name), proxies[stage].GetProperty(name)
+
+
+def defaults():
+    """run()'s parameters with their defaults, read from new proxies, in the order of
+    PARAMETERS."""
+    return {key: prop.GetData() for key, prop in _parameter_properties()}
+
+
+def ranges():
+    """{key: (lowest, highest)} of the parameters whose proxy property has a range domain (None
+    for an open end): the XML's ranges, which test_xml_defaults checks against the C++ clamps."""
+    found = {}
+    for key, prop in _parameter_properties():
+        domain = prop.SMProperty.GetDomain("range")
+        if domain is None or not hasattr(domain, "GetMinimumExists"):
+            continue
+        found[key] = (domain.GetMinimum(0) if domain.GetMinimumExists(0) else None,
+                      domain.GetMaximum(0) if domain.GetMaximumExists(0) else None)
+    return found
 
 
 PROXIES = ("INRImageReader", "HDF5LabelImageReader", "LabelGradientFilter", "CellComplexMesher",
