@@ -3,7 +3,6 @@
 #include "ScalarTypes.h"
 
 #include "ArrayRanges.h"
-#include "CornerRefinement.h"
 #include "CornerWindows.h"
 #include "ImageCellComplex.h"
 #include "JunctionLinesPolyData.h"
@@ -12,9 +11,8 @@
 #include "LabelPieces.h"
 #include "LabelVoxelCounts.h"
 #include "LargeBuffer.h"
-#include "PhysicalGradient.h"
 #include "PieceRequest.h"
-#include "SeparableGaussian.h"
+#include "PseudoGradient.h"
 #include "ThreadedFor.h"
 
 #include "vtkCellArray.h"
@@ -40,7 +38,6 @@
 #include "vtkTypeInt64Array.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <exception>
 #include <map>
@@ -59,109 +56,7 @@ using namespace tissuemesh::gradient;
 using tissuemesh::Dimensions;
 using tissuemesh::LabelImageView;
 
-using BlockRunner = std::function<bool(
-  int64_t, double, double, const char*, const std::function<void(int64_t, int64_t)>&)>;
-
-struct Job
-{
-  Dimensions Dims;
-  double Spacing[3];
-  double Radius;
-  int64_t Background;
-  const double* WorldFromAxes; // null: identity direction
-  bool RefineCorners;
-  float* Field;
-  float* Vectors; // null: no LabelGradientVector
-  CornerResult Corners;
-  bool ComputeJunctionLines;
-  tissuemesh::ImageCellComplexParameters ComplexParameters;
-  tissuemesh::ImageCellComplexCallbacks ComplexCallbacks;
-  tissuemesh::ImageCellComplex Complex;
-  std::string ComplexError; // the complex could not be extracted (the rest is valid)
-};
-
-// The whole computation for one label type; false when aborted.
-template <typename T>
-bool Execute(const T* values, Job& job, const BlockRunner& run)
-{
-  const Dimensions& d = job.Dims;
-  const int64_t n = d[0] * d[1] * d[2];
-  const LabelImageView<T> image{ values, d, job.Background };
-  const std::array<double, 3> ratios = SpacingRatios(job.Spacing);
-
-  // Corners first: cheap, and they tell whether the image holds more than one label.
-  std::vector<CornerScan> scans(static_cast<size_t>(d[2] - 1));
-  if (!run(d[2] - 1, 0.0, 0.1, "Image corners", [&](int64_t b, int64_t e) {
-        for (int64_t z = b; z < e; ++z)
-        {
-          ScanCornerWindows(image, z, z + 1, scans[z]);
-        }
-      }))
-  {
-    return false;
-  }
-  job.Corners = MergeCornerScans(scans);
-  scans.clear();
-  if (job.RefineCorners && !job.Corners.Corners.empty())
-  {
-    std::vector<Corner>& corners = job.Corners.Corners;
-    if (!run(static_cast<int64_t>(corners.size()), 0.1, 0.12, "Image corners: sub-voxel refinement",
-          [&](int64_t b, int64_t e) { RefineCorners(image, corners, b, e); }))
-    {
-      return false;
-    }
-  }
-
-  // The cell complex (corners and junction lines) on the same image.
-  if (job.ComputeJunctionLines &&
-    !tissuemesh::ExtractImageCellComplex(image, job.ComplexParameters, job.Complex, job.ComplexError, job.ComplexCallbacks))
-  {
-    if (job.ComplexError == "aborted")
-    {
-      return false;
-    }
-  }
-
-  const Ball ball = MakeBall(job.Radius, ratios);
-  {
-    LargeArray<uint8_t> flags = MakeLargeArray<uint8_t>(static_cast<size_t>(n));
-    if (!flags)
-    {
-      throw std::bad_alloc();
-    }
-    if (!run(d[2], 0.16, 0.2, "Label count: uniform neighbourhoods", [&](int64_t b, int64_t e) {
-          ComputeUniformBoxFlags(image, ball.HalfWidth, flags.get(), b, e);
-        }))
-    {
-      return false;
-    }
-    if (!run(d[2], 0.2, 0.45, "Label count", [&](int64_t b, int64_t e) {
-          CountLabelsInBall(image, ball, flags.get(), job.Field, b, e);
-        }))
-    {
-      return false;
-    }
-  }
-
-  static const char* const passNames[3] = { "Gaussian smoothing (x)", "Gaussian smoothing (y)",
-    "Gaussian smoothing (z)" };
-  for (int axis = 0; axis < 3; ++axis)
-  {
-    // sigma = Radius voxels of the smallest spacing, i.e. Radius / ratio voxels of this axis.
-    const GaussianKernel kernel = MakeGaussianKernel(job.Radius / ratios[axis]);
-    const std::vector<float> norm = BorderNormalisation(kernel, d[axis]);
-    if (!run(axis == 2 ? d[1] : d[2], 0.45 + 0.1 * axis, 0.55 + 0.1 * axis, passNames[axis],
-          [&](int64_t b, int64_t e) { GaussianPass(job.Field, d, axis, kernel, norm, b, e); }))
-    {
-      return false;
-    }
-  }
-
-  return job.Vectors == nullptr ||
-    run(d[2], 0.75, 1.0, "Gradient", [&](int64_t b, int64_t e) {
-      ComputePhysicalGradient(job.Field, d, job.Spacing, job.WorldFromAxes, job.Vectors, b, e);
-    });
-}
+using tissuemesh::gradient::PseudoGradientJob;
 
 // Field arrays `CellVolumeLabels` (int64, ascending) and `CellVolumes` (double, voxel count x
 // voxel volume) of every cell label of the image (BackgroundLabel and 0 left out): the image
@@ -387,13 +282,6 @@ std::vector<std::string> ComplexWarnings(
   return warnings;
 }
 
-// Runs Execute for the label type of `labels`; false when aborted.
-bool ExecuteForType(vtkDataArray* labels, Job& job, const BlockRunner& run)
-{
-  bool completed = false;
-  tissuemesh::WithLabelArray(labels, [&](const auto* values) { completed = Execute(values, job, run); });
-  return completed;
-}
 // Cell labels are unsigned 32-bit ids (as mesh.ply and the segmentation tools store them).
 constexpr int64_t MaximumLabel = 4294967295LL;
 // A warning names at most this many labels.
@@ -445,7 +333,7 @@ vtkSmartPointer<vtkTypeInt64Array> SplitLabelsArray(const std::vector<SplitLabel
 // The job's parameters from the filter's properties and the input grid. The complex is computed
 // in index space scaled by the spacing (origin 0), then placed with the output grid's origin
 // and direction.
-void SetJobParameters(LabelGradientFilter* filter, vtkImageData* input, double worldFromAxes[9], Job& job)
+void SetJobParameters(LabelGradientFilter* filter, vtkImageData* input, double worldFromAxes[9], PseudoGradientJob& job)
 {
   job.Radius = filter->GetRadius();
   job.RefineCorners = filter->GetRefineCorners();
@@ -461,7 +349,7 @@ void SetJobParameters(LabelGradientFilter* filter, vtkImageData* input, double w
 
 // Fills the three outputs from a finished job; returns the warnings to report.
 std::vector<std::string> FillOutputs(vtkImageData* input, vtkDataArray* labels,
-  const LabelPieceReport& pieces, Job& job, vtkFloatArray* field, vtkFloatArray* vectors,
+  const LabelPieceReport& pieces, PseudoGradientJob& job, vtkFloatArray* field, vtkFloatArray* vectors,
   vtkImageData* output, vtkPolyData* cornersOut, vtkPolyData* junctionsOut)
 {
   output->SetExtent(input->GetExtent());
@@ -613,40 +501,6 @@ int LabelGradientFilter::RequestUpdateExtent(
   return 1;
 }
 
-bool LabelGradientFilter::RunInBlocks(
-  int64_t n, double from, double to, const std::function<void(int64_t, int64_t)>& body)
-{
-  // A few blocks run one after the other, each in parallel: progress and abort are handled on
-  // this thread between blocks (VTK's progress events must not come from worker threads).
-  const int64_t blocks = std::max<int64_t>(1, std::min<int64_t>(n, 8));
-  std::atomic<bool> failed{ false };
-  for (int64_t b = 0; b < blocks; ++b)
-  {
-    const int64_t first = n * b / blocks, last = n * (b + 1) / blocks;
-    vtkSMPTools::For(first, last, 1, [&](vtkIdType s, vtkIdType e) {
-      try
-      {
-        body(s, e);
-      }
-      catch (...)
-      {
-        failed = true;
-      }
-    });
-    if (failed)
-    {
-      this->Failure = true;
-      return false;
-    }
-    this->UpdateProgress(from + (to - from) * static_cast<double>(b + 1) / blocks);
-    if (this->CheckAbort())
-    {
-      return false;
-    }
-  }
-  return true;
-}
-
 vtkDataArray* LabelGradientFilter::FindLabels(
   vtkInformationVector** inputVector, vtkImageData* input, std::string& problem)
 {
@@ -700,7 +554,7 @@ int LabelGradientFilter::RequestData(
   std::string problem = CheckExtent(ext, dims);
   const int64_t n = dims[0] * dims[1] * dims[2];
   vtkDataArray* labels = this->FindLabels(inputVector, input, problem);
-  Job job;
+  PseudoGradientJob job;
   job.Dims = dims;
   input->GetSpacing(job.Spacing);
   if (problem.empty())
@@ -721,7 +575,6 @@ int LabelGradientFilter::RequestData(
   double worldFromAxes[9];
   SetJobParameters(this, input, worldFromAxes, job);
 
-  this->Failure = false;
   try
   {
     // Labels in another memory layout than VTK's usual one are copied once.
@@ -758,23 +611,17 @@ int LabelGradientFilter::RequestData(
     job.Vectors = vectors ? vectors->GetPointer(0) : nullptr;
 
     // Compute.
-    const BlockRunner run = [this](int64_t count, double from, double to, const char* text,
-                              const std::function<void(int64_t, int64_t)>& body) {
-      this->SetProgressText(text);
-      return this->RunInBlocks(count, from, to, body);
+    tissuemesh::StageCallbacks callbacks;
+    callbacks.For = tissuemesh::ThreadedFor();
+    callbacks.Progress = [this](double fraction, const char* phase) {
+      this->SetProgressText(phase);
+      this->UpdateProgress(fraction);
     };
-    job.ComplexCallbacks.For = tissuemesh::ThreadedFor();
-    job.ComplexCallbacks.Progress = [this](double f, const char* text) {
-      this->SetProgressText(text);
-      this->UpdateProgress(0.12 + 0.04 * f);
-    };
-    job.ComplexCallbacks.Abort = [this]() { return this->CheckAbort() != 0; };
-    const bool completed = ExecuteForType(contiguous, job, run);
-    if (this->Failure)
-    {
-      vtkErrorMacro(<< "The pseudo-gradient computation failed (out of memory?).");
-      return 0;
-    }
+    callbacks.Abort = [this]() { return this->CheckAbort() != 0; };
+    tissuemesh::LabelScalar type;
+    tissuemesh::ToLabelScalar(contiguous->GetDataType(), type); // CheckLabels accepted it
+    const bool completed = tissuemesh::gradient::ComputePseudoGradient(
+      type, contiguous->GetVoidPointer(0), job, callbacks);
     if (!completed)
     {
       return 1; // aborted by the user: empty outputs, no error

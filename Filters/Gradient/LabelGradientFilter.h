@@ -68,7 +68,6 @@
 #include "vtkAlgorithm.h"
 
 #include <cstdint>
-#include <functional>
 #include <string>
 
 class vtkDataArray;
@@ -166,11 +165,6 @@ protected:
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
 
-  /// Runs body(begin, end) over [0, n) in parallel, in a few consecutive blocks, reporting
-  /// progress from `from` to `to` between blocks. Returns false when aborted or when the body
-  /// threw (then `Failure` is set).
-  bool RunInBlocks(int64_t n, double from, double to, const std::function<void(int64_t, int64_t)>& body);
-
   /// The label array chosen with SetInputArrayToProcess, else the point scalars; sets `problem`
   /// (when still empty) to why there is none.
   vtkDataArray* FindLabels(vtkInformationVector** inputVector, vtkImageData* input, std::string& problem);
@@ -183,7 +177,6 @@ protected:
   int JunctionSmoothing = 2;
   double JunctionTolerance = 0.5;
   double JunctionMergeDistance = 0.0;
-  bool Failure = false;
 
 private:
   LabelGradientFilter(const LabelGradientFilter&) = delete;

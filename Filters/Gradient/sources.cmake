@@ -1,5 +1,6 @@
 # Files of the Gradient stage, appended to the module's lists (see ../CMakeLists.txt).
-# LabelGradientFilter is the VTK class; the kernels below are plain C++ on raw arrays.
+# LabelGradientFilter is the VTK class; PseudoGradient runs the stage without VTK, on the kernels
+# below (plain C++ on raw arrays).
 list(APPEND classes Gradient/LabelGradientFilter)
 list(APPEND sources
   Gradient/LabelBall.cxx
@@ -10,7 +11,8 @@ list(APPEND sources
   Gradient/CornerWindows.cxx
   Gradient/CornerRefinement.cxx
   Gradient/JunctionLinesPolyData.cxx
-  Gradient/LargeBuffer.cxx)
+  Gradient/LargeBuffer.cxx
+  Gradient/PseudoGradient.cxx)
 list(APPEND private_headers
   Gradient/LabelBall.h
   Gradient/LabelCount.h
@@ -20,4 +22,5 @@ list(APPEND private_headers
   Gradient/CornerWindows.h
   Gradient/CornerRefinement.h
   Gradient/JunctionLinesPolyData.h
-  Gradient/LargeBuffer.h)
+  Gradient/LargeBuffer.h
+  Gradient/PseudoGradient.h)
