@@ -724,11 +724,10 @@ int EnergyMeshOptimizer::Execute(
   this->UpdateProgress(0.0);
   std::vector<tissuemesh::EnergyValues> history;
   std::vector<int64_t> rejected;
-  const int iterations = settings.Iterations;
-  const bool finished = optimizer.Run(history, rejected, [this, iterations](int i) {
-    this->UpdateProgress(static_cast<double>(i + 1) / std::max(1, iterations));
-    return !this->CheckAbort();
-  });
+  tissuemesh::StageCallbacks callbacks;
+  callbacks.Progress = [this](double fraction, const char*) { this->UpdateProgress(fraction); };
+  callbacks.Abort = [this]() { return this->CheckAbort() != 0; };
+  const bool finished = optimizer.Run(history, rejected, callbacks);
   if (!finished)
   {
     vtkWarningMacro(<< "optimisation aborted after " << rejected.size() << " iterations");

@@ -1287,16 +1287,18 @@ int64_t MeshOptimizer::Step(int iteration)
 }
 
 bool MeshOptimizer::Run(std::vector<EnergyValues>& history, std::vector<int64_t>& rejected,
-  const std::function<bool(int)>& afterIteration)
+  const StageCallbacks& callbacks)
 {
   history.clear();
   rejected.clear();
-  for (int i = 0; i < this->Settings.Iterations; ++i)
+  const int iterations = this->Settings.Iterations;
+  for (int i = 0; i < iterations; ++i)
   {
     // Step evaluates the energy at the current positions first; record it from there.
     rejected.push_back(this->Step(i));
     history.push_back(this->LastEnergy);
-    if (afterIteration && !afterIteration(i))
+    callbacks.Report(static_cast<double>(i + 1) / iterations, "Optimising");
+    if (callbacks.Aborted())
     {
       return false;
     }

@@ -72,6 +72,7 @@
 #include "GradientEnergy.h"
 #include "ParallelRange.h"
 #include "PlanarityEnergy.h"
+#include "StageCallbacks.h"
 #include "TissueMeshFiltersModule.h"
 #include "TissueTopology.h"
 #include "VolumeConstraint.h"
@@ -182,11 +183,11 @@ public:
   int64_t Step(int iteration);
 
   /// Runs all iterations. `history` receives Iterations + 1 energies (entry i: after i
-  /// iterations), `rejected` the safeguard count of each iteration. `afterIteration(i)` is called
-  /// after iteration i (0-based) and may return false to stop (then the history is shorter).
-  /// Returns false when stopped.
+  /// iterations), `rejected` the safeguard count of each iteration. After each iteration the
+  /// callbacks get its progress and may abort (then the history is shorter); their loop is not
+  /// used (SetParallelFor gives it). Returns false when aborted.
   bool Run(std::vector<EnergyValues>& history, std::vector<int64_t>& rejected,
-    const std::function<bool(int)>& afterIteration = nullptr);
+    const StageCallbacks& callbacks = StageCallbacks());
 
   /// Bad triangles of the current positions against the input mesh.
   TriangleDefects CountDefects() const;

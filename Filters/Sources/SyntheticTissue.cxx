@@ -20,6 +20,13 @@ namespace tissuemesh
 {
 namespace
 {
+// Reports the fraction of the seed placement done; true when the user stops it.
+bool Stop(const StageCallbacks& callbacks, double fraction)
+{
+  callbacks.Report(fraction, "Placing the cell seeds");
+  return callbacks.Aborted();
+}
+
 // How badly each of n seeds is involved: the sum of the severities (0..1) of its configurations.
 std::vector<double> SeverityPerSeed(const std::vector<std::pair<std::vector<int>, double>>& bad, int n)
 {
@@ -707,8 +714,8 @@ void SyntheticTissue::RandomStart(
 
 // 2. Repulsion: seeds closer than their spacing push each other apart (Jacobi steps, so the
 // order of the loop does not matter), then go back onto their layer.
-bool SyntheticTissue::RepelSeeds(SeedPoints& seeds, const std::vector<int>& domainOf, Poll poll,
-  void* data, std::string& error) const
+bool SyntheticTissue::RepelSeeds(SeedPoints& seeds, const std::vector<int>& domainOf,
+  const StageCallbacks& callbacks, std::string& error) const
 {
   const int n = int(seeds.size());
   const double R = this->Radius;
@@ -731,7 +738,7 @@ bool SyntheticTissue::RepelSeeds(SeedPoints& seeds, const std::vector<int>& doma
   const int iterations = 80;
   for (int it = 0; it < iterations && n > 1; ++it)
   {
-    if (poll && poll(data, 0.3 * it / iterations))
+    if (Stop(callbacks, 0.3 * it / iterations))
     {
       error = "aborted";
       return false;
@@ -911,12 +918,12 @@ bool SyntheticTissue::FindDegeneracies(Degeneracies& bad, std::string& error)
 // Step 4, phase 1, global: move one seed of each bad configuration a little; keep the moves that
 // do not make the seed's own count of bad configurations worse.
 bool SyntheticTissue::SpreadDegenerateSeeds(std::mt19937_64& engine, double keepApart, int maxRounds,
-  Degeneracies& bad, Poll poll, void* data, std::string& error)
+  Degeneracies& bad, const StageCallbacks& callbacks, std::string& error)
 {
   const int n = int(this->Cells.size());
   for (int round = 0; !bad.empty() && round < maxRounds; ++round)
   {
-    if (poll && poll(data, 0.3 + 0.4 * round / maxRounds))
+    if (Stop(callbacks, 0.3 + 0.4 * round / maxRounds))
     {
       error = "aborted";
       return false;
@@ -1011,7 +1018,7 @@ bool SyntheticTissue::SpreadDegenerateSeeds(std::mt19937_64& engine, double keep
 // diagram, then for one seed of each try a few small moves, scored on the Delaunay triangulation
 // of the seeds around it only, and keep the best move when it lowers the local badness. Sequential and seeded: deterministic.
 bool SyntheticTissue::RepairDegeneraciesLocally(std::mt19937_64& engine, double keepApart,
-  bool repair, Degeneracies& bad, Poll poll, void* data, std::string& error)
+  bool repair, Degeneracies& bad, const StageCallbacks& callbacks, std::string& error)
 {
   const int n = int(this->Cells.size());
   double smax = 0.0;
@@ -1026,7 +1033,7 @@ bool SyntheticTissue::RepairDegeneraciesLocally(std::mt19937_64& engine, double 
   int64_t budget = repair ? 12000 : 0;
   for (int sweep = 0; !bad.empty() && sweep < maxSweeps && budget > 0; ++sweep)
   {
-    if (poll && poll(data, 0.7 + 0.25 * (1.0 - double(budget) / 12000.0)))
+    if (Stop(callbacks, 0.7 + 0.25 * (1.0 - double(budget) / 12000.0)))
     {
       error = "aborted";
       return false;
@@ -1115,7 +1122,7 @@ bool SyntheticTissue::RepairDegeneraciesLocally(std::mt19937_64& engine, double 
   return true;
 }
 
-bool SyntheticTissue::PlaceSeeds(std::string& error, Poll poll, void* data)
+bool SyntheticTissue::PlaceSeeds(std::string& error, const StageCallbacks& callbacks)
 {
   try
   {
@@ -1124,7 +1131,7 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, Poll poll, void* data)
     std::vector<int> domainOf;
     this->RandomStart(engine, seeds, domainOf);
     const int n = int(seeds.size());
-    if (!this->RepelSeeds(seeds, domainOf, poll, data, error))
+    if (!this->RepelSeeds(seeds, domainOf, callbacks, error))
     {
       return false;
     }
@@ -1145,8 +1152,8 @@ bool SyntheticTissue::PlaceSeeds(std::string& error, Poll poll, void* data)
     {
       return false;
     }
-    if (!this->SpreadDegenerateSeeds(engine, keepApart, maxRounds, bad, poll, data, error) ||
-      !this->RepairDegeneraciesLocally(engine, keepApart, repair, bad, poll, data, error))
+    if (!this->SpreadDegenerateSeeds(engine, keepApart, maxRounds, bad, callbacks, error) ||
+      !this->RepairDegeneraciesLocally(engine, keepApart, repair, bad, callbacks, error))
     {
       return false;
     }

@@ -34,6 +34,8 @@
 #ifndef SyntheticTissue_h
 #define SyntheticTissue_h
 
+#include "StageCallbacks.h"
+
 #include <array>
 #include <cstdint>
 #include <random>
@@ -83,10 +85,9 @@ public:
   /// Checks the parameters and lays out the dome and the image grid (cheap: no seeds yet).
   bool Plan(const SyntheticTissueParameters& parameters, std::string& error);
   /// Places the seeds, relaxes them, repairs near-degenerate Voronoi configurations and computes
-  /// the exact corners and volumes. Needs Plan(). `poll` (may be null) is called with `data` and
-  /// the fraction done; when it returns true the work stops (error "aborted").
-  using Poll = bool (*)(void*, double);
-  bool PlaceSeeds(std::string& error, Poll poll = nullptr, void* data = nullptr);
+  /// the exact corners and volumes. Needs Plan(). The callbacks get the fraction done and may
+  /// abort the work (error "aborted"); their loop is not used.
+  bool PlaceSeeds(std::string& error, const StageCallbacks& callbacks = StageCallbacks());
   /// Labels the voxels of slices [zBegin, zEnd) into `labels` (x fastest, whole image layout).
   /// Independent per voxel: any split over threads gives the same image.
   void LabelSlices(uint16_t* labels, int zBegin, int zEnd) const;
@@ -149,15 +150,15 @@ private:
   using Degeneracies = std::vector<std::pair<std::vector<int>, double>>;
   // The steps of PlaceSeeds, in order.
   void RandomStart(std::mt19937_64& engine, SeedPoints& seeds, std::vector<int>& domainOf) const;
-  bool RepelSeeds(SeedPoints& seeds, const std::vector<int>& domainOf, Poll poll, void* data,
-    std::string& error) const;
+  bool RepelSeeds(SeedPoints& seeds, const std::vector<int>& domainOf,
+    const StageCallbacks& callbacks, std::string& error) const;
   void LabelSeeds(const SeedPoints& seeds, const std::vector<int>& domainOf);
   double SmallestSeedDistance() const;
   bool FindDegeneracies(Degeneracies& bad, std::string& error);
   bool SpreadDegenerateSeeds(std::mt19937_64& engine, double keepApart, int maxRounds,
-    Degeneracies& bad, Poll poll, void* data, std::string& error);
+    Degeneracies& bad, const StageCallbacks& callbacks, std::string& error);
   bool RepairDegeneraciesLocally(std::mt19937_64& engine, double keepApart, bool repair,
-    Degeneracies& bad, Poll poll, void* data, std::string& error);
+    Degeneracies& bad, const StageCallbacks& callbacks, std::string& error);
   int Nearest(const double q[3], int hint) const;
   void BuildSeedGrid();
   void Project(const Domain& domain, double p[3]) const;

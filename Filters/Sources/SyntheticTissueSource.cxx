@@ -43,14 +43,6 @@ tissuemesh::SyntheticTissueParameters ParametersOf(int cells, double size, int l
   return p;
 }
 
-// Progress of the seed placement (the first 20 %), and the user's abort.
-bool PollSeeds(void* self, double fraction)
-{
-  auto* source = static_cast<SyntheticTissueSource*>(self);
-  source->UpdateProgress(0.2 * fraction);
-  return source->CheckAbort();
-}
-
 vtkSmartPointer<vtkDoubleArray> Scalar(const char* name, double value)
 {
   vtkNew<vtkDoubleArray> a;
@@ -251,7 +243,11 @@ int SyntheticTissueSource::RequestData(
       vtkErrorMacro(<< error);
       return 0;
     }
-    if (!tissue.PlaceSeeds(error, &PollSeeds, this))
+    // The seed placement is the first 20 % of the progress.
+    tissuemesh::StageCallbacks callbacks;
+    callbacks.Progress = [this](double fraction, const char*) { this->UpdateProgress(0.2 * fraction); };
+    callbacks.Abort = [this]() { return this->CheckAbort() != 0; };
+    if (!tissue.PlaceSeeds(error, callbacks))
     {
       if (!this->GetAbortExecute())
       {
