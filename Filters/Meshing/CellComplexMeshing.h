@@ -18,7 +18,7 @@
 #ifndef CellComplexMeshing_h
 #define CellComplexMeshing_h
 
-#include "LabelScalar.h"
+#include "LabelImageBuffer.h"
 #include "StageCallbacks.h"
 
 #include <array>
@@ -29,16 +29,6 @@
 
 namespace tissuemesh
 {
-
-/// A label image: x fastest, then y, then z (VTK's point order).
-struct LabelImageBuffer
-{
-  const void* Data = nullptr;
-  LabelScalar Type = LabelScalar::UInt16;
-  std::array<int64_t, 3> Dimensions{ 0, 0, 0 };
-  std::array<double, 3> Spacing{ 1, 1, 1 };
-  std::array<double, 3> Origin{ 0, 0, 0 };
-};
 
 /// Mesh_3 parameters. Distances and sizes are in voxels of the smallest spacing.
 struct CellComplexMeshingParameters

@@ -178,7 +178,7 @@ void Cross(const double a[3], const double b[3], double c[3])
 }
 } // namespace
 
-bool NearImageBox(const double* p, const QualityImage& image, double marginVoxels)
+bool NearImageBox(const double* p, const LabelImageBuffer& image, double marginVoxels)
 {
   for (int i = 0; i < 3; ++i)
   {
@@ -194,7 +194,7 @@ bool NearImageBox(const double* p, const QualityImage& image, double marginVoxel
 }
 
 std::vector<double> VoxelCellConvexities(
-  const QualityImage& image, const std::vector<int64_t>& labels, const ParallelFor& parallelFor)
+  const LabelImageBuffer& image, const std::vector<int64_t>& labels, const ParallelFor& parallelFor)
 {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> convexity(labels.size(), nan);
@@ -368,7 +368,7 @@ std::vector<SurfaceCorner> ImageCornerGraphAngles(
   return out;
 }
 
-bool ExtractCornerGraph(const QualityImage& image, int64_t exteriorLabel,
+bool ExtractCornerGraph(const LabelImageBuffer& image, int64_t exteriorLabel,
   const ParallelFor& parallelFor, ImageCellComplex& complex, std::string& error)
 {
   ImageCellComplexParameters parameters;

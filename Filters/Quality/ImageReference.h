@@ -8,7 +8,7 @@
 #include "ImageCellComplex.h"
 #include "ParallelRange.h"
 #include "QualityCriteria.h"
-#include "QualityImage.h"
+#include "LabelImageBuffer.h"
 
 #include <array>
 #include <cstdint>
@@ -22,13 +22,13 @@ namespace quality
 
 /// True when `p` lies less than marginVoxels voxels (of each axis) beyond the outermost voxel
 /// layer: closer than 0.5 + marginVoxels voxels to the outermost voxel centres.
-bool NearImageBox(const double* p, const QualityImage& image, double marginVoxels);
+bool NearImageBox(const double* p, const LabelImageBuffer& image, double marginVoxels);
 
 /// For each label: its voxel volume over the volume of the convex hull of its voxels' corners
 /// (NaN for a label without voxels or with a flat hull). Only the first and last voxel of each
 /// row of a cell can be hull vertices, so only their corners are handed to the hull.
 std::vector<double> VoxelCellConvexities(
-  const QualityImage& image, const std::vector<int64_t>& labels, const ParallelFor& parallelFor);
+  const LabelImageBuffer& image, const std::vector<int64_t>& labels, const ParallelFor& parallelFor);
 
 /// The image's surface corners (corner nodes of the image's cell complex with the exterior and
 /// three cells, not on the image box) with the angles of the corner graph: each corner is joined
@@ -49,7 +49,7 @@ bool CornerGraphAngles(const double p[3], const double next[3][3], std::array<do
 
 /// The complex of the label image as the corner graph needs it (corners and junction lines,
 /// without smoothing or box creases); false with `error` set when it cannot be extracted.
-bool ExtractCornerGraph(const QualityImage& image, int64_t exteriorLabel,
+bool ExtractCornerGraph(const LabelImageBuffer& image, int64_t exteriorLabel,
   const ParallelFor& parallelFor, ImageCellComplex& complex, std::string& error);
 
 } // namespace quality

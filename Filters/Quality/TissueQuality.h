@@ -8,7 +8,7 @@
 
 #include "ParallelRange.h"
 #include "StageCallbacks.h"
-#include "QualityImage.h"
+#include "LabelImageBuffer.h"
 
 #include <array>
 #include <cstdint>
@@ -80,7 +80,7 @@ struct QualityInput
   int64_t BackgroundLabel = 1;
 
   /// The label image (Data null: none connected); ImageProblem non-empty: it is unusable.
-  QualityImage Image;
+  LabelImageBuffer Image;
   bool HaveImage = false;
   std::string ImageProblem;
 

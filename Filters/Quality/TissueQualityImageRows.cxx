@@ -68,7 +68,7 @@ void ImageReferences(Context& x)
   auto& rows = x.Out.Rows;
   QualityReport& out = x.Out;
   const QualityInput& in = x.In;
-  const QualityImage& image = in.Image;
+  const LabelImageBuffer& image = in.Image;
   const size_t ncell = x.Cells.size();
   // What the voxels reach: convexity of the voxel cells, over the cells the mesh's row averages.
   x.Progress("Convex hulls of the voxel cells", 0.55);
@@ -195,7 +195,7 @@ void DiceRow(Context& x, const std::vector<char>& useRegion, double voxelVolume)
   auto& rows = x.Out.Rows;
   QualityReport& out = x.Out;
   const QualityInput& in = x.In;
-  const QualityImage& image = in.Image;
+  const LabelImageBuffer& image = in.Image;
   const size_t ncell = x.Cells.size();
   if (in.ComputeDice)
   {
@@ -259,7 +259,7 @@ void ImageRows(Context& x)
     }
     return;
   }
-  const QualityImage& image = in.Image;
+  const LabelImageBuffer& image = in.Image;
   double imageBounds[6];
   for (int i = 0; i < 3; ++i)
   {

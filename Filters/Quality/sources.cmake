@@ -12,7 +12,7 @@ list(APPEND sources
   Quality/TriangleCriteria.cxx
   Quality/VolumeCriteria.cxx)
 list(APPEND private_headers Quality/ImageReference.h Quality/QualityCriteria.h
-  Quality/QualityImage.h Quality/TissueQuality.h Quality/TissueQualityRows.h)
+  Quality/TissueQuality.h Quality/TissueQualityRows.h)
 
 # The library's version for the records of a run (quality.json): git describe of the tree, written
 # when the build is configured and again at every build (TissueMeshVersion.cmake).

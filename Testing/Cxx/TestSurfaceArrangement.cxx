@@ -193,7 +193,7 @@ TEST(SurfaceArrangement, VoxelConvexity)
   const uint16_t labels[12] = { 2, 2, 3, 3, 2, 1, 1, 1, 1, 1, 1, 1 }; // 4 x 3 x 1, x fastest
   std::vector<uint16_t> data(labels, labels + 12);
   // 4 x 3 x 1: row 0 = 2 2 3 3, row 1 = 2 1 1 1, row 2 = 1 1 1 1.
-  q::QualityImage image;
+  LabelImageBuffer image;
   image.Data = data.data();
   image.Type = tissuemesh::LabelScalar::UInt16;
   image.Dimensions = { { 4, 3, 1 } };
@@ -235,7 +235,7 @@ TEST(SurfaceArrangement, ImageCornerGraph)
     for (int64_t j = 0; j < ny; ++j)
       for (int64_t i = 0; i < nx; ++i)
         data[i + nx * (j + ny * k)] = j < 10 ? 4 : (i < 10 ? 2 : 3);
-  q::QualityImage image;
+  LabelImageBuffer image;
   image.Data = data.data();
   image.Dimensions = { { nx, ny, nz } };
   image.Spacing = { { 0.5, 0.5, 0.5 } };
@@ -357,7 +357,7 @@ int64_t CheckRealMesh(const char* name)
     counted += k == q::CountedCorner || k == q::SpuriousCorner || k == q::FoldedCorner ? 1 : 0;
   }
   int64_t spuriousAway = 0;
-  q::QualityImage box3;
+  LabelImageBuffer box3;
   double origin[3], spacing[3];
   int dims[3];
   image->GetOrigin(origin);
