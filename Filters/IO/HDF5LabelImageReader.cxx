@@ -149,18 +149,12 @@ int HDF5LabelImageReader::RequestData(
   vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
 {
   vtkImageData* output = nullptr;
-  switch (tissuemesh::BeginLabelImageRead(outputVector, !this->InformationError.empty(), output))
+  int result = 1;
+  if (!tissuemesh::BeginLabelImageRead(
+        this, outputVector, !this->InformationError.empty(), "Reading HDF5 label image", output, result))
   {
-    case tissuemesh::LabelImageRead::Fail:
-      vtkErrorMacro(<< "No output image.");
-      return 0;
-    case tissuemesh::LabelImageRead::Finish:
-      return 1; // an error RequestInformation reported, or a piece other than 0
-    case tissuemesh::LabelImageRead::Read:
-      break;
+    return result;
   }
-  this->SetProgressText("Reading HDF5 label image");
-  this->UpdateProgress(0.0);
 
   tissuemesh::VoxelBuffer buffer;
   tissuemesh::hdf5::Image image;

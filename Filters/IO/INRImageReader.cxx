@@ -98,18 +98,12 @@ int INRImageReader::RequestData(
   vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
 {
   vtkImageData* output = nullptr;
-  switch (tissuemesh::BeginLabelImageRead(outputVector, !this->InformationError.empty(), output))
+  int result = 1;
+  if (!tissuemesh::BeginLabelImageRead(
+        this, outputVector, !this->InformationError.empty(), "Reading INR image", output, result))
   {
-    case tissuemesh::LabelImageRead::Fail:
-      vtkErrorMacro(<< "No output image.");
-      return 0;
-    case tissuemesh::LabelImageRead::Finish:
-      return 1; // an error RequestInformation reported, or a piece other than 0
-    case tissuemesh::LabelImageRead::Read:
-      break;
+    return result;
   }
-  this->SetProgressText("Reading INR image");
-  this->UpdateProgress(0.0);
 
   // The voxels grow in the buffer while compressed data is decoded; the array adopts it.
   tissuemesh::VoxelBuffer buffer;

@@ -4,6 +4,7 @@
 #include "ArrayRanges.h"
 #include "PieceRequest.h"
 
+#include "vtkAlgorithm.h"
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"
@@ -74,20 +75,25 @@ void* VoxelBuffer::Resize(std::uint64_t bytes)
   return grown;
 }
 
-LabelImageRead BeginLabelImageRead(
-  vtkInformationVector* outputVector, bool informationFailed, vtkImageData*& output)
+bool BeginLabelImageRead(vtkAlgorithm* reader, vtkInformationVector* outputVector,
+  bool informationFailed, const char* progressText, vtkImageData*& output, int& result)
 {
   output = vtkImageData::GetData(outputVector, 0);
   if (!output)
   {
-    return LabelImageRead::Fail;
+    vtkErrorWithObjectMacro(reader, << "No output image.");
+    result = 0;
+    return false;
   }
   output->Initialize();
+  result = 1;
   if (informationFailed || IsSecondaryPiece(outputVector))
   {
-    return LabelImageRead::Finish;
+    return false;
   }
-  return LabelImageRead::Read;
+  reader->SetProgressText(progressText);
+  reader->UpdateProgress(0.0);
+  return true;
 }
 
 void SetLabelImageVoxels(vtkImageData* output, VoxelBuffer& buffer, int vtkType,

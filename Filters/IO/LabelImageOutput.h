@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 
+class vtkAlgorithm;
 class vtkImageData;
 class vtkInformation;
 class vtkInformationVector;
@@ -40,20 +41,13 @@ struct VoxelBuffer
   void* Resize(std::uint64_t bytes);
 };
 
-/// What a reader's RequestData does after BeginLabelImageRead.
-enum class LabelImageRead
-{
-  Fail,   // no output image: the request fails
-  Finish, // nothing to read: the emptied output is the result
-  Read    // read the voxels into the emptied output
-};
-
-/// The start of a reader's RequestData: empties the output image (returned in `output`), and
-/// says whether to read into it. Nothing is read after an error RequestInformation reported
-/// (`informationFailed`), nor on pieces other than 0 (the whole image goes to piece 0,
-/// PieceRequest.h).
-LabelImageRead BeginLabelImageRead(
-  vtkInformationVector* outputVector, bool informationFailed, vtkImageData*& output);
+/// The start of a reader's RequestData: empties the output image (returned in `output`) and,
+/// when there is something to read, announces `progressText` at progress 0 and returns true.
+/// Otherwise `result` is what RequestData returns: 0 without an output image (an error is
+/// reported), 1 after an error RequestInformation already reported (`informationFailed`) or on
+/// pieces other than 0 (the whole image goes to piece 0, PieceRequest.h).
+bool BeginLabelImageRead(vtkAlgorithm* reader, vtkInformationVector* outputVector,
+  bool informationFailed, const char* progressText, vtkImageData*& output, int& result);
 
 /// The end of a successful read: the image of `dimensions` voxels at the origin with the given
 /// spacing, its scalars an array `arrayName` of `vtkType` that adopts the buffer's block (its
