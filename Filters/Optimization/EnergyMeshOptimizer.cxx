@@ -97,50 +97,6 @@ vtkSmartPointer<vtkTypeInt64Array> Counts(const char* name, const std::vector<in
   }
   return a;
 }
-// Renumbers the vertices along a Morton curve and sorts the triangles by their first new vertex,
-// for cache locality in the optimiser's loops (the output keeps the input's numbering).
-void RenumberForLocality(const std::vector<double>& physical, vtkIdType nPoints,
-  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int64_t, 2>>& labels,
-  std::vector<int64_t>& newToOld, std::vector<int64_t>& oldToNew)
-{
-  newToOld = tissuemesh::MortonOrder(physical.data(), nPoints);
-  oldToNew.assign(static_cast<size_t>(nPoints), 0);
-  const vtkIdType nTriangles = static_cast<vtkIdType>(triangles.size());
-  for (vtkIdType i = 0; i < nPoints; ++i)
-  {
-    oldToNew[newToOld[i]] = i;
-  }
-  {
-    // A counting sort by the smallest new vertex of each triangle; equal keys keep the input
-    // order.
-    std::vector<int64_t> start(static_cast<size_t>(nPoints) + 1, 0);
-    std::vector<int64_t> first(nTriangles);
-    for (vtkIdType t = 0; t < nTriangles; ++t)
-    {
-      for (auto& v : triangles[t])
-      {
-        v = oldToNew[v];
-      }
-      first[t] = std::min({ triangles[t][0], triangles[t][1], triangles[t][2] });
-      ++start[first[t] + 1];
-    }
-    for (vtkIdType i = 0; i < nPoints; ++i)
-    {
-      start[i + 1] += start[i];
-    }
-    std::vector<std::array<int64_t, 3>> sortedTriangles(nTriangles);
-    std::vector<std::array<int64_t, 2>> sortedLabels(nTriangles);
-    for (vtkIdType t = 0; t < nTriangles; ++t)
-    {
-      const int64_t to = start[first[t]]++;
-      sortedTriangles[to] = triangles[t];
-      sortedLabels[to] = labels[t];
-    }
-    triangles.swap(sortedTriangles);
-    labels.swap(sortedLabels);
-  }
-}
-
 // The optimiser's energies, one value per iteration, as field arrays.
 void AddEnergyHistory(const std::vector<tissuemesh::EnergyValues>& history, vtkFieldData* fd)
 {
@@ -627,7 +583,7 @@ int EnergyMeshOptimizer::Execute(
   }
   // Renumber for cache locality; the output keeps the input's numbering.
   std::vector<int64_t> newToOld, oldToNew;
-  RenumberForLocality(physical, nPoints, triangles, labels, newToOld, oldToNew);
+  tissuemesh::RenumberForLocality(physical, nPoints, triangles, labels, newToOld, oldToNew);
   tissuemesh::TissueTopology topology;
   std::string error;
   const tissuemesh::ParallelTasks tasks = tissuemesh::ThreadedTasks();

@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "SpatialOrder.h"
 
-#include <vector>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <utility>
+#include <vector>
 
 namespace tissuemesh
 {
@@ -89,5 +88,44 @@ std::vector<int64_t> MortonOrder(const double* points, int64_t n)
     order[i] = keys[i].second;
   }
   return order;
+}
+
+void RenumberForLocality(const std::vector<double>& points, int64_t n,
+  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int64_t, 2>>& labels,
+  std::vector<int64_t>& newToOld, std::vector<int64_t>& oldToNew)
+{
+  newToOld = MortonOrder(points.data(), n);
+  oldToNew.assign(static_cast<size_t>(n), 0);
+  for (int64_t i = 0; i < n; ++i)
+  {
+    oldToNew[static_cast<size_t>(newToOld[static_cast<size_t>(i)])] = i;
+  }
+  // A counting sort by the smallest new vertex of each triangle; equal keys keep the input order.
+  const size_t nTriangles = triangles.size();
+  std::vector<int64_t> start(static_cast<size_t>(n) + 1, 0);
+  std::vector<int64_t> first(nTriangles);
+  for (size_t t = 0; t < nTriangles; ++t)
+  {
+    for (auto& v : triangles[t])
+    {
+      v = oldToNew[static_cast<size_t>(v)];
+    }
+    first[t] = std::min({ triangles[t][0], triangles[t][1], triangles[t][2] });
+    ++start[static_cast<size_t>(first[t]) + 1];
+  }
+  for (int64_t i = 0; i < n; ++i)
+  {
+    start[static_cast<size_t>(i) + 1] += start[static_cast<size_t>(i)];
+  }
+  std::vector<std::array<int64_t, 3>> sortedTriangles(nTriangles);
+  std::vector<std::array<int64_t, 2>> sortedLabels(nTriangles);
+  for (size_t t = 0; t < nTriangles; ++t)
+  {
+    const int64_t to = start[static_cast<size_t>(first[t])]++;
+    sortedTriangles[static_cast<size_t>(to)] = triangles[t];
+    sortedLabels[static_cast<size_t>(to)] = labels[t];
+  }
+  triangles.swap(sortedTriangles);
+  labels.swap(sortedLabels);
 }
 }

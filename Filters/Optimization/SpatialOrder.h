@@ -9,6 +9,7 @@
 
 #include "TissueMeshFiltersModule.h"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -17,6 +18,13 @@ namespace tissuemesh
 /// The permutation new -> old of `n` points (x, y, z each) along a Morton curve of their bounding
 /// box (21 bits per axis); ties keep the input order, so the result is deterministic.
 TISSUEMESHFILTERS_EXPORT std::vector<int64_t> MortonOrder(const double* points, int64_t n);
+
+/// Renumbers the `n` vertices (x, y, z each in `points`) of a mesh along the Morton curve and
+/// sorts its triangles (and their labels with them) by their smallest new vertex, equal keys in
+/// the input order; the triangles' vertices become the new numbers. Fills both permutations.
+TISSUEMESHFILTERS_EXPORT void RenumberForLocality(const std::vector<double>& points, int64_t n,
+  std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int64_t, 2>>& labels,
+  std::vector<int64_t>& newToOld, std::vector<int64_t>& oldToNew);
 }
 
 #endif

@@ -159,25 +159,18 @@ Timing TimeCoreLoop(const Case& c)
       arrays.LabelProblem.c_str());
     return Timing{};
   }
-  std::vector<std::array<int64_t, 3>>& tris = arrays.Triangles;
-  const std::vector<std::array<int64_t, 2>>& labels = arrays.Labels;
-  const std::vector<double>& input = arrays.Points;
-  // The same Morton renumbering as the filter.
-  const std::vector<int64_t> order = tissuemesh::MortonOrder(input.data(), mesh->GetNumberOfPoints());
-  std::vector<int64_t> inverse(order.size());
-  std::vector<double> points(input.size());
-  for (size_t i = 0; i < order.size(); ++i)
+  // The same renumbering as the filter.
+  std::vector<int64_t> newToOld, oldToNew;
+  tissuemesh::RenumberForLocality(
+    arrays.Points, mesh->GetNumberOfPoints(), arrays.Triangles, arrays.Labels, newToOld, oldToNew);
+  std::vector<double> points(arrays.Points.size());
+  for (size_t i = 0; i < newToOld.size(); ++i)
   {
-    inverse[order[i]] = static_cast<int64_t>(i);
-    std::copy(input.begin() + 3 * order[i], input.begin() + 3 * order[i] + 3, points.begin() + 3 * i);
+    std::copy(arrays.Points.begin() + 3 * newToOld[i], arrays.Points.begin() + 3 * newToOld[i] + 3,
+      points.begin() + 3 * i);
   }
-  for (auto& tri : tris)
-  {
-    for (auto& v : tri)
-    {
-      v = inverse[v];
-    }
-  }
+  const auto& tris = arrays.Triangles;
+  const auto& labels = arrays.Labels;
   tissuemesh::TissueTopology topo;
   topo.Build(mesh->GetNumberOfPoints(), tris, labels, 1, error);
   tissuemesh::MeshOptimizer opt;
