@@ -200,6 +200,7 @@ bool MeshOptimizer::Setup(const TissueTopology& topology, const double* points, 
                  this->TrianglesAtPoints = true; // the first evaluation uses them
                  this->InitialNormal = this->TriNormal;
                  this->InitialArea = this->TriArea;
+                 this->BuildSurfaceCorners();
                  this->BuildPlaneAdjacency();
                  this->BuildPlaneSums();
                },
@@ -990,8 +991,103 @@ bool MeshOptimizer::IsBad(int32_t t, const double* points) const
   const Vec3 a = Point(points, tri[0]), b = Point(points, tri[1]), c = Point(points, tri[2]);
   const Vec3 n = Cross(b - a, c - a); // twice the area, along the normal
   const Vec3 n0 = Vec3::From(this->InitialNormal.data() + 3 * static_cast<int64_t>(t));
-  // Projected area on the input normal at least 1 % of the input area (NaN is bad too).
-  return !(0.5 * Dot(n, n0) >= 0.01 * this->InitialArea[t]);
+  // Projected area on the input normal at least 1 % of the input area (NaN is bad too), and no
+  // surface corner folded.
+  return !(0.5 * Dot(n, n0) >= 0.01 * this->InitialArea[t]) || this->FoldsACorner(t, points);
+}
+
+namespace
+{
+// The outward unit normal (towards the exterior) of a signed corner triangle entry.
+Vec3 OutwardNormal(const TissueTopology& topo, int32_t entry, const double* points)
+{
+  const int32_t t = std::abs(entry) - 1;
+  const auto& tri = topo.Triangles[static_cast<size_t>(t)];
+  const Vec3 a = Point(points, tri[0]), b = Point(points, tri[1]), c = Point(points, tri[2]);
+  const Vec3 n = Cross(b - a, c - a);
+  const double length = std::sqrt(Dot(n, n));
+  return n * ((entry > 0 ? 1.0 : -1.0) / length);
+}
+
+// The corner's tangent normal: the sum of its exterior triangles' outward unit normals (not
+// normalised: only its direction is used).
+Vec3 CornerNormal(const TissueTopology& topo, const int32_t* begin, const int32_t* end,
+  const double* points)
+{
+  Vec3 sum(0.0, 0.0, 0.0);
+  for (const int32_t* e = begin; e != end; ++e)
+  {
+    sum += OutwardNormal(topo, *e, points);
+  }
+  return sum;
+}
+} // namespace
+
+// A surface corner is folded when one of its exterior triangles turns over on the corner's
+// tangent plane, the plane of the mean outward normal of those triangles (the reading of the
+// surface arrangement criterion). The guard holds each exterior triangle that starts the right way
+// up on that plane so, with the plane of the moved mesh; a corner folded in the input is left to
+// the other test.
+void MeshOptimizer::BuildSurfaceCorners()
+{
+  const TissueTopology& topo = *this->Topology;
+  this->TriangleSurfaceCorners.assign(
+    static_cast<size_t>(topo.NumberOfTriangles), std::array<int32_t, 3>{ { -1, -1, -1 } });
+  std::vector<int32_t> starts{ 0 }, entries;
+  if (topo.Exterior >= 0 && this->Settings.PreventFoldOvers)
+  {
+    for (int32_t v = 0; v < topo.NumberOfPoints; ++v)
+    {
+      if (topo.CellCount(v) != 4 || !topo.TouchesExterior(v))
+      {
+        continue;
+      }
+      const size_t first = entries.size();
+      for (const int32_t* t = topo.VertexTriangles.Begin(v); t != topo.VertexTriangles.End(v); ++t)
+      {
+        const auto& cells = topo.TriangleCells[static_cast<size_t>(*t)];
+        if (cells[0] == topo.Exterior || cells[1] == topo.Exterior)
+        {
+          entries.push_back(cells[1] == topo.Exterior ? *t + 1 : -(*t + 1));
+        }
+      }
+      const Vec3 normal =
+        CornerNormal(topo, entries.data() + first, entries.data() + entries.size(), this->Points.data());
+      const int32_t corner = static_cast<int32_t>(starts.size()) - 1;
+      for (size_t k = first; k < entries.size(); ++k)
+      {
+        auto& slots = this->TriangleSurfaceCorners[static_cast<size_t>(std::abs(entries[k]) - 1)];
+        if (Dot(OutwardNormal(topo, entries[k], this->Points.data()), normal) > 0.0)
+        {
+          *std::find(slots.begin(), slots.end(), -1) = corner; // a triangle has three vertices
+        }
+      }
+      starts.push_back(static_cast<int32_t>(entries.size()));
+    }
+  }
+  this->SurfaceCornerTriangles.Offsets = std::move(starts);
+  this->SurfaceCornerTriangles.Items = std::move(entries);
+}
+
+bool MeshOptimizer::FoldsACorner(int32_t t, const double* points) const
+{
+  const TissueTopology& topo = *this->Topology;
+  for (const int32_t corner : this->TriangleSurfaceCorners[static_cast<size_t>(t)])
+  {
+    if (corner < 0)
+    {
+      break;
+    }
+    const int32_t* begin = this->SurfaceCornerTriangles.Begin(corner);
+    const int32_t* end = this->SurfaceCornerTriangles.End(corner);
+    const Vec3 normal = CornerNormal(topo, begin, end, points);
+    const int32_t entry = *std::find_if(begin, end, [t](int32_t e) { return std::abs(e) - 1 == t; });
+    if (!(Dot(OutwardNormal(topo, entry, points), normal) > 0.0))
+    {
+      return true;
+    }
+  }
+  return false;
 }
 
 // Never beyond the voxel box (nor back if the input already was, the mesher's few hundredths of
@@ -1096,6 +1192,32 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
       }
     }
   }
+  // A folded surface corner needs its whole fan, which a cancelled vertex changes even where
+  // none of its own triangles is: every corner is tested once the triangles are good, and again
+  // until no corner folds.
+  const int32_t corners = this->SurfaceCornerTriangles.Rows();
+  auto cancelFoldedCorners = [&]() {
+    for (int32_t c = 0; c < corners; ++c)
+    {
+      const int32_t* begin = this->SurfaceCornerTriangles.Begin(c);
+      const int32_t* end = this->SurfaceCornerTriangles.End(c);
+      const Vec3 normal = CornerNormal(topo, begin, end, next);
+      for (const int32_t* e = begin; e != end; ++e)
+      {
+        const int32_t t = std::abs(*e) - 1;
+        const auto& slots = this->TriangleSurfaceCorners[static_cast<size_t>(t)];
+        if (std::find(slots.begin(), slots.end(), c) != slots.end() &&
+          !(Dot(OutwardNormal(topo, *e, next), normal) > 0.0))
+        {
+          for (const int32_t v : topo.Triangles[static_cast<size_t>(t)])
+          {
+            cancel(v);
+          }
+        }
+      }
+    }
+  };
+  cancelFoldedCorners();
   while (!wave.empty())
   {
     rejectedCount += static_cast<int64_t>(wave.size());
@@ -1119,6 +1241,10 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
     for (int32_t v : candidates)
     {
       cancel(v);
+    }
+    if (wave.empty())
+    {
+      cancelFoldedCorners();
     }
   }
   // The areas of the triangles whose corners went back, and the sums of their chunks, as

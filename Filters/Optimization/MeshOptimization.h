@@ -40,10 +40,13 @@
 // Fold-over safeguard (PreventFoldOvers, on by default; beyond the paper, which only relies on the
 // small step): after the moves of one iteration (the energy step and the volume correction
 // together), a triangle whose normal has turned by 90 degrees or more from the input mesh's normal,
-// or whose area projected on that normal fell below 1 % of its input area, is bad; the moves of its
-// vertices are cancelled for this iteration (repeated until no triangle is bad). Because the
-// positions before the step were good, this always ends, and no triangle of the output is inverted
-// or degenerate.
+// or whose area projected on that normal fell below 1 % of its input area, is bad, and so is an
+// exterior triangle at a surface corner (three cells and the exterior) that turned over on the
+// corner's tangent plane, the plane of the mean outward normal of the corner's exterior triangles
+// (the surface arrangement criterion's fold), when it started the right way up; the moves of its
+// vertices are cancelled for this iteration (repeated until no triangle is bad). Every vertex is
+// cancelled at most once, so this always ends; no triangle of the output is inverted or
+// degenerate.
 //
 // Image border (KeepImageBorder, on by default; beyond the paper, whose data had the whole
 // meristem inside the image): cells cut by the image border are closed by the mesher with
@@ -232,6 +235,10 @@ private:
   void BuildVertexAdjacency();
   void BuildPlaneGroups();
   void BuildCornerRows();
+  /// The surface corners the fold-over guard watches (SurfaceCornerTriangles).
+  void BuildSurfaceCorners();
+  /// Whether triangle t is turned over on the tangent plane of one of its surface corners.
+  bool FoldsACorner(int32_t t, const double* points) const;
   void BuildPlaneSums();
   // Returns the mean triangle area; stores the unit normals (and, before the chunks' sums are
   // built, the volumes) only when `store` is set.
@@ -313,6 +320,12 @@ private:
   int64_t VolumeSteps = 0;       // volume corrections since the set-up
   int64_t FailedVolumeCorrections = 0;
   std::vector<double> InitialNormal, InitialArea; // unit normal and area of the input
+  // Surface corners (three cells and the exterior at a vertex): each one's exterior triangles,
+  // signed +(t+1) where t's normal points to the exterior and -(t+1) where it points inward;
+  // and per triangle up to three of them (-1: none), those on whose tangent plane the triangle
+  // starts the right way up.
+  CSR SurfaceCornerTriangles;
+  std::vector<std::array<int32_t, 3>> TriangleSurfaceCorners;
   bool TrianglesAtPoints = false; // the per-triangle arrays are those of Points (set-up)
   double InitialMeanArea = 0;
   std::vector<uint8_t> TriBad;

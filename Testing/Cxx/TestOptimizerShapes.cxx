@@ -6,7 +6,9 @@
 // - vertices must stay in the voxel box of the image with 1:1:10 voxels, with the largest
 //   accepted MaximumStep, and (in the input mesh's box) without a Gradient input;
 // - settings that are not numbers within their range (NaN, infinity, MaximumStep 1e9) are
-//   refused with one error instead of being clamped or run.
+//   refused with one error instead of being clamped or run;
+// - the surface corners of the real crop: wall vertices sliding past a held corner turned its
+//   exterior triangles over on the corner's tangent plane (2 folded corners instead of 1).
 #include "CellComplexMesher.h"
 #include "EnergyMeshOptimizer.h"
 #include "LabelGradientFilter.h"
@@ -18,6 +20,7 @@
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkExecutive.h"
+#include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
@@ -31,6 +34,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <limits>
 #include <string>
 
@@ -279,4 +283,31 @@ TEST(OptimizerShapes, AnEnclosedCellKeepsItsShapeAtTheDefaultFacetAngle)
   EXPECT_GT(after.Dice, 0.7);
   EXPECT_GT(after.Convexity, 0.85);
   EXPECT_GT(ShapeOf(p.Final, 2).Dice, 0.9);
+}
+
+// The number of folded surface corners (the arrangement's FoldedCorners) a quality filter counts.
+int64_t FoldedCorners(TissueQualityMetrics* quality)
+{
+  quality->Update();
+  vtkDataArray* folded = quality->GetOutput(0)->GetFieldData()->GetArray("FoldedCorners");
+  EXPECT_NE(folded, nullptr);
+  return folded ? static_cast<int64_t>(folded->GetComponent(0, 0)) : -1;
+}
+
+TEST(OptimizerShapes, TheOptimiserFoldsNoSurfaceCornerOfTheRealCrop)
+{
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
+  vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
+  ASSERT_NE(image, nullptr);
+  Pipeline p(image);
+  for (TissueQualityMetrics* q : { p.Initial.Get(), p.Final.Get() })
+  {
+    q->SetComputeDice(false);
+    q->SetComputeImageReference(false);
+  }
+  const int64_t before = FoldedCorners(p.Initial);
+  const int64_t after = FoldedCorners(p.Final);
+  std::cout << "crop: " << before << " folded surface corners before optimisation, " << after
+            << " after\n";
+  EXPECT_LE(after, before);
 }
