@@ -17,11 +17,12 @@ namespace gradient
 {
 namespace
 {
-// One phase: `body` over [0, n) on the stage's loop, then progress at `end` and the abort check
-// (both on the calling thread). False when aborted.
-bool RunPhase(const StageCallbacks& callbacks, int64_t n, double end, const char* phase,
-  const RangeBody& body)
+// One phase: its name and progress `begin`, `body` over [0, n) on the stage's loop, then progress
+// `end` and the abort check (all but the body on the calling thread). False when aborted.
+bool RunPhase(const StageCallbacks& callbacks, int64_t n, double begin, double end,
+  const char* phase, const RangeBody& body)
 {
+  callbacks.Report(begin, phase);
   callbacks.For(n, body);
   callbacks.Report(end, phase);
   return !callbacks.Aborted();
@@ -37,7 +38,7 @@ bool Compute(const T* values, PseudoGradientJob& job, const StageCallbacks& call
 
   // Corners first: cheap, and they tell whether the image holds more than one label.
   std::vector<CornerScan> scans(static_cast<size_t>(d[2] - 1));
-  if (!RunPhase(callbacks, d[2] - 1, 0.1, "Image corners", [&](int64_t b, int64_t e) {
+  if (!RunPhase(callbacks, d[2] - 1, 0.0, 0.1, "Image corners", [&](int64_t b, int64_t e) {
         for (int64_t z = b; z < e; ++z)
         {
           ScanCornerWindows(image, z, z + 1, scans[z]);
@@ -51,7 +52,7 @@ bool Compute(const T* values, PseudoGradientJob& job, const StageCallbacks& call
   if (job.RefineCorners && !job.Corners.Corners.empty())
   {
     std::vector<Corner>& corners = job.Corners.Corners;
-    if (!RunPhase(callbacks, static_cast<int64_t>(corners.size()), 0.12,
+    if (!RunPhase(callbacks, static_cast<int64_t>(corners.size()), 0.1, 0.12,
           "Image corners: sub-voxel refinement",
           [&](int64_t b, int64_t e) { RefineCorners(image, corners, b, e); }))
     {
@@ -81,9 +82,9 @@ bool Compute(const T* values, PseudoGradientJob& job, const StageCallbacks& call
     {
       throw std::bad_alloc();
     }
-    if (!RunPhase(callbacks, d[2], 0.2, "Label count: uniform neighbourhoods",
+    if (!RunPhase(callbacks, d[2], 0.16, 0.2, "Label count: uniform neighbourhoods",
           [&](int64_t b, int64_t e) { ComputeUniformBoxFlags(image, ball.HalfWidth, flags.get(), b, e); }) ||
-      !RunPhase(callbacks, d[2], 0.45, "Label count", [&](int64_t b, int64_t e) {
+      !RunPhase(callbacks, d[2], 0.2, 0.45, "Label count", [&](int64_t b, int64_t e) {
         CountLabelsInBall(image, ball, flags.get(), job.Field, b, e);
       }))
     {
@@ -98,7 +99,8 @@ bool Compute(const T* values, PseudoGradientJob& job, const StageCallbacks& call
     // sigma = Radius voxels of the smallest spacing, i.e. Radius / ratio voxels of this axis.
     const GaussianKernel kernel = MakeGaussianKernel(job.Radius / ratios[axis]);
     const std::vector<float> norm = BorderNormalisation(kernel, d[axis]);
-    if (!RunPhase(callbacks, axis == 2 ? d[1] : d[2], 0.55 + 0.1 * axis, passNames[axis],
+    if (!RunPhase(callbacks, axis == 2 ? d[1] : d[2], 0.45 + 0.1 * axis, 0.55 + 0.1 * axis,
+          passNames[axis],
           [&](int64_t b, int64_t e) { GaussianPass(job.Field, d, axis, kernel, norm, b, e); }))
     {
       return false;
@@ -106,7 +108,7 @@ bool Compute(const T* values, PseudoGradientJob& job, const StageCallbacks& call
   }
 
   return job.Vectors == nullptr ||
-    RunPhase(callbacks, d[2], 1.0, "Gradient", [&](int64_t b, int64_t e) {
+    RunPhase(callbacks, d[2], 0.75, 1.0, "Gradient", [&](int64_t b, int64_t e) {
       ComputePhysicalGradient(job.Field, d, job.Spacing, job.WorldFromAxes, job.Vectors, b, e);
     });
 }

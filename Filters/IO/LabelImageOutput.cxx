@@ -67,7 +67,8 @@ void* VoxelBuffer::Resize(std::uint64_t bytes)
   {
     return nullptr;
   }
-  void* grown = std::realloc(this->Data, static_cast<std::size_t>(bytes));
+  // At least one byte: realloc to 0 bytes may free the block and return null.
+  void* grown = std::realloc(this->Data, static_cast<std::size_t>(bytes > 0 ? bytes : 1));
   if (grown)
   {
     this->Data = grown;

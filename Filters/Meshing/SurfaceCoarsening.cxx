@@ -1052,7 +1052,8 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
   // may leave the protected corner without one of its cells and their meeting a few voxels away).
   const auto edgesU = this->InnerLineEdges(u, inner), edgesV = this->InnerLineEdges(v, inner);
   const bool oneSided = edgesV.size() != 1 &&
-    (this->JunctionOf(v) == -2 || this->CellsAt(v, true).size() == 3);
+    (this->JunctionOf(v) == -2 ||
+      (this->CellsAt(v, true).size() == 3 && this->CellsAt(v, false).size() == 4));
   if (edgesU.size() != 1 || (edgesV.size() != 1 && !oneSided) ||
     (!oneSided && this->Labels[static_cast<size_t>(edgesU[0].second)] != this->Labels[static_cast<size_t>(edgesV[0].second)]))
   {
@@ -1099,9 +1100,9 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
     }
   }
   // Each new vertex a share of the way into the C side (IntoCell): on the line itself the strip
-  // would have no width. An eighth first; where that leaves a strip triangle flat (the line
-  // straight through u and v, as at a corner the protected one lost to its neighbour), a quarter,
-  // then a half, within the same volume bound.
+  // would have no width. An eighth first; where that does not fit (a strip triangle flat, as where
+  // the line runs straight through u and v, a moved triangle turned over, or the volume bound), a
+  // quarter, then a half.
   Vec atu, atv;
   bool fits = false;
   for (double share : { 1.0 / 8.0, 1.0 / 4.0, 1.0 / 2.0 })
@@ -1142,8 +1143,9 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
     return false;
   }
   this->CommitVolumeChange();
-  // Junction indices: the new vertices are on the inner line, u and v keep the outer one's
-  // (a corner keeps its -2).
+  // Junction indices: the new vertices are on the inner line, u and v keep the outer one's (a
+  // corner keeps its -2, and so does a v that ends both lines without being protected keep its
+  // own index: it is not split).
   const int32_t innerLine = oneSided ? this->JunctionOf(x) : std::max(this->JunctionOf(x), this->JunctionOf(y));
   const int32_t outerU = this->OuterLineAt(u, innerLine), outerV = this->OuterLineAt(v, innerLine);
   this->AddSplitVertex(atu, innerLine);
@@ -1155,7 +1157,7 @@ bool Coarsener::SplitPinchedEdge(int32_t u, int64_t inner)
   {
     for (const auto& end : { std::make_pair(u, outerU), std::make_pair(v, outerV) })
     {
-      if (this->Junction[static_cast<size_t>(end.first)] != -2)
+      if (this->Junction[static_cast<size_t>(end.first)] != -2 && !(oneSided && end.first == v))
       {
         this->Junction[static_cast<size_t>(end.first)] = end.second;
       }

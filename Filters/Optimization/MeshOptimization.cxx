@@ -621,8 +621,9 @@ inline void AddToPlaneSums(double* sums, uint8_t side, const TriangleBlock& bloc
 } // namespace
 
 // The area of every triangle at `points` into TriArea, and their sums per chunk into ChunkAreas;
-// with `testFoldOvers`, also the fold-over guard's test of each triangle (IsBad, the same
-// operations) into TriBad and ChunkBad. The guard runs on the positions that the next evaluation
+// with `testFoldOvers`, also the fold-over guard's test of each triangle (IsBad's test of the
+// triangle itself, the same operations; its surface corners CancelFoldOvers tests next) into
+// TriBad and ChunkBad. The guard runs on the positions that the next evaluation
 // starts from, so this is also that evaluation's area pass: its corner loads, which bound both
 // passes, are shared (CancelFoldOvers).
 void MeshOptimizer::TriangleAreas(const double* points, bool testFoldOvers)
@@ -1006,7 +1007,9 @@ Vec3 OutwardNormal(const TissueTopology& topo, int32_t entry, const double* poin
   const Vec3 a = Point(points, tri[0]), b = Point(points, tri[1]), c = Point(points, tri[2]);
   const Vec3 n = Cross(b - a, c - a);
   const double length = std::sqrt(Dot(n, n));
-  return n * ((entry > 0 ? 1.0 : -1.0) / length);
+  // A degenerate triangle has no direction (zero): it counts in no corner's plane, as in the
+  // criterion, and is never the right way up.
+  return length > 0.0 ? n * ((entry > 0 ? 1.0 : -1.0) / length) : Vec3(0.0, 0.0, 0.0);
 }
 
 // The corner's tangent normal: the sum of its exterior triangles' outward unit normals (not
@@ -1192,9 +1195,9 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
       }
     }
   }
-  // A folded surface corner needs its whole fan, which a cancelled vertex changes even where
-  // none of its own triangles is: every corner is tested once the triangles are good, and again
-  // until no corner folds.
+  // A folded surface corner needs its whole fan: its plane turns with any of the fan's vertices,
+  // so a fold cancels the moves of all of them. Every corner is tested once the triangles are
+  // good, and again until no corner folds.
   const int32_t corners = this->SurfaceCornerTriangles.Rows();
   auto cancelFoldedCorners = [&]() {
     for (int32_t c = 0; c < corners; ++c)
@@ -1202,17 +1205,16 @@ int64_t MeshOptimizer::CancelFoldOvers(const double* cur, double* next)
       const int32_t* begin = this->SurfaceCornerTriangles.Begin(c);
       const int32_t* end = this->SurfaceCornerTriangles.End(c);
       const Vec3 normal = CornerNormal(topo, begin, end, next);
-      for (const int32_t* e = begin; e != end; ++e)
+      const bool folded = std::any_of(begin, end, [&](int32_t e) {
+        const auto& slots = this->TriangleSurfaceCorners[static_cast<size_t>(std::abs(e) - 1)];
+        return std::find(slots.begin(), slots.end(), c) != slots.end() &&
+          !(Dot(OutwardNormal(topo, e, next), normal) > 0.0);
+      });
+      for (const int32_t* e = folded ? begin : end; e != end; ++e)
       {
-        const int32_t t = std::abs(*e) - 1;
-        const auto& slots = this->TriangleSurfaceCorners[static_cast<size_t>(t)];
-        if (std::find(slots.begin(), slots.end(), c) != slots.end() &&
-          !(Dot(OutwardNormal(topo, *e, next), normal) > 0.0))
+        for (const int32_t v : topo.Triangles[static_cast<size_t>(std::abs(*e) - 1)])
         {
-          for (const int32_t v : topo.Triangles[static_cast<size_t>(t)])
-          {
-            cancel(v);
-          }
+          cancel(v);
         }
       }
     }

@@ -44,7 +44,8 @@
 // exterior triangle at a surface corner (three cells and the exterior) that turned over on the
 // corner's tangent plane, the plane of the mean outward normal of the corner's exterior triangles
 // (the surface arrangement criterion's fold), when it started the right way up; the moves of its
-// vertices are cancelled for this iteration (repeated until no triangle is bad). Every vertex is
+// vertices (for a fold, of every vertex of the corner's fan) are cancelled for this iteration
+// (repeated until no triangle is bad). Every vertex is
 // cancelled at most once, so this always ends; no triangle of the output is inverted or
 // degenerate.
 //

@@ -294,7 +294,7 @@ int64_t FoldedCorners(TissueQualityMetrics* quality)
   return folded ? static_cast<int64_t>(folded->GetComponent(0, 0)) : -1;
 }
 
-TEST(OptimizerShapes, TheOptimiserFoldsNoSurfaceCornerOfTheRealCrop)
+TEST(OptimizerShapes, TheOptimiserAddsNoFoldedCornerToTheRealCrop)
 {
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");

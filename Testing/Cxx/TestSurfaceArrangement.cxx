@@ -401,7 +401,7 @@ int64_t CheckRealMesh(const char* name)
 TEST(SurfaceArrangement, AnglesSumToTwoPiOnTheCrop)
 {
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
-  CheckRealMesh("sam-crop-114cells.mha");
+  EXPECT_GE(CheckRealMesh("sam-crop-114cells.mha"), 0) << "the crop was not meshed and scored";
 }
 
 TEST(SurfaceArrangement, AnglesSumToTwoPiOnSam977)

@@ -219,14 +219,22 @@ def parse_args(argv):
         if not low <= getattr(args, key) <= high:
             problems.append("%s must be between %d and %d" % (key_option(key), low, high))
     # The proxies' range domains, before any stage runs (the filters would refuse the same
-    # values only when they run, or clamp them).
+    # values only when they run, or clamp them). What a domain cannot say, from the filters' own
+    # checks: the ball has a radius (its lower end is open), and a step of more than 1000 voxels
+    # is refused (EnergyMeshOptimizer::MaximumStepLimit). The mesher reports a bad
+    # --facet-distance itself (0, or 0.05 to 10,000 voxels).
     from tissuemesh import pipeline
+    open_low = {"radius"}
     for key, (low, high) in pipeline.ranges().items():
         value = getattr(args, key)
-        if (low is None or value >= low) and (high is None or value <= high):
+        if ((low is None or value > low or (value == low and key not in open_low)) and
+                (high is None or value <= high)):
             continue
         fmt = "%d" if isinstance(value, int) else "%g"
-        if low is not None and high is not None:
+        if key in open_low and low == 0:
+            problems.append(("%s must be positive" + ("" if high is None else " and at most " + fmt))
+                            % ((key_option(key),) + (() if high is None else (high,))))
+        elif low is not None and high is not None:
             problems.append(("%s must be between " + fmt + " and " + fmt) %
                             (key_option(key), low, high))
         elif low == 0:
@@ -234,11 +242,6 @@ def parse_args(argv):
         else:
             problems.append(("%s must be at " + ("least " if low is not None else "most ") + fmt)
                             % (key_option(key), low if low is not None else high))
-    # What a range domain cannot say, from the filters' own checks: the ball has a radius, and a
-    # step of more than 1000 voxels is refused (EnergyMeshOptimizer::MaximumStepLimit). The
-    # mesher reports a bad --facet-distance itself (0, or 0.05 to 10,000 voxels).
-    if args.radius <= 0:
-        problems.append("--radius must be positive")
     if args.maximum_step > 1000:
         problems.append("--maximum-step must be at most 1000 voxels")
     try:
