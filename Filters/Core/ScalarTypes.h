@@ -6,6 +6,7 @@
 #include "LabelScalar.h"
 
 #include "vtkDataArray.h"
+#include "vtkSmartPointer.h"
 #include "vtkType.h"
 
 #include <type_traits>
@@ -64,8 +65,22 @@ inline bool IsIntegerScalarType(int vtkType)
   return ToLabelScalar(vtkType, type);
 }
 
+/// The array itself when its values lie in VTK's usual layout (one block, tuples interleaved),
+/// else a copy in that layout: what WithLabelArray reads.
+inline vtkSmartPointer<vtkDataArray> ContiguousArray(vtkDataArray* array)
+{
+  if (array == nullptr || array->HasStandardMemoryLayout())
+  {
+    return array;
+  }
+  auto copy = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(array->GetDataType()));
+  copy->DeepCopy(array);
+  return copy;
+}
+
 /// Calls f(const T* values) with the array's values in their own integer type (the one label
-/// dispatch of the filters); false, without calling f, for a non-integer array.
+/// dispatch of the filters, for label images and label tuples alike; the array must be in VTK's
+/// usual layout, see ContiguousArray); false, without calling f, for a non-integer array.
 template <typename F>
 bool WithLabelArray(vtkDataArray* labels, F&& f)
 {

@@ -53,24 +53,6 @@ struct ReadTriangles
   }
 };
 
-// The labels of the given cells, in the array's own type.
-struct ReadLabels
-{
-  const std::vector<vtkIdType>* Cells;
-  std::vector<std::array<int64_t, 2>>* Labels;
-  template <typename Array>
-  void operator()(Array* array)
-  {
-    const auto values = vtk::DataArrayValueRange<2>(array);
-    for (size_t i = 0; i < this->Cells->size(); ++i)
-    {
-      const vtkIdType c = (*this->Cells)[i];
-      (*this->Labels)[i] = { { static_cast<int64_t>(values[2 * c]),
-        static_cast<int64_t>(values[2 * c + 1]) } };
-    }
-  }
-};
-
 // The points, in the array's own type.
 struct ReadPoints
 {
@@ -152,12 +134,14 @@ bool ReadTissueMesh(vtkPolyData* mesh, TissueMeshArrays& out, std::string& error
   else
   {
     out.Labels.resize(out.Triangles.size());
-    ReadLabels readLabels{ &out.TriangleCells, &out.Labels };
-    if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
-          labels, readLabels))
-    {
-      readLabels(labels);
-    }
+    WithLabelArray(ContiguousArray(labels), [&](const auto* values) {
+      for (size_t i = 0; i < out.TriangleCells.size(); ++i)
+      {
+        const vtkIdType c = out.TriangleCells[i];
+        out.Labels[i] = { { static_cast<int64_t>(values[2 * c]),
+          static_cast<int64_t>(values[2 * c + 1]) } };
+      }
+    });
   }
   out.LabelProblem = problem.str();
   return true;

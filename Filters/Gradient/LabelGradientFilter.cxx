@@ -578,12 +578,7 @@ int LabelGradientFilter::RequestData(
   try
   {
     // Labels in another memory layout than VTK's usual one are copied once.
-    vtkSmartPointer<vtkDataArray> contiguous = labels;
-    if (!labels->HasStandardMemoryLayout())
-    {
-      contiguous = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(labels->GetDataType()));
-      contiguous->DeepCopy(labels);
-    }
+    const vtkSmartPointer<vtkDataArray> contiguous = tissuemesh::ContiguousArray(labels);
     // Labels are cell ids from 0 to 2^32 - 1; a label in separate pieces is one cell still (its
     // surface has several parts), and is named in a warning.
     const LabelPieceReport pieces = FindPieces(contiguous, dims, this->BackgroundLabel);

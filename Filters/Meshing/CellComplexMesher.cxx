@@ -321,13 +321,7 @@ int CellComplexMesher::RequestData(
     vtkErrorMacro(<< "The label array must have one component per image point.");
     return 0;
   }
-  vtkSmartPointer<vtkDataArray> contiguous = scalars;
-  if (!scalars->HasStandardMemoryLayout())
-  {
-    contiguous = vtkSmartPointer<vtkDataArray>::Take(
-      vtkDataArray::CreateDataArray(scalars->GetDataType()));
-    contiguous->DeepCopy(scalars);
-  }
+  const vtkSmartPointer<vtkDataArray> contiguous = tissuemesh::ContiguousArray(scalars);
 
   tissuemesh::LabelImageBuffer view;
   view.Data = contiguous->GetVoidPointer(0);

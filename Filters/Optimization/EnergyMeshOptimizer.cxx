@@ -11,11 +11,9 @@
 #include "ThreadedFor.h"
 #include "TissueTopology.h"
 
-#include "vtkArrayDispatch.h"
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
-#include "vtkDataArrayRange.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -42,29 +40,6 @@ vtkStandardNewMacro(EnergyMeshOptimizer);
 
 namespace
 {
-// N labels per tuple (an image corner's 4), label 0 read as the
-// background, into a vector of N-label arrays of the right size.
-template <int N, typename Tuples>
-struct ReadLabels
-{
-  int64_t Background;
-  Tuples* Labels;
-  template <typename Array>
-  void operator()(Array* array)
-  {
-    const auto values = vtk::DataArrayValueRange<N>(array);
-    auto& labels = *this->Labels;
-    for (size_t i = 0; i < labels.size(); ++i)
-    {
-      for (int k = 0; k < N; ++k)
-      {
-        const auto l = values[N * i + k];
-        labels[i][k] = l == 0 ? this->Background : static_cast<int64_t>(l);
-      }
-    }
-  }
-};
-
 // An uninitialised array of `tuples` x 3 doubles.
 vtkSmartPointer<vtkDoubleArray> NewVectorArray(vtkIdType tuples)
 {
@@ -367,16 +342,21 @@ bool EnergyMeshOptimizer::MatchImageCorners(vtkPolyData* corners,
                      "components (LabelGradientFilter port 1)");
     return false;
   }
-  // In their own types (vtkArrayDispatch), as the mesh's labels and points; label 0 read as the
-  // background, as MatchCorners reads it too.
+  // In their own type, as the mesh's labels; label 0 read as the background, as MatchCorners
+  // reads it too.
   const vtkIdType nc = corners->GetNumberOfPoints();
-  std::vector<std::array<int64_t, 4>> cornerLabels(nc);
-  ReadLabels<4, decltype(cornerLabels)> readLabels{ this->BackgroundLabel, &cornerLabels };
-  if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(
-        cl, readLabels))
-  {
-    readLabels(cl);
-  }
+  std::vector<std::array<int64_t, 4>> cornerLabels(static_cast<size_t>(nc));
+  const int64_t background = this->BackgroundLabel;
+  tissuemesh::WithLabelArray(tissuemesh::ContiguousArray(cl), [&](const auto* values) {
+    for (size_t i = 0; i < cornerLabels.size(); ++i)
+    {
+      for (int k = 0; k < 4; ++k)
+      {
+        const auto l = values[4 * i + k];
+        cornerLabels[i][k] = l == 0 ? background : static_cast<int64_t>(l);
+      }
+    }
+  });
   std::vector<double> cornerPositions = tissuemesh::ReadPointCoordinates(corners->GetPoints());
   for (double& x : cornerPositions)
   {
