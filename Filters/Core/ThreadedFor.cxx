@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ThreadedFor.h"
 
+#include "vtkAlgorithm.h"
 #include "vtkSMPTools.h"
 
 #include <algorithm>
@@ -90,5 +91,17 @@ ParallelTasks ThreadedTasks()
     });
     first.Rethrow();
   };
+}
+
+StageCallbacks AlgorithmCallbacks(vtkAlgorithm* algorithm, double from, double to)
+{
+  StageCallbacks callbacks;
+  callbacks.For = ThreadedFor();
+  callbacks.Progress = [algorithm, from, to](double fraction, const char* phase) {
+    algorithm->SetProgressText(phase);
+    algorithm->UpdateProgress(from + (to - from) * fraction);
+  };
+  callbacks.Abort = [algorithm]() { return algorithm->CheckAbort() != 0; };
+  return callbacks;
 }
 }

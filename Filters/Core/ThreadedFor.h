@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The ParallelFor and ParallelTasks (ParallelRange.h) that the VTK filters hand to the VTK-free
-// code: its loops and tasks on vtkSMPTools, with the backend and the number of threads the host
+// The ParallelFor and ParallelTasks (ParallelRange.h), and the StageCallbacks, that the VTK
+// filters hand to the VTK-free code: its loops and tasks on vtkSMPTools, with the backend and the number of threads the host
 // chose (VTK_SMP_BACKEND_IN_USE, VTK_SMP_MAX_THREADS, vtkSMPTools::Initialize; the tissuemesh
 // command picks STDThread). The module never changes that choice: it is the process's.
 //
@@ -11,6 +11,9 @@
 #define ThreadedFor_h
 
 #include "ParallelRange.h"
+#include "StageCallbacks.h"
+
+class vtkAlgorithm;
 
 namespace tissuemesh
 {
@@ -21,6 +24,10 @@ ParallelFor ThreadedFor();
 /// Runs the tasks on vtkSMPTools' threads (in order with one thread). A task may run loops of
 /// ThreadedFor itself (they run in place unless the host enabled nested parallelism).
 ParallelTasks ThreadedTasks();
+
+/// What a filter hands to its VTK-free stage: ThreadedFor, its progress (each phase's name as the
+/// progress text, the fraction mapped onto [from, to]) and its abort flag.
+StageCallbacks AlgorithmCallbacks(vtkAlgorithm* algorithm, double from = 0.0, double to = 1.0);
 }
 
 #endif

@@ -606,13 +606,7 @@ int LabelGradientFilter::RequestData(
     job.Vectors = vectors ? vectors->GetPointer(0) : nullptr;
 
     // Compute.
-    tissuemesh::StageCallbacks callbacks;
-    callbacks.For = tissuemesh::ThreadedFor();
-    callbacks.Progress = [this](double fraction, const char* phase) {
-      this->SetProgressText(phase);
-      this->UpdateProgress(fraction);
-    };
-    callbacks.Abort = [this]() { return this->CheckAbort() != 0; };
+    const tissuemesh::StageCallbacks callbacks = tissuemesh::AlgorithmCallbacks(this);
     tissuemesh::LabelScalar type;
     tissuemesh::ToLabelScalar(contiguous->GetDataType(), type); // CheckLabels accepted it
     const bool completed = tissuemesh::gradient::ComputePseudoGradient(

@@ -2,6 +2,7 @@
 #include "CellComplexMesher.h"
 #include "PieceRequest.h"
 #include "ScalarTypes.h"
+#include "ThreadedFor.h"
 
 #include "CellComplexMeshing.h"
 
@@ -345,12 +346,7 @@ int CellComplexMesher::RequestData(
 
   const tissuemesh::CellComplexMeshingParameters parameters = this->MeshingParameters();
 
-  tissuemesh::CellComplexMeshingCallbacks callbacks;
-  callbacks.Progress = [this](double progress, const char* text) {
-    this->SetProgressText(text);
-    this->UpdateProgress(progress);
-  };
-  callbacks.Abort = [this]() { return this->CheckAbort(); };
+  const tissuemesh::CellComplexMeshingCallbacks callbacks = tissuemesh::AlgorithmCallbacks(this);
 
   tissuemesh::CellComplexMeshingResult result;
   std::string error;

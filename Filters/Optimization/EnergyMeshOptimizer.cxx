@@ -502,20 +502,6 @@ void EnergyMeshOptimizer::AddRunRecord(const tissuemesh::MeshOptimizer& optimize
 
 namespace
 {
-// The points in the renumbered order.
-std::vector<double> InNewOrder(const std::vector<double>& physical, const std::vector<int64_t>& newToOld)
-{
-  std::vector<double> points(physical.size());
-  for (size_t i = 0; i < newToOld.size(); ++i)
-  {
-    for (int k = 0; k < 3; ++k)
-    {
-      points[3 * i + k] = physical[3 * static_cast<size_t>(newToOld[i]) + k];
-    }
-  }
-  return points;
-}
-
 // The energies' length unit: LengthUnit, or the mean edge length when it is 0 (1 for a mesh
 // without an edge of non-zero length: nothing to measure).
 double EnergyUnit(double lengthUnit, const tissuemesh::TissueTopology& topology,
@@ -575,7 +561,7 @@ int EnergyMeshOptimizer::Execute(
   }
 
   // --- The energies' length unit (see LengthUnit), the voxel and the gradient field.
-  std::vector<double> points = InNewOrder(physical, newToOld);
+  std::vector<double> points = tissuemesh::PointsInOrder(physical, newToOld);
   const double unit = EnergyUnit(this->LengthUnit, topology, points);
   double voxel = 1.0;
   tissuemesh::LabelGradientField field;
@@ -660,10 +646,7 @@ int EnergyMeshOptimizer::Execute(
   this->UpdateProgress(0.0);
   std::vector<tissuemesh::EnergyValues> history;
   std::vector<int64_t> rejected;
-  tissuemesh::StageCallbacks callbacks;
-  callbacks.Progress = [this](double fraction, const char*) { this->UpdateProgress(fraction); };
-  callbacks.Abort = [this]() { return this->CheckAbort() != 0; };
-  const bool finished = optimizer.Run(history, rejected, callbacks);
+  const bool finished = optimizer.Run(history, rejected, tissuemesh::AlgorithmCallbacks(this));
   if (!finished)
   {
     vtkWarningMacro(<< "optimisation aborted after " << rejected.size() << " iterations");

@@ -128,4 +128,17 @@ void RenumberForLocality(const std::vector<double>& points, int64_t n,
   triangles.swap(sortedTriangles);
   labels.swap(sortedLabels);
 }
+
+std::vector<double> PointsInOrder(const std::vector<double>& points, const std::vector<int64_t>& newToOld)
+{
+  std::vector<double> ordered(3 * newToOld.size());
+  for (size_t i = 0; i < newToOld.size(); ++i)
+  {
+    for (size_t k = 0; k < 3; ++k)
+    {
+      ordered[3 * i + k] = points[3 * static_cast<size_t>(newToOld[i]) + k];
+    }
+  }
+  return ordered;
+}
 }

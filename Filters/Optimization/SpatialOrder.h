@@ -25,6 +25,10 @@ TISSUEMESHFILTERS_EXPORT std::vector<int64_t> MortonOrder(const double* points, 
 TISSUEMESHFILTERS_EXPORT void RenumberForLocality(const std::vector<double>& points, int64_t n,
   std::vector<std::array<int64_t, 3>>& triangles, std::vector<std::array<int64_t, 2>>& labels,
   std::vector<int64_t>& newToOld, std::vector<int64_t>& oldToNew);
+
+/// The x, y, z of the points (3 values each) in the order `newToOld` gives (new -> old).
+TISSUEMESHFILTERS_EXPORT std::vector<double> PointsInOrder(
+  const std::vector<double>& points, const std::vector<int64_t>& newToOld);
 }
 
 #endif

@@ -2,6 +2,7 @@
 #include "TissueQualityMetrics.h"
 #include "PieceRequest.h"
 #include "ScalarTypes.h"
+#include "ThreadedFor.h"
 #include "TissueMeshInput.h"
 #include "TissueMeshVersion.h"
 #include "TissueQuality.h"
@@ -432,16 +433,11 @@ int TissueQualityMetrics::RequestData(
       ReadCorners(corners, in);
     }
 
-    q::QualityCallbacks callbacks;
+    q::QualityCallbacks callbacks = tissuemesh::AlgorithmCallbacks(this);
     callbacks.For = [](int64_t n, const tissuemesh::RangeBody& body) {
       vtkSMPTools::For(0, static_cast<vtkIdType>(n),
         [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
     };
-    callbacks.Progress = [this](double fraction, const char* text) {
-      this->SetProgressText(text);
-      this->UpdateProgress(fraction);
-    };
-    callbacks.Abort = [this]() { return this->CheckAbort(); };
     report = q::ComputeTissueQuality(in, callbacks);
   }
   catch (const std::exception& e)

@@ -23,7 +23,7 @@ namespace
 // Reports the fraction of the seed placement done; true when the user stops it.
 bool Stop(const StageCallbacks& callbacks, double fraction)
 {
-  callbacks.Report(fraction, "Placing the cell seeds");
+  callbacks.Report(fraction, "Placing cell seeds");
   return callbacks.Aborted();
 }
 

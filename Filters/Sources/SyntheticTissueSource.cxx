@@ -2,6 +2,7 @@
 #include "SyntheticTissueSource.h"
 
 #include "SyntheticTissue.h"
+#include "ThreadedFor.h"
 
 #include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
@@ -244,10 +245,7 @@ int SyntheticTissueSource::RequestData(
       return 0;
     }
     // The seed placement is the first 20 % of the progress.
-    tissuemesh::StageCallbacks callbacks;
-    callbacks.Progress = [this](double fraction, const char*) { this->UpdateProgress(0.2 * fraction); };
-    callbacks.Abort = [this]() { return this->CheckAbort() != 0; };
-    if (!tissue.PlaceSeeds(error, callbacks))
+    if (!tissue.PlaceSeeds(error, tissuemesh::AlgorithmCallbacks(this, 0.0, 0.2)))
     {
       if (!this->GetAbortExecute())
       {

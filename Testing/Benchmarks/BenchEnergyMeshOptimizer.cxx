@@ -163,12 +163,7 @@ Timing TimeCoreLoop(const Case& c)
   std::vector<int64_t> newToOld, oldToNew;
   tissuemesh::RenumberForLocality(
     arrays.Points, mesh->GetNumberOfPoints(), arrays.Triangles, arrays.Labels, newToOld, oldToNew);
-  std::vector<double> points(arrays.Points.size());
-  for (size_t i = 0; i < newToOld.size(); ++i)
-  {
-    std::copy(arrays.Points.begin() + 3 * newToOld[i], arrays.Points.begin() + 3 * newToOld[i] + 3,
-      points.begin() + 3 * i);
-  }
+  const std::vector<double> points = tissuemesh::PointsInOrder(arrays.Points, newToOld);
   const auto& tris = arrays.Triangles;
   const auto& labels = arrays.Labels;
   tissuemesh::TissueTopology topo;
