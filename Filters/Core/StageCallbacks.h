@@ -11,10 +11,12 @@
 namespace tissuemesh
 {
 /// Progress takes a fraction (0..1) and the name of the phase; Abort returns true to stop. Both
-/// are called from the calling thread only; For may run its body on several threads.
+/// are called from the calling thread only; For may run its body on several threads, and Tasks
+/// its tasks at the same time (tasks call neither Progress nor Abort).
 struct StageCallbacks
 {
   ParallelFor For = SequentialFor;
+  ParallelTasks Tasks = SequentialTasks;
   std::function<void(double fraction, const char* phase)> Progress;
   std::function<bool()> Abort;
 

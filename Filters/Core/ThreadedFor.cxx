@@ -97,6 +97,7 @@ StageCallbacks AlgorithmCallbacks(vtkAlgorithm* algorithm, double from, double t
 {
   StageCallbacks callbacks;
   callbacks.For = ThreadedFor();
+  callbacks.Tasks = ThreadedTasks();
   callbacks.Progress = [algorithm, from, to](double fraction, const char* phase) {
     algorithm->SetProgressText(phase);
     algorithm->UpdateProgress(from + (to - from) * fraction);

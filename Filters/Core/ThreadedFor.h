@@ -25,7 +25,7 @@ ParallelFor ThreadedFor();
 /// ThreadedFor itself (they run in place unless the host enabled nested parallelism).
 ParallelTasks ThreadedTasks();
 
-/// What a filter hands to its VTK-free stage: ThreadedFor, its progress (each phase's name as the
+/// What a filter hands to its VTK-free stage: ThreadedFor, ThreadedTasks, its progress (each phase's name as the
 /// progress text, the fraction mapped onto [from, to]) and its abort flag.
 StageCallbacks AlgorithmCallbacks(vtkAlgorithm* algorithm, double from = 0.0, double to = 1.0);
 }

@@ -182,7 +182,7 @@ vtkSmartPointer<vtkFloatArray> LargeFloatArray(const char* name, int64_t n, int 
   auto array = vtkSmartPointer<vtkFloatArray>::New();
   array->SetName(name);
   array->SetNumberOfComponents(components);
-  float* memory = static_cast<float*>(AllocateLarge(static_cast<size_t>(n * components) * sizeof(float)));
+  float* memory = static_cast<float*>(tissuemesh::AllocateLarge(static_cast<size_t>(n * components) * sizeof(float)));
   if (!memory)
   {
     return nullptr;

@@ -11,7 +11,6 @@ list(APPEND sources
   Gradient/CornerWindows.cxx
   Gradient/CornerRefinement.cxx
   Gradient/JunctionLinesPolyData.cxx
-  Gradient/LargeBuffer.cxx
   Gradient/PseudoGradient.cxx)
 list(APPEND private_headers
   Gradient/LabelBall.h
@@ -22,5 +21,4 @@ list(APPEND private_headers
   Gradient/CornerWindows.h
   Gradient/CornerRefinement.h
   Gradient/JunctionLinesPolyData.h
-  Gradient/LargeBuffer.h
   Gradient/PseudoGradient.h)

@@ -5,7 +5,6 @@
 #include "JunctionFeatures.h"
 #include "SurfaceCoarsening.h"
 #include "TetrahedraSurface.h"
-#include "ThreadedFor.h"
 #include "TissueTopology.h"
 
 #include <algorithm>
@@ -15,6 +14,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -55,20 +55,38 @@ struct LabelCensus
   int64_t ExteriorVoxels = 0;
 };
 
+/// Counts the voxels of every value. Chunks of the image are counted apart and merged: integer
+/// sums, so the census does not depend on the split.
 template <typename T>
 bool TakeCensus(const T* data, int64_t n, int64_t background, LabelCensus& census,
-  std::string& error)
+  const ParallelFor& parallelFor, std::string& error)
 {
+  constexpr bool tooWide = std::is_unsigned<T>::value && sizeof(T) == 8;
+  auto beyondInt64 = [](T v) {
+    return tooWide &&
+      static_cast<uint64_t>(v) > static_cast<uint64_t>(std::numeric_limits<int64_t>::max());
+  };
   std::unordered_map<int64_t, int64_t> counts;
+  std::mutex merge;
+  bool beyond = false;
   if (sizeof(T) <= 2)
   {
     const int64_t offset =
       std::is_signed<T>::value ? -static_cast<int64_t>(std::numeric_limits<T>::min()) : 0;
-    std::vector<int64_t> table(size_t(1) << (8 * sizeof(T)), 0);
-    for (int64_t i = 0; i < n; ++i)
-    {
-      ++table[static_cast<size_t>(static_cast<int64_t>(data[i]) + offset)];
-    }
+    const size_t values = size_t(1) << (8 * sizeof(T));
+    std::vector<int64_t> table(values, 0);
+    parallelFor(n, [&](int64_t begin, int64_t end) {
+      std::vector<int64_t> local(values, 0);
+      for (int64_t i = begin; i < end; ++i)
+      {
+        ++local[static_cast<size_t>(static_cast<int64_t>(data[i]) + offset)];
+      }
+      std::lock_guard<std::mutex> lock(merge);
+      for (size_t v = 0; v < values; ++v)
+      {
+        table[v] += local[v];
+      }
+    });
     for (size_t v = 0; v < table.size(); ++v)
     {
       if (table[v] != 0)
@@ -79,32 +97,38 @@ bool TakeCensus(const T* data, int64_t n, int64_t background, LabelCensus& censu
   }
   else
   {
-    T last = data[0];
-    int64_t run = 0;
-    for (int64_t i = 0; i < n; ++i)
-    {
-      if (data[i] == last)
+    parallelFor(n, [&](int64_t begin, int64_t end) {
+      // Runs of one value: cells are contiguous along x.
+      std::unordered_map<int64_t, int64_t> local;
+      bool localBeyond = false;
+      T last = data[begin];
+      int64_t run = 0;
+      for (int64_t i = begin; i < end; ++i)
       {
-        ++run;
-        continue;
+        if (data[i] == last)
+        {
+          ++run;
+          continue;
+        }
+        localBeyond = localBeyond || beyondInt64(last);
+        local[static_cast<int64_t>(last)] += run;
+        last = data[i];
+        run = 1;
       }
-      counts[static_cast<int64_t>(last)] += run;
-      last = data[i];
-      run = 1;
-      if (std::is_unsigned<T>::value && sizeof(T) == 8 &&
-        static_cast<uint64_t>(last) > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()))
+      localBeyond = localBeyond || beyondInt64(last);
+      local[static_cast<int64_t>(last)] += run;
+      std::lock_guard<std::mutex> lock(merge);
+      beyond = beyond || localBeyond;
+      for (const auto& entry : local)
       {
-        error = "label values above 2^63-1 cannot be written as int64 labels";
-        return false;
+        counts[entry.first] += entry.second;
       }
-    }
-    if (std::is_unsigned<T>::value && sizeof(T) == 8 &&
-      static_cast<uint64_t>(last) > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()))
-    {
-      error = "label values above 2^63-1 cannot be written as int64 labels";
-      return false;
-    }
-    counts[static_cast<int64_t>(last)] += run;
+    });
+  }
+  if (beyond)
+  {
+    error = "label values above 2^63-1 cannot be written as int64 labels";
+    return false;
   }
   std::vector<std::pair<int64_t, int64_t>> sorted(counts.begin(), counts.end());
   std::sort(sorted.begin(), sorted.end());
@@ -123,11 +147,12 @@ bool TakeCensus(const T* data, int64_t n, int64_t background, LabelCensus& censu
   return true;
 }
 
-/// Writes the padded compact image. `compact[c]` is the compact index of census cell c (0 when
-/// the cell is not meshed).
+/// Writes the padded compact image, its one-voxel layer of exterior included, slices in
+/// parallel. `compact[c]` is the compact index of census cell c (0 when the cell is not meshed).
 template <typename T, typename Out>
 void FillCompact(const T* data, const std::array<int64_t, 3>& dims, const LabelCensus& census,
-  const std::vector<int32_t>& compact, int64_t background, Out* out)
+  const std::vector<int32_t>& compact, int64_t background, const ParallelFor& parallelFor,
+  Out* out)
 {
   std::unordered_map<int64_t, int32_t> map;
   map.reserve(census.Cells.size() * 2);
@@ -135,47 +160,58 @@ void FillCompact(const T* data, const std::array<int64_t, 3>& dims, const LabelC
   {
     map.emplace(census.Cells[c], compact[c]);
   }
-  const int64_t px = dims[0] + 2, py = dims[1] + 2;
-  bool haveLast = false;
-  T last = T();
-  int32_t lastValue = 0;
-  for (int64_t k = 0; k < dims[2]; ++k)
-  {
-    for (int64_t j = 0; j < dims[1]; ++j)
+  const int64_t px = dims[0] + 2, py = dims[1] + 2, pz = dims[2] + 2;
+  std::fill(out, out + px * py, Out(0));
+  std::fill(out + (pz - 1) * px * py, out + pz * px * py, Out(0));
+  parallelFor(dims[2], [&](int64_t k0, int64_t k1) {
+    bool haveLast = false;
+    T last = T();
+    int32_t lastValue = 0;
+    for (int64_t k = k0; k < k1; ++k)
     {
-      const T* row = data + (k * dims[1] + j) * dims[0];
-      Out* target = out + ((k + 1) * py + (j + 1)) * px + 1;
-      for (int64_t i = 0; i < dims[0]; ++i)
+      Out* slice = out + (k + 1) * px * py;
+      std::fill(slice, slice + px, Out(0));
+      std::fill(slice + (py - 1) * px, slice + py * px, Out(0));
+      for (int64_t j = 0; j < dims[1]; ++j)
       {
-        const T v = row[i];
-        if (!haveLast || v != last)
+        const T* row = data + (k * dims[1] + j) * dims[0];
+        Out* target = slice + (j + 1) * px;
+        target[0] = Out(0);
+        target[px - 1] = Out(0);
+        ++target;
+        for (int64_t i = 0; i < dims[0]; ++i)
         {
-          const int64_t value = static_cast<int64_t>(v);
-          if (value == background || value == 0)
+          const T v = row[i];
+          if (!haveLast || v != last)
           {
-            lastValue = 0;
+            const int64_t value = static_cast<int64_t>(v);
+            if (value == background || value == 0)
+            {
+              lastValue = 0;
+            }
+            else
+            {
+              lastValue = map.find(value)->second;
+            }
+            last = v;
+            haveLast = true;
           }
-          else
-          {
-            lastValue = map.find(value)->second;
-          }
-          last = v;
-          haveLast = true;
+          target[i] = static_cast<Out>(lastValue);
         }
-        target[i] = static_cast<Out>(lastValue);
       }
     }
-  }
+  });
 }
 
 template <typename T>
 bool BuildCompactImage(const LabelImageBuffer& view, const CellComplexMeshingParameters& parameters,
-  LabelCensus& census, std::vector<int32_t>& compact, CompactImage& image, std::string& error)
+  const ParallelFor& parallelFor, LabelCensus& census, std::vector<int32_t>& compact,
+  CompactImage& image, std::string& error)
 {
   const T* data = static_cast<const T*>(view.Data);
   const auto& dims = view.Dimensions;
   const int64_t n = dims[0] * dims[1] * dims[2];
-  if (!TakeCensus(data, n, parameters.BackgroundLabel, census, error))
+  if (!TakeCensus(data, n, parameters.BackgroundLabel, census, parallelFor, error))
   {
     return false;
   }
@@ -222,13 +258,23 @@ bool BuildCompactImage(const LabelImageBuffer& view, const CellComplexMeshingPar
   const int64_t padded = image.Dimensions[0] * image.Dimensions[1] * image.Dimensions[2];
   if (next < 65535)
   {
-    image.Data16.assign(static_cast<size_t>(padded), 0);
-    FillCompact(data, dims, census, compact, parameters.BackgroundLabel, image.Data16.data());
+    image.Data16 = MakeLargeArray<uint16_t>(static_cast<size_t>(padded));
+    if (!image.Data16)
+    {
+      throw std::bad_alloc();
+    }
+    FillCompact(data, dims, census, compact, parameters.BackgroundLabel, parallelFor,
+      image.Data16.get());
   }
   else
   {
-    image.Data32.assign(static_cast<size_t>(padded), 0);
-    FillCompact(data, dims, census, compact, parameters.BackgroundLabel, image.Data32.data());
+    image.Data32 = MakeLargeArray<int32_t>(static_cast<size_t>(padded));
+    if (!image.Data32)
+    {
+      throw std::bad_alloc();
+    }
+    FillCompact(data, dims, census, compact, parameters.BackgroundLabel, parallelFor,
+      image.Data32.get());
   }
   return true;
 }
@@ -288,13 +334,13 @@ void ForEachBoundaryPair(const CompactImage& image, F&& f, const Box* box = null
   const auto& d = image.Dimensions;
   const Box all = { 0, d[0] - 1, 0, d[1] - 1, 0, d[2] - 1 };
   const Box& b = box ? *box : all;
-  if (image.Data16.empty())
+  if (image.Wide())
   {
-    ForEachBoundaryPairOf(image.Data32.data(), d, b, f);
+    ForEachBoundaryPairOf(image.Data32.get(), d, b, f);
   }
   else
   {
-    ForEachBoundaryPairOf(image.Data16.data(), d, b, f);
+    ForEachBoundaryPairOf(image.Data16.get(), d, b, f);
   }
 }
 
@@ -716,7 +762,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   bool ok = false;
   WithLabelScalar(view.Type, view.Data, [&](const auto* data) {
     using T = std::remove_const_t<std::remove_pointer_t<decltype(data)>>;
-    ok = BuildCompactImage<T>(view, parameters, census, compact, image, error);
+    ok = BuildCompactImage<T>(view, parameters, callbacks.For, census, compact, image, error);
   });
   if (!ok)
   {
@@ -768,7 +814,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   // Seeds and the first refinement.
   t0 = Seconds();
   callbacks.Report(0.05, "Seeding every interface");
-  std::vector<SurfaceSeed> seeds = InterfaceSeeds(image);
+  std::vector<SurfaceSeed> seeds;
   detail::PhysicalCriteria criteria;
   criteria.FacetAngle = parameters.FacetAngle;
   criteria.FacetSize = parameters.FacetSize * minSpacing;
@@ -790,7 +836,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     ImageCellComplexParameters lineParameters;
     lineParameters.MergeDistance = parameters.JunctionMergeDistance;
     ImageCellComplexCallbacks lineCallbacks;
-    lineCallbacks.For = ThreadedFor();
+    lineCallbacks.For = callbacks.For;
     lineCallbacks.Abort = callbacks.Abort;
     detail::JunctionFeatureSet features;
     if (!detail::ExtractJunctionFeatures(image, lineParameters, lineCallbacks, features, error))
@@ -813,14 +859,26 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     stats.TimeJunctions = Seconds() - t1;
     const double t2 = Seconds();
     callbacks.Report(0.08, "Protecting the junction lines");
-    if (!session.ProtectFeatures(features.Lines, parameters.JunctionEdgeSize * minSpacing,
-          parameters.JunctionBallRadius * minSpacing, parameters.SpacedJunctionBalls, callbacks,
-          error))
+    // CGAL's protection runs on one thread: the interface seeds, which only read the image, are
+    // found meanwhile.
+    bool protectedLines = false;
+    callbacks.Tasks({ [&] {
+                       protectedLines = session.ProtectFeatures(features.Lines,
+                         parameters.JunctionEdgeSize * minSpacing,
+                         parameters.JunctionBallRadius * minSpacing, parameters.SpacedJunctionBalls,
+                         callbacks, error);
+                     },
+      [&] { seeds = InterfaceSeeds(image); } });
+    if (!protectedLines)
     {
       return false;
     }
     stats.NumberOfProtectingVertices = session.NumberOfVertices();
     stats.TimeProtect = Seconds() - t2;
+  }
+  else
+  {
+    seeds = InterfaceSeeds(image);
   }
   stats.NumberOfInitialPoints = session.InsertSurfaceSeeds(seeds);
   if (session.NumberOfVertices() < 8 || K < 4)
@@ -1026,6 +1084,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     result.Tetrahedra.push_back(tet);
     result.TetrahedronLabels.push_back(compactToLabel[static_cast<size_t>(labels[t])]);
   }
+
 
   // Statistics and the report of what is missing.
   int64_t present = 0;

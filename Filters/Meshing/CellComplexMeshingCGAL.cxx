@@ -238,7 +238,7 @@ struct Engine : public EngineBase
     // CGAL draws from its default generator in places we do not control: seed it too (for
     // the engine's lifetime; see CallersDefaultRandom).
     CGAL::get_default_random() = CGAL::Random(seed);
-    const bool wide = image.Data16.empty();
+    const bool wide = image.Wide();
     _image* im = ::_createImage(1, 1, 1, 1, image.Spacing[0], image.Spacing[1], image.Spacing[2],
       wide ? 4 : 2, WK_FIXED, wide ? SGN_SIGNED : SGN_UNSIGNED);
     if (im == nullptr)
@@ -253,8 +253,8 @@ struct Engine : public EngineBase
     im->ty = image.Origin[1];
     im->tz = image.Origin[2];
     // The image views our buffer; it does not own it.
-    im->data = wide ? static_cast<void*>(const_cast<int32_t*>(image.Data32.data()))
-                    : static_cast<void*>(const_cast<uint16_t*>(image.Data16.data()));
+    im->data = wide ? static_cast<void*>(const_cast<int32_t*>(image.Data32.get()))
+                    : static_cast<void*>(const_cast<uint16_t*>(image.Data16.get()));
     this->CgalImage = CGAL::Image_3(im, CGAL::Image_3::DO_NOT_OWN_THE_DATA);
 
     Domain::Fct function;
@@ -689,6 +689,12 @@ struct Engine : public EngineBase
     mesh.Labels.clear();
     mesh.Neighbours.clear();
     std::unordered_map<typename Tr::Cell_handle, int64_t> cellIndex;
+    const size_t cells = static_cast<size_t>(this->Complex.number_of_cells_in_complex());
+    cellIndex.reserve(cells);
+    index.reserve(static_cast<size_t>(tr.number_of_vertices()));
+    mesh.Tetrahedra.reserve(cells);
+    mesh.Labels.reserve(cells);
+    mesh.Neighbours.reserve(cells);
     for (auto c = this->Complex.cells_in_complex_begin(); c != this->Complex.cells_in_complex_end();
          ++c)
     {

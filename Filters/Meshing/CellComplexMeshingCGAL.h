@@ -5,6 +5,7 @@
 #define CellComplexMeshingCGAL_h
 
 #include "CellComplexMeshing.h"
+#include "LargeBuffer.h"
 
 #include <array>
 #include <cstdint>
@@ -19,11 +20,11 @@ namespace detail
 
 /// The compact label image CGAL meshes: exterior 0, cells 1..K, padded with one layer of
 /// exterior voxels on every side so that cells touching the image border are closed half a voxel
-/// beyond it, like their voxels. Exactly one of Data16 / Data32 is used.
+/// beyond it, like their voxels. Exactly one of Data16 / Data32 is allocated (Data16 when K < 65535).
 struct CompactImage
 {
-  std::vector<uint16_t> Data16;
-  std::vector<int32_t> Data32;
+  LargeArray<uint16_t> Data16;
+  LargeArray<int32_t> Data32;
   std::array<int64_t, 3> Dimensions{ 0, 0, 0 }; ///< padded dimensions
   std::array<double, 3> Spacing{ 1, 1, 1 };
   std::array<double, 3> Origin{ 0, 0, 0 }; ///< physical position of padded voxel (0,0,0)
@@ -31,8 +32,9 @@ struct CompactImage
 
   int32_t At(int64_t index) const
   {
-    return this->Data16.empty() ? this->Data32[index] : this->Data16[index];
+    return this->Data16 ? this->Data16[index] : this->Data32[index];
   }
+  bool Wide() const { return !this->Data16; }
 };
 
 /// A point on the boundary between two face-adjacent voxels of different labels: CGAL finds the

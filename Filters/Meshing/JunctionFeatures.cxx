@@ -18,10 +18,10 @@ bool ExtractJunctionFeatures(const CompactImage& image, const ImageCellComplexPa
   parameters.Origin = image.Origin;
   ImageCellComplex complex;
   bool ok = false;
-  if (image.Data16.empty())
+  if (image.Wide())
   {
     LabelImageView<int32_t> view;
-    view.Values = image.Data32.data();
+    view.Values = image.Data32.get();
     view.Dims = image.Dimensions;
     view.Background = 0;
     ok = ExtractImageCellComplex(view, parameters, complex, error, callbacks);
@@ -29,7 +29,7 @@ bool ExtractJunctionFeatures(const CompactImage& image, const ImageCellComplexPa
   else
   {
     LabelImageView<uint16_t> view;
-    view.Values = image.Data16.data();
+    view.Values = image.Data16.get();
     view.Dims = image.Dimensions;
     view.Background = 0;
     ok = ExtractImageCellComplex(view, parameters, complex, error, callbacks);

@@ -206,7 +206,7 @@ int main(int argc, char* argv[])
     std::this_thread::sleep_for(std::chrono::seconds(4));
     const size_t bytes = static_cast<size_t>(voxels) * 4 * sizeof(float);
     const double t0 = Now(), c0 = CpuSeconds();
-    tissuemesh::gradient::LargeArray<char> fresh = tissuemesh::gradient::MakeLargeArray<char>(bytes);
+    tissuemesh::LargeArray<char> fresh = tissuemesh::MakeLargeArray<char>(bytes);
     if (fresh)
     {
       vtkSMPTools::For(0, static_cast<vtkIdType>(bytes >> 20), [&](vtkIdType b, vtkIdType e) {

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // LargeBuffer: allocation of the big per-voxel arrays, without VTK.
 //
-// The outputs of the stage (up to 16 bytes per voxel) are written once. Faulting them in as 4 KiB
+// The per-voxel arrays of the stages (the gradient's outputs, up to 16 bytes per voxel, the
+// mesher's compact image) are written once. Faulting them in as 4 KiB
 // pages costs about as much as computing them, so on Linux the buffers are 2 MiB-aligned and
 // marked MADV_HUGEPAGE (transparent huge pages, where the kernel offers them, for these buffers
 // alone). Memory comes from std::aligned_alloc and is released with std::free.
@@ -13,8 +14,6 @@
 #include <memory>
 
 namespace tissuemesh
-{
-namespace gradient
 {
 
 /// `bytes` of uninitialised memory (null on failure); release with std::free.
@@ -34,7 +33,6 @@ LargeArray<T> MakeLargeArray(std::size_t count)
   return LargeArray<T>(static_cast<T*>(AllocateLarge(count * sizeof(T))));
 }
 
-} // namespace gradient
 } // namespace tissuemesh
 
 #endif

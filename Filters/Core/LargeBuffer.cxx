@@ -7,8 +7,6 @@
 
 namespace tissuemesh
 {
-namespace gradient
-{
 
 void* AllocateLarge(std::size_t bytes)
 {
@@ -28,5 +26,4 @@ void* AllocateLarge(std::size_t bytes)
   return p;
 }
 
-} // namespace gradient
 } // namespace tissuemesh
