@@ -75,12 +75,15 @@ install(PROGRAMS Python/tissuemesh-command DESTINATION "${CMAKE_INSTALL_BINDIR}"
 # started by an MPI launcher with several processes, it runs under pvbatch --symmetric (pvpython
 # refuses to run on more than one process), so that `mpiexec -n N bin/tissuemesh ...` spreads a
 # series over the ranks. One process needs no MPI: `pvpython --no-mpi` starts twice as fast.
+# Either way malloc uses transparent huge pages, as the installed command's shebang asks
+# (Documentation/design.md, "The command's process").
 find_program(TISSUEMESH_PVBATCH NAMES pvbatch HINTS "${ParaView_PREFIX_PATH}/bin")
 file(GENERATE OUTPUT "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/tissuemesh"
   CONTENT "#!/bin/sh
 # tissuemesh from the build tree: the sources' Python package and the built plugin.
 export TISSUEMESH_PLUGIN=\"\${TISSUEMESH_PLUGIN:-$<TARGET_FILE:TissueMesh>}\"
 export PYTHONPATH=\"${CMAKE_CURRENT_SOURCE_DIR}/Python\${PYTHONPATH:+:\$PYTHONPATH}\"
+export GLIBC_TUNABLES=\"glibc.malloc.hugetlb=1\${GLIBC_TUNABLES:+:\$GLIBC_TUNABLES}\"
 processes=\"\${OMPI_COMM_WORLD_SIZE:-\${PMI_SIZE:-\${SLURM_STEP_NUM_TASKS:-1}}}\"
 if [ \"\$processes\" -gt 1 ] 2>/dev/null; then
   exec \"${TISSUEMESH_PVBATCH}\" --symmetric \"${CMAKE_CURRENT_SOURCE_DIR}/Python/tissuemesh-command\" \"\$@\"
