@@ -396,6 +396,11 @@ LabelGradientFilter::LabelGradientFilter()
     0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
 }
 
+double LabelGradientFilter::GetRadiusLimit() const
+{
+  return tissuemesh::gradient::MaximumRadius;
+}
+
 void LabelGradientFilter::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);

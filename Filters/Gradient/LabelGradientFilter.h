@@ -86,6 +86,8 @@ public:
   /// smallest spacing. Default 1.5. Must lie in (0, 50] (checked when the filter runs).
   vtkSetMacro(Radius, double);
   vtkGetMacro(Radius, double);
+  /// The largest Radius the filter accepts (for ParaView's range domain): 50.
+  double GetRadiusLimit() const;
   ///@}
 
   ///@{

@@ -102,6 +102,21 @@ bool CellComplexMesher::HasParallelSupport()
   return tissuemesh::CellComplexMeshingHasParallel();
 }
 
+double CellComplexMesher::GetFacetDistanceLimit() const
+{
+  return tissuemesh::CellComplexMeshingParameters::FacetDistanceLimit;
+}
+
+double CellComplexMesher::GetFacetAngleLimit() const
+{
+  return tissuemesh::CellComplexMeshingParameters::FacetAngleLimit;
+}
+
+int CellComplexMesher::GetMaximumSeedingRoundsLimit() const
+{
+  return tissuemesh::CellComplexMeshingParameters::MaximumSeedingRoundsLimit;
+}
+
 vtkUnstructuredGrid* CellComplexMesher::GetTetrahedra()
 {
   return vtkUnstructuredGrid::SafeDownCast(this->GetOutputDataObject(1));

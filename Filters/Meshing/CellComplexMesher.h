@@ -54,6 +54,14 @@ public:
   ///@}
 
   ///@{
+  /// The upper limits the filter refuses beyond (for ParaView's range domains): FacetDistance
+  /// 10,000 voxels, FacetAngle 35 degrees, MaximumSeedingRounds 100.
+  double GetFacetDistanceLimit() const;
+  double GetFacetAngleLimit() const;
+  int GetMaximumSeedingRoundsLimit() const;
+  ///@}
+
+  ///@{
   /// Largest radius of a triangle's surface Delaunay ball, in voxels (0 = no bound). Default 10.
   vtkSetMacro(FacetSize, double);
   vtkGetMacro(FacetSize, double);

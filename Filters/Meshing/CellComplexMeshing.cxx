@@ -642,7 +642,7 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
     s << "FacetDistance must be 0 (automatic) or at least 0.05 voxel (got " << p.FacetDistance
       << ")";
   }
-  else if (p.FacetDistance > 1e4)
+  else if (p.FacetDistance > CellComplexMeshingParameters::FacetDistanceLimit)
   {
     s << "FacetDistance is absurdly large (" << p.FacetDistance << " voxels)";
   }
@@ -650,9 +650,11 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
   {
     s << "FacetSize must be 0 (no bound) or at least 0.5 voxel (got " << p.FacetSize << ")";
   }
-  else if (!finite(p.FacetAngle) || p.FacetAngle < 0 || p.FacetAngle > 35)
+  else if (!finite(p.FacetAngle) || p.FacetAngle < 0 ||
+    p.FacetAngle > CellComplexMeshingParameters::FacetAngleLimit)
   {
-    s << "FacetAngle must be between 0 and 35 degrees (CGAL guarantees termination up to 30; got "
+    s << "FacetAngle must be between 0 and " << CellComplexMeshingParameters::FacetAngleLimit
+      << " degrees (CGAL guarantees termination up to 30; got "
       << p.FacetAngle << ")";
   }
   else if (!finite(p.CellRadiusEdgeRatio) ||
@@ -713,9 +715,12 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
   {
     s << "MaximumNumberOfVertices must be at least 100 (got " << p.MaximumNumberOfVertices << ")";
   }
-  else if (p.MaximumSeedingRounds < 0 || p.MaximumSeedingRounds > 100)
+  else if (p.MaximumSeedingRounds < 0 ||
+    p.MaximumSeedingRounds > CellComplexMeshingParameters::MaximumSeedingRoundsLimit)
   {
-    s << "MaximumSeedingRounds must be between 0 and 100 (got " << p.MaximumSeedingRounds << ")";
+    s << "MaximumSeedingRounds must be between 0 and "
+      << CellComplexMeshingParameters::MaximumSeedingRoundsLimit << " (got "
+      << p.MaximumSeedingRounds << ")";
   }
   return s.str();
 }

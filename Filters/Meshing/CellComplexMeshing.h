@@ -33,6 +33,12 @@ namespace tissuemesh
 /// Mesh_3 parameters. Distances and sizes are in voxels of the smallest spacing.
 struct CellComplexMeshingParameters
 {
+  /// Upper limits that ValidateCellComplexMeshingParameters refuses beyond (the lower ends have
+  /// rules no range states: 0 or at least ...); CellComplexMesher gives them to ParaView.
+  static constexpr double FacetDistanceLimit = 1e4;  ///< voxels
+  static constexpr double FacetAngleLimit = 35.0;    ///< degrees
+  static constexpr int MaximumSeedingRoundsLimit = 100;
+
   /// Upper bound of the distance between a triangle and the image boundary it approximates;
   /// 0 = automatic: cbrt(mean cell volume) / (3 pi) (the paper's empirical value).
   double FacetDistance = 0.0;

@@ -145,10 +145,18 @@ public:
   vtkBooleanMacro(KeepImageBorder, bool);
 
   /// Largest accepted MaximumStep (voxels), weight, and LengthUnit (physical units): RequestData
-  /// refuses larger values, and NaN, with an error (the setters' clamps let NaN through).
+  /// refuses larger values, and NaN, with an error (the setters' clamps let NaN through). The
+  /// Get<Property>Limit() getters give them to ParaView's range domains and their test.
   static constexpr double MaximumStepLimit = 1000.0;
   static constexpr double WeightLimit = 1.0e6;
   static constexpr double LengthUnitLimit = 1.0e30;
+  double GetMaximumStepLimit() const { return MaximumStepLimit; }
+  double GetLengthUnitLimit() const { return LengthUnitLimit; }
+  double GetGradientWeightLimit() const { return WeightLimit; }
+  double GetPlanarityWeightLimit() const { return WeightLimit; }
+  double GetLineWeightLimit() const { return WeightLimit; }
+  double GetQualityWeightLimit() const { return WeightLimit; }
+  double GetSizeWeightLimit() const { return WeightLimit; }
   /// Keep the mesh's protected junction structure (point array `JunctionLine` not -1): its
   /// corners do not move unless they are matched to an image corner, towards which they travel,
   /// and the vertices of its lines move only along their line (the vertices between two

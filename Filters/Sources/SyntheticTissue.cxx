@@ -307,13 +307,15 @@ bool SyntheticTissue::Plan(const SyntheticTissueParameters& parameters, std::str
   {
     msg << "NumberOfCells must be between 1 and " << MaximumCells << ", not " << p.NumberOfCells;
   }
-  else if (!std::isfinite(p.CellSize) || p.CellSize < 3.0 || p.CellSize > 1000.0)
+  else if (!std::isfinite(p.CellSize) || p.CellSize < 3.0 || p.CellSize > MaximumCellSize)
   {
-    msg << "CellSize (mean cell diameter in voxels) must be between 3 and 1000, not " << p.CellSize;
+    msg << "CellSize (mean cell diameter in voxels) must be between 3 and " << MaximumCellSize
+        << ", not " << p.CellSize;
   }
-  else if (p.NumberOfLayers < 1 || p.NumberOfLayers > 64)
+  else if (p.NumberOfLayers < 1 || p.NumberOfLayers > MaximumLayers)
   {
-    msg << "NumberOfLayers must be between 1 and 64, not " << p.NumberOfLayers;
+    msg << "NumberOfLayers must be between 1 and " << MaximumLayers << ", not "
+        << p.NumberOfLayers;
   }
   else
   {

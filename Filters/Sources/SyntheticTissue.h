@@ -78,6 +78,8 @@ class SyntheticTissue
 public:
   static constexpr int64_t MaximumVoxels = int64_t(512) * 512 * 512;
   static constexpr int MaximumCells = 60000;
+  static constexpr double MaximumCellSize = 1000.0; ///< voxels
+  static constexpr int MaximumLayers = 64;
   static constexpr int64_t ExteriorLabel = 1;
   /// Minimum distance, in voxels of the largest spacing, between two ground-truth corners.
   static constexpr double MinimumCornerSeparation = 1.0;

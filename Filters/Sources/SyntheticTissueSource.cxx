@@ -68,6 +68,21 @@ SyntheticTissueSource::SyntheticTissueSource()
   this->SetNumberOfOutputPorts(3);
 }
 
+int SyntheticTissueSource::GetNumberOfCellsLimit() const
+{
+  return tissuemesh::SyntheticTissue::MaximumCells;
+}
+
+double SyntheticTissueSource::GetCellSizeLimit() const
+{
+  return tissuemesh::SyntheticTissue::MaximumCellSize;
+}
+
+int SyntheticTissueSource::GetNumberOfLayersLimit() const
+{
+  return tissuemesh::SyntheticTissue::MaximumLayers;
+}
+
 void SyntheticTissueSource::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);

@@ -73,6 +73,14 @@ public:
   vtkGetMacro(RandomSeed, int);
   ///@}
 
+  ///@{
+  /// The upper limits of NumberOfCells, CellSize and NumberOfLayers (for ParaView's range
+  /// domains): larger values are an error at update.
+  int GetNumberOfCellsLimit() const;
+  double GetCellSizeLimit() const;
+  int GetNumberOfLayersLimit() const;
+  ///@}
+
   /// Port 0, 1, 2 outputs.
   vtkImageData* GetImageOutput();
   vtkPolyData* GetCornersOutput();

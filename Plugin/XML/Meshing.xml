@@ -63,7 +63,7 @@
 
       <DoubleVectorProperty name="FacetSize" command="SetFacetSize" label="FacetSize"
         number_of_elements="1" default_values="9">
-        <DoubleRangeDomain name="range" min="0" max="200" />
+        <DoubleRangeDomain name="range" min="0" />
         <Documentation>
           Largest triangle size: the radius of the sphere through a triangle's corners centred on
           the wall, in voxels of the smallest voxel size (0 = no limit).
@@ -82,7 +82,7 @@
 
       <DoubleVectorProperty name="CellRadiusEdgeRatio" command="SetCellRadiusEdgeRatio"
         label="CellRadiusEdgeRatio" number_of_elements="1" default_values="4">
-        <DoubleRangeDomain name="range" min="0" max="100" />
+        <DoubleRangeDomain name="range" min="0" />
         <Documentation>
           Largest ratio between the radius of a tetrahedron's circumscribed sphere and its
           shortest edge (shape of the tetrahedra; 0 = no limit, otherwise at least 2).
@@ -91,7 +91,7 @@
 
       <DoubleVectorProperty name="TetrahedronSize" command="SetTetrahedronSize" label="TetrahedronSize"
         number_of_elements="1" default_values="60">
-        <DoubleRangeDomain name="range" min="0" max="1000" />
+        <DoubleRangeDomain name="range" min="0" />
         <Documentation>
           Largest radius of a tetrahedron's circumscribed sphere, in voxels of the smallest voxel
           size (0 = no limit).
@@ -225,7 +225,7 @@
       <IntVectorProperty name="MaximumSeedingRounds" command="SetMaximumSeedingRounds"
         label="MaximumSeedingRounds" number_of_elements="1" default_values="4"
         panel_visibility="advanced">
-        <IntRangeDomain name="range" min="0" max="20" />
+        <IntRangeDomain name="range" min="0" max="100" />
         <Documentation>
           How many times cells that came out missing or open are seeded again and the mesh
           refined again before they are reported in MissingLabels.

@@ -79,7 +79,7 @@
         <Documentation>Number of optimisation steps (the paper uses 20), at most 100,000.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="MaximumStep" command="SetMaximumStep" number_of_elements="1" default_values="1.0">
-        <DoubleRangeDomain name="range" min="0" />
+        <DoubleRangeDomain name="range" min="0" max="1000" />
         <Documentation>
           Largest move of a vertex in one step, in voxels of the smallest spacing of the Gradient
           image (in physical units when there is no Gradient input), at most 1000. Negative values
@@ -87,7 +87,7 @@
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="LengthUnit" command="SetLengthUnit" number_of_elements="1" default_values="0.0">
-        <DoubleRangeDomain name="range" min="0" />
+        <DoubleRangeDomain name="range" min="0" max="1e30" />
         <Documentation>
           Length in which the energies are measured, in physical units. 0 (the default) uses the
           mean edge length of the input mesh, so that the weights act the same whatever the voxel
@@ -118,26 +118,26 @@
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="GradientWeight" command="SetGradientWeight" number_of_elements="1" default_values="0.17">
-        <DoubleRangeDomain name="range" min="0" />
+        <DoubleRangeDomain name="range" min="0" max="1e6" />
         <Documentation>
           Weight of the image attachment energy: pulls vertices onto cell walls of the image (needs
           the Gradient input). 0 switches it off.
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="PlanarityWeight" command="SetPlanarityWeight" number_of_elements="1" default_values="0.47">
-        <DoubleRangeDomain name="range" min="0" />
+        <DoubleRangeDomain name="range" min="0" max="1e6" />
         <Documentation>Weight of the planarity energy: makes each wall between two cells flat, and each face of a cell's outer surface (the outer surface is split where it folds, into faces whose triangles lie within 40 degrees of the face's mean direction). 0 switches it off.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="LineWeight" command="SetLineWeight" number_of_elements="1" default_values="1.3">
-        <DoubleRangeDomain name="range" min="0" />
+        <DoubleRangeDomain name="range" min="0" max="1e6" />
         <Documentation>Weight of the line energy: straightens the junction lines where three or more cells meet. 0 switches it off.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="QualityWeight" command="SetQualityWeight" number_of_elements="1" default_values="2.0">
-        <DoubleRangeDomain name="range" min="0" />
+        <DoubleRangeDomain name="range" min="0" max="1e6" />
         <Documentation>Weight of the triangle quality energy: keeps triangles close to equilateral. 0 switches it off.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="SizeWeight" command="SetSizeWeight" number_of_elements="1" default_values="0.005">
-        <DoubleRangeDomain name="range" min="0" />
+        <DoubleRangeDomain name="range" min="0" max="1e6" />
         <Documentation>Weight of the size energy: makes triangle areas (in square voxels) more equal. 0 switches it off.</Documentation>
       </DoubleVectorProperty>
       <IdTypeVectorProperty name="BackgroundLabel" command="SetBackgroundLabel" number_of_elements="1" default_values="1">

@@ -1,7 +1,9 @@
 """Every proxy property of Plugin/XML/*.xml agrees with its C++ class: its default_values are
 what a freshly constructed object of the class holds, and where the setter clamps
 (vtkSetClampMacro), the XML range domain has the same bounds (no max where the C++ clamp is the
-type's largest value).
+type's largest value). Where RequestData refuses values above a limit that no clamp states, the
+class says the limit with Get<Name>Limit(), and the XML domain's max must be it; an XML max
+that neither a clamp nor a limit backs is an error too.
 
 The C++ values are read from new objects of each class through ParaView's own server-side
 calls: for each proxy the test defines a probe proxy of the same class whose only properties
@@ -41,6 +43,10 @@ def is_clamped(header, name):
     return re.search(r"vtkSetClampMacro\(\s*%s\s*," % name, header) is not None
 
 
+def has_limit(header, name):
+    return re.search(r"\bGet%sLimit\s*\(" % name, header) is not None
+
+
 def range_domain(prop):
     for domain in prop:
         if domain.tag in ("IntRangeDomain", "DoubleRangeDomain"):
@@ -71,7 +77,7 @@ for path in sorted(glob.glob(os.path.join(xml_folder, "*.xml"))):
                 tmtest.check(has_getter(header, name), "%s.%s: %s has no Get%s(), so its C++ "
                              "default cannot be checked" % (proxy.get("name"), prop.get("name"),
                                                             cls, name))
-                props.append((prop, name, is_clamped(header, name)))
+                props.append((prop, name, is_clamped(header, name), has_limit(header, name)))
             if props:
                 checked.append((os.path.basename(path), proxy, cls, props))
 
@@ -79,13 +85,15 @@ for path in sorted(glob.glob(os.path.join(xml_folder, "*.xml"))):
 def probe_definition(proxy, cls, props):
     """A proxy of class `cls` whose information properties read back each value and clamp."""
     lines = ['<SourceProxy name="Probe%s" class="%s">' % (proxy.get("name"), cls)]
-    for prop, name, clamped in props:
+    for prop, name, clamped, limited in props:
         n = prop.get("number_of_elements") or "1"
         zeros = " ".join(["0"] * int(n))
         calls = [(prop.get("name"), "Get" + name, n, zeros)]
         if clamped:
             calls += [(prop.get("name") + "__min", "Get%sMinValue" % name, "1", "0"),
                       (prop.get("name") + "__max", "Get%sMaxValue" % name, "1", "0")]
+        if limited:
+            calls.append((prop.get("name") + "__limit", "Get%sLimit" % name, "1", "0"))
         for pname, call, count, values in calls:
             lines.append('<%s name="%s" command="%s" information_only="1" number_of_elements="%s"'
                          ' default_values="%s"/>' % (prop.tag, pname, call, count, values))
@@ -112,7 +120,7 @@ for filename, proxy, cls, props in checked:
     tmtest.check(probe is not None, "no probe for %s" % proxy.get("name"))
     probe.UpdateVTKObjects()
     probe.UpdatePropertyInformation()
-    for prop, name, clamped in props:
+    for prop, name, clamped, limited in props:
         where = "%s: %s.%s" % (filename, proxy.get("name"), prop.get("name"))
         xml_default = [number(v, prop.tag) for v in prop.get("default_values").split()]
         cxx_default = values(probe, prop.get("name"))
@@ -120,10 +128,20 @@ for filename, proxy, cls, props in checked:
         if xml_default != cxx_default:
             problems.append("%s: XML default %s, C++ default %s" % (where, xml_default,
                                                                    cxx_default))
+        domain = range_domain(prop)
+        limit = values(probe, prop.get("name") + "__limit")[0] if limited else None
         if not clamped:
+            xml_high = domain.get("max") if domain is not None else None
+            if limit is not None and (xml_high is None or float(xml_high) != limit):
+                problems.append("%s: XML domain max %s, C++ limit %s" % (where, xml_high, limit))
+            elif limit is None and xml_high is not None:
+                problems.append("%s: XML domain max %s, but neither a C++ clamp nor a Get%sLimit()"
+                                % (where, xml_high, name))
             continue
         low = values(probe, prop.get("name") + "__min")[0]
         high = values(probe, prop.get("name") + "__max")[0]
+        if limit is not None:
+            high = min(high, limit) if high not in UNBOUNDED else limit
         enumeration = prop.find("EnumerationDomain")
         if enumeration is not None:  # its entries must be the clamped range
             entries = sorted(int(e.get("value")) for e in enumeration.iter("Entry"))
@@ -131,7 +149,6 @@ for filename, proxy, cls, props in checked:
                 problems.append("%s: XML enumeration %s, C++ clamp [%s, %s]" %
                                 (where, entries, low, high))
             continue
-        domain = range_domain(prop)
         if domain is None:
             problems.append("%s: C++ clamps to [%s, %s] but the XML has no range domain" %
                             (where, low, high))

@@ -219,10 +219,9 @@ def parse_args(argv):
         if not low <= getattr(args, key) <= high:
             problems.append("%s must be between %d and %d" % (key_option(key), low, high))
     # The proxies' range domains, before any stage runs (the filters would refuse the same
-    # values only when they run, or clamp them). What a domain cannot say, from the filters' own
-    # checks: the ball has a radius (its lower end is open), and a step of more than 1000 voxels
-    # is refused (EnergyMeshOptimizer::MaximumStepLimit). The mesher reports a bad
-    # --facet-distance itself (0, or 0.05 to 10,000 voxels).
+    # values only when they run, or clamp them); test_xml_defaults checks them against the C++
+    # clamps and limits. What a domain cannot say: the ball has a radius (its lower end is open).
+    # The mesher reports a bad --facet-distance itself (0, or 0.05 to 10,000 voxels).
     from tissuemesh import pipeline
     open_low = {"radius"}
     for key, (low, high) in pipeline.ranges().items():
@@ -234,16 +233,14 @@ def parse_args(argv):
         if key in open_low and low == 0:
             problems.append(("%s must be positive" + ("" if high is None else " and at most " + fmt))
                             % ((key_option(key),) + (() if high is None else (high,))))
+        elif low == 0 and value < 0:
+            problems.append("%s must be 0 or larger: it must not be negative" % key_option(key))
         elif low is not None and high is not None:
             problems.append(("%s must be between " + fmt + " and " + fmt) %
                             (key_option(key), low, high))
-        elif low == 0:
-            problems.append("%s must be 0 or larger: it must not be negative" % key_option(key))
         else:
             problems.append(("%s must be at " + ("least " if low is not None else "most ") + fmt)
                             % (key_option(key), low if low is not None else high))
-    if args.maximum_step > 1000:
-        problems.append("--maximum-step must be at most 1000 voxels")
     try:
         args.formats = parse_formats(args.formats)
     except ExportError as error:
