@@ -22,7 +22,6 @@
 #include "vtkPointData.h"
 #include "vtkPointSet.h"
 #include "vtkPolyData.h"
-#include "vtkSMPTools.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
@@ -433,11 +432,9 @@ int TissueQualityMetrics::RequestData(
       ReadCorners(corners, in);
     }
 
-    q::QualityCallbacks callbacks = tissuemesh::AlgorithmCallbacks(this);
-    callbacks.For = [](int64_t n, const tissuemesh::RangeBody& body) {
-      vtkSMPTools::For(0, static_cast<vtkIdType>(n),
-        [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
-    };
+    // ThreadedFor: an exception in a loop body reaches this thread (vtkSMPTools' workers would
+    // end the process).
+    const q::QualityCallbacks callbacks = tissuemesh::AlgorithmCallbacks(this);
     report = q::ComputeTissueQuality(in, callbacks);
   }
   catch (const std::exception& e)
