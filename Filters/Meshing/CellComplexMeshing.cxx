@@ -727,17 +727,25 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
 
 namespace
 {
-bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingParameters& parameters,
-  CellComplexMeshingResult& result, std::string& error,
-  const CellComplexMeshingCallbacks& callbacks)
+/// What the phases of MeshCellComplexImpl hand each other.
+struct MeshingState
 {
-  result = CellComplexMeshingResult();
-  auto& stats = result.Statistics;
-  error = ValidateCellComplexMeshingParameters(parameters);
-  if (!error.empty())
-  {
-    return false;
-  }
+  CompactImage Image;
+  std::vector<int64_t> CompactToLabel; ///< compact index -> input label (0 -> BackgroundLabel)
+  double MinimumSpacing = 1.0;
+  TetrahedralMesh Mesh;
+  std::vector<std::array<int64_t, 4>> Neighbours;
+  std::vector<int32_t> Labels;                   ///< compact label of each tetrahedron
+  std::vector<std::array<int64_t, 3>> Triangles; ///< the cells' surface
+  std::vector<std::array<int32_t, 2>> Cells;     ///< the two compact labels of each triangle
+  TissueTopology Topology;
+  std::vector<int32_t> Failing; ///< cells whose surface is not closed
+  std::vector<char> Missing;    ///< per compact cell: left out of the output
+};
+
+/// The image the mesher can take: voxels, at most 60000 along an axis, finite positive spacing.
+bool CheckImage(const LabelImageBuffer& view, std::string& error)
+{
   const auto& dims = view.Dimensions;
   if (view.Data == nullptr || dims[0] <= 0 || dims[1] <= 0 || dims[2] <= 0)
   {
@@ -758,12 +766,20 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     }
   }
 
-  // Labels.
-  double t0 = Seconds();
+  return true;
+}
+
+/// Labels: the census, the compact padded image and its labels, the facet distance.
+bool MapLabels(const LabelImageBuffer& view, const CellComplexMeshingParameters& parameters,
+  const CellComplexMeshingCallbacks& callbacks, CellComplexMeshingResult& result,
+  MeshingState& state, std::string& error)
+{
+  auto& stats = result.Statistics;
+  const double t0 = Seconds();
   callbacks.Report(0.0, "Mapping labels");
   LabelCensus census;
   std::vector<int32_t> compact;
-  CompactImage image;
+  CompactImage& image = state.Image;
   bool ok = false;
   WithLabelScalar(view.Type, view.Data, [&](const auto* data) {
     using T = std::remove_const_t<std::remove_pointer_t<decltype(data)>>;
@@ -782,8 +798,8 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
          "space around the tissue has a label, set BackgroundLabel to it";
     result.Warnings.push_back(s.str());
   }
-  std::vector<int64_t> compactToLabel(static_cast<size_t>(image.NumberOfCells) + 1,
-    parameters.BackgroundLabel);
+  std::vector<int64_t>& compactToLabel = state.CompactToLabel;
+  compactToLabel.assign(static_cast<size_t>(image.NumberOfCells) + 1, parameters.BackgroundLabel);
   int64_t meshedVoxels = 0;
   for (size_t c = 0; c < census.Cells.size(); ++c)
   {
@@ -802,7 +818,8 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   stats.NumberOfCells = static_cast<int64_t>(census.Cells.size());
   stats.NumberOfMeshedCells = K;
   stats.MeanCellVoxels = static_cast<double>(meshedVoxels) / K;
-  const double minSpacing = std::min({ view.Spacing[0], view.Spacing[1], view.Spacing[2] });
+  state.MinimumSpacing = std::min({ view.Spacing[0], view.Spacing[1], view.Spacing[2] });
+  const double minSpacing = state.MinimumSpacing;
   const double voxelVolume = view.Spacing[0] * view.Spacing[1] * view.Spacing[2];
   // The paper's value, in voxels of the smallest spacing.
   const double automatic =
@@ -816,10 +833,13 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     return false;
   }
 
-  // Seeds and the first refinement.
-  t0 = Seconds();
-  callbacks.Report(0.05, "Seeding every interface");
-  std::vector<SurfaceSeed> seeds;
+  return true;
+}
+
+/// Mesh_3's criteria in physical units.
+detail::PhysicalCriteria RefinementCriteria(const CellComplexMeshingParameters& parameters,
+  const CellComplexMeshingStatistics& stats, double minSpacing)
+{
   detail::PhysicalCriteria criteria;
   criteria.FacetAngle = parameters.FacetAngle;
   criteria.FacetSize = parameters.FacetSize * minSpacing;
@@ -828,10 +848,21 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   criteria.FacetTopology = parameters.FacetTopology;
   criteria.CellRadiusEdgeRatio = parameters.CellRadiusEdgeRatio;
   criteria.TetrahedronSize = parameters.TetrahedronSize * minSpacing;
-  const bool parallel = parameters.UseParallel && CellComplexMeshingHasParallel();
-  detail::Mesh3Session session(
-    image, criteria, parameters.RandomSeed, parallel, parameters.MaximumNumberOfVertices);
-  stats.Parallel = session.IsParallel();
+  return criteria;
+}
+
+/// The junction lines' protecting balls (ProtectJunctions) and the interface seeds: the initial
+/// points of the refinement.
+bool ProtectAndSeed(detail::Mesh3Session& session, const CellComplexMeshingParameters& parameters,
+  const CellComplexMeshingCallbacks& callbacks, CellComplexMeshingResult& result,
+  const MeshingState& state, std::string& error)
+{
+  auto& stats = result.Statistics;
+  const CompactImage& image = state.Image;
+  const std::vector<int64_t>& compactToLabel = state.CompactToLabel;
+  const double minSpacing = state.MinimumSpacing;
+  const int32_t K = image.NumberOfCells;
+  std::vector<SurfaceSeed> seeds;
   if (parameters.ProtectJunctions)
   {
     // The image's junction lines become chains of mesh edges (CGAL's protecting balls), before
@@ -896,17 +927,26 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     ExtraSeeds(image, CellBoxes(image), all, 0, parameters.RandomSeed, more, inner);
     stats.NumberOfInitialPoints += session.InsertSurfaceSeeds(more);
   }
-  stats.TimeSeeds = Seconds() - t0;
+  return true;
+}
 
-  TetrahedralMesh mesh;
+/// Refinement rounds: each labels the tetrahedra, repairs non-manifold edges and checks every
+/// cell; cells that fail are seeded again, up to MaximumSeedingRounds times.
+bool RefineUntilClosed(detail::Mesh3Session& session,
+  const CellComplexMeshingParameters& parameters, const CellComplexMeshingCallbacks& callbacks,
+  CellComplexMeshingStatistics& stats, MeshingState& state, std::string& error)
+{
+  const CompactImage& image = state.Image;
+  const int32_t K = image.NumberOfCells;
+  TetrahedralMesh& mesh = state.Mesh;
+  auto& neighbours = state.Neighbours;
+  auto& labels = state.Labels;
+  auto& triangles = state.Triangles;
+  auto& cells = state.Cells;
+  TissueTopology& topology = state.Topology;
+  std::vector<int32_t>& failing = state.Failing;
   std::vector<Box> boxes;
-  std::vector<std::array<int64_t, 4>> neighbours;
-  std::vector<int32_t> labels;
-  std::vector<std::array<int64_t, 3>> triangles;
-  std::vector<std::array<int32_t, 2>> cells;
-  TissueTopology topology;
   bool built = false;
-  std::vector<int32_t> failing;
   const int rounds = 1 + parameters.MaximumSeedingRounds;
   for (int round = 0; round < rounds; ++round)
   {
@@ -980,16 +1020,25 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     stats.NumberOfAddedSeeds += session.InsertInteriorSeeds(inner);
     stats.TimeSeeds += Seconds() - t1;
   }
-  stats.NumberOfVertices = session.NumberOfVertices();
-  if (callbacks.Aborted())
-  {
-    error = "aborted by the user";
-    return false;
-  }
+  return true;
+}
 
-  // Cells still failing leave the complex (their space becomes exterior), so that every cell of
-  // the output is closed; they are reported.
-  std::vector<char> missing(static_cast<size_t>(K) + 1, 0);
+/// Cells still failing leave the complex (their space becomes exterior), so that every cell of
+/// the output is closed; they are reported.
+bool LeaveOutFailingCells(CellComplexMeshingStatistics& stats, MeshingState& state,
+  std::string& error)
+{
+  const int32_t K = state.Image.NumberOfCells;
+  auto& mesh = state.Mesh;
+  auto& neighbours = state.Neighbours;
+  auto& labels = state.Labels;
+  auto& triangles = state.Triangles;
+  auto& cells = state.Cells;
+  auto& topology = state.Topology;
+  auto& failing = state.Failing;
+  bool built = false;
+  std::vector<char>& missing = state.Missing;
+  missing.assign(static_cast<size_t>(K) + 1, 0);
   for (int attempt = 0; attempt < 4 && !failing.empty(); ++attempt)
   {
     for (int32_t c : failing)
@@ -1021,8 +1070,20 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
     missing[static_cast<size_t>(c)] = 1;
   }
 
-  // Output in input labels.
-  callbacks.Report(0.95, "Writing the mesh");
+  return true;
+}
+
+/// The surface and the tetrahedra of the meshed cells, in input labels, with only the points
+/// they use.
+void WriteResult(const MeshingState& state, const CellComplexMeshingParameters& parameters,
+  CellComplexMeshingResult& result)
+{
+  const auto& mesh = state.Mesh;
+  const auto& labels = state.Labels;
+  const auto& triangles = state.Triangles;
+  const auto& cells = state.Cells;
+  const auto& topology = state.Topology;
+  const auto& compactToLabel = state.CompactToLabel;
   std::vector<int64_t> surfaceIndex(mesh.Points.size() / 3, -1);
   result.Triangles.reserve(triangles.size());
   result.TriangleLabels.reserve(triangles.size());
@@ -1091,7 +1152,17 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   }
 
 
-  // Statistics and the report of what is missing.
+}
+
+/// The present cells, MissingLabels and the warnings that name the cells left out.
+bool ReportCells(const CellComplexMeshingParameters& parameters, const MeshingState& state,
+  CellComplexMeshingResult& result, std::string& error)
+{
+  auto& stats = result.Statistics;
+  const int32_t K = state.Image.NumberOfCells;
+  const auto& missing = state.Missing;
+  const auto& topology = state.Topology;
+  const auto& compactToLabel = state.CompactToLabel;
   int64_t present = 0;
   for (int32_t c = 1; c <= K; ++c)
   {
@@ -1133,6 +1204,59 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   if (present == 0)
   {
     error = "no cell could be meshed";
+    return false;
+  }
+  return true;
+}
+
+bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingParameters& parameters,
+  CellComplexMeshingResult& result, std::string& error,
+  const CellComplexMeshingCallbacks& callbacks)
+{
+  result = CellComplexMeshingResult();
+  auto& stats = result.Statistics;
+  error = ValidateCellComplexMeshingParameters(parameters);
+  if (!error.empty() || !CheckImage(view, error))
+  {
+    return false;
+  }
+  MeshingState state;
+  if (!MapLabels(view, parameters, callbacks, result, state, error))
+  {
+    return false;
+  }
+
+  // Seeds and the first refinement.
+  const double t0 = Seconds();
+  callbacks.Report(0.05, "Seeding every interface");
+  const bool parallel = parameters.UseParallel && CellComplexMeshingHasParallel();
+  detail::Mesh3Session session(state.Image,
+    RefinementCriteria(parameters, stats, state.MinimumSpacing), parameters.RandomSeed, parallel,
+    parameters.MaximumNumberOfVertices);
+  stats.Parallel = session.IsParallel();
+  if (!ProtectAndSeed(session, parameters, callbacks, result, state, error))
+  {
+    return false;
+  }
+  stats.TimeSeeds = Seconds() - t0;
+  if (!RefineUntilClosed(session, parameters, callbacks, stats, state, error))
+  {
+    return false;
+  }
+  stats.NumberOfVertices = session.NumberOfVertices();
+  if (callbacks.Aborted())
+  {
+    error = "aborted by the user";
+    return false;
+  }
+  if (!LeaveOutFailingCells(stats, state, error))
+  {
+    return false;
+  }
+  callbacks.Report(0.95, "Writing the mesh");
+  WriteResult(state, parameters, result);
+  if (!ReportCells(parameters, state, result, error))
+  {
     return false;
   }
   callbacks.Report(1.0, "Done");
