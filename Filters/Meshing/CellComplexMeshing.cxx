@@ -895,14 +895,17 @@ bool ProtectAndSeed(detail::Mesh3Session& session, const CellComplexMeshingParam
     stats.TimeJunctions = Seconds() - t1;
     const double t2 = Seconds();
     callbacks.Report(0.08, "Protecting the junction lines");
+    const double edgeSize = parameters.JunctionEdgeSize * minSpacing;
+    const double minimalSize = parameters.JunctionBallRadius * minSpacing;
+    const detail::JunctionBallPlan plan = parameters.SpacedJunctionBalls
+      ? detail::PlanJunctionBalls(features.Lines, edgeSize, minimalSize, callbacks.For)
+      : detail::JunctionBallPlan();
     // CGAL's protection runs on one thread: the interface seeds, which only read the image, are
     // found meanwhile.
     bool protectedLines = false;
     callbacks.Tasks({ [&] {
-                       protectedLines = session.ProtectFeatures(features.Lines,
-                         parameters.JunctionEdgeSize * minSpacing,
-                         parameters.JunctionBallRadius * minSpacing, parameters.SpacedJunctionBalls,
-                         callbacks, error);
+                       protectedLines = session.ProtectFeatures(features.Lines, plan, edgeSize,
+                         minimalSize, parameters.SpacedJunctionBalls, error);
                      },
       [&] { seeds = InterfaceSeeds(image); } });
     if (!protectedLines)

@@ -191,8 +191,8 @@ private:
 struct EngineBase
 {
   virtual ~EngineBase() = default;
-  virtual bool Protect(const std::vector<FeaturePolyline>& lines, double edgeSize,
-    double minimalSize, bool spaced, std::string& error) = 0;
+  virtual bool Protect(const std::vector<FeaturePolyline>& lines, const JunctionBallPlan& plan,
+    double edgeSize, double minimalSize, bool spaced, std::string& error) = 0;
   virtual int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) = 0;
   virtual int64_t InsertInterior(const std::vector<InteriorSeed>& seeds) = 0;
   virtual bool Refine(const CellComplexMeshingCallbacks& callbacks, double from, double to,
@@ -320,8 +320,8 @@ struct Engine : public EngineBase
     return true;
   }
 
-  bool Protect(const std::vector<FeaturePolyline>& lines, double edgeSize, double minimalSize,
-    bool spaced, std::string& error) override
+  bool Protect(const std::vector<FeaturePolyline>& lines, const JunctionBallPlan& plan,
+    double edgeSize, double minimalSize, bool spaced, std::string& error) override
   {
     using Polyline = std::vector<Point>;
     std::vector<Polyline> polylines;
@@ -359,7 +359,7 @@ struct Engine : public EngineBase
     this->EdgeSize = edgeSize;
     if (spaced)
     {
-      return this->PlaceBalls(lines, curves, lineOfPolyline, edgeSize, minimalSize);
+      return this->PlaceBalls(lines, plan, curves, lineOfPolyline);
     }
     Guard& g = this->Limits;
     g.Stop = false;
@@ -383,123 +383,18 @@ struct Engine : public EngineBase
     return true;
   }
 
-  /// Protecting balls placed along the lines directly: per line a uniform spacing d with balls
-  /// of radius d / 1.5 (consecutive balls overlap, the next but one do not), the radius at most
-  /// half the edge size and 0.4 times the line's distance to lines that share no corner with
-  /// it, at least minimalSize; a corner's ball takes the smallest radius of its lines.
+  /// Protecting balls placed along the lines directly, where `plan` says (PlanJunctionBalls).
   /// Placing the balls cannot fail.
-  bool PlaceBalls(const std::vector<FeaturePolyline>& lines,
-    const std::vector<typename Domain::Curve_index>& curves, const std::vector<int32_t>& lineOf,
-    double edgeSize, double minimalSize)
+  bool PlaceBalls(const std::vector<FeaturePolyline>& lines, const JunctionBallPlan& plan,
+    const std::vector<typename Domain::Curve_index>& curves, const std::vector<int32_t>& lineOf)
   {
     using P3 = std::array<double, 3>;
     const double spacingFactor = 1.5;
-    const double clearFactor = 0.4;
     auto dist = [](const P3& a, const P3& b) {
       return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
         (a[2] - b[2]) * (a[2] - b[2]));
     };
     const size_t L = curves.size();
-    // Corners: the end points, shared exactly by the lines that meet there.
-    std::map<P3, int> cornerOf;
-    std::vector<std::array<int, 2>> ends(L, { -1, -1 });
-    for (size_t i = 0; i < L; ++i)
-    {
-      const FeaturePolyline& l = lines[static_cast<size_t>(lineOf[i])];
-      const bool closed = l.front() == l.back();
-      if (closed)
-      {
-        continue;
-      }
-      for (int e = 0; e < 2; ++e)
-      {
-        const P3& q = e == 0 ? l.front() : l.back();
-        auto f = cornerOf.emplace(q, static_cast<int>(cornerOf.size())).first;
-        ends[i][e] = f->second;
-      }
-    }
-    // Samples of every line (about half a voxel apart) in a hash grid, for the clearance.
-    const double cellSize = std::max(1e-9, edgeSize);
-    auto key = [&](const P3& q) {
-      return std::array<int64_t, 3>{ static_cast<int64_t>(std::floor(q[0] / cellSize)),
-        static_cast<int64_t>(std::floor(q[1] / cellSize)),
-        static_cast<int64_t>(std::floor(q[2] / cellSize)) };
-    };
-    auto packed = [](const std::array<int64_t, 3>& c) {
-      // 21 bits per axis: grid cells are at least a voxel, and images are far below 2^20 of them.
-      return (static_cast<uint64_t>(c[0] & 0x1fffff) << 42) |
-        (static_cast<uint64_t>(c[1] & 0x1fffff) << 21) | static_cast<uint64_t>(c[2] & 0x1fffff);
-    };
-    std::unordered_map<uint64_t, std::vector<std::pair<P3, int>>> grid;
-    std::vector<std::vector<P3>> samples(L);
-    std::vector<double> length(L, 0.0);
-    for (size_t i = 0; i < L; ++i)
-    {
-      const FeaturePolyline& l = lines[static_cast<size_t>(lineOf[i])];
-      for (size_t k = 0; k + 1 < l.size(); ++k)
-      {
-        const double d = dist(l[k], l[k + 1]);
-        length[i] += d;
-        const int n = std::max(1, static_cast<int>(std::ceil(d / (0.5 * minimalSize))));
-        for (int j = 0; j < n; ++j)
-        {
-          const double t = static_cast<double>(j) / n;
-          samples[i].push_back({ l[k][0] + t * (l[k + 1][0] - l[k][0]),
-            l[k][1] + t * (l[k + 1][1] - l[k][1]), l[k][2] + t * (l[k + 1][2] - l[k][2]) });
-        }
-      }
-      samples[i].push_back(l.back());
-      for (const P3& q : samples[i])
-      {
-        grid[packed(key(q))].emplace_back(q, static_cast<int>(i));
-      }
-    }
-    auto shareCorner = [&](size_t a, size_t b) {
-      for (int x : ends[a])
-        for (int y : ends[b])
-          if (x >= 0 && x == y)
-            return true;
-      return false;
-    };
-    std::vector<double> radius(L, 0.5 * edgeSize);
-    for (size_t i = 0; i < L; ++i)
-    {
-      // Squared distances, one square root at the end (the same minimum, exactly).
-      double clearance2 = edgeSize * edgeSize;
-      for (const P3& q : samples[i])
-      {
-        const auto c = key(q);
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx)
-            {
-              auto f = grid.find(packed({ c[0] + dx, c[1] + dy, c[2] + dz }));
-              if (f == grid.end())
-                continue;
-              for (const auto& other : f->second)
-              {
-                const P3& o = other.first;
-                const double d2 = (q[0] - o[0]) * (q[0] - o[0]) + (q[1] - o[1]) * (q[1] - o[1]) +
-                  (q[2] - o[2]) * (q[2] - o[2]);
-                if (d2 >= clearance2 || other.second == static_cast<int>(i) ||
-                  shareCorner(i, static_cast<size_t>(other.second)))
-                  continue;
-                clearance2 = d2;
-              }
-            }
-      }
-      const double clearance = clearance2 < edgeSize * edgeSize ? std::sqrt(clearance2) : edgeSize;
-      const double target = std::max(minimalSize, std::min(0.5 * edgeSize, clearFactor * clearance));
-      // Uniform spacing: n intervals of d, radius d / spacingFactor.
-      const int n = std::max(1, static_cast<int>(std::round(length[i] / (spacingFactor * target))));
-      radius[i] = length[i] / n / spacingFactor;
-    }
-    std::vector<double> cornerRadius(cornerOf.size(), 0.5 * edgeSize);
-    for (size_t i = 0; i < L; ++i)
-      for (int e : ends[i])
-        if (e >= 0)
-          cornerRadius[static_cast<size_t>(e)] = std::min(cornerRadius[static_cast<size_t>(e)], radius[i]);
-
     Tr& tr = this->Complex.triangulation();
     const auto cwp = tr.geom_traits().construct_weighted_point_3_object();
     std::vector<std::pair<typename Domain::Corner_index, Point>> domainCorners;
@@ -510,7 +405,7 @@ struct Engine : public EngineBase
       cornerIndex[{ CGAL::to_double(c.second.x()), CGAL::to_double(c.second.y()),
         CGAL::to_double(c.second.z()) }] = c.first;
     }
-    std::vector<typename Tr::Vertex_handle> cornerVertex(cornerOf.size());
+    std::vector<typename Tr::Vertex_handle> cornerVertex(plan.CornerPositions.size());
     // A ball hidden by another (inside it) is no vertex: its line is protected the less there.
     // Balls are inserted line by line, so the last vertex is a good start for the next location.
     typename Tr::Vertex_handle hint;
@@ -529,36 +424,39 @@ struct Engine : public EngineBase
       this->Complex.set_index(v, index);
       return v;
     };
-    for (const auto& c : cornerOf)
+    for (size_t c = 0; c < plan.CornerPositions.size(); ++c)
     {
-      auto f = cornerIndex.find(c.first);
+      auto f = cornerIndex.find(plan.CornerPositions[c]);
       if (f == cornerIndex.end())
       {
         continue;
       }
-      typename Tr::Vertex_handle v = insert(c.first, cornerRadius[static_cast<size_t>(c.second)], 0,
+      typename Tr::Vertex_handle v = insert(plan.CornerPositions[c], plan.CornerRadius[c], 0,
         this->MeshDomain->index_from_corner_index(f->second));
       if (v != typename Tr::Vertex_handle())
       {
         this->Complex.add_to_complex(v, f->second);
       }
-      cornerVertex[static_cast<size_t>(c.second)] = v;
+      cornerVertex[c] = v;
     }
     for (size_t i = 0; i < L; ++i)
     {
-      const FeaturePolyline& l = lines[static_cast<size_t>(lineOf[i])];
-      const int n = std::max(1, static_cast<int>(std::round(length[i] / (spacingFactor * radius[i]))));
-      const double d = length[i] / n;
+      const size_t line = static_cast<size_t>(lineOf[i]);
+      const FeaturePolyline& l = lines[line];
+      const std::array<int, 2>& ends = plan.Ends[line];
+      const double length = plan.Length[line], radius = plan.Radius[line];
+      const int n = std::max(1, static_cast<int>(std::round(length / (spacingFactor * radius))));
+      const double d = length / n;
       const typename Domain::Index index = this->MeshDomain->index_from_curve_index(curves[i]);
       typename Tr::Vertex_handle previous =
-        ends[i][0] >= 0 ? cornerVertex[static_cast<size_t>(ends[i][0])] : typename Tr::Vertex_handle();
+        ends[0] >= 0 ? cornerVertex[static_cast<size_t>(ends[0])] : typename Tr::Vertex_handle();
       typename Tr::Vertex_handle first = previous;
       // Walk the polyline by arc length.
       size_t seg = 0;
       double walked = 0.0;
-      for (int k = 1; k < (ends[i][0] >= 0 ? n : n + 1); ++k)
+      for (int k = 1; k < (ends[0] >= 0 ? n : n + 1); ++k)
       {
-        const double s = (ends[i][0] >= 0 ? k : k - 1) * d;
+        const double s = (ends[0] >= 0 ? k : k - 1) * d;
         while (seg + 1 < l.size() - 1 && walked + dist(l[seg], l[seg + 1]) < s)
         {
           walked += dist(l[seg], l[seg + 1]);
@@ -568,7 +466,7 @@ struct Engine : public EngineBase
         const double t = sl > 0 ? std::min(1.0, (s - walked) / sl) : 0.0;
         const P3 q{ l[seg][0] + t * (l[seg + 1][0] - l[seg][0]), l[seg][1] + t * (l[seg + 1][1] - l[seg][1]),
           l[seg][2] + t * (l[seg + 1][2] - l[seg][2]) };
-        typename Tr::Vertex_handle v = insert(q, radius[i], 1, index);
+        typename Tr::Vertex_handle v = insert(q, radius, 1, index);
         if (v != typename Tr::Vertex_handle() && previous != typename Tr::Vertex_handle())
         {
           this->Complex.add_to_complex(previous, v, curves[i]);
@@ -580,7 +478,7 @@ struct Engine : public EngineBase
         previous = v;
       }
       typename Tr::Vertex_handle last =
-        ends[i][1] >= 0 ? cornerVertex[static_cast<size_t>(ends[i][1])] : first;
+        ends[1] >= 0 ? cornerVertex[static_cast<size_t>(ends[1])] : first;
       if (last != typename Tr::Vertex_handle() && previous != typename Tr::Vertex_handle() &&
         last != previous)
       {
@@ -790,14 +688,13 @@ Mesh3Session::Mesh3Session(const CompactImage& image, const PhysicalCriteria& cr
 
 Mesh3Session::~Mesh3Session() = default;
 
-bool Mesh3Session::ProtectFeatures(const std::vector<FeaturePolyline>& lines, double edgeSize,
-  double minimalSize, bool spaced, const CellComplexMeshingCallbacks& callbacks,
+bool Mesh3Session::ProtectFeatures(const std::vector<FeaturePolyline>& lines,
+  const JunctionBallPlan& plan, double edgeSize, double minimalSize, bool spaced,
   std::string& error)
 {
-  (void)callbacks; // CGAL's protection has no callback; it is quick beside the refinement
   try
   {
-    return this->Internals->Engine->Protect(lines, edgeSize, minimalSize, spaced, error);
+    return this->Internals->Engine->Protect(lines, plan, edgeSize, minimalSize, spaced, error);
   }
   catch (const CGAL::Failure_exception& e)
   {

@@ -66,6 +66,19 @@ struct PhysicalCriteria
 /// point at the end. Lines may share end points and must not meet elsewhere.
 using FeaturePolyline = std::vector<std::array<double, 3>>;
 
+/// Where the spaced protecting balls of the lines go (PlanJunctionBalls, JunctionFeatures.h):
+/// per line of 2 points or more, n equal intervals of Length / n carrying balls of Radius; the
+/// corners (the end points that lines share) with the smallest radius of their lines.
+struct JunctionBallPlan
+{
+  std::vector<double> Radius;            ///< per line (0 for a line of fewer than 2 points)
+  std::vector<double> Length;            ///< per line
+  std::vector<std::array<int, 2>> Ends;  ///< per line: its end corners (-1 when closed)
+  /// Per corner, in increasing lexicographic order of position: the position and ball radius.
+  std::vector<std::array<double, 3>> CornerPositions;
+  std::vector<double> CornerRadius;
+};
+
 /// Labelled tetrahedra taken from the complex (physical points, compact labels 1..K).
 struct TetrahedralMesh
 {
@@ -94,11 +107,11 @@ public:
   /// between consecutive protecting vertices and `minimalSize` the smallest ball radius (physical
   /// units; 0: no bound). Call before any seed is inserted.
   /// Returns false with `error` when CGAL rejects the features.
-  /// With `spaced`, the balls are placed directly, evenly along each line (see
-  /// CellComplexMeshing.h, JunctionBallPlacement), instead of by CGAL's ball refinement.
-  bool ProtectFeatures(const std::vector<FeaturePolyline>& lines, double edgeSize,
-    double minimalSize, bool spaced, const CellComplexMeshingCallbacks& callbacks,
-    std::string& error);
+  /// With `spaced`, the balls are placed where `plan` says (PlanJunctionBalls), evenly along
+  /// each line, instead of by CGAL's ball refinement. Calls no callback, so it may run on a
+  /// task of its own.
+  bool ProtectFeatures(const std::vector<FeaturePolyline>& lines, const JunctionBallPlan& plan,
+    double edgeSize, double minimalSize, bool spaced, std::string& error);
   /// Inserts boundary points; returns how many new vertices were inserted.
   int64_t InsertSurfaceSeeds(const std::vector<SurfaceSeed>& seeds);
   /// Inserts interior points; returns how many new vertices were inserted.

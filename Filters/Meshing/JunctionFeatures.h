@@ -41,6 +41,15 @@ struct JunctionFeatureSet
 bool ExtractJunctionFeatures(const CompactImage& image, const ImageCellComplexParameters& base,
   const ImageCellComplexCallbacks& callbacks, JunctionFeatureSet& features, std::string& error);
 
+/// The spaced protecting balls of `lines` (SpacedJunctionBalls): per line a uniform spacing d
+/// with balls of radius d / 1.5 (consecutive balls overlap, the next but one do not), the radius
+/// at most half `edgeSize` and 0.4 times the line's distance to the lines that share no corner
+/// with it, at least `minimalSize`; a corner's ball takes the smallest radius of its lines.
+/// The lines' clearances are measured in parallel (`parallelFor`); the plan does not depend on
+/// the split.
+JunctionBallPlan PlanJunctionBalls(const std::vector<FeaturePolyline>& lines, double edgeSize,
+  double minimalSize, const ParallelFor& parallelFor);
+
 } // namespace detail
 } // namespace tissuemesh
 

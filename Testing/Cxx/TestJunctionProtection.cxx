@@ -3,6 +3,7 @@
 // edges whose triangles belong to exactly that line's cells, their corners become mesh points,
 // every cell stays present and closed; on built tissues and on the real 114-cell crop.
 #include "CellComplexMesher.h"
+#include "JunctionFeatures.h"
 #include "TissueMeshTesting.h"
 
 #include "vtkCellArray.h"
@@ -21,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <array>
 #include <iostream>
@@ -440,4 +442,57 @@ TEST(JunctionProtection, AnisotropicExteriorZeroHugeIdsPiecesAndPackedBlocks)
   // A block of tissue with no exterior at all: every cell touches the image box.
   CheckProtectedBlock(VoronoiBlock<vtkUnsignedShortArray>(30, true, 1, plain, { 1, 1, 1 }), 1, 27,
     "packed block");
+}
+
+// The spaced balls follow their rule: each line's radius comes from its clearance to the lines
+// that share no corner with it, a corner takes the smallest radius of its lines, closed lines
+// and single points have no corner, and the plan does not depend on how the loop is split.
+TEST(JunctionProtection, BallPlanFollowsEachLinesClearance)
+{
+  using tissuemesh::detail::FeaturePolyline;
+  const std::vector<FeaturePolyline> lines = {
+    { { 0, 0, 0 }, { 15, 0, 0 }, { 30, 0, 0 } },  // A
+    { { 30, 0, 0 }, { 30, 30, 0 } },              // B: shares A's end
+    { { 0, 0, 4 }, { 30, 0, 4 } },                // C: 4 from A and from B, no shared corner
+    { { 0, 0, 100 }, { 20, 0, 100 }, { 20, 20, 100 }, { 0, 20, 100 }, { 0, 0, 100 } }, // closed
+    { { 50, 50, 50 } },                           // a single point: not protected
+  };
+  const double edge = 15, minimal = 0.5;
+  const tissuemesh::ParallelFor chunksOfOne = [](int64_t n, const tissuemesh::RangeBody& body) {
+    for (int64_t i = n - 1; i >= 0; --i)
+    {
+      body(i, i + 1);
+    }
+  };
+  const auto plan = tissuemesh::detail::PlanJunctionBalls(lines, edge, minimal, chunksOfOne);
+  const auto same =
+    tissuemesh::detail::PlanJunctionBalls(lines, edge, minimal, tissuemesh::SequentialFor);
+  EXPECT_EQ(plan.Radius, same.Radius);
+  EXPECT_EQ(plan.CornerRadius, same.CornerRadius);
+
+  // radius = length / n / 1.5 with n = round(length / (1.5 t)), t = the clamped clearance.
+  auto expected = [&](double length, double clearance) {
+    const double t = std::max(minimal, std::min(0.5 * edge, 0.4 * clearance));
+    return length / std::max(1.0, std::round(length / (1.5 * t))) / 1.5;
+  };
+  ASSERT_EQ(plan.Radius.size(), lines.size());
+  EXPECT_DOUBLE_EQ(plan.Radius[0], expected(30, 4));
+  EXPECT_DOUBLE_EQ(plan.Radius[1], expected(30, 4));
+  EXPECT_DOUBLE_EQ(plan.Radius[2], expected(30, 4));
+  EXPECT_DOUBLE_EQ(plan.Radius[3], expected(80, edge)); // nothing within the edge size
+  EXPECT_EQ(plan.Radius[4], 0.0);
+  EXPECT_DOUBLE_EQ(plan.Length[3], 80.0);
+
+  // Corners in increasing order of position: (0,0,0) (0,0,4) (30,0,0) (30,0,4) (30,30,0).
+  const std::vector<std::array<double, 3>> corners = { { 0, 0, 0 }, { 0, 0, 4 }, { 30, 0, 0 },
+    { 30, 0, 4 }, { 30, 30, 0 } };
+  EXPECT_EQ(plan.CornerPositions, corners);
+  EXPECT_EQ(plan.Ends[0], (std::array<int, 2>{ 0, 2 }));
+  EXPECT_EQ(plan.Ends[1], (std::array<int, 2>{ 2, 4 }));
+  EXPECT_EQ(plan.Ends[2], (std::array<int, 2>{ 1, 3 }));
+  EXPECT_EQ(plan.Ends[3], (std::array<int, 2>{ -1, -1 }));
+  EXPECT_EQ(plan.Ends[4], (std::array<int, 2>{ -1, -1 }));
+  ASSERT_EQ(plan.CornerRadius.size(), 5u);
+  EXPECT_DOUBLE_EQ(plan.CornerRadius[2], std::min(plan.Radius[0], plan.Radius[1]));
+  EXPECT_DOUBLE_EQ(plan.CornerRadius[1], plan.Radius[2]);
 }
