@@ -741,6 +741,18 @@ struct MeshingState
   TissueTopology Topology;
   std::vector<int32_t> Failing; ///< cells whose surface is not closed
   std::vector<char> Missing;    ///< per compact cell: left out of the output
+
+  /// Gives the smaller fan of every non-manifold edge to its neighbours' label, takes the cells'
+  /// surface and finds the cells whose surface is not closed (Failing). Returns the number of
+  /// tetrahedra relabelled; false in `built` (with `error`) when the surface is no tissue mesh.
+  int64_t RepairAndCheck(bool& built, std::string& error)
+  {
+    const int64_t repaired =
+      RepairNonManifoldEdges(this->Mesh, this->Neighbours, this->Labels, this->Triangles, this->Cells);
+    this->Failing = FailingCells(this->Image.NumberOfCells, this->Mesh.Points, this->Triangles,
+      this->Cells, this->Topology, built, error);
+    return repaired;
+  }
 };
 
 /// The image the mesher can take: voxels, at most 60000 along an axis, finite positive spacing.
@@ -942,12 +954,8 @@ bool RefineUntilClosed(detail::Mesh3Session& session,
   const CompactImage& image = state.Image;
   const int32_t K = image.NumberOfCells;
   TetrahedralMesh& mesh = state.Mesh;
-  auto& neighbours = state.Neighbours;
   auto& labels = state.Labels;
-  auto& triangles = state.Triangles;
-  auto& cells = state.Cells;
-  TissueTopology& topology = state.Topology;
-  std::vector<int32_t>& failing = state.Failing;
+  const std::vector<int32_t>& failing = state.Failing;
   std::vector<Box> boxes;
   bool built = false;
   const int rounds = 1 + parameters.MaximumSeedingRounds;
@@ -971,11 +979,9 @@ bool RefineUntilClosed(detail::Mesh3Session& session,
     session.Extract(mesh);
     labels = mesh.Labels;
     RelabelByCentroid(image, mesh, labels);
-    neighbours = FaceNeighbours(mesh);
-    stats.NumberOfRepairedTetrahedra +=
-      RepairNonManifoldEdges(mesh, neighbours, labels, triangles, cells);
+    state.Neighbours = FaceNeighbours(mesh);
     std::string topologyError;
-    failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
+    stats.NumberOfRepairedTetrahedra += state.RepairAndCheck(built, topologyError);
     if (built && !failing.empty())
     {
       // Cells the relabelling broke get CGAL's own labels back (theirs and their tetrahedra's).
@@ -992,14 +998,12 @@ bool RefineUntilClosed(detail::Mesh3Session& session,
           labels[t] = mesh.Labels[t];
         }
       }
-      stats.NumberOfRepairedTetrahedra +=
-        RepairNonManifoldEdges(mesh, neighbours, labels, triangles, cells);
-      failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
+      stats.NumberOfRepairedTetrahedra += state.RepairAndCheck(built, topologyError);
     }
     stats.TimeExtract += Seconds() - t1;
     if (round == 0)
     {
-      stats.NumberOfFirstRoundTriangles = static_cast<int64_t>(triangles.size());
+      stats.NumberOfFirstRoundTriangles = static_cast<int64_t>(state.Triangles.size());
     }
     if (!built)
     {
@@ -1032,12 +1036,6 @@ bool LeaveOutFailingCells(CellComplexMeshingStatistics& stats, MeshingState& sta
   std::string& error)
 {
   const int32_t K = state.Image.NumberOfCells;
-  auto& mesh = state.Mesh;
-  auto& neighbours = state.Neighbours;
-  auto& labels = state.Labels;
-  auto& triangles = state.Triangles;
-  auto& cells = state.Cells;
-  auto& topology = state.Topology;
   auto& failing = state.Failing;
   bool built = false;
   std::vector<char>& missing = state.Missing;
@@ -1048,17 +1046,15 @@ bool LeaveOutFailingCells(CellComplexMeshingStatistics& stats, MeshingState& sta
     {
       missing[static_cast<size_t>(c)] = 1;
     }
-    for (auto& label : labels)
+    for (auto& label : state.Labels)
     {
       if (label > 0 && missing[static_cast<size_t>(label)])
       {
         label = 0;
       }
     }
-    stats.NumberOfRepairedTetrahedra +=
-      RepairNonManifoldEdges(mesh, neighbours, labels, triangles, cells);
     std::string topologyError;
-    failing = FailingCells(K, mesh.Points, triangles, cells, topology, built, topologyError);
+    stats.NumberOfRepairedTetrahedra += state.RepairAndCheck(built, topologyError);
     if (!built)
     {
       error = "internal error: the extracted surface is not a valid tissue mesh: " + topologyError;
