@@ -147,7 +147,7 @@ bool TakeCensus(const T* data, int64_t n, int64_t background, LabelCensus& censu
   return true;
 }
 
-/// Writes the padded compact image, its one-voxel layer of exterior included, slices in
+/// Writes the padded compact image, its one-voxel layer of exterior included, rows in
 /// parallel. `compact[c]` is the compact index of census cell c (0 when the cell is not meshed).
 template <typename T, typename Out>
 void FillCompact(const T* data, const std::array<int64_t, 3>& dims, const LabelCensus& census,
@@ -163,41 +163,45 @@ void FillCompact(const T* data, const std::array<int64_t, 3>& dims, const LabelC
   const int64_t px = dims[0] + 2, py = dims[1] + 2, pz = dims[2] + 2;
   std::fill(out, out + px * py, Out(0));
   std::fill(out + (pz - 1) * px * py, out + pz * px * py, Out(0));
-  parallelFor(dims[2], [&](int64_t k0, int64_t k1) {
+  parallelFor(dims[1] * dims[2], [&](int64_t r0, int64_t r1) {
     bool haveLast = false;
     T last = T();
     int32_t lastValue = 0;
-    for (int64_t k = k0; k < k1; ++k)
+    for (int64_t r = r0; r < r1; ++r)
     {
+      const int64_t j = r % dims[1], k = r / dims[1];
       Out* slice = out + (k + 1) * px * py;
-      std::fill(slice, slice + px, Out(0));
-      std::fill(slice + (py - 1) * px, slice + py * px, Out(0));
-      for (int64_t j = 0; j < dims[1]; ++j)
+      if (j == 0)
       {
-        const T* row = data + (k * dims[1] + j) * dims[0];
-        Out* target = slice + (j + 1) * px;
-        target[0] = Out(0);
-        target[px - 1] = Out(0);
-        ++target;
-        for (int64_t i = 0; i < dims[0]; ++i)
+        std::fill(slice, slice + px, Out(0));
+      }
+      if (j + 1 == dims[1])
+      {
+        std::fill(slice + (py - 1) * px, slice + py * px, Out(0));
+      }
+      const T* row = data + r * dims[0];
+      Out* target = slice + (j + 1) * px;
+      target[0] = Out(0);
+      target[px - 1] = Out(0);
+      ++target;
+      for (int64_t i = 0; i < dims[0]; ++i)
+      {
+        const T v = row[i];
+        if (!haveLast || v != last)
         {
-          const T v = row[i];
-          if (!haveLast || v != last)
+          const int64_t value = static_cast<int64_t>(v);
+          if (value == background || value == 0)
           {
-            const int64_t value = static_cast<int64_t>(v);
-            if (value == background || value == 0)
-            {
-              lastValue = 0;
-            }
-            else
-            {
-              lastValue = map.find(value)->second;
-            }
-            last = v;
-            haveLast = true;
+            lastValue = 0;
           }
-          target[i] = static_cast<Out>(lastValue);
+          else
+          {
+            lastValue = map.find(value)->second;
+          }
+          last = v;
+          haveLast = true;
         }
+        target[i] = static_cast<Out>(lastValue);
       }
     }
   });
@@ -905,8 +909,8 @@ bool ProtectAndSeed(detail::Mesh3Session& session, const CellComplexMeshingParam
     stats.NumberOfUnprotectedLines = features.InvalidLines;
     result.Warnings.insert(result.Warnings.end(), features.Warnings.begin(), features.Warnings.end());
     stats.TimeJunctions = Seconds() - t1;
-    const double t2 = Seconds();
     callbacks.Report(0.08, "Protecting the junction lines");
+    const double t2 = Seconds();
     const double edgeSize = parameters.JunctionEdgeSize * minSpacing;
     const double minimalSize = parameters.JunctionBallRadius * minSpacing;
     const detail::JunctionBallPlan plan = parameters.SpacedJunctionBalls
@@ -915,9 +919,11 @@ bool ProtectAndSeed(detail::Mesh3Session& session, const CellComplexMeshingParam
     // CGAL's protection runs on one thread: the interface seeds, which only read the image, are
     // found meanwhile.
     bool protectedLines = false;
+    double protectedAt = t2;
     callbacks.Tasks({ [&] {
                        protectedLines = session.ProtectFeatures(features.Lines, plan, edgeSize,
                          minimalSize, parameters.SpacedJunctionBalls, error);
+                       protectedAt = Seconds();
                      },
       [&] { seeds = InterfaceSeeds(image); } });
     if (!protectedLines)
@@ -925,7 +931,7 @@ bool ProtectAndSeed(detail::Mesh3Session& session, const CellComplexMeshingParam
       return false;
     }
     stats.NumberOfProtectingVertices = session.NumberOfVertices();
-    stats.TimeProtect = Seconds() - t2;
+    stats.TimeProtect = protectedAt - t2; // the plan and the balls, not the seeds beside them
   }
   else
   {
@@ -1149,8 +1155,6 @@ void WriteResult(const MeshingState& state, const CellComplexMeshingParameters& 
     result.Tetrahedra.push_back(tet);
     result.TetrahedronLabels.push_back(compactToLabel[static_cast<size_t>(labels[t])]);
   }
-
-
 }
 
 /// The present cells, MissingLabels and the warnings that name the cells left out.

@@ -217,6 +217,9 @@ struct Engine : public EngineBase
   /// The calling thread's CGAL default generator as it was: restored when the engine goes, so
   /// that meshing leaves the state of a process that uses CGAL elsewhere as it found it.
   CGAL::Random CallersDefaultRandom = CGAL::get_default_random();
+  /// The seed, and the thread the engine was built on (CGAL's default generator is per thread).
+  uint32_t Seed = 0;
+  std::thread::id Builder = std::this_thread::get_id();
   std::unique_ptr<Domain> MeshDomain;
   Guard Limits;
   PhysicalCriteria Physical;
@@ -233,6 +236,7 @@ struct Engine : public EngineBase
     int64_t maximumVertices)
     : Image(image)
     , Random(seed)
+    , Seed(seed)
     , Physical(criteria)
   {
     // CGAL draws from its default generator in places we do not control: seed it too (for
@@ -323,6 +327,28 @@ struct Engine : public EngineBase
   bool Protect(const std::vector<FeaturePolyline>& lines, const JunctionBallPlan& plan,
     double edgeSize, double minimalSize, bool spaced, std::string& error) override
   {
+    // On another thread than the engine's (beside the seeds), that thread's CGAL default
+    // generator is seeded as the engine's was, and given back as it was afterwards.
+    struct SeededDefaultRandom
+    {
+      bool Other;
+      CGAL::Random Callers = CGAL::get_default_random();
+      SeededDefaultRandom(bool other, uint32_t seed)
+        : Other(other)
+      {
+        if (this->Other)
+        {
+          CGAL::get_default_random() = CGAL::Random(seed);
+        }
+      }
+      ~SeededDefaultRandom()
+      {
+        if (this->Other)
+        {
+          CGAL::get_default_random() = this->Callers;
+        }
+      }
+    } seeded(std::this_thread::get_id() != this->Builder, this->Seed);
     using Polyline = std::vector<Point>;
     std::vector<Polyline> polylines;
     std::vector<int32_t> lineOfPolyline;

@@ -220,8 +220,8 @@ def parse_args(argv):
             problems.append("%s must be between %d and %d" % (key_option(key), low, high))
     # The proxies' range domains, before any stage runs (the filters would refuse the same
     # values only when they run, or clamp them); test_xml_defaults checks them against the C++
-    # clamps and limits. What a domain cannot say: the ball has a radius (its lower end is open).
-    # The mesher reports a bad --facet-distance itself (0, or 0.05 to 10,000 voxels).
+    # clamps and limits. What a domain cannot say: the ball has a radius (its lower end is open),
+    # and --facet-distance is 0 or at least 0.05 voxel (the mesher reports that gap itself).
     from tissuemesh import pipeline
     open_low = {"radius"}
     for key, (low, high) in pipeline.ranges().items():
