@@ -751,7 +751,10 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
   // 8. Validity: lines that come too close are shaped again, with less smoothing and a smaller
   // tolerance, down to their staircase (whose segments join distinct windows of one triple and
   // cannot meet those of another line); what still fails is reported.
-  stats.RepairedLines = CheckAndRepair(out, chains, shape, p.ValidityDistance * unit);
+  if (p.CheckValidity)
+  {
+    stats.RepairedLines = CheckAndRepair(out, chains, shape, p.ValidityDistance * unit);
+  }
   stats.TimeValidity = Seconds(start);
   Summarise(out, unit);
   progress(1.0, "Image cell complex");

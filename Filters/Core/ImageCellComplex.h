@@ -86,6 +86,10 @@ struct ImageCellComplexParameters
   double MergeDistance = 0.0;
   /// Lines closer than this anywhere but at a shared end node are a violation. Default 0.05.
   double ValidityDistance = 0.05;
+  /// Check the lines against each other and reshape those in a violation (Violations). Default
+  /// true: a mesher needs lines that meet only at their ends; the corners and which lines join
+  /// them alone need no check.
+  bool CheckValidity = true;
   /// The extraction stops with an error when more windows than this hold 3 or more labels (an
   /// image of countless tiny cells). Default 20 000 000.
   int64_t MaximumComplexWindows = 20000000;

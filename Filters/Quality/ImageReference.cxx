@@ -377,9 +377,11 @@ bool ExtractCornerGraph(const LabelImageBuffer& image, int64_t exteriorLabel,
     parameters.Spacing[i] = std::abs(image.Spacing[i]);
     parameters.Origin[i] = image.Origin[i];
   }
-  // Only the corners and which lines join them matter: no smoothing, no box creases.
+  // Only the corners and which lines join them matter: no smoothing, no box creases, and no
+  // check that the lines meet only at their ends.
   parameters.BoxCreases = false;
   parameters.SmoothingHalfWidth = 0;
+  parameters.CheckValidity = false;
   ImageCellComplexCallbacks callbacks;
   callbacks.For = parallelFor;
   bool ok = false;
