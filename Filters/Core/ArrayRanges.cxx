@@ -80,6 +80,30 @@ void Scan(const T* values, int components, int64_t begin, int64_t end, Ranges& r
   }
 }
 
+// One component (the label images, the field), whose norm is not stored: the minimum and
+// maximum in T, a loop the compiler vectorises (the general loop, in double with the norm, is
+// about 10 times slower). A NaN is flagged, an infinity shows in the extremes.
+template <typename T>
+void ScanOne(const T* values, int64_t begin, int64_t end, Ranges& r)
+{
+  T lo = values[begin], hi = values[begin];
+  int nan = 0;
+  for (int64_t t = begin; t < end; ++t)
+  {
+    const T x = values[t];
+    lo = x < lo ? x : lo;
+    hi = hi < x ? x : hi;
+    nan |= (x != x); // NOLINT: true for a NaN only
+  }
+  r.Values[0] = std::min(r.Values[0], static_cast<double>(lo));
+  r.Values[1] = std::max(r.Values[1], static_cast<double>(hi));
+  if (!std::numeric_limits<T>::is_integer)
+  {
+    r.Finite = r.Finite && nan == 0 && std::isfinite(static_cast<double>(lo)) &&
+      std::isfinite(static_cast<double>(hi));
+  }
+}
+
 template <typename T>
 bool Compute(const T* values, int components, int64_t tuples, Ranges& result)
 {
@@ -88,7 +112,15 @@ bool Compute(const T* values, int components, int64_t tuples, Ranges& result)
   vtkSMPTools::For(0, chunks, 1, [&](vtkIdType b, vtkIdType e) {
     for (vtkIdType k = b; k < e; ++k)
     {
-      Scan(values, components, tuples * k / chunks, tuples * (k + 1) / chunks, parts[k]);
+      const int64_t first = tuples * k / chunks, last = tuples * (k + 1) / chunks;
+      if (components == 1)
+      {
+        ScanOne(values, first, last, parts[k]);
+      }
+      else
+      {
+        Scan(values, components, first, last, parts[k]);
+      }
     }
   });
   for (const Ranges& part : parts)

@@ -75,6 +75,38 @@ TEST(ArrayRanges, VectorsAndTheirNormAreCachedAsVTKComputesThem)
   EXPECT_GT(range[1], range[0]);
 }
 
+TEST(ArrayRanges, AFieldIsCachedAsVTKComputesIt)
+{
+  // One float component of both signs, as LabelGradient; large enough for several chunks.
+  vtkNew<vtkFloatArray> field;
+  field->SetNumberOfTuples(700001);
+  std::mt19937 random(11);
+  std::normal_distribution<float> normal(-0.3f, 5.0f);
+  for (vtkIdType i = 0; i < field->GetNumberOfTuples(); ++i)
+  {
+    field->SetValue(i, normal(random));
+  }
+  field->SetValue(123457, -0.0f);
+  tissuemesh::CacheArrayRanges(field);
+  ASSERT_TRUE(field->GetInformation()->Has(vtkAbstractArray::PER_COMPONENT()));
+  ExpectSameRangesAsVTK(field.GetPointer());
+}
+
+TEST(ArrayRanges, ANaNOpeningAChunkIsNoRange)
+{
+  // The first value of the array (and so of its first chunk) is where the extremes start.
+  vtkNew<vtkFloatArray> values;
+  values->SetNumberOfTuples(200000);
+  for (vtkIdType i = 0; i < values->GetNumberOfTuples(); ++i)
+  {
+    values->SetValue(i, static_cast<float>(i % 1000));
+  }
+  values->SetValue(0, std::numeric_limits<float>::quiet_NaN());
+  tissuemesh::CacheArrayRanges(values);
+  EXPECT_FALSE(values->GetInformation()->Has(vtkAbstractArray::PER_COMPONENT()));
+  ExpectSameRangesAsVTK(values.GetPointer());
+}
+
 TEST(ArrayRanges, AChangeDiscardsTheCache)
 {
   vtkNew<vtkDoubleArray> values;
