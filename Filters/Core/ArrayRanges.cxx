@@ -104,6 +104,48 @@ void ScanOne(const T* values, int64_t begin, int64_t end, Ranges& r)
   }
 }
 
+// N components (the gradient vectors: 3), N known to the compiler: the extremes in T, the
+// squared norm in double as VTK sums it, a NaN flagged; the same numbers as Scan.
+template <typename T, int N>
+void ScanFixed(const T* values, int64_t begin, int64_t end, Ranges& r)
+{
+  T lo[N], hi[N];
+  for (int c = 0; c < N; ++c)
+  {
+    lo[c] = hi[c] = values[begin * N + c];
+  }
+  double low = r.Values[2 * N], high = r.Values[2 * N + 1];
+  int nan = 0;
+  for (int64_t t = begin; t < end; ++t)
+  {
+    const T* tuple = values + t * N;
+    double squared = 0.0;
+    for (int c = 0; c < N; ++c)
+    {
+      const T x = tuple[c];
+      lo[c] = x < lo[c] ? x : lo[c];
+      hi[c] = hi[c] < x ? x : hi[c];
+      nan |= (x != x); // NOLINT: true for a NaN only
+      squared += static_cast<double>(x) * static_cast<double>(x);
+    }
+    low = squared < low ? squared : low;
+    high = high < squared ? squared : high;
+  }
+  for (int c = 0; c < N; ++c)
+  {
+    r.Values[2 * c] = std::min(r.Values[2 * c], static_cast<double>(lo[c]));
+    r.Values[2 * c + 1] = std::max(r.Values[2 * c + 1], static_cast<double>(hi[c]));
+    if (!std::numeric_limits<T>::is_integer)
+    {
+      r.Finite = r.Finite && std::isfinite(static_cast<double>(lo[c])) &&
+        std::isfinite(static_cast<double>(hi[c]));
+    }
+  }
+  r.Values[2 * N] = low;
+  r.Values[2 * N + 1] = high;
+  r.Finite = r.Finite && nan == 0;
+}
+
 template <typename T>
 bool Compute(const T* values, int components, int64_t tuples, Ranges& result)
 {
@@ -113,13 +155,19 @@ bool Compute(const T* values, int components, int64_t tuples, Ranges& result)
     for (vtkIdType k = b; k < e; ++k)
     {
       const int64_t first = tuples * k / chunks, last = tuples * (k + 1) / chunks;
-      if (components == 1)
+      switch (components)
       {
-        ScanOne(values, first, last, parts[k]);
-      }
-      else
-      {
-        Scan(values, components, first, last, parts[k]);
+        case 1:
+          ScanOne(values, first, last, parts[k]);
+          break;
+        case 2:
+          ScanFixed<T, 2>(values, first, last, parts[k]);
+          break;
+        case 3:
+          ScanFixed<T, 3>(values, first, last, parts[k]);
+          break;
+        default:
+          Scan(values, components, first, last, parts[k]);
       }
     }
   });

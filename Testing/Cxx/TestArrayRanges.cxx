@@ -75,6 +75,26 @@ TEST(ArrayRanges, VectorsAndTheirNormAreCachedAsVTKComputesThem)
   EXPECT_GT(range[1], range[0]);
 }
 
+TEST(ArrayRanges, PairsAndFourTuplesAreCachedAsVTKComputesThem)
+{
+  // Two components (a loop of its own) and four (the general loop), in double.
+  for (int components : { 2, 4 })
+  {
+    vtkNew<vtkDoubleArray> values;
+    values->SetNumberOfComponents(components);
+    values->SetNumberOfTuples(150001);
+    std::mt19937 random(5);
+    std::normal_distribution<double> normal(1.0, 3.0);
+    for (vtkIdType i = 0; i < values->GetNumberOfValues(); ++i)
+    {
+      values->SetValue(i, normal(random));
+    }
+    tissuemesh::CacheArrayRanges(values);
+    ASSERT_TRUE(values->GetInformation()->Has(vtkDataArray::L2_NORM_RANGE()));
+    ExpectSameRangesAsVTK(values.GetPointer());
+  }
+}
+
 TEST(ArrayRanges, AFieldIsCachedAsVTKComputesIt)
 {
   // One float component of both signs, as LabelGradient; large enough for several chunks.
