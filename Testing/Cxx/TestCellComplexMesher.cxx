@@ -18,6 +18,7 @@
 #include "vtkSmartPointer.h"
 #include "vtkTypeInt64Array.h"
 #include "vtkTypeUInt32Array.h"
+#include "vtkTypeUInt64Array.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnsignedShortArray.h"
 #include "vtkUnstructuredGrid.h"
@@ -742,6 +743,17 @@ TEST(CellComplexMesher, BadInputGivesClearErrors)
   {
     vtkNew<vtkImageData> empty;
     ExpectError(empty, "empty");
+  }
+  // uint64 labels above 2^63 - 1 (no int64 holds them): in the image's first voxel (a block
+  // without margin, cell 0 in the corner), and inside, beyond the first chunk of the census.
+  {
+    const int64_t beyond = std::numeric_limits<int64_t>::min() + 5; // 2^63 + 5 as uint64
+    auto first = BoxGrid<vtkTypeUInt64Array>(
+      2, 1, 1, 8, 0, [&](int c) { return c == 0 ? beyond : int64_t(2); });
+    ExpectError(first, "2^63-1");
+    auto inside = BoxGrid<vtkTypeUInt64Array>(
+      4, 4, 4, 8, 2, [&](int c) { return c == 50 ? beyond : int64_t(c + 2); });
+    ExpectError(inside, "2^63-1");
   }
   // Absurd parameters.
   ExpectError(tissue, "FacetDistance", [](CellComplexMesher* m) { m->SetFacetDistance(-1); });
