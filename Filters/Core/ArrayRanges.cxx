@@ -80,32 +80,11 @@ void Scan(const T* values, int components, int64_t begin, int64_t end, Ranges& r
   }
 }
 
-// One component (the label images, the field), whose norm is not stored: the minimum and
-// maximum in T, a loop the compiler vectorises (the general loop, in double with the norm, is
-// about 10 times slower). A NaN is flagged, an infinity shows in the extremes.
-template <typename T>
-void ScanOne(const T* values, int64_t begin, int64_t end, Ranges& r)
-{
-  T lo = values[begin], hi = values[begin];
-  int nan = 0;
-  for (int64_t t = begin; t < end; ++t)
-  {
-    const T x = values[t];
-    lo = x < lo ? x : lo;
-    hi = hi < x ? x : hi;
-    nan |= (x != x); // NOLINT: true for a NaN only
-  }
-  r.Values[0] = std::min(r.Values[0], static_cast<double>(lo));
-  r.Values[1] = std::max(r.Values[1], static_cast<double>(hi));
-  if (!std::numeric_limits<T>::is_integer)
-  {
-    r.Finite = r.Finite && nan == 0 && std::isfinite(static_cast<double>(lo)) &&
-      std::isfinite(static_cast<double>(hi));
-  }
-}
-
-// N components (the gradient vectors: 3), N known to the compiler: the extremes in T, the
-// squared norm in double as VTK sums it, a NaN flagged; the same numbers as Scan.
+// N components known to the compiler (1: the label images and the field; 3: the gradient
+// vectors): the extremes in T, a NaN flagged, an infinity showing in the extremes; for N > 1 the
+// squared norm in double as VTK sums it (one component has no norm to store). The same numbers
+// as Scan, in a loop the compiler vectorises for one component (Scan is about 10 times slower
+// there).
 template <typename T, int N>
 void ScanFixed(const T* values, int64_t begin, int64_t end, Ranges& r)
 {
@@ -119,17 +98,23 @@ void ScanFixed(const T* values, int64_t begin, int64_t end, Ranges& r)
   for (int64_t t = begin; t < end; ++t)
   {
     const T* tuple = values + t * N;
-    double squared = 0.0;
+    [[maybe_unused]] double squared = 0.0;
     for (int c = 0; c < N; ++c)
     {
       const T x = tuple[c];
       lo[c] = x < lo[c] ? x : lo[c];
       hi[c] = hi[c] < x ? x : hi[c];
       nan |= (x != x); // NOLINT: true for a NaN only
-      squared += static_cast<double>(x) * static_cast<double>(x);
+      if constexpr (N > 1)
+      {
+        squared += static_cast<double>(x) * static_cast<double>(x);
+      }
     }
-    low = squared < low ? squared : low;
-    high = high < squared ? squared : high;
+    if constexpr (N > 1)
+    {
+      low = squared < low ? squared : low;
+      high = high < squared ? squared : high;
+    }
   }
   for (int c = 0; c < N; ++c)
   {
@@ -158,7 +143,7 @@ bool Compute(const T* values, int components, int64_t tuples, Ranges& result)
       switch (components)
       {
         case 1:
-          ScanOne(values, first, last, parts[k]);
+          ScanFixed<T, 1>(values, first, last, parts[k]);
           break;
         case 2:
           ScanFixed<T, 2>(values, first, last, parts[k]);

@@ -38,6 +38,22 @@ void ExpectSameRangesAsVTK(ArrayT* cached)
     EXPECT_EQ(fa[1], fb[1]) << "component " << c;
   }
 }
+
+// `tuples` tuples of `components` normally distributed values, the same for the same seed.
+template <typename ArrayT>
+void FillNormal(ArrayT* array, int components, vtkIdType tuples, double mean, double deviation,
+  unsigned seed)
+{
+  using Value = typename ArrayT::ValueType;
+  array->SetNumberOfComponents(components);
+  array->SetNumberOfTuples(tuples);
+  std::mt19937 random(seed);
+  std::normal_distribution<Value> normal(static_cast<Value>(mean), static_cast<Value>(deviation));
+  for (vtkIdType i = 0; i < array->GetNumberOfValues(); ++i)
+  {
+    array->SetValue(i, normal(random));
+  }
+}
 }
 
 TEST(ArrayRanges, LabelsAreCachedAsVTKComputesThem)
@@ -58,14 +74,7 @@ TEST(ArrayRanges, LabelsAreCachedAsVTKComputesThem)
 TEST(ArrayRanges, VectorsAndTheirNormAreCachedAsVTKComputesThem)
 {
   vtkNew<vtkFloatArray> vectors;
-  vectors->SetNumberOfComponents(3);
-  vectors->SetNumberOfTuples(200001);
-  std::mt19937 random(3);
-  std::normal_distribution<float> normal(0.1f, 2.0f);
-  for (vtkIdType i = 0; i < vectors->GetNumberOfValues(); ++i)
-  {
-    vectors->SetValue(i, normal(random));
-  }
+  FillNormal(vectors.GetPointer(), 3, 200001, 0.1, 2.0, 3);
   tissuemesh::CacheArrayRanges(vectors);
   ASSERT_TRUE(vectors->GetInformation()->Has(vtkDataArray::L2_NORM_RANGE()));
   ASSERT_TRUE(vectors->GetInformation()->Has(vtkDataArray::L2_NORM_FINITE_RANGE()));
@@ -81,14 +90,7 @@ TEST(ArrayRanges, PairsAndFourTuplesAreCachedAsVTKComputesThem)
   for (int components : { 2, 4 })
   {
     vtkNew<vtkDoubleArray> values;
-    values->SetNumberOfComponents(components);
-    values->SetNumberOfTuples(150001);
-    std::mt19937 random(5);
-    std::normal_distribution<double> normal(1.0, 3.0);
-    for (vtkIdType i = 0; i < values->GetNumberOfValues(); ++i)
-    {
-      values->SetValue(i, normal(random));
-    }
+    FillNormal(values.GetPointer(), components, 150001, 1.0, 3.0, 5);
     tissuemesh::CacheArrayRanges(values);
     ASSERT_TRUE(values->GetInformation()->Has(vtkDataArray::L2_NORM_RANGE()));
     ExpectSameRangesAsVTK(values.GetPointer());
@@ -99,13 +101,7 @@ TEST(ArrayRanges, AFieldIsCachedAsVTKComputesIt)
 {
   // One float component of both signs, as LabelGradient; large enough for several chunks.
   vtkNew<vtkFloatArray> field;
-  field->SetNumberOfTuples(700001);
-  std::mt19937 random(11);
-  std::normal_distribution<float> normal(-0.3f, 5.0f);
-  for (vtkIdType i = 0; i < field->GetNumberOfTuples(); ++i)
-  {
-    field->SetValue(i, normal(random));
-  }
+  FillNormal(field.GetPointer(), 1, 700001, -0.3, 5.0, 11);
   field->SetValue(123457, -0.0f);
   tissuemesh::CacheArrayRanges(field);
   ASSERT_TRUE(field->GetInformation()->Has(vtkAbstractArray::PER_COMPONENT()));
