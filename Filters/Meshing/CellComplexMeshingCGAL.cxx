@@ -415,7 +415,6 @@ struct Engine : public EngineBase
     const std::vector<typename Domain::Curve_index>& curves, const std::vector<int32_t>& lineOf)
   {
     using P3 = std::array<double, 3>;
-    const double spacingFactor = 1.5;
     auto dist = [](const P3& a, const P3& b) {
       return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
         (a[2] - b[2]) * (a[2] - b[2]));
@@ -470,9 +469,9 @@ struct Engine : public EngineBase
       const size_t line = static_cast<size_t>(lineOf[i]);
       const FeaturePolyline& l = lines[line];
       const std::array<int, 2>& ends = plan.Ends[line];
-      const double length = plan.Length[line], radius = plan.Radius[line];
-      const int n = std::max(1, static_cast<int>(std::round(length / (spacingFactor * radius))));
-      const double d = length / n;
+      const double radius = plan.Radius[line];
+      const int n = plan.Intervals[line];
+      const double d = plan.Length[line] / n;
       const typename Domain::Index index = this->MeshDomain->index_from_curve_index(curves[i]);
       typename Tr::Vertex_handle previous =
         ends[0] >= 0 ? cornerVertex[static_cast<size_t>(ends[0])] : typename Tr::Vertex_handle();

@@ -67,12 +67,14 @@ struct PhysicalCriteria
 using FeaturePolyline = std::vector<std::array<double, 3>>;
 
 /// Where the spaced protecting balls of the lines go (PlanJunctionBalls, JunctionFeatures.h):
-/// per line of 2 points or more, n equal intervals of Length / n carrying balls of Radius; the
-/// corners (the end points that lines share) with the smallest radius of their lines.
+/// per line of 2 points or more, Intervals equal intervals of Length / Intervals carrying balls
+/// of Radius; the corners (the end points that lines share) with the smallest radius of their
+/// lines.
 struct JunctionBallPlan
 {
   std::vector<double> Radius;            ///< per line (0 for a line of fewer than 2 points)
   std::vector<double> Length;            ///< per line
+  std::vector<int> Intervals;            ///< per line (0 for a line of fewer than 2 points)
   std::vector<std::array<int, 2>> Ends;  ///< per line: its end corners (-1 when closed)
   /// Per corner, in increasing lexicographic order of position: the position and ball radius.
   std::vector<std::array<double, 3>> CornerPositions;

@@ -98,6 +98,7 @@ JunctionBallPlan PlanJunctionBalls(const std::vector<FeaturePolyline>& lines, do
   JunctionBallPlan plan;
   plan.Radius.assign(L, 0.0);
   plan.Length.assign(L, 0.0);
+  plan.Intervals.assign(L, 0);
   plan.Ends.assign(L, { -1, -1 });
   auto protectable = [&](size_t l) { return lines[l].size() >= 2; };
   // Corners: the end points, shared exactly by the lines that meet there, numbered in the order
@@ -207,6 +208,7 @@ JunctionBallPlan PlanJunctionBalls(const std::vector<FeaturePolyline>& lines, do
       // Uniform spacing: n intervals of d, radius d / spacingFactor.
       const int n =
         std::max(1, static_cast<int>(std::round(plan.Length[l] / (spacingFactor * target))));
+      plan.Intervals[l] = n;
       plan.Radius[l] = plan.Length[l] / n / spacingFactor;
     }
   });

@@ -482,6 +482,8 @@ TEST(JunctionProtection, BallPlanFollowsEachLinesClearance)
   EXPECT_DOUBLE_EQ(plan.Radius[3], expected(80, edge)); // nothing within the edge size
   EXPECT_EQ(plan.Radius[4], 0.0);
   EXPECT_DOUBLE_EQ(plan.Length[3], 80.0);
+  EXPECT_EQ(plan.Intervals[3], 9); // 80 / (1.5 x 6) rounded
+  EXPECT_EQ(plan.Intervals[4], 0);
 
   // Corners in increasing order of position: (0,0,0) (0,0,4) (30,0,0) (30,0,4) (30,30,0).
   const std::vector<std::array<double, 3>> corners = { { 0, 0, 0 }, { 0, 0, 4 }, { 30, 0, 0 },
