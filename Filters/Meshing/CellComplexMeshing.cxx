@@ -260,25 +260,22 @@ bool BuildCompactImage(const LabelImageBuffer& view, const CellComplexMeshingPar
     image.Origin[a] = view.Origin[a] - view.Spacing[a];
   }
   const int64_t padded = image.Dimensions[0] * image.Dimensions[1] * image.Dimensions[2];
-  if (next < 65535)
-  {
-    image.Data16 = MakeLargeArray<uint16_t>(static_cast<size_t>(padded));
-    if (!image.Data16)
+  auto fill = [&](auto& buffer) {
+    using Out = typename std::decay_t<decltype(buffer)>::element_type;
+    buffer = MakeLargeArray<Out>(static_cast<size_t>(padded));
+    if (!buffer)
     {
       throw std::bad_alloc();
     }
-    FillCompact(data, dims, census, compact, parameters.BackgroundLabel, parallelFor,
-      image.Data16.get());
+    FillCompact(data, dims, census, compact, parameters.BackgroundLabel, parallelFor, buffer.get());
+  };
+  if (next < 65535)
+  {
+    fill(image.Data16);
   }
   else
   {
-    image.Data32 = MakeLargeArray<int32_t>(static_cast<size_t>(padded));
-    if (!image.Data32)
-    {
-      throw std::bad_alloc();
-    }
-    FillCompact(data, dims, census, compact, parameters.BackgroundLabel, parallelFor,
-      image.Data32.get());
+    fill(image.Data32);
   }
   return true;
 }
@@ -736,7 +733,6 @@ struct MeshingState
 {
   CompactImage Image;
   std::vector<int64_t> CompactToLabel; ///< compact index -> input label (0 -> BackgroundLabel)
-  double MinimumSpacing = 1.0;
   TetrahedralMesh Mesh;
   std::vector<std::array<int64_t, 4>> Neighbours;
   std::vector<int32_t> Labels;                   ///< compact label of each tetrahedron
@@ -745,6 +741,12 @@ struct MeshingState
   TissueTopology Topology;
   std::vector<int32_t> Failing; ///< cells whose surface is not closed
   std::vector<char> Missing;    ///< per compact cell: left out of the output
+
+  /// The smallest voxel spacing: the unit of the parameters' distances.
+  double MinimumSpacing() const
+  {
+    return std::min({ this->Image.Spacing[0], this->Image.Spacing[1], this->Image.Spacing[2] });
+  }
 
   /// Gives the smaller fan of every non-manifold edge to its neighbours' label, takes the cells'
   /// surface and finds the cells whose surface is not closed (Failing). Returns the number of
@@ -781,7 +783,6 @@ bool CheckImage(const LabelImageBuffer& view, std::string& error)
       return false;
     }
   }
-
   return true;
 }
 
@@ -834,8 +835,7 @@ bool MapLabels(const LabelImageBuffer& view, const CellComplexMeshingParameters&
   stats.NumberOfCells = static_cast<int64_t>(census.Cells.size());
   stats.NumberOfMeshedCells = K;
   stats.MeanCellVoxels = static_cast<double>(meshedVoxels) / K;
-  state.MinimumSpacing = std::min({ view.Spacing[0], view.Spacing[1], view.Spacing[2] });
-  const double minSpacing = state.MinimumSpacing;
+  const double minSpacing = state.MinimumSpacing();
   const double voxelVolume = view.Spacing[0] * view.Spacing[1] * view.Spacing[2];
   // The paper's value, in voxels of the smallest spacing.
   const double automatic =
@@ -876,7 +876,7 @@ bool ProtectAndSeed(detail::Mesh3Session& session, const CellComplexMeshingParam
   auto& stats = result.Statistics;
   const CompactImage& image = state.Image;
   const std::vector<int64_t>& compactToLabel = state.CompactToLabel;
-  const double minSpacing = state.MinimumSpacing;
+  const double minSpacing = state.MinimumSpacing();
   const int32_t K = image.NumberOfCells;
   std::vector<SurfaceSeed> seeds;
   if (parameters.ProtectJunctions)
@@ -1074,7 +1074,6 @@ bool LeaveOutFailingCells(CellComplexMeshingStatistics& stats, MeshingState& sta
   {
     missing[static_cast<size_t>(c)] = 1;
   }
-
   return true;
 }
 
@@ -1234,7 +1233,7 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   callbacks.Report(0.05, "Seeding every interface");
   const bool parallel = parameters.UseParallel && CellComplexMeshingHasParallel();
   detail::Mesh3Session session(state.Image,
-    RefinementCriteria(parameters, stats, state.MinimumSpacing), parameters.RandomSeed, parallel,
+    RefinementCriteria(parameters, stats, state.MinimumSpacing()), parameters.RandomSeed, parallel,
     parameters.MaximumNumberOfVertices);
   stats.Parallel = session.IsParallel();
   if (!ProtectAndSeed(session, parameters, callbacks, result, state, error))
