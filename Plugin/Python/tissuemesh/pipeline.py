@@ -375,6 +375,21 @@ def _check_label_image(image, path, messages=None):
     return scalars
 
 
+def label_range(scalars):
+    """The smallest and largest label, as whole numbers. numpy scans the voxels: ParaView's own
+    readers (MetaImage, NRRD, TIFF) leave the range to VTK's generic scan, which takes 0.5 s on
+    a 63 M-voxel image in Debian's unoptimised VTK, and returns doubles, inexact above 2^53."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    try:
+        values = vtk_to_numpy(scalars)
+    except (TypeError, ValueError, AttributeError):  # not in VTK's usual memory layout
+        lo, hi = scalars.GetRange()
+        return int(lo), int(hi)
+    if values.size == 0:
+        return 0, 0
+    return int(values.min()), int(values.max())
+
+
 def return_free_memory():
     """Gives the free pages of the C heap back to the system (glibc's malloc_trim): the mesher
     frees about 110 MB of CGAL's work memory on a 63 M-voxel image, which the field, mapped on
@@ -423,7 +438,7 @@ def _run(path, params, log, optimise, messages):
     except imagefiles.ImageFileError as error:
         raise PipelineError(str(error))
     scalars = _check_label_image(image, path, messages)
-    lo, hi = scalars.GetRange()
+    lo, hi = label_range(scalars)
     if lo < 0 or hi > MAXIMUM_LABEL:
         raise PipelineError("%s holds label %d: cell labels must be whole numbers from 0 to %d"
                             % (path, lo if lo < 0 else hi, MAXIMUM_LABEL))
