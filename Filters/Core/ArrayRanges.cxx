@@ -83,8 +83,8 @@ void Scan(const T* values, int components, int64_t begin, int64_t end, Ranges& r
 // N components known to the compiler (1: the label images and the field; 3: the gradient
 // vectors): the extremes in T, a NaN flagged, an infinity showing in the extremes; for N > 1 the
 // squared norm in double as VTK sums it (one component has no norm to store). The same numbers
-// as Scan, in a loop the compiler vectorises for one component (Scan is about 10 times slower
-// there).
+// as Scan, in a loop the compiler vectorises for one component (Scan's general loop does not
+// vectorise).
 template <typename T, int N>
 void ScanFixed(const T* values, int64_t begin, int64_t end, Ranges& r)
 {

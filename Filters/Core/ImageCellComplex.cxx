@@ -428,7 +428,7 @@ void Summarise(ImageCellComplex& out, double unit)
 
 template <typename T>
 bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p,
-  ImageCellComplex& out, std::string& error, const ImageCellComplexCallbacks& callbacks)
+  ImageCellComplex& out, std::string& error, const StageCallbacks& callbacks)
 {
   ImageCellComplexStatistics& stats = out.Statistics;
   auto progress = [&](double f, const char* what) {
@@ -765,7 +765,7 @@ bool Extract(const LabelImageView<T>& image, const ImageCellComplexParameters& p
 template <typename T>
 bool ExtractImageCellComplex(const LabelImageView<T>& image,
   const ImageCellComplexParameters& parameters, ImageCellComplex& out, std::string& error,
-  const ImageCellComplexCallbacks& callbacks)
+  const StageCallbacks& callbacks)
 {
   out = ImageCellComplex();
   error.clear();
@@ -821,7 +821,7 @@ bool ExtractImageCellComplex(const LabelImageView<T>& image,
 #define TISSUEMESH_INSTANTIATE_COMPLEX(T)                                                          \
   template bool ExtractImageCellComplex<T>(const LabelImageView<T>&,                               \
     const ImageCellComplexParameters&, ImageCellComplex&, std::string&,                            \
-    const ImageCellComplexCallbacks&);
+    const StageCallbacks&);
 
 TISSUEMESH_INSTANTIATE_COMPLEX(char)
 TISSUEMESH_INSTANTIATE_COMPLEX(signed char)

@@ -177,18 +177,16 @@ struct ImageCellComplex
   std::vector<std::string> Warnings;
 };
 
-/// For runs the scan over z slabs.
-using ImageCellComplexCallbacks = StageCallbacks;
-
 /// Checks the parameters; returns "" or a message that says what is wrong.
 std::string ValidateImageCellComplexParameters(const ImageCellComplexParameters& parameters);
 
 /// Extracts the complex. Returns false with `error` set on bad input, too many complex windows,
 /// abort ("aborted") or out of memory; no exception escapes. Violations are data, not errors.
+/// The scan runs on `callbacks.For`, over slabs of z.
 template <typename T>
 bool ExtractImageCellComplex(const LabelImageView<T>& image,
   const ImageCellComplexParameters& parameters, ImageCellComplex& out, std::string& error,
-  const ImageCellComplexCallbacks& callbacks = ImageCellComplexCallbacks());
+  const StageCallbacks& callbacks = StageCallbacks());
 
 } // namespace tissuemesh
 

@@ -10,6 +10,10 @@
 namespace tissuemesh
 {
 
+/// The exterior's label unless the user names another (BackgroundLabel of every stage): MARS and
+/// timagetk write the exterior as 1. Label 0 is exterior too, whatever the background is.
+constexpr int64_t DefaultBackgroundLabel = 1;
+
 /// Voxel counts along x, y, z; voxel (x, y, z) is at x + nx (y + ny z).
 using Dimensions = std::array<int64_t, 3>;
 
@@ -19,7 +23,7 @@ struct LabelImageView
   const T* Values = nullptr;
   Dimensions Dims{ 0, 0, 0 };
   /// BackgroundLabel: this value and 0 are the exterior (one label).
-  int64_t Background = 1;
+  int64_t Background = DefaultBackgroundLabel;
 
   bool IsExterior(T v) const { return v == T(0) || static_cast<int64_t>(v) == this->Background; }
   /// The label as int64 with every exterior value written as Background.

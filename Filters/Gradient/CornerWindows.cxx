@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "CornerWindows.h"
+#include "UniformRuns.h"
 
 #include <algorithm>
-#include <cstring>
 
 namespace tissuemesh
 {
@@ -37,18 +37,7 @@ void ScanCornerWindows(const LabelImageView<T>& image, int64_t zBegin, int64_t z
       uniform[nx - 1] = 1;
       for (int64_t x = 0; x + 1 < nx; ++x)
       {
-        // Skip 8 uniform windows at a time.
-        if (x + 8 <= nx)
-        {
-          uint64_t word;
-          std::memcpy(&word, uniform.data() + x, 8);
-          if (word == 0x0101010101010101ull)
-          {
-            x += 7;
-            continue;
-          }
-        }
-        if (uniform[x])
+        if (SkipUniform(uniform.data(), x, nx))
         {
           continue;
         }

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "LabelCount.h"
+#include "UniformRuns.h"
 
 #include <algorithm>
 #include <cstring>
@@ -111,17 +112,7 @@ void CountLabelsInBall(const LabelImageView<T>& image, const Ball& ball, const u
       }
       for (int64_t x = 0; x < nx; ++x)
       {
-        if (x + 8 <= nx)
-        {
-          uint64_t word;
-          std::memcpy(&word, uniform.data() + x, 8);
-          if (word == 0x0101010101010101ull)
-          {
-            x += 7;
-            continue;
-          }
-        }
-        if (uniform[x])
+        if (SkipUniform(uniform.data(), x, nx))
         {
           continue;
         }

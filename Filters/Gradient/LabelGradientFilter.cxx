@@ -390,6 +390,13 @@ std::vector<std::string> FillOutputs(vtkImageData* input, vtkDataArray* labels,
 
 LabelGradientFilter::LabelGradientFilter()
 {
+  const tissuemesh::gradient::PseudoGradientJob defaults;
+  this->Radius = defaults.Radius;
+  this->BackgroundLabel = defaults.Background;
+  this->RefineCorners = defaults.RefineCorners;
+  this->JunctionSmoothing = defaults.ComplexParameters.SmoothingHalfWidth;
+  this->JunctionTolerance = defaults.ComplexParameters.SimplificationTolerance;
+  this->JunctionMergeDistance = defaults.ComplexParameters.MergeDistance;
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(3);
   this->SetInputArrayToProcess(

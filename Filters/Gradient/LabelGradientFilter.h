@@ -171,14 +171,17 @@ protected:
   /// (when still empty) to why there is none.
   vtkDataArray* FindLabels(vtkInformationVector** inputVector, vtkImageData* input, std::string& problem);
 
-  double Radius = 1.5;
-  vtkTypeInt64 BackgroundLabel = 1;
-  bool RefineCorners = true;
+  // Radius, BackgroundLabel and RefineCorners: the defaults of tissuemesh::gradient::
+  // PseudoGradientJob (PseudoGradient.h); the Junction settings: those of
+  // tissuemesh::ImageCellComplexParameters (ImageCellComplex.h). Set in the constructor.
+  double Radius;
+  vtkTypeInt64 BackgroundLabel;
+  bool RefineCorners;
   bool ComputeGradientVectors = true;
   bool ComputeJunctionLines = true;
-  int JunctionSmoothing = 2;
-  double JunctionTolerance = 0.5;
-  double JunctionMergeDistance = 0.0;
+  int JunctionSmoothing;
+  double JunctionTolerance;
+  double JunctionMergeDistance;
 
 private:
   LabelGradientFilter(const LabelGradientFilter&) = delete;

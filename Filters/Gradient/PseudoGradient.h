@@ -25,7 +25,7 @@ struct PseudoGradientJob
   Dimensions Dims{ { 0, 0, 0 } };
   double Spacing[3] = { 1.0, 1.0, 1.0 };
   double Radius = 1.5;         ///< ball radius and Gaussian sigma, voxels of the smallest spacing
-  int64_t Background = 1;      ///< the exterior's label (0 is exterior too)
+  int64_t Background = DefaultBackgroundLabel; ///< the exterior's label (0 is exterior too)
   const double* WorldFromAxes = nullptr; ///< the image's direction matrix; null: identity
   bool RefineCorners = true;
   bool ComputeJunctionLines = false;

@@ -20,5 +20,6 @@ list(APPEND private_headers
   Gradient/PhysicalGradient.h
   Gradient/CornerWindows.h
   Gradient/CornerRefinement.h
+  Gradient/UniformRuns.h
   Gradient/JunctionLinesPolyData.h
   Gradient/PseudoGradient.h)

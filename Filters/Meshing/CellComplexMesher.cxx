@@ -361,7 +361,7 @@ int CellComplexMesher::RequestData(
 
   const tissuemesh::CellComplexMeshingParameters parameters = this->MeshingParameters();
 
-  const tissuemesh::CellComplexMeshingCallbacks callbacks = tissuemesh::AlgorithmCallbacks(this);
+  const tissuemesh::StageCallbacks callbacks = tissuemesh::AlgorithmCallbacks(this);
 
   tissuemesh::CellComplexMeshingResult result;
   std::string error;

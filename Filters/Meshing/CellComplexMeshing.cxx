@@ -788,7 +788,7 @@ bool CheckImage(const LabelImageBuffer& view, std::string& error)
 
 /// Labels: the census, the compact padded image and its labels, the facet distance.
 bool MapLabels(const LabelImageBuffer& view, const CellComplexMeshingParameters& parameters,
-  const CellComplexMeshingCallbacks& callbacks, CellComplexMeshingResult& result,
+  const StageCallbacks& callbacks, CellComplexMeshingResult& result,
   MeshingState& state, std::string& error)
 {
   auto& stats = result.Statistics;
@@ -858,19 +858,20 @@ detail::PhysicalCriteria RefinementCriteria(const CellComplexMeshingParameters& 
 {
   detail::PhysicalCriteria criteria;
   criteria.FacetAngle = parameters.FacetAngle;
-  criteria.FacetSize = parameters.FacetSize * minSpacing;
-  criteria.FacetDistance = stats.FacetDistanceVoxels * minSpacing;
-  criteria.ExteriorFacetDistance = criteria.FacetDistance * parameters.ExteriorFacetDistanceRatio;
+  criteria.FacetSizeLength = parameters.FacetSize * minSpacing;
+  criteria.FacetDistanceLength = stats.FacetDistanceVoxels * minSpacing;
+  criteria.ExteriorFacetDistanceLength =
+    criteria.FacetDistanceLength * parameters.ExteriorFacetDistanceRatio;
   criteria.FacetTopology = parameters.FacetTopology;
   criteria.CellRadiusEdgeRatio = parameters.CellRadiusEdgeRatio;
-  criteria.TetrahedronSize = parameters.TetrahedronSize * minSpacing;
+  criteria.TetrahedronSizeLength = parameters.TetrahedronSize * minSpacing;
   return criteria;
 }
 
 /// The junction lines' protecting balls (ProtectJunctions) and the interface seeds: the initial
 /// points of the refinement.
 bool ProtectAndSeed(detail::Mesh3Session& session, const CellComplexMeshingParameters& parameters,
-  const CellComplexMeshingCallbacks& callbacks, CellComplexMeshingResult& result,
+  const StageCallbacks& callbacks, CellComplexMeshingResult& result,
   const MeshingState& state, std::string& error)
 {
   auto& stats = result.Statistics;
@@ -887,7 +888,7 @@ bool ProtectAndSeed(detail::Mesh3Session& session, const CellComplexMeshingParam
     callbacks.Report(0.06, "Finding the junction lines");
     ImageCellComplexParameters lineParameters;
     lineParameters.MergeDistance = parameters.JunctionMergeDistance;
-    ImageCellComplexCallbacks lineCallbacks;
+    StageCallbacks lineCallbacks;
     lineCallbacks.For = callbacks.For;
     lineCallbacks.Abort = callbacks.Abort;
     detail::JunctionFeatureSet features;
@@ -954,7 +955,7 @@ bool ProtectAndSeed(detail::Mesh3Session& session, const CellComplexMeshingParam
 /// Refinement rounds: each labels the tetrahedra, repairs non-manifold edges and checks every
 /// cell; cells that fail are seeded again, up to MaximumSeedingRounds times.
 bool RefineUntilClosed(detail::Mesh3Session& session,
-  const CellComplexMeshingParameters& parameters, const CellComplexMeshingCallbacks& callbacks,
+  const CellComplexMeshingParameters& parameters, const StageCallbacks& callbacks,
   CellComplexMeshingStatistics& stats, MeshingState& state, std::string& error)
 {
   const CompactImage& image = state.Image;
@@ -1213,7 +1214,7 @@ bool ReportCells(const CellComplexMeshingParameters& parameters, const MeshingSt
 
 bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingParameters& parameters,
   CellComplexMeshingResult& result, std::string& error,
-  const CellComplexMeshingCallbacks& callbacks)
+  const StageCallbacks& callbacks)
 {
   result = CellComplexMeshingResult();
   auto& stats = result.Statistics;
@@ -1270,7 +1271,7 @@ namespace
 {
 bool MeshCellComplexGuarded(const LabelImageBuffer& image,
   const CellComplexMeshingParameters& parameters, CellComplexMeshingResult& result,
-  std::string& error, const CellComplexMeshingCallbacks& callbacks)
+  std::string& error, const StageCallbacks& callbacks)
 {
   try
   {
@@ -1300,7 +1301,7 @@ constexpr double ExteriorCoarseningDistanceRatio = 0.35;
 // Coarsens the surface of a finished mesh (SurfaceCoarsening.h) and updates its statistics; a
 // coarsening that fails leaves Mesh_3's surface and says why.
 void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
-  CellComplexMeshingResult& result, const CellComplexMeshingCallbacks& callbacks)
+  CellComplexMeshingResult& result, const StageCallbacks& callbacks)
 {
   auto& stats = result.Statistics;
   stats.NumberOfMesh3Triangles = static_cast<int64_t>(result.Triangles.size());
@@ -1322,13 +1323,11 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
   SurfaceCoarseningParameters p;
   p.TargetEdgeLength = length * unit;
   p.MaximumDistance = parameters.CoarseningDistanceRatio * stats.FacetDistanceVoxels * unit;
-  // The outer surface is curved, and chords through it cut the cells: a tighter bound there
-  // (0.35 instead of Mesh_3's ExteriorFacetDistanceRatio 0.5) keeps the crop's Dice at 0.931
-  // (0.930) and costs no lightness on sam-977cells (Filters/Meshing/README.md).
+  // The outer surface is curved, and chords through it cut the cells: a tighter bound there than
+  // Mesh_3's ExteriorFacetDistanceRatio keeps Dice (measured in Filters/Meshing/README.md).
   p.MaximumExteriorDistance = p.MaximumDistance * ExteriorCoarseningDistanceRatio;
-  // Below Mesh_3's 20 degrees: at 20 the collapses next to the junction lines stall
-  // (sam-977cells, optimised: lightness 0.85, size homogeneity 0.84); at 12 they go on (0.91,
-  // 0.86) and the mean triangle quality stays 0.93 (Filters/Meshing/README.md).
+  // Below Mesh_3's 20 degrees: at 20 the collapses next to the junction lines stall, at 12 they
+  // go on and the triangle quality holds (Filters/Meshing/README.md, "Why 12 degrees").
   p.MinimumAngle = 12.0;
   p.ExteriorLabel = parameters.BackgroundLabel;
   // Within the quality criteria's margin (2.5 voxels from the outermost voxel centres), so that
@@ -1387,7 +1386,7 @@ double MeanTrianglesPerCell(const CellComplexMeshingResult& result, int64_t back
 
 bool MeshCellComplexProtected(const LabelImageBuffer& image,
   const CellComplexMeshingParameters& parameters, CellComplexMeshingResult& result,
-  std::string& error, const CellComplexMeshingCallbacks& callbacks)
+  std::string& error, const StageCallbacks& callbacks)
 {
   const bool ok = MeshCellComplexGuarded(image, parameters, result, error, callbacks);
   size_t lost = ok ? result.MissingLabels.size() - result.SmallLabels.size() : 0;
@@ -1473,7 +1472,7 @@ bool MeshCellComplexProtected(const LabelImageBuffer& image,
 
 bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
   CellComplexMeshingResult& result, std::string& error,
-  const CellComplexMeshingCallbacks& callbacks)
+  const StageCallbacks& callbacks)
 {
   const bool ok = MeshCellComplexProtected(image, parameters, result, error, callbacks);
   if (ok)

@@ -19,6 +19,7 @@
 #define CellComplexMeshing_h
 
 #include "LabelImageBuffer.h"
+#include "LabelImageView.h"
 #include "StageCallbacks.h"
 
 #include <array>
@@ -60,7 +61,7 @@ struct CellComplexMeshingParameters
   /// Upper bound of the circumradius of the tetrahedra (0 = no bound).
   double TetrahedronSize = 60.0;
   /// Label of the exterior; 0 is exterior too.
-  int64_t BackgroundLabel = 1;
+  int64_t BackgroundLabel = DefaultBackgroundLabel;
   /// Cells with fewer voxels are not meshed (they become exterior) and are reported.
   int64_t MinimumCellVoxels = 8;
   /// Seed of the random generator CGAL uses; the same seed gives the same mesh (sequential mode).
@@ -165,9 +166,6 @@ struct CellComplexMeshingResult
   std::vector<std::string> Warnings;
 };
 
-/// Progress and abort (the mesher runs its own loops; For is not used).
-using CellComplexMeshingCallbacks = StageCallbacks;
-
 /// Whether the library was built with TBB (CGAL::Parallel_tag available).
 bool CellComplexMeshingHasParallel();
 
@@ -178,7 +176,7 @@ std::string ValidateCellComplexMeshingParameters(const CellComplexMeshingParamet
 /// exception escapes.
 bool MeshCellComplex(const LabelImageBuffer& image, const CellComplexMeshingParameters& parameters,
   CellComplexMeshingResult& result, std::string& error,
-  const CellComplexMeshingCallbacks& callbacks = CellComplexMeshingCallbacks());
+  const StageCallbacks& callbacks = StageCallbacks());
 
 } // namespace tissuemesh
 

@@ -7,7 +7,7 @@
 // only), and once a limit is hit every element is declared good, which empties CGAL's queues at
 // once. The same flag is CGAL's stop pointer, which the parallel mesher checks in its tasks.
 
-// The parallel mesher can count its vertices only with this (about 3% slower insertions).
+// The parallel mesher can count its vertices only with this (its insertions are a little slower).
 #define CGAL_CONCURRENT_COMPACT_CONTAINER_APPROXIMATE_SIZE 1
 
 #include "CellComplexMeshingCGAL.h"
@@ -56,7 +56,7 @@ struct Guard
   int64_t StartVertices = 0;
   bool Parallel = false;
   std::thread::id Caller;
-  const CellComplexMeshingCallbacks* Callbacks = nullptr;
+  const StageCallbacks* Callbacks = nullptr;
   double ProgressFrom = 0, ProgressTo = 1;
   std::chrono::steady_clock::time_point LastProgress;
 
@@ -195,7 +195,7 @@ struct EngineBase
     double edgeSize, double minimalSize, bool spaced, std::string& error) = 0;
   virtual int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) = 0;
   virtual int64_t InsertInterior(const std::vector<InteriorSeed>& seeds) = 0;
-  virtual bool Refine(const CellComplexMeshingCallbacks& callbacks, double from, double to,
+  virtual bool Refine(const StageCallbacks& callbacks, double from, double to,
     std::string& error) = 0;
   virtual void Extract(TetrahedralMesh& mesh) const = 0;
   virtual int64_t Vertices() const = 0;
@@ -514,8 +514,7 @@ struct Engine : public EngineBase
   }
 
   // Seeds are inserted in their order, each located from the vertex inserted last: consecutive
-  // seeds are of the same cell, so near each other (a spatial sort first would save about 1 %
-  // of the mesher).
+  // seeds are of the same cell, so near each other (a spatial sort first would gain little).
   int64_t InsertSurface(const std::vector<SurfaceSeed>& seeds) override
   {
     const auto intersect = this->MeshDomain->construct_intersection_object();
@@ -548,7 +547,7 @@ struct Engine : public EngineBase
     return inserted;
   }
 
-  bool Refine(const CellComplexMeshingCallbacks& callbacks, double from, double to,
+  bool Refine(const StageCallbacks& callbacks, double from, double to,
     std::string& error) override
   {
     if (this->Complex.triangulation().dimension() < 3)
@@ -569,15 +568,16 @@ struct Engine : public EngineBase
     g.LastProgress = std::chrono::steady_clock::now();
 
     PatchDistance<Tr> distance;
-    distance.Interface = this->Physical.FacetDistance;
-    distance.Exterior = this->Physical.ExteriorFacetDistance;
+    distance.Interface = this->Physical.FacetDistanceLength;
+    distance.Exterior = this->Physical.ExteriorFacetDistanceLength;
     const CGAL::Mesh_facet_topology topology = this->Physical.FacetTopology == 2
       ? CGAL::FACET_VERTICES_ON_SAME_SURFACE_PATCH_WITH_ADJACENCY_CHECK
       : (this->Physical.FacetTopology == 1 ? CGAL::FACET_VERTICES_ON_SAME_SURFACE_PATCH
                                            : CGAL::FACET_VERTICES_ON_SURFACE);
     GuardedFacetCriteria<Tr> facets(
-      this->Physical.FacetAngle, this->Physical.FacetSize, distance, topology, &g);
-    GuardedCellCriteria<Tr> cells(this->Physical.CellRadiusEdgeRatio, this->Physical.TetrahedronSize, &g);
+      this->Physical.FacetAngle, this->Physical.FacetSizeLength, distance, topology, &g);
+    GuardedCellCriteria<Tr> cells(
+      this->Physical.CellRadiusEdgeRatio, this->Physical.TetrahedronSizeLength, &g);
     Criteria criteria(EdgeCriteria(this->EdgeSize), facets, cells);
     CGAL::Mesh_error_code code = CGAL::CGAL_MESH_3_NO_ERROR;
     namespace p = CGAL::parameters;
@@ -742,7 +742,7 @@ int64_t Mesh3Session::InsertInteriorSeeds(const std::vector<InteriorSeed>& seeds
   return this->Internals->Engine->InsertInterior(seeds);
 }
 
-bool Mesh3Session::Refine(const CellComplexMeshingCallbacks& callbacks, double progressFrom,
+bool Mesh3Session::Refine(const StageCallbacks& callbacks, double progressFrom,
   double progressTo, std::string& error)
 {
   try

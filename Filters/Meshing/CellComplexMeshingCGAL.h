@@ -52,11 +52,14 @@ struct InteriorSeed
   int32_t Cell = 0; ///< compact label
 };
 
-/// Mesh_3 criteria in physical units.
+/// Mesh_3 criteria. The sizes and distances are lengths in the image's physical units (the
+/// parameters of the same names are in voxels): hence the `Length` in their names.
 struct PhysicalCriteria
 {
-  double FacetAngle = 30, FacetSize = 0, FacetDistance = 1, CellRadiusEdgeRatio = 4, TetrahedronSize = 0;
-  double ExteriorFacetDistance = 1; ///< on the patches between a cell and the exterior
+  double FacetAngle = 30; ///< degrees
+  double FacetSizeLength = 0, FacetDistanceLength = 1, TetrahedronSizeLength = 0;
+  double ExteriorFacetDistanceLength = 1; ///< on the patches between a cell and the exterior
+  double CellRadiusEdgeRatio = 4;
   /// CGAL::Mesh_facet_topology: 0 vertices on the surface, 1 on the same surface patch, 2 the same
   /// with the adjacency check.
   int FacetTopology = 0;
@@ -121,7 +124,7 @@ public:
   /// Refines (refine_mesh_3, no perturbation, no exudation). Returns false with `error` when the
   /// vertex bound was reached, the user aborted, or CGAL failed. Progress is reported between
   /// `progressFrom` and `progressTo`.
-  bool Refine(const CellComplexMeshingCallbacks& callbacks, double progressFrom,
+  bool Refine(const StageCallbacks& callbacks, double progressFrom,
     double progressTo, std::string& error);
   /// The labelled tetrahedra of the complex.
   void Extract(TetrahedralMesh& mesh) const;

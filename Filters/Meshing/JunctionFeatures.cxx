@@ -14,7 +14,7 @@ namespace detail
 {
 
 bool ExtractJunctionFeatures(const CompactImage& image, const ImageCellComplexParameters& base,
-  const ImageCellComplexCallbacks& callbacks, JunctionFeatureSet& features, std::string& error)
+  const StageCallbacks& callbacks, JunctionFeatureSet& features, std::string& error)
 {
   ImageCellComplexParameters parameters = base;
   parameters.PadWithExterior = false; // the compact image is padded already

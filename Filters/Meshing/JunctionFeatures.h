@@ -39,7 +39,7 @@ struct JunctionFeatureSet
 /// Extracts the junction lines of `image` (exterior 0, padded by one voxel of exterior).
 /// Returns false with `error` set when the extraction fails or is aborted.
 bool ExtractJunctionFeatures(const CompactImage& image, const ImageCellComplexParameters& base,
-  const ImageCellComplexCallbacks& callbacks, JunctionFeatureSet& features, std::string& error);
+  const StageCallbacks& callbacks, JunctionFeatureSet& features, std::string& error);
 
 /// The spaced protecting balls of `lines` (SpacedJunctionBalls): per line a uniform spacing d
 /// with balls of radius d / 1.5 (consecutive balls overlap, the next but one do not), the radius

@@ -8,8 +8,8 @@
 // group's sum is then its slots added in chunk order (SumGroup). A thread thus writes only the
 // slots of its own chunks. A sequential pass over every item, after the parallel one, would read
 // what both threads have just written, and on the next parallel pass each thread's stores to
-// those cache lines wait for the other core to give them up: on a 2-core VM a store to a line
-// that the other core had read took 8 times as long as one to a line of its own.
+// those cache lines wait for the other core to give them up, several times as long as a store to
+// a line of its own.
 #ifndef ChunkGroupSums_h
 #define ChunkGroupSums_h
 

@@ -6,6 +6,7 @@
 
 #include "CornerMatching.h"
 #include "GradientEnergy.h"
+#include "LabelImageView.h"
 #include "MeshOptimization.h"
 #include "SpatialOrder.h"
 #include "ThreadedFor.h"
@@ -160,6 +161,7 @@ EnergyMeshOptimizer::EnergyMeshOptimizer()
   this->SizeWeight = defaults.SizeWeight;
   this->PreventFoldOvers = defaults.PreventFoldOvers;
   this->KeepImageBorder = defaults.KeepImageBorder;
+  this->BackgroundLabel = tissuemesh::DefaultBackgroundLabel;
   this->SetNumberOfInputPorts(3);
   this->SetNumberOfOutputPorts(1);
 }
@@ -477,8 +479,8 @@ void EnergyMeshOptimizer::AddRunRecord(const tissuemesh::MeshOptimizer& optimize
   }
   fd->AddArray(Series("VolumeError", volumeError));
   fd->AddArray(Counts("VolumeTargets", { volumeTargets }));
-  // A mesh of the same segmentation starts within a few per cent of its image volumes (1.5-9 %
-  // on the data measured); far more means the Gradient input comes from another image.
+  // A mesh of the same segmentation starts within a few per cent of its image volumes; far more
+  // means the Gradient input comes from another image.
   if (volumeTargets > 0 && !history.empty() && history.front().VolumeError > 0.25)
   {
     vtkWarningMacro(<< "the mesh's cells differ from the Gradient input's CellVolumes by "

@@ -184,7 +184,7 @@ protected:
   double LineWeight;
   double QualityWeight;
   double SizeWeight;
-  vtkTypeInt64 BackgroundLabel = 1;
+  vtkTypeInt64 BackgroundLabel; // tissuemesh::DefaultBackgroundLabel (LabelImageView.h)
   bool PreventFoldOvers;
   bool KeepImageBorder;
   bool HoldJunctions = true;

@@ -382,7 +382,7 @@ bool ExtractCornerGraph(const LabelImageBuffer& image, int64_t exteriorLabel,
   parameters.BoxCreases = false;
   parameters.SmoothingHalfWidth = 0;
   parameters.CheckValidity = false;
-  ImageCellComplexCallbacks callbacks;
+  StageCallbacks callbacks;
   callbacks.For = parallelFor;
   bool ok = false;
   WithLabels(image, [&](const auto* data) {

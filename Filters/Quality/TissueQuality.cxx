@@ -405,7 +405,7 @@ const char* CriterionRowName(int row)
   return row >= 0 && row < NumberOfCriterionRows ? RowNames[row] : nullptr;
 }
 
-QualityReport ComputeTissueQuality(const QualityInput& input, const QualityCallbacks& callbacks)
+QualityReport ComputeTissueQuality(const QualityInput& input, const StageCallbacks& callbacks)
 {
   QualityReport report;
   Context context{ input, callbacks, report };

@@ -9,6 +9,7 @@
 #include "ParallelRange.h"
 #include "StageCallbacks.h"
 #include "LabelImageBuffer.h"
+#include "LabelImageView.h"
 
 #include <array>
 #include <cstdint>
@@ -77,7 +78,7 @@ struct QualityInput
   std::vector<std::array<int64_t, 3>> Triangles;
   std::vector<std::array<int64_t, 2>> Labels;
   std::string LabelProblem;
-  int64_t BackgroundLabel = 1;
+  int64_t BackgroundLabel = DefaultBackgroundLabel;
 
   /// The label image (Data null: none connected); ImageProblem non-empty: it is unusable.
   LabelImageBuffer Image;
@@ -122,10 +123,8 @@ struct QualityReport
   double PreparationSeconds = 0.0;
 };
 
-using QualityCallbacks = StageCallbacks;
-
 /// Scores the mesh. Never throws out of it: an exception becomes Fatal.
-QualityReport ComputeTissueQuality(const QualityInput& input, const QualityCallbacks& callbacks);
+QualityReport ComputeTissueQuality(const QualityInput& input, const StageCallbacks& callbacks);
 
 } // namespace quality
 } // namespace tissuemesh

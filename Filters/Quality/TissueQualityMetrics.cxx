@@ -93,6 +93,10 @@ double TissueQualityMetrics::GetCriterionSeconds(int row) const
 
 TissueQualityMetrics::TissueQualityMetrics()
 {
+  const tissuemesh::quality::QualityInput defaults;
+  this->BackgroundLabel = defaults.BackgroundLabel;
+  this->ComputeDice = defaults.ComputeDice;
+  this->ComputeImageReference = defaults.ComputeImageReference;
   this->SetNumberOfInputPorts(3);
   this->SetNumberOfOutputPorts(3);
   // The label image's active point scalars (port 1).
@@ -434,7 +438,7 @@ int TissueQualityMetrics::RequestData(
 
     // ThreadedFor: an exception in a loop body reaches this thread (vtkSMPTools' workers would
     // end the process).
-    const q::QualityCallbacks callbacks = tissuemesh::AlgorithmCallbacks(this);
+    const tissuemesh::StageCallbacks callbacks = tissuemesh::AlgorithmCallbacks(this);
     report = q::ComputeTissueQuality(in, callbacks);
   }
   catch (const std::exception& e)

@@ -144,10 +144,12 @@ protected:
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
-  vtkTypeInt64 BackgroundLabel = 1;
+  // BackgroundLabel, ComputeDice and ComputeImageReference: the defaults of
+  // tissuemesh::quality::QualityInput (TissueQuality.h), set in the constructor.
+  vtkTypeInt64 BackgroundLabel;
   double TargetValue = 0.8;
-  bool ComputeDice = true;
-  bool ComputeImageReference = true;
+  bool ComputeDice;
+  bool ComputeImageReference;
   double PreparationSeconds = 0.0;
   double Seconds[16] = { 0 };
 

@@ -60,7 +60,7 @@ std::string LabelList(const std::vector<int64_t>& labels);
 struct Context
 {
   const QualityInput& In;
-  const QualityCallbacks& Callbacks;
+  const StageCallbacks& Callbacks;
   QualityReport& Out;
   TissueTopology Topology;
   bool HaveLabels = false;

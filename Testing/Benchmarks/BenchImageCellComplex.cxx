@@ -294,7 +294,7 @@ void Bench(const std::string& file)
   int dims[3];
   image->GetDimensions(dims);
   const tissuemesh::LabelImageView<unsigned short> view{ array->GetPointer(0), { dims[0], dims[1], dims[2] }, 1 };
-  tissuemesh::ImageCellComplexCallbacks callbacks;
+  tissuemesh::StageCallbacks callbacks;
   callbacks.For = tissuemesh::ThreadedFor();
   std::printf("%s: %d x %d x %d voxels, %d threads\n", file.c_str(), dims[0], dims[1], dims[2],
     vtkSMPTools::GetEstimatedNumberOfThreads());

@@ -629,7 +629,7 @@ TEST(ImageCellComplex, BadParametersAreRefused)
   EXPECT_FALSE(ExtractImageCellComplex(flat.View(), Unpadded(), c, error));
   EXPECT_NE(error.find("at least 2"), std::string::npos);
   // Aborted: false, and nothing returned.
-  tissuemesh::ImageCellComplexCallbacks abort;
+  tissuemesh::StageCallbacks abort;
   abort.Abort = [] { return true; };
   EXPECT_FALSE(ExtractImageCellComplex(image.View(), ImageCellComplexParameters(), c, error, abort));
   EXPECT_EQ(error, "aborted");
