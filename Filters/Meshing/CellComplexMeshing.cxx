@@ -53,6 +53,7 @@ struct LabelCensus
   std::vector<int64_t> Cells;  // sorted cell labels (exterior excluded)
   std::vector<int64_t> Counts; // voxels of each
   int64_t ExteriorVoxels = 0;
+  int64_t ZeroVoxels = 0;       // of them, those of value 0
 };
 
 /// Counts the voxels of every value. Chunks of the image are counted apart and merged: integer
@@ -137,6 +138,7 @@ bool TakeCensus(const T* data, int64_t n, int64_t background, LabelCensus& censu
     if (entry.first == background || entry.first == 0)
     {
       census.ExteriorVoxels += entry.second;
+      census.ZeroVoxels += entry.first == 0 ? entry.second : 0;
     }
     else
     {
@@ -813,6 +815,18 @@ bool MapLabels(const LabelImageBuffer& view, const CellComplexMeshingParameters&
     s << "the image has no exterior voxel (BackgroundLabel = " << parameters.BackgroundLabel
       << ", or 0): it is meshed as a block of tissue whose cells the image box closes; if the "
          "space around the tissue has a label, set BackgroundLabel to it";
+    result.Warnings.push_back(s.str());
+  }
+  else if (parameters.BackgroundLabel != 0 && census.ZeroVoxels > 0 &&
+    census.ZeroVoxels < census.ExteriorVoxels)
+  {
+    // Segmentations that write the exterior as 0 (PlantSeg's, for one) may have a cell 1, which
+    // the default BackgroundLabel would take for exterior.
+    std::ostringstream s;
+    s << "the image holds both 0 (" << census.ZeroVoxels << " voxels) and BackgroundLabel "
+      << parameters.BackgroundLabel << " (" << census.ExteriorVoxels - census.ZeroVoxels
+      << " voxels), and both are meshed as the exterior; if " << parameters.BackgroundLabel
+      << " is a cell, set BackgroundLabel to 0";
     result.Warnings.push_back(s.str());
   }
   std::vector<int64_t>& compactToLabel = state.CompactToLabel;

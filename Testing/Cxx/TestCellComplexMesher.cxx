@@ -653,6 +653,37 @@ TEST(CellComplexMesher, ExteriorZeroAndBackgroundLabel)
   EXPECT_EQ(check.Labels, (std::set<int64_t>{ 1, 2, 3, 4, 5, 6, 7, 8 }));
   EXPECT_EQ(check.Closed, 8);
   EXPECT_GE(check.Topology.CellIndex(1000), 0) << "the exterior is written as BackgroundLabel";
+
+  // With the default BackgroundLabel (1), cell 1 of this image becomes exterior: a warning says
+  // so and names the remedy; BackgroundLabel 0 meshes it, without the warning.
+  for (const int64_t background : { int64_t(1), int64_t(0) })
+  {
+    vtkNew<MessageLog> log;
+    vtkNew<CellComplexMesher> m;
+    m->SetInputData(image);
+    m->SetUseParallel(false);
+    m->SetBackgroundLabel(background);
+    m->AddObserver(vtkCommand::WarningEvent, log);
+    m->Update();
+    bool warned = false;
+    for (const auto& w : log->Warnings)
+    {
+      warned |= w.find("both 0") != std::string::npos &&
+        w.find("set BackgroundLabel to 0") != std::string::npos;
+    }
+    MeshCheck c;
+    CheckMesh(m, background, c);
+    if (background == 1)
+    {
+      EXPECT_TRUE(warned) << "0 and 1 both in the image, 1 taken for exterior";
+      EXPECT_EQ(c.Labels.count(1), 0u);
+    }
+    else
+    {
+      EXPECT_FALSE(warned);
+      EXPECT_EQ(c.Labels, (std::set<int64_t>{ 1, 2, 3, 4, 5, 6, 7, 8 }));
+    }
+  }
 }
 
 TEST(CellComplexMesher, SmallFragmentsAreNamedNotDropped)

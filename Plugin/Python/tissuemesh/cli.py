@@ -355,7 +355,9 @@ def process_image(args, path, folder, start, log=None):
         params["protect_junctions"] = 0
     if not args.coarsen_surface:
         params["coarsen_surface"] = 0
-    result = pipeline.run(path, params, log=log or pipeline.print_progress,
+    # The filters' warnings name their properties; the command's user knows its options.
+    result = pipeline.run(path, params,
+                          log=log or (lambda line: pipeline.print_progress(command_words(line))),
                           optimise=not args.no_optimise)
 
     t0 = time.perf_counter()
