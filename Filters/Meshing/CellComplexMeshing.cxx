@@ -1323,9 +1323,13 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
   {
     return;
   }
+  // The automatic length follows the mean cell's physical volume, so that anisotropic voxels
+  // give a cell of N voxels as many triangles as cubic voxels do; it is then written in voxels
+  // of the smallest spacing, as the property is.
+  const double unit = std::min({ image.Spacing[0], image.Spacing[1], image.Spacing[2] });
   const double length = parameters.SurfaceEdgeLength > 0.0
     ? parameters.SurfaceEdgeLength
-    : AutomaticEdgeLengthRatio * std::cbrt(stats.MeanCellVoxels);
+    : AutomaticEdgeLengthRatio * std::cbrt(stats.MeanCellVoxels) * MeanSpacing(image.Spacing) / unit;
   if (!(length > 0.0))
   {
     return;
@@ -1333,7 +1337,6 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
   stats.SurfaceEdgeLengthVoxels = length;
   callbacks.Report(0.97, "Coarsening the surface");
   const double t0 = Seconds();
-  const double unit = std::min({ image.Spacing[0], image.Spacing[1], image.Spacing[2] });
   SurfaceCoarseningParameters p;
   p.TargetEdgeLength = length * unit;
   p.MaximumDistance = parameters.CoarseningDistanceRatio * stats.FacetDistanceVoxels * unit;

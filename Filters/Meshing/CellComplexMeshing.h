@@ -98,7 +98,8 @@ struct CellComplexMeshingParameters
   /// SurfaceEdgeLength are collapsed, keeping the corners and the junction lines.
   bool CoarsenSurface = true;
   /// Edge length the surface is coarsened to, in voxels of the smallest spacing; 0 = automatic:
-  /// 0.4 cbrt(mean cell voxels), about 165 triangles per cell whatever the resolution.
+  /// 0.4 cbrt(mean cell volume), about 165 triangles per cell whatever the resolution and the
+  /// voxels' shape.
   double SurfaceEdgeLength = 0.0;
   /// Largest distance between a vertex the coarsening removes and the surface (or junction line)
   /// that replaces it, relative to the facet distance used (so that it follows the cells' size as

@@ -601,6 +601,47 @@ TEST(CellComplexMesher, AnisotropicSpacingAndOrigin)
   EXPECT_NEAR(total, voxels, 0.05 * voxels);
 }
 
+TEST(CellComplexMesher, FinerZSamplingKeepsTheMeshAsLight)
+{
+  // The real crop, and the same tissue with every slice twice and half as thick: the automatic
+  // coarsening length follows the cells' physical size, so the second mesh stays nearly as
+  // light. (When it followed their voxel count, the second had nearly twice the triangles.)
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
+  auto image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
+  ASSERT_NE(image, nullptr);
+  int d[3];
+  image->GetDimensions(d);
+  vtkDataArray* labels = image->GetPointData()->GetScalars();
+  vtkNew<vtkImageData> thin;
+  thin->SetDimensions(d[0], d[1], 2 * d[2]);
+  thin->SetSpacing(1, 1, 0.5);
+  vtkSmartPointer<vtkDataArray> doubled = vtk::TakeSmartPointer(labels->NewInstance());
+  doubled->SetName(labels->GetName());
+  doubled->SetNumberOfTuples(2 * labels->GetNumberOfTuples());
+  const vtkIdType slice = static_cast<vtkIdType>(d[0]) * d[1];
+  for (vtkIdType i = 0; i < doubled->GetNumberOfTuples(); ++i)
+  {
+    const vtkIdType z = i / slice / 2;
+    doubled->SetTuple1(i, labels->GetTuple1(z * slice + i % slice));
+  }
+  thin->GetPointData()->SetScalars(doubled);
+  double perCell[2] = { 0, 0 };
+  vtkImageData* images[2] = { image, thin };
+  for (int i = 0; i < 2; ++i)
+  {
+    vtkNew<MessageLog> log;
+    auto mesher = RunMesher(images[i], log);
+    ASSERT_TRUE(log->Errors.empty()) << log->Errors[0];
+    MeshCheck check;
+    CheckMesh(mesher, 1, check);
+    perCell[i] = static_cast<double>(mesher->GetOutput()->GetNumberOfCells()) /
+      static_cast<double>(check.Labels.size());
+  }
+  std::cout << "triangles per cell: the crop " << perCell[0] << ", its slices doubled "
+            << perCell[1] << std::endl;
+  EXPECT_LT(perCell[1], 1.6 * perCell[0]);
+}
+
 TEST(CellComplexMesher, ExactLabelsUpTo32BitsMoreThan255Cells)
 {
   // 7 x 7 x 6 = 294 box cells, labels near 2^32 - 1, as uint32 and as int64.
