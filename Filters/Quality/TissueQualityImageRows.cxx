@@ -237,6 +237,25 @@ void DiceRow(Context& x, const std::vector<char>& useRegion, double voxelVolume)
 
 } // namespace
 
+// A block of tissue with no exterior voxel: its only surface is the image box, so none of the
+// mesh's surface corners is the tissue's, wherever Mesh_3's box faces lie.
+void OnlyTheBoxIsSurface(Context& x)
+{
+  QualityReport& out = x.Out;
+  for (uint8_t& mark : out.CornerMark)
+  {
+    if (mark == SpuriousCorner || mark == FoldedCorner || mark == CountedCorner)
+    {
+      mark = BoxCorner;
+      ++out.BoxCorners;
+    }
+  }
+  out.SpuriousCorners = 0;
+  out.FoldedCorners = 0;
+  NotComputed(out.Rows[RowAngle],
+    "the image has no exterior voxel: the tissue's only surface is the image box");
+}
+
 void ImageRows(Context& x)
 {
   auto& rows = x.Out.Rows;
@@ -290,6 +309,10 @@ void ImageRows(Context& x)
   const int64_t nvox = image.NumberOfVoxels();
   std::unordered_map<int64_t, int64_t> counts;
   WithLabels(image, [&](const auto* data) { CountLabels(data, nvox, counts); });
+  if (counts.count(0) == 0 && counts.count(in.BackgroundLabel) == 0)
+  {
+    OnlyTheBoxIsSurface(x);
+  }
   const auto& sp = image.Spacing;
   const double voxelVolume = sp[0] * sp[1] * sp[2];
   std::vector<int64_t> absent;

@@ -245,12 +245,47 @@ TEST(TissueQualityMetrics, VoxelMeshAgainstItsImage)
   }
 }
 
+TEST(TissueQualityMetrics, NoSurfaceCornerInABlockWithoutExterior)
+{
+  // Three columns of cells filling a 16 x 16 x 16 block (labels 2..4), and a mesh of the same
+  // cells with an exterior pocket where the three meet, well inside the box: the junction line
+  // of the three pierces the pocket at two surface corners. Scored against the block, which has no exterior voxel, they are no tissue
+  // surface (in a block Mesh_3's box faces can lie a few voxels inside the box); scored
+  // against the pocketed image they count.
+  auto column = [](int i, int j) { return i < 8 ? 2 : (j < 8 ? 3 : 4); };
+  auto block = LabelImage(16, 16, 16, [&](int i, int j, int) { return column(i, j); });
+  auto pocketed = LabelImage(16, 16, 16, [&](int i, int j, int k) {
+    return (i >= 6 && i < 10 && j >= 6 && j < 10 && k >= 6 && k < 10) ? 1 : column(i, j);
+  });
+  auto mesh = ToPolyData(VoxelFaceMesh(pocketed));
+  for (vtkImageData* image : { block.GetPointer(), pocketed.GetPointer() })
+  {
+    vtkNew<TissueQualityMetrics> f;
+    Messages messages(f);
+    const Result r = Score(f, mesh, image);
+    EXPECT_TRUE(messages.Errors.empty()) << messages.Errors;
+    if (image == block.GetPointer())
+    {
+      EXPECT_EQ(r["Surface arrangement"].Computed, 0);
+      EXPECT_NE(r["Surface arrangement"].Note.find("no exterior voxel"), std::string::npos)
+        << r["Surface arrangement"].Note;
+    }
+    else
+    {
+      EXPECT_EQ(r["Surface arrangement"].Computed, 1) << r["Surface arrangement"].Note;
+      EXPECT_GT(r["Surface arrangement"].Count, 0);
+    }
+  }
+}
+
 TEST(TissueQualityMetrics, CornersDisplacedInVoxelsOfTheImage)
 {
   // The three rhombi (mesh corners at the centre, z = 0 and z = 20) with image corners 1.0 and
   // 5.0 away; the image's smallest spacing is 0.5, so 2 and 10 voxels: q = sqrt 3 / 6.
   auto mesh = ToPolyData(ThreeRhombi(20.0));
-  auto image = LabelImage(4, 4, 4, [](int, int, int) { return 2; }, { { 0.5, 0.7, 0.9 } }, { { -1, -1, 0 } });
+  // (One voxel of exterior: an image without any is a block with no tissue surface at all.)
+  auto image = LabelImage(4, 4, 4, [](int i, int j, int k) { return i + j + k == 0 ? 1 : 2; },
+    { { 0.5, 0.7, 0.9 } }, { { -1, -1, 0 } });
   vtkNew<vtkPolyData> corners;
   vtkNew<vtkPoints> pts;
   pts->SetDataTypeToDouble();
@@ -283,7 +318,8 @@ TEST(TissueQualityMetrics, CornersDisplacedInVoxelsOfTheImage)
     << r["Surface arrangement"].Note;
   // An image that holds the tissue with room to spare keeps them.
   vtkNew<TissueQualityMetrics> h;
-  auto big = LabelImage(12, 12, 40, [](int, int, int) { return 2; }, { { 1, 1, 1 } }, { { -6, -6, -10 } });
+  auto big = LabelImage(12, 12, 40, [](int i, int j, int k) { return i + j + k == 0 ? 1 : 2; },
+    { { 1, 1, 1 } }, { { -6, -6, -10 } });
   const Result r2 = Score(h, mesh, big, corners);
   EXPECT_EQ(r2["Surface arrangement"].Count, 2);
   EXPECT_DOUBLE_EQ(r2["Surface arrangement"].Value, 1.0);
