@@ -81,6 +81,7 @@ def command_cases(work, files):
         ("64-bit MetaImage", [files["long"], "-o", out], "cannot read MET_LONG_LONG"),
         ("INR header without data", [files["inr"], "-o", out], "error"),
         ("only exterior voxels", [files["exterior"], "-o", out], "only the exterior"),
+        ("one slice", [files["slice"], "-o", out], "needs a 3-D image"),
         ("huge --background-label", [image, "-o", out, "--background-label",
                                      "99999999999999999999"], "--background-label must be"),
         ("huge --random-seed", [image, "-o", out, "--random-seed", "99999999999999999999"],
@@ -133,6 +134,7 @@ def make_files(work):
     files["sample"] = tmtest.sample_data("synthetic-meristem.inr.gz")
     files["ball"] = mha(os.path.join(work, "ball.mha"), (16, 16, 16), values=ball)
     files["cut"] = mha(os.path.join(work, "cut.mha"), (16, 16, 16), values=ball, cut=16 ** 3)
+    files["slice"] = mha(os.path.join(work, "slice.mha"), (16, 16, 1), values=ball[8 * 256:9 * 256])
     files["bigdim"] = mha(os.path.join(work, "bigdim.mha"), (16, 16, 20), values=ball)
     files["noraw"] = mha(os.path.join(work, "noraw.mhd"), (16, 16, 16), values=ball,
                          data_file="noraw.raw")

@@ -137,7 +137,7 @@ def parse_args(argv):
                         MANIFEST)
     g = parser.add_argument_group("image")
     option(g, "BackgroundLabel", "background_label", type=whole,
-           help="label of the exterior (0 is exterior too), 0 to 2^31-1" +
+           help="label of the exterior (0 is exterior too), 0 to 2^32-1" +
            shown("background_label"))
     g.add_argument("--dataset", default="",
                    help="HDF5 images: the label dataset's path inside the file; default: the "

@@ -372,6 +372,10 @@ def _check_label_image(image, path, messages=None):
     if scalars.GetNumberOfComponents() != 1:
         raise PipelineError("%s is not a label image: %d values per voxel" %
                             (path, scalars.GetNumberOfComponents()))
+    dims = image.GetDimensions()
+    if min(dims) < 2:
+        raise PipelineError("%s is %d x %d x %d voxels: a tissue needs a 3-D image, with at least "
+                            "2 voxels along each axis" % ((path,) + tuple(dims)))
     return scalars
 
 
@@ -470,9 +474,10 @@ def _run(path, params, log, optimise, messages):
     nmissing = missing.GetNumberOfTuples() if missing is not None else 0
     lines = initial.GetFieldData().GetArray("JunctionLabels")
     stage_line(2, "mesh", t, "%d vertices, %d triangles, %d cells%s%s" % (
-        initial.GetNumberOfPoints(), initial.GetNumberOfCells(), ncells,
+        initial.GetNumberOfPoints(), initial.GetNumberOfCells(), ncells - nmissing,
         (", %d junction lines protected" % lines.GetNumberOfTuples()) if lines is not None else "",
-        (", %d not meshed (see MissingLabels)" % nmissing) if nmissing else ""))
+        (" (%d of the image's %d cells not meshed: see MissingLabels)" % (nmissing, ncells))
+        if nmissing else ""))
     return_free_memory()
 
     # The junction lines of port 2 and the field's vectors are for looking at: the mesher finds
