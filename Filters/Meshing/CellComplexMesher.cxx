@@ -11,6 +11,7 @@
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"
+#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
@@ -54,6 +55,11 @@ vtkSmartPointer<ArrayType> ValueArray(const char* name, const std::vector<Value>
 vtkSmartPointer<vtkTypeInt64Array> Int64Array(const char* name, const std::vector<int64_t>& values)
 {
   return ValueArray<vtkTypeInt64Array>(name, values);
+}
+
+vtkSmartPointer<vtkDoubleArray> DoubleArray(const char* name, const std::vector<double>& values)
+{
+  return ValueArray<vtkDoubleArray>(name, values);
 }
 
 vtkSmartPointer<vtkPoints> MakePoints(const std::vector<double>& xyz)
@@ -201,6 +207,10 @@ void FillSurface(const tissuemesh::CellComplexMeshingResult& result, bool withJu
     { std::max<int64_t>(0, stats.NumberOfMesh3Triangles - stats.NumberOfFirstRoundTriangles) }));
   surface->GetFieldData()->AddArray(
     Int64Array("RepairedSurfaceCorners", { stats.NumberOfRepairedCorners }));
+  // The sizes the run used, automatic ones included, in voxels of the smallest spacing.
+  surface->GetFieldData()->AddArray(DoubleArray("FacetDistanceUsed", { stats.FacetDistanceVoxels }));
+  surface->GetFieldData()->AddArray(
+    DoubleArray("SurfaceEdgeLengthUsed", { stats.SurfaceEdgeLengthVoxels }));
 }
 
 // Port 1: the labelled tetrahedra.

@@ -62,6 +62,9 @@ check(math.isclose(float(convexity[4]), rows["Cell convexity"]["image_reference"
 
 summary = next(line for line in proc.stdout.splitlines() if line.startswith("[5/6]"))
 check("%d spurious" % spurious in summary, "summary says the spurious corners: %r" % summary)
+sizes = doc["refinement"]
+check(sizes["facet_distance"] > 0 and sizes["surface_edge_length"] > 0,
+      "the automatic sizes the mesher used are recorded: %r" % sizes)
 rounds = doc["refinement"]["extra_rounds"]
 check(("extra refinement round" in summary) == (rounds > 0),
       "summary says refinement rounds when they ran (%d): %r" % (rounds, summary))

@@ -584,8 +584,10 @@ def _field_value(data, name, default=None):
     array = data.GetFieldData().GetAbstractArray(name) if data is not None else None
     if array is None or array.GetNumberOfTuples() == 0:
         return default
-    return array.GetVariantValue(0).ToString() if array.IsA("vtkStringArray") else \
-        int(array.GetVariantValue(0).ToDouble())
+    if array.IsA("vtkStringArray"):
+        return array.GetVariantValue(0).ToString()
+    value = array.GetVariantValue(0).ToDouble()
+    return value if array.GetDataType() in (10, 11) else int(value)  # VTK_FLOAT, VTK_DOUBLE
 
 
 def corner_counts(table):
@@ -597,9 +599,12 @@ def corner_counts(table):
 
 
 def refinement_of(mesh):
-    """The mesher's refinement rounds after the first and the triangles they added."""
+    """The mesher's refinement rounds after the first and the triangles they added, and the
+    sizes it used (automatic ones resolved), in voxels of the smallest spacing."""
     return {"extra_rounds": _field_value(mesh, "RefinementRounds", 0),
-            "triangles_added": _field_value(mesh, "RefinementTriangles", 0)}
+            "triangles_added": _field_value(mesh, "RefinementTriangles", 0),
+            "facet_distance": _field_value(mesh, "FacetDistanceUsed", 0.0),
+            "surface_edge_length": _field_value(mesh, "SurfaceEdgeLengthUsed", 0.0)}
 
 
 def library_version(table):
