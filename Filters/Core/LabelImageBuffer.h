@@ -8,7 +8,6 @@
 #include "LabelScalar.h"
 
 #include <array>
-#include <cmath>
 #include <cstdint>
 
 namespace tissuemesh
@@ -25,13 +24,6 @@ struct LabelImageBuffer
 
   int64_t NumberOfVoxels() const { return this->Dimensions[0] * this->Dimensions[1] * this->Dimensions[2]; }
 };
-
-/// The mean voxel spacing, the cube root of a voxel's volume: the length of N voxels' worth of
-/// tissue per voxel, whatever the voxels' shape.
-inline double MeanSpacing(const std::array<double, 3>& spacing)
-{
-  return std::cbrt(std::fabs(spacing[0] * spacing[1] * spacing[2]));
-}
 
 /// Calls f(const T* data) with the image's values as their own type.
 template <typename F>

@@ -192,8 +192,8 @@ public:
 
   ///@{
   /// Edge length (voxels of the smallest spacing) the surface is coarsened to. Default 0 =
-  /// automatic: 0.4 cbrt(mean cell volume) (in physical units, so that anisotropic voxels change
-  /// nothing), about 165 triangles per cell; clamped to [0, 10000].
+  /// automatic: 0.4 cbrt(mean cell volume) (physical, so that a cell of N voxels gets the same
+  /// length whatever the voxels' shape), about 165 triangles per cell; clamped to [0, 10000].
   vtkSetClampMacro(SurfaceEdgeLength, double, 0.0, 1e4);
   vtkGetMacro(SurfaceEdgeLength, double);
   ///@}

@@ -1323,13 +1323,16 @@ void CoarsenSurface(const LabelImageBuffer& image, const CellComplexMeshingParam
   {
     return;
   }
-  // The automatic length follows the mean cell's physical volume, so that anisotropic voxels
-  // give a cell of N voxels as many triangles as cubic voxels do; it is then written in voxels
-  // of the smallest spacing, as the property is.
+  // The automatic length follows the mean cell's physical volume, so that a cell of N voxels is
+  // coarsened to the same physical length whatever the voxels' shape; it is written in voxels of
+  // the smallest spacing, as the property is. (The voxel's volume in those voxels is exactly 1
+  // for cubic voxels, so their meshes do not depend on cbrt's rounding.)
   const double unit = std::min({ image.Spacing[0], image.Spacing[1], image.Spacing[2] });
+  const double voxelVolume =
+    (image.Spacing[0] / unit) * (image.Spacing[1] / unit) * (image.Spacing[2] / unit);
   const double length = parameters.SurfaceEdgeLength > 0.0
     ? parameters.SurfaceEdgeLength
-    : AutomaticEdgeLengthRatio * std::cbrt(stats.MeanCellVoxels) * MeanSpacing(image.Spacing) / unit;
+    : AutomaticEdgeLengthRatio * std::cbrt(stats.MeanCellVoxels * voxelVolume);
   if (!(length > 0.0))
   {
     return;

@@ -15,6 +15,8 @@
 #ifndef SurfaceCoarsening_h
 #define SurfaceCoarsening_h
 
+#include "LabelImageView.h"
+
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -38,7 +40,7 @@ struct SurfaceCoarseningParameters
   /// Largest turn of a triangle's normal in a collapse or a flip (degrees).
   double MaximumNormalChange = 30.0;
   /// Label of the exterior in TriangleLabels.
-  int64_t ExteriorLabel = 1;
+  int64_t ExteriorLabel = DefaultBackgroundLabel;
   /// The bounds of the image's voxel centres (xmin, xmax, ymin, ymax, zmin, zmax): false
   /// corners are repaired only more than RepairBoxMargin (per axis) inside them, since on the box
   /// the exterior is the cut, not the tissue's surface (the quality criteria leave those corners

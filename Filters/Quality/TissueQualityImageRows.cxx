@@ -63,7 +63,7 @@ void LabelsOnBox(const T* data, const std::array<int64_t, 3>& d, std::vector<int
 
 // What the label image itself reaches: the convexity of its voxel cells over the cells the
 // mesh's row averages, and the arrangement of its corner graph away from the box.
-void ImageReferences(Context& x)
+void ImageReferences(Context& x, bool haveExterior)
 {
   auto& rows = x.Out.Rows;
   QualityReport& out = x.Out;
@@ -79,6 +79,10 @@ void ImageReferences(Context& x)
     useHull[i] = out.Closed[i] && out.HullVolume[i] > 0.0 && out.InImage[i];
   }
   rows[RowConvexity].ImageReference = CellConvexity(out.VoxelConvexity, std::vector<double>(ncell, 1.0), useHull).Value;
+  if (!haveExterior)
+  {
+    return; // no tissue surface, no arrangement to compare with (OnlyTheBoxIsSurface)
+  }
   // The arrangement of the image's own corner graph, away from the box as for the mesh.
   x.Progress("Corner graph of the image", 0.58);
   ImageCellComplex complex;
@@ -235,8 +239,6 @@ void DiceRow(Context& x, const std::vector<char>& useRegion, double voxelVolume)
   }
 }
 
-} // namespace
-
 // A block of tissue with no exterior voxel: its only surface is the image box, so none of the
 // mesh's surface corners is the tissue's, wherever Mesh_3's box faces lie.
 void OnlyTheBoxIsSurface(Context& x)
@@ -255,6 +257,8 @@ void OnlyTheBoxIsSurface(Context& x)
   NotComputed(out.Rows[RowAngle],
     "the image has no exterior voxel: the tissue's only surface is the image box");
 }
+
+} // namespace
 
 void ImageRows(Context& x)
 {
@@ -309,7 +313,8 @@ void ImageRows(Context& x)
   const int64_t nvox = image.NumberOfVoxels();
   std::unordered_map<int64_t, int64_t> counts;
   WithLabels(image, [&](const auto* data) { CountLabels(data, nvox, counts); });
-  if (counts.count(0) == 0 && counts.count(in.BackgroundLabel) == 0)
+  const bool haveExterior = counts.count(0) > 0 || counts.count(in.BackgroundLabel) > 0;
+  if (!haveExterior)
   {
     OnlyTheBoxIsSurface(x);
   }
@@ -361,7 +366,7 @@ void ImageRows(Context& x)
 
   if (in.ComputeImageReference)
   {
-    ImageReferences(x);
+    ImageReferences(x, haveExterior);
   }
   BoxNotes(x, cut);
   x.Charge(RowConvexity);

@@ -28,7 +28,8 @@
  *  4. `Surface arrangement`: the paper's angle formula on the surface corners (3 cells and the
  *     exterior); tangent plane normal = mean of the unit exterior-facing triangle normals there.
  *     With an image, corners less than 3 voxels from its outer faces are left out: there the
- *     image border, not the tissue surface, cuts the cells.
+ *     image border, not the tissue surface, cuts the cells. An image with no exterior voxel (a
+ *     block cut from inside a tissue) has no tissue surface: the row is not computed.
  *  5. `Triangle quality`: mean (2 / (3 sqrt 3)) (sin A + sin B + sin C) over all triangles.
  *  6. `Size homogeneity`: min(1, sqrt 2 - std(A) / mean(A)) over all triangle areas.
  *  7. `Mesh lightness`: min(1, 152 / mean number of triangles per cell).
@@ -59,7 +60,7 @@
  * Output port 2, `Mesh`: the input mesh with two point arrays: `SurfaceCorner` (0 for other
  * points; 1 a surface corner the arrangement averages; 2 such a corner that is spurious: one of
  * its three cells has no exterior triangle there and counts with an angle of 0; 3 a surface
- * corner on the image box, left out; 4 a counted corner, not spurious, where an exterior
+ * corner on the image box (or anywhere, in an image with no exterior voxel), left out; 4 a counted corner, not spurious, where an exterior
  * triangle is turned over on the tangent plane, so that the surface folds) and
  * `SpuriousCorner` (1 where SurfaceCorner is 2), and `CornerAngleDeviation`: at each surface
  * corner the rms deviation of its three angles from 120 degrees, in degrees (NaN elsewhere).

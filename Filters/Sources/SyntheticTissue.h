@@ -34,6 +34,7 @@
 #ifndef SyntheticTissue_h
 #define SyntheticTissue_h
 
+#include "LabelImageView.h"
 #include "StageCallbacks.h"
 
 #include <array>
@@ -80,7 +81,7 @@ public:
   static constexpr int MaximumCells = 60000;
   static constexpr double MaximumCellSize = 1000.0; ///< voxels
   static constexpr int MaximumLayers = 64;
-  static constexpr int64_t ExteriorLabel = 1;
+  static constexpr int64_t ExteriorLabel = DefaultBackgroundLabel;
   /// Minimum distance, in voxels of the largest spacing, between two ground-truth corners.
   static constexpr double MinimumCornerSeparation = 1.0;
 

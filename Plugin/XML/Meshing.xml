@@ -208,8 +208,8 @@
         <Documentation>
           Edge length (voxels) the surface is coarsened to (used with CoarsenSurface): edges
           shorter than four fifths of it are collapsed. 0 (automatic) takes 0.4 times the cube
-          root of the mean cell volume (physical, whatever the voxels' shape), about 165
-          triangles per cell at any resolution.
+          root of the mean cell volume (physical: the same length for a cell of N voxels whatever
+          the voxels' shape), about 165 triangles per cell at any resolution.
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="CoarseningDistanceRatio" command="SetCoarseningDistanceRatio"

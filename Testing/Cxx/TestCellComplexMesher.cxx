@@ -605,7 +605,7 @@ TEST(CellComplexMesher, FinerZSamplingKeepsTheMeshAsLight)
 {
   // The real crop, and the same tissue with every slice twice and half as thick: the automatic
   // coarsening length follows the cells' physical size, so the second mesh stays nearly as
-  // light. (When it followed their voxel count, the second had nearly twice the triangles.)
+  // light. (A length from their voxel count gives it 1.8 times the triangles per cell.)
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   auto image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
   ASSERT_NE(image, nullptr);

@@ -46,6 +46,10 @@ def check_run(image, out, expect_cells, improved, floors):
     tmtest.check(code == 0, "tissuemesh failed (%d): %s" % (code, stderr))
     stages = [line for line in stdout.splitlines() if line.startswith("[")]
     tmtest.check(len(stages) == 6, "expected one progress line per stage:\n%s" % stdout)
+    # The filters' warnings (the crop's fragments, for one) in the command's own words.
+    warnings = [line for line in stdout.splitlines() if line.lstrip().startswith("warning")]
+    tmtest.check(not [w for w in warnings if "MinimumCellVoxels" in w or "BackgroundLabel" in w],
+                 "a warning names a filter property instead of its option:\n%s" % stdout)
     for name in OUTPUTS:
         path = os.path.join(out, name)
         tmtest.check(os.path.isfile(path) and os.path.getsize(path) > 0, "missing " + path)

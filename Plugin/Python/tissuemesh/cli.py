@@ -152,7 +152,7 @@ def parse_args(argv):
            "about 150 triangles per cell" + shown("facet_distance"))
     option(g, "SurfaceEdgeLength", "surface_edge_length", type=number,
            help="edge length the surface is coarsened to, in voxels of the smallest spacing: 0, "
-           "or up to 10,000; 0 picks 0.4 x cbrt(mean cell voxels), about 165 triangles per "
+           "or up to 10,000; 0 picks 0.4 x cbrt(mean cell volume), about 165 triangles per "
            "cell" + shown("surface_edge_length"))
     option(g, "MinimumCellVoxels", "minimum_cell_voxels", type=whole,
            help="cells with fewer voxels are not meshed (and are listed)" +
@@ -341,6 +341,13 @@ def prepare(args):
         vtkSMPTools.Initialize(args.threads)
 
 
+def print_stage_line(line):
+    """A stage line as the command prints it: the filters' warnings name their properties, the
+    command's user knows its options."""
+    from tissuemesh import pipeline
+    pipeline.print_progress(command_words(line) if line.lstrip().startswith("warning") else line)
+
+
 def process_image(args, path, folder, start, log=None):
     """Runs the pipeline on the image `path` and writes every output into `folder` (an
     OutputFolder), which it commits; returns the pipeline's result with its timings. Raises on
@@ -355,9 +362,7 @@ def process_image(args, path, folder, start, log=None):
         params["protect_junctions"] = 0
     if not args.coarsen_surface:
         params["coarsen_surface"] = 0
-    # The filters' warnings name their properties; the command's user knows its options.
-    result = pipeline.run(path, params,
-                          log=log or (lambda line: pipeline.print_progress(command_words(line))),
+    result = pipeline.run(path, params, log=log or print_stage_line,
                           optimise=not args.no_optimise)
 
     t0 = time.perf_counter()

@@ -362,7 +362,7 @@ def _check_label_image(image, path, messages=None):
     scalars = image.GetPointData().GetScalars()
     if scalars is None and image.GetPointData().GetNumberOfArrays() > 0:
         scalars = image.GetPointData().GetArray(0)
-    if scalars is None or image.GetNumberOfPoints() == 0:
+    if scalars is None or image.GetNumberOfPoints() == 0 or scalars.GetNumberOfTuples() == 0:
         reason = messages.last_error() if messages is not None else None
         raise PipelineError("cannot read %s: %s" % (path, reason) if reason else
                             "%s holds no voxel values" % path)
@@ -381,16 +381,14 @@ def _check_label_image(image, path, messages=None):
 
 def label_range(scalars):
     """The smallest and largest label, as whole numbers. numpy scans the voxels: ParaView's own
-    readers (MetaImage, NRRD, TIFF) leave the range to VTK's generic scan, which takes 0.5 s on
-    a 63 M-voxel image in Debian's unoptimised VTK, and returns doubles, inexact above 2^53."""
+    readers (MetaImage, NRRD, TIFF) leave the range to VTK's generic scan, which Debian's VTK
+    runs unoptimised, and which returns doubles, inexact above 2^53."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
     try:
         values = vtk_to_numpy(scalars)
-    except (TypeError, ValueError, AttributeError):  # not in VTK's usual memory layout
+    except (TypeError, ValueError, AttributeError, AssertionError):  # bits, or another layout
         lo, hi = scalars.GetRange()
         return int(lo), int(hi)
-    if values.size == 0:
-        return 0, 0
     return int(values.min()), int(values.max())
 
 
