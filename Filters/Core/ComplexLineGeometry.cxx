@@ -8,6 +8,12 @@
 
 namespace tissuemesh
 {
+double Distance(const Point3& a, const Point3& b)
+{
+  const Point3 d{ a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+  return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
 namespace
 {
 Point3 Sub(const Point3& a, const Point3& b)
@@ -17,11 +23,6 @@ Point3 Sub(const Point3& a, const Point3& b)
 double Dot(const Point3& a, const Point3& b)
 {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double Distance(const Point3& a, const Point3& b)
-{
-  const Point3 d = Sub(a, b);
-  return std::sqrt(Dot(d, d));
 }
 double PointSegmentDistance(const Point3& p, const Point3& a, const Point3& b)
 {

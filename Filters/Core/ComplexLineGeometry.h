@@ -26,6 +26,9 @@ void SmoothChain(std::vector<Point3>& points, int halfWidth, int passes, bool cl
 /// vertices (it is split in thirds first), so that it never folds onto itself.
 std::vector<Point3> SimplifyChain(const std::vector<Point3>& points, double tolerance, bool closed);
 
+/// Euclidean distance between two points.
+double Distance(const Point3& a, const Point3& b);
+
 /// Distance from p to the polyline.
 double DistanceToPolyline(const Point3& p, const std::vector<Point3>& polyline);
 

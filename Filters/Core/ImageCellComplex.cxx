@@ -278,9 +278,7 @@ void MergeCornerNodes(Builder& B, double distance, std::vector<int64_t>& newInde
     {
       const auto& a = B.Corners[line.First].Position;
       const auto& b = B.Corners[line.Last].Position;
-      const double d = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-        (a[2] - b[2]) * (a[2] - b[2]));
-      if (d < distance)
+      if (Distance(a, b) < distance)
       {
         merge.Join(line.First, line.Last);
         dropLine[l] = 1;
@@ -403,8 +401,7 @@ void Summarise(ImageCellComplex& out, double unit)
     {
       const auto& a = out.Corners[line.First].Position;
       const auto& b = out.Corners[line.Last].Position;
-      stats.ShortestCornerDistance = std::min(stats.ShortestCornerDistance,
-        std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])) / unit);
+      stats.ShortestCornerDistance = std::min(stats.ShortestCornerDistance, Distance(a, b) / unit);
     }
   }
   if (stats.ShortestLine == HUGE_VAL)

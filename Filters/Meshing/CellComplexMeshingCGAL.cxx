@@ -11,6 +11,7 @@
 #define CGAL_CONCURRENT_COMPACT_CONTAINER_APPROXIMATE_SIZE 1
 
 #include "CellComplexMeshingCGAL.h"
+#include "ComplexLineGeometry.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Image_3.h>
@@ -415,10 +416,6 @@ struct Engine : public EngineBase
     const std::vector<typename Domain::Curve_index>& curves, const std::vector<int32_t>& lineOf)
   {
     using P3 = std::array<double, 3>;
-    auto dist = [](const P3& a, const P3& b) {
-      return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-        (a[2] - b[2]) * (a[2] - b[2]));
-    };
     const size_t L = curves.size();
     Tr& tr = this->Complex.triangulation();
     const auto cwp = tr.geom_traits().construct_weighted_point_3_object();
@@ -482,12 +479,12 @@ struct Engine : public EngineBase
       for (int k = 1; k < (ends[0] >= 0 ? n : n + 1); ++k)
       {
         const double s = (ends[0] >= 0 ? k : k - 1) * d;
-        while (seg + 1 < l.size() - 1 && walked + dist(l[seg], l[seg + 1]) < s)
+        while (seg + 1 < l.size() - 1 && walked + Distance(l[seg], l[seg + 1]) < s)
         {
-          walked += dist(l[seg], l[seg + 1]);
+          walked += Distance(l[seg], l[seg + 1]);
           ++seg;
         }
-        const double sl = dist(l[seg], l[seg + 1]);
+        const double sl = Distance(l[seg], l[seg + 1]);
         const double t = sl > 0 ? std::min(1.0, (s - walked) / sl) : 0.0;
         const P3 q{ l[seg][0] + t * (l[seg + 1][0] - l[seg][0]), l[seg][1] + t * (l[seg + 1][1] - l[seg][1]),
           l[seg][2] + t * (l[seg + 1][2] - l[seg][2]) };

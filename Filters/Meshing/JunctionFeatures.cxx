@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "JunctionFeatures.h"
+#include "ComplexLineGeometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -90,10 +91,6 @@ JunctionBallPlan PlanJunctionBalls(const std::vector<FeaturePolyline>& lines, do
   using P3 = std::array<double, 3>;
   const double spacingFactor = 1.5;
   const double clearFactor = 0.4;
-  auto dist = [](const P3& a, const P3& b) {
-    return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-      (a[2] - b[2]) * (a[2] - b[2]));
-  };
   const size_t L = lines.size();
   JunctionBallPlan plan;
   plan.Radius.assign(L, 0.0);
@@ -147,7 +144,7 @@ JunctionBallPlan PlanJunctionBalls(const std::vector<FeaturePolyline>& lines, do
     const FeaturePolyline& line = lines[l];
     for (size_t k = 0; k + 1 < line.size(); ++k)
     {
-      const double d = dist(line[k], line[k + 1]);
+      const double d = Distance(line[k], line[k + 1]);
       plan.Length[l] += d;
       const int n = std::max(1, static_cast<int>(std::ceil(d / (0.5 * minimalSize))));
       for (int j = 0; j < n; ++j)
