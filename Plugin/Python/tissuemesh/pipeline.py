@@ -366,7 +366,7 @@ def _check_label_image(image, path, messages=None):
         reason = messages.last_error() if messages is not None else None
         raise PipelineError("cannot read %s: %s" % (path, reason) if reason else
                             "%s holds no voxel values" % path)
-    if scalars.GetDataType() in (10, 11):  # VTK_FLOAT, VTK_DOUBLE
+    if _is_floating(scalars):
         raise PipelineError("%s is not a label image: its voxels are %s, not integers" %
                             (path, scalars.GetDataTypeAsString()))
     if scalars.GetNumberOfComponents() != 1:
@@ -578,6 +578,11 @@ def criteria_rows(table):
     return rows
 
 
+def _is_floating(array):
+    from vtkmodules.vtkCommonCore import VTK_DOUBLE, VTK_FLOAT
+    return array.GetDataType() in (VTK_FLOAT, VTK_DOUBLE)
+
+
 def _field_value(data, name, default=None):
     array = data.GetFieldData().GetAbstractArray(name) if data is not None else None
     if array is None or array.GetNumberOfTuples() == 0:
@@ -585,7 +590,7 @@ def _field_value(data, name, default=None):
     if array.IsA("vtkStringArray"):
         return array.GetVariantValue(0).ToString()
     value = array.GetVariantValue(0).ToDouble()
-    return value if array.GetDataType() in (10, 11) else int(value)  # VTK_FLOAT, VTK_DOUBLE
+    return value if _is_floating(array) else int(value)
 
 
 def corner_counts(table):
