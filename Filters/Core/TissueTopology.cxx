@@ -232,6 +232,24 @@ bool TissueTopology::Build(int64_t numberOfPoints, const std::array<int64_t, 3>*
     }
     FillCSR(this->VertexTriangles, this->NumberOfPoints, pairs);
   }
+  // Two triangles on the same three vertices: found among the triangles of the lowest vertex.
+  for (int32_t t = 0; t < this->NumberOfTriangles; ++t)
+  {
+    std::array<int32_t, 3> a = this->Triangles[t];
+    std::sort(a.begin(), a.end());
+    const int32_t* end = this->VertexTriangles.End(a[0]);
+    for (const int32_t* s = this->VertexTriangles.Begin(a[0]); s != end && *s < t; ++s)
+    {
+      std::array<int32_t, 3> b = this->Triangles[*s];
+      std::sort(b.begin(), b.end());
+      if (a == b)
+      {
+        error = "triangles " + std::to_string(*s) + " and " + std::to_string(t) +
+          " have the same three points";
+        return false;
+      }
+    }
+  }
   // The rest from the triangles and their vertices' triangles, in independent parts.
   tasks({ [this] { this->BuildVertexCells(); }, [this] { this->BuildCellTriangles(); },
     [this] { this->BuildInterfaces(); }, [this] { this->BuildEdges(); } });

@@ -75,7 +75,8 @@ public:
   /// Builds the topology. `triangles` holds 3 vertex ids per triangle, `labels` 2 cell labels
   /// per triangle (any int64 values), `exteriorLabel` the label that stands for the outside.
   /// Returns false and fills `error` when a vertex id is out of range, a triangle repeats a
-  /// vertex, or a triangle has the same label on both sides.
+  /// vertex, two triangles have the same three vertices, or a triangle has the same label on
+  /// both sides.
   bool Build(int64_t numberOfPoints, const std::vector<std::array<int64_t, 3>>& triangles,
     const std::vector<std::array<int64_t, 2>>& labels, int64_t exteriorLabel, std::string& error)
   {

@@ -209,6 +209,7 @@ private:
   static constexpr int64_t AnyCell = INT64_MIN;
   IdList Neighbours(int32_t v, int64_t cell = AnyCell) const;
   IdList SharedTriangles(int32_t a, int32_t b) const;
+  bool SharesLinkEdge(int32_t u, int32_t v) const;
   IdList LineNeighbours(int32_t v) const;
   bool TouchesExterior(int32_t v) const;
   // The distance bound at a vertex of the input: smaller on the outer surface.
@@ -342,6 +343,34 @@ IdList Coarsener::SharedTriangles(int32_t a, int32_t b) const
     }
   }
   return out;
+}
+
+// Whether some edge ab lies in the links of both u and v (triangles uab and vab): merging u
+// into v would then make two triangles of the same three vertices. The common neighbours can
+// still be exactly the apices of uv, as when u, v, a and b bound a closed tetrahedron of one
+// cell (a fragment that Mesh_3 may leave).
+bool Coarsener::SharesLinkEdge(int32_t u, int32_t v) const
+{
+  for (int32_t t : this->VT[static_cast<size_t>(u)])
+  {
+    const auto& tri = this->T[static_cast<size_t>(t)];
+    if (tri[0] == v || tri[1] == v || tri[2] == v)
+    {
+      continue;
+    }
+    const int k = tri[0] == u ? 0 : (tri[1] == u ? 1 : 2);
+    const int32_t a = tri[(k + 1) % 3], b = tri[(k + 2) % 3];
+    for (int32_t s : this->VT[static_cast<size_t>(v)])
+    {
+      const auto& other = this->T[static_cast<size_t>(s)];
+      if (std::find(other.begin(), other.end(), a) != other.end() &&
+        std::find(other.begin(), other.end(), b) != other.end())
+      {
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 // The neighbours along v's line: where three cells meet, the edges shared by three triangles;
@@ -592,9 +621,9 @@ bool Coarsener::KeepsVolumes(const std::vector<Piece>& before, const std::vector
   return true;
 }
 
-// Link condition: the common neighbours of u and v are exactly the apices of the edge uv, and no
-// neighbour of u but v and u's other neighbour on its line (`lineNeighbour`) gets a wall edge to
-// v that would be taken for a piece of a line.
+// Link condition: the common neighbours of u and v are exactly the apices of the edge uv, no edge
+// lies in both links, and no neighbour of u but v and u's other neighbour on its line
+// (`lineNeighbour`) gets a wall edge to v that would be taken for a piece of a line.
 bool Coarsener::KeepsLinks(int32_t u, int32_t v, int32_t lineNeighbour) const
 {
   const IdList shared = this->SharedTriangles(u, v);
@@ -627,7 +656,7 @@ bool Coarsener::KeepsLinks(int32_t u, int32_t v, int32_t lineNeighbour) const
   IdList common;
   std::set_intersection(
     ringU.begin(), ringU.end(), ringV.begin(), ringV.end(), std::back_inserter(common));
-  return common == apices;
+  return common == apices && !this->SharesLinkEdge(u, v);
 }
 
 // The cells whose triangles reach v (the exterior included); with exteriorSides, only the cells
@@ -714,7 +743,8 @@ bool Coarsener::CanMergeCorner(int32_t u, int32_t v, const Vec& at) const
 
 // The link condition on each cell's own surface: a merge that passes it keeps every cell a
 // closed manifold. Where u and v both lie on a cell, the edge uv must be on that cell too, in
-// two of its triangles, and their apices must be the only neighbours u and v share on it.
+// two of its triangles, and their apices must be the only neighbours u and v share on it; and no
+// edge may lie in the links of both.
 bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
 {
   const IdList edgeStar = this->SharedTriangles(u, v);
@@ -760,7 +790,7 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
       return false;
     }
   }
-  return true;
+  return !this->SharesLinkEdge(u, v);
 }
 
 template <typename Where>

@@ -453,6 +453,19 @@ TEST(TissueQualityMetrics, PointIdsOutOfRangeAreAClearError)
   EXPECT_TRUE(r.Names.empty());
 }
 
+TEST(TissueQualityMetrics, TwoTrianglesOnTheSamePointsAreAClearError)
+{
+  // The second copy turned round, with other labels: each cell still sees closed edges.
+  TestMesh bad = CubeCell(1.0);
+  const auto t = bad.Triangles[0];
+  bad.AddTriangle(t[2], t[1], t[0], 3, 1);
+  vtkNew<TissueQualityMetrics> f;
+  Messages messages(f);
+  const Result r = Score(f, ToPolyData(bad));
+  EXPECT_NE(messages.Errors.find("same three points"), std::string::npos) << messages.Errors;
+  EXPECT_TRUE(r.Names.empty());
+}
+
 TEST(TissueQualityMetrics, NonFinitePointsDoNotCrash)
 {
   auto image = ThreeCellImage();
