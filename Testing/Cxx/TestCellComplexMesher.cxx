@@ -553,11 +553,11 @@ TEST(CellComplexMesher, SequentialIsReproducibleParallelIsValid)
   EXPECT_TRUE(parallel.Missing.empty());
   // Comparable resolution. CGAL's parallel refinement takes the elements in a looser order and
   // at times inserts many more points than the sequential one (CGAL issue 1507; its own test
-  // suite bounds the parallel counts separately): 116-177 triangles per cell against 137 here,
-  // the most on a loaded machine. Settings that the parallel mode ignored would give several
-  // times as many or as few.
+  // suite bounds the parallel counts separately): 115-145 triangles per cell against 124 here,
+  // and about once in 5,000 runs 235, the most on a loaded machine. Settings that the parallel
+  // mode ignored would give several times as many or as few.
   EXPECT_GT(parallel.MeanTriangles, 0.75 * sequential.MeanTriangles);
-  EXPECT_LT(parallel.MeanTriangles, 1.6 * sequential.MeanTriangles);
+  EXPECT_LT(parallel.MeanTriangles, 2.5 * sequential.MeanTriangles);
   std::cout << "triangles per cell: sequential " << sequential.MeanTriangles << ", parallel "
             << parallel.MeanTriangles << std::endl;
 }
