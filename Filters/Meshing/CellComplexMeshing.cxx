@@ -761,6 +761,73 @@ struct MeshingState
       this->Cells, this->Topology, built, error);
     return repaired;
   }
+
+  /// The last clean-up, once the cells that fail have left: gives the labels' stray pieces to
+  /// the labels around them (AbsorbStrayPieces), except where that would leave a meshed cell
+  /// open. It comes after the checks so that it decides nothing about which cells are meshed.
+  /// Returns the number of tetrahedra relabelled.
+  int64_t CleanStrayPieces()
+  {
+    const std::vector<int32_t> before = this->Labels;
+    if (AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels) == 0)
+    {
+      return 0;
+    }
+    auto triangles = this->Triangles;
+    auto cells = this->Cells;
+    auto failing = this->Failing;
+    TissueTopology topology = std::move(this->Topology);
+    for (int attempt = 0; attempt < 3; ++attempt)
+    {
+      bool built = false;
+      std::string error;
+      this->RepairAndCheck(built, error);
+      if (attempt == 0 && built &&
+        AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels) > 0)
+      {
+        this->RepairAndCheck(built, error); // pieces the edge repair cut off
+      }
+      std::vector<char> opened(this->Missing.size(), 0);
+      bool closed = built;
+      for (int32_t c : this->Failing)
+      {
+        if (!this->Missing[static_cast<size_t>(c)])
+        {
+          opened[static_cast<size_t>(c)] = 1;
+          closed = false;
+        }
+      }
+      if (closed)
+      {
+        int64_t changed = 0;
+        for (size_t t = 0; t < before.size(); ++t)
+        {
+          changed += before[t] != this->Labels[t] ? 1 : 0;
+        }
+        return changed;
+      }
+      if (!built)
+      {
+        break;
+      }
+      // The pieces that left an opened cell, or went into one, go back.
+      for (size_t t = 0; t < before.size(); ++t)
+      {
+        if (before[t] != this->Labels[t] &&
+          (opened[static_cast<size_t>(std::max(0, before[t]))] ||
+            opened[static_cast<size_t>(std::max(0, this->Labels[t]))]))
+        {
+          this->Labels[t] = before[t];
+        }
+      }
+    }
+    this->Labels = before;
+    this->Triangles = std::move(triangles);
+    this->Cells = std::move(cells);
+    this->Failing = std::move(failing);
+    this->Topology = std::move(topology);
+    return 0;
+  }
 };
 
 /// The image the mesher can take: voxels, at most 60000 along an axis, finite positive spacing.
@@ -1270,6 +1337,9 @@ bool MeshCellComplexImpl(const LabelImageBuffer& view, const CellComplexMeshingP
   {
     return false;
   }
+  const double tClean = Seconds();
+  stats.NumberOfRepairedTetrahedra += state.CleanStrayPieces();
+  stats.TimeExtract += Seconds() - tClean;
   callbacks.Report(0.95, "Writing the mesh");
   WriteResult(state, parameters, result);
   if (!ReportCells(parameters, state, result, error))

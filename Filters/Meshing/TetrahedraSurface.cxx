@@ -432,6 +432,123 @@ int64_t RelabelByCentroid(
   return changed;
 }
 
+int64_t AbsorbStrayPieces(const TetrahedralMesh& mesh,
+  const std::vector<std::array<int64_t, 4>>& neighbours, std::vector<int32_t>& labels)
+{
+  const size_t n = labels.size();
+  auto label = [&](int64_t t) { return t < 0 ? 0 : std::max(0, labels[static_cast<size_t>(t)]); };
+  auto volume = [&](size_t t) {
+    const auto& tet = mesh.Tetrahedra[t];
+    double e[3][3];
+    for (int k = 0; k < 3; ++k)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        e[k][a] = mesh.Points[static_cast<size_t>(3 * tet[k + 1] + a)] -
+          mesh.Points[static_cast<size_t>(3 * tet[0] + a)];
+      }
+    }
+    return std::fabs(e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+             e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+             e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])) /
+      6.0;
+  };
+  // The face-connected pieces of each label, grown from each unseen tetrahedron in turn.
+  struct Piece
+  {
+    int32_t Label = 0;
+    size_t First = 0, Last = 0; // range in `order`
+    double Volume = 0;
+    bool OnHull = false;
+    std::map<int32_t, int64_t> Across; // boundary faces per label across
+  };
+  std::vector<Piece> pieces;
+  std::vector<int64_t> order;
+  order.reserve(n);
+  std::vector<char> seen(n, 0);
+  std::map<int32_t, double> cellVolume;
+  std::map<int32_t, size_t> largest; // per cell label, its largest piece
+  for (size_t start = 0; start < n; ++start)
+  {
+    if (seen[start])
+    {
+      continue;
+    }
+    Piece piece;
+    piece.Label = label(static_cast<int64_t>(start));
+    piece.First = order.size();
+    seen[start] = 1;
+    order.push_back(static_cast<int64_t>(start));
+    for (size_t k = piece.First; k < order.size(); ++k)
+    {
+      const size_t t = static_cast<size_t>(order[k]);
+      piece.Volume += volume(t);
+      for (int f = 0; f < 4; ++f)
+      {
+        const int64_t m = neighbours[t][f];
+        piece.OnHull = piece.OnHull || m < 0;
+        if (label(m) != piece.Label)
+        {
+          ++piece.Across[label(m)];
+        }
+        else if (m >= 0 && !seen[static_cast<size_t>(m)])
+        {
+          seen[static_cast<size_t>(m)] = 1;
+          order.push_back(m);
+        }
+      }
+    }
+    piece.Last = order.size();
+    if (piece.Label > 0)
+    {
+      cellVolume[piece.Label] += piece.Volume;
+      auto it = largest.find(piece.Label);
+      if (it == largest.end() || pieces[it->second].Volume < piece.Volume)
+      {
+        largest[piece.Label] = pieces.size();
+      }
+    }
+    pieces.push_back(std::move(piece));
+  }
+  // The stray pieces, smallest first, each cell within its budget.
+  std::vector<size_t> stray;
+  for (size_t i = 0; i < pieces.size(); ++i)
+  {
+    const Piece& piece = pieces[i];
+    const bool kept = piece.Label > 0 ? largest[piece.Label] == i : piece.OnHull;
+    if (!kept && piece.Last - piece.First <= MaximumStrayTetrahedra && !piece.Across.empty())
+    {
+      stray.push_back(i);
+    }
+  }
+  std::sort(stray.begin(), stray.end(),
+    [&](size_t x, size_t y) { return pieces[x].Volume < pieces[y].Volume; });
+  std::map<int32_t, double> spent;
+  int64_t changed = 0;
+  for (size_t i : stray)
+  {
+    const Piece& piece = pieces[i];
+    if (piece.Label > 0)
+    {
+      double& s = spent[piece.Label];
+      if (s + piece.Volume > MaximumStrayShare * cellVolume[piece.Label])
+      {
+        continue;
+      }
+      s += piece.Volume;
+    }
+    const int32_t to = std::max_element(piece.Across.begin(), piece.Across.end(),
+      [](const auto& x, const auto& y) { return x.second < y.second; })
+                         ->first;
+    for (size_t k = piece.First; k < piece.Last; ++k)
+    {
+      labels[static_cast<size_t>(order[k])] = to;
+    }
+    changed += static_cast<int64_t>(piece.Last - piece.First);
+  }
+  return changed;
+}
+
 std::vector<int32_t> FailingCells(int32_t K, const std::vector<double>& points,
   const std::vector<std::array<int64_t, 3>>& triangles,
   const std::vector<std::array<int32_t, 2>>& cells, TissueTopology& topology, bool& built,

@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <random>
 #include <set>
@@ -184,8 +185,39 @@ struct MeshCheck
   std::vector<double> Volumes;
   std::set<int64_t> Labels, Missing;
   int64_t Present = 0, Closed = 0;
+  int64_t InSeveralPieces = 0; ///< present cells whose triangles form more than one surface
   double MeanTriangles = 0;
 };
+
+/// The connected surfaces of cell c: its triangles joined through shared edges.
+int SurfacePieces(const TissueTopology& topology, int32_t c)
+{
+  std::map<int32_t, int32_t> parent; // triangle -> a triangle of the same piece
+  std::function<int32_t(int32_t)> root = [&](int32_t t) {
+    const int32_t p = parent[t];
+    return p == t ? t : (parent[t] = root(p));
+  };
+  std::map<int32_t, int32_t> edgeOwner;
+  for (const int32_t* r = topology.CellTriangles.Begin(c); r != topology.CellTriangles.End(c); ++r)
+  {
+    const int32_t t = std::abs(*r) - 1;
+    parent.emplace(t, t);
+    for (int32_t e : topology.TriangleEdges[t])
+    {
+      const auto owner = edgeOwner.emplace(e, t);
+      if (!owner.second)
+      {
+        parent[root(t)] = root(owner.first->second);
+      }
+    }
+  }
+  int pieces = 0;
+  for (const auto& entry : parent)
+  {
+    pieces += root(entry.first) == entry.first ? 1 : 0;
+  }
+  return pieces;
+}
 
 /// Checks the output against the contract and fills the topology; returns false on a broken
 /// contract (with gtest failures).
@@ -266,6 +298,7 @@ void CheckMesh(CellComplexMesher* mesher, int64_t background, MeshCheck& check)
     // Closed and consistently oriented; a positive volume means outward.
     EXPECT_GT(check.Volumes[static_cast<size_t>(c)], 0) << "cell " << label << " is inward";
     check.Closed += closed ? 1 : 0;
+    check.InSeveralPieces += SurfacePieces(check.Topology, c) > 1 ? 1 : 0;
     triangleSum += check.Topology.CellTriangles.Size(c);
   }
   check.MeanTriangles = check.Present ? double(triangleSum) / check.Present : 0;
@@ -481,6 +514,7 @@ TEST(CellComplexMesher, RealCropEveryCellPresentAndClosed)
   MeshCheck check;
   CheckMesh(mesher, 1, check);
   std::cout << "crop: " << check.Present << " cells present, " << check.Closed << " closed, "
+            << check.InSeveralPieces << " in several pieces, "
             << check.MeanTriangles << " triangles per cell, facet distance "
             << mesher->GetFacetDistanceUsed() << ", missing";
   for (int64_t m : check.Missing)
@@ -509,6 +543,10 @@ TEST(CellComplexMesher, RealCropEveryCellPresentAndClosed)
   }
   EXPECT_GE(check.MeanTriangles, 100);
   EXPECT_LE(check.MeanTriangles, 250);
+  // Each of these cells is one piece of voxels. Labelled by centroid, 9 of them come out of the
+  // refinement with a stray tetrahedron or two beside the rest; 5 keep a second piece, which is
+  // more than a twentieth of a small cell, or pinched to the rest.
+  EXPECT_LE(check.InSeveralPieces, 6);
 }
 }
 

@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// TetrahedraSurface (VTK-free): stray pieces of a label (a tetrahedron of one cell inside
+// another, a bubble of exterior inside a cell) join the label around them; a cell's largest
+// piece, a second piece of many tetrahedra and the exterior on the hull stay as they are.
+#include "TetrahedraSurface.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace
+{
+using tissuemesh::detail::AbsorbStrayPieces;
+using tissuemesh::detail::FaceNeighbours;
+using tissuemesh::detail::TetrahedralMesh;
+
+/// An n x n x n block of unit cubes, each cut into the 6 tetrahedra around its main diagonal
+/// (consistent between neighbouring cubes). Tetrahedra 6c .. 6c+5 belong to cube
+/// c = (k n + j) n + i.
+TetrahedralMesh CubeBlock(int n)
+{
+  TetrahedralMesh mesh;
+  const int m = n + 1;
+  for (int k = 0; k < m; ++k)
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i)
+        mesh.Points.insert(mesh.Points.end(), { double(i), double(j), double(k) });
+  auto id = [m](int i, int j, int k) { return static_cast<int64_t>((k * m + j) * m + i); };
+  const int permutations[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 },
+    { 2, 1, 0 } };
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        for (const auto& p : permutations)
+        {
+          int c[3] = { i, j, k };
+          std::array<int64_t, 4> tet;
+          tet[0] = id(c[0], c[1], c[2]);
+          for (int s = 0; s < 3; ++s)
+          {
+            ++c[p[s]];
+            tet[s + 1] = id(c[0], c[1], c[2]);
+          }
+          // Odd permutations give negatively oriented tetrahedra: swap two vertices.
+          const bool odd = (p[0] == 0 && p[1] == 2) || (p[0] == 1 && p[1] == 0) ||
+            (p[0] == 2 && p[1] == 1);
+          if (odd)
+          {
+            std::swap(tet[2], tet[3]);
+          }
+          mesh.Tetrahedra.push_back(tet);
+        }
+  mesh.Labels.assign(mesh.Tetrahedra.size(), 1);
+  return mesh;
+}
+
+int64_t Cube(int n, int i, int j, int k)
+{
+  return (static_cast<int64_t>(k) * n + j) * n + i;
+}
+} // namespace
+
+TEST(TetrahedraSurface, StrayPiecesJoinTheLabelAroundThem)
+{
+  const int n = 6;
+  TetrahedralMesh mesh = CubeBlock(n);
+  std::vector<int32_t> labels(mesh.Tetrahedra.size(), 1);
+  // Cell 2: a 2 x 2 x 2 block of cubes (48 tetrahedra), and apart from it one tetrahedron.
+  for (int k = 1; k < 3; ++k)
+    for (int j = 1; j < 3; ++j)
+      for (int i = 1; i < 3; ++i)
+        for (int t = 0; t < 6; ++t)
+          labels[static_cast<size_t>(6 * Cube(n, i, j, k) + t)] = 2;
+  const size_t strayTetrahedron = static_cast<size_t>(6 * Cube(n, 4, 4, 4) + 1);
+  labels[strayTetrahedron] = 2;
+  // Cell 3: two cubes of 6 tetrahedra each, far apart: a second piece of many tetrahedra.
+  for (int t = 0; t < 6; ++t)
+  {
+    labels[static_cast<size_t>(6 * Cube(n, 4, 1, 1) + t)] = 3;
+    labels[static_cast<size_t>(6 * Cube(n, 1, 4, 4) + t)] = 3;
+  }
+  // Exterior: one tetrahedron inside cell 1 (a bubble) and the whole layer z < 1 (on the hull).
+  const size_t bubble = static_cast<size_t>(6 * Cube(n, 4, 2, 3) + 3);
+  labels[bubble] = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      for (int t = 0; t < 6; ++t)
+        labels[static_cast<size_t>(6 * Cube(n, i, j, 0) + t)] = 0;
+  std::vector<int32_t> before = labels;
+
+  const auto neighbours = FaceNeighbours(mesh);
+  const int64_t changed = AbsorbStrayPieces(mesh, neighbours, labels);
+  EXPECT_EQ(changed, 2);
+  EXPECT_EQ(labels[strayTetrahedron], 1);
+  EXPECT_EQ(labels[bubble], 1);
+  for (size_t t = 0; t < labels.size(); ++t)
+  {
+    if (t != strayTetrahedron && t != bubble)
+    {
+      EXPECT_EQ(labels[t], before[t]) << "tetrahedron " << t;
+    }
+  }
+  // A cell of one cube keeps a stray tetrahedron: it is a seventh of its volume.
+  labels = before;
+  const size_t small = static_cast<size_t>(6 * Cube(n, 3, 3, 1) + 2);
+  for (int t = 0; t < 6; ++t)
+  {
+    labels[static_cast<size_t>(6 * Cube(n, 1, 1, 4) + t)] = 4;
+  }
+  labels[small] = 4;
+  EXPECT_EQ(AbsorbStrayPieces(mesh, neighbours, labels), 2);
+  EXPECT_EQ(labels[small], 4);
+}
