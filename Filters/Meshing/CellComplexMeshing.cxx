@@ -743,6 +743,7 @@ struct MeshingState
   TissueTopology Topology;
   std::vector<int32_t> Failing; ///< cells whose surface is not closed
   std::vector<char> Missing;    ///< per compact cell: left out of the output
+  std::vector<char> LeftOut;    ///< per tetrahedron: of a cell left out (now exterior)
 
   /// The smallest voxel spacing: the unit of the parameters' distances.
   double MinimumSpacing() const
@@ -763,70 +764,64 @@ struct MeshingState
   }
 
   /// The last clean-up, once the cells that fail have left: gives the labels' stray pieces to
-  /// the labels around them (AbsorbStrayPieces), except where that would leave a meshed cell
-  /// open. It comes after the checks so that it decides nothing about which cells are meshed.
-  /// Returns the number of tetrahedra relabelled.
+  /// the labels around them (AbsorbStrayPieces), except for the cells it would leave open, which
+  /// keep theirs (and take none). The space of the cells left out stays exterior. It comes after
+  /// the checks so that it decides nothing about which cells are meshed. Returns the number of
+  /// tetrahedra relabelled.
   int64_t CleanStrayPieces()
   {
     const std::vector<int32_t> before = this->Labels;
-    if (AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels) == 0)
+    std::vector<char> keep(this->Missing.size(), 0);
+    if (AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels, this->LeftOut, keep) == 0)
     {
       return 0;
     }
-    auto triangles = this->Triangles;
-    auto cells = this->Cells;
-    auto failing = this->Failing;
+    const auto triangles = this->Triangles;
+    const auto cells = this->Cells;
+    const auto failing = this->Failing;
     TissueTopology topology = std::move(this->Topology);
-    for (int attempt = 0; attempt < 3; ++attempt)
+    for (int attempt = 0; attempt < 4; ++attempt)
     {
+      const int64_t changed = attempt == 0
+        ? CountChanged(before, this->Labels)
+        : AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels, this->LeftOut, keep);
       bool built = false;
       std::string error;
       this->RepairAndCheck(built, error);
-      if (attempt == 0 && built &&
-        AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels) > 0)
-      {
-        this->RepairAndCheck(built, error); // pieces the edge repair cut off
-      }
-      std::vector<char> opened(this->Missing.size(), 0);
       bool closed = built;
       for (int32_t c : this->Failing)
       {
         if (!this->Missing[static_cast<size_t>(c)])
         {
-          opened[static_cast<size_t>(c)] = 1;
+          keep[static_cast<size_t>(c)] = 1; // the cells that opened keep their pieces
           closed = false;
         }
       }
       if (closed)
       {
-        int64_t changed = 0;
-        for (size_t t = 0; t < before.size(); ++t)
-        {
-          changed += before[t] != this->Labels[t] ? 1 : 0;
-        }
         return changed;
       }
+      this->Labels = before;
       if (!built)
       {
         break;
       }
-      // The pieces that left an opened cell, or went into one, go back.
-      for (size_t t = 0; t < before.size(); ++t)
-      {
-        if (before[t] != this->Labels[t] &&
-          (opened[static_cast<size_t>(std::max(0, before[t]))] ||
-            opened[static_cast<size_t>(std::max(0, this->Labels[t]))]))
-        {
-          this->Labels[t] = before[t];
-        }
-      }
     }
-    this->Labels = before;
-    this->Triangles = std::move(triangles);
-    this->Cells = std::move(cells);
-    this->Failing = std::move(failing);
+    this->Triangles = triangles;
+    this->Cells = cells;
+    this->Failing = failing;
     this->Topology = std::move(topology);
     return 0;
+  }
+
+  static int64_t CountChanged(const std::vector<int32_t>& a, const std::vector<int32_t>& b)
+  {
+    int64_t changed = 0;
+    for (size_t t = 0; t < a.size(); ++t)
+    {
+      changed += a[t] != b[t] ? 1 : 0;
+    }
+    return changed;
   }
 };
 
@@ -1128,17 +1123,22 @@ bool LeaveOutFailingCells(CellComplexMeshingStatistics& stats, MeshingState& sta
   bool built = false;
   std::vector<char>& missing = state.Missing;
   missing.assign(static_cast<size_t>(K) + 1, 0);
-  for (int attempt = 0; attempt < 4 && !failing.empty(); ++attempt)
+  state.LeftOut.assign(state.Labels.size(), 0);
+  // A cell can open when a neighbour leaves, and fail in turn: 16 rounds bound the cascade (real
+  // tissues need one).
+  for (int attempt = 0; attempt < 16 && !failing.empty(); ++attempt)
   {
     for (int32_t c : failing)
     {
       missing[static_cast<size_t>(c)] = 1;
     }
-    for (auto& label : state.Labels)
+    for (size_t t = 0; t < state.Labels.size(); ++t)
     {
+      int32_t& label = state.Labels[t];
       if (label > 0 && missing[static_cast<size_t>(label)])
       {
         label = 0;
+        state.LeftOut[t] = 1;
       }
     }
     std::string topologyError;

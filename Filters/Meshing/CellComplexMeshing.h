@@ -120,7 +120,7 @@ struct CellComplexMeshingStatistics
   int64_t NumberOfAddedSeeds = 0;     ///< points inserted in the later rounds
   int NumberOfRounds = 0;             ///< refinements run (1 when nothing was missing)
   int64_t NumberOfFirstRoundTriangles = 0; ///< surface triangles after the first refinement
-  int64_t NumberOfRepairedTetrahedra = 0; ///< tetrahedra relabelled to remove non-manifold edges
+  int64_t NumberOfRepairedTetrahedra = 0; ///< relabelled: non-manifold edges, stray pieces
   double MeanTrianglesPerCell = 0;    ///< mean over present cells of their bounding triangles
   bool Parallel = false;              ///< whether CGAL::Parallel_tag was used
   int64_t NumberOfJunctionLines = 0;      ///< junction lines protected

@@ -433,10 +433,14 @@ int64_t RelabelByCentroid(
 }
 
 int64_t AbsorbStrayPieces(const TetrahedralMesh& mesh,
-  const std::vector<std::array<int64_t, 4>>& neighbours, std::vector<int32_t>& labels)
+  const std::vector<std::array<int64_t, 4>>& neighbours, std::vector<int32_t>& labels,
+  const std::vector<char>& keepTetrahedra, const std::vector<char>& keepLabels)
 {
   const size_t n = labels.size();
   auto label = [&](int64_t t) { return t < 0 ? 0 : std::max(0, labels[static_cast<size_t>(t)]); };
+  auto kept = [&](int32_t l) {
+    return static_cast<size_t>(l) < keepLabels.size() && keepLabels[static_cast<size_t>(l)];
+  };
   auto volume = [&](size_t t) {
     const auto& tet = mesh.Tetrahedra[t];
     double e[3][3];
@@ -459,8 +463,7 @@ int64_t AbsorbStrayPieces(const TetrahedralMesh& mesh,
     int32_t Label = 0;
     size_t First = 0, Last = 0; // range in `order`
     double Volume = 0;
-    bool OnHull = false;
-    std::map<int32_t, int64_t> Across; // boundary faces per label across
+    bool Fixed = false; // on the hull (exterior), or holding a tetrahedron to keep
   };
   std::vector<Piece> pieces;
   std::vector<int64_t> order;
@@ -483,15 +486,12 @@ int64_t AbsorbStrayPieces(const TetrahedralMesh& mesh,
     {
       const size_t t = static_cast<size_t>(order[k]);
       piece.Volume += volume(t);
+      piece.Fixed = piece.Fixed || (t < keepTetrahedra.size() && keepTetrahedra[t]);
       for (int f = 0; f < 4; ++f)
       {
         const int64_t m = neighbours[t][f];
-        piece.OnHull = piece.OnHull || m < 0;
-        if (label(m) != piece.Label)
-        {
-          ++piece.Across[label(m)];
-        }
-        else if (m >= 0 && !seen[static_cast<size_t>(m)])
+        piece.Fixed = piece.Fixed || (m < 0 && piece.Label == 0);
+        if (m >= 0 && !seen[static_cast<size_t>(m)] && label(m) == piece.Label)
         {
           seen[static_cast<size_t>(m)] = 1;
           order.push_back(m);
@@ -508,43 +508,78 @@ int64_t AbsorbStrayPieces(const TetrahedralMesh& mesh,
         largest[piece.Label] = pieces.size();
       }
     }
-    pieces.push_back(std::move(piece));
+    pieces.push_back(piece);
   }
-  // The stray pieces, smallest first, each cell within its budget.
+  // The stray pieces, smallest first; until each is relabelled, its tetrahedra are `pending`,
+  // so that a piece's new label is read from the settled labels around it, not another's.
   std::vector<size_t> stray;
+  std::vector<char> pending(n, 0);
   for (size_t i = 0; i < pieces.size(); ++i)
   {
     const Piece& piece = pieces[i];
-    const bool kept = piece.Label > 0 ? largest[piece.Label] == i : piece.OnHull;
-    if (!kept && piece.Last - piece.First <= MaximumStrayTetrahedra && !piece.Across.empty())
+    const bool main = piece.Label > 0 && largest[piece.Label] == i;
+    if (!main && !piece.Fixed && !kept(piece.Label) &&
+      piece.Last - piece.First <= MaximumStrayTetrahedra)
     {
       stray.push_back(i);
+      for (size_t k = piece.First; k < piece.Last; ++k)
+      {
+        pending[static_cast<size_t>(order[k])] = 1;
+      }
     }
   }
-  std::sort(stray.begin(), stray.end(),
+  std::stable_sort(stray.begin(), stray.end(),
     [&](size_t x, size_t y) { return pieces[x].Volume < pieces[y].Volume; });
   std::map<int32_t, double> spent;
   int64_t changed = 0;
   for (size_t i : stray)
   {
     const Piece& piece = pieces[i];
-    if (piece.Label > 0)
-    {
-      double& s = spent[piece.Label];
-      if (s + piece.Volume > MaximumStrayShare * cellVolume[piece.Label])
-      {
-        continue;
-      }
-      s += piece.Volume;
-    }
-    const int32_t to = std::max_element(piece.Across.begin(), piece.Across.end(),
-      [](const auto& x, const auto& y) { return x.second < y.second; })
-                         ->first;
+    // The label across most of its faces; a cell before the exterior on a tie.
+    std::map<int32_t, int64_t> across;
     for (size_t k = piece.First; k < piece.Last; ++k)
     {
-      labels[static_cast<size_t>(order[k])] = to;
+      const auto& around = neighbours[static_cast<size_t>(order[k])];
+      for (int64_t m : around)
+      {
+        if ((m < 0 || !pending[static_cast<size_t>(m)]) && label(m) != piece.Label)
+        {
+          ++across[label(m)];
+        }
+      }
     }
-    changed += static_cast<int64_t>(piece.Last - piece.First);
+    int32_t to = -1;
+    int64_t most = 0;
+    for (const auto& entry : across)
+    {
+      if (!kept(entry.first) && (entry.second > most || (entry.second == most && to == 0)))
+      {
+        to = entry.first;
+        most = entry.second;
+      }
+    }
+    if (to >= 0 && piece.Label > 0)
+    {
+      double& share = spent[piece.Label];
+      if (share + piece.Volume > MaximumStrayShare * cellVolume[piece.Label])
+      {
+        to = -1;
+      }
+      else
+      {
+        share += piece.Volume;
+      }
+    }
+    for (size_t k = piece.First; k < piece.Last; ++k)
+    {
+      const size_t t = static_cast<size_t>(order[k]);
+      pending[t] = 0;
+      if (to >= 0)
+      {
+        labels[t] = to;
+      }
+    }
+    changed += to >= 0 ? static_cast<int64_t>(piece.Last - piece.First) : 0;
   }
   return changed;
 }

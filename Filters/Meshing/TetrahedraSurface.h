@@ -4,8 +4,9 @@
 // The triangles between tetrahedra of different labels form the tissue's surface. Before the
 // cells are checked, each tetrahedron takes the label of the voxel nearest to its centroid, and
 // every edge where a cell's tetrahedra form two or more fans (a non-manifold edge of that cell)
-// is mended by giving the smallest fan to its neighbours' label. Stray pieces of one or two
-// tetrahedra apart from the rest of their cell go to the label around them.
+// is mended by giving the smallest fan to its neighbours' label. Once the cells are checked,
+// stray pieces of one or two tetrahedra apart from the rest of their cell, and small bubbles of
+// exterior inside the tissue, can go to the label around them.
 #ifndef TetrahedraSurface_h
 #define TetrahedraSurface_h
 
@@ -58,11 +59,14 @@ constexpr double MaximumStrayShare = 0.05;
 /// either a piece of a cell other than its largest, or a piece of exterior (label 0) that does
 /// not reach the complex's hull. Labelling by centroid leaves such pieces (one tetrahedron of a
 /// cell inside its neighbour, sharing no face with the rest of its cell) where the image's cell
-/// is one piece. Each goes to the label across most of its boundary faces, smallest first,
-/// as long as its cell gives away at most MaximumStrayShare of its volume: a small cell meshed
-/// with few large tetrahedra keeps them. Returns the number of tetrahedra relabelled.
+/// is one piece. Each goes to the label across most of its faces (a cell before the exterior on
+/// a tie), smallest first, as long as its cell gives away at most MaximumStrayShare of its
+/// volume: a small cell meshed with few large tetrahedra keeps them. Pieces that hold a
+/// tetrahedron flagged in `keepTetrahedra`, and the labels flagged in `keepLabels` (by compact
+/// label), give nothing and take nothing. Returns the number of tetrahedra relabelled.
 int64_t AbsorbStrayPieces(const TetrahedralMesh& mesh,
-  const std::vector<std::array<int64_t, 4>>& neighbours, std::vector<int32_t>& labels);
+  const std::vector<std::array<int64_t, 4>>& neighbours, std::vector<int32_t>& labels,
+  const std::vector<char>& keepTetrahedra = {}, const std::vector<char>& keepLabels = {});
 
 /// Cells (compact labels 1..K) that have no tetrahedron or whose surface is not closed. `built`
 /// is false, with `error`, when the triangles do not form a tissue mesh at all.

@@ -544,7 +544,7 @@ TEST(CellComplexMesher, RealCropEveryCellPresentAndClosed)
   EXPECT_GE(check.MeanTriangles, 100);
   EXPECT_LE(check.MeanTriangles, 250);
   // Each of these cells is one piece of voxels. Labelled by centroid, 9 of them come out of the
-  // refinement with a stray tetrahedron or two beside the rest; 5 keep a second piece, which is
+  // refinement with a stray tetrahedron or two beside the rest; 6 keep a second piece, which is
   // more than a twentieth of a small cell, or pinched to the rest.
   EXPECT_LE(check.InSeveralPieces, 6);
 }
@@ -592,10 +592,18 @@ TEST(CellComplexMesher, SequentialIsReproducibleParallelIsValid)
   // Comparable resolution. CGAL's parallel refinement takes the elements in a looser order and
   // at times inserts many more points than the sequential one (CGAL issue 1507; its own test
   // suite bounds the parallel counts separately): 115-145 triangles per cell against 124 here,
-  // and about once in 5,000 runs 235, the most on a loaded machine. Settings that the parallel
-  // mode ignored would give several times as many or as few.
+  // and about once in 6,000 runs 235, on a loaded machine. So a heavy mesh is meshed again, and
+  // only two in a row fail. Settings that the parallel mode ignored would give several times as
+  // many or as few, every time.
   EXPECT_GT(parallel.MeanTriangles, 0.75 * sequential.MeanTriangles);
-  EXPECT_LT(parallel.MeanTriangles, 2.5 * sequential.MeanTriangles);
+  if (parallel.MeanTriangles >= 1.6 * sequential.MeanTriangles)
+  {
+    std::cout << "parallel mesh of " << parallel.MeanTriangles << " triangles per cell: again\n";
+    p = RunMesher(image, log, true);
+    parallel = MeshCheck();
+    CheckMesh(p, 1, parallel);
+  }
+  EXPECT_LT(parallel.MeanTriangles, 1.6 * sequential.MeanTriangles);
   std::cout << "triangles per cell: sequential " << sequential.MeanTriangles << ", parallel "
             << parallel.MeanTriangles << std::endl;
 }

@@ -114,3 +114,56 @@ TEST(TetrahedraSurface, StrayPiecesJoinTheLabelAroundThem)
   EXPECT_EQ(AbsorbStrayPieces(mesh, neighbours, labels), 2);
   EXPECT_EQ(labels[small], 4);
 }
+
+TEST(TetrahedraSurface, WhatStaysAndWhatGoesFirst)
+{
+  const int n = 8;
+  TetrahedralMesh mesh = CubeBlock(n);
+  const auto neighbours = FaceNeighbours(mesh);
+  std::vector<int32_t> labels(mesh.Tetrahedra.size(), 1);
+  auto tet = [&](int i, int j, int k, int t) {
+    return static_cast<size_t>(6 * Cube(n, i, j, k) + t);
+  };
+  // Cell 5 is one tetrahedron: its largest piece.
+  labels[tet(6, 6, 6, 0)] = 5;
+  // A tetrahedron of exterior with a face on the hull (x = 0): the outside, not a bubble.
+  labels[tet(0, 4, 4, 3)] = 0;
+  // Cell 6: a 2 x 2 x 2 block of cubes (volume 8) and two stray pieces, one tetrahedron (1/6)
+  // and two (1/3). Its budget, 5 % of 8.5, takes either piece but not both: the smaller goes.
+  for (int k = 1; k < 3; ++k)
+    for (int j = 1; j < 3; ++j)
+      for (int i = 1; i < 3; ++i)
+        for (int t = 0; t < 6; ++t)
+          labels[tet(i, j, k, t)] = 6;
+  const size_t single = tet(5, 1, 5, 0);
+  const size_t pair[2] = { tet(1, 5, 5, 0), tet(1, 5, 5, 1) }; // sharing a face
+  labels[single] = 6;
+  labels[pair[0]] = labels[pair[1]] = 6;
+  const std::vector<int32_t> before = labels;
+  EXPECT_EQ(AbsorbStrayPieces(mesh, neighbours, labels), 1);
+  EXPECT_EQ(labels[single], 1);
+  EXPECT_EQ(labels[pair[0]], 6);
+  EXPECT_EQ(labels[pair[1]], 6);
+  EXPECT_EQ(labels[tet(6, 6, 6, 0)], 5);
+  EXPECT_EQ(labels[tet(0, 4, 4, 3)], 0);
+
+  // A label to keep gives nothing (cell 6) and takes nothing (cell 1: the bubble inside it,
+  // its only neighbour, stays); a flagged tetrahedron keeps its piece.
+  labels = before;
+  const size_t bubble = tet(4, 4, 2, 2), flagged = tet(4, 2, 6, 1);
+  labels[bubble] = 0;
+  labels[flagged] = 0;
+  std::vector<char> keepLabels(7, 0), keepTetrahedra(labels.size(), 0);
+  keepLabels[6] = 1;
+  EXPECT_EQ(AbsorbStrayPieces(mesh, neighbours, labels, keepTetrahedra, keepLabels), 2);
+  EXPECT_EQ(labels[single], 6);
+  keepLabels.assign(7, 0);
+  keepLabels[1] = 1;
+  keepTetrahedra[flagged] = 1;
+  labels = before;
+  labels[bubble] = 0;
+  labels[flagged] = 0;
+  EXPECT_EQ(AbsorbStrayPieces(mesh, neighbours, labels, keepTetrahedra, keepLabels), 0);
+  EXPECT_EQ(labels[bubble], 0);
+  EXPECT_EQ(labels[flagged], 0);
+}

@@ -455,7 +455,7 @@ TEST(TissueQualityMetrics, PointIdsOutOfRangeAreAClearError)
 
 TEST(TissueQualityMetrics, TwoTrianglesOnTheSamePointsAreAClearError)
 {
-  // The second copy turned round, with other labels: each cell still sees closed edges.
+  // The second copy turned round, with other labels (3 on one side, the exterior on the other).
   TestMesh bad = CubeCell(1.0);
   const auto t = bad.Triangles[0];
   bad.AddTriangle(t[2], t[1], t[0], 3, 1);
