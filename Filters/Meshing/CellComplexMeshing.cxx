@@ -772,7 +772,9 @@ struct MeshingState
   {
     const std::vector<int32_t> before = this->Labels;
     std::vector<char> keep(this->Missing.size(), 0);
-    if (AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels, this->LeftOut, keep) == 0)
+    int64_t changed =
+      AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels, this->LeftOut, keep);
+    if (changed == 0)
     {
       return 0;
     }
@@ -782,9 +784,11 @@ struct MeshingState
     TissueTopology topology = std::move(this->Topology);
     for (int attempt = 0; attempt < 4; ++attempt)
     {
-      const int64_t changed = attempt == 0
-        ? CountChanged(before, this->Labels)
-        : AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels, this->LeftOut, keep);
+      if (attempt > 0)
+      {
+        changed =
+          AbsorbStrayPieces(this->Mesh, this->Neighbours, this->Labels, this->LeftOut, keep);
+      }
       bool built = false;
       std::string error;
       this->RepairAndCheck(built, error);
@@ -812,16 +816,6 @@ struct MeshingState
     this->Failing = failing;
     this->Topology = std::move(topology);
     return 0;
-  }
-
-  static int64_t CountChanged(const std::vector<int32_t>& a, const std::vector<int32_t>& b)
-  {
-    int64_t changed = 0;
-    for (size_t t = 0; t < a.size(); ++t)
-    {
-      changed += a[t] != b[t] ? 1 : 0;
-    }
-    return changed;
   }
 };
 

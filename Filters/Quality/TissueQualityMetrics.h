@@ -60,8 +60,9 @@
  * Output port 2, `Mesh`: the input mesh with two point arrays: `SurfaceCorner` (0 for other
  * points; 1 a surface corner the arrangement averages; 2 such a corner that is spurious: one of
  * its three cells has no exterior triangle there and counts with an angle of 0; 3 a surface
- * corner on the image box (or anywhere, in an image with no exterior voxel), left out; 4 a counted corner, not spurious, where an exterior
- * triangle is turned over on the tangent plane, so that the surface folds) and
+ * corner on the image box (or anywhere, in an image with no exterior voxel), left out; 4 a
+ * counted corner, not spurious, where an exterior triangle is turned over on the tangent plane,
+ * so that the surface folds) and
  * `SpuriousCorner` (1 where SurfaceCorner is 2), and `CornerAngleDeviation`: at each surface
  * corner the rms deviation of its three angles from 120 degrees, in degrees (NaN elsewhere).
  *
