@@ -205,10 +205,12 @@ void EdgeIncidences(const TetrahedralMesh& mesh,
   AppendOverfullCells(around, key, out);
 }
 
-/// Gives the smallest fan of `edge.Cell`'s tetrahedra around the edge to the most frequent other
-/// label there (0 if none), unless a tetrahedron of the cell there was relabelled in this round
+/// Gives the smallest fan of `edge.Cell`'s tetrahedra around the edge to a label beside it in
+/// the ring of tetrahedra around the edge (0 where the ring leaves the complex), the most frequent
+/// around the edge of those, unless a tetrahedron of the cell there was relabelled in this round
 /// already. Appends the tetrahedra relabelled.
-void GiveAwaySmallestFan(const TetrahedralMesh& mesh, const VertexStars& stars,
+void GiveAwaySmallestFan(const TetrahedralMesh& mesh,
+  const std::vector<std::array<int64_t, 4>>& neighbours, const VertexStars& stars,
   const Incidence& edge, std::vector<int32_t>& labels, std::vector<char>& touched,
   std::vector<int64_t>& relabelled)
 {
@@ -271,11 +273,29 @@ void GiveAwaySmallestFan(const TetrahedralMesh& mesh, const VertexStars& stars,
       smallest = &g.second;
     }
   }
+  // A label beside the fan only extends its own arc of the ring: no label gains a fan, so the
+  // repair cannot hand a fan back and forth between two cells whose arcs alternate there (as on
+  // a z-coarse image: 1 x 1 x 3 voxels).
+  std::vector<int32_t> beside;
+  for (int64_t t : *smallest)
+  {
+    const auto& tet = mesh.Tetrahedra[static_cast<size_t>(t)];
+    for (int k = 0; k < 4; ++k)
+    {
+      const int64_t across = neighbours[static_cast<size_t>(t)][k];
+      if (tet[k] == edge.A || tet[k] == edge.B ||
+        std::find(smallest->begin(), smallest->end(), across) != smallest->end())
+      {
+        continue; // not a face on the edge, or inside the fan
+      }
+      beside.push_back(across < 0 ? 0 : labels[static_cast<size_t>(across)]);
+    }
+  }
   int32_t target = 0;
-  int best = 0;
+  int best = -1;
   for (const auto& vote : votes)
   {
-    if (vote.second > best)
+    if (vote.second > best && std::find(beside.begin(), beside.end(), vote.first) != beside.end())
     {
       best = vote.second;
       target = vote.first;
@@ -369,7 +389,7 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
     relabelled.clear();
     for (const Incidence& edge : bad)
     {
-      GiveAwaySmallestFan(mesh, stars, edge, labels, touched, relabelled);
+      GiveAwaySmallestFan(mesh, neighbours, stars, edge, labels, touched, relabelled);
     }
     changed += static_cast<int64_t>(relabelled.size());
     // Only the edges of relabelled tetrahedra can change: their incidences are found again from

@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // TetrahedraSurface (VTK-free): stray pieces of a label (a tetrahedron of one cell inside
 // another, a bubble of exterior inside a cell) join the label around them; a cell's largest
-// piece, a second piece of many tetrahedra and the exterior on the hull stay as they are.
+// piece, a second piece of many tetrahedra and the exterior on the hull stay as they are. A cell
+// in two fans around an edge ends in one, whatever the labels between its fans.
 #include "TetrahedraSurface.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -15,6 +17,7 @@ namespace
 {
 using tissuemesh::detail::AbsorbStrayPieces;
 using tissuemesh::detail::FaceNeighbours;
+using tissuemesh::detail::RepairNonManifoldEdges;
 using tissuemesh::detail::TetrahedralMesh;
 
 /// An n x n x n block of unit cubes, each cut into the 6 tetrahedra around its main diagonal
@@ -166,4 +169,64 @@ TEST(TetrahedraSurface, WhatStaysAndWhatGoesFirst)
   EXPECT_EQ(AbsorbStrayPieces(mesh, neighbours, labels, keepTetrahedra, keepLabels), 0);
   EXPECT_EQ(labels[bubble], 0);
   EXPECT_EQ(labels[flagged], 0);
+}
+
+/// Five tetrahedra around the edge from (0, 0, -1) to (0, 0, 1), tetrahedron i between the ring
+/// points i and i + 1 (positively oriented, like the block's).
+TetrahedralMesh EdgeRing()
+{
+  TetrahedralMesh mesh;
+  mesh.Points = { 0, 0, -1, 0, 0, 1 };
+  const int n = 5;
+  for (int i = 0; i < n; ++i)
+  {
+    const double a = 2.0 * 3.14159265358979 * i / n;
+    mesh.Points.insert(mesh.Points.end(), { std::cos(a), std::sin(a), 0.0 });
+  }
+  for (int i = 0; i < n; ++i)
+  {
+    mesh.Tetrahedra.push_back({ 0, 1, 2 + i, 2 + (i + 1) % n });
+  }
+  mesh.Labels.assign(mesh.Tetrahedra.size(), 1);
+  return mesh;
+}
+
+/// Whether each label's tetrahedra around the ring form one run (cyclically).
+bool OneRunPerLabel(const std::vector<int32_t>& ring)
+{
+  const size_t n = ring.size();
+  std::vector<int32_t> starts;
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (ring[i] != ring[(i + n - 1) % n])
+    {
+      starts.push_back(ring[i]);
+    }
+  }
+  std::sort(starts.begin(), starts.end());
+  return std::adjacent_find(starts.begin(), starts.end()) == starts.end();
+}
+
+TEST(TetrahedraSurface, TwoFansOfACellAroundAnEdgeBecomeOne)
+{
+  const TetrahedralMesh mesh = EdgeRing();
+  const auto neighbours = FaceNeighbours(mesh);
+  std::vector<std::array<int64_t, 3>> triangles;
+  std::vector<std::array<int32_t, 2>> cells;
+  // Cell 1 in two fans, 3 between them on one side, 2 and 4 on the other. The most frequent
+  // label around the edge is a tie, and the lowest of it, 2, does not touch the first fan:
+  // handing that fan to 2 would give 2 two fans, which it would hand back.
+  std::vector<int32_t> labels = { 1, 3, 1, 2, 4 };
+  EXPECT_GT(RepairNonManifoldEdges(mesh, neighbours, labels, triangles, cells), 0);
+  EXPECT_TRUE(OneRunPerLabel(labels)) << labels[0] << labels[1] << labels[2] << labels[3]
+                                      << labels[4];
+  EXPECT_EQ(std::count(labels.begin(), labels.end(), 1), 1);
+  // The same with the labels turned around the ring, so that either fan may go first.
+  for (int shift = 1; shift < 5; ++shift)
+  {
+    std::vector<int32_t> ring = { 1, 3, 1, 2, 4 };
+    std::rotate(ring.begin(), ring.begin() + shift, ring.end());
+    RepairNonManifoldEdges(mesh, neighbours, ring, triangles, cells);
+    EXPECT_TRUE(OneRunPerLabel(ring)) << "shift " << shift;
+  }
 }
