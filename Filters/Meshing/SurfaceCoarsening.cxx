@@ -236,7 +236,14 @@ private:
   bool KeepsLinks(int32_t u, int32_t v, int32_t lineNeighbour) const;
   std::vector<int64_t> CellsAt(int32_t v, bool exteriorSides) const;
   bool CanMergeCorner(int32_t u, int32_t v, const Vec& at) const;
-  bool KeepsCellLinks(int32_t u, int32_t v) const;
+  // Whether a cell that reaches both u and v without a triangle on uv refuses the change (a
+  // merge) or is left to the whole surface's link condition (a collapse along a line).
+  enum class CellsOffTheEdge
+  {
+    Refuse,
+    Pass
+  };
+  bool KeepsCellLinks(int32_t u, int32_t v, CellsOffTheEdge offTheEdge = CellsOffTheEdge::Refuse) const;
   bool SplitPinchedWall(int32_t u, int64_t inner);
   bool SplitPinchedWallAt(int32_t u, const std::vector<std::pair<int32_t, int32_t>>& innerEdges,
     const std::vector<int32_t>& moved, const Vec& at);
@@ -555,6 +562,13 @@ bool Coarsener::CanCollapse(int32_t u, int32_t v) const
   {
     return false;
   }
+  // Along a line the whole surface's link holds the apices of every cell on uv, so it does not
+  // see a neighbour that u and v share on one cell through another cell's triangle (where the
+  // line runs around a triangle of its other two cells): each cell's link is checked too.
+  if (line && !this->KeepsCellLinks(u, v, CellsOffTheEdge::Pass))
+  {
+    return false;
+  }
   // Every vertex removed so far into u or v stays within the bound of v's new fan, so that the
   // distances do not add up over successive collapses.
   std::vector<std::array<Vec, 3>> fan;
@@ -742,10 +756,10 @@ bool Coarsener::CanMergeCorner(int32_t u, int32_t v, const Vec& at) const
 }
 
 // The link condition on each cell's own surface: a merge that passes it keeps every cell a
-// closed manifold. Where u and v both lie on a cell, the edge uv must be on that cell too, in
-// two of its triangles, and their apices must be the only neighbours u and v share on it; and no
-// edge may lie in the links of both.
-bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
+// closed manifold. Where u and v both lie on a cell, the edge uv must be on that cell too
+// (unless offTheEdge is Pass), in two of its triangles, and their apices must be the only
+// neighbours u and v share on it; and no edge may lie in the links of both.
+bool Coarsener::KeepsCellLinks(int32_t u, int32_t v, CellsOffTheEdge offTheEdge) const
 {
   const IdList edgeStar = this->SharedTriangles(u, v);
   if (edgeStar.empty())
@@ -776,6 +790,10 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v) const
       }
     }
     std::sort(apices.begin(), apices.end());
+    if (apices.empty() && offTheEdge == CellsOffTheEdge::Pass)
+    {
+      continue;
+    }
     if (apices.size() != 2 || apices[0] == apices[1])
     {
       return false;

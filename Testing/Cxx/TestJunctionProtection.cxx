@@ -422,6 +422,94 @@ TEST(JunctionProtection, CellsLeftOpenLoseOnlyTheirOwnLines)
   EXPECT_GT(check.Corners, 300);
 }
 
+/// The voxels of `image` in [lo, hi] (inclusive, per axis), one slice in zStride along z, at
+/// their place in space.
+vtkSmartPointer<vtkImageData> Block(
+  vtkImageData* image, std::array<int, 3> lo, std::array<int, 3> hi, int zStride = 1)
+{
+  auto block = vtkSmartPointer<vtkImageData>::New();
+  block->SetDimensions(hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, (hi[2] - lo[2]) / zStride + 1);
+  const double* s = image->GetSpacing();
+  block->SetSpacing(s[0], s[1], s[2] * zStride);
+  double origin[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    origin[a] = image->GetOrigin()[a] + lo[a] * s[a];
+  }
+  block->SetOrigin(origin);
+  vtkDataArray* from = image->GetPointData()->GetScalars();
+  vtkSmartPointer<vtkDataArray> to = vtkSmartPointer<vtkDataArray>::Take(from->NewInstance());
+  to->SetName(from->GetName());
+  to->SetNumberOfTuples(block->GetNumberOfPoints());
+  int d[3];
+  image->GetDimensions(d);
+  vtkIdType n = 0;
+  for (int k = lo[2]; k <= hi[2]; k += zStride)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i)
+      {
+        to->SetTuple(n++, (static_cast<vtkIdType>(k) * d[1] + j) * d[0] + i, from);
+      }
+  block->GetPointData()->SetScalars(to);
+  return block;
+}
+
+TEST(JunctionProtection, StretchedAndPackedCropsCloseInTheFirstRound)
+{
+  // Where two cells' tetrahedra alternate around an edge, the non-manifold repair handed a fan
+  // back and forth between them and left a cell open, to be seeded again: one extra refinement
+  // round on the crop stretched to 1 x 1 x 2, four on a packed block of its inner cells.
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
+  vtkSmartPointer<vtkImageData> crop = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
+  ASSERT_NE(crop, nullptr);
+  vtkSmartPointer<vtkImageData> stretched = vtkSmartPointer<vtkImageData>::New();
+  stretched->ShallowCopy(crop);
+  stretched->SetSpacing(1.0, 1.0, 2.0);
+  const vtkSmartPointer<vtkImageData> packed = Block(crop, { 40, 40, 70 }, { 119, 119, 119 });
+  for (vtkImageData* image : { stretched.Get(), packed.Get() })
+  {
+    vtkIdType missing = -1;
+    vtkSmartPointer<vtkPolyData> mesh = Mesh(image, true, &missing);
+    ASSERT_GT(mesh->GetNumberOfCells(), 0);
+    vtkDataArray* rounds = mesh->GetFieldData()->GetArray("RefinementRounds");
+    ASSERT_NE(rounds, nullptr);
+    EXPECT_EQ(rounds->GetTuple1(0), 0) << (image == packed ? "packed block" : "stretched crop");
+    // Only fragments: the crop's of 1, 1 and 2 voxels, the block's cut ones of 3 and 1.
+    EXPECT_EQ(missing, image == packed ? 2 : 3);
+  }
+}
+
+TEST(JunctionProtection, ZCoarseMeristemInOneRoundEveryCellCoarsened)
+{
+  // sam-977cells with one slice in three, as a confocal stack of 1 x 1 x 3 voxels: the
+  // non-manifold repair left a cell open for three extra refinement rounds, and a collapse along
+  // the box's crease, where the line of a cell and the exterior runs around a triangle of a
+  // second cell, opened the first (its own link, unlike the whole surface's, held the triangle's
+  // third vertex), so that it kept Mesh_3's finer surface.
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-977cells.mha");
+  vtkSmartPointer<vtkImageData> meristem = tissuemesh::testing::ReadSharedImage("sam-977cells.mha");
+  ASSERT_NE(meristem, nullptr);
+  int d[3];
+  meristem->GetDimensions(d);
+  vtkSmartPointer<vtkImageData> image = Block(meristem, { 0, 0, 1 }, { d[0] - 1, d[1] - 1, d[2] - 1 }, 3);
+  image->SetOrigin(0, 0, 0);
+  meristem = nullptr;
+  vtkNew<CellComplexMesher> mesher;
+  mesher->SetInputData(image);
+  mesher->SetUseParallel(false);
+  tissuemesh::testing::Messages messages(mesher);
+  mesher->Update();
+  vtkPolyData* mesh = mesher->GetOutput();
+  ASSERT_GT(mesh->GetNumberOfCells(), 0) << messages.Errors;
+  vtkDataArray* rounds = mesh->GetFieldData()->GetArray("RefinementRounds");
+  ASSERT_NE(rounds, nullptr);
+  EXPECT_EQ(rounds->GetTuple1(0), 0);
+  EXPECT_EQ(messages.Warnings.find("finer surface"), std::string::npos) << messages.Warnings;
+  vtkDataArray* missing = mesh->GetFieldData()->GetArray("MissingLabels");
+  EXPECT_TRUE(missing == nullptr || missing->GetNumberOfTuples() == 0);
+  std::cout << "sam-977cells, 1 x 1 x 3: " << mesh->GetNumberOfCells() << " triangles\n";
+}
+
 TEST(JunctionProtection, AnisotropicExteriorZeroHugeIdsPiecesAndPackedBlocks)
 {
   auto plain = [](int c) { return static_cast<int64_t>(2 + c); };
