@@ -205,10 +205,21 @@ void EdgeIncidences(const TetrahedralMesh& mesh,
   AppendOverfullCells(around, key, out);
 }
 
+/// What the repair did to a tetrahedron: nothing, relabelled it in this round, or in an earlier
+/// one.
+enum Moved : char
+{
+  NotMoved = 0,
+  MovedThisRound = 1,
+  MovedBefore = 2
+};
+
 /// Gives the smallest fan of `edge.Cell`'s tetrahedra around the edge to a label beside it in
 /// the ring of tetrahedra around the edge (0 where the ring leaves the complex), the most frequent
 /// around the edge of those, unless a tetrahedron of the cell there was relabelled in this round
-/// already. Appends the tetrahedra relabelled.
+/// already. Of the smallest fans, one without a tetrahedron relabelled in an earlier round goes
+/// first: giving such a tetrahedron away again would undo the repair of another edge, which
+/// would then undo this one, round after round. Appends the tetrahedra relabelled.
 void GiveAwaySmallestFan(const TetrahedralMesh& mesh,
   const std::vector<std::array<int64_t, 4>>& neighbours, const VertexStars& stars,
   const Incidence& edge, std::vector<int32_t>& labels, std::vector<char>& touched,
@@ -227,7 +238,8 @@ void GiveAwaySmallestFan(const TetrahedralMesh& mesh,
     }
   });
   if (fan.size() < 2 ||
-    std::any_of(fan.begin(), fan.end(), [&](int64_t t) { return touched[static_cast<size_t>(t)] != 0; }))
+    std::any_of(fan.begin(), fan.end(),
+      [&](int64_t t) { return touched[static_cast<size_t>(t)] == MovedThisRound; }))
   {
     return;
   }
@@ -266,11 +278,16 @@ void GiveAwaySmallestFan(const TetrahedralMesh& mesh,
     return;
   }
   const std::vector<int64_t>* smallest = nullptr;
+  bool smallestMoved = false;
   for (const auto& g : groups)
   {
-    if (smallest == nullptr || g.second.size() < smallest->size())
+    const bool moved = std::any_of(g.second.begin(), g.second.end(),
+      [&](int64_t t) { return touched[static_cast<size_t>(t)] == MovedBefore; });
+    if (smallest == nullptr || std::make_pair(g.second.size(), moved) <
+        std::make_pair(smallest->size(), smallestMoved))
     {
       smallest = &g.second;
+      smallestMoved = moved;
     }
   }
   // A label beside the fan only extends its own arc of the ring: no label gains a fan, so the
@@ -304,7 +321,7 @@ void GiveAwaySmallestFan(const TetrahedralMesh& mesh,
   for (int64_t t : *smallest)
   {
     labels[static_cast<size_t>(t)] = target;
-    touched[static_cast<size_t>(t)] = 1;
+    touched[static_cast<size_t>(t)] = MovedThisRound;
     relabelled.push_back(t);
   }
 }
@@ -405,7 +422,7 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
           keys.push_back(EdgeKey(tet[i], tet[j]));
         }
       }
-      touched[static_cast<size_t>(t)] = 0;
+      touched[static_cast<size_t>(t)] = MovedBefore;
     }
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());

@@ -37,7 +37,9 @@ void BoundaryTriangles(const TetrahedralMesh& mesh,
 /// Removes non-manifold edges of cells: where a cell's tetrahedra around an edge form two or
 /// more fans (connected through faces on the edge), the smallest fan is given to one of the
 /// labels beside it in the ring around the edge, the most frequent around the edge of those (a
-/// label beside the fan only grows its own fan, so no label gains one); at most 8 rounds.
+/// label beside the fan only grows its own fan, so no label gains one); of equal fans, one that
+/// holds no tetrahedron relabelled in an earlier round (which would undo the repair of another
+/// edge); at most 8 rounds.
 /// Returns the number of tetrahedra relabelled, and the boundary triangles of the final labels.
 int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
   const std::vector<std::array<int64_t, 4>>& neighbours, std::vector<int32_t>& labels,

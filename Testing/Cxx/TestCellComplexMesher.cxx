@@ -700,6 +700,9 @@ TEST(CellComplexMesher, ExactLabelsUpTo32BitsMoreThan255Cells)
     vtkNew<CellComplexMesher> mesher;
     mesher->SetInputData(image);
     mesher->SetUseParallel(false);
+    // Without protection, as RunMesher: the protected mesh of cells this small (a protecting ball
+    // is at least 3 voxels in radius) loses up to 40 % of the volume of some boxes.
+    mesher->SetProtectJunctions(false);
     mesher->SetFacetDistance(1.0);
     vtkNew<MessageLog> log;
     mesher->AddObserver(vtkCommand::ErrorEvent, log);

@@ -3,7 +3,10 @@
 // edges whose triangles belong to exactly that line's cells, their corners become mesh points,
 // every cell stays present and closed; on built tissues and on the real 114-cell crop.
 #include "CellComplexMesher.h"
+#include "CellComplexMeshing.h"
 #include "JunctionFeatures.h"
+#include "LabelImageBuffer.h"
+#include "ScalarTypes.h"
 #include "TissueMeshTesting.h"
 
 #include "vtkCellArray.h"
@@ -402,10 +405,11 @@ TEST(JunctionProtection, RealCropHasAlmostNoFalseSurfaceCorners)
   EXPECT_EQ(falseCorners, 0);
 }
 
-TEST(JunctionProtection, CellsLeftOpenLoseOnlyTheirOwnLines)
+TEST(JunctionProtection, StretchedCropKeepsEveryLineProtected)
 {
-  // The crop stretched to 1 x 1 x 4 voxels: the protected mesh leaves one cell open. The mesh is
-  // made again with that cell's lines unprotected, instead of without any protection.
+  // The crop stretched to 1 x 1 x 4 voxels: every line stays protected and every cell closes (the
+  // repair of non-manifold edges used to leave one open here, and the mesh was made again with
+  // that cell's lines unprotected).
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
   ASSERT_NE(image, nullptr);
@@ -417,9 +421,67 @@ TEST(JunctionProtection, CellsLeftOpenLoseOnlyTheirOwnLines)
   vtkDataArray* lines = mesh->GetFieldData()->GetArray("JunctionLabels");
   ASSERT_NE(lines, nullptr) << "meshed without any protection";
   std::cout << "stretched crop: " << lines->GetNumberOfTuples() << " lines protected\n";
-  EXPECT_GT(lines->GetNumberOfTuples(), 900);
+  EXPECT_GT(lines->GetNumberOfTuples(), 1030);
   const LineCheck check = CheckLines(mesh);
   EXPECT_GT(check.Corners, 300);
+}
+
+TEST(JunctionProtection, UnprotectedCellsLoseOnlyTheirOwnLines)
+{
+  // Where the protected mesh leaves cells open, MeshCellComplex meshes the tissue again with
+  // those cells in UnprotectedCells: their lines, and only theirs, are left unprotected.
+  TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
+  vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
+  ASSERT_NE(image, nullptr);
+  tissuemesh::LabelImageBuffer view;
+  vtkDataArray* scalars = image->GetPointData()->GetScalars();
+  ASSERT_TRUE(tissuemesh::ToLabelScalar(scalars->GetDataType(), view.Type));
+  view.Data = scalars->GetVoidPointer(0);
+  int d[3];
+  image->GetDimensions(d);
+  for (int a = 0; a < 3; ++a)
+  {
+    view.Dimensions[a] = d[a];
+    view.Spacing[a] = image->GetSpacing()[a];
+    view.Origin[a] = image->GetOrigin()[a];
+  }
+  tissuemesh::CellComplexMeshingParameters parameters;
+  tissuemesh::CellComplexMeshingResult all, some;
+  std::string error;
+  ASSERT_TRUE(tissuemesh::MeshCellComplex(view, parameters, all, error)) << error;
+  ASSERT_FALSE(all.JunctionLabels.empty());
+  // Two cells of the crop's inside: the labels of its first line that are not the exterior.
+  std::vector<int64_t> cells;
+  for (const auto& l : all.JunctionLabels)
+  {
+    cells.clear();
+    for (int64_t c : l)
+    {
+      if (c != parameters.BackgroundLabel)
+      {
+        cells.push_back(c);
+      }
+    }
+    if (cells.size() == 3)
+    {
+      cells.pop_back();
+      break;
+    }
+  }
+  ASSERT_EQ(cells.size(), 2u);
+  auto holds = [&](const std::array<int64_t, 3>& l) {
+    return std::any_of(l.begin(), l.end(), [&](int64_t c) {
+      return std::find(cells.begin(), cells.end(), c) != cells.end();
+    });
+  };
+  const auto theirs = std::count_if(all.JunctionLabels.begin(), all.JunctionLabels.end(), holds);
+  EXPECT_GT(theirs, 10);
+  parameters.UnprotectedCells = cells;
+  ASSERT_TRUE(tissuemesh::MeshCellComplex(view, parameters, some, error)) << error;
+  EXPECT_EQ(static_cast<std::ptrdiff_t>(some.JunctionLabels.size()),
+    static_cast<std::ptrdiff_t>(all.JunctionLabels.size()) - theirs);
+  EXPECT_EQ(std::count_if(some.JunctionLabels.begin(), some.JunctionLabels.end(), holds), 0);
+  EXPECT_EQ(some.MissingLabels, all.MissingLabels);
 }
 
 /// The voxels of `image` in [lo, hi] (inclusive, per axis), one slice in zStride along z, at
