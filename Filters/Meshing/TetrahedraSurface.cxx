@@ -397,7 +397,7 @@ int64_t RepairNonManifoldEdges(const TetrahedralMesh& mesh,
   }
   const VertexStars stars(mesh);
   int64_t changed = 0;
-  std::vector<char> touched(mesh.Tetrahedra.size(), 0);
+  std::vector<char> touched(mesh.Tetrahedra.size(), NotMoved);
   std::vector<int64_t> relabelled;
   std::vector<uint64_t> keys;
   std::vector<int32_t> around;

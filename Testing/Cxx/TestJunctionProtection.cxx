@@ -450,25 +450,18 @@ TEST(JunctionProtection, UnprotectedCellsLoseOnlyTheirOwnLines)
   std::string error;
   ASSERT_TRUE(tissuemesh::MeshCellComplex(view, parameters, all, error)) << error;
   ASSERT_FALSE(all.JunctionLabels.empty());
-  // Two cells of the crop's inside: the labels of its first line that are not the exterior.
+  // Two cells of the first line between three cells (no exterior, no box crease).
   std::vector<int64_t> cells;
   for (const auto& l : all.JunctionLabels)
   {
-    cells.clear();
-    for (int64_t c : l)
+    std::set<int64_t> three(l.begin(), l.end());
+    if (three.size() == 3 && !three.count(parameters.BackgroundLabel))
     {
-      if (c != parameters.BackgroundLabel)
-      {
-        cells.push_back(c);
-      }
-    }
-    if (cells.size() == 3)
-    {
-      cells.pop_back();
+      cells.assign(l.begin(), l.begin() + 2);
       break;
     }
   }
-  ASSERT_EQ(cells.size(), 2u);
+  ASSERT_EQ(cells.size(), 2u) << "no line between three cells";
   auto holds = [&](const std::array<int64_t, 3>& l) {
     return std::any_of(l.begin(), l.end(), [&](int64_t c) {
       return std::find(cells.begin(), cells.end(), c) != cells.end();

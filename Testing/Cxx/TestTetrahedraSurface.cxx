@@ -228,5 +228,6 @@ TEST(TetrahedraSurface, TwoFansOfACellAroundAnEdgeBecomeOne)
     std::rotate(ring.begin(), ring.begin() + shift, ring.end());
     RepairNonManifoldEdges(mesh, neighbours, ring, triangles, cells);
     EXPECT_TRUE(OneRunPerLabel(ring)) << "shift " << shift;
+    EXPECT_EQ(std::count(ring.begin(), ring.end(), 1), 1) << "shift " << shift;
   }
 }
