@@ -564,7 +564,8 @@ bool Coarsener::CanCollapse(int32_t u, int32_t v) const
   }
   // Along a line the whole surface's link holds the apices of every cell on uv, so it does not
   // see a neighbour that u and v share on one cell through another cell's triangle (where the
-  // line runs around a triangle of its other two cells): each cell's link is checked too.
+  // line runs around a triangle of its other two cells): each cell's link is checked too (the
+  // edge rule is in KeepsLinks).
   if (line && !this->KeepsCellLinks(u, v, CellsOffTheEdge::Pass))
   {
     return false;
@@ -752,13 +753,13 @@ bool Coarsener::CanMergeCorner(int32_t u, int32_t v, const Vec& at) const
       return false;
     }
   }
-  return this->KeepsCellLinks(u, v);
+  return this->KeepsCellLinks(u, v) && !this->SharesLinkEdge(u, v);
 }
 
-// The link condition on each cell's own surface: a merge that passes it keeps every cell a
-// closed manifold. Where u and v both lie on a cell, the edge uv must be on that cell too
-// (unless offTheEdge is Pass), in two of its triangles, and their apices must be the only
-// neighbours u and v share on it; and no edge may lie in the links of both.
+// The link condition on each cell's own surface (with the edge rule, SharesLinkEdge, a merge
+// that passes it keeps every cell a closed manifold). Where u and v both lie on a cell, the edge
+// uv must be on that cell too (unless offTheEdge is Pass), in two of its triangles, and their
+// apices must be the only neighbours u and v share on it.
 bool Coarsener::KeepsCellLinks(int32_t u, int32_t v, CellsOffTheEdge offTheEdge) const
 {
   const IdList edgeStar = this->SharedTriangles(u, v);
@@ -808,7 +809,7 @@ bool Coarsener::KeepsCellLinks(int32_t u, int32_t v, CellsOffTheEdge offTheEdge)
       return false;
     }
   }
-  return !this->SharesLinkEdge(u, v);
+  return true;
 }
 
 template <typename Where>

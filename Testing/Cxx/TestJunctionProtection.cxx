@@ -407,9 +407,9 @@ TEST(JunctionProtection, RealCropHasAlmostNoFalseSurfaceCorners)
 
 TEST(JunctionProtection, StretchedCropKeepsEveryLineProtected)
 {
-  // The crop stretched to 1 x 1 x 4 voxels: every line stays protected and every cell closes (the
-  // repair of non-manifold edges used to leave one open here, and the mesh was made again with
-  // that cell's lines unprotected).
+  // The crop stretched to 1 x 1 x 4 voxels: every line stays protected and every cell closes. Two
+  // edges of one tetrahedron need the repair of non-manifold edges there; undoing each other's
+  // repair, they would leave a cell open and its lines unprotected.
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   vtkSmartPointer<vtkImageData> image = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
   ASSERT_NE(image, nullptr);
@@ -511,9 +511,9 @@ vtkSmartPointer<vtkImageData> Block(
 
 TEST(JunctionProtection, StretchedAndPackedCropsCloseInTheFirstRound)
 {
-  // Where two cells' tetrahedra alternate around an edge, the non-manifold repair handed a fan
-  // back and forth between them and left a cell open, to be seeded again: one extra refinement
-  // round on the crop stretched to 1 x 1 x 2, four on a packed block of its inner cells.
+  // The crop stretched to 1 x 1 x 2 and a packed block of its inner cells, where two cells'
+  // tetrahedra alternate around some edges: the non-manifold repair must not hand a fan back and
+  // forth between them, which would leave a cell open, to be seeded again in further rounds.
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-crop-114cells.mha");
   vtkSmartPointer<vtkImageData> crop = tissuemesh::testing::ReadSharedImage("sam-crop-114cells.mha");
   ASSERT_NE(crop, nullptr);
@@ -536,11 +536,11 @@ TEST(JunctionProtection, StretchedAndPackedCropsCloseInTheFirstRound)
 
 TEST(JunctionProtection, ZCoarseMeristemInOneRoundEveryCellCoarsened)
 {
-  // sam-977cells with one slice in three, as a confocal stack of 1 x 1 x 3 voxels: the
-  // non-manifold repair left a cell open for three extra refinement rounds, and a collapse along
-  // the box's crease, where the line of a cell and the exterior runs around a triangle of a
-  // second cell, opened the first (its own link, unlike the whole surface's, held the triangle's
-  // third vertex), so that it kept Mesh_3's finer surface.
+  // sam-977cells with one slice in three, as a confocal stack of 1 x 1 x 3 voxels: every cell
+  // closes in the first round (the non-manifold repair does not cycle), and every cell is
+  // coarsened (on the box's crease the line of a cell and the exterior runs around a triangle of
+  // a second cell: a collapse there must check the first cell's own link, which, unlike the whole
+  // surface's, holds the triangle's third vertex).
   TISSUEMESH_REQUIRE_SHARED_DATA(path, "sam-977cells.mha");
   vtkSmartPointer<vtkImageData> meristem = tissuemesh::testing::ReadSharedImage("sam-977cells.mha");
   ASSERT_NE(meristem, nullptr);
