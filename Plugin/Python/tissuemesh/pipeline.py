@@ -307,9 +307,13 @@ def new_filter(name, inputs=(), **properties):
     """A TissueMesh filter as a proxy with `properties`, its VTK algorithm connected to
     `inputs` (a list of (proxy, output port), one per input port) without ParaView's domains."""
     from paraview import servermanager
+    from tissuemesh import interrupts
     group = servermanager.filters if hasattr(servermanager.filters, name) else \
         servermanager.sources
-    proxy = getattr(group, name)(**properties)
+    # A signal that lands inside ParaView's proxy constructor leaves a half-built proxy whose
+    # deletion fails noisily: it is raised once the proxy is whole.
+    with interrupts.deferred():
+        proxy = getattr(group, name)(**properties)
     algorithm = proxy.GetClientSideObject()
     for port, (upstream, upstream_port) in enumerate(inputs):
         if upstream is not None:
@@ -338,11 +342,14 @@ def read_image(path, messages=None, dataset=""):
         return new_filter("INRImageReader", FileName=path)
     if what == "hdf5":
         return new_filter("HDF5LabelImageReader", FileName=path, DatasetName=dataset or "")
+    from tissuemesh import interrupts
     if what == "tiff":
         from paraview import servermanager
-        return servermanager.sources.TIFFReader(FileName=path)
+        with interrupts.deferred():  # as in new_filter
+            return servermanager.sources.TIFFReader(FileName=path)
     try:
-        reader = simple.OpenDataFile(path)
+        with interrupts.deferred():
+            reader = simple.OpenDataFile(path)
     except RuntimeError:
         reader = None
     if reader is None or reader.GetXMLName() in UNFIT_READERS:
